@@ -1,0 +1,67 @@
+cmake_minimum_required(VERSION 3.25)
+project(pkmlab VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Dynamics and robust control of parallel kinematic machines")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PKMLAB_WERROR "Treat warnings in pkmlab's own code as errors" ON)
+option(PKMLAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PKMLAB_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+# Every dependency comes from Debian packages (experiments/setup/debian-packages.txt).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode)
+find_package(NLopt 2.7 REQUIRED)
+find_package(Boost 1.74 REQUIRED COMPONENTS iostreams filesystem)
+find_package(CLI11 2.1 REQUIRED)
+find_package(tomlplusplus 3.3 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(fmt 9 REQUIRED)
+find_program(GNUPLOT_EXECUTABLE gnuplot REQUIRED)
+find_path(GNUPLOT_IOSTREAM_INCLUDE_DIR gnuplot-iostream.h REQUIRED)
+
+# Warnings for our own targets only; third-party headers come in as -isystem
+# through their imported targets.
+function(pkmlab_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                           -Wno-sign-conversion)
+  if(PKMLAB_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+if(PKMLAB_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Version (git hash) recorded beside every result.
+find_package(Git QUIET)
+set(PKMLAB_GIT_HASH "unknown")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --abbrev=12
+                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                  OUTPUT_VARIABLE PKMLAB_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE
+                  ERROR_QUIET)
+  if(NOT PKMLAB_GIT_HASH)
+    set(PKMLAB_GIT_HASH "unknown")
+  endif()
+endif()
+
+add_subdirectory(core)
+add_subdirectory(solvers)
+add_subdirectory(experiments)
+
+if(PKMLAB_BUILD_TESTS)
+  find_package(GTest 1.12 REQUIRED)
+  include(GoogleTest)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

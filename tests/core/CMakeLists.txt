@@ -1,0 +1,1 @@
+pkmlab_add_test(test_core SOURCES test_kinematics.cpp test_simplified_model.cpp test_rigid_body_model.cpp LIBS pkm_core)
