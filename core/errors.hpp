@@ -37,9 +37,12 @@ class KinematicsError : public Error {
   Kind kind() const { return kind_; }
   static const char* kind_name(Kind k) {
     switch (k) {
-      case Kind::Unreachable: return "unreachable";
-      case Kind::NotConverged: return "fk_not_converged";
-      case Kind::Singular: return "singular";
+      case Kind::Unreachable:
+        return "unreachable";
+      case Kind::NotConverged:
+        return "fk_not_converged";
+      case Kind::Singular:
+        return "singular";
     }
     return "unknown";
   }

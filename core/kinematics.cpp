@@ -51,8 +51,8 @@ void compute_kinematics(const Geometry& geom, const Vec3& p, KinematicState& s,
   const double det = s.Jx.determinant();
   if (std::abs(det) < limits.min_abs_det_jx) {
     throw KinematicsError(KinematicsError::Kind::Singular,
-                          "singular configuration at p = " + vec_str(p) + " m: |det J_x| = " +
-                              std::to_string(std::abs(det)) + " < " +
+                          "singular configuration at p = " + vec_str(p) +
+                              " m: |det J_x| = " + std::to_string(std::abs(det)) + " < " +
                               std::to_string(limits.min_abs_det_jx));
   }
   s.J = s.lambda.cwiseInverse().asDiagonal() * s.Jx;
@@ -81,8 +81,8 @@ Mat3 jdot(const Geometry& geom, const KinematicState& s, const Vec3& xdot) {
   for (int i = 0; i < 3; ++i) {
     const Vec3 l0_dot = (geom.P(i) * xdot - qdot(i) * geom.d0(i)) / geom.l();
     const double lam = s.lambda(i);
-    out.row(i) = l0_dot.transpose() / lam -
-                 (l0_dot.dot(geom.d0(i)) / (lam * lam)) * s.l0[i].transpose();
+    out.row(i) =
+        l0_dot.transpose() / lam - (l0_dot.dot(geom.d0(i)) / (lam * lam)) * s.l0[i].transpose();
   }
   return out;
 }
@@ -116,8 +116,8 @@ FkResult forward_kinematics(const Geometry& geom, const Vec3& q, const Vec3& gue
     if (!std::isfinite(det) || std::abs(det) < 1e-14 * std::pow(2.0 * l, 3)) {
       throw KinematicsError(KinematicsError::Kind::Singular,
                             "forward kinematics: singular Newton Jacobian at iteration " +
-                                std::to_string(it) + ", p = " + vec_str(p) + " m, q = " +
-                                vec_str(q) + " m");
+                                std::to_string(it) + ", p = " + vec_str(p) +
+                                " m, q = " + vec_str(q) + " m");
     }
     const Vec3 dp = lu.solve(-F);
     p += dp;
@@ -139,9 +139,9 @@ FkResult forward_kinematics(const Geometry& geom, const Vec3& q, const Vec3& gue
   }
   throw KinematicsError(KinematicsError::Kind::NotConverged,
                         "forward kinematics did not converge in " +
-                            std::to_string(options.max_iter) + " iterations for q = " +
-                            vec_str(q) + " m from guess " + vec_str(guess) + " m (last p = " +
-                            vec_str(p) + " m)");
+                            std::to_string(options.max_iter) + " iterations for q = " + vec_str(q) +
+                            " m from guess " + vec_str(guess) + " m (last p = " + vec_str(p) +
+                            " m)");
 }
 
 }  // namespace pkmlab

@@ -10,20 +10,21 @@ namespace pkmlab {
 
 // Thresholds below which a configuration is treated as singular.
 struct SingularityLimits {
-  double min_abs_lambda = 1e-3;  // |l_i0^T d_i0|: the leg along the rail's normal (actuator singularity)
+  double min_abs_lambda =
+      1e-3;  // |l_i0^T d_i0|: the leg along the rail's normal (actuator singularity)
   double min_abs_det_jx = 1e-6;  // |det J_x|: the legs' directions degenerate
 };
 
 // Everything the dynamics needs at one platform position p. Filled by compute_kinematics().
 struct KinematicState {
-  Vec3 p = Vec3::Zero();                // platform centre
-  Vec3 q = Vec3::Zero();                // slider displacements d_i
-  std::array<Vec3, 3> B, C, l0;         // leg lower end, slider, unit leg vector
-  std::array<Vec3, 3> n;                // s_i0 x l_i0: direction of the leg's rotation
-  Vec3 lambda = Vec3::Zero();           // l_i0^T d_i0
-  Mat3 Jx = Mat3::Zero();               // rows l_i0^T
-  Mat3 J = Mat3::Zero();                // J_q^-1 J_x, q_dot = J x_dot (Eq. 4)
-  Mat3 J_inv = Mat3::Zero();            // J^-1
+  Vec3 p = Vec3::Zero();         // platform centre
+  Vec3 q = Vec3::Zero();         // slider displacements d_i
+  std::array<Vec3, 3> B, C, l0;  // leg lower end, slider, unit leg vector
+  std::array<Vec3, 3> n;         // s_i0 x l_i0: direction of the leg's rotation
+  Vec3 lambda = Vec3::Zero();    // l_i0^T d_i0
+  Mat3 Jx = Mat3::Zero();        // rows l_i0^T
+  Mat3 J = Mat3::Zero();         // J_q^-1 J_x, q_dot = J x_dot (Eq. 4)
+  Mat3 J_inv = Mat3::Zero();     // J^-1
 };
 
 // Inverse kinematics in closed form at p; fills `s` completely.

@@ -20,13 +20,13 @@ struct Masses {
 
 // Table 1 of the paper (SI units; alpha in radians).
 struct MachineParams {
-  double a = 0.336;                // base circle radius (m)
-  double b = 0.152;                // platform circle radius (m)
-  double l = 0.400;                // leg length (m)
+  double a = 0.336;                 // base circle radius (m)
+  double b = 0.152;                 // platform circle radius (m)
+  double l = 0.400;                 // leg length (m)
   double alpha = 30.0 * kPi / 180;  // rail layout angle (rad)
-  double d_max = 0.310;            // actuator stroke (m)
-  double s_max = 0.250;            // C-joint stroke (m)
-  double g = 9.807;                // gravity (m/s^2)
+  double d_max = 0.310;             // actuator stroke (m)
+  double s_max = 0.250;             // C-joint stroke (m)
+  double g = 9.807;                 // gravity (m/s^2)
   Masses masses;
 
   // Throws ParameterError naming the field, the value and the reason.
@@ -42,7 +42,7 @@ class Geometry {
   const MachineParams& params() const { return params_; }
   double l() const { return params_.l; }
   double b() const { return params_.b; }
-  double h0() const { return h0_; }               // home height sqrt(l^2 - (a-b)^2)
+  double h0() const { return h0_; }  // home height sqrt(l^2 - (a-b)^2)
   Vec3 home() const { return Vec3(0.0, h0_, 0.0); }
 
   const Vec3& r(int i) const { return r_[i]; }    // radial unit vector

@@ -9,8 +9,8 @@
 namespace pkmlab {
 
 struct RigidBodyModel {
-  Masses masses;                  // true masses
-  double leg_com_fraction = 0.5;  // c: centre of mass at C_i + c (B_i - C_i)
+  Masses masses;                                  // true masses
+  double leg_com_fraction = 0.5;                  // c: centre of mass at C_i + c (B_i - C_i)
   double leg_inertia = 0.906 * 0.4 * 0.4 / 12.0;  // centroidal inertia about s_i0 (kg m^2)
   double g = 9.807;
 
@@ -28,8 +28,8 @@ struct RigidBodyDynamics {
   Vec3 h = Vec3::Zero();  // velocity-product and gravity terms: M x_ddot + h = J^T f
 };
 
-void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model,
-                         const KinematicState& s, const Vec3& xdot, RigidBodyDynamics& out);
+void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model, const KinematicState& s,
+                         const Vec3& xdot, RigidBodyDynamics& out);
 
 // f = J^-T (M x_ddot + h).
 Vec3 rigid_inverse_dynamics(const Geometry& geom, const RigidBodyModel& model,
@@ -41,7 +41,6 @@ Vec3 rigid_forward_dynamics(const Geometry& geom, const RigidBodyModel& model,
 // Energies computed body by body from their velocities and heights (not from M).
 double kinetic_energy(const Geometry& geom, const RigidBodyModel& model, const KinematicState& s,
                       const Vec3& xdot);
-double potential_energy(const Geometry& geom, const RigidBodyModel& model,
-                        const KinematicState& s);
+double potential_energy(const Geometry& geom, const RigidBodyModel& model, const KinematicState& s);
 
 }  // namespace pkmlab

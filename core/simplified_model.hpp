@@ -15,12 +15,12 @@ enum class MlReading {
 };
 
 struct SimplifiedModel {
-  Masses masses;                               // nominal masses the model believes in
-  double mass_factor_w = 0.58;                 // w in [0, 1]
+  Masses masses;                // nominal masses the model believes in
+  double mass_factor_w = 0.58;  // w in [0, 1]
   MlReading ml_reading = MlReading::Consistent;
   double g = 9.807;
 
-  double m_bar_p() const { return masses.m_p + 3.0 * mass_factor_w * masses.m_l; }  // Eq. 6
+  double m_bar_p() const { return masses.m_p + 3.0 * mass_factor_w * masses.m_l; }    // Eq. 6
   double m_bar_s() const { return masses.m_s + (1.0 - mass_factor_w) * masses.m_l; }  // Eq. 7
   // Coefficient kappa of M_l = kappa m_l I.
   double ml_coefficient() const {

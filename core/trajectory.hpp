@@ -23,7 +23,8 @@ class Trajectory {
 };
 
 // The paper's helix along y (Eq. 21), with analytic velocity and acceleration:
-//   px = A (sin 2 pi t - sin pi t),  py = h0 - D (1 - cos(pi t / 2)),  pz = A (sin 2 pi t + sin pi t)
+//   px = A (sin 2 pi t - sin pi t),  py = h0 - D (1 - cos(pi t / 2)),  pz = A (sin 2 pi t + sin pi
+//   t)
 // A = D = 0.025 m, i.e. px = 0.05 sin(pi t/2) cos(3 pi t/2), pz = 0.05 cos(pi t/2) sin(3 pi t/2).
 class HelixTrajectory final : public Trajectory {
  public:

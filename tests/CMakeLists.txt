@@ -5,10 +5,11 @@ function(pkmlab_add_test name)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
   pkmlab_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES
                        PROPERTIES ENVIRONMENT "PKMLAB_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()
 
 add_subdirectory(core)
 add_subdirectory(solvers)
 add_subdirectory(experiments)
+add_subdirectory(cli)

@@ -48,3 +48,15 @@ double rel_err(const A& approx, const B& exact) {
 }
 
 }  // namespace pkmlab::testing
+
+#include <cstdio>
+#include <string>
+
+namespace pkmlab::testing {
+// A number for RecordProperty, in scientific notation.
+inline std::string sci(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3e", v);
+  return buf;
+}
+}  // namespace pkmlab::testing

@@ -58,7 +58,7 @@ TEST(Kinematics, IkClosesEveryLoop) {
     for (int i = 0; i < 3; ++i) {
       EXPECT_NEAR((s.B[i] - s.C[i]).norm(), g.l(), 1e-14);
       EXPECT_NEAR(s.l0[i].dot(g.s0(i)), 0.0, 1e-14);  // the leg stays normal to s_i0
-      EXPECT_LT(s.lambda(i), 0.0);                     // the + branch of IK
+      EXPECT_LT(s.lambda(i), 0.0);                    // the + branch of IK
     }
   }
 }
@@ -84,8 +84,8 @@ TEST(Kinematics, IkThenFkReturnsThePointOverTheWorkspace) {
         }
         // Well inside: every leg at least 0.3 away from its actuator singularity and J_x far
         // from degenerate (|det J_x| at home is 0.43).
-        const bool well_inside = s.lambda.cwiseAbs().minCoeff() >= 0.3 &&
-                                 std::abs(s.Jx.determinant()) >= 0.1;
+        const bool well_inside =
+            s.lambda.cwiseAbs().minCoeff() >= 0.3 && std::abs(s.Jx.determinant()) >= 0.1;
         FkResult warm, cold;
         bool cold_ok = true;
         try {
@@ -120,8 +120,8 @@ TEST(Kinematics, IkThenFkReturnsThePointOverTheWorkspace) {
   EXPECT_GT(inside, 1500);
   EXPECT_GT(rim, 0);
   EXPECT_GT(unreachable, 0);
-  RecordProperty("fk_grid", std::to_string(inside) + " inside, " + std::to_string(rim) +
-                                " rim, " + std::to_string(unreachable) + " unreachable, " +
+  RecordProperty("fk_grid", std::to_string(inside) + " inside, " + std::to_string(rim) + " rim, " +
+                                std::to_string(unreachable) + " unreachable, " +
                                 std::to_string(cold_refused) + " cold starts refused");
 }
 
@@ -200,14 +200,14 @@ TEST(Kinematics, JacobianMatchesFiniteDifferencesOfIk) {
     const Vec3 p = rs.position(g);
     KinematicState s;
     compute_kinematics(g, p, s);
-    const Mat3 J_fd = testing::jacobian([&](const Vec3& x) { return inverse_kinematics(g, x); },
-                                        p, 1e-6);
+    const Mat3 J_fd =
+        testing::jacobian([&](const Vec3& x) { return inverse_kinematics(g, x); }, p, 1e-6);
     worst = std::max(worst, rel_err(J_fd, s.J));
     EXPECT_LT(rel_err(s.J * s.J_inv, Mat3::Identity()), 1e-13);
   }
   // Central differences with h = 1e-6 m: truncation ~h^2 |q'''| ~ 1e-11, round-off ~1e-10.
   EXPECT_LT(worst, 1e-8) << "largest relative error of J";
-  RecordProperty("jacobian_fd_rel_err", std::to_string(worst));
+  RecordProperty("jacobian_fd_rel_err", testing::sci(worst));
 }
 
 TEST(Kinematics, JdotXdotMatchesSecondDifferenceOfIk) {
@@ -219,8 +219,8 @@ TEST(Kinematics, JdotXdotMatchesSecondDifferenceOfIk) {
     KinematicState s;
     compute_kinematics(g, p, s);
     // Along p(t) = p + t x_dot (x_ddot = 0): q_ddot = J_dot x_dot.
-    const Vec3 fd = central_diff2<Vec3>(
-        [&](double t) { return inverse_kinematics(g, p + t * xdot); }, 1e-3);
+    const Vec3 fd =
+        central_diff2<Vec3>([&](double t) { return inverse_kinematics(g, p + t * xdot); }, 1e-3);
     const Vec3 exact = jdot_times_xdot(g, s, xdot);
     worst = std::max(worst, rel_err(fd, exact));
   }

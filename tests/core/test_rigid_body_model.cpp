@@ -59,8 +59,8 @@ TEST(RigidBodyModel, KaneEqualsLagrangeByFiniteDifferences) {
     // M from the kinetic energy computed body by body: T(x_dot) is a quadratic form.
     const Mat3 M_fd = testing::jacobian(
         [&](const Vec3& v) {
-          return testing::gradient([&](const Vec3& u) { return kinetic_energy(g, rb, s, u); },
-                                   v, 1e-3);
+          return testing::gradient([&](const Vec3& u) { return kinetic_energy(g, rb, s, u); }, v,
+                                   1e-3);
         },
         xdot, 1e-3);
     worst_M = std::max(worst_M, rel_err(M_fd, d.M));
@@ -74,13 +74,12 @@ TEST(RigidBodyModel, KaneEqualsLagrangeByFiniteDifferences) {
       rigid_body_dynamics(g, rb, state_at(x), xdot, dd);
       return Mat3(dd.M);
     };
-    const Mat3 Mdot = testing::central_diff<Mat3>([&](double t) { return M_at(p + t * xdot); },
-                                                  1e-6);
+    const Mat3 Mdot =
+        testing::central_diff<Mat3>([&](double t) { return M_at(p + t * xdot); }, 1e-6);
     const Vec3 dTdx = testing::gradient(
         [&](const Vec3& x) { return kinetic_energy(g, rb, state_at(x), xdot); }, p, 1e-6);
-    const Vec3 gradV =
-        testing::gradient([&](const Vec3& x) { return potential_energy(g, rb, state_at(x)); }, p,
-                          1e-6);
+    const Vec3 gradV = testing::gradient(
+        [&](const Vec3& x) { return potential_energy(g, rb, state_at(x)); }, p, 1e-6);
     const Vec3 h_lagrange = Mdot * xdot - dTdx + gradV;
     worst_h = std::max(worst_h, rel_err(h_lagrange, d.h));
   }

@@ -130,8 +130,7 @@ TEST(SimplifiedModel, StaticForceAtHomeMatchesHandDerivation) {
   for (double w : {0.0, 0.5, 0.58, 1.0}) {
     const SimplifiedModel m = paper_model(w);
     const Vec3 f = simplified_inverse_dynamics(g, m, s, Vec3::Zero(), Vec3::Zero());
-    const double expected =
-        static_force_at_home(1.297 + (1 - w) * 0.906, 3.982 + 3 * w * 0.906);
+    const double expected = static_force_at_home(1.297 + (1 - w) * 0.906, 3.982 + 3 * w * 0.906);
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(f(i), expected, 1e-12);
   }
   // MODEL.md: -25.46 N at w = 0.58, -25.14 N at w = 1/2 (the paper's Fig. 4 starts near -25 N).

@@ -1,0 +1,41 @@
+// The pkmlab subcommands, as plain functions over option structs (CLI11 lives in main.cpp only).
+// Each returns the process exit code; errors are thrown as pkmlab::Error and reported by main.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace pkmlab {
+
+struct KinematicsOptions {
+  std::string config = "experiments/configs/paper.toml";
+  std::vector<double> point;   // x y z (m): inverse kinematics
+  std::vector<double> joints;  // d1 d2 d3 (m): forward kinematics
+  std::vector<double> guess;   // x y z (m): FK start (default: home)
+  bool trajectory = false;     // IK along Eq. 21
+  double rate_hz = 1000.0;
+  std::string out = "results/kinematics/trajectory.csv";
+};
+int run_kinematics(const KinematicsOptions& opt, const std::string& command_line);
+
+struct InverseDynamicsOptions {
+  std::string config = "experiments/configs/paper.toml";
+  std::optional<double> w;  // overrides model.mass_factor_w (default 0.58 from the config)
+  double rate_hz = 1000.0;
+  std::string out = "results/model_validation/forces.csv";
+};
+int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& command_line);
+
+}  // namespace pkmlab
+
+namespace pkmlab {
+
+struct ReportOptions {
+  std::string results = "results";
+  std::string out = "results/REPORT.md";
+};
+// Assembles REPORT.md from the result files present under `results` (each section from its run).
+int run_report(const ReportOptions& opt, const std::string& command_line);
+
+}  // namespace pkmlab

@@ -1,0 +1,108 @@
+// Result files: written atomically, CSV with round-trip doubles, run provenance (run.json).
+// Outputs are byte-reproducible: no wall-clock time, no locale, shortest round-trip doubles.
+#pragma once
+
+#include <cstdint>
+#include <initializer_list>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <ostream>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/errors.hpp"
+
+namespace pkmlab {
+
+// The git hash of the build (compile definition PKMLAB_GIT_HASH), "unknown" without one.
+const char* pkmlab_version();
+
+// A file written under `path + ".tmp.<pid>"` and renamed over `path` by commit(): `path` never
+// holds a half-written file. Without commit() (an exception, an early return) the destructor
+// removes the temporary file. Parent directories are created. Errors throw pkmlab::Error naming
+// the path and the OS reason.
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::string path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  std::ostream& stream();
+  // Flushes, checks every write, fsyncs, closes and renames over path. Once only.
+  void commit();
+
+  const std::string& path() const { return path_; }
+  const std::string& temp_path() const { return tmp_path_; }
+
+ private:
+  class Buffer;
+  std::string path_, tmp_path_;
+  std::unique_ptr<Buffer> buf_;
+  std::unique_ptr<std::ostream> out_;
+  bool committed_ = false;
+};
+
+void write_text_atomic(const std::string& path, std::string_view text);
+
+// The shortest decimal text that reads back (strtod) as exactly v; locale-independent.
+// Throws pkmlab::Error for a non-finite value.
+std::string format_double(double v);
+
+// CSV (RFC 4180 quoting for header names; "\n" line ends) over a stream. Doubles are written as
+// the shortest round-trip representation. A non-finite value throws pkmlab::Error naming the
+// column and the row, and nothing of that row is written; an empty cell is written only for an
+// explicit std::nullopt through the std::optional overload.
+class CsvWriter {
+ public:
+  explicit CsvWriter(std::ostream& out) : out_(out) {}
+
+  void header(const std::vector<std::string>& names);
+  void row(std::span<const double> values);
+  void row(std::initializer_list<double> values) { row(std::span<const double>(values)); }
+  void row(const std::vector<double>& values) { row(std::span<const double>(values)); }
+  void row(std::span<const std::optional<double>> values);
+  void row(const std::vector<std::optional<double>>& values) {
+    row(std::span<const std::optional<double>>(values));
+  }
+
+  std::size_t rows() const { return rows_; }  // data rows written (without the header)
+  std::size_t columns() const { return names_.size(); }
+
+ private:
+  std::string column_name(std::size_t i) const;
+  void check_width(std::size_t n) const;
+  void emit(const std::string& line);
+
+  std::ostream& out_;
+  std::vector<std::string> names_;
+  bool has_header_ = false;
+  std::size_t rows_ = 0;
+};
+
+// Provenance of a run, written beside its results.
+struct RunInfo {
+  std::string command;                // the command line (see command_line())
+  std::string config_file;            // as given on the command line; may be empty
+  std::string config_text;            // the configuration as read (reproduces the run)
+  std::optional<std::uint64_t> seed;  // random seed, for runs that draw random numbers
+};
+
+// argv joined with spaces, each argument shell-quoted where needed.
+std::string command_line(int argc, const char* const* argv);
+
+// Writes dir/run.json atomically:
+//   {"pkmlab_version": ..., "command": ..., "config": {"file": ..., "text": ...}, "seed": ...,
+//    <the members of extra>}
+// `extra` must be null or an object whose keys do not clash with those above.
+void write_run_info(const std::string& dir, const RunInfo& info,
+                    const nlohmann::json& extra = nlohmann::json::object());
+
+// JSON with indent 2 and a trailing newline, atomically. A non-finite number anywhere in `j`
+// (which nlohmann would write as null) throws pkmlab::Error naming its JSON pointer.
+void write_json_atomic(const std::string& path, const nlohmann::json& j);
+
+}  // namespace pkmlab

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# The main job: installs missing Debian packages, builds (preset "release"), and writes the whole
+# reproduction into results/, ending with results/REPORT.md. Incremental on a second run.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+experiments/setup/ensure-deps.sh
+cmake --preset release >/dev/null
+cmake --build --preset release
+pkmlab=build/release/experiments/pkmlab
+config=experiments/configs/paper.toml
+"$pkmlab" kinematics --config "$config" --trajectory --out results/kinematics/trajectory.csv
+"$pkmlab" inverse-dynamics --config "$config" --w 0.58 --out results/model_validation/forces.csv
+"$pkmlab" report --results results --out results/REPORT.md

@@ -1,0 +1,2 @@
+pkmlab_add_test(test_solvers SOURCES test_cvode_integrator.cpp LIBS pkm_solvers)
+pkmlab_add_test(test_energy SOURCES test_energy.cpp LIBS pkm_solvers)
