@@ -6,6 +6,12 @@ add_library(pkm_core STATIC
   trajectory.cpp
   simplified_model.cpp
   rigid_body_model.cpp
+  metrics.cpp
+  lyapunov.cpp
+  controllers/idc.cpp
+  controllers/ridc.cpp
+  controllers/pbrc.cpp
+  controllers/pd_gravity.cpp
 )
 target_include_directories(pkm_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pkm_core PUBLIC Eigen3::Eigen)

@@ -39,3 +39,29 @@ struct ReportOptions {
 int run_report(const ReportOptions& opt, const std::string& command_line);
 
 }  // namespace pkmlab
+
+namespace pkmlab {
+
+struct SimulateOptions {
+  std::string config = "experiments/configs/simulate_pbrc.toml";
+  std::string out_dir;               // default results/simulate/<config file stem>
+  std::optional<double> factor;      // overrides uncertainty.factor
+  std::optional<std::string> plant;  // overrides simulation.plant
+};
+// Exit 0 on success, 3 when the closed loop failed (its partial output is marked failed).
+int run_simulate(const SimulateOptions& opt, const std::string& command_line);
+
+struct Table2Options {
+  std::string config = "experiments/configs/table2.toml";
+  std::string out_dir = "results/table2";
+  std::optional<std::string> plant;
+};
+int run_table2(const Table2Options& opt, const std::string& command_line);
+
+struct PlotOptions {
+  std::string figure;  // fig9, fig11, fig12, fig14
+  std::string results = "results";
+};
+int run_plot(const PlotOptions& opt, const std::string& command_line);
+
+}  // namespace pkmlab

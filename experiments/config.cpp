@@ -364,6 +364,40 @@ std::string TomlTable::string(std::string_view key, std::optional<std::string_vi
   return s->get();
 }
 
+std::vector<double> TomlTable::number_list(std::string_view key,
+                                           std::optional<std::vector<double>> def) const {
+  const toml::node* n = find(key);
+  if (!n) {
+    if (!def) throw_missing(key);
+    return *def;
+  }
+  const auto* arr = n->as_array();
+  if (!arr) throw_type(key, *n, "an array of numbers");
+  if (arr->empty()) throw error(key, "must not be empty");
+  std::vector<double> out;
+  for (const toml::node& e : *arr) out.push_back(as_number(key, e));
+  return out;
+}
+
+std::vector<std::string> TomlTable::string_list(std::string_view key,
+                                                std::optional<std::vector<std::string>> def) const {
+  const toml::node* n = find(key);
+  if (!n) {
+    if (!def) throw_missing(key);
+    return *def;
+  }
+  const auto* arr = n->as_array();
+  if (!arr) throw_type(key, *n, "an array of strings");
+  if (arr->empty()) throw error(key, "must not be empty");
+  std::vector<std::string> out;
+  for (const toml::node& e : *arr) {
+    const auto* str = e.as_string();
+    if (!str) throw_type(key, e, "a string (in the array)");
+    out.push_back(str->get());
+  }
+  return out;
+}
+
 std::string TomlTable::choice(std::string_view key, std::initializer_list<std::string_view> allowed,
                               std::optional<std::string_view> def) const {
   std::string s = string(key, def);

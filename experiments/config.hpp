@@ -15,6 +15,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/errors.hpp"
 #include "core/machine.hpp"
@@ -95,6 +96,11 @@ class TomlTable {
   std::string choice(std::string_view key, std::initializer_list<std::string_view> allowed,
                      std::optional<std::string_view> def = std::nullopt) const;
   bool boolean(std::string_view key, std::optional<bool> def = std::nullopt) const;
+  // Arrays of numbers or strings (every element of the type asked for); an empty array is refused.
+  std::vector<double> number_list(std::string_view key,
+                                  std::optional<std::vector<double>> def = std::nullopt) const;
+  std::vector<std::string> string_list(
+      std::string_view key, std::optional<std::vector<std::string>> def = std::nullopt) const;
 
   // An optional subtable: absent gives an empty table (present() == false) on which every getter
   // returns its default. A key holding something other than a table is an error.

@@ -42,6 +42,35 @@ int main(int argc, char** argv) {
   id_cmd->add_option("--rate", id.rate_hz, "Samples per second")->capture_default_str();
   id_cmd->add_option("--out", id.out, "CSV output")->capture_default_str();
 
+  SimulateOptions simo;
+  double sim_factor = 0.8;
+  std::string sim_plant;
+  auto* sim_cmd = app.add_subcommand(
+      "simulate",
+      "One closed loop (plant + sensors + controller) from a TOML file: time series "
+      "(CSV) and Table-2 metrics (JSON)");
+  sim_cmd->add_option("--config", simo.config, "Experiment file (TOML)")->capture_default_str();
+  sim_cmd->add_option("--out", simo.out_dir, "Output directory (default results/simulate/<stem>)");
+  auto* sim_factor_opt = sim_cmd->add_option(
+      "--factor", sim_factor, "Controller's masses = true masses x factor (overrides the file)");
+  auto* sim_plant_opt =
+      sim_cmd->add_option("--plant", sim_plant, "rigid | simplified (overrides the file)");
+
+  Table2Options t2;
+  std::string t2_plant;
+  auto* t2_cmd =
+      app.add_subcommand("table2",
+                         "The paper's Table 2: IDC, RIDC(1), RIDC(2), PBRC and a PD baseline under "
+                         "parameter error, for each uncertainty factor");
+  t2_cmd->add_option("--config", t2.config, "Experiment file (TOML)")->capture_default_str();
+  t2_cmd->add_option("--out", t2.out_dir, "Output directory")->capture_default_str();
+  auto* t2_plant_opt = t2_cmd->add_option("--plant", t2_plant, "rigid | simplified");
+
+  PlotOptions plo;
+  auto* plot_cmd = app.add_subcommand("plot", "Render a figure of the paper from the results");
+  plot_cmd->add_option("--figure", plo.figure, "fig9 | fig11 | fig12 | fig14")->required();
+  plot_cmd->add_option("--results", plo.results, "Results directory")->capture_default_str();
+
   ReportOptions rep;
   auto* rep_cmd = app.add_subcommand("report", "Write REPORT.md from the result files present");
   rep_cmd->add_option("--results", rep.results, "Results directory")->capture_default_str();
@@ -56,6 +85,16 @@ int main(int argc, char** argv) {
       return run_inverse_dynamics(id, cmdline);
     }
     if (*rep_cmd) return run_report(rep, cmdline);
+    if (*sim_cmd) {
+      if (*sim_factor_opt) simo.factor = sim_factor;
+      if (*sim_plant_opt) simo.plant = sim_plant;
+      return run_simulate(simo, cmdline);
+    }
+    if (*t2_cmd) {
+      if (*t2_plant_opt) t2.plant = t2_plant;
+      return run_table2(t2, cmdline);
+    }
+    if (*plot_cmd) return run_plot(plo, cmdline);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pkmlab: error: %s\n", e.what());
     return 1;

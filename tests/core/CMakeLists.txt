@@ -1,1 +1,1 @@
-pkmlab_add_test(test_core SOURCES test_kinematics.cpp test_simplified_model.cpp test_rigid_body_model.cpp LIBS pkm_core)
+pkmlab_add_test(test_core SOURCES test_kinematics.cpp test_simplified_model.cpp test_rigid_body_model.cpp test_controllers.cpp test_metrics.cpp LIBS pkm_core)

@@ -1,0 +1,153 @@
+#include "core/controllers/ridc.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/errors.hpp"
+#include "core/lyapunov.hpp"
+
+namespace pkmlab {
+
+namespace {
+
+void require_nonnegative(const std::string& field, double v) {
+  if (!std::isfinite(v) || v < 0.0) throw ParameterError(field, v, "must be finite and >= 0");
+}
+
+double spectral_norm(const Mat3& X) { return Eigen::JacobiSVD<Mat3>(X).singularValues()(0); }
+
+}  // namespace
+
+RidcBounds RidcBounds::paper(int variant) {
+  if (variant == 1) return {1.24, 0.85, 0.23, 30.06};
+  if (variant == 2) return {1.24, 0.85, 1.38, 30.06};
+  throw ParameterError("ridc.variant", variant, "the paper's RIDC variants are 1 and 2");
+}
+
+void RidcBounds::validate(const std::string& prefix) const {
+  require_nonnegative(prefix + ".X_M", X_M);
+  require_nonnegative(prefix + ".alpha", alpha);
+  if (!(alpha < 1.0))
+    throw ParameterError(prefix + ".alpha", alpha,
+                         "must be < 1: rho = (...) / (1 - alpha) has no finite value, the robust "
+                         "design is impossible for this uncertainty");
+  require_nonnegative(prefix + ".M_M", M_M);
+  require_nonnegative(prefix + ".Phi", Phi);
+}
+
+void RidcParams::validate() const {
+  pd.validate("ridc.pd");
+  bounds.validate("ridc.bounds");
+  if (!std::isfinite(eps) || !(eps > 0.0))
+    throw ParameterError("ridc.eps", eps, "boundary layer width must be positive");
+  if (!std::isfinite(P_scale) || !(P_scale > 0.0))
+    throw ParameterError("ridc.P_scale", P_scale, "P = P_scale I must be positive definite");
+}
+
+RobustInverseDynamicsController::RobustInverseDynamicsController(const ControllerModel& cm,
+                                                                 const RidcParams& params)
+    : cm_(cm),
+      params_(params),
+      kp_(0),
+      kd_(0),
+      Q_(Mat6::Zero()),
+      BtQ_(),
+      K_norm_(0),
+      rho0_(0),
+      rho1_(0),
+      diag_() {
+  validate_controller_model(cm_, "ridc");
+  params_.validate();
+  kp_ = params_.pd.kp();
+  kd_ = params_.pd.kd();
+  // Eq. 40
+  const Mat3 I = Mat3::Identity();
+  Mat6 A = Mat6::Zero();
+  A.topRightCorner<3, 3>() = I;
+  A.bottomLeftCorner<3, 3>() = -kp_ * I;
+  A.bottomRightCorner<3, 3>() = -kd_ * I;
+  // Eq. 41
+  Q_ = solve_lyapunov(A, params_.P_scale * Mat6::Identity());
+  BtQ_ = Q_.bottomRows<3>();
+  // ||K||_2 = sqrt(lambda_max(K K^T)), K = [K_P I, K_D I].
+  Eigen::Matrix<double, 3, 6> K;
+  K << kp_ * I, kd_ * I;
+  const Mat3 KKt = K * K.transpose();
+  K_norm_ = std::sqrt(Eigen::SelfAdjointEigenSolver<Mat3>(KKt).eigenvalues().maxCoeff());
+  // Eq. 42: rho = rho0 + rho1 ||E||.
+  const RidcBounds& b = params_.bounds;
+  rho0_ = (b.alpha * b.X_M + b.M_M * b.Phi) / (1.0 - b.alpha);
+  rho1_ = b.alpha * K_norm_ / (1.0 - b.alpha);
+}
+
+double RobustInverseDynamicsController::rho(const Vec6& E) const {
+  return rho0_ + rho1_ * E.norm();
+}
+
+Vec3 RobustInverseDynamicsController::robust_term(const Vec6& E) const {  // Eq. 43
+  const Vec3 mu = BtQ_ * E;
+  const double n = mu.norm();
+  const double denom = n > params_.eps ? n : params_.eps;
+  return (rho(E) / denom) * mu;
+}
+
+Vec3 RobustInverseDynamicsController::joint_forces(const ControlInput& in) {
+  if (in.kin == nullptr) throw Error("ridc: ControlInput::kin is null");
+  Vec6 E;
+  E.head<3>() = in.desired.p - in.x;     // e
+  E.tail<3>() = in.desired.v - in.xdot;  // e_dot
+  const Vec3 mu = BtQ_ * E;
+  const double n = mu.norm();
+  const bool saturated = n > params_.eps;
+  const Vec3 r = (rho(E) / (saturated ? n : params_.eps)) * mu;
+  const Vec3 u = in.desired.a + kd_ * E.tail<3>() + kp_ * E.head<3>() + r;  // Eq. 38
+  TaskSpaceDynamics d;
+  task_space_dynamics(*cm_.geom, cm_.model, *in.kin, in.xdot, d);
+  const Vec3 f_x = d.M * u + d.C * in.xdot + d.G;  // Eq. 32
+  diag_.robust_term = r;
+  diag_.robust_norm_arg = n;
+  diag_.saturated = saturated;
+  return pkmlab::joint_forces(*in.kin, f_x);
+}
+
+RidcBounds compute_ridc_bounds(const Geometry& geom, const RigidBodyModel& plant_true,
+                               const ControllerModel& ctrl, const Trajectory& traj, double t0,
+                               double t1, int samples) {
+  plant_true.validate();
+  validate_controller_model(ctrl, "ridc");
+  if (samples < 2) throw ParameterError("ridc.bounds.samples", samples, "need at least 2");
+  if (!std::isfinite(t0) || !std::isfinite(t1) || !(t1 > t0))
+    throw ParameterError("ridc.bounds.t1", t1, "the time span [t0, t1] must be non-empty");
+  RidcBounds b{0.0, 0.0, 0.0, 0.0};
+  double t_alpha = t0;
+  KinematicState s, s_hat;
+  const bool same_geom = ctrl.geom == &geom;
+  for (int k = 0; k < samples; ++k) {
+    const double t = t0 + (t1 - t0) * static_cast<double>(k) / static_cast<double>(samples - 1);
+    const TrajectoryPoint pt = traj.sample(t);
+    compute_kinematics(geom, pt.p, s);
+    RigidBodyDynamics rb;
+    rigid_body_dynamics(geom, plant_true, s, pt.v, rb);
+    if (!same_geom) compute_kinematics(*ctrl.geom, pt.p, s_hat);
+    TaskSpaceDynamics hat;
+    task_space_dynamics(*ctrl.geom, ctrl.model, same_geom ? s : s_hat, pt.v, hat);
+    const Mat3 M_inv = rb.M.inverse();
+    const double alpha = spectral_norm(Mat3::Identity() - M_inv * hat.M);
+    b.X_M = std::max(b.X_M, pt.a.norm());
+    if (alpha > b.alpha) {
+      b.alpha = alpha;
+      t_alpha = t;
+    }
+    b.M_M = std::max(b.M_M, spectral_norm(M_inv));
+    b.Phi = std::max(b.Phi, (hat.C * pt.v + hat.G - rb.h).norm());
+  }
+  if (!(b.alpha < 1.0))
+    throw Error("compute_ridc_bounds: alpha = max ||I - M^-1 M^_x|| = " +
+                ParameterError::format_value(b.alpha) +
+                " >= 1 (at t = " + ParameterError::format_value(t_alpha) +
+                " s): the controller's model is too far from the plant, the robust design of "
+                "Eq. 42 is impossible for this uncertainty");
+  return b;
+}
+
+}  // namespace pkmlab

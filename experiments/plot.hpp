@@ -1,0 +1,63 @@
+// Figures through gnuplot (gnuplot-iostream, data sent inline): each figure is written as
+// out_base + ".png" (pngcairo) and out_base + ".pdf" (pdfcairo).
+//
+// Both files are rendered into temporary files beside the output and renamed over it only when
+// gnuplot reported no error (GPVAL_ERRNO == 0, printed at the end of the session) and both files
+// exist, are non-empty and start with the PNG / PDF signature: a failed plot leaves no figure
+// (nor half of one) behind. gnuplot's messages are collected in a temporary log and quoted in
+// the pkmlab::Error thrown on failure, which names the figure and, where there is one, the CSV.
+//
+// The gnuplot executable is the compile definition PKMLAB_GNUPLOT (a path string; "gnuplot"
+// from PATH without it), or FigureOptions::gnuplot.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace pkmlab {
+
+// The gnuplot used when FigureOptions::gnuplot is empty.
+const char* default_gnuplot_executable();
+
+struct FigureOptions {
+  std::string gnuplot;  // executable; empty = default_gnuplot_executable()
+  int width_px = 900;   // PNG size; the PDF gets the same aspect at 150 px per inch
+                        // (900x1000 px: 6 x 6.67 in, 9 pt text)
+  int height_px = 1000;
+};
+
+// The header of a closed-loop time-series CSV (SI units: s, m, m/s, N).
+const std::vector<std::string>& tracking_csv_header();
+
+// The paper's tracking figure (Figs. 9, 11, 12, 14): three stacked panels against time (s),
+//   position error e_x, e_y, e_z (mm); velocity error (mm/s); actuation forces f1, f2, f3 (N),
+// from a CSV with exactly tracking_csv_header(). `title` is printed literally (no markup).
+// Throws pkmlab::Error for a missing CSV, another header, a non-numeric, empty or non-finite
+// cell (naming file, line and column), fewer than 2 rows or a time column that does not
+// increase, and for a failed rendering (naming the figure and the CSV).
+void plot_tracking_figure(const std::string& csv_path, const std::string& out_base,
+                          const std::string& title, const FigureOptions& options = {});
+
+// A general line plot for later figures.
+struct Series {
+  std::string label;
+  std::vector<double> x, y;
+};
+
+struct LinesOptions {
+  FigureOptions figure{"", 900, 600};
+  bool enhanced_text = false;  // false: labels are literal; true: gnuplot markup (e_x, f_{1})
+  std::optional<std::pair<double, double>> xrange, yrange;  // default: autoscale
+  bool points = false;  // draw markers at the samples as well as lines
+};
+
+// One panel with one curve per series. Throws pkmlab::Error for no series, a series with no
+// samples, x and y of different sizes, a non-finite value (naming the series and the index), a
+// bad range, or a failed rendering (naming the figure).
+void plot_lines(const std::vector<Series>& series, const std::string& xlabel,
+                const std::string& ylabel, const std::string& title, const std::string& out_base,
+                const LinesOptions& options = {});
+
+}  // namespace pkmlab

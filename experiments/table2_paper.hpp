@@ -1,0 +1,29 @@
+// The paper's Table 2 (the reference our numbers are set beside) and its Markdown rendering.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+namespace pkmlab {
+
+struct PaperTable2Row {
+  const char* label;
+  double t_s, e_max_mm, e_tol_mm, edot_max_mm_s, edot_tol_mm_s;
+};
+
+// Li & Xu 2009, Table 2 (20 % parameter error, MATLAB/ADAMS co-simulation).
+inline constexpr PaperTable2Row kPaperTable2[] = {
+    {"IDC", 0.3, 4.8, 5.8, 5.6, 10.8},
+    {"RIDC(1)", 0.8, 4.5, 5.3, 3.6, 6.8},
+    {"RIDC(2)", 1.6, 3.9, 4.7, 3.2, 4.6},
+    {"PBRC", 0.1, 1.4, 1.5, 3.7, 7.4},
+};
+
+std::optional<PaperTable2Row> paper_row(const std::string& label);
+
+// One table per uncertainty factor: ours beside the paper's for each row of `runs` (the array of
+// outcome_json() objects written by `pkmlab table2`).
+std::string table2_markdown(const nlohmann::json& runs, const std::string& plant);
+
+}  // namespace pkmlab

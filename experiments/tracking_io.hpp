@@ -1,0 +1,22 @@
+// Result files of closed-loop runs: time series (CSV) and metrics (JSON).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "solvers/tracking.hpp"
+
+namespace pkmlab {
+
+// t, xd_x..z, x_x..z, e_x..z, edot_x..z, f1..f3 (SI units), atomically.
+void write_timeseries_csv(const std::string& path, const SimulationResult& r);
+
+// {"status": "ok" | "failed", "failure": {...} | null, "settled": bool, "t_s": s | null,
+//  "e_max_mm", "e_tol_mm", "edot_max_mm_s", "edot_tol_mm_s", "peak_force_N", "solver": {...}}.
+// No wall-clock time: the same inputs give the same bytes.
+nlohmann::json outcome_json(const TrackingOutcome& o);
+
+// Largest |f_i| over the run's samples (N).
+double peak_force(const SimulationResult& r);
+
+}  // namespace pkmlab

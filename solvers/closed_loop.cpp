@@ -1,0 +1,189 @@
+#include "solvers/closed_loop.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "core/errors.hpp"
+
+namespace pkmlab {
+
+struct ClosedLoopSimulator::Loop {
+  const Plant* plant = nullptr;
+  Controller* controller = nullptr;
+  const Trajectory* trajectory = nullptr;
+  JointSensor sensor;
+  bool continuous = true;
+  Vec3 f_hold = Vec3::Zero();
+  KinematicState s_true, s_meas;
+  double last_t = 0;
+  Vec6 last_y = Vec6::Zero();
+  long control_updates = 0;
+
+  Loop(const Geometry& g, const SensorOptions& so) : sensor(g, so) {}
+
+  // The controller's forces at the true state (x, x_dot): sensing, then control.
+  Vec3 control(double t, const Vec3& x, const Vec3& xdot) {
+    plant->kinematics(x, s_true);
+    ControlInput in;
+    in.t = t;
+    sensor.measure(s_true, xdot, in.x, in.xdot, s_meas);
+    in.kin = &s_meas;
+    in.desired = trajectory->sample(t);
+    ++control_updates;
+    return controller->joint_forces(in);
+  }
+};
+
+ClosedLoopSimulator::ClosedLoopSimulator() = default;
+ClosedLoopSimulator::~ClosedLoopSimulator() = default;
+
+void ClosedLoopSimulator::rhs(void* ctx, double t, const double* y, double* ydot) {
+  Loop& L = *static_cast<Loop*>(ctx);
+  L.last_t = t;
+  L.last_y = Eigen::Map<const Vec6>(y);
+  const Vec3 x(y[0], y[1], y[2]), xdot(y[3], y[4], y[5]);
+  Vec3 f;
+  if (L.continuous) {
+    f = L.control(t, x, xdot);
+  } else {
+    L.plant->kinematics(x, L.s_true);
+    f = L.f_hold;
+  }
+  const Vec3 xddot = L.plant->acceleration(L.s_true, xdot, f);
+  for (int k = 0; k < 3; ++k) {
+    ydot[k] = xdot(k);
+    ydot[3 + k] = xddot(k);
+  }
+}
+
+namespace {
+
+std::string state_str(double t, const Vec6& y) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "at t = %.9g s, x = [%.9g, %.9g, %.9g] m, x_dot = [%.9g, %.9g, %.9g] m/s", t, y(0),
+                y(1), y(2), y(3), y(4), y(5));
+  return buf;
+}
+
+bool same_options(const IntegratorOptions& a, const IntegratorOptions& b) {
+  return a.method == b.method && a.rtol == b.rtol && a.atol == b.atol &&
+         a.max_steps == b.max_steps && a.max_step == b.max_step &&
+         a.initial_step == b.initial_step && a.max_order == b.max_order;
+}
+
+}  // namespace
+
+SimulationResult ClosedLoopSimulator::run(const Plant& plant, Controller& controller,
+                                          const Trajectory& trajectory,
+                                          const SimulationOptions& opt) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  if (!(opt.t_end > opt.t_start) || !(opt.output_rate_hz > 0) ||
+      (opt.mode == ControlMode::Sampled && !(opt.control_rate_hz > 0)))
+    throw Error("simulation: need t_end > t_start and positive output and control rates");
+
+  Loop L(plant.geometry(), opt.sensor);
+  L.plant = &plant;
+  L.controller = &controller;
+  L.trajectory = &trajectory;
+  L.continuous = opt.mode == ControlMode::Continuous;
+
+  if (!has_integrator_ || !same_options(integrator_options_, opt.integrator)) {
+    integrator_ =
+        std::make_unique<CvodeIntegrator>(6, &ClosedLoopSimulator::rhs, &L, opt.integrator);
+    integrator_options_ = opt.integrator;
+    has_integrator_ = true;
+  } else {
+    integrator_->set_rhs(&ClosedLoopSimulator::rhs, &L);
+  }
+  CvodeIntegrator& cv = *integrator_;
+  const IntegratorStats stats0 = cv.stats();
+
+  SimulationResult res;
+  const TrajectoryPoint d0 = trajectory.sample(opt.t_start);
+  Vec6 y;
+  y << d0.p + opt.initial_position_offset, d0.v + opt.initial_velocity_offset;
+  L.last_t = opt.t_start;
+  L.last_y = y;
+  L.sensor.reset(y.head<3>());
+
+  // Output grid k / rate on [max(t_start, 0), t_end]; sample instants j / control_rate.
+  const double t_out0 = std::max(opt.t_start, 0.0);
+  const long k0 = static_cast<long>(std::ceil(t_out0 * opt.output_rate_hz - 1e-9));
+  const long k1 = static_cast<long>(std::floor(opt.t_end * opt.output_rate_hz + 1e-9));
+  res.samples.reserve(static_cast<std::size_t>(std::max(0L, k1 - k0 + 1)));
+  long j_next = 0;
+  double t_sample_next = INFINITY;
+  auto sample_time = [&](long j) { return static_cast<double>(j) / opt.control_rate_hz; };
+
+  double t = opt.t_start;
+  try {
+    cv.reset(t, y.data());
+    if (!L.continuous) {
+      L.f_hold = L.control(t, y.head<3>(), y.tail<3>());
+      j_next = static_cast<long>(std::floor(t * opt.control_rate_hz + 1e-9)) + 1;
+      t_sample_next = sample_time(j_next);
+      cv.set_stop_time(std::min(t_sample_next, opt.t_end));
+    }
+    for (long k = k0; k <= k1; ++k) {
+      const double t_out = static_cast<double>(k) / opt.output_rate_hz;
+      // Sampled mode: stop at every sample instant before t_out, update the held force there
+      // and restart the integrator (the right-hand side is discontinuous at a sample instant).
+      while (!L.continuous && t_sample_next <= t_out + 1e-12) {
+        if (t_sample_next > t) {
+          t = cv.advance(t_sample_next, y.data());
+        }
+        L.f_hold = L.control(t, y.head<3>(), y.tail<3>());
+        cv.reset(t, y.data());
+        ++j_next;
+        t_sample_next = sample_time(j_next);
+        cv.set_stop_time(std::min(t_sample_next, opt.t_end));
+      }
+      if (t_out > t) t = cv.advance(t_out, y.data());
+      Sample s;
+      s.t = t_out;
+      const TrajectoryPoint d = trajectory.sample(t_out);
+      s.xd = d.p;
+      s.x = y.head<3>();
+      s.e = d.p - s.x;
+      s.edot = d.v - y.tail<3>();
+      s.f = L.continuous ? L.control(t_out, s.x, y.tail<3>()) : L.f_hold;
+      if (!s.f.allFinite() || !y.allFinite())
+        throw Error("non-finite state or actuator force " + state_str(t_out, y));
+      res.samples.push_back(s);
+    }
+  } catch (const KinematicsError& e) {
+    res.ok = false;
+    res.failure_kind = KinematicsError::kind_name(e.kind());
+    res.failure_message = std::string(e.what()) + " (" + state_str(L.last_t, L.last_y) + ")";
+  } catch (const CvodeError& e) {
+    res.ok = false;
+    res.failure_kind = "cvode";
+    res.failure_message = std::string(e.what()) + " (" + state_str(L.last_t, L.last_y) + ")";
+  } catch (const Error& e) {
+    res.ok = false;
+    res.failure_kind = "error";
+    res.failure_message = std::string(e.what()) + " (" + state_str(L.last_t, L.last_y) + ")";
+  }
+  if (!res.ok) {
+    res.failure_t = L.last_t;
+    res.failure_state = L.last_y;
+  }
+  const IntegratorStats st = cv.stats();
+  res.stats.steps = st.steps - stats0.steps;
+  res.stats.rhs_evals = st.rhs_evals - stats0.rhs_evals;
+  res.stats.error_test_fails = st.error_test_fails - stats0.error_test_fails;
+  res.stats.nonlin_conv_fails = st.nonlin_conv_fails - stats0.nonlin_conv_fails;
+  res.stats.reinits = st.reinits - stats0.reinits;
+  res.stats.fk_iterations = L.sensor.fk_iterations();
+  res.stats.fk_calls = L.sensor.fk_calls();
+  res.stats.control_updates = L.control_updates;
+  res.stats.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  // The integrator keeps a pointer to this run's Loop: leave it pointing at nothing live.
+  cv.set_rhs(&ClosedLoopSimulator::rhs, nullptr);
+  return res;
+}
+
+}  // namespace pkmlab

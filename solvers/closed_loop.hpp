@@ -1,0 +1,77 @@
+// The closed-loop simulator: plant + sensor + controller integrated by CVODE. It knows none of
+// them by name (Plant, Controller and Trajectory are interfaces; the sensor is the joint path).
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/control.hpp"
+#include "core/plant.hpp"
+#include "core/sensor.hpp"
+#include "core/trajectory.hpp"
+#include "solvers/cvode_integrator.hpp"
+
+namespace pkmlab {
+
+enum class ControlMode {
+  Continuous,  // the controller is evaluated inside the right-hand side
+  Sampled,     // sampled-data control with zero-order hold at control_rate_hz
+};
+
+struct SimulationOptions {
+  double t_start = 0.0;  // the loop starts here on the desired state (< 0: forced response)
+  double t_end = 2.0;
+  double output_rate_hz = 1000.0;  // samples written on t = k / rate within [max(t_start,0), t_end]
+  ControlMode mode = ControlMode::Continuous;
+  double control_rate_hz = 1000.0;  // Sampled mode only
+  IntegratorOptions integrator{OdeMethod::Adams, 1e-8, 1e-10, 100000, 0.0, 0.0, 0};
+  SensorOptions sensor{};
+  Vec3 initial_position_offset = Vec3::Zero();  // x(t_start) = x_d(t_start) + offset
+  Vec3 initial_velocity_offset = Vec3::Zero();
+};
+
+struct Sample {
+  double t = 0;
+  Vec3 xd, x, e, edot, f;  // e = x_d - x and e_dot from the true state; f the actuator forces
+};
+
+struct SimulationStats {
+  long steps = 0, rhs_evals = 0, error_test_fails = 0, nonlin_conv_fails = 0;
+  long fk_iterations = 0, fk_calls = 0, control_updates = 0, reinits = 0;
+  double wall_time_s = 0;
+};
+
+struct SimulationResult {
+  bool ok = true;
+  // On failure: the kind ("cvode", "unreachable", "singular", "fk_not_converged", "error"),
+  // the message (with the time and the state), and where.
+  std::string failure_kind, failure_message;
+  double failure_t = 0;
+  Vec6 failure_state = Vec6::Zero();
+  std::vector<Sample> samples;  // up to the failure, if any
+  SimulationStats stats;
+};
+
+// One simulator per thread: it owns its CVODE integrator and reinitialises it between runs.
+class ClosedLoopSimulator {
+ public:
+  ClosedLoopSimulator();
+  ~ClosedLoopSimulator();
+  ClosedLoopSimulator(const ClosedLoopSimulator&) = delete;
+  ClosedLoopSimulator& operator=(const ClosedLoopSimulator&) = delete;
+
+  // Never throws for a numerical failure of the run: it is returned in the result.
+  SimulationResult run(const Plant& plant, Controller& controller, const Trajectory& trajectory,
+                       const SimulationOptions& options);
+
+ private:
+  struct Loop;
+  static void rhs(void* ctx, double t, const double* y, double* ydot);
+  std::unique_ptr<CvodeIntegrator> integrator_;
+  IntegratorOptions integrator_options_{};
+  bool has_integrator_ = false;
+};
+
+}  // namespace pkmlab
