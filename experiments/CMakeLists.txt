@@ -5,6 +5,7 @@ add_library(pkm_experiments STATIC
   cmd_kinematics.cpp
   cmd_inverse_dynamics.cpp
   cmd_report.cpp
+  report_table2.cpp
   cmd_simulate.cpp
   cmd_table2.cpp
   cmd_plot.cpp

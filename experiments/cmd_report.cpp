@@ -8,12 +8,21 @@
 
 #include "experiments/commands.hpp"
 #include "experiments/io.hpp"
+#include "experiments/report.hpp"
 
 namespace pkmlab {
 
-namespace {
-
 namespace fs = std::filesystem;
+
+namespace report {
+
+std::optional<std::string> read_text(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) return std::nullopt;
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
 
 std::optional<nlohmann::json> read_json(const fs::path& p) {
   std::ifstream in(p);
@@ -25,7 +34,7 @@ std::optional<nlohmann::json> read_json(const fs::path& p) {
   }
 }
 
-void section_model_validation(std::ostream& md, const fs::path& dir) {
+void model_validation(std::ostream& md, const fs::path& dir) {
   const auto run = read_json(dir / "model_validation" / "run.json");
   if (!run) return;
   const auto& r = *run;
@@ -56,7 +65,7 @@ void section_model_validation(std::ostream& md, const fs::path& dir) {
         "3).\n\n";
 }
 
-}  // namespace
+}  // namespace report
 
 int run_report(const ReportOptions& opt, const std::string& command_line) {
   const fs::path dir(opt.results);
@@ -77,7 +86,9 @@ int run_report(const ReportOptions& opt, const std::string& command_line) {
         "`model.ml_reading`.\n"
         "- Prototype legs: uniform rods (centre of mass at mid-length, inertia m_l l^2 / 12): "
         "options `prototype.leg_com_fraction`, `prototype.leg_inertia`.\n\n";
-  section_model_validation(md, dir);
+  // The sections, in the order of the paper. A new experiment: one function and one line here.
+  report::model_validation(md, dir);
+  report::table2(md, dir);
   write_text_atomic(opt.out, md.str());
   fmt::print("wrote {}\n", opt.out);
   return 0;

@@ -10,4 +10,6 @@ pkmlab=build/release/experiments/pkmlab
 config=experiments/configs/paper.toml
 "$pkmlab" kinematics --config "$config" --trajectory --out results/kinematics/trajectory.csv
 "$pkmlab" inverse-dynamics --config "$config" --w 0.58 --out results/model_validation/forces.csv
+"$pkmlab" table2 --config experiments/configs/table2.toml --out results/table2
+make -f Makefile.plots PKMLAB="$pkmlab" RESULTS=results figures
 "$pkmlab" report --results results --out results/REPORT.md
