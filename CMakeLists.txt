@@ -23,6 +23,8 @@ find_package(CLI11 2.1 REQUIRED)
 find_package(tomlplusplus 3.3 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(fmt 9 REQUIRED)
+find_package(Simbody 3.7 REQUIRED)  # target SimTKsimbody; used by solvers/simbody only
+find_package(benchmark 1.7 REQUIRED)
 find_program(GNUPLOT_EXECUTABLE gnuplot REQUIRED)
 find_path(GNUPLOT_IOSTREAM_INCLUDE_DIR gnuplot-iostream.h REQUIRED)
 

@@ -101,6 +101,8 @@ FkResult forward_kinematics(const Geometry& geom, const Vec3& q, const Vec3& gue
                             const FkOptions& options) {
   const double l = geom.l();
   Vec3 p = guess;
+  // |det DF| at home is of order (2 l)^3; below 1e-14 of that the legs' directions degenerate.
+  const double det_floor = 1e-14 * 8.0 * l * l * l;
   Vec3 C[3];
   for (int i = 0; i < 3; ++i) C[i] = geom.A(i) + q(i) * geom.d0(i);
   for (int it = 1; it <= options.max_iter; ++it) {
@@ -111,15 +113,18 @@ FkResult forward_kinematics(const Geometry& geom, const Vec3& q, const Vec3& gue
       F(i) = rel.squaredNorm() - l * l;
       DF.row(i) = 2.0 * (geom.P(i) * rel).transpose();
     }
-    Eigen::PartialPivLU<Mat3> lu(DF);
-    const double det = DF.determinant();
-    if (!std::isfinite(det) || std::abs(det) < 1e-14 * std::pow(2.0 * l, 3)) {
+    // 3 x 3: the closed-form inverse (cofactors) also gives the determinant.
+    double det = 0;
+    bool invertible = false;
+    Mat3 DF_inv;
+    DF.computeInverseAndDetWithCheck(DF_inv, det, invertible, 0.0);
+    if (!invertible || !std::isfinite(det) || std::abs(det) < det_floor) {
       throw KinematicsError(KinematicsError::Kind::Singular,
                             "forward kinematics: singular Newton Jacobian at iteration " +
                                 std::to_string(it) + ", p = " + vec_str(p) +
                                 " m, q = " + vec_str(q) + " m");
     }
-    const Vec3 dp = lu.solve(-F);
+    const Vec3 dp = -(DF_inv * F);
     p += dp;
     if (!p.allFinite()) break;
     if (dp.norm() <= options.tol || (dp.norm() <= 1e3 * options.tol && F.norm() <= 1e-15)) {

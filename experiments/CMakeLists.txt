@@ -23,6 +23,6 @@ set_source_files_properties(plot.cpp PROPERTIES COMPILE_DEFINITIONS
 set_source_files_properties(io.cpp PROPERTIES COMPILE_DEFINITIONS PKMLAB_GIT_HASH="${PKMLAB_GIT_HASH}")
 pkmlab_warnings(pkm_experiments)
 
-add_executable(pkmlab main.cpp)
-target_link_libraries(pkmlab PRIVATE pkm_experiments CLI11::CLI11)
+add_executable(pkmlab main.cpp bench_closed_loop.cpp)
+target_link_libraries(pkmlab PRIVATE pkm_experiments CLI11::CLI11 benchmark::benchmark)
 pkmlab_warnings(pkmlab)

@@ -71,6 +71,11 @@ int main(int argc, char** argv) {
   plot_cmd->add_option("--figure", plo.figure, "fig9 | fig11 | fig12 | fig14")->required();
   plot_cmd->add_option("--results", plo.results, "Results directory")->capture_default_str();
 
+  auto* bench_cmd = app.add_subcommand(
+      "bench",
+      "Benchmarks of the closed loop (Google Benchmark); --benchmark_* flags pass through");
+  bench_cmd->allow_extras();
+
   ReportOptions rep;
   auto* rep_cmd = app.add_subcommand("report", "Write REPORT.md from the result files present");
   rep_cmd->add_option("--results", rep.results, "Results directory")->capture_default_str();
@@ -85,6 +90,7 @@ int main(int argc, char** argv) {
       return run_inverse_dynamics(id, cmdline);
     }
     if (*rep_cmd) return run_report(rep, cmdline);
+    if (*bench_cmd) return run_bench(bench_cmd->remaining());
     if (*sim_cmd) {
       if (*sim_factor_opt) simo.factor = sim_factor;
       if (*sim_plant_opt) simo.plant = sim_plant;

@@ -78,6 +78,14 @@ bool same_options(const IntegratorOptions& a, const IntegratorOptions& b) {
 SimulationResult ClosedLoopSimulator::run(const Plant& plant, Controller& controller,
                                           const Trajectory& trajectory,
                                           const SimulationOptions& opt) {
+  SimulationResult res;
+  run(plant, controller, trajectory, opt, res);
+  return res;
+}
+
+void ClosedLoopSimulator::run(const Plant& plant, Controller& controller,
+                              const Trajectory& trajectory, const SimulationOptions& opt,
+                              SimulationResult& res) {
   const auto wall0 = std::chrono::steady_clock::now();
   if (!(opt.t_end > opt.t_start) || !(opt.output_rate_hz > 0) ||
       (opt.mode == ControlMode::Sampled && !(opt.control_rate_hz > 0)))
@@ -100,7 +108,10 @@ SimulationResult ClosedLoopSimulator::run(const Plant& plant, Controller& contro
   CvodeIntegrator& cv = *integrator_;
   const IntegratorStats stats0 = cv.stats();
 
-  SimulationResult res;
+  std::vector<Sample> buffer = std::move(res.samples);
+  buffer.clear();
+  res = SimulationResult{};
+  res.samples = std::move(buffer);
   const TrajectoryPoint d0 = trajectory.sample(opt.t_start);
   Vec6 y;
   y << d0.p + opt.initial_position_offset, d0.v + opt.initial_velocity_offset;
@@ -126,21 +137,53 @@ SimulationResult ClosedLoopSimulator::run(const Plant& plant, Controller& contro
       t_sample_next = sample_time(j_next);
       cv.set_stop_time(std::min(t_sample_next, opt.t_end));
     }
+    // Continuous mode: CVODE takes its own steps (one-step mode) and the outputs are read from
+    // its interpolant within each step, with no restart and no CVode call per output.
+    double t_reached = t;
+    Vec6 y_step = y;
+    // Hermite mode: the current step [t_a, t_b] with states and derivatives at both ends.
+    const bool hermite = opt.interpolation == SimulationOptions::Interpolation::Hermite;
+    double t_a = t;
+    Vec6 y_a = y, yd_a = Vec6::Zero(), y_b = y, yd_b = Vec6::Zero();
+    if (hermite && L.continuous) cv.derivative_output(t, yd_a.data());
+    yd_b = yd_a;
     for (long k = k0; k <= k1; ++k) {
       const double t_out = static_cast<double>(k) / opt.output_rate_hz;
-      // Sampled mode: stop at every sample instant before t_out, update the held force there
-      // and restart the integrator (the right-hand side is discontinuous at a sample instant).
-      while (!L.continuous && t_sample_next <= t_out + 1e-12) {
-        if (t_sample_next > t) {
-          t = cv.advance(t_sample_next, y.data());
+      if (L.continuous) {
+        if (hermite) {
+          while (t_reached < t_out) {
+            t_a = t_reached;
+            y_a = y_b;
+            yd_a = yd_b;
+            t_reached = cv.step(opt.t_end, y_b.data());
+            cv.derivative_output(t_reached, yd_b.data());
+          }
+          const double h = t_reached - t_a;
+          if (h > 0) {
+            const double s1 = (t_out - t_a) / h, s2 = s1 * s1, s3 = s2 * s1;
+            y = (2 * s3 - 3 * s2 + 1) * y_a + (s3 - 2 * s2 + s1) * h * yd_a +
+                (-2 * s3 + 3 * s2) * y_b + (s3 - s2) * h * yd_b;
+          } else {
+            y = y_b;
+          }
+        } else {
+          while (t_reached < t_out) t_reached = cv.step(opt.t_end, y_step.data());
+          cv.dense_output(t_out, y.data());
         }
-        L.f_hold = L.control(t, y.head<3>(), y.tail<3>());
-        cv.reset(t, y.data());
-        ++j_next;
-        t_sample_next = sample_time(j_next);
-        cv.set_stop_time(std::min(t_sample_next, opt.t_end));
+        t = t_out;
+      } else {
+        // Sampled mode: stop at every sample instant before t_out, update the held force there
+        // and restart the integrator (the right-hand side is discontinuous at a sample instant).
+        while (t_sample_next <= t_out + 1e-12) {
+          if (t_sample_next > t) t = cv.advance(t_sample_next, y.data());
+          L.f_hold = L.control(t, y.head<3>(), y.tail<3>());
+          cv.reset(t, y.data());
+          ++j_next;
+          t_sample_next = sample_time(j_next);
+          cv.set_stop_time(std::min(t_sample_next, opt.t_end));
+        }
+        if (t_out > t) t = cv.advance(t_out, y.data());
       }
-      if (t_out > t) t = cv.advance(t_out, y.data());
       Sample s;
       s.t = t_out;
       const TrajectoryPoint d = trajectory.sample(t_out);
@@ -148,7 +191,13 @@ SimulationResult ClosedLoopSimulator::run(const Plant& plant, Controller& contro
       s.x = y.head<3>();
       s.e = d.p - s.x;
       s.edot = d.v - y.tail<3>();
-      s.f = L.continuous ? L.control(t_out, s.x, y.tail<3>()) : L.f_hold;
+      if (!L.continuous) {
+        s.f = L.f_hold;
+      } else if (opt.record_forces) {
+        s.f = L.control(t_out, s.x, y.tail<3>());
+      } else {
+        s.f.setZero();
+      }
       if (!s.f.allFinite() || !y.allFinite())
         throw Error("non-finite state or actuator force " + state_str(t_out, y));
       res.samples.push_back(s);
@@ -183,7 +232,6 @@ SimulationResult ClosedLoopSimulator::run(const Plant& plant, Controller& contro
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   // The integrator keeps a pointer to this run's Loop: leave it pointing at nothing live.
   cv.set_rhs(&ClosedLoopSimulator::rhs, nullptr);
-  return res;
 }
 
 }  // namespace pkmlab

@@ -30,6 +30,15 @@ struct SimulationOptions {
   SensorOptions sensor{};
   Vec3 initial_position_offset = Vec3::Zero();  // x(t_start) = x_d(t_start) + offset
   Vec3 initial_velocity_offset = Vec3::Zero();
+  // Record the actuator forces at the output times (one controller evaluation per sample).
+  // Off: Sample::f is left zero, and only the errors are recorded (metric-only studies).
+  bool record_forces = true;
+  // How outputs are read between CVODE's steps (continuous mode): CVODE's own interpolant
+  // (CVodeGetDky, the integrator's order), or a cubic Hermite on each step from the state and
+  // its derivative at the step's ends (4th order; cheaper: one derivative read per step instead
+  // of one interpolation per output). The tests bound the difference.
+  enum class Interpolation { Cvode, Hermite };
+  Interpolation interpolation = Interpolation::Cvode;
 };
 
 struct Sample {
@@ -65,6 +74,9 @@ class ClosedLoopSimulator {
   // Never throws for a numerical failure of the run: it is returned in the result.
   SimulationResult run(const Plant& plant, Controller& controller, const Trajectory& trajectory,
                        const SimulationOptions& options);
+  // The same into `out`, reusing its sample buffer (no allocation when runs repeat).
+  void run(const Plant& plant, Controller& controller, const Trajectory& trajectory,
+           const SimulationOptions& options, SimulationResult& out);
 
  private:
   struct Loop;

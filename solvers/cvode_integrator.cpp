@@ -302,6 +302,11 @@ CvodeIntegrator::CvodeIntegrator(int n, RhsFn rhs, void* ctx, const IntegratorOp
     throw CvodeError("CvodeIntegrator: N_VNew_Serial failed (n = " + std::to_string(n) + ")",
                      CV_MEM_FAIL, kNaN);
   }
+  // Fused vector operations: CVODE's interpolation and prediction call N_VLinearCombination,
+  // which without them falls back to one N_VLinearSum per term (measured: a third of a
+  // closed-loop run's instructions went there for this 6-state problem).
+  if (N_VEnableFusedOps_Serial(m.y, SUNTRUE) != 0 || N_VEnableFusedOps_Serial(m.dky, SUNTRUE) != 0)
+    throw CvodeError("CvodeIntegrator: N_VEnableFusedOps_Serial failed", CV_MEM_FAIL, kNaN);
   N_VConst(0.0, m.y);
   m.mem = CVodeCreate(opt.method == OdeMethod::Bdf ? CV_BDF : CV_ADAMS, m.sunctx);
   if (m.mem == nullptr) throw CvodeError("CvodeIntegrator: CVodeCreate failed", CV_MEM_FAIL, kNaN);
@@ -435,6 +440,21 @@ void CvodeIntegrator::dense_output(double t, double* y) const {
                      flag, m.t);
   }
   std::copy_n(N_VGetArrayPointer(m.dky), m.n, y);
+}
+
+void CvodeIntegrator::derivative_output(double t, double* ydot) const {
+  Impl& m = impl("derivative_output");
+  m.last_error[0] = '\0';
+  if (ydot == nullptr) m.invalid("derivative_output: ydot is null");
+  if (!m.configured) m.invalid("derivative_output called before reset()");
+  const int flag = CVodeGetDky(m.mem, t, 1, m.dky);
+  if (flag != CV_SUCCESS) {
+    throw CvodeError("CvodeIntegrator::derivative_output at t = " + num(t) +
+                         " failed: " + flag_name(flag, false) + " (flag " + std::to_string(flag) +
+                         "), current t = " + num(m.t) + m.cvode_said(),
+                     flag, m.t);
+  }
+  std::copy_n(N_VGetArrayPointer(m.dky), m.n, ydot);
 }
 
 IntegratorStats CvodeIntegrator::stats() const {

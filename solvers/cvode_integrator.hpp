@@ -108,6 +108,8 @@ class CvodeIntegrator {
   // State at t within the last internal step (CVodeGetDky, k = 0); throws CvodeError (CV_BAD_T)
   // outside it. Does not change the integrator's state.
   void dense_output(double t, double* y) const;
+  // dy/dt from CVODE's interpolant (CVodeGetDky, k = 1) at t within the last step.
+  void derivative_output(double t, double* ydot) const;
 
   IntegratorStats stats() const;  // accumulated over all resets + the current run
   int size() const;
