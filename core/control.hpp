@@ -4,6 +4,8 @@
 
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/kinematics.hpp"
 #include "core/machine.hpp"
@@ -37,6 +39,8 @@ class Controller {
   virtual Vec3 joint_forces(const ControlInput& in) = 0;
   virtual std::string name() const = 0;
   virtual ControlDiagnostics diagnostics() const { return {}; }
+  // The effective design parameters (name, value in SI units), for result files; not hot.
+  virtual std::vector<std::pair<std::string, double>> parameters() const { return {}; }
 };
 
 // The controller's own (nominal, perturbed) model: geometry plus a SimplifiedModel.

@@ -15,8 +15,9 @@ int run_simulate(const SimulateOptions& opt, const std::string& command_line) {
   const TomlTable root = TomlTable::load(opt.config);
   SimulationConfig cfg = read_simulation_config(root);
   if (opt.plant) {
-    if (*opt.plant != "rigid" && *opt.plant != "simplified")
-      throw Error(fmt::format("--plant {}: must be \"rigid\" or \"simplified\"", *opt.plant));
+    if (*opt.plant != "rigid" && *opt.plant != "simplified" && *opt.plant != "simbody")
+      throw Error(fmt::format("--plant {}: must be \"rigid\", \"simplified\" or \"simbody\"",
+                              *opt.plant));
     cfg.plant = *opt.plant;
   }
   const TomlTable unc = root.sub("uncertainty");
@@ -55,6 +56,7 @@ int run_simulate(const SimulateOptions& opt, const std::string& command_line) {
   j["controller"] = controller->name();
   j["uncertainty_factor"] = factor;
   j["plant"] = plant->name();
+  for (const auto& [name, value] : controller->parameters()) j["parameters"][name] = value;
   write_json_atomic((fs::path(out_dir) / "metrics.json").string(), j);
   RunInfo info{command_line, opt.config, std::string(root.source_text()), std::nullopt};
   write_run_info(out_dir, info, {{"uncertainty_factor", factor}, {"plant", plant->name()}});

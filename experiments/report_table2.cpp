@@ -80,6 +80,12 @@ void table2(std::ostream& md, const fs::path& results) {
   const nlohmann::json* r1 = find_run(*runs, "RIDC(1)", 0.8);
   const nlohmann::json* r2 = find_run(*runs, "RIDC(2)", 0.8);
   const nlohmann::json* pb = find_run(*runs, "PBRC", 0.8);
+  const nlohmann::json* rb = find_run(*runs, "RIDC(bounds)", 0.8);
+  const nlohmann::json* pd = find_run(*runs, "PD+G", 0.8);
+  auto param = [](const nlohmann::json* r, const char* k) -> std::optional<double> {
+    if (!r || !r->contains("parameters") || !r->at("parameters").contains(k)) return std::nullopt;
+    return r->at("parameters").at(k).get<double>();
+  };
   md << "### Where and why our numbers differ from the paper's\n\n";
   if (idc)
     md << fmt::format(
@@ -96,21 +102,31 @@ void table2(std::ostream& md, const fs::path& results) {
         "{:.2f} mm (paper 3.9), RIDC(2) t_s {} (paper 1.6 s). In the boundary layer the robust "
         "term r = rho mu / eps acts as a large extra gain on mu = B^T Q E, which for P = 10 I "
         "weighs e_dot about ten times more than e: a strong extra damping that leaves a slow "
-        "mode, so the larger M_M of RIDC(2) settles slowly. The paper's constants are far from "
-        "the bounds our prototype implies along the trajectory (alpha is about 0.2 for a 20 % "
-        "mass error, against the paper's 0.85; option `bounds = \"computed\"`).\n",
+        "mode, so the larger M_M of RIDC(2) settles slowly.\n",
         val(*r1, "e_max_mm"), val(*r2, "e_max_mm"),
         r2->at("t_s").is_null() ? "not settled within 2 s"
                                 : fmt::format("{:.2f} s", val(*r2, "t_s")));
-  if (pb)
+  if (rb && param(rb, "alpha") && param(r1, "alpha"))
+    md << fmt::format(
+        "- **RIDC(bounds)**, not in the paper: the bounds of Eq. 42 computed along Eq. 21 for our "
+        "prototype and this model error are X_M = {:.3f} m/s^2, alpha = {:.3f}, M_M = {:.3f} "
+        "1/kg, Phi = {:.2f} N, against the paper's {:.2f}, {:.2f}, {:.2f}, {:.2f}: a far less "
+        "conservative design, with e_max {:.2f} mm and t_s {}.\n",
+        *param(rb, "X_M"), *param(rb, "alpha"), *param(rb, "M_M"), *param(rb, "Phi"),
+        *param(r1, "X_M"), *param(r1, "alpha"), *param(r1, "M_M"), *param(r1, "Phi"),
+        val(*rb, "e_max_mm"),
+        rb->at("t_s").is_null() ? "not settled" : fmt::format("{:.3f} s", val(*rb, "t_s")));
+  if (pb && param(pb, "K") && param(pb, "Lambda") && param(pd, "kp"))
     md << fmt::format(
         "- **PBRC** e_max {:.3f} mm against the paper's 1.4 mm: an order of magnitude below, as "
-        "MODEL.md anticipates. With K = 150 and Lambda = 200 the position stiffness "
-        "Lambda K = 30 000 N/m is about ten times IDC's M^_x K_P, so the same 20 % gravity "
-        "error leaves a tenth of the offset. The paper's ADAMS plant, its leg shapes, its "
-        "co-simulation interface (sampling, delays) and which of 150 and 200 is K are unknown; "
-        "we do not tune to its numbers.\n",
-        val(*pb, "e_max_mm"));
+        "MODEL.md anticipates. With K = {} and Lambda = {} its position stiffness Lambda K = "
+        "{:.0f} N/m is {:.1f} times the K_P M^_x = {:.0f} N/m of IDC at home (the PD+G row's "
+        "gain), so the same 20 % gravity error leaves that much less offset. The paper's ADAMS "
+        "plant, its leg shapes, its co-simulation interface (sampling, delays) and which of 150 "
+        "and 200 is K are unknown; we do not tune to its numbers.\n",
+        val(*pb, "e_max_mm"), *param(pb, "K"), *param(pb, "Lambda"),
+        *param(pb, "K") * *param(pb, "Lambda"),
+        *param(pb, "K") * *param(pb, "Lambda") / *param(pd, "kp"), *param(pd, "kp"));
   md << "- **Direction of the error.** The paper does not say whether its nominal masses are 20 % "
         "low or high; both are reported above (the distance line says which is closer).\n"
         "- **Plant.** Our prototype's legs are uniform rods; the paper's ADAMS legs are not "

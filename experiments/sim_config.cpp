@@ -28,6 +28,7 @@ SimulationConfig read_simulation_config(const TomlTable& root) {
   o.integrator.atol = s.number_in("atol", 1e-16, 1e-2, 1e-10);
   o.integrator.max_steps = static_cast<long>(s.integer_in("max_steps", 1, 100000000, 100000));
   o.integrator.max_step = s.non_negative("max_step", 0.0);
+  o.max_steps_per_second = s.positive("max_steps_per_second", 20000.0);
   o.sensor.exact_state = s.choice("sensor", {"joints", "exact"}, "joints") == "exact";
   o.sensor.fk.tol = s.number_in("fk_tol", 1e-16, 1e-6, 1e-14);
   o.sensor.fk.max_iter = static_cast<int>(s.integer_in("fk_max_iter", 1, 1000, 50));

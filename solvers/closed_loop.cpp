@@ -27,7 +27,7 @@ struct ClosedLoopSimulator::Loop {
     plant->kinematics(x, s_true);
     ControlInput in;
     in.t = t;
-    sensor.measure(s_true, xdot, in.x, in.xdot, s_meas);
+    sensor.measure(t, s_true, xdot, in.x, in.xdot, s_meas);
     in.kin = &s_meas;
     in.desired = trajectory->sample(t);
     ++control_updates;
@@ -129,6 +129,14 @@ void ClosedLoopSimulator::run(const Plant& plant, Controller& controller,
   auto sample_time = [&](long j) { return static_cast<double>(j) / opt.control_rate_hz; };
 
   double t = opt.t_start;
+  const double step_budget = opt.max_steps_per_second * (opt.t_end - opt.t_start);
+  auto check_budget = [&] {
+    if (static_cast<double>(cv.stats().steps - stats0.steps) > step_budget)
+      throw CvodeError("too much work: more than " + std::to_string(static_cast<long>(step_budget)) +
+                           " CVODE steps (simulation.max_steps_per_second = " +
+                           std::to_string(opt.max_steps_per_second) + "); the loop is too stiff",
+                       -1, L.last_t);
+  };
   try {
     cv.reset(t, y.data());
     if (!L.continuous) {
@@ -152,6 +160,7 @@ void ClosedLoopSimulator::run(const Plant& plant, Controller& controller,
       if (L.continuous) {
         if (hermite) {
           while (t_reached < t_out) {
+            check_budget();
             t_a = t_reached;
             y_a = y_b;
             yd_a = yd_b;
@@ -167,7 +176,10 @@ void ClosedLoopSimulator::run(const Plant& plant, Controller& controller,
             y = y_b;
           }
         } else {
-          while (t_reached < t_out) t_reached = cv.step(opt.t_end, y_step.data());
+          while (t_reached < t_out) {
+            check_budget();
+            t_reached = cv.step(opt.t_end, y_step.data());
+          }
           cv.dense_output(t_out, y.data());
         }
         t = t_out;

@@ -33,6 +33,10 @@ struct SimulationOptions {
   // Record the actuator forces at the output times (one controller evaluation per sample).
   // Off: Sample::f is left zero, and only the errors are recorded (metric-only studies).
   bool record_forces = true;
+  // Work budget: at most this many CVODE steps per simulated second (a normal run of Eq. 21
+  // takes 100-500). A loop so stiff that it exceeds it fails as "cvode" (too much work) instead
+  // of running for minutes.
+  double max_steps_per_second = 20000.0;
   // How outputs are read between CVODE's steps (continuous mode): CVODE's own interpolant
   // (CVodeGetDky, the integrator's order), or a cubic Hermite on each step from the state and
   // its derivative at the step's ends (4th order; cheaper: one derivative read per step instead

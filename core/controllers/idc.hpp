@@ -35,6 +35,10 @@ class InverseDynamicsController final : public Controller {
   Vec3 joint_forces(const ControlInput& in) override;
   std::string name() const override { return "idc"; }
   ControlDiagnostics diagnostics() const override { return {}; }  // no robust term
+  std::vector<std::pair<std::string, double>> parameters() const override {
+    return {{"omega_n", gains_.omega_n}, {"zeta", gains_.zeta}, {"K_P", gains_.kp()},
+            {"K_D", gains_.kd()}};
+  }
 
   const IdcGains& gains() const { return gains_; }
 

@@ -35,6 +35,9 @@ class PassivityBasedRobustController final : public Controller {
   std::string name() const override { return "pbrc"; }
   // robust_term = dtheta, robust_norm_arg = ||xi||, saturated = (||xi|| > eps).
   ControlDiagnostics diagnostics() const override { return diag_; }
+  std::vector<std::pair<std::string, double>> parameters() const override {
+    return {{"K", params_.K}, {"Lambda", params_.Lambda}, {"d", params_.d}, {"eps", params_.eps}};
+  }
 
   const PbrcParams& params() const { return params_; }
   const Vec3& theta0() const { return theta0_; }

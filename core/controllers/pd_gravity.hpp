@@ -33,6 +33,9 @@ class PdGravityController final : public Controller {
   Vec3 joint_forces(const ControlInput& in) override;
   std::string name() const override { return "pd_gravity"; }
   ControlDiagnostics diagnostics() const override { return {}; }  // no robust term
+  std::vector<std::pair<std::string, double>> parameters() const override {
+    return {{"kp", gains_.kp}, {"kd", gains_.kd}};
+  }
 
   const PdGravityGains& gains() const { return gains_; }
 

@@ -51,6 +51,12 @@ class RobustInverseDynamicsController final : public Controller {
   std::string name() const override { return "ridc"; }
   // robust_term = r, robust_norm_arg = ||mu||, saturated = (||mu|| > eps).
   ControlDiagnostics diagnostics() const override { return diag_; }
+  std::vector<std::pair<std::string, double>> parameters() const override {
+    const RidcBounds& b = params_.bounds;
+    return {{"omega_n", params_.pd.omega_n}, {"zeta", params_.pd.zeta}, {"X_M", b.X_M},
+            {"alpha", b.alpha}, {"M_M", b.M_M}, {"Phi", b.Phi}, {"eps", params_.eps},
+            {"P_scale", params_.P_scale}};
+  }
 
   const RidcParams& params() const { return params_; }
   const Mat6& Q() const { return Q_; }

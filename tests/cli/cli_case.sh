@@ -71,6 +71,34 @@ case "$case_name" in
     grep -q '"pkmlab_version"' "$tmp/out/run.json" || fail "run.json lacks the version"
     if grep -qiE 'nan|inf' "$tmp/out/f.csv"; then fail "non-finite value in the output"; fi
     ;;
+  simulate_ok)
+    out=$("$pkmlab" simulate --config experiments/configs/simulate_pbrc.toml --out "$tmp/out/sim") \
+      || fail "simulate failed: $out"
+    [ -f "$tmp/out/sim/timeseries.csv" ] && [ -f "$tmp/out/sim/metrics.json" ] \
+      && [ -f "$tmp/out/sim/run.json" ] || fail "missing outputs"
+    grep -q '"status": "ok"' "$tmp/out/sim/metrics.json" || fail "metrics.json not ok"
+    ;;
+  simulate_blowup)
+    # Absurd gains make the loop blow up: exit 3, the partial time series under another name,
+    # metrics.json saying failed with the time and the state, no timeseries.csv.
+    printf '[simulation]\ncontrol = "sampled"\ncontrol_rate_hz = 1000\n[controller]\ntype = "pd_gravity"\nkp = 1e8\nkd = 0\n' | write blow.toml
+    err=$("$pkmlab" simulate --config "$tmp/blow.toml" --out "$tmp/out/blow" 2>&1 >/dev/null); rc=$?
+    [ $rc -eq 3 ] || fail "exit code $rc, expected 3: $err"
+    grep -q "t = " <<<"$err" || fail "message lacks the time: $err"
+    [ ! -f "$tmp/out/blow/timeseries.csv" ] || fail "a failed run wrote timeseries.csv"
+    [ -f "$tmp/out/blow/timeseries.failed.csv" ] || fail "no timeseries.failed.csv"
+    grep -q '"status": "failed"' "$tmp/out/blow/metrics.json" || fail "metrics.json not failed"
+    echo "ok [$case_name]: $err"
+    ;;
+  unknown_controller)
+    printf '[controller]\ntype = "lqr"\n' | write bad.toml
+    expect_error "controller.type" "lqr" "idc" -- simulate --config "$tmp/bad.toml" --out "$tmp/out/s" ;;
+  bad_gain)
+    printf '[controller]\ntype = "pbrc"\neps = -0.5\n' | write bad.toml
+    expect_error "controller.eps" "-0.5" -- simulate --config "$tmp/bad.toml" --out "$tmp/out/s" ;;
+  table2_unknown_row)
+    printf '[table2]\nrows = ["idc", "mpc"]\n[controllers.idc]\ntype = "idc"\n' | write bad.toml
+    expect_error "controllers.mpc" -- table2 --config "$tmp/bad.toml" --out "$tmp/out/t2" ;;
   *) fail "unknown case" ;;
 esac
 exit 0
