@@ -4,6 +4,8 @@
 // state.
 #pragma once
 
+#include "core/errors.hpp"
+#include "core/joint_noise.hpp"
 #include "core/kinematics.hpp"
 
 namespace pkmlab {
@@ -11,6 +13,7 @@ namespace pkmlab {
 struct SensorOptions {
   bool exact_state = false;  // true: skip the joint path, hand the true state to the controller
   FkOptions fk{};
+  JointNoise noise{};  // optional white noise on q (joint path only; see core/joint_noise.hpp)
 };
 
 class JointSensor {
@@ -33,8 +36,31 @@ class JointSensor {
       kin_m = truth;
       return;
     }
+    if (opt_.noise.enabled())
+      throw Error("JointSensor: joint noise depends on the time: call measure(t, ...)");
+    measure_joints(truth, truth.q, xdot, x_m, xdot_m, kin_m);
+  }
+
+  // The same at time t: with SensorOptions::noise enabled, q + n(t) is measured instead of q
+  // (q_dot = J x_dot stays exact).
+  void measure(double t, const KinematicState& truth, const Vec3& xdot, Vec3& x_m, Vec3& xdot_m,
+               KinematicState& kin_m) {
+    if (opt_.exact_state || !opt_.noise.enabled()) {
+      measure(truth, xdot, x_m, xdot_m, kin_m);
+      return;
+    }
+    measure_joints(truth, truth.q + opt_.noise.at(t), xdot, x_m, xdot_m, kin_m);
+  }
+
+  long fk_iterations() const { return fk_iterations_; }
+  long fk_calls() const { return fk_calls_; }
+  const SensorOptions& options() const { return opt_; }
+
+ private:
+  void measure_joints(const KinematicState& truth, const Vec3& q, const Vec3& xdot, Vec3& x_m,
+                      Vec3& xdot_m, KinematicState& kin_m) {
     const Vec3 qdot = truth.J * xdot;
-    const FkResult r = forward_kinematics(*geom_, truth.q, guess_, opt_.fk);
+    const FkResult r = forward_kinematics(*geom_, q, guess_, opt_.fk);
     fk_iterations_ += r.iterations;
     ++fk_calls_;
     guess_ = r.p;
@@ -43,11 +69,6 @@ class JointSensor {
     xdot_m = kin_m.J_inv * qdot;
   }
 
-  long fk_iterations() const { return fk_iterations_; }
-  long fk_calls() const { return fk_calls_; }
-  const SensorOptions& options() const { return opt_; }
-
- private:
   const Geometry* geom_;
   SensorOptions opt_;
   Vec3 guess_ = Vec3::Zero();
