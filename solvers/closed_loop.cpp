@@ -24,6 +24,9 @@ struct ClosedLoopSimulator::Loop {
 
   // The controller's forces at the true state (x, x_dot): sensing, then control.
   Vec3 control(double t, const Vec3& x, const Vec3& xdot) {
+    // Where a failure inside sensing or control is reported (also outside the RHS).
+    last_t = t;
+    last_y << x, xdot;
     plant->kinematics(x, s_true);
     ControlInput in;
     in.t = t;
@@ -132,7 +135,8 @@ void ClosedLoopSimulator::run(const Plant& plant, Controller& controller,
   const double step_budget = opt.max_steps_per_second * (opt.t_end - opt.t_start);
   auto check_budget = [&] {
     if (static_cast<double>(cv.stats().steps - stats0.steps) > step_budget)
-      throw CvodeError("too much work: more than " + std::to_string(static_cast<long>(step_budget)) +
+      throw CvodeError("too much work: more than " +
+                           std::to_string(static_cast<long>(step_budget)) +
                            " CVODE steps (simulation.max_steps_per_second = " +
                            std::to_string(opt.max_steps_per_second) + "); the loop is too stiff",
                        -1, L.last_t);
@@ -222,7 +226,7 @@ void ClosedLoopSimulator::run(const Plant& plant, Controller& controller,
     res.ok = false;
     res.failure_kind = "cvode";
     res.failure_message = std::string(e.what()) + " (" + state_str(L.last_t, L.last_y) + ")";
-  } catch (const Error& e) {
+  } catch (const std::exception& e) {  // pkmlab::Error, or anything a user's controller throws
     res.ok = false;
     res.failure_kind = "error";
     res.failure_message = std::string(e.what()) + " (" + state_str(L.last_t, L.last_y) + ")";
