@@ -1,0 +1,37 @@
+# solvers/simbody: the virtual prototype on Simbody 3.7 (issue 6), its plant and the cross-check
+# against our rigid-body prototype. Only simbody_prototype.cpp includes Simbody; the headers here
+# do not, so core/ and experiments/ stay free of Simbody.
+
+# The Simbody-facing code, apart: Simbody 3.7's headers do not compile as C++20 (its index types'
+# operator== become ambiguous with C++20's reversed candidates), so this object library is C++17
+# and does not link pkm_core (whose cxx_std_20 requirement would propagate); it uses only core
+# headers that are C++17. Debian's Simbody is built without NDEBUG and a header's layout depends
+# on it (TOOLCHAIN.md): compiled without NDEBUG in every build type (the source refuses otherwise).
+add_library(pkm_simbody_model OBJECT simbody_prototype.cpp)
+set_target_properties(pkm_simbody_model PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+target_include_directories(pkm_simbody_model PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(pkm_simbody_model PRIVATE Eigen3::Eigen SimTKsimbody)
+target_compile_options(pkm_simbody_model PRIVATE -UNDEBUG)
+# Without NDEBUG Eigen would switch its asserts on here only; keep this TU's inline Eigen code the
+# same as everyone else's in the optimised builds (EIGEN_NO_DEBUG wherever NDEBUG would be set).
+target_compile_definitions(pkm_simbody_model PRIVATE $<$<NOT:$<CONFIG:Debug>>:EIGEN_NO_DEBUG>)
+pkmlab_warnings(pkm_simbody_model)
+
+add_library(pkm_simbody STATIC $<TARGET_OBJECTS:pkm_simbody_model> crosscheck.cpp)
+target_link_libraries(pkm_simbody PUBLIC pkm_solvers PRIVATE SimTKsimbody)
+# Every executable that links Simbody also links CVODE statically (solvers/CMakeLists.txt): keep
+# the static archives' symbols out of its dynamic symbol table, so that libSimTKmath's own copy of
+# SUNDIALS binds to itself and ours to ours.
+target_link_options(pkm_simbody INTERFACE LINKER:--exclude-libs,ALL)
+pkmlab_warnings(pkm_simbody)
+
+# Speed: one Table-2 IDC run on each plant, and their ratio (Google Benchmark).
+#   build/release/solvers/simbody/pkmlab_bench_plants [--benchmark_format=json]
+# The benchmarks register themselves (BENCHMARK macros): an object library, so that linking it
+# into another benchmark program (e.g. `pkmlab bench`) keeps them.
+add_library(pkm_bench_plants OBJECT bench_plants.cpp)
+target_link_libraries(pkm_bench_plants PUBLIC pkm_simbody benchmark::benchmark)
+pkmlab_warnings(pkm_bench_plants)
+add_executable(pkmlab_bench_plants bench_plants_main.cpp)
+target_link_libraries(pkmlab_bench_plants PRIVATE pkm_bench_plants)
+pkmlab_warnings(pkmlab_bench_plants)

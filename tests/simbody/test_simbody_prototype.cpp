@@ -1,0 +1,169 @@
+// The Simbody virtual prototype against our rigid-body prototype, state by state: assembly at
+// home, the state set from (x, x_dot) satisfies Simbody's constraints, forward and inverse
+// dynamics and energies agree to round-off, for several leg mass distributions.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "core/errors.hpp"
+#include "core/kinematics.hpp"
+#include "core/rigid_body_model.hpp"
+#include "core/trajectory.hpp"
+#include "solvers/simbody/simbody_plant.hpp"
+#include "solvers/simbody/simbody_prototype.hpp"
+#include "tests/core/fixtures.hpp"
+#include "tests/core/numdiff.hpp"
+
+namespace pkmlab {
+namespace {
+
+using testing::rel_err;
+
+struct LegCase {
+  const char* name;
+  RigidBodyModel model;
+};
+
+std::vector<LegCase> leg_cases() {
+  const Masses m;
+  RigidBodyModel odd = RigidBodyModel::uniform_rods(m, 0.4, 9.807);
+  odd.leg_com_fraction = 0.8;
+  odd.leg_inertia = 0.02;
+  RigidBodyModel no_inertia = RigidBodyModel::uniform_rods(m, 0.4, 9.807);
+  no_inertia.leg_com_fraction = 0.3;
+  no_inertia.leg_inertia = 0.0;  // a point-mass leg: the axial inertia is capped at 2 I_l = 0
+  return {{"uniform_rods", RigidBodyModel::uniform_rods(m, 0.4, 9.807)},
+          {"point_mass_legs_w058", RigidBodyModel::point_mass_legs(m, 0.58, 0.4, 9.807)},
+          {"com_0_8_inertia_0_02", odd},
+          {"com_0_3_no_inertia", no_inertia}};
+}
+
+class SimbodyVsRigid : public ::testing::TestWithParam<LegCase> {};
+
+TEST_P(SimbodyVsRigid, AssemblesAtHome) {
+  const Geometry g = testing::paper_geometry();
+  const SimbodyPrototype sb(g, GetParam().model);
+  const SimbodyAssemblyReport& a = sb.assembly();
+  EXPECT_GT(a.start_offset, 1e-3);  // the Assembler really had to move the platform
+  EXPECT_LT(a.constraint_error, 1e-12);
+  EXPECT_LT(a.platform_error, 1e-12);
+  EXPECT_LT(a.leg_angle_error, 1e-11);
+}
+
+TEST_P(SimbodyVsRigid, StateFromPlatformStateSatisfiesTheConstraints) {
+  const Geometry g = testing::paper_geometry();
+  const SimbodyPrototype sb(g, GetParam().model);
+  testing::RandomStates rs(61);
+  double worst_q = 0, worst_u = 0;
+  for (int k = 0; k < 50; ++k) {
+    KinematicState s;
+    compute_kinematics(g, rs.position(g), s);
+    const auto e = sb.constraint_errors(s, rs.vector(0.3));
+    worst_q = std::max(worst_q, e.position);
+    worst_u = std::max(worst_u, e.velocity);
+  }
+  EXPECT_LT(worst_q, 1e-14);  // m
+  EXPECT_LT(worst_u, 1e-14);  // m/s
+}
+
+TEST_P(SimbodyVsRigid, ForwardDynamicsAgree) {
+  const Geometry g = testing::paper_geometry();
+  const RigidBodyModel& rb = GetParam().model;
+  const SimbodyPrototype sb(g, rb);
+  testing::RandomStates rs(62);
+  double worst = 0;
+  for (int k = 0; k < 100; ++k) {
+    KinematicState s;
+    compute_kinematics(g, rs.position(g), s);
+    const Vec3 xdot = rs.vector(0.3), f = Vec3::Constant(-25.0) + rs.vector(20.0);
+    worst = std::max(
+        worst, rel_err(sb.forward_dynamics(s, xdot, f), rigid_forward_dynamics(g, rb, s, xdot, f)));
+  }
+  EXPECT_LT(worst, 1e-11);
+  RecordProperty("max_relative_difference", testing::sci(worst));
+}
+
+TEST_P(SimbodyVsRigid, InverseDynamicsAgreeAlongEq21) {
+  const Geometry g = testing::paper_geometry();
+  const RigidBodyModel& rb = GetParam().model;
+  const SimbodyPrototype sb(g, rb);
+  const HelixTrajectory traj(g.h0());
+  double worst = 0, worst_solved = 0, worst_residual = 0;
+  for (int k = 0; k <= 400; ++k) {
+    const TrajectoryPoint d = traj.sample(0.005 * k);
+    KinematicState s;
+    compute_kinematics(g, d.p, s);
+    const Vec3 fr = rigid_inverse_dynamics(g, rb, s, d.v, d.a);
+    const SimbodyInverseDynamics id = sb.inverse_dynamics(s, d.v, d.a);
+    const Vec3 fs = sb.inverse_dynamics_solved(s, d.v, d.a);
+    // Componentwise relative difference (the forces stay near -25 N, far from zero).
+    worst = std::max(worst, (id.f - fr).cwiseAbs().cwiseQuotient(fr.cwiseAbs()).maxCoeff());
+    worst_solved =
+        std::max(worst_solved, (fs - fr).cwiseAbs().cwiseQuotient(fr.cwiseAbs()).maxCoeff());
+    worst_residual = std::max(worst_residual, id.platform_acceleration_residual);
+  }
+  EXPECT_LT(worst, 1e-8);  // the bound; observed ~1e-14
+  EXPECT_LT(worst_solved, 1e-8);
+  EXPECT_LT(worst_residual,
+            1e-10);  // m/s^2: the prescribed slider motion moves the platform as asked
+  RecordProperty("max_relative_difference_prescribed", testing::sci(worst));
+  RecordProperty("max_relative_difference_solved", testing::sci(worst_solved));
+}
+
+TEST_P(SimbodyVsRigid, EnergiesAgree) {
+  const Geometry g = testing::paper_geometry();
+  const RigidBodyModel& rb = GetParam().model;
+  const SimbodyPrototype sb(g, rb);
+  testing::RandomStates rs(63);
+  double worst_T = 0, worst_V = 0;
+  for (int k = 0; k < 50; ++k) {
+    KinematicState s;
+    compute_kinematics(g, rs.position(g), s);
+    const Vec3 xdot = rs.vector(0.3);
+    const SimbodyEnergy e = sb.energy(s, xdot);
+    const double T = kinetic_energy(g, rb, s, xdot), V = potential_energy(g, rb, s);
+    worst_T = std::max(worst_T, std::abs(e.kinetic - T) / T);
+    worst_V = std::max(worst_V, std::abs(e.potential - V) / std::abs(V));
+  }
+  EXPECT_LT(worst_T, 1e-12);
+  EXPECT_LT(worst_V, 1e-12);
+}
+
+INSTANTIATE_TEST_SUITE_P(Legs, SimbodyVsRigid, ::testing::ValuesIn(leg_cases()),
+                         [](const ::testing::TestParamInfo<LegCase>& i) {
+                           return std::string(i.param.name);
+                         });
+
+TEST(SimbodyPlant, IsAPlantNamedSimbody) {
+  const Geometry g = testing::paper_geometry();
+  const RigidBodyModel rb = RigidBodyModel::uniform_rods(Masses{}, 0.4, 9.807);
+  const SimbodyPlant plant(g, rb);
+  const RigidBodyPlant rigid(g, rb);
+  EXPECT_EQ(plant.name(), "simbody");
+  KinematicState s;
+  plant.kinematics(g.home() + Vec3(0.01, -0.01, 0.02), s);
+  const Vec3 xdot(0.1, -0.2, 0.05), f(-20, -30, -25);
+  EXPECT_LT(rel_err(plant.acceleration(s, xdot, f), rigid.acceleration(s, xdot, f)), 1e-11);
+}
+
+TEST(SimbodyPrototype, RefusesBadOptionsAndModels) {
+  const Geometry g = testing::paper_geometry();
+  const RigidBodyModel rb = RigidBodyModel::uniform_rods(Masses{}, 0.4, 9.807);
+  SimbodyModelOptions bad;
+  bad.leg_radius = -0.01;
+  EXPECT_THROW(SimbodyPrototype(g, rb, bad), ParameterError);
+  RigidBodyModel negative = rb;
+  negative.masses.m_l = -1.0;
+  EXPECT_THROW(SimbodyPrototype(g, negative), ParameterError);
+}
+
+TEST(SimbodyPrototype, SimbodyErrorsBecomePkmlabErrors) {
+  const Geometry g = testing::paper_geometry();
+  const SimbodyPrototype sb(g, RigidBodyModel::uniform_rods(Masses{}, 0.4, 9.807));
+  EXPECT_THROW(sb.integrate(g.home(), Vec3::Zero(), nullptr, {0.1, 0.05}), Error);
+}
+
+}  // namespace
+}  // namespace pkmlab
