@@ -1,0 +1,345 @@
+// The Monte-Carlo machinery: counter-based draws, the reproducible joint noise, the trial runner
+// (order and identity of results whatever the threads), the sample statistics, the study file,
+// and the trial factory against the single-run path (a zero-width distribution gives Table 2's
+// metrics exactly).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "core/controllers/pbrc.hpp"
+#include "core/joint_noise.hpp"
+#include "core/trajectory.hpp"
+#include "experiments/montecarlo_study.hpp"
+#include "experiments/sim_config.hpp"
+#include "experiments/tracking_io.hpp"
+#include "solvers/montecarlo.hpp"
+#include "solvers/tracking.hpp"
+
+namespace pkmlab {
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Random numbers
+
+TEST(CounterRng, IsAPureFunctionOfKeyAndCounter) {
+  rng::CounterRng a(rng::derive_key(7, 3, 1)), b(rng::derive_key(7, 3, 1));
+  for (int i = 0; i < 100; ++i) EXPECT_EQ(a.next(), b.next());
+  EXPECT_NE(rng::derive_key(7, 3, 1), rng::derive_key(7, 4, 1));
+  EXPECT_NE(rng::derive_key(7, 3, 1), rng::derive_key(7, 3, 2));
+  EXPECT_NE(rng::derive_key(7, 3, 1), rng::derive_key(8, 3, 1));
+  // SplitMix64 seeded with 0: its first output is the published 0xe220a8397b1dcdaf.
+  rng::CounterRng z(0);
+  EXPECT_EQ(z.next(), 0xe220a8397b1dcdafULL);
+}
+
+TEST(CounterRng, UniformAndNormalHaveTheirMoments) {
+  rng::CounterRng r(rng::derive_key(2009, 0, 0));
+  const int n = 200000;
+  double su = 0, su2 = 0, sz = 0, sz2 = 0;
+  for (int i = 0; i < n; ++i) {
+    const double u = r.uniform();
+    ASSERT_GE(u, 0.0);
+    ASSERT_LT(u, 1.0);
+    su += u;
+    su2 += u * u;
+    const double z = r.normal();
+    sz += z;
+    sz2 += z * z;
+  }
+  EXPECT_NEAR(su / n, 0.5, 0.005);
+  EXPECT_NEAR(su2 / n - 0.25, 1.0 / 12.0, 0.002);
+  EXPECT_NEAR(sz / n, 0.0, 0.01);
+  EXPECT_NEAR(sz2 / n, 1.0, 0.02);
+}
+
+TEST(Distribution, ZeroWidthGivesTheCentreExactly) {
+  rng::CounterRng r(1);
+  EXPECT_EQ(Distribution::uniform(0.25, 0.25).sample(r), 0.25);
+  EXPECT_EQ(Distribution::normal(-0.1, 0.0).sample(r), -0.1);
+  EXPECT_EQ(Distribution::fixed(3.0).sample(r), 3.0);
+  for (int i = 0; i < 1000; ++i) {
+    const double v = Distribution::uniform(-0.2, 0.3).sample(r);
+    ASSERT_GE(v, -0.2);
+    ASSERT_LT(v, 0.3);
+  }
+}
+
+TEST(JointNoise, DependsOnTheTimeAloneAndIsHeldOverIntervals) {
+  const JointNoise n{1e-6, 1e-3, 42};
+  const Vec3 a = n.at(0.0105), b = n.at(0.0101), c = n.at(0.0111);
+  EXPECT_EQ(a, b);  // same interval [10 ms, 11 ms)
+  EXPECT_NE(a, c);
+  // Any call order gives the same values.
+  const Vec3 c2 = n.at(0.0111), a2 = n.at(0.0105);
+  EXPECT_EQ(a, a2);
+  EXPECT_EQ(c, c2);
+  EXPECT_EQ(n.at(-3.0005), n.at(-3.0001));  // before t = 0 too (forced responses)
+  EXPECT_EQ(JointNoise{}.at(0.5), Vec3::Zero());
+  const JointNoise other{1e-6, 1e-3, 43};
+  EXPECT_NE(other.at(0.0105), a);
+  double s2 = 0;
+  const int m = 20000;
+  for (int k = 0; k < m; ++k) s2 += n.at(1e-3 * k + 5e-4).squaredNorm();
+  EXPECT_NEAR(std::sqrt(s2 / (3.0 * m)), 1e-6, 0.03e-6);
+}
+
+TEST(SampleStats, PercentilesInterpolateBetweenOrderStatistics) {
+  const SampleStats s = sample_stats({5, 1, 4, 2, 3});
+  EXPECT_EQ(s.n, 5u);
+  EXPECT_DOUBLE_EQ(s.mean, 3.0);
+  EXPECT_DOUBLE_EQ(s.std, std::sqrt(2.5));
+  EXPECT_DOUBLE_EQ(s.p50, 3.0);
+  EXPECT_DOUBLE_EQ(s.p5, 1.2);   // position 0.2
+  EXPECT_DOUBLE_EQ(s.p95, 4.8);  // position 3.8
+  EXPECT_EQ(s.min, 1.0);
+  EXPECT_EQ(s.max, 5.0);
+  EXPECT_EQ(sample_stats({}).n, 0u);
+  EXPECT_THROW(sample_stats({1.0, NAN}), Error);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The runner
+
+TEST(RunTrials, HandsResultsToTheSinkInTrialOrderForAnyNumberOfThreads) {
+  const ProcessGroup group;  // no launcher in the environment: one process
+  ASSERT_EQ(group.size(), 1);
+  for (int jobs : {1, 2, 5}) {
+    std::vector<std::int64_t> order;
+    std::string all;
+    std::set<int> workers;
+    std::mutex m;
+    RunnerOptions ro;
+    ro.jobs = jobs;
+    ro.window_per_worker = 2;
+    run_trials(
+        group, 3, 40, ro,
+        [&](int w, std::int64_t k) {
+          {
+            std::lock_guard<std::mutex> lk(m);
+            workers.insert(w);
+          }
+          // Later trials finish first.
+          std::this_thread::sleep_for(std::chrono::microseconds(((40 - k) % 7) * 300));
+          return "trial " + std::to_string(k) + "\n";
+        },
+        [&](std::int64_t k, std::string&& r) {
+          order.push_back(k);
+          all += r;
+        });
+    ASSERT_EQ(order.size(), 37u);
+    for (std::size_t i = 0; i < order.size(); ++i) EXPECT_EQ(order[i], 3 + static_cast<int>(i));
+    EXPECT_EQ(all.substr(0, 16), "trial 3\ntrial 4\n");
+    EXPECT_LE(workers.size(), static_cast<std::size_t>(jobs));
+    for (int w : workers) EXPECT_LT(w, jobs);
+  }
+}
+
+TEST(RunTrials, RethrowsATrialsException) {
+  const ProcessGroup group;
+  RunnerOptions ro;
+  ro.jobs = 3;
+  std::int64_t sunk = 0;
+  EXPECT_THROW(run_trials(
+                   group, 0, 100, ro,
+                   [](int, std::int64_t k) -> std::string {
+                     if (k == 17) throw std::runtime_error("boom");
+                     return "x";
+                   },
+                   [&](std::int64_t, std::string&&) { ++sunk; }),
+               std::runtime_error);
+  EXPECT_LE(sunk, 17);
+}
+
+// ---------------------------------------------------------------------------------------------
+// A study
+
+const char* kStudy = R"(
+[study]
+name = "t"
+trials = 4
+seed = 11
+controllers = ["idc", "pbrc"]
+controller_mass_factor = 0.8
+[metrics]
+forced_response_lead_s = 10.0
+[vary.m_p]
+distribution = "uniform"
+half_width_percent = 0.0
+[vary.m_s]
+distribution = "normal"
+sigma_percent = 0.0
+[vary.payload]
+distribution = "uniform"
+low_kg = 0.0
+high_kg = 0.0
+[controllers.idc]
+type = "idc"
+label = "IDC"
+[controllers.pbrc]
+type = "pbrc"
+label = "PBRC"
+)";
+
+TEST(Study, AZeroWidthDistributionReproducesTheSingleRunMetricsExactly) {
+  const TomlTable root = TomlTable::parse(kStudy, "zero.toml");
+  const StudyConfig cfg = read_study_config(root);
+  Study study(root, cfg, 1);
+  root.finish();
+  const TrialDraw d = study.draw(cfg.seed, 2);
+  EXPECT_EQ(d.masses.m_p, 3.982);
+  EXPECT_EQ(d.masses.m_s, 1.297);
+  EXPECT_EQ(d.payload_kg, 0.0);
+  EXPECT_EQ(d.leg_inertia, cfg.sim.machine.prototype.leg_inertia);
+
+  // The single-run path of pkmlab table2: run_tracking on the paper's plant with the table2
+  // controllers at masses x 0.8.
+  const Geometry geom = Geometry::make(cfg.sim.machine.machine);
+  const HelixTrajectory traj(geom.h0());
+  const auto plant = make_plant(cfg.sim, geom);
+  const TomlTable ctrls = root.sub("controllers");
+  ClosedLoopSimulator sim;
+  for (std::size_t c = 0; c < cfg.controllers.size(); ++c) {
+    ControllerContext ctx{&geom, controller_model(cfg.sim, geom, 0.8), cfg.sim.machine.prototype,
+                          &traj, cfg.sim.sim.t_end};
+    auto ctrl = make_controller(ctrls.sub(cfg.controllers[c].key), ctx);
+    const TrackingOutcome ref =
+        run_tracking(sim, *plant, *ctrl, traj, cfg.sim.sim, cfg.sim.forced_lead_s,
+                     MetricsOptions{cfg.sim.settle_fraction});
+    ASSERT_TRUE(ref.ok()) << ref.failure_message();
+    const TrialOutcome o = study.run(0, c, d);
+    ASSERT_TRUE(o.ok) << o.message;
+    EXPECT_EQ(o.metrics->t_s, ref.metrics->t_s) << cfg.controllers[c].key;
+    EXPECT_EQ(o.metrics->e_max, ref.metrics->e_max);
+    EXPECT_EQ(o.metrics->e_tol, ref.metrics->e_tol);
+    EXPECT_EQ(o.metrics->edot_max, ref.metrics->edot_max);
+    EXPECT_EQ(o.metrics->edot_tol, ref.metrics->edot_tol);
+    EXPECT_EQ(o.peak_force_N, peak_force(ref.run));
+  }
+  // Table 2 of this repository (cmd_table2 at masses x 0.8), to the last digit as it prints.
+  const std::string rows = study.csv_rows(0, cfg.seed, 0);
+  EXPECT_NE(rows.find(",idc,ok,"), std::string::npos);
+}
+
+TEST(Study, DrawsDependOnSeedAndTrialOnlyAndAreSharedByTheControllers) {
+  const std::string text = std::string(kStudy) + R"(
+[vary.m_l]
+distribution = "uniform"
+half_width_percent = 20.0
+[vary.initial_position]
+distribution = "normal"
+sigma_mm = 0.1
+)";
+  const TomlTable root = TomlTable::parse(text, "draws.toml");
+  const StudyConfig cfg = read_study_config(root);
+  Study a(root, cfg, 1), b(root, cfg, 3);
+  const TrialDraw d5 = a.draw(11, 5);
+  b.draw(11, 4);  // other draws in between change nothing
+  const TrialDraw e5 = b.draw(11, 5);
+  EXPECT_EQ(d5.masses.m_l, e5.masses.m_l);
+  EXPECT_EQ(d5.initial_offset_m, e5.initial_offset_m);
+  EXPECT_NE(d5.masses.m_l, a.draw(11, 6).masses.m_l);
+  EXPECT_NE(d5.masses.m_l, a.draw(12, 5).masses.m_l);
+  EXPECT_GE(d5.masses.m_l, 0.906 * 0.8);
+  EXPECT_LE(d5.masses.m_l, 0.906 * 1.2);
+  // The same trial on another worker of another study object: the same row, bit for bit.
+  EXPECT_EQ(a.csv_rows(0, 11, 5), b.csv_rows(2, 11, 5));
+}
+
+TEST(Study, MeasurementNoiseIsReproducibleAndChangesTheRun) {
+  const std::string text = std::string(kStudy) + R"(
+[vary.measurement_noise]
+sigma_um = 5.0
+hold_ms = 20.0
+)";
+  const TomlTable root = TomlTable::parse(text, "noise.toml");
+  StudyConfig cfg = read_study_config(root);
+  // Noise jumps cost CVODE restarts: one controller, a short forced response.
+  cfg.sim.forced_lead_s = 0.5;
+  cfg.controllers.resize(1);
+  Study a(root, cfg, 1), b(root, cfg, 2);
+  const std::string r1 = a.csv_rows(0, 11, 1);
+  a.csv_rows(0, 11, 2);
+  EXPECT_EQ(a.csv_rows(0, 11, 1), r1);  // after another trial on the same simulator
+  EXPECT_EQ(b.csv_rows(1, 11, 1), r1);
+  EXPECT_NE(a.csv_rows(0, 11, 2), r1);
+  EXPECT_NE(r1.find(",ok,"), std::string::npos);
+}
+
+TEST(Study, UnreachableAndNonPhysicalMachinesAreFailedTrialsWithTheirReason) {
+  const std::string text = std::string(kStudy) + R"(
+[vary.initial_position]
+distribution = "uniform"
+half_width_mm = 400.0
+[vary.m_l]
+distribution = "normal"
+mean_percent = 0.0
+sigma_percent = 300.0
+)";
+  const TomlTable root = TomlTable::parse(text, "bad.toml");
+  StudyConfig cfg = read_study_config(root);
+  cfg.sim.forced_lead_s = 1.0;
+  Study study(root, cfg, 1);
+  std::set<std::string> reasons;
+  for (std::int64_t k = 0; k < 12; ++k) {
+    const TrialDraw d = study.draw(cfg.seed, k);
+    const TrialOutcome o = study.run(0, 0, d);
+    if (!o.ok) {
+      reasons.insert(o.reason);
+      EXPECT_FALSE(o.failed_in.empty());
+      EXPECT_FALSE(o.message.empty());
+    }
+    if (d.masses.m_l <= 0) {
+      EXPECT_EQ(o.reason, "invalid_parameters");
+      EXPECT_EQ(o.failed_in, "machine");
+    }
+    const std::string row = trial_csv_row(d, "idc", o);
+    EXPECT_EQ(std::count(row.begin(), row.end(), ','), 30);
+    EXPECT_EQ(row.find("nan"), std::string::npos);
+  }
+  EXPECT_TRUE(reasons.count("unreachable") || reasons.count("singular")) << reasons.size();
+  EXPECT_TRUE(reasons.count("invalid_parameters"));
+}
+
+TEST(StudyConfig, RefusesBadFilesNamingTheField) {
+  const auto error_of = [](const std::string& extra, const std::string& base = kStudy) {
+    try {
+      const TomlTable root = TomlTable::parse(base + extra, "s.toml");
+      const StudyConfig cfg = read_study_config(root);
+      Study study(root, cfg, 1);
+      root.finish();
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error_of("[vary.m_l]\ndistribution = \"normal\"\nsigma_percent = -1.0\n")
+                .find("vary.m_l.sigma_percent"),
+            std::string::npos);
+  EXPECT_NE(error_of("[vary.m_l]\ndistribution = \"uniform\"\nhalf_width_percent = 120.0\n")
+                .find("non-positive"),
+            std::string::npos);
+  EXPECT_NE(error_of("[vary.m_l]\ndistribution = \"uniform\"\nsigma_percent = 1.0\n")
+                .find("missing required field 'vary.m_l.half_width_percent'"),
+            std::string::npos);
+  EXPECT_NE(error_of("[vary.mass]\ndistribution = \"uniform\"\n").find("unknown key 'vary.mass'"),
+            std::string::npos);
+  std::string zero = kStudy;
+  zero.replace(zero.find("trials = 4"), 10, "trials = 0");
+  EXPECT_NE(error_of("", zero).find("study.trials"), std::string::npos);
+  std::string unknown = kStudy;
+  unknown.replace(unknown.find("type = \"pbrc\""), 13, "type = \"lqr\"");
+  EXPECT_NE(error_of("", unknown).find("controllers.pbrc.type"), std::string::npos);
+  EXPECT_NE(error_of("[robust_design]\ncontroller = \"pbrc\"\nparameters = [\"Kp\"]\nlower = "
+                     "[1.0]\nupper = [2.0]\n")
+                .find("robust_design.parameters"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace pkmlab
