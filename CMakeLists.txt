@@ -27,6 +27,15 @@ find_package(Simbody 3.7 REQUIRED)  # target SimTKsimbody; used by solvers/simbo
 find_package(benchmark 1.7 REQUIRED)
 find_program(GNUPLOT_EXECUTABLE gnuplot REQUIRED)
 find_path(GNUPLOT_IOSTREAM_INCLUDE_DIR gnuplot-iostream.h REQUIRED)
+find_package(Threads REQUIRED)
+# MPI (Open MPI from Debian) for `mpirun -np R pkmlab montecarlo`: on by default when found; the
+# same pkmlab still runs as one process without a launcher. No MPI C++ bindings.
+set(MPI_CXX_SKIP_MPICXX ON)
+find_package(MPI 3.1 COMPONENTS CXX)
+option(PKMLAB_WITH_MPI "Build pkmlab with MPI (Monte-Carlo trials over ranks)" ${MPI_CXX_FOUND})
+if(PKMLAB_WITH_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "PKMLAB_WITH_MPI=ON but MPI was not found (apt-get install libopenmpi-dev)")
+endif()
 
 # Warnings for our own targets only; third-party headers come in as -isystem
 # through their imported targets.

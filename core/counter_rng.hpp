@@ -1,8 +1,8 @@
 // Counter-based random numbers: every value is a pure function of a key and a counter, so a
 // trial's draws (and a sensor's noise) do not depend on which thread, rank or call order asked.
 //
-//   word(key, n)  = mix64(key + (n + 1) * kGolden)       SplitMix64 (Steele, Lea, Flood 2014):
-//                                                         the n-th output of the stream seeded by key
+//   word(key, n)  = mix64(key + (n + 1) * kGolden)       the n-th output of SplitMix64 (Steele,
+//                                                         Lea, Flood 2014) seeded by key
 //   derive_key(a, b, c) = mix64(mix64(mix64(a ^ kSalt) ^ (b + kGolden)) ^ (c + 2 kGolden))
 //   uniform01(w)  = (w >> 11) 2^-53                      exact, in [0, 1)
 //   normal        Marsaglia's polar method on successive words (only +, *, /, sqrt and log:
@@ -33,9 +33,7 @@ constexpr std::uint64_t derive_key(std::uint64_t a, std::uint64_t b = 0, std::ui
 }
 
 // [0, 1) with 53 random bits; exact.
-constexpr double uniform01(std::uint64_t w) {
-  return static_cast<double>(w >> 11) * 0x1.0p-53;
-}
+constexpr double uniform01(std::uint64_t w) { return static_cast<double>(w >> 11) * 0x1.0p-53; }
 
 // A stream of words: word n = mix64(key + (n + 1) kGolden), i.e. SplitMix64 seeded with key.
 class CounterRng {

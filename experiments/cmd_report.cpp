@@ -89,6 +89,9 @@ int run_report(const ReportOptions& opt, const std::string& command_line) {
   // The sections, in the order of the paper. A new experiment: one function and one line here.
   report::model_validation(md, dir);
   report::table2(md, dir);
+  report::validation_and_optimisation(md, dir);
+  report::simbody_crosscheck(md, dir);
+  report::montecarlo(md, dir);
   write_text_atomic(opt.out, md.str());
   fmt::print("wrote {}\n", opt.out);
   return 0;

@@ -16,8 +16,8 @@ int run_simulate(const SimulateOptions& opt, const std::string& command_line) {
   SimulationConfig cfg = read_simulation_config(root);
   if (opt.plant) {
     if (*opt.plant != "rigid" && *opt.plant != "simplified" && *opt.plant != "simbody")
-      throw Error(fmt::format("--plant {}: must be \"rigid\", \"simplified\" or \"simbody\"",
-                              *opt.plant));
+      throw Error(
+          fmt::format("--plant {}: must be \"rigid\", \"simplified\" or \"simbody\"", *opt.plant));
     cfg.plant = *opt.plant;
   }
   const TomlTable unc = root.sub("uncertainty");

@@ -27,13 +27,13 @@ int run_table2(const Table2Options& opt, const std::string& command_line) {
   SimulationConfig cfg = read_simulation_config(root);
   if (opt.plant) {
     if (*opt.plant != "rigid" && *opt.plant != "simplified" && *opt.plant != "simbody")
-      throw Error(fmt::format("--plant {}: must be \"rigid\", \"simplified\" or \"simbody\"",
-                              *opt.plant));
+      throw Error(
+          fmt::format("--plant {}: must be \"rigid\", \"simplified\" or \"simbody\"", *opt.plant));
     cfg.plant = *opt.plant;
   }
   const TomlTable t2 = root.sub("table2");
-  const std::vector<std::string> rows =
-      t2.string_list("rows", std::vector<std::string>{"idc", "ridc1", "ridc2", "pbrc", "ridc_bounds", "pd"});
+  const std::vector<std::string> rows = t2.string_list(
+      "rows", std::vector<std::string>{"idc", "ridc1", "ridc2", "pbrc", "ridc_bounds", "pd"});
   const std::vector<double> factors =
       t2.number_list("uncertainty_factors", std::vector<double>{0.8, 1.2});
   for (double f : factors)

@@ -2,6 +2,7 @@
 // Each returns the process exit code; errors are thrown as pkmlab::Error and reported by main.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -70,4 +71,64 @@ namespace pkmlab {
 // `pkmlab bench`: Google Benchmark's table of the closed loop's costs; extra arguments are
 // passed to Google Benchmark (--benchmark_filter, --benchmark_format=json, ...).
 int run_bench(std::vector<std::string> args);
+}  // namespace pkmlab
+
+namespace pkmlab {
+// Model validation (Figs. 4-6) and NLopt optimisation of w and of the controller gains.
+
+struct ValidateModelOptions {
+  std::string config = "experiments/configs/model_validation.toml";
+  std::string results = "results";  // writes model_validation/deviation/, optimisation/, figures/
+};
+// Deviations, Figs. 4-6, w* for both criteria (optimisation/w.json), one w per leg
+// (optimisation/w_per_leg.json) and the leg centre-of-mass fraction that gives the paper's w*.
+int run_validate_model(const ValidateModelOptions& opt, const std::string& command_line);
+
+struct OptimiseWControlOptions {
+  std::string config = "experiments/configs/optimise_w_control.toml";
+  std::string results = "results";  // writes optimisation/w_control*, figures/fig15
+};
+// Fig. 15 (PBRC's e_max and e_tol against its model's w) and the w minimising e_max (NLopt).
+int run_optimise_w_control(const OptimiseWControlOptions& opt, const std::string& command_line);
+
+struct OptimiseGainsOptions {
+  std::string config = "experiments/configs/optimise_gains.toml";
+  std::string controller;           // a problem of optimise_gains.controllers (idc, ridc, pbrc)
+  std::string results = "results";  // writes optimisation/gains_<controller>*, figures/
+};
+// A controller's gains by NLopt under the bandwidth and force constraints. Exit 0.
+int run_optimise_gains(const OptimiseGainsOptions& opt, const std::string& command_line);
+
+}  // namespace pkmlab
+
+namespace pkmlab {
+// `pkmlab crosscheck` (issue 6): our rigid-body prototype against the Simbody multibody model.
+struct CrosscheckOptions {
+  std::string config = "experiments/configs/paper.toml";  // the machine and the prototype
+  std::string out_dir = "results/crosscheck";
+  double rate_hz = 1000.0;          // samples along Eq. 21 and of the forward runs
+  double forward_duration_s = 2.0;  // open-loop forward dynamics, s
+};
+// Writes out_dir/{forces,forward,energy}.csv, crosscheck.json, run.json and two figures. Exit 0.
+int run_crosscheck(const CrosscheckOptions& opt, const std::string& command_line);
+}  // namespace pkmlab
+
+namespace pkmlab {
+// `pkmlab montecarlo` (issue 5): a Monte-Carlo study of the closed loops from a TOML study file.
+struct MonteCarloOptions {
+  std::string config = "experiments/configs/montecarlo_default.toml";
+  std::optional<std::int64_t> trials;  // overrides study.trials
+  std::optional<std::int64_t> seed;    // overrides study.seed
+  std::optional<int> jobs;             // worker threads per process (default: all cores)
+  bool resume = false;                 // continue the trials.csv of an interrupted run
+  std::string out_dir;                 // default results/montecarlo/<study.name>
+  bool bench = false;                  // time the trials, write nothing
+  std::optional<std::int64_t> replay;  // run trial K alone, print it, write its time series
+  std::optional<std::int64_t> stop_after_trials;  // hidden: stop as a killed run would (exit 4)
+  bool no_robust_design = false;
+  bool no_figures = false;
+};
+// Under mpirun/srun the trials are split over the ranks (rank 0 writes). Exit 0; 4 when stopped
+// by --stop-after-trials.
+int run_montecarlo(const MonteCarloOptions& opt, const std::string& command_line);
 }  // namespace pkmlab

@@ -3,10 +3,9 @@
 #pragma once
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <ostream>
-
-#include <nlohmann/json.hpp>
 
 namespace pkmlab::report {
 
@@ -17,5 +16,14 @@ std::optional<std::string> read_text(const std::filesystem::path& p);
 
 void model_validation(std::ostream& md, const std::filesystem::path& results);
 void table2(std::ostream& md, const std::filesystem::path& results);
+// report_crosscheck.cpp: crosscheck/ (Simbody against our prototype) and Table 2 on both plants
+// (table2/ beside table2_simbody/).
+void simbody_crosscheck(std::ostream& md, const std::filesystem::path& results);
+// report_montecarlo.cpp: every study under montecarlo/ (summary, robust design, figures).
+void montecarlo(std::ostream& md, const std::filesystem::path& results);
+// report_validation.cpp, report_optimisation.cpp: the model validation (Figs. 4-6, w by NLopt),
+// Fig. 15 and the gains tuned by NLopt (optimisation/, model_validation/deviation/).
+void validation_and_optimisation(std::ostream& md, const std::filesystem::path& results);
+void model_validation_w(std::ostream& md, const std::filesystem::path& results);
 
 }  // namespace pkmlab::report

@@ -1,9 +1,9 @@
 // REPORT.md: Table 2 and the tracking figures.
+#include <fmt/core.h>
+
 #include <cmath>
 #include <filesystem>
 #include <map>
-
-#include <fmt/core.h>
 
 #include "experiments/report.hpp"
 #include "experiments/table2_paper.hpp"

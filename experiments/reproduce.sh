@@ -11,5 +11,14 @@ config=experiments/configs/paper.toml
 "$pkmlab" kinematics --config "$config" --trajectory --out results/kinematics/trajectory.csv
 "$pkmlab" inverse-dynamics --config "$config" --w 0.58 --out results/model_validation/forces.csv
 "$pkmlab" table2 --config experiments/configs/table2.toml --out results/table2
+"$pkmlab" crosscheck --config "$config" --out results/crosscheck
+"$pkmlab" table2 --config experiments/configs/table2.toml --plant simbody --out results/table2_simbody
 make -f Makefile.plots PKMLAB="$pkmlab" RESULTS=results figures
+"$pkmlab" montecarlo --config experiments/configs/montecarlo_default.toml --out results/montecarlo/default
+"$pkmlab" validate-model --config experiments/configs/model_validation.toml --results results
+"$pkmlab" optimise-w-control --config experiments/configs/optimise_w_control.toml --results results
+for controller in idc ridc pbrc; do
+  "$pkmlab" optimise-gains --controller "$controller" \
+    --config experiments/configs/optimise_gains.toml --results results
+done
 "$pkmlab" report --results results --out results/REPORT.md

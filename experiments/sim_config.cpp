@@ -8,6 +8,7 @@
 #include "core/controllers/pbrc.hpp"
 #include "core/controllers/pd_gravity.hpp"
 #include "core/controllers/ridc.hpp"
+#include "solvers/simbody/simbody_plant.hpp"
 
 namespace pkmlab {
 
@@ -32,7 +33,7 @@ SimulationConfig read_simulation_config(const TomlTable& root) {
   o.sensor.exact_state = s.choice("sensor", {"joints", "exact"}, "joints") == "exact";
   o.sensor.fk.tol = s.number_in("fk_tol", 1e-16, 1e-6, 1e-14);
   o.sensor.fk.max_iter = static_cast<int>(s.integer_in("fk_max_iter", 1, 1000, 50));
-  cfg.plant = s.choice("plant", {"rigid", "simplified"}, "rigid");
+  cfg.plant = s.choice("plant", {"rigid", "simplified", "simbody"}, "rigid");
   const TomlTable m = root.sub("metrics");
   cfg.forced_lead_s = m.positive("forced_response_lead_s", 10.0);
   cfg.settle_fraction = m.number_in("settle_fraction", 1e-6, 0.5, 0.02);
@@ -45,6 +46,8 @@ std::unique_ptr<Plant> make_plant(const SimulationConfig& cfg, const Geometry& g
     truth.masses = cfg.machine.machine.masses;
     return std::make_unique<SimplifiedPlant>(geom, truth);
   }
+  // The Simbody multibody model of the same prototype (issue 6; solvers/simbody/).
+  if (cfg.plant == "simbody") return std::make_unique<SimbodyPlant>(geom, cfg.machine.prototype);
   return std::make_unique<RigidBodyPlant>(geom, cfg.machine.prototype);
 }
 

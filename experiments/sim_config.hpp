@@ -17,7 +17,7 @@ namespace pkmlab {
 struct SimulationConfig {
   MachineConfig machine;
   SimulationOptions sim;          // [simulation]
-  std::string plant = "rigid";    // [simulation] plant = "rigid" | "simplified"
+  std::string plant = "rigid";    // [simulation] plant = "rigid" | "simplified" | "simbody"
   double forced_lead_s = 10.0;    // [metrics] forced_response_lead_s: T_pre of MODEL.md
   double settle_fraction = 0.02;  // [metrics] settle_fraction
 };

@@ -36,7 +36,9 @@ class InverseDynamicsController final : public Controller {
   std::string name() const override { return "idc"; }
   ControlDiagnostics diagnostics() const override { return {}; }  // no robust term
   std::vector<std::pair<std::string, double>> parameters() const override {
-    return {{"omega_n", gains_.omega_n}, {"zeta", gains_.zeta}, {"K_P", gains_.kp()},
+    return {{"omega_n", gains_.omega_n},
+            {"zeta", gains_.zeta},
+            {"K_P", gains_.kp()},
             {"K_D", gains_.kd()}};
   }
 

@@ -53,8 +53,13 @@ class RobustInverseDynamicsController final : public Controller {
   ControlDiagnostics diagnostics() const override { return diag_; }
   std::vector<std::pair<std::string, double>> parameters() const override {
     const RidcBounds& b = params_.bounds;
-    return {{"omega_n", params_.pd.omega_n}, {"zeta", params_.pd.zeta}, {"X_M", b.X_M},
-            {"alpha", b.alpha}, {"M_M", b.M_M}, {"Phi", b.Phi}, {"eps", params_.eps},
+    return {{"omega_n", params_.pd.omega_n},
+            {"zeta", params_.pd.zeta},
+            {"X_M", b.X_M},
+            {"alpha", b.alpha},
+            {"M_M", b.M_M},
+            {"Phi", b.Phi},
+            {"eps", params_.eps},
             {"P_scale", params_.P_scale}};
   }
 

@@ -31,7 +31,7 @@ write() { cat > "$tmp/$1"; }
 case "$case_name" in
   help)
     out=$("$pkmlab" --help) || fail "--help exited non-zero"
-    for sub in kinematics inverse-dynamics report; do
+    for sub in kinematics inverse-dynamics report validate-model optimise-w-control optimise-gains; do
       grep -q "$sub" <<<"$out" || fail "--help does not list $sub"
     done
     "$pkmlab" inverse-dynamics --help >/dev/null || fail "subcommand --help failed"
@@ -99,6 +99,103 @@ case "$case_name" in
   table2_unknown_row)
     printf '[table2]\nrows = ["idc", "mpc"]\n[controllers.idc]\ntype = "idc"\n' | write bad.toml
     expect_error "controllers.mpc" -- table2 --config "$tmp/bad.toml" --out "$tmp/out/t2" ;;
+  mc_negative_sigma)
+    sed 's/^sigma_mm = 0.2/sigma_mm = -0.2/' experiments/configs/montecarlo_default.toml | write bad.toml
+    expect_error "bad.toml:" "vary.initial_position.sigma_mm" "-0.2" "non-negative" -- \
+      montecarlo --config "$tmp/bad.toml" --out "$tmp/out/mc" ;;
+  mc_unknown_controller)
+    sed 's/^type = "pbrc"/type = "lqr"/' experiments/configs/montecarlo_default.toml | write bad.toml
+    expect_error "controllers.pbrc.type" "lqr" "idc" -- \
+      montecarlo --config "$tmp/bad.toml" --out "$tmp/out/mc"
+    sed 's/^controllers = .*/controllers = ["idc", "mpc"]/' experiments/configs/montecarlo_default.toml \
+      | write bad2.toml
+    expect_error "study.controllers" "controllers.mpc" -- \
+      montecarlo --config "$tmp/bad2.toml" --out "$tmp/out/mc" ;;
+  mc_zero_trials)
+    sed 's/^trials = 1000/trials = 0/' experiments/configs/montecarlo_default.toml | write bad.toml
+    expect_error "study.trials" "0" "at least 1" -- \
+      montecarlo --config "$tmp/bad.toml" --out "$tmp/out/mc"
+    expect_error "--trials" "at least 1" -- montecarlo --trials 0 --out "$tmp/out/mc" ;;
+  validate_bad_algorithm)
+    printf '[optimise_w.minimax.global]\nalgorithm = "GN_FOO"\n' | write bad.toml
+    expect_error "bad.toml:2:" "optimise_w.minimax.global.algorithm" "GN_FOO" "unknown algorithm" -- \
+      validate-model --config "$tmp/bad.toml" --results "$tmp/out"
+    printf '[optimise_w_per_leg.rms.local]\nalgorithm = "LD_LBFGS"\n' | write bad2.toml
+    expect_error "optimise_w_per_leg.rms.local.algorithm" "needs gradients" -- \
+      validate-model --config "$tmp/bad2.toml" --results "$tmp/out" ;;
+  validate_empty_box)
+    printf '[optimise_w]\nlower = 0.8\nupper = 0.2\n' | write bad.toml
+    expect_error "optimise_w.upper" "0.2" "empty" -- \
+      validate-model --config "$tmp/bad.toml" --results "$tmp/out" ;;
+  validate_good_run)
+    # Small budgets: the command's outputs, their provenance, and the same bytes on a second run.
+    cat > "$tmp/small.toml" <<'TOML'
+[validation]
+rate_hz = 100.0
+fig5_points = 11
+com_tolerance = 1e-3
+[optimise_w.minimax]
+global = { algorithm = "GN_DIRECT_L", max_evaluations = 20 }
+local = { algorithm = "LN_COBYLA", max_evaluations = 40, xtol_abs = 1e-8, initial_step = 0.01 }
+[optimise_w_per_leg.minimax]
+global = { algorithm = "GN_DIRECT_L", max_evaluations = 40 }
+local = { algorithm = "LN_COBYLA", max_evaluations = 60, xtol_abs = 1e-6, initial_step = 0.01 }
+[optimise_w_per_leg.rms]
+global = { algorithm = "GN_DIRECT_L", max_evaluations = 40 }
+local = { algorithm = "LN_BOBYQA", max_evaluations = 60, xtol_abs = 1e-6, initial_step = 0.01 }
+TOML
+    "$pkmlab" validate-model --config "$tmp/small.toml" --results "$tmp/out" >/dev/null \
+      || fail "validate-model failed"
+    o="$tmp/out"
+    for f in optimisation/w.json optimisation/w_per_leg.json optimisation/w/run.json \
+             optimisation/w/history_minimax.csv model_validation/deviation/run.json \
+             model_validation/deviation/fig4_forces.csv model_validation/deviation/fig5_range.csv \
+             model_validation/deviation/fig6_optimal.csv figures/fig4.png figures/fig5.pdf \
+             figures/fig6.png figures/convergence_w.png; do
+      [ -s "$o/$f" ] || fail "missing $f"
+    done
+    for k in '"w"' '"deviation_min_percent"' '"deviation_max_percent"' '"algorithm"' \
+             '"evaluations"' '"stopping_reason"' '"seed"' '"pkmlab_version"' '"leg_com_fraction_for_target"'; do
+      grep -q "$k" "$o/optimisation/w.json" || fail "w.json lacks $k"
+    done
+    head -n 1 "$o/optimisation/w/history_minimax.csv" \
+      | grep -qx 'evaluation,stage,w,objective,feasible,best_feasible_objective' \
+      || fail "history header: $(head -n 1 "$o/optimisation/w/history_minimax.csv")"
+    rows=$(($(wc -l < "$o/model_validation/deviation/fig4_forces.csv") - 1))
+    [ "$rows" -eq 201 ] || fail "expected 201 samples at 100 Hz, got $rows"
+    sums=$(cd "$o" && find . -name '*.json' -o -name '*.csv' | sort | xargs sha256sum)
+    "$pkmlab" validate-model --config "$tmp/small.toml" --results "$tmp/out" >/dev/null \
+      || fail "second run failed"
+    [ "$sums" = "$(cd "$o" && find . -name '*.json' -o -name '*.csv' | sort | xargs sha256sum)" ] \
+      || fail "a second run with the same configuration wrote other bytes"
+    ;;
+  gains_unknown_controller)
+    expect_error "--controller lqr" "idc, ridc, pbrc" -- \
+      optimise-gains --controller lqr --results "$tmp/out" ;;
+  gains_unconstrained_algorithm)
+    sed '0,/^global = { algorithm = "GN_ORIG_DIRECT_L"/s//global = { algorithm = "GN_DIRECT_L"/' \
+      experiments/configs/optimise_gains.toml | write bad.toml
+    expect_error "optimise_gains.idc.global.algorithm" "GN_DIRECT_L" \
+      "does not handle nonlinear inequality constraints" "GN_ORIG_DIRECT_L" -- \
+      optimise-gains --controller idc --config "$tmp/bad.toml" --results "$tmp/out" ;;
+  gains_bad_bounds)
+    sed 's/^zeta = { lower = 0.3, upper = 3.0 }/zeta = { lower = 3.0, upper = 0.3 }/' \
+      experiments/configs/optimise_gains.toml | write bad.toml
+    expect_error "optimise_gains.idc.zeta.upper" "0.3" "must exceed lower" -- \
+      optimise-gains --controller idc --config "$tmp/bad.toml" --results "$tmp/out"
+    sed 's/^eps = { lower = 0.01, upper = 2.0, scale = "log" }/eps = { lower = 0.0, upper = 2.0, scale = "log" }/' \
+      experiments/configs/optimise_gains.toml | write bad2.toml
+    expect_error "optimise_gains.ridc.eps.lower" "positive on a log scale" -- \
+      optimise-gains --controller ridc --config "$tmp/bad2.toml" --results "$tmp/out" ;;
+  gains_unknown_parameter)
+    sed -e 's/^parameters = \["omega_n_hz", "zeta"\]/parameters = ["omega_n_hz", "zetta"]/' \
+        -e '0,/^zeta = {/s//zetta = {/' experiments/configs/optimise_gains.toml | write bad.toml
+    expect_error "optimise_gains.idc.parameters" "'zetta' cannot be optimised" -- \
+      optimise-gains --controller idc --config "$tmp/bad.toml" --results "$tmp/out" ;;
+  w_control_bad_points)
+    printf '[controller]\ntype = "pbrc"\n[fig15]\npoints = 1\n' | write bad.toml
+    expect_error "fig15.points" "1" "[2, 1001]" -- \
+      optimise-w-control --config "$tmp/bad.toml" --results "$tmp/out" ;;
   *) fail "unknown case" ;;
 esac
 exit 0

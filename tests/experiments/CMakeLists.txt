@@ -1,1 +1,2 @@
 pkmlab_add_test(test_experiments SOURCES test_config.cpp test_io.cpp test_plot.cpp LIBS pkm_experiments)
+pkmlab_add_test(test_validation SOURCES test_validation.cpp test_gain_optimisation.cpp LIBS pkm_experiments)

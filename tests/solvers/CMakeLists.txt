@@ -1,3 +1,4 @@
 pkmlab_add_test(test_solvers SOURCES test_cvode_integrator.cpp LIBS pkm_solvers)
 pkmlab_add_test(test_energy SOURCES test_energy.cpp LIBS pkm_solvers)
 pkmlab_add_test(test_closed_loop SOURCES test_closed_loop.cpp LIBS pkm_solvers)
+pkmlab_add_test(test_optimise SOURCES test_optimise.cpp LIBS pkm_solvers)
