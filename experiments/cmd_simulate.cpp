@@ -14,12 +14,7 @@ namespace pkmlab {
 int run_simulate(const SimulateOptions& opt, const std::string& command_line) {
   const TomlTable root = TomlTable::load(opt.config);
   SimulationConfig cfg = read_simulation_config(root);
-  if (opt.plant) {
-    if (*opt.plant != "rigid" && *opt.plant != "simplified" && *opt.plant != "simbody")
-      throw Error(
-          fmt::format("--plant {}: must be \"rigid\", \"simplified\" or \"simbody\"", *opt.plant));
-    cfg.plant = *opt.plant;
-  }
+  if (opt.plant) set_plant(cfg, *opt.plant, "--plant");
   const TomlTable unc = root.sub("uncertainty");
   double factor = unc.number_in("factor", 0.01, 100.0, 0.8);
   if (opt.factor) {

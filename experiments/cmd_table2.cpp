@@ -25,12 +25,7 @@ int run_table2(const Table2Options& opt, const std::string& command_line) {
   namespace fs = std::filesystem;
   const TomlTable root = TomlTable::load(opt.config);
   SimulationConfig cfg = read_simulation_config(root);
-  if (opt.plant) {
-    if (*opt.plant != "rigid" && *opt.plant != "simplified" && *opt.plant != "simbody")
-      throw Error(
-          fmt::format("--plant {}: must be \"rigid\", \"simplified\" or \"simbody\"", *opt.plant));
-    cfg.plant = *opt.plant;
-  }
+  if (opt.plant) set_plant(cfg, *opt.plant, "--plant");
   const TomlTable t2 = root.sub("table2");
   const std::vector<std::string> rows = t2.string_list(
       "rows", std::vector<std::string>{"idc", "ridc1", "ridc2", "pbrc", "ridc_bounds", "pd"});

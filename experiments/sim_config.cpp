@@ -40,6 +40,12 @@ SimulationConfig read_simulation_config(const TomlTable& root) {
   return cfg;
 }
 
+void set_plant(SimulationConfig& cfg, const std::string& plant, const std::string& what) {
+  if (plant != "rigid" && plant != "simplified" && plant != "simbody")
+    throw Error(what + " " + plant + ": must be \"rigid\", \"simplified\" or \"simbody\"");
+  cfg.plant = plant;
+}
+
 std::unique_ptr<Plant> make_plant(const SimulationConfig& cfg, const Geometry& geom) {
   if (cfg.plant == "simplified") {
     SimplifiedModel truth = cfg.machine.model;

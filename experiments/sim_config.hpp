@@ -25,6 +25,9 @@ struct SimulationConfig {
 // Reads the machine sections, [simulation] and [metrics] (does not finish()).
 SimulationConfig read_simulation_config(const TomlTable& root);
 
+// Overrides the configuration's plant (e.g. from --plant); refuses an unknown name, naming `what`.
+void set_plant(SimulationConfig& cfg, const std::string& plant, const std::string& what);
+
 // The plant named by the configuration, with the true parameters.
 std::unique_ptr<Plant> make_plant(const SimulationConfig& cfg, const Geometry& geom);
 

@@ -1,7 +1,7 @@
 # Command-line behaviour: bad input gives a clear message, a non-zero exit and no output file.
 foreach(case help unreachable_point malformed_toml unknown_key wrong_type out_of_range
              leg_too_short bad_w missing_config good_run simulate_ok simulate_blowup
-             unknown_controller bad_gain table2_unknown_row
+             unknown_controller bad_gain bad_plant table2_unknown_row
              mc_negative_sigma mc_unknown_controller mc_zero_trials
              validate_bad_algorithm validate_empty_box validate_good_run
              gains_unknown_controller gains_unconstrained_algorithm gains_bad_bounds

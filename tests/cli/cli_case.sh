@@ -90,6 +90,8 @@ case "$case_name" in
     grep -q '"status": "failed"' "$tmp/out/blow/metrics.json" || fail "metrics.json not failed"
     echo "ok [$case_name]: $err"
     ;;
+  bad_plant)
+    expect_error "--plant" "ode45" "simbody" -- simulate --plant ode45 --out "$tmp/out/s" ;;
   unknown_controller)
     printf '[controller]\ntype = "lqr"\n' | write bad.toml
     expect_error "controller.type" "lqr" "idc" -- simulate --config "$tmp/bad.toml" --out "$tmp/out/s" ;;
