@@ -339,4 +339,12 @@ void plot_lines(const std::vector<Series>& series, const std::string& xlabel,
                  body);
 }
 
+void render_gnuplot_figure(const std::string& out_base, const std::string& what,
+                           const std::string& body, const FigureOptions& options,
+                           const std::string& terminal_options) {
+  render_png_pdf(out_base, what, options, terminal_options, [&](Gnuplot& gp) { gp << body; });
+}
+
+std::string gnuplot_quote(const std::string& s) { return gp_quote(s); }
+
 }  // namespace pkmlab

@@ -60,4 +60,14 @@ void plot_lines(const std::vector<Series>& series, const std::string& xlabel,
                 const std::string& ylabel, const std::string& title, const std::string& out_base,
                 const LinesOptions& options = {});
 
+// The engine under every figure: gnuplot commands `body` drawn twice, into out_base.png
+// (pngcairo) and out_base.pdf (pdfcairo), both or neither, gnuplot's error state checked after
+// each; a failure throws pkmlab::Error naming `what` and quoting gnuplot's log.
+void render_gnuplot_figure(const std::string& out_base, const std::string& what,
+                           const std::string& body, const FigureOptions& options = {},
+                           const std::string& terminal_options = "noenhanced");
+
+// A gnuplot single-quoted string ('' for a quote; control characters become spaces).
+std::string gnuplot_quote(const std::string& s);
+
 }  // namespace pkmlab

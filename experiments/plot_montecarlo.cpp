@@ -5,13 +5,11 @@
 #include "experiments/plot_montecarlo.hpp"
 
 #include <fmt/core.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -38,39 +36,7 @@ int point_type(std::size_t i) {
   return kTypes[i % (sizeof kTypes / sizeof kTypes[0])];
 }
 
-// A gnuplot single-quoted string.
-std::string q(const std::string& s) {
-  std::string out = "'";
-  for (const char c : s) {
-    if (c == '\'')
-      out += "''";
-    else if (static_cast<unsigned char>(c) < 0x20)
-      out += ' ';
-    else
-      out += c;
-  }
-  return out + "'";
-}
-
-std::string sh(const std::string& s) {
-  std::string out = "'";
-  for (const char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-bool has_magic(const fs::path& p, std::string_view magic) {
-  std::ifstream in(p, std::ios::binary);
-  std::string head(magic.size(), '\0');
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  return in && head == magic;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
+std::string q(const std::string& s) { return gnuplot_quote(s); }
 
 // Files of one figure: write_data() into the temporary folder, then render(body).
 class Figure {
@@ -103,30 +69,10 @@ class Figure {
   }
 
   void render(const std::string& body, int width_px, int height_px) {
-    const fs::path png = tmp_ / "fig.png", pdf = tmp_ / "fig.pdf", script = tmp_ / "fig.gp",
-                   log = tmp_ / "gnuplot.log";
-    {
-      std::ofstream s(script);
-      s << "set encoding utf8\n";
-      s << "set terminal pngcairo size " << width_px << "," << height_px
-        << " noenhanced font 'DejaVu Sans,11' linewidth 1\n";
-      s << "set output " << q(png.string()) << "\n" << body << "unset output\n";
-      s << "set terminal pdfcairo size " << width_px / 150.0 << "in," << height_px / 150.0
-        << "in noenhanced font 'DejaVu Sans,9' linewidth 0.7\n";
-      s << "set output " << q(pdf.string()) << "\n" << body << "unset output\n";
-      if (!s) throw Error("figure '" + out_base_ + "': cannot write the gnuplot script");
-    }
-    const std::string cmd = sh(default_gnuplot_executable()) + " " + sh(script.string()) + " >" +
-                            sh(log.string()) + " 2>&1";
-    const int rc = std::system(cmd.c_str());
-    const bool ok = rc != -1 && WIFEXITED(rc) && WEXITSTATUS(rc) == 0;
-    if (!ok || !has_magic(png, "\x89PNG\r\n\x1a\n") || !has_magic(pdf, "%PDF"))
-      throw Error("figure '" + out_base_ + "': gnuplot failed (status " + std::to_string(rc) +
-                  "): " + slurp(log).substr(0, 1500));
-    const fs::path parent = fs::path(out_base_).parent_path();
-    if (!parent.empty()) fs::create_directories(parent);
-    fs::rename(png, out_base_ + ".png");
-    fs::rename(pdf, out_base_ + ".pdf");
+    FigureOptions opt;
+    opt.width_px = width_px;
+    opt.height_px = height_px;
+    render_gnuplot_figure(out_base_, "Monte-Carlo figure", body, opt, "noenhanced");
   }
 
  private:
