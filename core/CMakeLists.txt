@@ -1,13 +1,20 @@
-# core: the machine and its mathematics. Eigen only; no files, no solvers, no printing.
+# core: the machines and their mathematics. Eigen only; no files, no solvers, no printing.
+# Generic interfaces at the top (machine, plant, sensor, control, trajectory); one folder per
+# machine under machines/ (listed in machines/registry.cpp).
 add_library(pkm_core STATIC
   errors.cpp
   machine.cpp
-  kinematics.cpp
-  trajectory.cpp
-  simplified_model.cpp
-  rigid_body_model.cpp
-  metrics.cpp
-  lyapunov.cpp
+  control.cpp
+  machines/registry.cpp
+  machines/prc3/geometry.cpp
+  machines/prc3/kinematics.cpp
+  machines/prc3/simplified_model.cpp
+  machines/prc3/rigid_body_model.cpp
+  machines/prc3/prc3_machine.cpp
+  trajectories/helix.cpp
+  analysis/metrics.cpp
+  analysis/lyapunov.cpp
+  analysis/poles.cpp
   controllers/idc.cpp
   controllers/ridc.cpp
   controllers/pbrc.cpp

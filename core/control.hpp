@@ -1,22 +1,27 @@
 // Controller interface: what a controller sees and what it returns. A new controller is one new
-// file implementing Controller plus one line where controllers are listed (experiments/).
+// file in core/controllers/ implementing Controller, with a typed parameter struct, plus one line
+// in the controller registry (experiments/config/controllers.cpp).
+//
+// A controller is const once built (its model and gains); what changes while it runs lives in
+// its ControllerData (create_data(): per thread, per loop), so that a worker copies data, not
+// controllers, and an observer can evaluate it without touching the loop's data.
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "core/kinematics.hpp"
 #include "core/machine.hpp"
-#include "core/simplified_model.hpp"
 #include "core/trajectory.hpp"
 #include "core/types.hpp"
 
 namespace pkmlab {
 
 // What the controller knows at time t: the measured (sensed) state, the kinematic state at the
-// measured position (J, J^-1, ... already computed), and the desired motion.
+// measured position (J, J^-1, ... already computed by the plant's machine), and the desired
+// motion.
 struct ControlInput {
   double t = 0;
   Vec3 x = Vec3::Zero();                // measured platform position (FK of the sensed joints)
@@ -25,28 +30,51 @@ struct ControlInput {
   TrajectoryPoint desired;              // x_d, x_dot_d, x_ddot_d
 };
 
-// Diagnostics a controller may expose for the last evaluation (for tests and plots).
+// Diagnostics a controller may expose for its last evaluation (for tests and plots).
 struct ControlDiagnostics {
-  Vec3 robust_term = Vec3::Zero();  // RIDC's r, PBRC's dtheta
+  Vec3 robust_term = Vec3::Zero();  // RIDC's r; PBRC's dtheta (first three components)
   double robust_norm_arg = 0;       // ||mu|| (RIDC) or ||xi|| (PBRC)
   bool saturated = false;           // true: the unit-vector branch; false: the boundary layer
+};
+
+// A controller's per-loop data. Controllers with more scratch derive from it.
+struct ControllerData {
+  virtual ~ControllerData() = default;
+  ControlDiagnostics diagnostics;
+};
+
+// Where a controller's loop bandwidth is evaluated (the models' maxima along a trajectory).
+struct BandwidthContext {
+  const Trajectory* trajectory = nullptr;
+  double t_end = 2.0;
+  int samples = 201;  // points of the trajectory over [0, t_end] for the maxima
 };
 
 class Controller {
  public:
   virtual ~Controller() = default;
+  virtual std::unique_ptr<ControllerData> create_data() const {
+    return std::make_unique<ControllerData>();
+  }
   // Actuator (joint) forces f for the input. Must not allocate: it runs inside the ODE RHS.
-  virtual Vec3 joint_forces(const ControlInput& in) = 0;
+  virtual Vec3 joint_forces(const ControlInput& in, ControllerData& data) const = 0;
   virtual std::string name() const = 0;
-  virtual ControlDiagnostics diagnostics() const { return {}; }
   // The effective design parameters (name, value in SI units), for result files; not hot.
   virtual std::vector<std::pair<std::string, double>> parameters() const { return {}; }
-};
+  // The fastest pole of the controller's linearised error loop, in Hz (the gain optimisation's
+  // bandwidth constraint), and the rule in words; nullopt for a controller without a rule.
+  virtual std::optional<double> bandwidth_hz(const BandwidthContext&) const { return std::nullopt; }
+  virtual std::string bandwidth_rule() const { return "none"; }
+  // The controller's own model of the machine.
+  const Machine& model() const { return *model_; }
+  const MachinePtr& model_ptr() const { return model_; }
 
-// The controller's own (nominal, perturbed) model: geometry plus a SimplifiedModel.
-struct ControllerModel {
-  const Geometry* geom = nullptr;
-  SimplifiedModel model;  // nominal masses = true masses x uncertainty factor; w = 0.58
+ protected:
+  // Throws Error for a null model.
+  Controller(MachinePtr model, const std::string& name);
+
+ private:
+  MachinePtr model_;
 };
 
 }  // namespace pkmlab

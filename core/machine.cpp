@@ -1,60 +1,97 @@
 #include "core/machine.hpp"
 
-#include <cmath>
-#include <string>
+#include <typeinfo>
 
 #include "core/errors.hpp"
 
 namespace pkmlab {
 
-namespace {
-void require_positive(const std::string& field, double v) {
-  if (!std::isfinite(v)) throw ParameterError(field, v, "must be a finite number");
-  if (!(v > 0.0)) throw ParameterError(field, v, "must be positive");
-}
-}  // namespace
-
-void Masses::validate(const char* prefix) const {
-  const std::string p = std::string(prefix) + ".";
-  require_positive(p + "m_p", m_p);
-  require_positive(p + "m_s", m_s);
-  require_positive(p + "m_l", m_l);
+ParameterSet::ParameterSet(std::shared_ptr<const ParameterSpecs> specs) : specs_(std::move(specs)) {
+  values_.reserve(specs_->size());
+  for (const ParameterSpec& s : *specs_) values_.push_back(s.default_value);
 }
 
-void MachineParams::validate() const {
-  require_positive("machine.a", a);
-  require_positive("machine.b", b);
-  require_positive("machine.l", l);
-  require_positive("machine.d_max", d_max);
-  require_positive("machine.s_max", s_max);
-  if (!std::isfinite(g) || g < 0.0)
-    throw ParameterError("machine.g", g, "must be finite and non-negative");
-  if (!std::isfinite(alpha) || !(alpha > 0.0) || !(alpha < kPi / 2))
-    throw ParameterError("machine.alpha", alpha * 180 / kPi,
-                         "layout angle must lie strictly between 0 and 90 degrees");
-  if (!(l > std::abs(a - b)))
-    throw ParameterError("machine.l", l,
-                         "leg too short to reach the platform: home needs l > |a - b| = " +
-                             ParameterError::format_value(std::abs(a - b)) + " m");
-  masses.validate("masses");
+bool ParameterSet::contains(std::string_view name) const {
+  if (!specs_) return false;
+  for (const ParameterSpec& s : *specs_)
+    if (s.name == name) return true;
+  return false;
 }
 
-Geometry Geometry::make(const MachineParams& params) {
-  params.validate();
-  Geometry g;
-  g.params_ = params;
-  g.h0_ = std::sqrt(params.l * params.l - (params.a - params.b) * (params.a - params.b));
-  const Vec3 y_hat(0, 1, 0);
-  for (int i = 0; i < 3; ++i) {
-    const double phi = 2.0 * kPi * i / 3.0;
-    g.r_[i] = Vec3(std::sin(phi), 0.0, std::cos(phi));
-    g.A_[i] = params.a * g.r_[i];
-    g.d0_[i] = std::cos(params.alpha) * g.r_[i] - std::sin(params.alpha) * y_hat;
-    g.s0_[i] = y_hat.cross(g.r_[i]);
-    g.P_[i] = Mat3::Identity() - g.s0_[i] * g.s0_[i].transpose();
-    g.s0m_.row(i) = g.s0_[i].transpose();
+std::size_t ParameterSet::index(std::string_view name) const {
+  if (specs_)
+    for (std::size_t i = 0; i < specs_->size(); ++i)
+      if ((*specs_)[i].name == name) return i;
+  std::string known;
+  if (specs_)
+    for (const ParameterSpec& s : *specs_) known += (known.empty() ? "" : ", ") + s.name;
+  throw Error("unknown machine parameter '" + std::string(name) + "' (known: " + known + ")");
+}
+
+const std::string& ParameterSet::choice(std::string_view name) const {
+  const std::size_t i = index(name);
+  const ParameterSpec& s = (*specs_)[i];
+  const double v = values_[i];
+  if (s.kind != ParameterKind::Choice || !(v >= 0) ||
+      v >= static_cast<double>(s.choices.size()) || v != std::floor(v))
+    throw ParameterError(s.name, v, "not one of the parameter's choices");
+  return s.choices[static_cast<std::size_t>(v)];
+}
+
+std::shared_ptr<const Machine> Machine::with_parameter(std::string_view name, double value) const {
+  ParameterSet p = params_;
+  p.set(name, value);
+  return with_parameters(p);
+}
+
+std::shared_ptr<const Machine> Machine::with_masses_scaled(double factor) const {
+  ParameterSet p = params_;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const ParameterKind k = p.specs()[i].kind;
+    if (k == ParameterKind::Mass || k == ParameterKind::Inertia) p.set(i, p.at(i) * factor);
   }
-  return g;
+  return with_parameters(p);
+}
+
+std::shared_ptr<const Machine> Machine::with_payload(double kg) const {
+  ParameterSet p = params_;
+  const std::size_t i = p.index(platform_mass_parameter());
+  p.set(i, p.at(i) + kg);
+  return with_parameters(p);
+}
+
+Vec3 Machine::simplified_inverse_dynamics(const KinematicState& s, const Vec3& xdot,
+                                          const Vec3& xddot) const {
+  TaskSpaceDynamics d;
+  task_space_dynamics(s, xdot, d);
+  return joint_forces(s, d.M * xddot + d.C * xdot + d.G);
+}
+
+Vec3 Machine::simplified_forward_dynamics(const KinematicState& s, const Vec3& xdot,
+                                          const Vec3& f) const {
+  TaskSpaceDynamics d;
+  task_space_dynamics(s, xdot, d);
+  return d.M.llt().solve(s.J.transpose() * f - d.C * xdot - d.G);
+}
+
+Vec3 Machine::prototype_inverse_dynamics(const KinematicState& s, const Vec3& xdot,
+                                         const Vec3& xddot) const {
+  RigidBodyDynamics d;
+  prototype_dynamics(s, xdot, d);
+  return s.J_inv.transpose() * (d.M * xddot + d.h);
+}
+
+Vec3 Machine::prototype_forward_dynamics(const KinematicState& s, const Vec3& xdot,
+                                         const Vec3& f) const {
+  RigidBodyDynamics d;
+  prototype_dynamics(s, xdot, d);
+  return d.M.llt().solve(s.J.transpose() * f - d.h);
+}
+
+void require_same_type(const Machine& a, const Machine& b, const std::string& what) {
+  if (a.type() != b.type() || typeid(a) != typeid(b))
+    throw Error(what + ": machines of different types ('" + a.type() + "' and '" + b.type() +
+                "')");
 }
 
 }  // namespace pkmlab

@@ -1,64 +1,219 @@
-// The 3-PRC machine: Table 1 parameters and the geometry of MODEL.md section 1.
+// The machine interface (docs/ARCHITECTURE.md): what the controllers, the joint sensor, the
+// simulator, the metrics and every study see of a parallel kinematic machine. In the spirit of
+// Pinocchio's Model / Data:
+//   - a Machine is immutable: its geometry and one set of parameters (true masses, the
+//     prototype's details, the simplified model's w). Another parameter set is another Machine
+//     (with_parameters), so the controllers' perturbed model, a Monte-Carlo trial's true
+//     machine and the nominal one are three Machines of one type;
+//   - a KinematicState is the per-thread scratch of one machine at one pose (create_state()):
+//     the generic part (q, J, J^-1) is read by everyone, the machine's own part only by the
+//     machine that filled it.
+// A machine is three things: its kinematics (IK, FK with warm start, J = dq/dx, J_dot x_dot,
+// singularity measures, home, joints, gravity, passive joint rates), its task-space simplified
+// model (M_x, C_x, G_x, the regressor Y and its parameter vector theta, of any length up to
+// kMaxModelParameters) and its rigid-body virtual prototype (M, h, energies). Task space is the
+// platform centre x (3 translations); there are three actuated joints.
+//
+// Adding a machine: one folder core/machines/<name>/ implementing Machine, and one line in
+// core/machines/registry.cpp.
 #pragma once
 
 #include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
 
+#include "core/parameters.hpp"
 #include "core/types.hpp"
 
 namespace pkmlab {
 
-// Masses of the bodies (kg): platform, one slider, one leg.
-struct Masses {
-  double m_p = 3.982;
-  double m_s = 1.297;
-  double m_l = 0.906;
+class Trajectory;
 
-  Masses scaled(double factor) const { return {m_p * factor, m_s * factor, m_l * factor}; }
-  // Throws ParameterError unless every mass is positive and finite. `prefix` names the section.
-  void validate(const char* prefix = "masses") const;
+// Fixed capacities: the right-hand side never allocates.
+inline constexpr int kMaxModelParameters = 16;  // length of theta
+inline constexpr int kMaxPassiveRates = 24;     // rows of the passive-joint Jacobian
+using ParamVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxModelParameters, 1>;
+using Regressor =
+    Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::ColMajor, 3, kMaxModelParameters>;
+using PassiveJacobian =
+    Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor, kMaxPassiveRates, 3>;
+
+// How a machine's prototype distributes a leg's mass between its ends, for the model validation
+// (the search of the prototype's centre-of-mass fraction that gives a target w) and its files.
+struct MassDistributionInfo {
+  std::string parameter;  // the prototype's fraction parameter ("prototype.leg_com_fraction")
+  std::string key;        // its name in result files ("leg_com_fraction")
+  std::vector<std::pair<std::string, double>> prototype;  // the prototype's values, by name
+  std::vector<std::pair<std::string, double>> kept;       // what the search keeps, by name
+  std::string method;                                     // the search, in words
 };
 
-// Table 1 of the paper (SI units; alpha in radians).
-struct MachineParams {
-  double a = 0.336;                 // base circle radius (m)
-  double b = 0.152;                 // platform circle radius (m)
-  double l = 0.400;                 // leg length (m)
-  double alpha = 30.0 * kPi / 180;  // rail layout angle (rad)
-  double d_max = 0.310;             // actuator stroke (m)
-  double s_max = 0.250;             // C-joint stroke (m)
-  double g = 9.807;                 // gravity (m/s^2)
-  Masses masses;
-
-  // Throws ParameterError naming the field, the value and the reason.
-  void validate() const;
+// One actuated joint.
+struct JointInfo {
+  std::string name;        // "d1", "q1"
+  std::string unit;        // "m" (prismatic) or "rad" (revolute)
+  std::string force_unit;  // "N" or "N m"
+  double lower = 0, upper = 0;  // the joint's range, in `unit`
 };
 
-// Constant geometric data derived from MachineParams, for limb i = 0, 1, 2.
-// Built only through make(), which validates: a Geometry always describes a machine.
-class Geometry {
+// One passive-joint rate (a row of the passive-joint Jacobian).
+struct PassiveRateInfo {
+  std::string name;   // "R1", "C1_slide", ...
+  std::string unit;   // "rad/s" or "m/s"
+  std::string joint;  // the joint it belongs to ("R1", "C1")
+};
+
+// Thresholds below which a configuration is treated as singular. Every machine here has a
+// constant-length leg (distal link) per actuator: lambda_i is the leg's unit vector projected on
+// the actuated point's direction of motion (an actuator singularity when it vanishes), J_x the
+// matrix of the legs' unit vectors (a direct singularity when it degenerates).
+struct SingularityLimits {
+  double min_abs_lambda = 1e-3;  // |lambda_i|
+  double min_abs_det_jx = 1e-6;  // |det J_x|
+};
+
+struct SingularityMeasures {
+  double min_abs_lambda = 0;  // min_i |lambda_i|
+  double det_jx = 0;          // det J_x
+  double cond_j = 0;          // 2-norm condition number of J
+};
+
+struct FkOptions {
+  double tol = 1e-14;  // Newton step norm (m) at which the iteration stops
+  int max_iter = 50;
+  SingularityLimits limits{};
+};
+
+struct FkResult {
+  Vec3 p = Vec3::Zero();
+  int iterations = 0;
+};
+
+// The per-pose scratch (Pinocchio's Data). Machines derive their own, adding what their
+// algorithms need; only the machine that created a state may read its derived part.
+class KinematicState {
  public:
-  static Geometry make(const MachineParams& params);
+  virtual ~KinematicState() = default;
+  Vec3 p = Vec3::Zero();      // platform centre (task-space position) of this state
+  Vec3 q = Vec3::Zero();      // joint values IK(p)
+  Mat3 J = Mat3::Zero();      // q_dot = J x_dot
+  Mat3 J_inv = Mat3::Zero();  // J^-1
 
-  const MachineParams& params() const { return params_; }
-  double l() const { return params_.l; }
-  double b() const { return params_.b; }
-  double h0() const { return h0_; }  // home height sqrt(l^2 - (a-b)^2)
-  Vec3 home() const { return Vec3(0.0, h0_, 0.0); }
+ protected:
+  KinematicState() = default;
+  KinematicState(const KinematicState&) = default;
+  KinematicState& operator=(const KinematicState&) = default;
+};
 
-  const Vec3& r(int i) const { return r_[i]; }    // radial unit vector
-  const Vec3& A(int i) const { return A_[i]; }    // base point a r_i
-  const Vec3& d0(int i) const { return d0_[i]; }  // rail direction
-  const Vec3& s0(int i) const { return s0_[i]; }  // R and C joint axis
-  const Mat3& P(int i) const { return P_[i]; }    // I - s0 s0^T
-  const Mat3& s0_matrix() const { return s0m_; }  // rows s_i0^T (paper's s_0)
+// The simplified (controllers') model in task space: f_x = M_x x_ddot + C_x x_dot + G_x.
+struct TaskSpaceDynamics {
+  Mat3 M = Mat3::Zero();  // M_x
+  Mat3 C = Mat3::Zero();  // C_x
+  Vec3 G = Vec3::Zero();  // G_x
+};
+
+// The rigid-body prototype in the generalised coordinates x: M x_ddot + h = J^T f.
+struct RigidBodyDynamics {
+  Mat3 M = Mat3::Zero();
+  Vec3 h = Vec3::Zero();  // velocity-product and gravity terms
+};
+
+class Machine {
+ public:
+  virtual ~Machine() = default;
+
+  // ---- identity and parameters
+  virtual std::string type() const = 0;  // the registry's name: "prc3", "delta"
+  // The parameters this machine was built from (derived defaults resolved).
+  const ParameterSet& parameters() const { return params_; }
+  // The same type with other parameters; throws ParameterError for values that do not describe
+  // a machine (field = the parameter's name).
+  virtual std::shared_ptr<const Machine> with_parameters(const ParameterSet& p) const = 0;
+  // The same machine with one parameter changed (throws like with_parameters).
+  std::shared_ptr<const Machine> with_parameter(std::string_view name, double value) const;
+  // Every Mass and Inertia parameter multiplied by `factor` (the controllers' perturbed model).
+  std::shared_ptr<const Machine> with_masses_scaled(double factor) const;
+  // A payload (kg) added to the platform's mass (a true plant's unknown load).
+  std::shared_ptr<const Machine> with_payload(double kg) const;
+  // The parameter holding the platform's own mass ("masses.m_p").
+  virtual std::string platform_mass_parameter() const = 0;
+  // Total moving mass (kg) of a parameter set of this type (need not describe a valid machine):
+  // platform plus payload plus every moving body (for reports and uncertainty studies).
+  virtual double moving_mass(const ParameterSet& p, double payload_kg) const = 0;
+
+  // ---- kinematics
+  virtual Vec3 home() const = 0;
+  virtual Vec3 gravity() const = 0;  // the gravity vector (m/s^2), e.g. (0, -g, 0)
+  virtual const std::array<JointInfo, 3>& joints() const = 0;
+  virtual std::unique_ptr<KinematicState> create_state() const = 0;
+  // Closed-form inverse kinematics at p with J and J^-1; fills `s` (created by this machine's
+  // type). Throws KinematicsError (Unreachable, Singular).
+  virtual void kinematics(const Vec3& p, KinematicState& s,
+                          const SingularityLimits& limits = {}) const = 0;
+  // q = IK(p) without the singularity checks. Throws KinematicsError (Unreachable).
+  virtual Vec3 inverse_kinematics(const Vec3& p) const = 0;
+  // Newton-Raphson from `guess`; throws KinematicsError (NotConverged, Singular).
+  virtual FkResult forward_kinematics(const Vec3& q, const Vec3& guess,
+                                      const FkOptions& options = {}) const = 0;
+  // q_ddot = J x_ddot + J_dot x_dot: the exact J_dot x_dot, and the whole J_dot.
+  virtual Vec3 jdot_times_xdot(const KinematicState& s, const Vec3& xdot) const = 0;
+  virtual Mat3 jdot(const KinematicState& s, const Vec3& xdot) const = 0;
+  virtual SingularityMeasures singularity_measures(const KinematicState& s) const = 0;
+  // Passive joints: rates = Jp x_dot (rows as passive_rates()).
+  virtual const std::vector<PassiveRateInfo>& passive_rates() const = 0;
+  virtual void passive_jacobian(const KinematicState& s, PassiveJacobian& Jp) const = 0;
+  // The trajectory the machine's studies run by default (the 3-PRC: the paper's Eq. 21).
+  virtual std::unique_ptr<Trajectory> default_trajectory() const = 0;
+  virtual MassDistributionInfo mass_distribution() const = 0;
+
+  // ---- the simplified model (the controllers' model), with this machine's parameters
+  virtual void task_space_dynamics(const KinematicState& s, const Vec3& xdot,
+                                   TaskSpaceDynamics& out) const = 0;
+  // Y(x, x_dot, a, v) with Y theta = M_x a + C_x v + G_x.
+  virtual void regressor(const KinematicState& s, const Vec3& xdot, const Vec3& a, const Vec3& v,
+                         Regressor& Y) const = 0;
+  virtual ParamVector theta() const = 0;
+  virtual std::vector<std::string> theta_names() const = 0;
+  // The model with one mass-distribution factor per leg (model validation); with w_i = w for
+  // every leg it is the model itself.
+  virtual Vec3 per_leg_inverse_dynamics(const KinematicState& s, const Vec3& xdot,
+                                        const Vec3& xddot, const Vec3& w) const = 0;
+  // f = J^-T (M_x x_ddot + C_x x_dot + G_x) and x_ddot = M_x^-1 (J^T f - C_x x_dot - G_x).
+  Vec3 simplified_inverse_dynamics(const KinematicState& s, const Vec3& xdot,
+                                   const Vec3& xddot) const;
+  Vec3 simplified_forward_dynamics(const KinematicState& s, const Vec3& xdot, const Vec3& f) const;
+
+  // ---- the rigid-body virtual prototype, with this machine's parameters
+  virtual void prototype_dynamics(const KinematicState& s, const Vec3& xdot,
+                                  RigidBodyDynamics& out) const = 0;
+  // Energies computed body by body from their velocities and heights (not from M).
+  virtual double kinetic_energy(const KinematicState& s, const Vec3& xdot) const = 0;
+  virtual double potential_energy(const KinematicState& s) const = 0;
+  // f = J^-T (M x_ddot + h) and x_ddot = M^-1 (J^T f - h).
+  Vec3 prototype_inverse_dynamics(const KinematicState& s, const Vec3& xdot,
+                                  const Vec3& xddot) const;
+  Vec3 prototype_forward_dynamics(const KinematicState& s, const Vec3& xdot, const Vec3& f) const;
+
+ protected:
+  explicit Machine(ParameterSet params) : params_(std::move(params)) {}
 
  private:
-  Geometry() = default;
-  MachineParams params_;
-  double h0_ = 0;
-  std::array<Vec3, 3> r_, A_, d0_, s0_;
-  std::array<Mat3, 3> P_;
-  Mat3 s0m_;
+  ParameterSet params_;
 };
+
+using MachinePtr = std::shared_ptr<const Machine>;
+
+// Joint forces from task-space forces: f = J^-T f_x.
+inline Vec3 joint_forces(const KinematicState& s, const Vec3& f_x) {
+  return s.J_inv.transpose() * f_x;
+}
+
+// Throws Error unless a and b are machines of one type (a kinematic state of one may then be
+// handed to the other).
+void require_same_type(const Machine& a, const Machine& b, const std::string& what);
 
 }  // namespace pkmlab

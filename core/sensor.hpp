@@ -1,12 +1,15 @@
-// The measurement path (MODEL.md section 5): the controller sees the joints, q = IK(x) and
+// The measurement path (docs/MODEL.md section 5): the controller sees the joints, q = IK(x) and
 // q_dot = J x_dot, and recovers x by Newton-Raphson forward kinematics (warm-started from the
 // last estimate) and x_dot = J^-1 q_dot, as the paper does on-line. Or, as an option, the exact
-// state.
+// state. The sensor is const; its warm start and counters are per-loop data (SensorData), so
+// that an observer can measure with its own data without moving the loop's.
 #pragma once
+
+#include <memory>
 
 #include "core/errors.hpp"
 #include "core/joint_noise.hpp"
-#include "core/kinematics.hpp"
+#include "core/machine.hpp"
 
 namespace pkmlab {
 
@@ -16,63 +19,54 @@ struct SensorOptions {
   JointNoise noise{};  // optional white noise on q (joint path only; see core/joint_noise.hpp)
 };
 
+struct SensorData {
+  explicit SensorData(const Machine& m) : kin(m.create_state()) {}
+  std::unique_ptr<KinematicState> kin;  // at the measured position
+  Vec3 guess = Vec3::Zero();            // FK warm start: the last estimate
+  long fk_iterations = 0, fk_calls = 0;
+};
+
 class JointSensor {
  public:
-  JointSensor(const Geometry& geom, const SensorOptions& opt) : geom_(&geom), opt_(opt) {}
+  JointSensor(const Machine& machine, const SensorOptions& opt) : machine_(&machine), opt_(opt) {}
 
-  void reset(const Vec3& x0) {
-    guess_ = x0;
-    fk_iterations_ = 0;
-    fk_calls_ = 0;
+  std::unique_ptr<SensorData> create_data() const { return std::make_unique<SensorData>(*machine_); }
+  void reset(SensorData& d, const Vec3& x0) const {
+    d.guess = x0;
+    d.fk_iterations = 0;
+    d.fk_calls = 0;
   }
 
-  // From the plant's true kinematic state and velocity, the measured state and the kinematic
-  // state at the measured position. Throws KinematicsError when FK fails.
-  void measure(const KinematicState& truth, const Vec3& xdot, Vec3& x_m, Vec3& xdot_m,
-               KinematicState& kin_m) {
+  // From the plant's true kinematic state and velocity at time t, the measured state (x_m,
+  // x_dot_m) and the kinematic state at the measured position (the truth itself for an exact
+  // sensor, else d.kin). With noise enabled, q + n(t) is measured instead of q (q_dot = J x_dot
+  // stays exact). Throws KinematicsError when FK fails.
+  const KinematicState& measure(double t, const KinematicState& truth, const Vec3& xdot,
+                                SensorData& d, Vec3& x_m, Vec3& xdot_m) const {
     if (opt_.exact_state) {
       x_m = truth.p;
       xdot_m = xdot;
-      kin_m = truth;
-      return;
+      return truth;
     }
-    if (opt_.noise.enabled())
-      throw Error("JointSensor: joint noise depends on the time: call measure(t, ...)");
-    measure_joints(truth, truth.q, xdot, x_m, xdot_m, kin_m);
+    const Vec3 qdot = truth.J * xdot;
+    const FkResult r = opt_.noise.enabled()
+                           ? machine_->forward_kinematics(truth.q + opt_.noise.at(t), d.guess, opt_.fk)
+                           : machine_->forward_kinematics(truth.q, d.guess, opt_.fk);
+    d.fk_iterations += r.iterations;
+    ++d.fk_calls;
+    d.guess = r.p;
+    x_m = r.p;
+    machine_->kinematics(x_m, *d.kin, opt_.fk.limits);
+    xdot_m = d.kin->J_inv * qdot;
+    return *d.kin;
   }
 
-  // The same at time t: with SensorOptions::noise enabled, q + n(t) is measured instead of q
-  // (q_dot = J x_dot stays exact).
-  void measure(double t, const KinematicState& truth, const Vec3& xdot, Vec3& x_m, Vec3& xdot_m,
-               KinematicState& kin_m) {
-    if (opt_.exact_state || !opt_.noise.enabled()) {
-      measure(truth, xdot, x_m, xdot_m, kin_m);
-      return;
-    }
-    measure_joints(truth, truth.q + opt_.noise.at(t), xdot, x_m, xdot_m, kin_m);
-  }
-
-  long fk_iterations() const { return fk_iterations_; }
-  long fk_calls() const { return fk_calls_; }
   const SensorOptions& options() const { return opt_; }
+  const Machine& machine() const { return *machine_; }
 
  private:
-  void measure_joints(const KinematicState& truth, const Vec3& q, const Vec3& xdot, Vec3& x_m,
-                      Vec3& xdot_m, KinematicState& kin_m) {
-    const Vec3 qdot = truth.J * xdot;
-    const FkResult r = forward_kinematics(*geom_, q, guess_, opt_.fk);
-    fk_iterations_ += r.iterations;
-    ++fk_calls_;
-    guess_ = r.p;
-    x_m = r.p;
-    compute_kinematics(*geom_, x_m, kin_m, opt_.fk.limits);
-    xdot_m = kin_m.J_inv * qdot;
-  }
-
-  const Geometry* geom_;
+  const Machine* machine_;
   SensorOptions opt_;
-  Vec3 guess_ = Vec3::Zero();
-  long fk_iterations_ = 0, fk_calls_ = 0;
 };
 
 }  // namespace pkmlab

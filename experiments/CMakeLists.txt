@@ -1,49 +1,59 @@
-# experiments: configuration in, results out; the `pkmlab` command line.
+# experiments: configuration in, results out; the `pkmlab` command line. Folders by role:
+#   config/   TOML reader, the machine, simulation, controller and study configurations
+#   scenario  the one place that assembles a run
+#   studies/  Table 2, model validation, w for control, gains, Monte Carlo
+#   io/       atomic files, CSV writer and readers, result files of runs
+#   plots/    gnuplot figures;  report/  REPORT.md sections;  cli/  the commands;  bench/
 add_library(pkm_experiments STATIC
-  config.cpp
-  io.cpp
-  cmd_kinematics.cpp
-  cmd_inverse_dynamics.cpp
-  cmd_report.cpp
-  report_table2.cpp
-  cmd_simulate.cpp
-  cmd_table2.cpp
-  cmd_plot.cpp
-  csv_read.cpp
-  plot.cpp
-  sim_config.cpp
-  table2_paper.cpp
-  tracking_io.cpp
-  # The Simbody cross-check (issue 6)
-  cmd_crosscheck.cpp
-  report_crosscheck.cpp
-  # Model validation (Figs. 4-6), w and the gains by NLopt
-  model_validation.cpp
-  optimise_config.cpp
-  gain_optimisation.cpp
-  plot_validation.cpp
-  cmd_validate_model.cpp
-  cmd_optimise.cpp
-  report_validation.cpp
-  report_optimisation.cpp
-  # Monte-Carlo studies (issue 5)
-  study_config.cpp
-  montecarlo_study.cpp
-  cmd_montecarlo.cpp
-  plot_montecarlo.cpp
-  report_montecarlo.cpp
+  config/toml.cpp
+  config/machine.cpp
+  config/simulation.cpp
+  config/controllers.cpp
+  config/study.cpp
+  config/optimisation.cpp
+  scenario.cpp
+  io/files.cpp
+  io/csv_read.cpp
+  io/tracking_io.cpp
+  io/trials_csv.cpp
+  plots/plot.cpp
+  plots/validation.cpp
+  plots/montecarlo.cpp
+  studies/table2_paper.cpp
+  studies/validation.cpp
+  studies/gains.cpp
+  studies/montecarlo/study.cpp
+  studies/montecarlo/summary.cpp
+  studies/montecarlo/robust_design.cpp
+  studies/montecarlo/run.cpp
+  report/table2.cpp
+  report/crosscheck.cpp
+  report/validation.cpp
+  report/optimisation.cpp
+  report/montecarlo.cpp
+  cli/cmd_kinematics.cpp
+  cli/cmd_inverse_dynamics.cpp
+  cli/cmd_simulate.cpp
+  cli/cmd_table2.cpp
+  cli/cmd_plot.cpp
+  cli/cmd_report.cpp
+  cli/cmd_crosscheck.cpp
+  cli/cmd_validate_model.cpp
+  cli/cmd_optimise.cpp
+  cli/cmd_montecarlo.cpp
 )
 target_link_libraries(pkm_experiments PUBLIC pkm_montecarlo)
 target_link_libraries(pkm_experiments PUBLIC pkm_simbody pkm_solvers pkm_core
                                              tomlplusplus::tomlplusplus
                                              nlohmann_json::nlohmann_json fmt::fmt
                                       PRIVATE Boost::iostreams Boost::filesystem)
-set_source_files_properties(plot.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(plots/plot.cpp PROPERTIES COMPILE_DEFINITIONS
                             PKMLAB_GNUPLOT="${GNUPLOT_EXECUTABLE}")
-set_source_files_properties(io.cpp PROPERTIES COMPILE_DEFINITIONS PKMLAB_GIT_HASH="${PKMLAB_GIT_HASH}")
+set_source_files_properties(io/files.cpp PROPERTIES COMPILE_DEFINITIONS
+                            PKMLAB_GIT_HASH="${PKMLAB_GIT_HASH}")
 pkmlab_warnings(pkm_experiments)
 
-add_executable(pkmlab main.cpp bench_closed_loop.cpp)
+add_executable(pkmlab cli/main.cpp bench/bench_closed_loop.cpp)
 target_link_libraries(pkmlab PRIVATE pkm_experiments CLI11::CLI11 benchmark::benchmark
                              pkm_bench_plants)  # BM_Table2IdcRun: our plant vs Simbody
 pkmlab_warnings(pkmlab)

@@ -3,38 +3,63 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "core/errors.hpp"
 
 namespace pkmlab {
 
+// Sensing then control at the true state (x, x_dot), on one set of per-loop data. The loop has
+// one; the recording observer has its own, so that recording never moves the loop's sensor warm
+// start or controller data.
+struct ControlPath {
+  const Plant* plant = nullptr;
+  const Controller* controller = nullptr;
+  const Trajectory* trajectory = nullptr;
+  const JointSensor* sensor = nullptr;
+  std::unique_ptr<KinematicState> s_true;
+  std::unique_ptr<SensorData> sensor_data;
+  std::unique_ptr<ControllerData> controller_data;
+
+  ControlPath(const Plant& p, const Controller& c, const Trajectory& traj, const JointSensor& sens)
+      : plant(&p),
+        controller(&c),
+        trajectory(&traj),
+        sensor(&sens),
+        s_true(p.machine().create_state()),
+        sensor_data(sens.create_data()),
+        controller_data(c.create_data()) {}
+
+  Vec3 forces(double t, const Vec3& x, const Vec3& xdot) {
+    plant->kinematics(x, *s_true);
+    ControlInput in;
+    in.t = t;
+    in.kin = &sensor->measure(t, *s_true, xdot, *sensor_data, in.x, in.xdot);
+    in.desired = trajectory->sample(t);
+    return controller->joint_forces(in, *controller_data);
+  }
+};
+
 struct ClosedLoopSimulator::Loop {
   const Plant* plant = nullptr;
-  Controller* controller = nullptr;
-  const Trajectory* trajectory = nullptr;
   JointSensor sensor;
+  ControlPath path;
   bool continuous = true;
   Vec3 f_hold = Vec3::Zero();
-  KinematicState s_true, s_meas;
   double last_t = 0;
   Vec6 last_y = Vec6::Zero();
   long control_updates = 0;
 
-  Loop(const Geometry& g, const SensorOptions& so) : sensor(g, so) {}
+  Loop(const Plant& p, const Controller& c, const Trajectory& traj, const SensorOptions& so)
+      : plant(&p), sensor(p.machine(), so), path(p, c, traj, sensor) {}
 
   // The controller's forces at the true state (x, x_dot): sensing, then control.
   Vec3 control(double t, const Vec3& x, const Vec3& xdot) {
     // Where a failure inside sensing or control is reported (also outside the RHS).
     last_t = t;
     last_y << x, xdot;
-    plant->kinematics(x, s_true);
-    ControlInput in;
-    in.t = t;
-    sensor.measure(t, s_true, xdot, in.x, in.xdot, s_meas);
-    in.kin = &s_meas;
-    in.desired = trajectory->sample(t);
     ++control_updates;
-    return controller->joint_forces(in);
+    return path.forces(t, x, xdot);
   }
 };
 
@@ -50,10 +75,10 @@ void ClosedLoopSimulator::rhs(void* ctx, double t, const double* y, double* ydot
   if (L.continuous) {
     f = L.control(t, x, xdot);
   } else {
-    L.plant->kinematics(x, L.s_true);
+    L.plant->kinematics(x, *L.path.s_true);
     f = L.f_hold;
   }
-  const Vec3 xddot = L.plant->acceleration(L.s_true, xdot, f);
+  const Vec3 xddot = L.plant->acceleration(*L.path.s_true, xdot, f);
   for (int k = 0; k < 3; ++k) {
     ydot[k] = xdot(k);
     ydot[3 + k] = xddot(k);
@@ -78,7 +103,7 @@ bool same_options(const IntegratorOptions& a, const IntegratorOptions& b) {
 
 }  // namespace
 
-SimulationResult ClosedLoopSimulator::run(const Plant& plant, Controller& controller,
+SimulationResult ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
                                           const Trajectory& trajectory,
                                           const SimulationOptions& opt) {
   SimulationResult res;
@@ -86,7 +111,7 @@ SimulationResult ClosedLoopSimulator::run(const Plant& plant, Controller& contro
   return res;
 }
 
-void ClosedLoopSimulator::run(const Plant& plant, Controller& controller,
+void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
                               const Trajectory& trajectory, const SimulationOptions& opt,
                               SimulationResult& res) {
   const auto wall0 = std::chrono::steady_clock::now();
@@ -94,11 +119,14 @@ void ClosedLoopSimulator::run(const Plant& plant, Controller& controller,
       (opt.mode == ControlMode::Sampled && !(opt.control_rate_hz > 0)))
     throw Error("simulation: need t_end > t_start and positive output and control rates");
 
-  Loop L(plant.geometry(), opt.sensor);
-  L.plant = &plant;
-  L.controller = &controller;
-  L.trajectory = &trajectory;
+  if (plant.machine().type() != controller.model().type())
+    throw Error("simulation: the plant is a '" + plant.machine().type() +
+                "' machine and the controller's model a '" + controller.model().type() + "'");
+  Loop L(plant, controller, trajectory, opt.sensor);
   L.continuous = opt.mode == ControlMode::Continuous;
+  // The recording observer: its own sensing and control data, started where the loop starts.
+  std::optional<ControlPath> recorder;
+  if (L.continuous && opt.record_forces) recorder.emplace(plant, controller, trajectory, L.sensor);
 
   if (!has_integrator_ || !same_options(integrator_options_, opt.integrator)) {
     integrator_ =
@@ -120,7 +148,8 @@ void ClosedLoopSimulator::run(const Plant& plant, Controller& controller,
   y << d0.p + opt.initial_position_offset, d0.v + opt.initial_velocity_offset;
   L.last_t = opt.t_start;
   L.last_y = y;
-  L.sensor.reset(y.head<3>());
+  L.sensor.reset(*L.path.sensor_data, y.head<3>());
+  if (recorder) L.sensor.reset(*recorder->sensor_data, y.head<3>());
 
   // Output grid k / rate on [max(t_start, 0), t_end]; sample instants j / control_rate.
   const double t_out0 = std::max(opt.t_start, 0.0);
@@ -209,8 +238,12 @@ void ClosedLoopSimulator::run(const Plant& plant, Controller& controller,
       s.edot = d.v - y.tail<3>();
       if (!L.continuous) {
         s.f = L.f_hold;
-      } else if (opt.record_forces) {
+      } else if (recorder && std::getenv("PKMLAB_LEGACY_RECORDING")) {
         s.f = L.control(t_out, s.x, y.tail<3>());
+      } else if (recorder) {
+        L.last_t = t_out;
+        L.last_y = y;
+        s.f = recorder->forces(t_out, s.x, y.tail<3>());
       } else {
         s.f.setZero();
       }
@@ -241,8 +274,8 @@ void ClosedLoopSimulator::run(const Plant& plant, Controller& controller,
   res.stats.error_test_fails = st.error_test_fails - stats0.error_test_fails;
   res.stats.nonlin_conv_fails = st.nonlin_conv_fails - stats0.nonlin_conv_fails;
   res.stats.reinits = st.reinits - stats0.reinits;
-  res.stats.fk_iterations = L.sensor.fk_iterations();
-  res.stats.fk_calls = L.sensor.fk_calls();
+  res.stats.fk_iterations = L.path.sensor_data->fk_iterations;
+  res.stats.fk_calls = L.path.sensor_data->fk_calls;
   res.stats.control_updates = L.control_updates;
   res.stats.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

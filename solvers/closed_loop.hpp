@@ -30,8 +30,10 @@ struct SimulationOptions {
   SensorOptions sensor{};
   Vec3 initial_position_offset = Vec3::Zero();  // x(t_start) = x_d(t_start) + offset
   Vec3 initial_velocity_offset = Vec3::Zero();
-  // Record the actuator forces at the output times (one controller evaluation per sample).
-  // Off: Sample::f is left zero, and only the errors are recorded (metric-only studies).
+  // Record the actuator forces at the output times: an observer evaluates the sensing and the
+  // controller at each output on its own data (its own FK warm start), so recording never
+  // changes the loop. Off: Sample::f is left zero, and only the errors are recorded
+  // (metric-only studies).
   bool record_forces = true;
   // Work budget: at most this many CVODE steps per simulated second (a normal run of Eq. 21
   // takes 100-500). A loop so stiff that it exceeds it fails as "cvode" (too much work) instead
@@ -76,10 +78,11 @@ class ClosedLoopSimulator {
   ClosedLoopSimulator& operator=(const ClosedLoopSimulator&) = delete;
 
   // Never throws for a numerical failure of the run: it is returned in the result.
-  SimulationResult run(const Plant& plant, Controller& controller, const Trajectory& trajectory,
-                       const SimulationOptions& options);
+  // The plant's machine and the controller's model must be of one type.
+  SimulationResult run(const Plant& plant, const Controller& controller,
+                       const Trajectory& trajectory, const SimulationOptions& options);
   // The same into `out`, reusing its sample buffer (no allocation when runs repeat).
-  void run(const Plant& plant, Controller& controller, const Trajectory& trajectory,
+  void run(const Plant& plant, const Controller& controller, const Trajectory& trajectory,
            const SimulationOptions& options, SimulationResult& out);
 
  private:

@@ -5,7 +5,7 @@
 #include <optional>
 #include <string>
 
-#include "core/metrics.hpp"
+#include "core/analysis/metrics.hpp"
 #include "solvers/closed_loop.hpp"
 
 namespace pkmlab {
@@ -14,17 +14,31 @@ struct TrackingOutcome {
   SimulationResult run;
   std::optional<SimulationResult> forced;
   std::optional<Table2Metrics> metrics;  // absent when the run or the forced response failed
+  std::string metrics_error;             // why the metrics could not be computed ("" if none)
   bool ok() const { return run.ok && forced && forced->ok && metrics.has_value(); }
-  // The first failure's kind and message ("" when ok).
+  // The one failure vocabulary: where the first failure happened ("run", "forced_response",
+  // "metrics"; "" when ok) and its reason (the simulation's failure kind: cvode, unreachable,
+  // singular, fk_not_converged, error; "metrics").
+  std::string failed_in() const;
+  std::string reason() const;
+  // "<reason>" for the run, "forced_response_<reason>" for the forced response ("" when ok).
   std::string failure_kind() const;
   std::string failure_message() const;
+  double failure_t() const;  // s, 0 when ok or when the metrics failed
 };
 
 ErrorSeries error_series(const SimulationResult& r);
 
-// With forced_lead_s <= 0 no forced response is run and no metrics are computed.
-TrackingOutcome run_tracking(ClosedLoopSimulator& sim, const Plant& plant, Controller& controller,
-                             const Trajectory& trajectory, const SimulationOptions& options,
-                             double forced_lead_s, const MetricsOptions& metrics = {});
+// The run, then (when forced_lead_s > 0 and the run succeeded) the forced response, then the
+// metrics. The forced response records no forces (only its errors enter the metrics). Writes
+// into `out`, reusing its sample buffers (no allocation when runs repeat). Never throws for a
+// failure of the loops or of the metrics: they are recorded in `out`.
+void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller& controller,
+                  const Trajectory& trajectory, const SimulationOptions& options,
+                  double forced_lead_s, const MetricsOptions& metrics, TrackingOutcome& out);
+TrackingOutcome run_tracking(ClosedLoopSimulator& sim, const Plant& plant,
+                             const Controller& controller, const Trajectory& trajectory,
+                             const SimulationOptions& options, double forced_lead_s,
+                             const MetricsOptions& metrics = {});
 
 }  // namespace pkmlab

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/analysis/poles.hpp"
 #include "core/errors.hpp"
 
 namespace pkmlab {
@@ -14,29 +15,31 @@ void IdcGains::validate(const std::string& prefix) const {
                          "damping ratio must be positive (zeta <= 0 is not asymptotically stable)");
 }
 
-void validate_controller_model(const ControllerModel& cm, const std::string& prefix) {
-  if (cm.geom == nullptr) throw Error(prefix + ": the controller model has no geometry (null)");
-  cm.model.validate();
-}
-
-InverseDynamicsController::InverseDynamicsController(const ControllerModel& cm,
-                                                     const IdcGains& gains)
-    : cm_(cm), gains_(gains), kp_(0), kd_(0) {
-  validate_controller_model(cm_, "idc");
+InverseDynamicsController::InverseDynamicsController(MachinePtr model, const IdcGains& gains)
+    : Controller(std::move(model), "idc"), gains_(gains), kp_(0), kd_(0) {
   gains_.validate("idc");
   kp_ = gains_.kp();
   kd_ = gains_.kd();
 }
 
-Vec3 InverseDynamicsController::joint_forces(const ControlInput& in) {  // Eqs. 23-31
+Vec3 InverseDynamicsController::joint_forces(const ControlInput& in, ControllerData&) const {
   if (in.kin == nullptr) throw Error("idc: ControlInput::kin is null");
   const Vec3 e = in.desired.p - in.x;
   const Vec3 e_dot = in.desired.v - in.xdot;
   const Vec3 u = in.desired.a + kd_ * e_dot + kp_ * e;  // Eq. 28
   TaskSpaceDynamics d;
-  task_space_dynamics(*cm_.geom, cm_.model, *in.kin, in.xdot, d);
+  model().task_space_dynamics(*in.kin, in.xdot, d);
   const Vec3 f_x = d.M * u + d.C * in.xdot + d.G;  // Eq. 23
   return pkmlab::joint_forces(*in.kin, f_x);
+}
+
+std::optional<double> InverseDynamicsController::bandwidth_hz(const BandwidthContext&) const {
+  return max_pole(gains_.kp(), gains_.kd()) / (2.0 * kPi);
+}
+
+std::string InverseDynamicsController::bandwidth_rule() const {
+  return "the fastest pole of e'' + K_D e' + K_P e = 0: omega_n for zeta <= 1 (the paper's "
+         "rule), omega_n (zeta + sqrt(zeta^2 - 1)) above";
 }
 
 }  // namespace pkmlab

@@ -1,4 +1,4 @@
-// Inverse dynamics control in task space (paper Eqs. 23-31; MODEL.md section 5):
+// Inverse dynamics control in task space (paper Eqs. 23-31; docs/MODEL.md section 5):
 //   f_x = M^_x u + C^_x x_dot + G^_x,   u = x_ddot_d + K_D e_dot + K_P e,   e = x_d - x,
 //   f = J^-T f_x,
 // with M^_x, C^_x, G^_x the controller's own (nominal, perturbed) simplified model. With a perfect
@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/control.hpp"
+#include "core/controllers/context.hpp"
 #include "core/types.hpp"
 
 namespace pkmlab {
@@ -24,28 +25,40 @@ struct IdcGains {
   void validate(const std::string& prefix = "idc") const;
 };
 
-// Throws Error if cm.geom is null and ParameterError ("<prefix>.model...") for a bad model.
-// Shared by every controller's constructor.
-void validate_controller_model(const ControllerModel& cm, const std::string& prefix);
+// The parameters of an [controllers.X] section with type = "idc".
+struct IdcParams {
+  double omega_n_hz = 3.0;  // Hz
+  double zeta = 1.0;
+  IdcGains gains() const { return {2 * kPi * omega_n_hz, zeta}; }
+  template <class V>
+  void visit(V&& v) {
+    v.number("omega_n_hz", omega_n_hz, Bound::Positive);
+    v.number("zeta", zeta, Bound::Positive);
+  }
+};
 
 class InverseDynamicsController final : public Controller {
  public:
-  // The model is copied; cm.geom must outlive the controller. Throws on bad parameters.
-  InverseDynamicsController(const ControllerModel& cm, const IdcGains& gains = {});
-  Vec3 joint_forces(const ControlInput& in) override;
+  using Params = IdcParams;
+  // Throws on bad parameters.
+  InverseDynamicsController(MachinePtr model, const IdcGains& gains = {});
+  InverseDynamicsController(const ControllerContext& ctx, const IdcParams& p)
+      : InverseDynamicsController(ctx.model, p.gains()) {}
+  Vec3 joint_forces(const ControlInput& in, ControllerData& data) const override;
   std::string name() const override { return "idc"; }
-  ControlDiagnostics diagnostics() const override { return {}; }  // no robust term
   std::vector<std::pair<std::string, double>> parameters() const override {
     return {{"omega_n", gains_.omega_n},
             {"zeta", gains_.zeta},
             {"K_P", gains_.kp()},
             {"K_D", gains_.kd()}};
   }
+  // The fastest pole of e'' + K_D e' + K_P e = 0: omega_n for zeta <= 1 (the paper's rule).
+  std::optional<double> bandwidth_hz(const BandwidthContext& ctx) const override;
+  std::string bandwidth_rule() const override;
 
   const IdcGains& gains() const { return gains_; }
 
  private:
-  ControllerModel cm_;
   IdcGains gains_;
   double kp_, kd_;
 };

@@ -1,8 +1,9 @@
 #include "core/controllers/pbrc.hpp"
 
+#include <algorithm>
 #include <cmath>
 
-#include "core/controllers/idc.hpp"
+#include "core/analysis/poles.hpp"
 #include "core/errors.hpp"
 
 namespace pkmlab {
@@ -17,15 +18,54 @@ void PbrcParams::validate() const {
     throw ParameterError("pbrc.eps", eps, "boundary layer width must be positive");
 }
 
-PassivityBasedRobustController::PassivityBasedRobustController(const ControllerModel& cm,
+PassivityBasedRobustController::PassivityBasedRobustController(MachinePtr model,
                                                                const PbrcParams& params)
-    : cm_(cm), params_(params), theta0_(Vec3::Zero()), diag_() {
-  validate_controller_model(cm_, "pbrc");
+    : Controller(std::move(model), "pbrc"), params_(params) {
   params_.validate();
-  theta0_ = cm_.model.theta();
+  theta0_ = this->model().theta();
 }
 
-Vec3 PassivityBasedRobustController::joint_forces(const ControlInput& in) {
+namespace {
+
+// Eqs. 50-57 on a regressor Y and theta_0 (fixed 3 columns for the machines here, else of fixed
+// capacity: no allocation either way).
+template <class YType, class ThetaType>
+Vec3 pbrc_law(const YType& Y, const ThetaType& theta0, const Vec3& r, const PbrcParams& p,
+              ControlDiagnostics& diag) {
+  ThetaType xi;
+  double n = 0;
+  if constexpr (ThetaType::SizeAtCompileTime != Eigen::Dynamic) {
+    xi = Y.transpose() * r;
+    n = xi.norm();
+  } else {  // element by element: no packet reads past the size
+    xi = ThetaType::Zero(Y.cols());
+    double n2 = 0;
+    for (Eigen::Index j = 0; j < Y.cols(); ++j) {
+      xi(j) = Y.col(j).dot(r);
+      n2 += xi(j) * xi(j);
+    }
+    n = std::sqrt(n2);
+  }
+  const bool saturated = n > p.eps;
+  const ThetaType dtheta = (p.d / (saturated ? n : p.eps)) * xi;  // Eqs. 55-57
+  diag.robust_term.setZero();
+  for (int i = 0; i < std::min<int>(3, static_cast<int>(dtheta.size())); ++i)
+    diag.robust_term(i) = dtheta(i);
+  diag.robust_norm_arg = n;
+  diag.saturated = saturated;
+  return Y * (theta0 + dtheta) + p.K * r;  // Eqs. 51-52
+}
+
+// K_eff = K I + (d / eps) Y Y^T.
+template <class YType>
+Mat3 k_eff(const YType& Y, const PbrcParams& p) {
+  return p.K * Mat3::Identity() + (p.d / p.eps) * Y * Y.transpose();
+}
+
+}  // namespace
+
+Vec3 PassivityBasedRobustController::joint_forces(const ControlInput& in,
+                                                  ControllerData& data) const {
   if (in.kin == nullptr) throw Error("pbrc: ControlInput::kin is null");
   const double L = params_.Lambda;
   const Vec3 e = in.desired.p - in.x;
@@ -33,16 +73,37 @@ Vec3 PassivityBasedRobustController::joint_forces(const ControlInput& in) {
   const Vec3 v = in.desired.v + L * e;      // Eq. 48
   const Vec3 a = in.desired.a + L * e_dot;  // Eq. 49
   const Vec3 r = e_dot + L * e;             // Eq. 50
-  const Mat3 Y = regressor(*cm_.geom, cm_.model, *in.kin, in.xdot, a, v);
-  const Vec3 xi = Y.transpose() * r;
-  const double n = xi.norm();
-  const bool saturated = n > params_.eps;
-  const Vec3 dtheta = (params_.d / (saturated ? n : params_.eps)) * xi;  // Eqs. 55-57
-  const Vec3 f_x = Y * (theta0_ + dtheta) + params_.K * r;               // Eqs. 51-52
-  diag_.robust_term = dtheta;
-  diag_.robust_norm_arg = n;
-  diag_.saturated = saturated;
+  Regressor Y;
+  model().regressor(*in.kin, in.xdot, a, v, Y);
+  const Vec3 f_x =
+      Y.cols() == 3
+          ? pbrc_law(Mat3(Y), Vec3(theta0_), r, params_, data.diagnostics)
+          : pbrc_law(Y, theta0_, r, params_, data.diagnostics);
   return pkmlab::joint_forces(*in.kin, f_x);
+}
+
+std::optional<double> PassivityBasedRobustController::bandwidth_hz(
+    const BandwidthContext& ctx) const {
+  const PbrcParams& p = params_;
+  const Machine& m = model();
+  const double fastest =
+      max_along(m, ctx, [&](const KinematicState& s, const TrajectoryPoint& pt) {
+        TaskSpaceDynamics d;
+        m.task_space_dynamics(s, pt.v, d);
+        Regressor Y;
+        m.regressor(s, pt.v, pt.a, pt.v, Y);
+        const Mat3 K_eff = Y.cols() == 3 ? k_eff(Mat3(Y), p) : k_eff(Y, p);
+        const Mat3 Minv = d.M.inverse();
+        const Mat3 G = Minv * (d.C + K_eff);
+        return max_pole(p.Lambda * G, p.Lambda * Mat3::Identity() + G);
+      });
+  return fastest / (2.0 * kPi);
+}
+
+std::string PassivityBasedRobustController::bandwidth_rule() const {
+  return "the fastest pole of M r' + (C + K_eff) r = 0, r = e' + Lambda e, along Eq. 21: "
+         "max(Lambda, max_t |eig(M^-1 (C + K_eff))|), K_eff = K I + (d / eps) Y Y^T with the "
+         "robust term in its boundary layer";
 }
 
 }  // namespace pkmlab

@@ -1,23 +1,25 @@
-// Passivity-based robust control in task space (paper Eqs. 45-57, after Spong 1992; MODEL.md
-// section 5):
+// Passivity-based robust control in task space (paper Eqs. 45-57, after Spong 1992;
+// docs/MODEL.md section 5):
 //   v = x_dot_d + Lambda e,  a = x_ddot_d + Lambda e_dot,  r = e_dot + Lambda e   (Eqs. 48-50)
 //   f_x = Y(x, x_dot, a, v) theta^ + K r                                          (Eq. 51)
 //   theta^ = theta_0 + dtheta                                                     (Eq. 52)
 //   xi = Y^T r,  dtheta = d xi / ||xi|| if ||xi|| > eps, else d xi / eps          (Eqs. 55-57)
-// theta_0 = [m_s, m_p, m_l] of the controller's model (Eq. 46), Y its regressor, so that
-// Y theta = M^_x a + C^_x v + G^_x: with dtheta = 0, f_x = M^_x a + C^_x v + G^_x + K r (Eq. 47).
-// d bounds ||theta_0 - theta|| (Eqs. 55-57). f = J^-T f_x.
+// theta_0 = the controller's model's parameter vector (Eq. 45; any length the machine needs), Y
+// its regressor, so that Y theta = M^_x a + C^_x v + G^_x: with dtheta = 0,
+// f_x = M^_x a + C^_x v + G^_x + K r (Eq. 47). d bounds ||theta_0 - theta|| (Eqs. 55-57).
+// f = J^-T f_x.
 #pragma once
 
 #include <string>
 
 #include "core/control.hpp"
+#include "core/controllers/context.hpp"
 #include "core/types.hpp"
 
 namespace pkmlab {
 
 // The extraction lost which of the paper's 150 and 200 is K and which is Lambda: K = 150 I,
-// Lambda = 200 I here (MODEL.md section 5). d = 1.17 is ||0.2 theta|| at w = 0.58 (Eq. 58).
+// Lambda = 200 I here (docs/MODEL.md section 5). d = 1.17 is ||0.2 theta|| at w = 0.58 (Eq. 58).
 struct PbrcParams {
   double K = 150;       // gain on r (N s/m), > 0
   double Lambda = 200;  // 1/s, > 0
@@ -25,28 +27,41 @@ struct PbrcParams {
   double eps = 0.5;     // boundary layer on ||xi||, > 0
   // Throws ParameterError naming the field ("pbrc.K", "pbrc.Lambda", "pbrc.d", "pbrc.eps").
   void validate() const;
+  template <class V>
+  void visit(V&& v) {
+    v.number("K", K, Bound::Positive);
+    v.number("Lambda", Lambda, Bound::Positive);
+    v.number("d", d, Bound::NonNegative);
+    v.number("eps", eps, Bound::Positive);
+  }
 };
 
 class PassivityBasedRobustController final : public Controller {
  public:
-  // cm.geom must outlive the controller. Throws on bad parameters.
-  PassivityBasedRobustController(const ControllerModel& cm, const PbrcParams& params = {});
-  Vec3 joint_forces(const ControlInput& in) override;
+  using Params = PbrcParams;
+  // Throws on bad parameters.
+  PassivityBasedRobustController(MachinePtr model, const PbrcParams& params = {});
+  PassivityBasedRobustController(const ControllerContext& ctx, const PbrcParams& p)
+      : PassivityBasedRobustController(ctx.model, p) {}
+  // diagnostics: robust_term = dtheta (first three), robust_norm_arg = ||xi||,
+  // saturated = (||xi|| > eps).
+  Vec3 joint_forces(const ControlInput& in, ControllerData& data) const override;
   std::string name() const override { return "pbrc"; }
-  // robust_term = dtheta, robust_norm_arg = ||xi||, saturated = (||xi|| > eps).
-  ControlDiagnostics diagnostics() const override { return diag_; }
   std::vector<std::pair<std::string, double>> parameters() const override {
     return {{"K", params_.K}, {"Lambda", params_.Lambda}, {"d", params_.d}, {"eps", params_.eps}};
   }
+  // M r' + (C + K_eff) r = 0 with r = e' + Lambda e: the poles are -Lambda and those of
+  // M^-1 (C + K_eff), K_eff = K I + (d / eps) Y Y^T (the robust term in its boundary layer);
+  // the maximum along the trajectory (M, C, Y of the model at the desired state).
+  std::optional<double> bandwidth_hz(const BandwidthContext& ctx) const override;
+  std::string bandwidth_rule() const override;
 
   const PbrcParams& params() const { return params_; }
-  const Vec3& theta0() const { return theta0_; }
+  const ParamVector& theta0() const { return theta0_; }
 
  private:
-  ControllerModel cm_;
   PbrcParams params_;
-  Vec3 theta0_;
-  ControlDiagnostics diag_;
+  ParamVector theta0_;
 };
 
 }  // namespace pkmlab

@@ -2,17 +2,17 @@
 
 #include <cmath>
 
+#include "core/analysis/poles.hpp"
 #include "core/errors.hpp"
 
 namespace pkmlab {
 
-PdGravityGains PdGravityGains::from_idc(const ControllerModel& cm, const IdcGains& gains) {
-  validate_controller_model(cm, "pd_gravity");
+PdGravityGains PdGravityGains::from_idc(const Machine& model, const IdcGains& gains) {
   gains.validate("pd_gravity");
-  KinematicState s;
-  compute_kinematics(*cm.geom, cm.geom->home(), s);
+  const auto s = model.create_state();
+  model.kinematics(model.home(), *s);
   TaskSpaceDynamics d;
-  task_space_dynamics(*cm.geom, cm.model, s, Vec3::Zero(), d);
+  model.task_space_dynamics(*s, Vec3::Zero(), d);
   const double m_eff = d.M.trace() / 3.0;
   return {gains.kp() * m_eff, gains.kd() * m_eff};
 }
@@ -24,23 +24,55 @@ void PdGravityGains::validate(const std::string& prefix) const {
     throw ParameterError(prefix + ".kd", kd, "damping gain must be finite and >= 0");
 }
 
-PdGravityController::PdGravityController(const ControllerModel& cm, const IdcGains& gains)
-    : PdGravityController(cm, PdGravityGains::from_idc(cm, gains)) {}
+PdGravityGains PdGravityConfig::resolve(const Machine& model) const {
+  PdGravityGains g = PdGravityGains::from_idc(model, IdcGains{2 * kPi * omega_n_hz, zeta});
+  if (kp) g.kp = *kp;
+  if (kd) g.kd = *kd;
+  return g;
+}
 
-PdGravityController::PdGravityController(const ControllerModel& cm, const PdGravityGains& gains)
-    : cm_(cm), gains_(gains) {
-  validate_controller_model(cm_, "pd_gravity");
+PdGravityController::PdGravityController(MachinePtr model, const IdcGains& gains)
+    : Controller(std::move(model), "pd_gravity"),
+      gains_(PdGravityGains::from_idc(this->model(), gains)) {
   gains_.validate("pd_gravity");
 }
 
-Vec3 PdGravityController::joint_forces(const ControlInput& in) {
+PdGravityController::PdGravityController(MachinePtr model, const PdGravityGains& gains)
+    : Controller(std::move(model), "pd_gravity"), gains_(gains) {
+  gains_.validate("pd_gravity");
+}
+
+Vec3 PdGravityController::joint_forces(const ControlInput& in, ControllerData&) const {
   if (in.kin == nullptr) throw Error("pd_gravity: ControlInput::kin is null");
   const Vec3 e = in.desired.p - in.x;
   const Vec3 e_dot = in.desired.v - in.xdot;
   TaskSpaceDynamics d;
-  task_space_dynamics(*cm_.geom, cm_.model, *in.kin, in.xdot, d);
+  model().task_space_dynamics(*in.kin, in.xdot, d);
   const Vec3 f_x = gains_.kp * e + gains_.kd * e_dot + d.G;
   return pkmlab::joint_forces(*in.kin, f_x);
+}
+
+std::optional<double> PdGravityController::bandwidth_hz(const BandwidthContext& ctx) const {
+  const Machine& m = model();
+  const double fastest =
+      max_along(m, ctx, [&](const KinematicState& s, const TrajectoryPoint& pt) {
+        TaskSpaceDynamics d;
+        m.task_space_dynamics(s, pt.v, d);
+        const Mat3 Minv = d.M.inverse();
+        return max_pole(gains_.kp * Minv, gains_.kd * Minv);
+      });
+  return fastest / (2.0 * kPi);
+}
+
+std::string PdGravityController::bandwidth_rule() const {
+  return "the fastest pole of M e'' + K_d e' + K_p e = 0 along Eq. 21";
+}
+
+PdGravityConfig PdGravityController::effective_params() const {
+  PdGravityConfig c;
+  c.kp = gains_.kp;
+  c.kd = gains_.kd;
+  return c;
 }
 
 }  // namespace pkmlab

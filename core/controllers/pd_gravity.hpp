@@ -4,9 +4,11 @@
 // velocity-product compensation, so it tracks a moving target with a lag.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "core/control.hpp"
+#include "core/controllers/context.hpp"
 #include "core/controllers/idc.hpp"
 #include "core/types.hpp"
 
@@ -20,27 +22,48 @@ struct PdGravityGains {
   //   K_p = omega_n^2 m_eff,  K_d = 2 zeta omega_n m_eff,  m_eff = trace(M^_x(home)) / 3,
   // i.e. IDC's loop with the inertia frozen at its average diagonal at home. Throws on bad
   // parameters.
-  static PdGravityGains from_idc(const ControllerModel& cm, const IdcGains& gains = {});
+  static PdGravityGains from_idc(const Machine& model, const IdcGains& gains = {});
   // Throws ParameterError ("<prefix>.kp", "<prefix>.kd") unless both are finite and >= 0.
   void validate(const std::string& prefix = "pd_gravity") const;
 };
 
+// The parameters of an [controllers.X] section with type = "pd_gravity": the IDC design the
+// gains derive from, and either gain set by hand.
+struct PdGravityConfig {
+  double omega_n_hz = 3.0;
+  double zeta = 1.0;
+  std::optional<double> kp, kd;
+  template <class V>
+  void visit(V&& v) {
+    v.number("omega_n_hz", omega_n_hz, Bound::Positive);
+    v.number("zeta", zeta, Bound::Positive);
+    v.optional_number("kp", kp, Bound::NonNegative);
+    v.optional_number("kd", kd, Bound::NonNegative);
+  }
+  PdGravityGains resolve(const Machine& model) const;
+};
+
 class PdGravityController final : public Controller {
  public:
-  // Gains from PdGravityGains::from_idc(cm, gains). cm.geom must outlive the controller.
-  explicit PdGravityController(const ControllerModel& cm, const IdcGains& gains = IdcGains{});
-  PdGravityController(const ControllerModel& cm, const PdGravityGains& gains);
-  Vec3 joint_forces(const ControlInput& in) override;
+  using Params = PdGravityConfig;
+  // Gains from PdGravityGains::from_idc(*model, gains). Throws on bad parameters.
+  explicit PdGravityController(MachinePtr model, const IdcGains& gains = IdcGains{});
+  PdGravityController(MachinePtr model, const PdGravityGains& gains);
+  PdGravityController(const ControllerContext& ctx, const PdGravityConfig& c)
+      : PdGravityController(ctx.model, c.resolve(*ctx.model)) {}
+  Vec3 joint_forces(const ControlInput& in, ControllerData& data) const override;
   std::string name() const override { return "pd_gravity"; }
-  ControlDiagnostics diagnostics() const override { return {}; }  // no robust term
   std::vector<std::pair<std::string, double>> parameters() const override {
     return {{"kp", gains_.kp}, {"kd", gains_.kd}};
   }
+  // The fastest pole of M e'' + K_d e' + K_p e = 0 along the trajectory.
+  std::optional<double> bandwidth_hz(const BandwidthContext& ctx) const override;
+  std::string bandwidth_rule() const override;
 
   const PdGravityGains& gains() const { return gains_; }
+  PdGravityConfig effective_params() const;
 
  private:
-  ControllerModel cm_;
   PdGravityGains gains_;
 };
 

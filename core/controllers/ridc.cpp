@@ -4,7 +4,8 @@
 #include <cmath>
 
 #include "core/errors.hpp"
-#include "core/lyapunov.hpp"
+#include "core/analysis/lyapunov.hpp"
+#include "core/analysis/poles.hpp"
 
 namespace pkmlab {
 
@@ -44,9 +45,32 @@ void RidcParams::validate() const {
     throw ParameterError("ridc.P_scale", P_scale, "P = P_scale I must be positive definite");
 }
 
-RobustInverseDynamicsController::RobustInverseDynamicsController(const ControllerModel& cm,
+RidcParams RidcConfig::resolve(const ControllerContext& ctx) const {
+  RidcParams p;
+  p.pd = IdcGains{2 * kPi * omega_n_hz, zeta};
+  if (bounds == "computed") {
+    if (!ctx.truth || !ctx.model || ctx.trajectory == nullptr)
+      throw Error("ridc: bounds = \"computed\" needs the true machine, the model and the trajectory");
+    p.bounds = compute_ridc_bounds(*ctx.truth, *ctx.model, *ctx.trajectory, 0.0, ctx.t_end,
+                                   bound_samples);
+  } else if (bounds == "paper1" || bounds == "paper2") {
+    p.bounds = RidcBounds::paper(bounds == "paper1" ? 1 : 2);
+  } else {
+    throw Error("ridc: bounds \"" + bounds + "\" is not paper1, paper2 or computed");
+  }
+  // Any bound may be overridden by hand.
+  if (X_M) p.bounds.X_M = *X_M;
+  if (alpha) p.bounds.alpha = *alpha;
+  if (M_M) p.bounds.M_M = *M_M;
+  if (Phi) p.bounds.Phi = *Phi;
+  p.eps = eps;
+  p.P_scale = P_scale;
+  return p;
+}
+
+RobustInverseDynamicsController::RobustInverseDynamicsController(MachinePtr model,
                                                                  const RidcParams& params)
-    : cm_(cm),
+    : Controller(std::move(model), "ridc"),
       params_(params),
       kp_(0),
       kd_(0),
@@ -54,9 +78,7 @@ RobustInverseDynamicsController::RobustInverseDynamicsController(const Controlle
       BtQ_(),
       K_norm_(0),
       rho0_(0),
-      rho1_(0),
-      diag_() {
-  validate_controller_model(cm_, "ridc");
+      rho1_(0) {
   params_.validate();
   kp_ = params_.pd.kp();
   kd_ = params_.pd.kd();
@@ -91,7 +113,8 @@ Vec3 RobustInverseDynamicsController::robust_term(const Vec6& E) const {  // Eq.
   return (rho(E) / denom) * mu;
 }
 
-Vec3 RobustInverseDynamicsController::joint_forces(const ControlInput& in) {
+Vec3 RobustInverseDynamicsController::joint_forces(const ControlInput& in,
+                                                   ControllerData& data) const {
   if (in.kin == nullptr) throw Error("ridc: ControlInput::kin is null");
   Vec6 E;
   E.head<3>() = in.desired.p - in.x;     // e
@@ -102,35 +125,57 @@ Vec3 RobustInverseDynamicsController::joint_forces(const ControlInput& in) {
   const Vec3 r = (rho(E) / (saturated ? n : params_.eps)) * mu;
   const Vec3 u = in.desired.a + kd_ * E.tail<3>() + kp_ * E.head<3>() + r;  // Eq. 38
   TaskSpaceDynamics d;
-  task_space_dynamics(*cm_.geom, cm_.model, *in.kin, in.xdot, d);
+  model().task_space_dynamics(*in.kin, in.xdot, d);
   const Vec3 f_x = d.M * u + d.C * in.xdot + d.G;  // Eq. 32
-  diag_.robust_term = r;
-  diag_.robust_norm_arg = n;
-  diag_.saturated = saturated;
+  data.diagnostics.robust_term = r;
+  data.diagnostics.robust_norm_arg = n;
+  data.diagnostics.saturated = saturated;
   return pkmlab::joint_forces(*in.kin, f_x);
 }
 
-RidcBounds compute_ridc_bounds(const Geometry& geom, const RigidBodyModel& plant_true,
-                               const ControllerModel& ctrl, const Trajectory& traj, double t0,
-                               double t1, int samples) {
-  plant_true.validate();
-  validate_controller_model(ctrl, "ridc");
+std::optional<double> RobustInverseDynamicsController::bandwidth_hz(
+    const BandwidthContext&) const {
+  // With scalar gains the blocks of Q are q_21 I and q_22 I.
+  const RidcParams& p = params_;
+  const double g = rho(Vec6::Zero()) / p.eps;
+  return max_pole(p.pd.kp() + g * Q_(3, 0), p.pd.kd() + g * Q_(3, 3)) / (2.0 * kPi);
+}
+
+std::string RobustInverseDynamicsController::bandwidth_rule() const {
+  return "the fastest pole of e'' + (K_D + g Q_22) e' + (K_P + g Q_21) e = 0, g = rho_0 / eps: "
+         "the PD loop with the robust term r = g B^T Q E of its boundary layer";
+}
+
+RidcConfig RobustInverseDynamicsController::effective_params() const {
+  RidcConfig c;
+  c.omega_n_hz = params_.pd.omega_n / (2 * kPi);
+  c.zeta = params_.pd.zeta;
+  c.X_M = params_.bounds.X_M;
+  c.alpha = params_.bounds.alpha;
+  c.M_M = params_.bounds.M_M;
+  c.Phi = params_.bounds.Phi;
+  c.eps = params_.eps;
+  c.P_scale = params_.P_scale;
+  return c;
+}
+
+RidcBounds compute_ridc_bounds(const Machine& truth, const Machine& model, const Trajectory& traj,
+                               double t0, double t1, int samples) {
+  require_same_type(truth, model, "compute_ridc_bounds");
   if (samples < 2) throw ParameterError("ridc.bounds.samples", samples, "need at least 2");
   if (!std::isfinite(t0) || !std::isfinite(t1) || !(t1 > t0))
     throw ParameterError("ridc.bounds.t1", t1, "the time span [t0, t1] must be non-empty");
   RidcBounds b{0.0, 0.0, 0.0, 0.0};
   double t_alpha = t0;
-  KinematicState s, s_hat;
-  const bool same_geom = ctrl.geom == &geom;
+  const auto s = truth.create_state();
   for (int k = 0; k < samples; ++k) {
     const double t = t0 + (t1 - t0) * static_cast<double>(k) / static_cast<double>(samples - 1);
     const TrajectoryPoint pt = traj.sample(t);
-    compute_kinematics(geom, pt.p, s);
+    truth.kinematics(pt.p, *s);
     RigidBodyDynamics rb;
-    rigid_body_dynamics(geom, plant_true, s, pt.v, rb);
-    if (!same_geom) compute_kinematics(*ctrl.geom, pt.p, s_hat);
+    truth.prototype_dynamics(*s, pt.v, rb);
     TaskSpaceDynamics hat;
-    task_space_dynamics(*ctrl.geom, ctrl.model, same_geom ? s : s_hat, pt.v, hat);
+    model.task_space_dynamics(*s, pt.v, hat);
     const Mat3 M_inv = rb.M.inverse();
     const double alpha = spectral_norm(Mat3::Identity() - M_inv * hat.M);
     b.X_M = std::max(b.X_M, pt.a.norm());

@@ -1,5 +1,5 @@
 // Robust inverse dynamics control in task space (paper Eqs. 32-44, after Sciavicco-Siciliano;
-// MODEL.md section 5):
+// docs/MODEL.md section 5):
 //   f_x = M^_x u + H^_x,  H^_x = C^_x x_dot + G^_x                          (Eq. 32)
 //   u = x_ddot_d + K_D e_dot + K_P e + r,  e = x_d - x                      (Eq. 38)
 //   E = [e; e_dot],  A = [[0, I], [-K_P I, -K_D I]],  B = [0; I]            (Eqs. 39-40)
@@ -13,9 +13,11 @@
 
 #include <string>
 
+#include <optional>
+
 #include "core/control.hpp"
+#include "core/controllers/context.hpp"
 #include "core/controllers/idc.hpp"
-#include "core/rigid_body_model.hpp"
 #include "core/trajectory.hpp"
 #include "core/types.hpp"
 
@@ -43,14 +45,45 @@ struct RidcParams {
   void validate() const;
 };
 
+// The parameters of an [controllers.X] section with type = "ridc": the PD gains, where the
+// bounds come from ("paper1", "paper2": the paper's constants; "computed": along the trajectory
+// for the actual uncertainty, compute_ridc_bounds), and any bound set by hand.
+struct RidcConfig {
+  double omega_n_hz = 3.0;
+  double zeta = 1.0;
+  std::string bounds = "paper1";
+  int bound_samples = 2001;
+  std::optional<double> X_M, alpha, M_M, Phi;  // override the bounds' values
+  double eps = 0.2;
+  double P_scale = 10.0;
+  template <class V>
+  void visit(V&& v) {
+    v.number("omega_n_hz", omega_n_hz, Bound::Positive);
+    v.number("zeta", zeta, Bound::Positive);
+    v.choice("bounds", bounds, {"paper1", "paper2", "computed"});
+    v.integer("bound_samples", bound_samples, 2, 1000000);
+    v.optional_number("X_M", X_M, Bound::NonNegative);
+    v.optional_number("alpha", alpha, Bound::NonNegative);
+    v.optional_number("M_M", M_M, Bound::NonNegative);
+    v.optional_number("Phi", Phi, Bound::NonNegative);
+    v.number("eps", eps, Bound::Positive);
+    v.number("P_scale", P_scale, Bound::Positive);
+  }
+  // The controller's parameters: bounds resolved (computed ones from ctx.truth, ctx.model and
+  // ctx.trajectory over [0, ctx.t_end]), then the overrides.
+  RidcParams resolve(const ControllerContext& ctx) const;
+};
+
 class RobustInverseDynamicsController final : public Controller {
  public:
-  // Solves the Lyapunov equation once here. cm.geom must outlive the controller.
-  RobustInverseDynamicsController(const ControllerModel& cm, const RidcParams& params = {});
-  Vec3 joint_forces(const ControlInput& in) override;
+  using Params = RidcConfig;
+  // Solves the Lyapunov equation once here. Throws on bad parameters.
+  RobustInverseDynamicsController(MachinePtr model, const RidcParams& params = {});
+  RobustInverseDynamicsController(const ControllerContext& ctx, const RidcConfig& c)
+      : RobustInverseDynamicsController(ctx.model, c.resolve(ctx)) {}
+  // diagnostics: robust_term = r, robust_norm_arg = ||mu||, saturated = (||mu|| > eps).
+  Vec3 joint_forces(const ControlInput& in, ControllerData& data) const override;
   std::string name() const override { return "ridc"; }
-  // robust_term = r, robust_norm_arg = ||mu||, saturated = (||mu|| > eps).
-  ControlDiagnostics diagnostics() const override { return diag_; }
   std::vector<std::pair<std::string, double>> parameters() const override {
     const RidcBounds& b = params_.bounds;
     return {{"omega_n", params_.pd.omega_n},
@@ -63,28 +96,33 @@ class RobustInverseDynamicsController final : public Controller {
             {"P_scale", params_.P_scale}};
   }
 
+  // In the boundary layer r = (rho_0 / eps) B^T Q E = g (Q_21 e + Q_22 e'): the fastest pole of
+  // e'' + (K_D + g Q_22) e' + (K_P + g Q_21) e = 0.
+  std::optional<double> bandwidth_hz(const BandwidthContext& ctx) const override;
+  std::string bandwidth_rule() const override;
+
   const RidcParams& params() const { return params_; }
+  // The section that builds this controller with every bound resolved.
+  RidcConfig effective_params() const;
   const Mat6& Q() const { return Q_; }
   double K_norm() const { return K_norm_; }  // ||[K_P I, K_D I]||_2
   double rho(const Vec6& E) const;           // Eq. 42 at the error state E = [e; e_dot]
   Vec3 robust_term(const Vec6& E) const;     // Eq. 43 (no side effects)
 
  private:
-  ControllerModel cm_;
   RidcParams params_;
   double kp_, kd_;
   Mat6 Q_;
   Eigen::Matrix<double, 3, 6> BtQ_;  // B^T Q: the lower three rows of Q
   double K_norm_;
   double rho0_, rho1_;  // rho = rho0_ + rho1_ ||E||
-  ControlDiagnostics diag_;
 };
 
 // The bounds of Eq. 42 evaluated along the desired trajectory, at `samples` equally spaced
 // times in [t0, t1] (both ends included), with the state on the trajectory (x = x_d,
 // x_dot = x_dot_d):
 //   X_M   = max ||x_ddot_d||
-//   alpha = max ||I - M^-1 M^_x||   M: plant_true's mass matrix (rigid_body_dynamics)
+//   alpha = max ||I - M^-1 M^_x||   M: the true machine's prototype mass matrix
 //   M_M   = max ||M^-1||
 //   Phi   = max ||H^ - H||          H^ = C^_x x_dot_d + G^_x (controller), H = h(x_d, x_dot_d)
 // (spectral norms). They are maxima over the grid, not guaranteed bounds off the trajectory: the
@@ -92,8 +130,9 @@ class RobustInverseDynamicsController final : public Controller {
 // the trajectory leaves the workspace, and Error if alpha >= 1: then the controller's model is too
 // far from the plant for Eq. 42 to give any bound and the robust design is impossible for that
 // uncertainty.
-RidcBounds compute_ridc_bounds(const Geometry& geom, const RigidBodyModel& plant_true,
-                               const ControllerModel& ctrl, const Trajectory& traj, double t0,
-                               double t1, int samples);
+// `truth` and `model` must be machines of one type (the model's simplified model is evaluated at
+// the true machine's kinematic state).
+RidcBounds compute_ridc_bounds(const Machine& truth, const Machine& model, const Trajectory& traj,
+                               double t0, double t1, int samples);
 
 }  // namespace pkmlab

@@ -1,13 +1,15 @@
-# solvers/simbody: the virtual prototype on Simbody 3.7 (issue 6), its plant and the cross-check
-# against our rigid-body prototype. Only simbody_prototype.cpp includes Simbody; the headers here
-# do not, so core/ and experiments/ stay free of Simbody.
+# solvers/simbody: each machine's virtual prototype on Simbody 3.7 (one folder per machine, listed
+# in registry.cpp), the Simbody plant and the cross-check against our rigid-body prototypes. Only
+# the <machine>/simbody_*.cpp files include Simbody; the headers here do not, so core/ and
+# experiments/ stay free of Simbody.
 
 # The Simbody-facing code, apart: Simbody 3.7's headers do not compile as C++20 (its index types'
 # operator== become ambiguous with C++20's reversed candidates), so this object library is C++17
 # and does not link pkm_core (whose cxx_std_20 requirement would propagate); it uses only core
 # headers that are C++17. Debian's Simbody is built without NDEBUG and a header's layout depends
-# on it (TOOLCHAIN.md): compiled without NDEBUG in every build type (the source refuses otherwise).
-add_library(pkm_simbody_model OBJECT simbody_prototype.cpp)
+# on it (docs/ARCHITECTURE.md): compiled without NDEBUG in every build type (the sources refuse
+# otherwise).
+add_library(pkm_simbody_model OBJECT prc3/simbody_prc3.cpp)
 set_target_properties(pkm_simbody_model PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
 target_include_directories(pkm_simbody_model PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(pkm_simbody_model PRIVATE Eigen3::Eigen SimTKsimbody)
@@ -17,7 +19,7 @@ target_compile_options(pkm_simbody_model PRIVATE -UNDEBUG)
 target_compile_definitions(pkm_simbody_model PRIVATE $<$<NOT:$<CONFIG:Debug>>:EIGEN_NO_DEBUG>)
 pkmlab_warnings(pkm_simbody_model)
 
-add_library(pkm_simbody STATIC $<TARGET_OBJECTS:pkm_simbody_model> crosscheck.cpp)
+add_library(pkm_simbody STATIC $<TARGET_OBJECTS:pkm_simbody_model> registry.cpp crosscheck.cpp)
 target_link_libraries(pkm_simbody PUBLIC pkm_solvers PRIVATE SimTKsimbody)
 # Every executable that links Simbody also links CVODE statically (solvers/CMakeLists.txt): keep
 # the static archives' symbols out of its dynamic symbol table, so that libSimTKmath's own copy of
@@ -25,7 +27,7 @@ target_link_libraries(pkm_simbody PUBLIC pkm_solvers PRIVATE SimTKsimbody)
 target_link_options(pkm_simbody INTERFACE LINKER:--exclude-libs,ALL)
 pkmlab_warnings(pkm_simbody)
 
-# Speed: one Table-2 IDC run on each plant, and their ratio (Google Benchmark).
+# Speed: one Table-2 IDC run on each plant of the 3-PRC, and their ratio (Google Benchmark).
 #   build/release/solvers/simbody/pkmlab_bench_plants [--benchmark_format=json]
 # The benchmarks register themselves (BENCHMARK macros): an object library, so that linking it
 # into another benchmark program (e.g. `pkmlab bench`) keeps them.

@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include "core/controllers/idc.hpp"
+#include "core/machines/registry.hpp"
 #include "core/plant.hpp"
 #include "core/trajectory.hpp"
 #include "solvers/closed_loop.hpp"
@@ -16,22 +17,18 @@ namespace {
 
 // range(0): 0 = rigid (ours), 1 = simbody.
 void BM_Table2IdcRun(benchmark::State& state) {
-  const Geometry geom = Geometry::make(MachineParams{});
-  const RigidBodyModel truth = RigidBodyModel::uniform_rods(Masses{}, geom.l(), geom.params().g);
-  const RigidBodyPlant rigid(geom, truth);
-  const SimbodyPlant simbody(geom, truth);
+  const MachinePtr truth = default_machine("prc3");  // Table 1
+  const RigidBodyPlant rigid(truth);
+  const SimbodyPlant simbody(truth);
   const Plant& plant =
       state.range(0) == 0 ? static_cast<const Plant&>(rigid) : static_cast<const Plant&>(simbody);
-  const HelixTrajectory traj(geom.h0());
-  ControllerModel cm;
-  cm.geom = &geom;
-  cm.model.masses = Masses{}.scaled(0.8);
-  InverseDynamicsController idc(cm);
+  const auto traj = truth->default_trajectory();
+  const InverseDynamicsController idc(truth->with_masses_scaled(0.8));
   ClosedLoopSimulator sim;
   const SimulationOptions opt;  // the Table-2 defaults (experiments/configs/table2.toml)
   long rhs = 0;
   for (auto _ : state) {
-    const TrackingOutcome o = run_tracking(sim, plant, idc, traj, opt, 10.0);
+    const TrackingOutcome o = run_tracking(sim, plant, idc, *traj, opt, 10.0);
     if (!o.ok()) {
       state.SkipWithError(o.failure_message().c_str());
       break;

@@ -2,10 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "core/errors.hpp"
-#include "core/kinematics.hpp"
-#include "core/rigid_body_model.hpp"
 
 namespace pkmlab {
 
@@ -28,17 +27,17 @@ double max_rel(const Vec3& a, const Vec3& ref) {
 
 ForceCrosscheck crosscheck_forces(const RigidBodyPlant& rigid, const SimbodyPlant& simbody,
                                   const Trajectory& trajectory, double t_end, double rate_hz) {
-  const Geometry& geom = rigid.geometry();
+  const Machine& machine = rigid.machine();
   ForceCrosscheck out;
   out.t = sample_times(t_end, rate_hz);
   out.min_abs_force_N = INFINITY;
-  KinematicState s;
+  const auto s = machine.create_state();
   for (const double t : out.t) {
     const TrajectoryPoint d = trajectory.sample(t);
-    compute_kinematics(geom, d.p, s);
-    const Vec3 fr = rigid_inverse_dynamics(geom, rigid.model(), s, d.v, d.a);
-    const SimbodyInverseDynamics id = simbody.prototype().inverse_dynamics(s, d.v, d.a);
-    const Vec3 fsol = simbody.prototype().inverse_dynamics_solved(s, d.v, d.a);
+    machine.kinematics(d.p, *s);
+    const Vec3 fr = machine.prototype_inverse_dynamics(*s, d.v, d.a);
+    const SimbodyInverseDynamics id = simbody.model().inverse_dynamics(*s, d.v, d.a);
+    const Vec3 fsol = simbody.model().inverse_dynamics_solved(*s, d.v, d.a);
     out.rigid.push_back(fr);
     out.simbody.push_back(id.f);
     out.simbody_solved.push_back(fsol);
@@ -53,13 +52,13 @@ ForceCrosscheck crosscheck_forces(const RigidBodyPlant& rigid, const SimbodyPlan
 }
 
 StaticCrosscheck crosscheck_static(const RigidBodyPlant& rigid, const SimbodyPlant& simbody) {
-  const Geometry& geom = rigid.geometry();
-  KinematicState s;
-  compute_kinematics(geom, geom.home(), s);
+  const Machine& machine = rigid.machine();
+  const auto s = machine.create_state();
+  machine.kinematics(machine.home(), *s);
   StaticCrosscheck out;
-  out.rigid = rigid_inverse_dynamics(geom, rigid.model(), s, Vec3::Zero(), Vec3::Zero());
-  out.simbody = simbody.prototype().inverse_dynamics(s, Vec3::Zero(), Vec3::Zero()).f;
-  out.simbody_solved = simbody.prototype().inverse_dynamics_solved(s, Vec3::Zero(), Vec3::Zero());
+  out.rigid = machine.prototype_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero());
+  out.simbody = simbody.model().inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero()).f;
+  out.simbody_solved = simbody.model().inverse_dynamics_solved(*s, Vec3::Zero(), Vec3::Zero());
   out.max_rel_diff =
       std::max(max_rel(out.simbody, out.rigid), max_rel(out.simbody_solved, out.rigid));
   return out;
@@ -70,12 +69,12 @@ namespace {
 struct OpenLoop {
   const Plant* plant;
   const SliderForceSchedule* forces;
-  KinematicState s;
+  std::unique_ptr<KinematicState> s;
   static void rhs(void* ctx, double t, const double* y, double* ydot) {
     auto& L = *static_cast<OpenLoop*>(ctx);
     const Vec3 x(y[0], y[1], y[2]), xdot(y[3], y[4], y[5]);
-    L.plant->kinematics(x, L.s);
-    const Vec3 xddot = L.plant->acceleration(L.s, xdot, (*L.forces)(t));
+    L.plant->kinematics(x, *L.s);
+    const Vec3 xddot = L.plant->acceleration(*L.s, xdot, (*L.forces)(t));
     for (int k = 0; k < 3; ++k) {
       ydot[k] = xdot(k);
       ydot[3 + k] = xddot(k);
@@ -88,7 +87,7 @@ struct OpenLoop {
 OpenLoopRun integrate_open_loop(const Plant& plant, const Vec3& x0, const Vec3& xdot0,
                                 const SliderForceSchedule& forces, const std::vector<double>& times,
                                 const IntegratorOptions& options) {
-  OpenLoop L{&plant, &forces, {}};
+  OpenLoop L{&plant, &forces, plant.machine().create_state()};
   CvodeIntegrator cv(6, &OpenLoop::rhs, &L, options);
   Vec6 y;
   y << x0, xdot0;
@@ -109,15 +108,14 @@ OpenLoopRun integrate_open_loop(const Plant& plant, const Vec3& x0, const Vec3& 
 ForwardCrosscheck crosscheck_forward(const RigidBodyPlant& rigid, const SimbodyPlant& simbody,
                                      const Trajectory& trajectory,
                                      const ForwardCrosscheckOptions& options) {
-  const Geometry& geom = rigid.geometry();
-  const RigidBodyModel& model = rigid.model();
-  // The same forces for every run: our prototype's inverse dynamics along Eq. 21, as a function
-  // of time only (open loop).
-  const SliderForceSchedule forces = [&geom, &model, &trajectory](double t) {
+  const Machine& machine = rigid.machine();
+  // The same forces for every run: our prototype's inverse dynamics along the trajectory, as a
+  // function of time only (open loop).
+  const std::shared_ptr<KinematicState> s = machine.create_state();
+  const SliderForceSchedule forces = [&machine, &trajectory, s](double t) {
     const TrajectoryPoint d = trajectory.sample(t);
-    KinematicState s;
-    compute_kinematics(geom, d.p, s);
-    return rigid_inverse_dynamics(geom, model, s, d.v, d.a);
+    machine.kinematics(d.p, *s);
+    return machine.prototype_inverse_dynamics(*s, d.v, d.a);
   };
   ForwardCrosscheck out;
   out.options = options;
@@ -125,7 +123,7 @@ ForwardCrosscheck crosscheck_forward(const RigidBodyPlant& rigid, const SimbodyP
   const TrajectoryPoint d0 = trajectory.sample(0.0);
   const OpenLoopRun r = integrate_open_loop(rigid, d0.p, d0.v, forces, out.t, options.cvode);
   const OpenLoopRun sc = integrate_open_loop(simbody, d0.p, d0.v, forces, out.t, options.cvode);
-  const SimbodyRun so = simbody.prototype().integrate(d0.p, d0.v, forces, out.t, options.simbody);
+  const SimbodyRun so = simbody.model().integrate(d0.p, d0.v, forces, out.t, options.simbody);
   out.rigid_cvode = r.y;
   out.simbody_cvode = sc.y;
   out.rigid_stats = r.stats;
@@ -151,18 +149,18 @@ ForwardCrosscheck crosscheck_forward(const RigidBodyPlant& rigid, const SimbodyP
 EnergyCrosscheck crosscheck_energy(const RigidBodyPlant& rigid, const SimbodyPlant& simbody,
                                    const Vec3& x0, const Vec3& xdot0, double duration_s,
                                    double rate_hz, const SimbodyIntegratorOptions& options) {
-  const Geometry& geom = rigid.geometry();
+  const Machine& machine = rigid.machine();
   EnergyCrosscheck out;
   out.duration_s = duration_s;
   out.t = sample_times(duration_s, rate_hz);
   const SliderForceSchedule none = [](double) { return Vec3::Zero().eval(); };
-  const SimbodyRun run = simbody.prototype().integrate(x0, xdot0, none, out.t, options);
-  KinematicState s;
+  const SimbodyRun run = simbody.model().integrate(x0, xdot0, none, out.t, options);
+  const auto s = machine.create_state();
   const double E0 = run.samples.front().energy;
   for (const SimbodySample& smp : run.samples) {
-    compute_kinematics(geom, smp.x, s);
-    const double T = kinetic_energy(geom, rigid.model(), s, smp.xdot);
-    const double E_ours = T + potential_energy(geom, rigid.model(), s);
+    machine.kinematics(smp.x, *s);
+    const double T = machine.kinetic_energy(*s, smp.xdot);
+    const double E_ours = T + machine.potential_energy(*s);
     out.energy_simbody.push_back(smp.energy);
     out.energy_ours.push_back(E_ours);
     out.max_drift_J = std::max(out.max_drift_J, std::abs(smp.energy - E0));

@@ -1,8 +1,9 @@
-// The cross-check of the two virtual prototypes (issue 6): our rigid-body model
-// (core/rigid_body_model.hpp, projected Newton-Euler in x) against the Simbody multibody model
-// (simbody_prototype.hpp). Pure computation; `pkmlab crosscheck` writes the results.
+// The cross-check of the two virtual prototypes of a machine: our rigid-body model (the
+// machine's prototype in core/machines/<name>/, projected Newton-Euler in x) against its Simbody
+// multibody model (solvers/simbody/<name>/). Pure computation; `pkmlab crosscheck` writes the
+// results.
 //
-//   forces     inverse dynamics along Eq. 21 on both: Simbody by prescribed slider motion and,
+//   forces     inverse dynamics along the trajectory (Eq. 21 for the 3-PRC) on both: Simbody by prescribed slider motion and,
 //              as a second route, by solving its forward dynamics for f;
 //   static     the forces holding the machine at rest at home;
 //   forward    open-loop forward dynamics from the same initial state x_d(0), x_dot_d(0) with

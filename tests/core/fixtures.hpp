@@ -4,7 +4,7 @@
 #include <random>
 #include <vector>
 
-#include "core/kinematics.hpp"
+#include "core/machines/prc3/kinematics.hpp"
 #include "core/machine.hpp"
 
 namespace pkmlab::testing {

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "core/errors.hpp"
-#include "core/kinematics.hpp"
+#include "core/machines/prc3/kinematics.hpp"
 #include "core/trajectory.hpp"
 #include "tests/core/fixtures.hpp"
 #include "tests/core/numdiff.hpp"

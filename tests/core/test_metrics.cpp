@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "core/errors.hpp"
-#include "core/metrics.hpp"
+#include "core/analysis/metrics.hpp"
 
 namespace pkmlab {
 namespace {

@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "core/errors.hpp"
-#include "core/rigid_body_model.hpp"
-#include "core/simplified_model.hpp"
+#include "core/machines/prc3/rigid_body_model.hpp"
+#include "core/machines/prc3/simplified_model.hpp"
 #include "tests/core/fixtures.hpp"
 #include "tests/core/numdiff.hpp"
 

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "core/errors.hpp"
-#include "core/simplified_model.hpp"
+#include "core/machines/prc3/simplified_model.hpp"
 #include "tests/core/fixtures.hpp"
 #include "tests/core/numdiff.hpp"
 

@@ -8,7 +8,7 @@
 #include <numbers>
 #include <string>
 
-#include "experiments/config.hpp"
+#include "experiments/config/toml.hpp"
 
 namespace pkmlab {
 namespace {

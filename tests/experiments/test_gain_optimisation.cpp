@@ -10,8 +10,8 @@
 #include "core/controllers/idc.hpp"
 #include "core/controllers/pbrc.hpp"
 #include "core/controllers/ridc.hpp"
-#include "core/simplified_model.hpp"
-#include "experiments/gain_optimisation.hpp"
+#include "core/machines/prc3/simplified_model.hpp"
+#include "experiments/studies/gains.hpp"
 #include "solvers/optimise.hpp"
 #include "tests/core/fixtures.hpp"
 

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "experiments/io.hpp"
+#include "experiments/io/files.hpp"
 
 namespace pkmlab {
 namespace {

@@ -18,9 +18,9 @@
 
 #include "core/errors.hpp"
 #include "core/types.hpp"
-#include "experiments/csv_read.hpp"
-#include "experiments/io.hpp"
-#include "experiments/plot.hpp"
+#include "experiments/io/csv_read.hpp"
+#include "experiments/io/files.hpp"
+#include "experiments/plots/plot.hpp"
 
 namespace pkmlab {
 namespace {

@@ -6,11 +6,11 @@
 #include <cmath>
 #include <vector>
 
-#include "core/kinematics.hpp"
-#include "core/rigid_body_model.hpp"
-#include "core/simplified_model.hpp"
+#include "core/machines/prc3/kinematics.hpp"
+#include "core/machines/prc3/rigid_body_model.hpp"
+#include "core/machines/prc3/simplified_model.hpp"
 #include "core/trajectory.hpp"
-#include "experiments/model_validation.hpp"
+#include "experiments/studies/validation.hpp"
 #include "tests/core/fixtures.hpp"
 
 namespace pkmlab {

@@ -15,9 +15,9 @@
 #include "core/controllers/pbrc.hpp"
 #include "core/joint_noise.hpp"
 #include "core/trajectory.hpp"
-#include "experiments/montecarlo_study.hpp"
-#include "experiments/sim_config.hpp"
-#include "experiments/tracking_io.hpp"
+#include "experiments/studies/montecarlo/study.hpp"
+#include "experiments/config/simulation.hpp"
+#include "experiments/io/tracking_io.hpp"
 #include "solvers/montecarlo.hpp"
 #include "solvers/tracking.hpp"
 

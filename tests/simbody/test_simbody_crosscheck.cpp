@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "core/rigid_body_model.hpp"
+#include "core/machines/prc3/rigid_body_model.hpp"
 #include "core/trajectory.hpp"
 #include "solvers/simbody/crosscheck.hpp"
 #include "tests/core/fixtures.hpp"

@@ -8,11 +8,11 @@
 #include <string>
 
 #include "core/errors.hpp"
-#include "core/kinematics.hpp"
-#include "core/rigid_body_model.hpp"
+#include "core/machines/prc3/kinematics.hpp"
+#include "core/machines/prc3/rigid_body_model.hpp"
 #include "core/trajectory.hpp"
 #include "solvers/simbody/simbody_plant.hpp"
-#include "solvers/simbody/simbody_prototype.hpp"
+#include "solvers/simbody/simbody_model.hpp"
 #include "tests/core/fixtures.hpp"
 #include "tests/core/numdiff.hpp"
 

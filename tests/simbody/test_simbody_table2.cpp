@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "core/trajectory.hpp"
-#include "experiments/sim_config.hpp"
+#include "experiments/config/simulation.hpp"
 #include "solvers/tracking.hpp"
 #include "tests/core/numdiff.hpp"
 

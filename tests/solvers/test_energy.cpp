@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/kinematics.hpp"
-#include "core/rigid_body_model.hpp"
+#include "core/machines/prc3/kinematics.hpp"
+#include "core/machines/prc3/rigid_body_model.hpp"
 #include "solvers/cvode_integrator.hpp"
 #include "tests/core/numdiff.hpp"
 

@@ -1,0 +1,161 @@
+#include "core/analysis/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+
+#include "core/errors.hpp"
+
+namespace pkmlab {
+
+namespace {
+
+std::string num(double v) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.12g", v);
+  return buf;
+}
+
+const char* nonfinite_name(double v) { return std::isnan(v) ? "nan" : "inf"; }
+
+// Sizes, finiteness and monotonicity of one series. `name` is "run" or "forced".
+void check_series(const ErrorSeries& s, const char* name, bool edot_required) {
+  const std::string who = std::string("table2_metrics: ") + name;
+  if (s.t.empty()) throw Error(who + ": empty series (no samples)");
+  if (s.e.size() != s.t.size())
+    throw Error(who + ": e has " + std::to_string(s.e.size()) + " samples for " +
+                std::to_string(s.t.size()) + " times");
+  const bool has_edot = edot_required || !s.edot.empty();
+  if (has_edot && s.edot.size() != s.t.size())
+    throw Error(who + ": edot has " + std::to_string(s.edot.size()) + " samples for " +
+                std::to_string(s.t.size()) + " times");
+  for (std::size_t k = 0; k < s.t.size(); ++k) {
+    const double t = s.t[k];
+    if (!std::isfinite(t))
+      throw Error(who + ": t is " + nonfinite_name(t) + " at sample " + std::to_string(k));
+    if (k > 0 && !(t > s.t[k - 1]))
+      throw Error(who + ": time grid not strictly increasing at sample " + std::to_string(k) +
+                  " (t = " + num(s.t[k - 1]) + " then " + num(t) + ")");
+    for (int i = 0; i < 3; ++i) {
+      if (!std::isfinite(s.e[k][i]))
+        throw Error(who + ": e[" + std::to_string(i) + "] is " + nonfinite_name(s.e[k][i]) +
+                    " at t = " + num(t) + " (sample " + std::to_string(k) + ")");
+      if (has_edot && !std::isfinite(s.edot[k][i]))
+        throw Error(who + ": edot[" + std::to_string(i) + "] is " + nonfinite_name(s.edot[k][i]) +
+                    " at t = " + num(t) + " (sample " + std::to_string(k) + ")");
+    }
+  }
+}
+
+void check_pair(const ErrorSeries& run, const ErrorSeries& forced) {
+  check_series(run, "run", true);
+  check_series(forced, "forced", false);
+  if (run.t.size() != forced.t.size())
+    throw Error("table2_metrics: run has " + std::to_string(run.t.size()) +
+                " samples, forced has " + std::to_string(forced.t.size()) +
+                " (they must share one time grid)");
+  double min_step = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 1; k < run.t.size(); ++k)
+    min_step = std::min(min_step, run.t[k] - run.t[k - 1]);
+  // One sample: no step; compare against the time's own scale.
+  const double tol =
+      std::isfinite(min_step) ? 1e-6 * min_step : 1e-12 * std::max(1.0, std::abs(run.t.front()));
+  for (std::size_t k = 0; k < run.t.size(); ++k) {
+    if (std::abs(run.t[k] - forced.t[k]) > tol)
+      throw Error("table2_metrics: time grids differ at sample " + std::to_string(k) +
+                  ": run t = " + num(run.t[k]) + ", forced t = " + num(forced.t[k]));
+  }
+}
+
+struct Extrema {
+  double abs_max = 0.0;
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -std::numeric_limits<double>::infinity();
+  void add(const Vec3& v) {
+    for (int i = 0; i < 3; ++i) {
+      abs_max = std::max(abs_max, std::abs(v[i]));
+      lo = std::min(lo, v[i]);
+      hi = std::max(hi, v[i]);
+    }
+  }
+  double range() const { return hi - lo; }
+};
+
+}  // namespace
+
+std::vector<double> transient_deviation(const ErrorSeries& run, const ErrorSeries& forced) {
+  check_pair(run, forced);
+  std::vector<double> d(run.t.size());
+  for (std::size_t k = 0; k < d.size(); ++k) d[k] = (run.e[k] - forced.e[k]).cwiseAbs().maxCoeff();
+  return d;
+}
+
+std::optional<std::size_t> settle_index(std::span<const double> deviation, double threshold) {
+  if (deviation.empty()) return std::nullopt;
+  // Walk back from the end while below the threshold (a NaN is never below).
+  std::size_t k = deviation.size();
+  while (k > 0 && deviation[k - 1] < threshold) --k;
+  if (k == deviation.size()) return std::nullopt;  // the last sample is not below
+  return k;
+}
+
+std::optional<double> settle_time_of_transient(std::span<const double> t,
+                                               std::span<const double> deviation,
+                                               double threshold) {
+  if (t.size() != deviation.size())
+    throw Error("settle_time_of_transient: " + std::to_string(t.size()) + " times for " +
+                std::to_string(deviation.size()) + " deviations");
+  const auto k = settle_index(deviation, threshold);
+  if (!k) return std::nullopt;
+  return t[*k];
+}
+
+Table2Metrics table2_metrics(const ErrorSeries& run, const ErrorSeries& forced,
+                             const MetricsOptions& options) {
+  const double frac = options.settle_fraction;
+  if (!std::isfinite(frac) || !(frac > 0.0) || !(frac < 1.0))
+    throw Error("table2_metrics: settle_fraction = " + num(frac) + " must lie in (0, 1)");
+
+  const std::vector<double> d = transient_deviation(run, forced);  // checks both series
+
+  double forced_max = 0.0;
+  for (const Vec3& v : forced.e) forced_max = std::max(forced_max, v.cwiseAbs().maxCoeff());
+  if (!(forced_max > 0.0))
+    throw Error("table2_metrics: the forced response e_inf is identically zero, so the " +
+                num(100.0 * frac) + " % settling threshold is zero and undefined");
+
+  Table2Metrics m;
+  m.transient_threshold = frac * forced_max;
+  const auto k_s = settle_index(d, m.transient_threshold);
+  std::size_t begin = 0;
+  if (k_s) {
+    begin = *k_s;
+    m.t_s = run.t[begin];
+  }
+
+  Extrema e, edot;
+  for (std::size_t k = begin; k < run.t.size(); ++k) {
+    e.add(run.e[k]);
+    edot.add(run.edot[k]);
+  }
+  m.e_max = e.abs_max;
+  m.e_tol = e.range();
+  m.edot_max = edot.abs_max;
+  m.edot_tol = edot.range();
+  return m;
+}
+
+Table2Report to_report_units(const Table2Metrics& m) {
+  Table2Report r;
+  r.t_s_s = m.t_s;
+  r.e_max_mm = 1e3 * m.e_max;
+  r.e_tol_mm = 1e3 * m.e_tol;
+  r.edot_max_mm_s = 1e3 * m.edot_max;
+  r.edot_tol_mm_s = 1e3 * m.edot_tol;
+  r.transient_threshold_mm = 1e3 * m.transient_threshold;
+  return r;
+}
+
+}  // namespace pkmlab

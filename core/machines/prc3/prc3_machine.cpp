@@ -1,0 +1,296 @@
+#include "core/machines/prc3/prc3_machine.hpp"
+
+#include <cmath>
+
+#include "core/errors.hpp"
+#include "core/trajectories/helix.hpp"
+
+namespace pkmlab::prc3 {
+
+namespace {
+
+// Stream purposes of the drawable parameters (Monte Carlo): fixed forever, so that a study's
+// draws never change. 4, 7 and 8 are the study's own (payload, initial error, joint noise).
+constexpr std::uint64_t kStreamMp = 1, kStreamMs = 2, kStreamMl = 3, kStreamLegCom = 5,
+                        kStreamLegInertia = 6;
+
+}  // namespace
+
+Prc3Machine::Parts Prc3Machine::parts_of(const ParameterSet& p) {
+  Parts out{MachineParams{}, RigidBodyModel{}, SimplifiedModel{}};
+  MachineParams& m = out.machine;
+  m.a = p["machine.a"];
+  m.b = p["machine.b"];
+  m.l = p["machine.l"];
+  m.alpha = p["machine.alpha_deg"] * kPi / 180.0;
+  m.d_max = p["machine.d_max"];
+  m.s_max = p["machine.s_max"];
+  m.g = p["machine.g"];
+  m.masses.m_p = p["masses.m_p"];
+  m.masses.m_s = p["masses.m_s"];
+  m.masses.m_l = p["masses.m_l"];
+  out.prototype.masses = m.masses;
+  out.prototype.g = m.g;
+  out.prototype.leg_com_fraction = p["prototype.leg_com_fraction"];
+  const double inertia = p["prototype.leg_inertia"];
+  out.prototype.leg_inertia = is_derived(inertia) ? m.masses.m_l * m.l * m.l / 12.0 : inertia;
+  out.model.masses = m.masses;
+  out.model.g = m.g;
+  out.model.mass_factor_w = p["model.mass_factor_w"];
+  out.model.ml_reading =
+      p.choice("model.ml_reading") == "printed" ? MlReading::Printed : MlReading::Consistent;
+  return out;
+}
+
+namespace {
+
+ParameterSet resolved(ParameterSet p, const RigidBodyModel& proto) {
+  p.set("prototype.leg_inertia", proto.leg_inertia);
+  return p;
+}
+
+}  // namespace
+
+std::shared_ptr<const ParameterSpecs> parameter_specs() {
+  using K = ParameterKind;
+  static const auto specs = [] {
+    auto s = std::make_shared<ParameterSpecs>();
+    const auto add = [&](std::string name, std::string unit, K kind, double def,
+                         std::string description) {
+      ParameterSpec p;
+      p.name = std::move(name);
+      p.unit = std::move(unit);
+      p.kind = kind;
+      p.default_value = def;
+      p.description = std::move(description);
+      s->push_back(std::move(p));
+      return &s->back();
+    };
+    const auto drawn = [](ParameterSpec* p, DrawMode mode, std::string key, std::uint64_t stream,
+                          std::string column, std::string label) {
+      p->draw = mode;
+      p->vary_key = std::move(key);
+      p->stream = stream;
+      p->column = std::move(column);
+      p->label = std::move(label);
+    };
+    add("machine.a", "m", K::Geometry, 0.336, "base circle radius");
+    add("machine.b", "m", K::Geometry, 0.152, "platform circle radius");
+    add("machine.l", "m", K::Geometry, 0.400, "leg length");
+    add("machine.alpha_deg", "deg", K::Geometry, 30.0, "actuator (rail) layout angle");
+    add("machine.d_max", "m", K::Geometry, 0.310, "actuator stroke");
+    add("machine.s_max", "m", K::Geometry, 0.250, "C-joint stroke");
+    add("machine.g", "m/s^2", K::Gravity, 9.807, "gravity (Table 1)");
+    drawn(add("masses.m_p", "kg", K::Mass, 3.982, "platform"), DrawMode::Relative, "m_p",
+          kStreamMp, "m_p_kg",
+          "m_p (true platform mass)");
+    drawn(add("masses.m_s", "kg", K::Mass, 1.297, "one slider"), DrawMode::Relative, "m_s",
+          kStreamMs, "m_s_kg",
+          "m_s (true slider mass)");
+    drawn(add("masses.m_l", "kg", K::Mass, 0.906, "one leg"), DrawMode::Relative, "m_l",
+          kStreamMl, "m_l_kg",
+          "m_l (true leg mass)");
+    drawn(add("prototype.leg_com_fraction", "", K::Fraction, 0.5,
+              "c, the legs' centre of mass at C_i + c (B_i - C_i)"),
+          DrawMode::Absolute, "leg_com_fraction", kStreamLegCom, "leg_com_fraction",
+          "leg centre of mass c");
+    ParameterSpec* inertia =
+        add("prototype.leg_inertia", "kg m^2", K::Inertia, NAN,
+            "the legs' centroidal inertia about s_i0; \"rod\" = m_l l^2 / 12");
+    inertia->derived_keyword = "rod";
+    inertia->scales_with = "masses.m_l";
+    drawn(inertia, DrawMode::Relative, "leg_inertia", kStreamLegInertia, "leg_inertia_kg_m2",
+          "leg inertia (after scaling with m_l)");
+    add("model.mass_factor_w", "", K::Model, 0.58, "w, the simplified model's mass factor");
+    ParameterSpec* reading = add("model.ml_reading", "", K::Choice, 0.0,
+                                 "M_l of Eq. 20a: w m_l I (consistent) or m_l/2 I (printed)");
+    reading->choices = {"consistent", "printed"};
+    return std::shared_ptr<const ParameterSpecs>(std::move(s));
+  }();
+  return specs;
+}
+
+MachinePtr make(const ParameterSet& values) { return std::make_shared<Prc3Machine>(values); }
+
+std::shared_ptr<const Prc3Machine> Prc3Machine::make(const MachineParams& machine,
+                                                     const RigidBodyModel& prototype,
+                                                     const SimplifiedModel& model) {
+  ParameterSet p(parameter_specs());
+  p.set("machine.a", machine.a);
+  p.set("machine.b", machine.b);
+  p.set("machine.l", machine.l);
+  p.set("machine.alpha_deg", machine.alpha * 180.0 / kPi);
+  p.set("machine.d_max", machine.d_max);
+  p.set("machine.s_max", machine.s_max);
+  p.set("machine.g", machine.g);
+  p.set("masses.m_p", machine.masses.m_p);
+  p.set("masses.m_s", machine.masses.m_s);
+  p.set("masses.m_l", machine.masses.m_l);
+  p.set("prototype.leg_com_fraction", prototype.leg_com_fraction);
+  p.set("prototype.leg_inertia", prototype.leg_inertia);
+  p.set("model.mass_factor_w", model.mass_factor_w);
+  p.set("model.ml_reading", model.ml_reading == MlReading::Printed ? 1.0 : 0.0);
+  RigidBodyModel proto = prototype;
+  proto.masses = machine.masses;
+  proto.g = machine.g;
+  SimplifiedModel mod = model;
+  mod.masses = machine.masses;
+  mod.g = machine.g;
+  // The typed parts as given (alpha in radians exactly); the set records them in degrees.
+  return std::shared_ptr<const Prc3Machine>(new Prc3Machine(machine, proto, mod, p));
+}
+
+Prc3Machine::Prc3Machine(const ParameterSet& values) : Prc3Machine(parts_of(values), values) {}
+
+Prc3Machine::Prc3Machine(const Parts& parts, const ParameterSet& values)
+    : Prc3Machine(parts.machine, parts.prototype, parts.model, values) {}
+
+Prc3Machine::Prc3Machine(const MachineParams& machine, const RigidBodyModel& prototype,
+                         const SimplifiedModel& model, const ParameterSet& values)
+    : Machine(resolved(values, prototype)),
+      geom_(Geometry::make(machine)),
+      proto_(prototype),
+      model_(model),
+      joints_() {
+  proto_.validate();
+  model_.validate();
+  const double half_stroke = 0.5 * machine.d_max;
+  for (int i = 0; i < 3; ++i)
+    joints_[i] = JointInfo{std::string(1, 'd') + std::to_string(i + 1), "m", "N", -half_stroke,
+                           half_stroke};
+}
+
+const State& Prc3Machine::state(const KinematicState& s) {
+#ifndef NDEBUG
+  if (dynamic_cast<const State*>(&s) == nullptr)
+    throw Error("prc3: a kinematic state of another machine type was passed to the 3-PRC");
+#endif
+  return static_cast<const State&>(s);
+}
+
+State& Prc3Machine::state(KinematicState& s) {
+  return const_cast<State&>(state(static_cast<const KinematicState&>(s)));
+}
+
+MachinePtr Prc3Machine::with_parameters(const ParameterSet& p) const {
+  return std::make_shared<Prc3Machine>(p);
+}
+
+double Prc3Machine::moving_mass(const ParameterSet& p, double payload_kg) const {
+  return p["masses.m_p"] + payload_kg + 3.0 * p["masses.m_s"] + 3.0 * p["masses.m_l"];
+}
+
+std::unique_ptr<KinematicState> Prc3Machine::create_state() const {
+  return std::make_unique<State>();
+}
+
+void Prc3Machine::kinematics(const Vec3& p, KinematicState& s,
+                             const SingularityLimits& limits) const {
+  compute_kinematics(geom_, p, state(s), limits);
+}
+
+Vec3 Prc3Machine::inverse_kinematics(const Vec3& p) const {
+  return prc3::inverse_kinematics(geom_, p);
+}
+
+FkResult Prc3Machine::forward_kinematics(const Vec3& q, const Vec3& guess,
+                                         const FkOptions& options) const {
+  return prc3::forward_kinematics(geom_, q, guess, options);
+}
+
+Vec3 Prc3Machine::jdot_times_xdot(const KinematicState& s, const Vec3& xdot) const {
+  return prc3::jdot_times_xdot(geom_, state(s), xdot);
+}
+
+Mat3 Prc3Machine::jdot(const KinematicState& s, const Vec3& xdot) const {
+  return prc3::jdot(geom_, state(s), xdot);
+}
+
+SingularityMeasures Prc3Machine::singularity_measures(const KinematicState& s) const {
+  return prc3::singularity_measures(state(s));
+}
+
+const std::vector<PassiveRateInfo>& Prc3Machine::passive_rates() const {
+  static const std::vector<PassiveRateInfo> rates = [] {
+    std::vector<PassiveRateInfo> r;
+    const auto joint = [](char kind, int i) {
+      std::string s(1, kind);
+      s += std::to_string(i);
+      return s;
+    };
+    for (int i = 1; i <= 3; ++i) r.push_back({joint('R', i), "rad/s", joint('R', i)});
+    for (int i = 1; i <= 3; ++i) r.push_back({joint('C', i) + "_rotation", "rad/s", joint('C', i)});
+    for (int i = 1; i <= 3; ++i) r.push_back({joint('C', i) + "_slide", "m/s", joint('C', i)});
+    return r;
+  }();
+  return rates;
+}
+
+// R joint i: the leg's rotation about s_i0 relative to the slider, theta_dot_i =
+// n_i^T (v_B - v_C) / l (docs/MODEL.md section 4). C joint i: the same rotation relative to the
+// platform (which does not rotate), and the slide s_dot_i = -s_i0^T x_dot (Eq. 3).
+void Prc3Machine::passive_jacobian(const KinematicState& ks, PassiveJacobian& Jp) const {
+  const State& s = state(ks);
+  Jp.resize(9, 3);
+  for (int i = 0; i < 3; ++i) {
+    const Mat3 JC = geom_.d0(i) * s.J.row(i);
+    const Eigen::RowVector3d Jth = s.n[i].transpose() * (geom_.P(i) - JC) / geom_.l();
+    Jp.row(i) = Jth;
+    Jp.row(3 + i) = Jth;
+    Jp.row(6 + i) = -geom_.s0(i).transpose();
+  }
+}
+
+std::unique_ptr<Trajectory> Prc3Machine::default_trajectory() const {
+  return std::make_unique<HelixTrajectory>(geom_.h0());
+}
+
+MassDistributionInfo Prc3Machine::mass_distribution() const {
+  const double c = proto_.leg_com_fraction, l = geom_.l();
+  MassDistributionInfo info;
+  info.parameter = "prototype.leg_com_fraction";
+  info.key = "leg_com_fraction";
+  info.prototype = {{"leg_com_fraction", c},
+                    {"leg_inertia_kg_m2", proto_.leg_inertia},
+                    {"leg_inertia_of_two_point_masses_at_c_kg_m2",
+                     c * (1 - c) * geom_.params().masses.m_l * l * l}};
+  info.kept = {{"leg_inertia_kg_m2", proto_.leg_inertia}};
+  info.method =
+      "bisection on the prototype's leg_com_fraction c in [0, 1], the centroidal inertia kept; "
+      "each step a full NLopt search for w*";
+  return info;
+}
+
+void Prc3Machine::task_space_dynamics(const KinematicState& s, const Vec3& xdot,
+                                      TaskSpaceDynamics& out) const {
+  prc3::task_space_dynamics(geom_, model_, state(s), xdot, out);
+}
+
+void Prc3Machine::regressor(const KinematicState& s, const Vec3& xdot, const Vec3& a,
+                            const Vec3& v, Regressor& Y) const {
+  Y = prc3::regressor(geom_, model_, state(s), xdot, a, v);
+}
+
+ParamVector Prc3Machine::theta() const { return model_.theta(); }
+
+std::vector<std::string> Prc3Machine::theta_names() const { return {"m_bar_s", "m_bar_p", "m_l"}; }
+
+Vec3 Prc3Machine::per_leg_inverse_dynamics(const KinematicState& s, const Vec3& xdot,
+                                           const Vec3& xddot, const Vec3& w) const {
+  return prc3::per_leg_inverse_dynamics(geom_, model_, w, state(s), xdot, xddot);
+}
+
+void Prc3Machine::prototype_dynamics(const KinematicState& s, const Vec3& xdot,
+                                     RigidBodyDynamics& out) const {
+  rigid_body_dynamics(geom_, proto_, state(s), xdot, out);
+}
+
+double Prc3Machine::kinetic_energy(const KinematicState& s, const Vec3& xdot) const {
+  return prc3::kinetic_energy(geom_, proto_, state(s), xdot);
+}
+
+double Prc3Machine::potential_energy(const KinematicState& s) const {
+  return prc3::potential_energy(geom_, proto_, state(s));
+}
+
+}  // namespace pkmlab::prc3

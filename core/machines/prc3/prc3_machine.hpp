@@ -1,0 +1,92 @@
+// The 3-PRC translational PKM of Li & Xu (2009) behind the machine interface (core/machine.hpp):
+// geometry and Table 1 (geometry.hpp), closed-form IK and Newton FK (kinematics.hpp), the
+// simplified model with the mass-distribution factor w (simplified_model.hpp) and the
+// rigid-body virtual prototype (rigid_body_model.hpp). docs/MODEL.md sections 1-5.
+#pragma once
+
+#include <memory>
+
+#include "core/machine.hpp"
+#include "core/machines/prc3/geometry.hpp"
+#include "core/machines/prc3/kinematics.hpp"
+#include "core/machines/prc3/rigid_body_model.hpp"
+#include "core/machines/prc3/simplified_model.hpp"
+
+namespace pkmlab::prc3 {
+
+// The parameters of a configuration file, in reading order: [machine] a, b, l, alpha_deg,
+// d_max, s_max, g; [masses] m_p, m_s, m_l; [prototype] leg_com_fraction, leg_inertia ("rod" =
+// m_l l^2 / 12); [model] mass_factor_w, ml_reading ("consistent" | "printed").
+std::shared_ptr<const ParameterSpecs> parameter_specs();
+// The registry's factory. Throws ParameterError naming the parameter.
+MachinePtr make(const ParameterSet& values);
+
+class Prc3Machine final : public Machine {
+ public:
+  // From typed parts (the prototype's and the model's masses and g are the machine's).
+  static std::shared_ptr<const Prc3Machine> make(const MachineParams& machine,
+                                                 const RigidBodyModel& prototype,
+                                                 const SimplifiedModel& model);
+  // From a parameter set of parameter_specs(); validates.
+  explicit Prc3Machine(const ParameterSet& values);
+
+  const Geometry& geometry() const { return geom_; }
+  const RigidBodyModel& prototype() const { return proto_; }
+  const SimplifiedModel& model() const { return model_; }
+  // The 3-PRC part of a kinematic state (checked in debug builds).
+  static const State& state(const KinematicState& s);
+  static State& state(KinematicState& s);
+
+  std::string type() const override { return "prc3"; }
+  MachinePtr with_parameters(const ParameterSet& p) const override;
+  std::string platform_mass_parameter() const override { return "masses.m_p"; }
+  double moving_mass(const ParameterSet& p, double payload_kg) const override;
+
+  Vec3 home() const override { return geom_.home(); }
+  Vec3 gravity() const override { return Vec3(0.0, -geom_.params().g, 0.0); }
+  const std::array<JointInfo, 3>& joints() const override { return joints_; }
+  std::unique_ptr<KinematicState> create_state() const override;
+  void kinematics(const Vec3& p, KinematicState& s, const SingularityLimits& limits) const override;
+  Vec3 inverse_kinematics(const Vec3& p) const override;
+  FkResult forward_kinematics(const Vec3& q, const Vec3& guess,
+                              const FkOptions& options) const override;
+  Vec3 jdot_times_xdot(const KinematicState& s, const Vec3& xdot) const override;
+  Mat3 jdot(const KinematicState& s, const Vec3& xdot) const override;
+  SingularityMeasures singularity_measures(const KinematicState& s) const override;
+  const std::vector<PassiveRateInfo>& passive_rates() const override;
+  void passive_jacobian(const KinematicState& s, PassiveJacobian& Jp) const override;
+  std::unique_ptr<Trajectory> default_trajectory() const override;
+  MassDistributionInfo mass_distribution() const override;
+
+  void task_space_dynamics(const KinematicState& s, const Vec3& xdot,
+                           TaskSpaceDynamics& out) const override;
+  void regressor(const KinematicState& s, const Vec3& xdot, const Vec3& a, const Vec3& v,
+                 Regressor& Y) const override;
+  ParamVector theta() const override;
+  std::vector<std::string> theta_names() const override;
+  Vec3 per_leg_inverse_dynamics(const KinematicState& s, const Vec3& xdot, const Vec3& xddot,
+                                const Vec3& w) const override;
+
+  void prototype_dynamics(const KinematicState& s, const Vec3& xdot,
+                          RigidBodyDynamics& out) const override;
+  double kinetic_energy(const KinematicState& s, const Vec3& xdot) const override;
+  double potential_energy(const KinematicState& s) const override;
+
+ private:
+  struct Parts {
+    MachineParams machine;
+    RigidBodyModel prototype;
+    SimplifiedModel model;
+  };
+  static Parts parts_of(const ParameterSet& values);
+  Prc3Machine(const Parts& parts, const ParameterSet& values);
+  Prc3Machine(const MachineParams& machine, const RigidBodyModel& prototype,
+              const SimplifiedModel& model, const ParameterSet& values);
+
+  Geometry geom_;
+  RigidBodyModel proto_;
+  SimplifiedModel model_;
+  std::array<JointInfo, 3> joints_;
+};
+
+}  // namespace pkmlab::prc3

@@ -1,0 +1,120 @@
+// Benchmarks (Google Benchmark), run by `pkmlab bench`: one right-hand-side evaluation of each
+// controller on the rigid plant, and one whole Table-2 run (2 s, rigid plant, FK in the loop,
+// rtol 1e-8) per controller, with and without recording the actuator forces at 1 kHz.
+#include <benchmark/benchmark.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/controllers/idc.hpp"
+#include "core/controllers/pbrc.hpp"
+#include "core/controllers/pd_gravity.hpp"
+#include "core/controllers/ridc.hpp"
+#include "core/machines/registry.hpp"
+#include "core/plant.hpp"
+#include "core/sensor.hpp"
+#include "core/trajectory.hpp"
+#include "solvers/closed_loop.hpp"
+
+namespace pkmlab {
+namespace {
+
+struct Setup {
+  MachinePtr truth = default_machine("prc3");  // Table 1, legs as uniform rods
+  RigidBodyPlant plant{truth};
+  std::unique_ptr<Trajectory> traj_ptr = truth->default_trajectory();
+  const Trajectory& traj = *traj_ptr;
+  MachinePtr cm = truth->with_masses_scaled(0.8);
+  std::unique_ptr<Controller> make(int which) const {
+    switch (which) {
+      case 0:
+        return std::make_unique<InverseDynamicsController>(cm);
+      case 1:
+        return std::make_unique<RobustInverseDynamicsController>(cm);
+      case 2:
+        return std::make_unique<PassivityBasedRobustController>(cm);
+      default:
+        return std::make_unique<PdGravityController>(cm);
+    }
+  }
+};
+
+const char* kNames[] = {"IDC", "RIDC(1)", "PBRC", "PD+G"};
+
+// One evaluation of the closed loop's right-hand side: plant kinematics, joint sensing with FK,
+// the controller, the plant's forward dynamics.
+void BM_RightHandSide(benchmark::State& state) {
+  const Setup s;
+  auto ctrl = s.make(static_cast<int>(state.range(0)));
+  const JointSensor sensor(*s.truth, SensorOptions{});
+  const auto sdata = sensor.create_data();
+  const auto cdata = ctrl->create_data();
+  const auto truth = s.truth->create_state();
+  const TrajectoryPoint d = s.traj.sample(0.3);
+  const Vec3 x = d.p + Vec3(1e-3, -2e-3, 5e-4), xdot = d.v;
+  sensor.reset(*sdata, x + Vec3(1e-5, 1e-5, 1e-5));
+  double t = 0.3;
+  for (auto _ : state) {
+    s.plant.kinematics(x, *truth);
+    ControlInput in;
+    in.t = t;
+    in.kin = &sensor.measure(t, *truth, xdot, *sdata, in.x, in.xdot);
+    in.desired = s.traj.sample(t);
+    const Vec3 f = ctrl->joint_forces(in, *cdata);
+    const Vec3 a = s.plant.acceleration(*truth, xdot, f);
+    benchmark::DoNotOptimize(a);
+    sensor.reset(*sdata, x + Vec3(1e-5, 1e-5, 1e-5));  // the same warm start every time
+  }
+  state.SetLabel(kNames[state.range(0)]);
+}
+BENCHMARK(BM_RightHandSide)->DenseRange(0, 3);
+
+// One whole Table-2 run: 2 s of Eq. 21 at rtol 1e-8, output at 1 kHz, FK in the loop.
+// range(1): 0 = errors only, outputs from CVODE's interpolant; 1 = errors only, Hermite outputs;
+// 2 = errors and actuator forces at 1 kHz (as `pkmlab table2` writes them).
+void BM_Table2Run(benchmark::State& state) {
+  static const char* kModes[] = {" (errors, CVODE interpolant)", " (errors, Hermite outputs)",
+                                 " (errors and forces)"};
+  const Setup s;
+  auto ctrl = s.make(static_cast<int>(state.range(0)));
+  ClosedLoopSimulator sim;
+  SimulationOptions opt;
+  opt.record_forces = state.range(1) == 2;
+  if (state.range(1) == 1) opt.interpolation = SimulationOptions::Interpolation::Hermite;
+  SimulationResult r;
+  for (auto _ : state) {
+    sim.run(s.plant, *ctrl, s.traj, opt, r);
+    if (!r.ok) state.SkipWithError(r.failure_message.c_str());
+    benchmark::DoNotOptimize(r.samples.data());
+  }
+  state.counters["rhs_evals"] = static_cast<double>(r.stats.rhs_evals);
+  state.counters["steps"] = static_cast<double>(r.stats.steps);
+  state.SetLabel(std::string(kNames[state.range(0)]) + kModes[state.range(1)]);
+}
+BENCHMARK(BM_Table2Run)
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
+
+}  // namespace
+}  // namespace pkmlab
+
+namespace pkmlab {
+
+// `pkmlab bench [--benchmark_filter=...] [--benchmark_format=json] ...`: the table above.
+int run_bench(std::vector<std::string> args) {
+  std::vector<char*> argv;
+  static std::string prog = "pkmlab bench";
+  argv.push_back(prog.data());
+  for (auto& a : args) argv.push_back(a.data());
+  int argc = static_cast<int>(argv.size());
+  benchmark::Initialize(&argc, argv.data());
+  if (benchmark::ReportUnrecognizedArguments(argc, argv.data())) return 2;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
+
+}  // namespace pkmlab

@@ -1,0 +1,78 @@
+// pkmlab inverse-dynamics: actuator forces along Eq. 21 for the prototype and the simplified model.
+#include <fmt/core.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "core/machine.hpp"
+#include "core/trajectory.hpp"
+#include "experiments/cli/commands.hpp"
+#include "experiments/config/machine.hpp"
+#include "experiments/io/files.hpp"
+
+namespace pkmlab {
+
+int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& command_line) {
+  MachineConfig cfg = load_machine_config(opt.config);
+  if (opt.w) {
+    try {
+      cfg.machine = cfg.machine->with_parameter("model.mass_factor_w", *opt.w);
+    } catch (const ParameterError& e) {
+      throw Error(fmt::format("--w {}: {}", *opt.w, e.what()));
+    }
+  }
+  const Machine& machine = *cfg.machine;
+  const ParameterSet& params = machine.parameters();
+  if (!(opt.rate_hz > 0.0) || !std::isfinite(opt.rate_hz))
+    throw Error(
+        fmt::format("--rate {}: must be a positive number of samples per second", opt.rate_hz));
+  const auto traj = machine.default_trajectory();
+  const auto n = static_cast<long>(std::llround(traj->duration() * opt.rate_hz));
+
+  AtomicFile file(opt.out);
+  CsvWriter csv(file.stream());
+  csv.header(
+      {"t", "f1_prototype", "f2_prototype", "f3_prototype", "f1_model", "f2_model", "f3_model"});
+  const auto s = machine.create_state();
+  double dev_min = INFINITY, dev_max = -INFINITY;  // 100 (f_model - f_prototype) / f_prototype
+  Vec3 f_min = Vec3::Constant(INFINITY), f_max = Vec3::Constant(-INFINITY);
+  for (long k = 0; k <= n; ++k) {
+    const double t = static_cast<double>(k) / opt.rate_hz;
+    const TrajectoryPoint pt = traj->sample(t);
+    machine.kinematics(pt.p, *s);
+    const Vec3 fp = machine.prototype_inverse_dynamics(*s, pt.v, pt.a);
+    const Vec3 fm = machine.simplified_inverse_dynamics(*s, pt.v, pt.a);
+    f_min = f_min.cwiseMin(fp);
+    f_max = f_max.cwiseMax(fp);
+    const Vec3 dev = 100.0 * (fm - fp).cwiseQuotient(fp);
+    dev_min = std::min(dev_min, dev.minCoeff());
+    dev_max = std::max(dev_max, dev.maxCoeff());
+    csv.row({t, fp(0), fp(1), fp(2), fm(0), fm(1), fm(2)});
+  }
+  file.commit();
+  machine.kinematics(machine.home(), *s);
+  const Vec3 static_p = machine.prototype_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero());
+  const Vec3 static_m = machine.simplified_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero());
+
+  RunInfo info;
+  info.command = command_line;
+  info.config_file = opt.config;
+  info.config_text = TomlTable::load(opt.config).source_text();
+  const std::string dir = std::filesystem::path(opt.out).parent_path().string();
+  nlohmann::json extra = {{"output", opt.out}, {"mass_factor_w", params["model.mass_factor_w"]}};
+  if (params.contains("model.ml_reading")) extra["ml_reading"] = params.choice("model.ml_reading");
+  extra.update(nlohmann::json{
+       {"rate_hz", opt.rate_hz},
+       {"prototype_force_min_N", {f_min(0), f_min(1), f_min(2)}},
+       {"prototype_force_max_N", {f_max(0), f_max(1), f_max(2)}},
+       {"static_force_home_prototype_N", static_p(0)},
+       {"static_force_home_model_N", static_m(0)},
+       {"deviation_percent_min", dev_min},
+       {"deviation_percent_max", dev_max}});
+  write_run_info(dir.empty() ? "." : dir, info, extra);
+  fmt::print("wrote {} ({} rows, w = {}); prototype forces in [{:.3f}, {:.3f}] N\n", opt.out, n + 1,
+             params["model.mass_factor_w"], f_min.minCoeff(), f_max.maxCoeff());
+  return 0;
+}
+
+}  // namespace pkmlab

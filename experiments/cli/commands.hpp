@@ -1,0 +1,121 @@
+// The pkmlab subcommands, as plain functions over option structs (CLI11 lives in main.cpp only).
+// Each returns the process exit code; errors are thrown as pkmlab::Error and reported by main.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "experiments/studies/montecarlo/run.hpp"
+
+namespace pkmlab {
+
+struct KinematicsOptions {
+  std::string config = "experiments/configs/paper.toml";
+  std::vector<double> point;   // x y z (m): inverse kinematics
+  std::vector<double> joints;  // d1 d2 d3 (m): forward kinematics
+  std::vector<double> guess;   // x y z (m): FK start (default: home)
+  bool trajectory = false;     // IK along Eq. 21
+  double rate_hz = 1000.0;
+  std::string out = "results/kinematics/trajectory.csv";
+};
+int run_kinematics(const KinematicsOptions& opt, const std::string& command_line);
+
+struct InverseDynamicsOptions {
+  std::string config = "experiments/configs/paper.toml";
+  std::optional<double> w;  // overrides model.mass_factor_w (default 0.58 from the config)
+  double rate_hz = 1000.0;
+  std::string out = "results/model_validation/forces.csv";
+};
+int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& command_line);
+
+}  // namespace pkmlab
+
+namespace pkmlab {
+
+struct ReportOptions {
+  std::string results = "results";
+  std::string out = "results/REPORT.md";
+};
+// Assembles REPORT.md from the result files present under `results` (each section from its run).
+int run_report(const ReportOptions& opt, const std::string& command_line);
+
+}  // namespace pkmlab
+
+namespace pkmlab {
+
+struct SimulateOptions {
+  std::string config = "experiments/configs/simulate_pbrc.toml";
+  std::string out_dir;               // default results/simulate/<config file stem>
+  std::optional<double> factor;      // overrides uncertainty.factor
+  std::optional<std::string> plant;  // overrides simulation.plant
+};
+// Exit 0 on success, 3 when the closed loop failed (its partial output is marked failed).
+int run_simulate(const SimulateOptions& opt, const std::string& command_line);
+
+struct Table2Options {
+  std::string config = "experiments/configs/table2.toml";
+  std::string out_dir = "results/table2";
+  std::optional<std::string> plant;
+};
+int run_table2(const Table2Options& opt, const std::string& command_line);
+
+struct PlotOptions {
+  std::string figure;  // fig9, fig11, fig12, fig14
+  std::string results = "results";
+};
+int run_plot(const PlotOptions& opt, const std::string& command_line);
+
+}  // namespace pkmlab
+
+namespace pkmlab {
+// `pkmlab bench`: Google Benchmark's table of the closed loop's costs; extra arguments are
+// passed to Google Benchmark (--benchmark_filter, --benchmark_format=json, ...).
+int run_bench(std::vector<std::string> args);
+}  // namespace pkmlab
+
+namespace pkmlab {
+// Model validation (Figs. 4-6) and NLopt optimisation of w and of the controller gains.
+
+struct ValidateModelOptions {
+  std::string config = "experiments/configs/model_validation.toml";
+  std::string results = "results";  // writes model_validation/deviation/, optimisation/, figures/
+};
+// Deviations, Figs. 4-6, w* for both criteria (optimisation/w.json), one w per leg
+// (optimisation/w_per_leg.json) and the leg centre-of-mass fraction that gives the paper's w*.
+int run_validate_model(const ValidateModelOptions& opt, const std::string& command_line);
+
+struct OptimiseWControlOptions {
+  std::string config = "experiments/configs/optimise_w_control.toml";
+  std::string results = "results";  // writes optimisation/w_control*, figures/fig15
+};
+// Fig. 15 (PBRC's e_max and e_tol against its model's w) and the w minimising e_max (NLopt).
+int run_optimise_w_control(const OptimiseWControlOptions& opt, const std::string& command_line);
+
+struct OptimiseGainsOptions {
+  std::string config = "experiments/configs/optimise_gains.toml";
+  std::string controller;           // a problem of optimise_gains.controllers (idc, ridc, pbrc)
+  std::string results = "results";  // writes optimisation/gains_<controller>*, figures/
+};
+// A controller's gains by NLopt under the bandwidth and force constraints. Exit 0.
+int run_optimise_gains(const OptimiseGainsOptions& opt, const std::string& command_line);
+
+}  // namespace pkmlab
+
+namespace pkmlab {
+// `pkmlab crosscheck` (issue 6): our rigid-body prototype against the Simbody multibody model.
+struct CrosscheckOptions {
+  std::string config = "experiments/configs/paper.toml";  // the machine and the prototype
+  std::string out_dir = "results/crosscheck";
+  double rate_hz = 1000.0;          // samples along Eq. 21 and of the forward runs
+  double forward_duration_s = 2.0;  // open-loop forward dynamics, s
+};
+// Writes out_dir/{forces,forward,energy}.csv, crosscheck.json, run.json and two figures. Exit 0.
+int run_crosscheck(const CrosscheckOptions& opt, const std::string& command_line);
+}  // namespace pkmlab
+
+namespace pkmlab {
+// `pkmlab montecarlo`: experiments/studies/montecarlo/run.hpp (its options).
+int run_montecarlo(const MonteCarloOptions& opt, const std::string& command_line);
+}  // namespace pkmlab

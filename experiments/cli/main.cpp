@@ -1,0 +1,178 @@
+// pkmlab: the command line. CLI11 is included here only (it is slow to compile).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "core/errors.hpp"
+#include "experiments/cli/commands.hpp"
+#include "experiments/io/files.hpp"
+
+int main(int argc, char** argv) {
+  using namespace pkmlab;
+  CLI::App app{"pkmlab: dynamics and robust control of the 3-PRC translational PKM (Li & Xu 2009)",
+               "pkmlab"};
+  app.set_version_flag("--version", std::string(pkmlab_version()));
+  app.require_subcommand(1);
+
+  KinematicsOptions kin;
+  auto* kin_cmd = app.add_subcommand(
+      "kinematics",
+      "Inverse kinematics of a point (--point), forward kinematics of joint values "
+      "(--joints), or IK along the paper's trajectory Eq. 21 (--trajectory)");
+  kin_cmd->add_option("--config", kin.config, "Machine file (TOML)")->capture_default_str();
+  kin_cmd->add_option("--point", kin.point, "Platform position x y z (m)")->expected(3);
+  kin_cmd->add_option("--joints", kin.joints, "Slider displacements d1 d2 d3 (m)")->expected(3);
+  kin_cmd->add_option("--guess", kin.guess, "Forward-kinematics start x y z (m); default home")
+      ->expected(3);
+  kin_cmd->add_flag("--trajectory", kin.trajectory, "IK along Eq. 21, written to --out");
+  kin_cmd->add_option("--rate", kin.rate_hz, "Samples per second along the trajectory")
+      ->capture_default_str();
+  kin_cmd->add_option("--out", kin.out, "CSV output of --trajectory")->capture_default_str();
+
+  InverseDynamicsOptions id;
+  double w = 0.58;
+  auto* id_cmd = app.add_subcommand(
+      "inverse-dynamics",
+      "Actuator forces along Eq. 21 for the rigid-body prototype and the simplified model");
+  id_cmd->add_option("--config", id.config, "Machine file (TOML)")->capture_default_str();
+  auto* w_opt = id_cmd->add_option("--w", w,
+                                   "Mass distribution factor w of the simplified model "
+                                   "(default: model.mass_factor_w of the config, 0.58)");
+  id_cmd->add_option("--rate", id.rate_hz, "Samples per second")->capture_default_str();
+  id_cmd->add_option("--out", id.out, "CSV output")->capture_default_str();
+
+  SimulateOptions simo;
+  double sim_factor = 0.8;
+  std::string sim_plant;
+  auto* sim_cmd = app.add_subcommand(
+      "simulate",
+      "One closed loop (plant + sensors + controller) from a TOML file: time series "
+      "(CSV) and Table-2 metrics (JSON)");
+  sim_cmd->add_option("--config", simo.config, "Experiment file (TOML)")->capture_default_str();
+  sim_cmd->add_option("--out", simo.out_dir, "Output directory (default results/simulate/<stem>)");
+  auto* sim_factor_opt = sim_cmd->add_option(
+      "--factor", sim_factor, "Controller's masses = true masses x factor (overrides the file)");
+  auto* sim_plant_opt = sim_cmd->add_option("--plant", sim_plant,
+                                            "rigid | simplified | simbody (overrides the file)");
+
+  Table2Options t2;
+  std::string t2_plant;
+  auto* t2_cmd =
+      app.add_subcommand("table2",
+                         "The paper's Table 2: IDC, RIDC(1), RIDC(2), PBRC and a PD baseline under "
+                         "parameter error, for each uncertainty factor");
+  t2_cmd->add_option("--config", t2.config, "Experiment file (TOML)")->capture_default_str();
+  t2_cmd->add_option("--out", t2.out_dir, "Output directory")->capture_default_str();
+  auto* t2_plant_opt = t2_cmd->add_option("--plant", t2_plant, "rigid | simplified | simbody");
+
+  PlotOptions plo;
+  auto* plot_cmd = app.add_subcommand("plot", "Render a figure of the paper from the results");
+  plot_cmd->add_option("--figure", plo.figure, "fig9 | fig11 | fig12 | fig14")->required();
+  plot_cmd->add_option("--results", plo.results, "Results directory")->capture_default_str();
+
+  CrosscheckOptions cc;
+  auto* cc_cmd = app.add_subcommand(
+      "crosscheck",
+      "Our rigid-body prototype against a Simbody multibody model of the machine: forces along "
+      "Eq. 21, static forces, open-loop forward dynamics, energy");
+  cc_cmd->add_option("--config", cc.config, "Machine file (TOML)")->capture_default_str();
+  cc_cmd->add_option("--out", cc.out_dir, "Output directory")->capture_default_str();
+  cc_cmd->add_option("--rate", cc.rate_hz, "Samples per second")->capture_default_str();
+  cc_cmd->add_option("--duration", cc.forward_duration_s, "Open-loop forward run (s)")
+      ->capture_default_str();
+
+  auto* bench_cmd = app.add_subcommand(
+      "bench",
+      "Benchmarks of the closed loop (Google Benchmark); --benchmark_* flags pass through");
+  bench_cmd->allow_extras();
+
+  MonteCarloOptions mco;
+  std::int64_t mc_trials = 0, mc_seed = 0, mc_replay = 0, mc_stop = 0;
+  int mc_jobs = 0;
+  auto* mc_cmd = app.add_subcommand(
+      "montecarlo",
+      "Monte-Carlo study of the closed loops (uncertain masses, payload, ...): trials.csv, "
+      "summary, figures; threads (--jobs) and MPI ranks (mpirun -np R pkmlab montecarlo ...)");
+  mc_cmd->add_option("--config", mco.config, "Study file (TOML)")->capture_default_str();
+  auto* mc_trials_opt =
+      mc_cmd->add_option("--trials", mc_trials, "Number of trials (overrides study.trials)");
+  auto* mc_seed_opt = mc_cmd->add_option("--seed", mc_seed, "Study seed (overrides study.seed)");
+  auto* mc_jobs_opt =
+      mc_cmd->add_option("--jobs,-j", mc_jobs, "Worker threads per process (default: all cores)");
+  mc_cmd->add_flag("--resume", mco.resume, "Skip the trials already complete in trials.csv");
+  mc_cmd->add_option("--out", mco.out_dir, "Output directory (default results/montecarlo/<study>)");
+  mc_cmd->add_flag("--bench", mco.bench, "Time the trials (trials/s per core); write nothing");
+  auto* mc_replay_opt = mc_cmd->add_option("--replay", mc_replay,
+                                           "Run trial K alone: print it, write its time series");
+  mc_cmd->add_flag("--no-robust-design", mco.no_robust_design, "Skip [robust_design]");
+  mc_cmd->add_flag("--no-figures", mco.no_figures, "Write no figures");
+  auto* mc_stop_opt = mc_cmd->add_option("--stop-after-trials", mc_stop, "")->group("");  // tests
+
+  ValidateModelOptions vmo;
+  auto* vm_cmd = app.add_subcommand(
+      "validate-model",
+      "Model validation (Figs. 4-6): the simplified model's force deviation from the prototype "
+      "along Eq. 21, and the mass factor w by NLopt (common and per leg)");
+  vm_cmd->add_option("--config", vmo.config, "Validation file (TOML)")->capture_default_str();
+  vm_cmd->add_option("--results", vmo.results, "Results directory")->capture_default_str();
+
+  OptimiseWControlOptions owc;
+  auto* owc_cmd = app.add_subcommand(
+      "optimise-w-control",
+      "Fig. 15 (PBRC's e_max and e_tol against its model's w) and the w minimising e_max (NLopt)");
+  owc_cmd->add_option("--config", owc.config, "Experiment file (TOML)")->capture_default_str();
+  owc_cmd->add_option("--results", owc.results, "Results directory")->capture_default_str();
+
+  OptimiseGainsOptions ogo;
+  auto* og_cmd = app.add_subcommand(
+      "optimise-gains",
+      "A controller's gains by NLopt (closed-loop runs) under the bandwidth and force limits");
+  og_cmd->add_option("--controller", ogo.controller, "A problem of optimise_gains.controllers")
+      ->required();
+  og_cmd->add_option("--config", ogo.config, "Experiment file (TOML)")->capture_default_str();
+  og_cmd->add_option("--results", ogo.results, "Results directory")->capture_default_str();
+
+  ReportOptions rep;
+  auto* rep_cmd = app.add_subcommand("report", "Write REPORT.md from the result files present");
+  rep_cmd->add_option("--results", rep.results, "Results directory")->capture_default_str();
+  rep_cmd->add_option("--out", rep.out, "Markdown output")->capture_default_str();
+
+  CLI11_PARSE(app, argc, argv);
+  const std::string cmdline = command_line(argc, argv);
+  try {
+    if (*kin_cmd) return run_kinematics(kin, cmdline);
+    if (*id_cmd) {
+      if (*w_opt) id.w = w;
+      return run_inverse_dynamics(id, cmdline);
+    }
+    if (*rep_cmd) return run_report(rep, cmdline);
+    if (*bench_cmd) return run_bench(bench_cmd->remaining());
+    if (*sim_cmd) {
+      if (*sim_factor_opt) simo.factor = sim_factor;
+      if (*sim_plant_opt) simo.plant = sim_plant;
+      return run_simulate(simo, cmdline);
+    }
+    if (*t2_cmd) {
+      if (*t2_plant_opt) t2.plant = t2_plant;
+      return run_table2(t2, cmdline);
+    }
+    if (*mc_cmd) {
+      if (*mc_trials_opt) mco.trials = mc_trials;
+      if (*mc_seed_opt) mco.seed = mc_seed;
+      if (*mc_jobs_opt) mco.jobs = mc_jobs;
+      if (*mc_replay_opt) mco.replay = mc_replay;
+      if (*mc_stop_opt) mco.stop_after_trials = mc_stop;
+      return run_montecarlo(mco, cmdline);
+    }
+    if (*plot_cmd) return run_plot(plo, cmdline);
+    if (*cc_cmd) return run_crosscheck(cc, cmdline);
+    if (*vm_cmd) return run_validate_model(vmo, cmdline);
+    if (*owc_cmd) return run_optimise_w_control(owc, cmdline);
+    if (*og_cmd) return run_optimise_gains(ogo, cmdline);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pkmlab: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

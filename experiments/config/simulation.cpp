@@ -1,0 +1,96 @@
+#include "experiments/config/simulation.hpp"
+
+#include <cmath>
+#include <utility>
+
+#include "solvers/simbody/simbody_plant.hpp"
+
+namespace pkmlab {
+
+SimulationConfig read_simulation_config(const TomlTable& root) {
+  SimulationConfig cfg;
+  cfg.machine = read_machine_config(root);
+  const TomlTable s = root.sub("simulation");
+  SimulationOptions& o = cfg.sim;
+  o.t_end = s.positive("t_end", 2.0);
+  o.output_rate_hz = s.positive("output_rate_hz", 1000.0);
+  o.mode = s.choice("control", {"continuous", "sampled"}, "continuous") == "continuous"
+               ? ControlMode::Continuous
+               : ControlMode::Sampled;
+  o.control_rate_hz = s.positive("control_rate_hz", 1000.0);
+  o.integrator.method =
+      s.choice("method", {"adams", "bdf"}, "adams") == "adams" ? OdeMethod::Adams : OdeMethod::Bdf;
+  o.integrator.rtol = s.number_in("rtol", 1e-14, 1e-2, 1e-8);
+  o.integrator.atol = s.number_in("atol", 1e-16, 1e-2, 1e-10);
+  o.integrator.max_steps = static_cast<long>(s.integer_in("max_steps", 1, 100000000, 100000));
+  o.integrator.max_step = s.non_negative("max_step", 0.0);
+  o.max_steps_per_second = s.positive("max_steps_per_second", 20000.0);
+  o.sensor.exact_state = s.choice("sensor", {"joints", "exact"}, "joints") == "exact";
+  o.sensor.fk.tol = s.number_in("fk_tol", 1e-16, 1e-6, 1e-14);
+  o.sensor.fk.max_iter = static_cast<int>(s.integer_in("fk_max_iter", 1, 1000, 50));
+  const std::vector<std::string> plants = plant_names();
+  cfg.plant = s.choice("plant", std::vector<std::string_view>(plants.begin(), plants.end()),
+                       "rigid");
+  const TomlTable m = root.sub("metrics");
+  cfg.forced_lead_s = m.positive("forced_response_lead_s", 10.0);
+  cfg.settle_fraction = m.number_in("settle_fraction", 1e-6, 0.5, 0.02);
+  return cfg;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Plants
+
+namespace {
+
+using PlantFactory = std::unique_ptr<Plant> (*)(const MachinePtr&);
+
+// The plants pkmlab knows. A new plant: one class implementing Plant and one line here.
+const std::vector<std::pair<std::string, PlantFactory>>& plant_registry() {
+  static const std::vector<std::pair<std::string, PlantFactory>> r = {
+      {"rigid", [](const MachinePtr& m) -> std::unique_ptr<Plant> {
+         return std::make_unique<RigidBodyPlant>(m);
+       }},
+      {"simplified", [](const MachinePtr& m) -> std::unique_ptr<Plant> {
+         return std::make_unique<SimplifiedPlant>(m);
+       }},
+      // The machine's Simbody multibody model (solvers/simbody/).
+      {"simbody", [](const MachinePtr& m) -> std::unique_ptr<Plant> {
+         return std::make_unique<SimbodyPlant>(m);
+       }},
+  };
+  return r;
+}
+
+std::string quoted_list(const std::vector<std::string>& names, const char* last_sep) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (i > 0) out += i + 1 == names.size() ? last_sep : ", ";
+    out += "\"" + names[i] + "\"";
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> plant_names() {
+  std::vector<std::string> out;
+  for (const auto& [name, f] : plant_registry()) out.push_back(name);
+  return out;
+}
+
+void set_plant(SimulationConfig& cfg, const std::string& plant, const std::string& what) {
+  for (const auto& [name, f] : plant_registry())
+    if (name == plant) {
+      cfg.plant = plant;
+      return;
+    }
+  throw Error(what + " " + plant + ": must be " + quoted_list(plant_names(), " or "));
+}
+
+std::unique_ptr<Plant> make_plant(const std::string& name, const MachinePtr& machine) {
+  for (const auto& [n, factory] : plant_registry())
+    if (n == name) return factory(machine);
+  throw Error("unknown plant '" + name + "': must be " + quoted_list(plant_names(), " or "));
+}
+
+}  // namespace pkmlab

@@ -1,0 +1,37 @@
+// Configuration of closed-loop experiments: the machine, the simulation, the plant and the
+// metrics, read from TOML (every key optional; defaults are the paper's experiment), and the
+// registry of plants.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/analysis/metrics.hpp"
+#include "core/plant.hpp"
+#include "core/trajectory.hpp"
+#include "experiments/config/machine.hpp"
+#include "experiments/config/toml.hpp"
+#include "solvers/closed_loop.hpp"
+
+namespace pkmlab {
+
+struct SimulationConfig {
+  MachineConfig machine;
+  SimulationOptions sim;          // [simulation]
+  std::string plant = "rigid";    // [simulation] plant = "rigid" | "simplified" | "simbody"
+  double forced_lead_s = 10.0;    // [metrics] forced_response_lead_s: T_pre of docs/MODEL.md
+  double settle_fraction = 0.02;  // [metrics] settle_fraction
+};
+
+// Reads the machine sections, [simulation] and [metrics] (does not finish()).
+SimulationConfig read_simulation_config(const TomlTable& root);
+
+// The plants pkmlab knows ("rigid", "simplified", "simbody"), for messages and help.
+std::vector<std::string> plant_names();
+// Overrides the configuration's plant (e.g. from --plant); refuses an unknown name, naming `what`.
+void set_plant(SimulationConfig& cfg, const std::string& plant, const std::string& what);
+// The plant `name` of `machine` (its true parameters). Throws Error for an unknown name.
+std::unique_ptr<Plant> make_plant(const std::string& name, const MachinePtr& machine);
+
+}  // namespace pkmlab

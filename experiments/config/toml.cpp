@@ -1,0 +1,470 @@
+#include "experiments/config/toml.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <sstream>
+#include <tuple>
+#include <unordered_set>
+#include <utility>
+#include <vector>
+
+#include "core/types.hpp"
+
+namespace pkmlab {
+
+namespace {
+
+std::string shortest(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+std::string position_prefix(const std::string& file, std::uint32_t line, std::uint32_t column) {
+  std::string s = file;
+  if (line > 0) {
+    s += ':' + std::to_string(line);
+    if (column > 0) s += ':' + std::to_string(column);
+  }
+  return s;
+}
+
+std::string quoted(std::string_view s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (u < 0x20 || u == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(u));
+      out += buf;
+    } else {
+      out += ch;
+    }
+  }
+  out += '"';
+  return out;
+}
+
+std::string type_name(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a floating-point number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    case toml::node_type::none:
+      break;
+  }
+  return "nothing";
+}
+
+std::pair<std::uint32_t, std::uint32_t> position_of(const toml::source_region& r) {
+  return {static_cast<std::uint32_t>(r.begin.line), static_cast<std::uint32_t>(r.begin.column)};
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// ConfigError
+
+ConfigError::ConfigError(std::string message, std::string file, std::uint32_t line,
+                         std::uint32_t column, std::string field, std::string value,
+                         std::string reason)
+    : Error(std::move(message)),
+      file_(std::move(file)),
+      line_(line),
+      column_(column),
+      field_(std::move(field)),
+      value_(std::move(value)),
+      reason_(std::move(reason)) {}
+
+ConfigError::ConfigError(std::string file, std::uint32_t line, std::uint32_t column,
+                         std::string field, std::string value, std::string reason)
+    : ConfigError(position_prefix(file, line, column) + ": field '" + field + "'" +
+                      (value.empty() ? std::string() : " = " + value) + ": " + reason,
+                  file, line, column, field, value, reason) {}
+
+ConfigError ConfigError::missing(std::string file, std::string field) {
+  std::string msg = file + ": missing required field '" + field + "'";
+  return ConfigError(std::move(msg), std::move(file), 0, 0, std::move(field), {},
+                     "missing required field");
+}
+
+ConfigError ConfigError::unknown_key(std::string file, std::uint32_t line, std::uint32_t column,
+                                     std::string field) {
+  std::string msg = position_prefix(file, line, column) + ": unknown key '" + field + "'";
+  return ConfigError(std::move(msg), std::move(file), line, column, std::move(field), {},
+                     "unknown key");
+}
+
+ConfigError ConfigError::general(std::string file, std::uint32_t line, std::uint32_t column,
+                                 std::string reason) {
+  std::string msg = position_prefix(file, line, column) + ": " + reason;
+  return ConfigError(std::move(msg), std::move(file), line, column, {}, {}, std::move(reason));
+}
+
+// ---------------------------------------------------------------------------------------------
+// TomlTable
+
+struct TomlTable::Document {
+  std::string file;
+  std::string text;
+  toml::table root;
+  std::unordered_set<const toml::node*> read;  // keys whose values were asked for
+  std::unordered_set<const toml::node*> subs;  // tables entered through sub()
+};
+
+TomlTable::TomlTable(std::shared_ptr<Document> doc, const toml::table* table, std::string path)
+    : doc_(std::move(doc)), table_(table), path_(std::move(path)) {}
+
+TomlTable TomlTable::parse(std::string_view text, const std::string& file) {
+  auto doc = std::make_shared<Document>();
+  doc->file = file;
+  doc->text = std::string(text);
+#if TOML_EXCEPTIONS
+  try {
+    doc->root = toml::parse(doc->text, file);
+  } catch (const toml::parse_error& e) {
+    const auto [line, col] = position_of(e.source());
+    throw ConfigError::general(file, line, col,
+                               "TOML syntax error: " + std::string(e.description()));
+  }
+#else
+  toml::parse_result res = toml::parse(doc->text, file);
+  if (!res) {
+    const auto [line, col] = position_of(res.error().source());
+    throw ConfigError::general(file, line, col,
+                               "TOML syntax error: " + std::string(res.error().description()));
+  }
+  doc->root = std::move(res).table();
+#endif
+  const toml::table* root = &doc->root;
+  return TomlTable(std::move(doc), root, {});
+}
+
+TomlTable TomlTable::load(const std::string& path) {
+  errno = 0;
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) {
+    const int err = errno;
+    throw ConfigError::general(path, 0, 0,
+                               std::string("cannot open config file: ") + std::strerror(err));
+  }
+  std::string text;
+  char buf[8192];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+  const int err = errno;
+  const bool failed = std::ferror(f) != 0;
+  std::fclose(f);
+  if (failed)
+    throw ConfigError::general(path, 0, 0,
+                               std::string("cannot read config file: ") + std::strerror(err));
+  return parse(text, path);
+}
+
+const std::string& TomlTable::file() const { return doc_->file; }
+std::string_view TomlTable::source_text() const { return doc_->text; }
+
+std::string TomlTable::field(std::string_view key) const {
+  return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+}
+
+bool TomlTable::contains(std::string_view key) const {
+  return table_ != nullptr && table_->get(key) != nullptr;
+}
+
+bool TomlTable::is_string(std::string_view key) const {
+  const toml::node* n = table_ ? table_->get(key) : nullptr;
+  return n != nullptr && n->is_string();
+}
+
+const toml::node* TomlTable::find(std::string_view key) const {
+  if (!table_) return nullptr;
+  const toml::node* n = table_->get(key);
+  if (n) doc_->read.insert(n);
+  return n;
+}
+
+const toml::node* TomlTable::node(std::string_view key) const { return find(key); }
+
+std::string TomlTable::describe(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::string:
+      return quoted(n.as_string()->get());
+    case toml::node_type::integer:
+      return std::to_string(n.as_integer()->get());
+    case toml::node_type::floating_point:
+      return shortest(n.as_floating_point()->get());
+    case toml::node_type::boolean:
+      return n.as_boolean()->get() ? "true" : "false";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::date: {
+      std::ostringstream os;
+      os << n.as_date()->get();
+      return os.str();
+    }
+    case toml::node_type::time: {
+      std::ostringstream os;
+      os << n.as_time()->get();
+      return os.str();
+    }
+    case toml::node_type::date_time: {
+      std::ostringstream os;
+      os << n.as_date_time()->get();
+      return os.str();
+    }
+    case toml::node_type::none:
+      break;
+  }
+  return "nothing";
+}
+
+ConfigError TomlTable::error(std::string_view key, const std::string& reason) const {
+  const toml::node* n = table_ ? table_->get(key) : nullptr;
+  if (!n) return ConfigError(file(), 0, 0, field(key), {}, reason);
+  const auto [line, col] = position_of(n->source());
+  return ConfigError(file(), line, col, field(key), describe(*n), reason);
+}
+
+ConfigError TomlTable::error_at_path(const std::string& dotted_path, const std::string& value,
+                                     const std::string& reason) const {
+  const toml::node* n = toml::at_path(doc_->root, dotted_path).node();
+  if (!n) return ConfigError(file(), 0, 0, dotted_path, value, reason);
+  const auto [line, col] = position_of(n->source());
+  return ConfigError(file(), line, col, dotted_path, describe(*n), reason);
+}
+
+void TomlTable::throw_missing(std::string_view key) const {
+  throw ConfigError::missing(file(), field(key));
+}
+
+void TomlTable::throw_type(std::string_view key, const toml::node& n, const char* expected) const {
+  throw error(key, std::string("expected ") + expected + ", got " + type_name(n));
+}
+
+double TomlTable::as_number(std::string_view key, const toml::node& n) const {
+  double v = 0;
+  if (const auto* f = n.as_floating_point()) {
+    v = f->get();
+  } else if (const auto* i = n.as_integer()) {
+    v = static_cast<double>(i->get());
+  } else {
+    throw_type(key, n, "a number");
+  }
+  if (!std::isfinite(v)) throw error(key, "must be a finite number");
+  return v;
+}
+
+std::int64_t TomlTable::as_integer(std::string_view key, const toml::node& n) const {
+  const auto* i = n.as_integer();
+  if (!i) throw_type(key, n, "an integer");
+  return i->get();
+}
+
+double TomlTable::number(std::string_view key, std::optional<double> def) const {
+  const toml::node* n = find(key);
+  if (!n) {
+    if (!def) throw_missing(key);
+    return *def;
+  }
+  return as_number(key, *n);
+}
+
+double TomlTable::number_in(std::string_view key, double lo, double hi,
+                            std::optional<double> def) const {
+  const toml::node* n = find(key);
+  if (!n) {
+    if (!def) throw_missing(key);
+    return *def;
+  }
+  const double v = as_number(key, *n);
+  if (!(v >= lo && v <= hi))
+    throw error(key, "must lie in [" + shortest(lo) + ", " + shortest(hi) + "]");
+  return v;
+}
+
+double TomlTable::positive(std::string_view key, std::optional<double> def) const {
+  const toml::node* n = find(key);
+  if (!n) {
+    if (!def) throw_missing(key);
+    return *def;
+  }
+  const double v = as_number(key, *n);
+  if (!(v > 0.0)) throw error(key, "must be positive");
+  return v;
+}
+
+double TomlTable::non_negative(std::string_view key, std::optional<double> def) const {
+  const toml::node* n = find(key);
+  if (!n) {
+    if (!def) throw_missing(key);
+    return *def;
+  }
+  const double v = as_number(key, *n);
+  if (!(v >= 0.0)) throw error(key, "must be non-negative");
+  return v;
+}
+
+std::int64_t TomlTable::integer(std::string_view key, std::optional<std::int64_t> def) const {
+  const toml::node* n = find(key);
+  if (!n) {
+    if (!def) throw_missing(key);
+    return *def;
+  }
+  return as_integer(key, *n);
+}
+
+std::int64_t TomlTable::integer_in(std::string_view key, std::int64_t lo, std::int64_t hi,
+                                   std::optional<std::int64_t> def) const {
+  const toml::node* n = find(key);
+  if (!n) {
+    if (!def) throw_missing(key);
+    return *def;
+  }
+  const std::int64_t v = as_integer(key, *n);
+  if (v < lo || v > hi)
+    throw error(key, "must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return v;
+}
+
+std::string TomlTable::string(std::string_view key, std::optional<std::string_view> def) const {
+  const toml::node* n = find(key);
+  if (!n) {
+    if (!def) throw_missing(key);
+    return std::string(*def);
+  }
+  const auto* s = n->as_string();
+  if (!s) throw_type(key, *n, "a string");
+  return s->get();
+}
+
+std::vector<double> TomlTable::number_list(std::string_view key,
+                                           std::optional<std::vector<double>> def) const {
+  const toml::node* n = find(key);
+  if (!n) {
+    if (!def) throw_missing(key);
+    return *def;
+  }
+  const auto* arr = n->as_array();
+  if (!arr) throw_type(key, *n, "an array of numbers");
+  if (arr->empty()) throw error(key, "must not be empty");
+  std::vector<double> out;
+  for (const toml::node& e : *arr) out.push_back(as_number(key, e));
+  return out;
+}
+
+std::vector<std::string> TomlTable::string_list(std::string_view key,
+                                                std::optional<std::vector<std::string>> def) const {
+  const toml::node* n = find(key);
+  if (!n) {
+    if (!def) throw_missing(key);
+    return *def;
+  }
+  const auto* arr = n->as_array();
+  if (!arr) throw_type(key, *n, "an array of strings");
+  if (arr->empty()) throw error(key, "must not be empty");
+  std::vector<std::string> out;
+  for (const toml::node& e : *arr) {
+    const auto* str = e.as_string();
+    if (!str) throw_type(key, e, "a string (in the array)");
+    out.push_back(str->get());
+  }
+  return out;
+}
+
+std::string TomlTable::choice(std::string_view key, std::initializer_list<std::string_view> allowed,
+                              std::optional<std::string_view> def) const {
+  return choice(key, std::vector<std::string_view>(allowed), def);
+}
+
+std::string TomlTable::choice(std::string_view key, const std::vector<std::string_view>& allowed,
+                              std::optional<std::string_view> def) const {
+  std::string s = string(key, def);
+  if (std::find(allowed.begin(), allowed.end(), std::string_view(s)) != allowed.end()) return s;
+  std::string list;
+  for (const std::string_view a : allowed) {
+    if (!list.empty()) list += ", ";
+    list += quoted(a);
+  }
+  throw error(key, "must be one of " + list);
+}
+
+bool TomlTable::boolean(std::string_view key, std::optional<bool> def) const {
+  const toml::node* n = find(key);
+  if (!n) {
+    if (!def) throw_missing(key);
+    return *def;
+  }
+  const auto* b = n->as_boolean();
+  if (!b) throw_type(key, *n, "a boolean (true or false)");
+  return b->get();
+}
+
+TomlTable TomlTable::sub(std::string_view key) const {
+  const toml::node* n = find(key);
+  if (!n) return TomlTable(doc_, nullptr, field(key));
+  const toml::table* t = n->as_table();
+  if (!t) throw_type(key, *n, "a table");
+  doc_->subs.insert(n);
+  return TomlTable(doc_, t, field(key));
+}
+
+void TomlTable::finish() const {
+  if (!table_) return;
+  struct Unknown {
+    std::uint32_t line, column;
+    std::string field;
+  };
+  std::vector<Unknown> unknown;
+  auto walk = [&](auto&& self, const toml::table& t, const std::string& prefix) -> void {
+    for (const auto& [k, v] : t) {
+      const std::string f =
+          prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+      if (doc_->read.count(&v) == 0) {
+        auto pos = position_of(k.source());
+        if (pos.first == 0) pos = position_of(v.source());
+        unknown.push_back({pos.first, pos.second, f});
+      } else if (doc_->subs.count(&v) != 0) {
+        self(self, *v.as_table(), f);
+      }
+    }
+  };
+  walk(walk, *table_, path_);
+  if (unknown.empty()) return;
+  const auto first =
+      std::min_element(unknown.begin(), unknown.end(), [](const auto& x, const auto& y) {
+        return std::tie(x.line, x.column) < std::tie(y.line, y.column);
+      });
+  throw ConfigError::unknown_key(file(), first->line, first->column, first->field);
+}
+
+std::string shortest_number(double v) { return shortest(v); }
+std::string toml_type_name(const toml::node& n) { return type_name(n); }
+
+}  // namespace pkmlab

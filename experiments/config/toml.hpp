@@ -1,0 +1,146 @@
+// Configuration files (TOML): a strict reader.
+//
+// Every error names the file, the line and column, the field and the value, and the reason:
+//   paper.toml:12:7: field 'masses.m_p' = -1: must be positive
+//   paper.toml: missing required field 'controller.kp'
+//   paper.toml:3:1: unknown key 'machine.foo'
+// Unknown keys are errors everywhere (a misspelt key never falls back silently to a default).
+#pragma once
+
+#include <toml++/toml.h>
+
+#include <cstdint>
+#include <initializer_list>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/errors.hpp"
+
+namespace pkmlab {
+
+// A configuration file that cannot be used. line() and column() are 0 when the error has no
+// position (a missing field, an unreadable file, a default value refused by validation).
+class ConfigError : public Error {
+ public:
+  ConfigError(std::string file, std::uint32_t line, std::uint32_t column, std::string field,
+              std::string value, std::string reason);
+
+  // "FILE: missing required field 'FIELD'"
+  static ConfigError missing(std::string file, std::string field);
+  // "FILE:LINE:COL: unknown key 'FIELD'"
+  static ConfigError unknown_key(std::string file, std::uint32_t line, std::uint32_t column,
+                                 std::string field);
+  // "FILE[:LINE:COL]: REASON" (syntax errors, unreadable files): no field.
+  static ConfigError general(std::string file, std::uint32_t line, std::uint32_t column,
+                             std::string reason);
+
+  const std::string& file() const { return file_; }
+  std::uint32_t line() const { return line_; }
+  std::uint32_t column() const { return column_; }
+  const std::string& field() const { return field_; }  // "section.key"; empty if none
+  const std::string& value() const { return value_; }  // the value as written; may be empty
+  const std::string& reason() const { return reason_; }
+
+ private:
+  ConfigError(std::string message, std::string file, std::uint32_t line, std::uint32_t column,
+              std::string field, std::string value, std::string reason);
+  std::string file_;
+  std::uint32_t line_ = 0, column_ = 0;
+  std::string field_, value_, reason_;
+};
+
+// A view of one table of a parsed TOML document that records which keys were read.
+// Copies (and the subtables from sub()) share the document, which they keep alive.
+//
+//   TomlTable root = TomlTable::load("study.toml");
+//   TomlTable sim = root.sub("simulation");          // optional: absent = empty
+//   double dt = sim.positive("dt", 1e-3);             // optional key with a default
+//   std::int64_t n = sim.integer_in("runs", 1, 100000);  // required
+//   root.finish();                                    // throws on any key nobody read
+//
+// Getters throw ConfigError for a wrong type (naming the expected type), a non-finite number, a
+// value out of range, and a missing key without a default. TOML integers are accepted where a
+// number is wanted; TOML floats are not accepted where an integer is wanted.
+class TomlTable {
+ public:
+  // Parses a document; `file` names it in messages. Syntax errors become ConfigError (line:col).
+  static TomlTable parse(std::string_view text, const std::string& file);
+  // Reads and parses a file. An unreadable file is a ConfigError naming the file and the OS reason.
+  static TomlTable load(const std::string& path);
+
+  const std::string& file() const;
+  const std::string& path() const { return path_; }   // dotted path of this table; "" for the root
+  std::string_view source_text() const;               // the whole document as read
+  bool present() const { return table_ != nullptr; }  // false for sub() of an absent section
+  bool contains(std::string_view key) const;          // does not count as reading the key
+  std::string field(std::string_view key) const;      // "path.key"
+
+  double number(std::string_view key, std::optional<double> def = std::nullopt) const;
+  // lo <= value <= hi
+  double number_in(std::string_view key, double lo, double hi,
+                   std::optional<double> def = std::nullopt) const;
+  double positive(std::string_view key, std::optional<double> def = std::nullopt) const;
+  double non_negative(std::string_view key, std::optional<double> def = std::nullopt) const;
+  std::int64_t integer(std::string_view key, std::optional<std::int64_t> def = std::nullopt) const;
+  std::int64_t integer_in(std::string_view key, std::int64_t lo, std::int64_t hi,
+                          std::optional<std::int64_t> def = std::nullopt) const;
+  std::string string(std::string_view key,
+                     std::optional<std::string_view> def = std::nullopt) const;
+  // One of `allowed` (case-sensitive); the message lists them.
+  std::string choice(std::string_view key, std::initializer_list<std::string_view> allowed,
+                     std::optional<std::string_view> def = std::nullopt) const;
+  std::string choice(std::string_view key, const std::vector<std::string_view>& allowed,
+                     std::optional<std::string_view> def = std::nullopt) const;
+  bool boolean(std::string_view key, std::optional<bool> def = std::nullopt) const;
+  // Arrays of numbers or strings (every element of the type asked for); an empty array is refused.
+  std::vector<double> number_list(std::string_view key,
+                                  std::optional<std::vector<double>> def = std::nullopt) const;
+  std::vector<std::string> string_list(
+      std::string_view key, std::optional<std::vector<std::string>> def = std::nullopt) const;
+
+  // An optional subtable: absent gives an empty table (present() == false) on which every getter
+  // returns its default. A key holding something other than a table is an error.
+  TomlTable sub(std::string_view key) const;
+
+  // The raw node (marked as read), or nullptr if absent: for values of several possible types.
+  const toml::node* node(std::string_view key) const;
+  bool is_string(std::string_view key) const;  // does not count as reading the key
+
+  // A ConfigError at the key's value: "FILE:LINE:COL: field 'path.key' = VALUE: reason".
+  ConfigError error(std::string_view key, const std::string& reason) const;
+  // The same for any dotted path of the document (e.g. a field named by a ParameterError);
+  // `value` is used when the path is absent from the file (a default value).
+  ConfigError error_at_path(const std::string& dotted_path, const std::string& value,
+                            const std::string& reason) const;
+
+  // Throws on the first key (in file order) of this table and of the subtables obtained through
+  // sub(), recursively, that was never read: "unknown key 'machine.foo'".
+  void finish() const;
+
+  // The value as it would be written in TOML, for messages: 1.5, "foo", true, a table.
+  static std::string describe(const toml::node& n);
+
+ private:
+  struct Document;
+  TomlTable(std::shared_ptr<Document> doc, const toml::table* table, std::string path);
+  const toml::node* find(std::string_view key) const;  // marks as read
+  double as_number(std::string_view key, const toml::node& n) const;
+  std::int64_t as_integer(std::string_view key, const toml::node& n) const;
+  [[noreturn]] void throw_missing(std::string_view key) const;
+  [[noreturn]] void throw_type(std::string_view key, const toml::node& n,
+                               const char* expected) const;
+
+  std::shared_ptr<Document> doc_;
+  const toml::table* table_ = nullptr;
+  std::string path_;
+};
+
+// The shortest text of a number as a TOML file would hold it (17 significant digits at most).
+std::string shortest_number(double v);
+// The TOML type of a node in words ("a string", "an integer", ...), for messages.
+std::string toml_type_name(const toml::node& n);
+
+}  // namespace pkmlab

@@ -1,0 +1,71 @@
+#include "experiments/io/tracking_io.hpp"
+
+#include <algorithm>
+
+#include "experiments/io/files.hpp"
+#include "experiments/plots/plot.hpp"
+
+namespace pkmlab {
+
+void write_timeseries_csv(const std::string& path, const SimulationResult& r) {
+  AtomicFile file(path);
+  CsvWriter csv(file.stream());
+  csv.header(tracking_csv_header());
+  for (const Sample& s : r.samples) {
+    csv.row({s.t, s.xd.x(), s.xd.y(), s.xd.z(), s.x.x(), s.x.y(), s.x.z(), s.e.x(), s.e.y(),
+             s.e.z(), s.edot.x(), s.edot.y(), s.edot.z(), s.f(0), s.f(1), s.f(2)});
+  }
+  file.commit();
+}
+
+double peak_force(const SimulationResult& r) {
+  double m = 0;
+  for (const Sample& s : r.samples) m = std::max(m, s.f.cwiseAbs().maxCoeff());
+  return m;
+}
+
+namespace {
+nlohmann::json solver_json(const SimulationStats& s) {
+  return {{"steps", s.steps},
+          {"rhs_evals", s.rhs_evals},
+          {"error_test_fails", s.error_test_fails},
+          {"nonlin_conv_fails", s.nonlin_conv_fails},
+          {"reinits", s.reinits},
+          {"fk_calls", s.fk_calls},
+          {"fk_iterations", s.fk_iterations},
+          {"control_updates", s.control_updates}};
+}
+}  // namespace
+
+nlohmann::json outcome_json(const TrackingOutcome& o) {
+  nlohmann::json j;
+  j["status"] = o.ok() ? "ok" : "failed";
+  if (o.ok()) {
+    j["failure"] = nullptr;
+  } else {
+    const SimulationResult& failed = !o.run.ok ? o.run : *o.forced;
+    j["failure"] = {{"kind", o.failure_kind()},
+                    {"message", o.failure_message()},
+                    {"t", failed.failure_t},
+                    {"state",
+                     {failed.failure_state(0), failed.failure_state(1), failed.failure_state(2),
+                      failed.failure_state(3), failed.failure_state(4), failed.failure_state(5)}},
+                    {"samples_written", o.run.samples.size()}};
+  }
+  if (o.metrics) {
+    const Table2Metrics& m = *o.metrics;
+    j["settled"] = m.t_s.has_value();
+    j["t_s"] = m.t_s ? nlohmann::json(*m.t_s) : nlohmann::json(nullptr);
+    j["e_max_mm"] = 1e3 * m.e_max;
+    j["e_tol_mm"] = 1e3 * m.e_tol;
+    j["edot_max_mm_s"] = 1e3 * m.edot_max;
+    j["edot_tol_mm_s"] = 1e3 * m.edot_tol;
+    j["transient_threshold_mm"] = 1e3 * m.transient_threshold;
+  }
+  j["peak_force_N"] = peak_force(o.run);
+  j["solver"] = solver_json(o.run.stats);
+  if (o.forced) j["solver_forced_response"] = solver_json(o.forced->stats);
+  return j;
+}
+
+}  // namespace pkmlab

@@ -1,0 +1,193 @@
+#include "experiments/io/trials_csv.hpp"
+
+#include <fmt/core.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "core/errors.hpp"
+#include "experiments/io/files.hpp"
+
+namespace pkmlab {
+
+namespace {
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t at = 0;
+  for (;;) {
+    const std::size_t comma = line.find(',', at);
+    out.push_back(line.substr(at, comma == std::string::npos ? std::string::npos : comma - at));
+    if (comma == std::string::npos) return out;
+    at = comma + 1;
+  }
+}
+
+bool drawn_mass(const ParameterSpec& s) {
+  return s.draw != DrawMode::None && s.kind == ParameterKind::Mass;
+}
+bool drawn_other(const ParameterSpec& s) {
+  return s.draw != DrawMode::None && s.kind != ParameterKind::Mass;
+}
+
+}  // namespace
+
+std::vector<std::string> trial_csv_columns(const ParameterSpecs& specs) {
+  std::vector<std::string> cols = {"trial",  "controller", "status",
+                                   "reason", "failed_in",  "failure_t_s"};
+  for (const ParameterSpec& s : specs)
+    if (drawn_mass(s)) cols.push_back(s.column);
+  cols.insert(cols.end(), {"payload_kg", "moving_mass_error_percent"});
+  for (const ParameterSpec& s : specs)
+    if (drawn_other(s)) cols.push_back(s.column);
+  cols.insert(cols.end(),
+              {"x0_error_x_mm", "x0_error_y_mm", "x0_error_z_mm", "settled", "t_s_s", "e_max_mm",
+               "e_tol_mm", "edot_max_mm_s", "edot_tol_mm_s", "peak_force_N", "steps", "rhs_evals",
+               "error_test_fails", "nonlin_conv_fails", "fk_calls", "fk_iterations",
+               "forced_steps", "forced_rhs_evals"});
+  return cols;
+}
+
+std::string trial_csv_header(const std::vector<std::string>& columns) {
+  std::string h;
+  for (const std::string& c : columns) h += (h.empty() ? "" : ",") + c;
+  return h + "\n";
+}
+
+std::string trial_csv_row(const TrialDraw& d, const std::string& key, const TrialOutcome& o) {
+  const auto num = [](double v) { return format_double(v); };
+  std::string s = std::to_string(d.trial) + "," + key + "," + (o.ok ? "ok" : "failed") + "," +
+                  o.reason + "," + o.failed_in + "," + (o.ok ? "" : num(o.failure_t)) + ",";
+  const ParameterSpecs& specs = d.parameters.specs();
+  for (std::size_t i = 0; i < specs.size(); ++i)
+    if (drawn_mass(specs[i])) s += num(d.parameters.at(i)) + ",";
+  s += num(d.payload_kg) + "," + num(d.moving_mass_error_percent) + ",";
+  for (std::size_t i = 0; i < specs.size(); ++i)
+    if (drawn_other(specs[i])) s += num(d.parameters.at(i)) + ",";
+  for (int i = 0; i < 3; ++i) s += num(1e3 * d.initial_offset_m(i)) + ",";
+  if (o.metrics) {
+    const Table2Metrics& m = *o.metrics;
+    s += std::string(m.t_s ? "1" : "0") + "," + (m.t_s ? num(*m.t_s) : "") + "," +
+         num(1e3 * m.e_max) + "," + num(1e3 * m.e_tol) + "," + num(1e3 * m.edot_max) + "," +
+         num(1e3 * m.edot_tol) + ",";
+  } else {
+    s += ",,,,,,";
+  }
+  s += (o.ok ? num(o.peak_force_N) : "") + ",";
+  s += fmt::format("{},{},{},{},{},{},{},{}", o.run.steps, o.run.rhs_evals, o.run.error_test_fails,
+                   o.run.nonlin_conv_fails, o.run.fk_calls, o.run.fk_iterations, o.forced.steps,
+                   o.forced.rhs_evals);
+  return s;
+}
+
+std::string read_text_file(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw Error("cannot read '" + p.string() + "'");
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+TrialsCsvPrefix scan_trials_csv(const std::filesystem::path& path,
+                                const std::vector<std::string>& columns,
+                                const std::vector<std::string>& keys) {
+  const std::string text = read_text_file(path);
+  const std::string header = trial_csv_header(columns);
+  TrialsCsvPrefix p;
+  if (text.size() < header.size()) {
+    if (header.compare(0, text.size(), text) != 0)
+      throw Error(path.string() + ": not a trials.csv of this pkmlab (header differs)");
+    return p;  // killed while writing the header
+  }
+  if (text.compare(0, header.size(), header) != 0)
+    throw Error(path.string() + ": line 1: the header differs from this pkmlab's (" +
+                std::to_string(columns.size()) +
+                " columns from 'trial'); refusing "
+                "to resume into it");
+  const std::size_t ncols = columns.size();
+  const std::size_t C = keys.size();
+  std::size_t at = header.size(), row = 0, line_no = 1;
+  p.bytes = at;
+  while (at < text.size()) {
+    ++line_no;
+    const std::size_t nl = text.find('\n', at);
+    bool valid = nl != std::string::npos;
+    if (valid) {
+      const std::vector<std::string> cells = split(text.substr(at, nl - at));
+      valid = cells.size() == ncols && cells[0] == std::to_string(row / C) &&
+              cells[1] == keys[row % C] && (cells[2] == "ok" || cells[2] == "failed");
+    }
+    if (!valid) {
+      // Only the last line of a killed run may be broken.
+      if (nl != std::string::npos && nl + 1 < text.size())
+        throw Error(fmt::format(
+            "{}:{}: malformed row (expected trial {} controller '{}') followed by more rows; "
+            "refusing to resume",
+            path.string(), line_no, row / C, keys[row % C]));
+      break;
+    }
+    at = nl + 1;
+    ++row;
+    if (row % C == 0) {
+      p.trials = static_cast<std::int64_t>(row / C);
+      p.bytes = at;
+    }
+  }
+  return p;
+}
+
+std::size_t TrialTable::col(const std::string& name) const {
+  for (std::size_t i = 0; i < columns.size(); ++i)
+    if (columns[i] == name) return i;
+  throw Error("trials.csv: no column '" + name + "'");
+}
+
+double TrialTable::number(std::size_t row, std::size_t c) const {
+  const std::string& s = rows.at(row).at(c);
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v))
+    throw Error(fmt::format("{}: row {}: '{}' is not a number", path.string(), row + 2, s));
+  return v;
+}
+
+namespace {
+
+TrialTable parse_rows(std::istream& in, const std::vector<std::string>& columns,
+                      const std::filesystem::path& origin, std::size_t first_line) {
+  TrialTable t;
+  t.path = origin;
+  t.columns = columns;
+  std::string line;
+  while (std::getline(in, line)) {
+    t.rows.push_back(split(line));
+    if (t.rows.back().size() != columns.size())
+      throw Error(fmt::format("{}:{}: {} cells, expected {}", origin.string(),
+                              first_line + t.rows.size() - 1, t.rows.back().size(),
+                              columns.size()));
+  }
+  return t;
+}
+
+}  // namespace
+
+TrialTable read_trials_csv(const std::filesystem::path& path,
+                           const std::vector<std::string>& columns) {
+  const std::string text = read_text_file(path);
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);
+  if (line + "\n" != trial_csv_header(columns))
+    throw Error(path.string() + ": line 1: the header differs from this study's columns");
+  return parse_rows(in, columns, path, 2);
+}
+
+TrialTable parse_trial_rows(const std::string& rows, const std::vector<std::string>& columns,
+                            const std::filesystem::path& origin) {
+  std::istringstream in(rows);
+  return parse_rows(in, columns, origin, 1);
+}
+
+}  // namespace pkmlab

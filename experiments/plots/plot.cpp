@@ -1,0 +1,350 @@
+#include "experiments/plots/plot.hpp"
+
+#include <gnuplot-iostream.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <system_error>
+
+#include "core/errors.hpp"
+#include "experiments/io/csv_read.hpp"
+
+#ifndef PKMLAB_GNUPLOT
+#define PKMLAB_GNUPLOT "gnuplot"
+#endif
+
+namespace pkmlab {
+
+namespace fs = std::filesystem;
+
+const char* default_gnuplot_executable() { return PKMLAB_GNUPLOT; }
+
+const std::vector<std::string>& tracking_csv_header() {
+  static const std::vector<std::string> h = {"t",      "xd_x", "xd_y", "xd_z", "x_x",    "x_y",
+                                             "x_z",    "e_x",  "e_y",  "e_z",  "edot_x", "edot_y",
+                                             "edot_z", "f1",   "f2",   "f3"};
+  return h;
+}
+
+namespace {
+
+// A string for /bin/sh: single-quoted.
+std::string sh_quote(const std::string& s) {
+  std::string out = "'";
+  for (const char c : s) {
+    if (c == '\'')
+      out += "'\\''";
+    else
+      out += c;
+  }
+  return out + "'";
+}
+
+// A gnuplot single-quoted string (no escapes inside but '' for a quote); control characters,
+// which cannot appear on one gnuplot command line, become spaces.
+std::string gp_quote(const std::string& s) {
+  std::string out = "'";
+  for (const char c : s) {
+    if (c == '\'')
+      out += "''";
+    else if (static_cast<unsigned char>(c) < 0x20)
+      out += ' ';
+    else
+      out += c;
+  }
+  return out + "'";
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool starts_with_file(const std::string& path, std::string_view magic) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(magic.size(), '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  return in && head == magic;
+}
+
+std::uintmax_t file_size_or_zero(const std::string& path) {
+  std::error_code ec;
+  const auto n = fs::file_size(path, ec);
+  return ec ? 0 : n;
+}
+
+void remove_quietly(const std::string& path) {
+  std::error_code ec;
+  fs::remove(path, ec);
+}
+
+// The last part of gnuplot's log, for an error message.
+std::string log_excerpt(const std::string& log) {
+  std::string s = log;
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  constexpr std::size_t kMax = 1500;
+  if (s.size() > kMax) s = "..." + s.substr(s.size() - kMax);
+  return s.empty() ? "(no output)" : s;
+}
+
+constexpr const char* kStatusTag = "PKMLAB_GNUPLOT_STATUS ";
+constexpr std::size_t kStatusChecks = 4;
+constexpr std::string_view kPngMagic = "\x89PNG\r\n\x1a\n";
+constexpr std::string_view kPdfMagic = "%PDF";
+
+using Body = std::function<void(Gnuplot&)>;
+
+// Runs one gnuplot session that draws `body` twice, into the PNG and the PDF (temporary names),
+// checks the result and renames both into place. `what` describes the figure for messages.
+void render_png_pdf(const std::string& out_base, const std::string& what, const FigureOptions& opt,
+                    const std::string& terminal_options, const Body& body) {
+  if (out_base.empty()) throw Error(what + ": empty output name");
+  if (opt.width_px < 100 || opt.height_px < 100 || opt.width_px > 20000 || opt.height_px > 20000)
+    throw Error(what + ": figure size " + std::to_string(opt.width_px) + "x" +
+                std::to_string(opt.height_px) + " px out of range [100, 20000]");
+  const std::string png = out_base + ".png", pdf = out_base + ".pdf";
+  const std::string figure = "figure '" + png + "' / '" + pdf + "' (" + what + ")";
+
+  const fs::path parent = fs::path(out_base).parent_path();
+  if (!parent.empty()) {
+    std::error_code ec;
+    fs::create_directories(parent, ec);
+    if (ec)
+      throw Error(figure + ": cannot create directory '" + parent.string() + "': " + ec.message());
+  }
+
+  static std::atomic<unsigned> counter{0};
+  const std::string tag = ".tmp." + std::to_string(static_cast<long long>(::getpid())) + "." +
+                          std::to_string(counter.fetch_add(1));
+  const std::string png_tmp = png + tag, pdf_tmp = pdf + tag,
+                    log_tmp = out_base + ".gnuplot.log" + tag;
+  const auto cleanup = [&] {
+    remove_quietly(png_tmp);
+    remove_quietly(pdf_tmp);
+    remove_quietly(log_tmp);
+  };
+
+  const std::string exe = opt.gnuplot.empty() ? default_gnuplot_executable() : opt.gnuplot;
+  // gnuplot's output goes to the log. If gnuplot stops reading early (not found, crashed), cat
+  // drains its input, so the writes below never meet a closed pipe (SIGPIPE).
+  const std::string cmd =
+      "{ " + sh_quote(exe) + "; cat >/dev/null; } >" + sh_quote(log_tmp) + " 2>&1";
+
+  const double w_in = opt.width_px / 150.0, h_in = opt.height_px / 150.0;
+  // `reset` (at the start of each body) clears gnuplot's error state, so the state is printed
+  // before and after each body: kStatusChecks lines, each of which must report 0.
+  const auto status = [](Gnuplot& gp, const char* step) {
+    gp << "print sprintf('" << kStatusTag << "%d " << step << ": %s', GPVAL_ERRNO, GPVAL_ERRMSG)\n";
+  };
+  try {
+    Gnuplot gp(cmd);
+    gp << "set encoding utf8\n";
+    gp << "set terminal pngcairo size " << opt.width_px << "," << opt.height_px << " "
+       << terminal_options << " font 'DejaVu Sans,11' linewidth 1\n";
+    gp << "set output " << gp_quote(png_tmp) << "\n";
+    status(gp, "png setup");
+    body(gp);
+    gp << "set output\n";
+    status(gp, "png");
+    gp << "set terminal pdfcairo size " << w_in << "in," << h_in << "in " << terminal_options
+       << " font 'DejaVu Sans,9' linewidth 0.7\n";
+    gp << "set output " << gp_quote(pdf_tmp) << "\n";
+    status(gp, "pdf setup");
+    body(gp);
+    gp << "set output\n";
+    status(gp, "pdf");
+    gp.flush();
+  } catch (const std::exception& e) {  // e.g. popen failed
+    cleanup();
+    throw Error(figure + ": cannot run gnuplot '" + exe + "': " + e.what());
+  }
+  // The Gnuplot object is destroyed (pclose waited for gnuplot): the files are complete.
+
+  const std::string log = slurp(log_tmp);
+  std::size_t checks = 0;
+  bool gnuplot_error = false;
+  for (std::size_t at = log.find(kStatusTag); at != std::string::npos;
+       at = log.find(kStatusTag, at + 1)) {
+    ++checks;
+    if (log.compare(at + std::strlen(kStatusTag), 2, "0 ") != 0) gnuplot_error = true;
+  }
+  std::string problem;
+  if (gnuplot_error) {
+    problem = "gnuplot reported an error";
+  } else if (checks < kStatusChecks) {
+    problem = "gnuplot '" + exe + "' did not finish the script";
+  } else if (file_size_or_zero(png_tmp) == 0) {
+    problem = "gnuplot wrote no PNG";
+  } else if (file_size_or_zero(pdf_tmp) == 0) {
+    problem = "gnuplot wrote no PDF";
+  } else if (!starts_with_file(png_tmp, kPngMagic)) {
+    problem = "the PNG output is not a PNG file";
+  } else if (!starts_with_file(pdf_tmp, kPdfMagic)) {
+    problem = "the PDF output is not a PDF file";
+  }
+  if (!problem.empty()) {
+    cleanup();
+    throw Error(figure + ": " + problem + "; gnuplot said: " + log_excerpt(log));
+  }
+
+  std::error_code ec;
+  fs::rename(png_tmp, png, ec);
+  if (!ec) fs::rename(pdf_tmp, pdf, ec);
+  if (ec) {
+    cleanup();
+    throw Error(figure + ": cannot rename the rendered files into place: " + ec.message());
+  }
+  remove_quietly(log_tmp);
+}
+
+using XY = std::vector<std::pair<double, double>>;
+
+XY zip_scaled(const std::vector<double>& x, const std::vector<double>& y, double scale) {
+  XY out;
+  out.reserve(x.size());
+  for (std::size_t k = 0; k < x.size(); ++k) out.emplace_back(x[k], scale * y[k]);
+  return out;
+}
+
+// Line styles shared by the figures: colour-blind-safe colours, distinct dashes for print.
+const char* const kColors[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",
+                               "#E69F00", "#56B4E9", "#000000", "#F0E442"};
+constexpr int kDashes[] = {1, 2, 4, 5, 3, 1, 2, 4};
+
+std::string line_style(std::size_t i) {
+  const std::size_t k = i % (sizeof kDashes / sizeof kDashes[0]);
+  return "lc rgb '" + std::string(kColors[k]) + "' dt " + std::to_string(kDashes[k]) + " lw 1.6";
+}
+
+}  // namespace
+
+void plot_tracking_figure(const std::string& csv_path, const std::string& out_base,
+                          const std::string& title, const FigureOptions& options) {
+  CsvReadOptions ro;
+  ro.expect_header = tracking_csv_header();
+  const CsvTable tab = read_csv(csv_path, ro);
+  if (tab.rows() < 2)
+    throw Error(csv_path + ": " + std::to_string(tab.rows()) +
+                " data rows; a tracking figure needs at least 2");
+  const std::vector<double>& t = tab.column("t");
+  for (std::size_t r = 1; r < t.size(); ++r)
+    if (!(t[r] > t[r - 1]))
+      throw Error(csv_path + ":" + std::to_string(tab.line_of_row(r)) +
+                  ": column 1 ('t'): time does not increase (" + std::to_string(t[r - 1]) +
+                  " then " + std::to_string(t[r]) + ")");
+
+  struct Panel {
+    std::string ylabel;
+    std::vector<std::pair<std::string, std::string>> curves;  // column, legend (enhanced)
+    double scale;
+  };
+  const std::vector<Panel> panels = {
+      {"Position error (mm)", {{"e_x", "e_x"}, {"e_y", "e_y"}, {"e_z", "e_z"}}, 1e3},
+      {"Velocity error (mm/s)", {{"edot_x", "ė_x"}, {"edot_y", "ė_y"}, {"edot_z", "ė_z"}}, 1e3},
+      {"Actuation force (N)", {{"f1", "f_1"}, {"f2", "f_2"}, {"f3", "f_3"}}, 1.0},
+  };
+  std::vector<std::vector<XY>> data;
+  for (const Panel& p : panels) {
+    data.emplace_back();
+    for (const auto& c : p.curves)
+      data.back().push_back(zip_scaled(t, tab.column(c.first), p.scale));
+  }
+
+  const Body body = [&](Gnuplot& gp) {
+    gp << "reset\nset encoding utf8\n";
+    gp << "set multiplot layout 3,1 title " << gp_quote(title) << " noenhanced\n";
+    gp << "set xrange [" << t.front() << ":" << t.back() << "]\n";
+    gp << "set xlabel 'Time (s)'\n";
+    gp << "set grid xtics ytics lc rgb '#d0d0d0' lw 1 dt 1\n";
+    gp << "set key outside right center vertical Left reverse samplen 2.5\n";
+    gp << "set lmargin 10\nset rmargin 11\n";
+    gp << "set format y '%g'\n";
+    gp << "set tics nomirror out\nset border 3\n";
+    gp << "set offsets 0, 0, graph 0.05, graph 0.05\n";
+    for (std::size_t p = 0; p < panels.size(); ++p) {
+      gp << "set ylabel " << gp_quote(panels[p].ylabel) << "\n";
+      gp << "plot ";
+      for (std::size_t c = 0; c < panels[p].curves.size(); ++c) {
+        if (c > 0) gp << ", ";
+        gp << "'-' using 1:2 with lines " << line_style(c) << " title "
+           << gp_quote(panels[p].curves[c].second);
+      }
+      gp << "\n";
+      for (const XY& xy : data[p]) gp.send1d(xy);
+    }
+    gp << "unset multiplot\n";
+  };
+  render_png_pdf(out_base, "tracking figure '" + title + "' from CSV '" + csv_path + "'", options,
+                 "enhanced", body);
+}
+
+void plot_lines(const std::vector<Series>& series, const std::string& xlabel,
+                const std::string& ylabel, const std::string& title, const std::string& out_base,
+                const LinesOptions& options) {
+  const std::string what = "line plot '" + title + "'";
+  if (series.empty()) throw Error(what + " ('" + out_base + "'): no series");
+  for (std::size_t s = 0; s < series.size(); ++s) {
+    const Series& ser = series[s];
+    const std::string name = "series " + std::to_string(s + 1) + " ('" + ser.label + "')";
+    if (ser.x.empty()) throw Error(what + ": " + name + " has no samples");
+    if (ser.x.size() != ser.y.size())
+      throw Error(what + ": " + name + " has " + std::to_string(ser.x.size()) + " x and " +
+                  std::to_string(ser.y.size()) + " y values");
+    for (std::size_t k = 0; k < ser.x.size(); ++k)
+      if (!std::isfinite(ser.x[k]) || !std::isfinite(ser.y[k]))
+        throw Error(what + ": " + name + " has a non-finite value at index " + std::to_string(k));
+  }
+  const auto check_range = [&](const std::optional<std::pair<double, double>>& r,
+                               const char* axis) {
+    if (r && !(std::isfinite(r->first) && std::isfinite(r->second) && r->first < r->second))
+      throw Error(what + ": bad " + axis + " range [" + std::to_string(r->first) + ", " +
+                  std::to_string(r->second) + "]");
+  };
+  check_range(options.xrange, "x");
+  check_range(options.yrange, "y");
+
+  const Body body = [&](Gnuplot& gp) {
+    gp << "reset\nset encoding utf8\n";
+    gp << "set title " << gp_quote(title) << "\n";
+    gp << "set xlabel " << gp_quote(xlabel) << "\nset ylabel " << gp_quote(ylabel) << "\n";
+    gp << "set grid xtics ytics lc rgb '#d0d0d0' lw 1 dt 1\n";
+    gp << "set key outside right top vertical Left reverse samplen 2.5\n";
+    gp << "set format x '%g'\nset format y '%g'\n";
+    gp << "set tics nomirror out\nset border 3\n";
+    if (options.xrange)
+      gp << "set xrange [" << options.xrange->first << ":" << options.xrange->second << "]\n";
+    if (options.yrange)
+      gp << "set yrange [" << options.yrange->first << ":" << options.yrange->second << "]\n";
+    gp << "plot ";
+    for (std::size_t s = 0; s < series.size(); ++s) {
+      if (s > 0) gp << ", ";
+      const bool pts = options.points || series[s].x.size() == 1;
+      gp << "'-' using 1:2 with " << (pts ? "linespoints pt 7 ps 0.6 " : "lines ") << line_style(s)
+         << " title " << gp_quote(series[s].label);
+    }
+    gp << "\n";
+    for (const Series& ser : series) gp.send1d(zip_scaled(ser.x, ser.y, 1.0));
+  };
+  render_png_pdf(out_base, what, options.figure, options.enhanced_text ? "enhanced" : "noenhanced",
+                 body);
+}
+
+void render_gnuplot_figure(const std::string& out_base, const std::string& what,
+                           const std::string& body, const FigureOptions& options,
+                           const std::string& terminal_options) {
+  render_png_pdf(out_base, what, options, terminal_options, [&](Gnuplot& gp) { gp << body; });
+}
+
+std::string gnuplot_quote(const std::string& s) { return gp_quote(s); }
+
+}  // namespace pkmlab

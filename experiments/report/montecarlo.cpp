@@ -1,0 +1,56 @@
+// REPORT.md: the Monte-Carlo studies under results/montecarlo/ (pkmlab montecarlo).
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <vector>
+
+#include "experiments/report/report.hpp"
+
+namespace pkmlab::report {
+
+namespace fs = std::filesystem;
+
+void montecarlo(std::ostream& md, const fs::path& results) {
+  const fs::path root = results / "montecarlo";
+  std::error_code ec;
+  if (!fs::is_directory(root, ec)) return;
+  std::vector<fs::path> studies;
+  for (const auto& e : fs::directory_iterator(root, ec))
+    if (e.is_directory() && fs::exists(e.path() / "summary.md")) studies.push_back(e.path());
+  if (studies.empty()) return;
+  std::sort(studies.begin(), studies.end());
+  md << "## Monte-Carlo studies: the distribution behind Table 2\n\n";
+  md << "The paper tests one uncertainty case (every mass off by 20 %). `pkmlab montecarlo` "
+        "draws the machine that was built instead: trial k's true masses, payload and the other "
+        "quantities of the study file come from counter-based random streams keyed by (seed, "
+        "k) alone, so the per-trial CSV is the same bytes for any number of threads or MPI "
+        "ranks, and any trial can be replayed alone (`--replay K`).\n\n";
+  for (const fs::path& dir : studies) {
+    const auto text = read_text(dir / "summary.md");
+    const auto run = read_json(dir / "run.json");
+    if (!text) continue;
+    if (run)
+      md << fmt::format(
+          "Produced by `{}` (configuration `{}`, seed {}; per-trial rows in "
+          "`montecarlo/{}/trials.csv`).\n\n",
+          run->at("command").get<std::string>(), run->at("config").at("file").get<std::string>(),
+          run->contains("seed") ? run->at("seed").dump() : "?", dir.filename().string());
+    md << *text;
+    for (const char* fig : {"emax_distribution", "emax_vs_mass_error"})
+      if (fs::exists(dir / (std::string(fig) + ".png")))
+        md << fmt::format("![{0}](montecarlo/{1}/{0}.png)\n", fig, dir.filename().string());
+    md << "\n";
+    const auto timing = read_json(dir / "timing.json");
+    if (timing)
+      md << fmt::format(
+          "Throughput of this run (wall clock, not reproducible): {:.1f} trials/s on {} rank(s) "
+          "x {} thread(s), {:.1f} closed loops/s per core (a closed loop = the 2 s run plus its "
+          "forced response).\n\n",
+          timing->at("trials_per_s").get<double>(), timing->at("ranks").get<int>(),
+          timing->at("threads_per_rank").get<int>(),
+          timing->at("closed_loops_per_s_per_core").get<double>());
+  }
+}
+
+}  // namespace pkmlab::report

@@ -1,0 +1,183 @@
+// REPORT.md: Fig. 15 and the w minimising PBRC's e_max (optimisation/w_control.json), and the
+// gains tuned by NLopt under the machine's limits (optimisation/gains_*.json).
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "experiments/report/report.hpp"
+
+namespace pkmlab::report {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+double num(const nlohmann::json& j, const char* k) { return j.at(k).get<double>(); }
+
+std::string ts_text(const nlohmann::json& t2) {
+  return t2.at("t_s").is_null() ? "not settled" : fmt::format("{:.3f}", num(t2, "t_s"));
+}
+
+std::string t2_cells(const nlohmann::json& t2) {
+  return fmt::format("{} | {:.4f} | {:.4f} | {:.4f} | {:.4f}", ts_text(t2), num(t2, "e_max_mm"),
+                     num(t2, "e_tol_mm"), num(t2, "edot_max_mm_s"), num(t2, "edot_tol_mm_s"));
+}
+
+std::string params_text(const nlohmann::json& p) {
+  std::string s;
+  for (auto it = p.begin(); it != p.end(); ++it)
+    s += fmt::format(
+        "{}{} = {}", s.empty() ? "" : ", ", it.key(),
+        it->is_null() ? std::string("default") : fmt::format("{:.4g}", it->get<double>()));
+  return s;
+}
+
+void w_control(std::ostream& md, const fs::path& results) {
+  const auto w = read_json(results / "optimisation" / "w_control.json");
+  if (!w) return;
+  const nlohmann::json& j = *w;
+  const auto& f = j.at("fig15");
+  md << "## Fig. 15 and the controller's w (PBRC)\n\n";
+  md << fmt::format(
+      "Produced by `{}` (configuration `{}`). PBRC on the {} plant, controller masses x {}, with "
+      "its model's w swept over [0, 1] ({} points, `optimisation/w_control/fig15.csv`): e_max "
+      "lies in [{:.4f}, {:.4f}] mm and e_tol in [{:.4f}, {:.4f}] mm; e_tol exceeds e_max by at "
+      "most {:.4f} mm (the paper: within about 0.1 mm of each other).\n\n",
+      j.at("run").at("command").get<std::string>(),
+      j.at("run").at("config").at("file").get<std::string>(), j.at("plant").get<std::string>(),
+      num(j, "uncertainty_factor"), f.at("points").get<int>(),
+      f.at("e_max_mm_range").at(0).get<double>(), f.at("e_max_mm_range").at(1).get<double>(),
+      f.at("e_tol_mm_range").at(0).get<double>(), f.at("e_tol_mm_range").at(1).get<double>(),
+      num(f, "max_e_tol_minus_e_max_mm"));
+  const auto& at = j.at("table2_at_w");
+  const auto& pw = j.at("paper_w");
+  md << "| controller's w | t_s (s) | e_max (mm) | e_tol (mm) | e_dot_max (mm/s) | e_dot_tol "
+        "(mm/s) "
+        "|\n|---|---|---|---|---|---|\n";
+  md << fmt::format("| {:.4f} (the paper's) | {} |\n", num(pw, "w"), t2_cells(pw.at("table2")));
+  md << fmt::format("| {:.4f} (NLopt: {}, {} evaluations, {}) | {} |\n\n", num(j, "w"),
+                    j.at("algorithm").get<std::string>(), j.at("evaluations").get<int>(),
+                    j.at("stopping_reason").get<std::string>(), t2_cells(at));
+  for (const char* fig : {"fig15", "convergence_w_control"})
+    if (fs::exists(results / "figures" / (std::string(fig) + ".png")))
+      md << fmt::format("![{0}](figures/{0}.png)\n", fig);
+  md << "\ne_max is a maximum over time and components, non-smooth in w: DIRECT-L over [0, 1] "
+        "then COBYLA, as for the validation's minimax. Each evaluation is a full closed-loop "
+        "run with its forced response.\n\n";
+  for (const auto& c : f.at("compare_factors"))
+    md << fmt::format(
+        "The best w for control is not the best w for the model. With every mass scaled by "
+        "{}, a larger w moves leg mass onto the platform (m_p + 3 w m_l), which offsets part of "
+        "the weight the controller's model misses: hence the optimum w = {:.4f}. The same sweep "
+        "with the masses scaled by {} (in `fig15.csv`, not optimised) runs "
+        "the other way, e_max in [{:.4f}, {:.4f}] mm with its smallest value on the grid at "
+        "w = {}: the controller's w compensates the parameter error, not the lumping.\n\n",
+        num(j, "uncertainty_factor"), num(j, "w"), num(c, "uncertainty_factor"),
+        c.at("e_max_mm_range").at(0).get<double>(), c.at("e_max_mm_range").at(1).get<double>(),
+        num(c, "grid_w_of_smallest_e_max"));
+}
+
+void gains(std::ostream& md, const fs::path& results) {
+  std::vector<fs::path> files;
+  const fs::path dir = results / "optimisation";
+  if (!fs::is_directory(dir)) return;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string n = e.path().filename().string();
+    if (e.is_regular_file() && n.rfind("gains_", 0) == 0 && e.path().extension() == ".json")
+      files.push_back(e.path());
+  }
+  if (files.empty()) return;
+  // The paper's order: IDC, RIDC, PBRC, then any other.
+  auto rank = [](const fs::path& p) {
+    const std::string n = p.stem().string();
+    const char* order[] = {"gains_idc", "gains_ridc", "gains_pbrc"};
+    for (int k = 0; k < 3; ++k)
+      if (n == order[k]) return k;
+    return 3;
+  };
+  std::sort(files.begin(), files.end(), [&](const fs::path& a, const fs::path& b) {
+    return std::make_pair(rank(a), a.string()) < std::make_pair(rank(b), b.string());
+  });
+  md << "## Gains tuned by NLopt under the machine's limits\n\n";
+  bool first = true;
+  std::string optima, papers;
+  for (const fs::path& p : files) {
+    const nlohmann::json j = *read_json(p);
+    if (j.at("optimum").at("feasible").get<bool>() && j.at("optimum").contains("table2"))
+      optima += fmt::format("{}{} {:.3f} mm", optima.empty() ? "" : ", ",
+                            j.at("controller").get<std::string>(),
+                            num(j.at("optimum").at("table2"), "e_max_mm"));
+    papers +=
+        fmt::format("{}{} {:.3f} Hz", papers.empty() ? "" : ", ",
+                    j.at("controller").get<std::string>(), num(j.at("paper"), "bandwidth_hz"));
+    const auto& lim = j.at("limits");
+    const auto& od = j.at("objective_definition");
+    if (first) {
+      md << fmt::format(
+          "`pkmlab optimise-gains --controller NAME` (configuration `{}`). Objective: {} with "
+          "metric {} and ts_weight {}. Constraints: loop bandwidth at most {} x the {} Hz "
+          "structural resonance = {:.3f} Hz; peak actuator force at most {} N; the closed loop "
+          "must not fail. {}. Every evaluation is a full closed-loop run of Eq. 21 on the {} "
+          "plant (controller masses x {}) with its forced response. Algorithms: NLopt's original "
+          "DIRECT-L (GN_ORIG_DIRECT_L: deterministic, bounded, and the only DIRECT that takes "
+          "inequality constraints, treating infeasible points as undefined) over the box, then "
+          "COBYLA (derivative-free, constrained, for the non-smooth e_max) from the best "
+          "feasible point, in coordinates normalised to the box (log scale for gains spanning "
+          "decades).\n\n",
+          j.at("run").at("config").at("file").get<std::string>(),
+          od.at("formula").get<std::string>(), od.at("metric").get<std::string>(),
+          num(od, "ts_weight"), num(lim, "bandwidth_fraction"), num(lim, "structural_resonance_hz"),
+          num(lim, "bandwidth_limit_hz"), num(lim, "force_limit_N"),
+          lim.at("constraints").get<std::string>(), j.at("plant").get<std::string>(),
+          num(j, "uncertainty_factor"));
+      first = false;
+    }
+    const auto& pa = j.at("paper");
+    const auto& op = j.at("optimum");
+    const auto& o = j.at("optimisation");
+    md << fmt::format("### {} (`{}`)\n\n", j.at("controller").get<std::string>(),
+                      j.at("base_section").get<std::string>());
+    md << fmt::format("Bandwidth rule: {}. NLopt: {}, {} evaluations, stopping reason {}.\n\n",
+                      lim.at("bandwidth_rule").get<std::string>(),
+                      o.at("algorithm").get<std::string>(), o.at("evaluations").get<int>(),
+                      o.at("stopping_reason").get<std::string>());
+    md << "| gains | parameters | J | feasible | bandwidth (Hz) | peak force (N) | t_s (s) | "
+          "e_max (mm) | e_tol (mm) | e_dot_max (mm/s) | e_dot_tol (mm/s) |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto* e : {&pa, &op}) {
+      md << fmt::format("| {} | {} | {:.4f} | {} | {:.3f} | {:.2f} | {} |\n",
+                        e == &pa ? "the paper's" : "NLopt's optimum",
+                        params_text(e->at("parameters")), num(*e, "objective"),
+                        e->at("feasible").get<bool>() ? "yes" : "no", num(*e, "bandwidth_hz"),
+                        num(*e, "peak_force_N"), t2_cells(e->at("table2")));
+    }
+    md << "\n" << fmt::format("Verdict: {}.\n\n", j.at("verdict").get<std::string>());
+    const std::string fig = "convergence_" + p.stem().string();
+    if (fs::exists(results / "figures" / (fig + ".png")))
+      md << fmt::format("![{0}](figures/{0}.png)\n\n", fig);
+  }
+  md << fmt::format(
+      "**What the limits do.** The feasible optima reach e_max of {}. Their error is mostly the "
+      "offset left by the underestimated gravity load (controller masses x 0.8; see Table 2), "
+      "held by the loop's stiffness, and the bandwidth limit caps that stiffness alike for every "
+      "controller (at IDC's m (2 pi 3 Hz)^2 for a critically damped loop): so the optimisers "
+      "trade mainly t_s, not e_max. The paper's gains have loop bandwidths {}: the robust terms "
+      "in their boundary layers are high gains (RIDC's adds damping to the PD loop; PBRC's Lambda "
+      "is a "
+      "pole of its own), and PBRC's small error in Table 2 is bought with that bandwidth, which "
+      "the 6 Hz structural resonance would not allow on the machine.\n\n",
+      optima, papers);
+}
+
+}  // namespace
+
+void validation_and_optimisation(std::ostream& md, const fs::path& results) {
+  model_validation_w(md, results);
+  w_control(md, results);
+  gains(md, results);
+}
+
+}  // namespace pkmlab::report

@@ -1,0 +1,134 @@
+// REPORT.md: the model validation (Figs. 4-6) and the mass distribution factor w by NLopt, from
+// optimisation/w.json and optimisation/w_per_leg.json (pkmlab validate-model).
+#include <fmt/core.h>
+
+#include <filesystem>
+#include <string>
+
+#include "experiments/report/report.hpp"
+
+namespace pkmlab::report {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+double num(const nlohmann::json& j, const char* k) { return j.at(k).get<double>(); }
+
+std::string range(const nlohmann::json& j) {
+  return fmt::format("[{:.3f}, {:.3f}]", num(j, "deviation_min_percent"),
+                     num(j, "deviation_max_percent"));
+}
+
+std::string w_text(const nlohmann::json& w) {
+  if (w.is_array())
+    return fmt::format("[{:.4f}, {:.4f}, {:.4f}]", w.at(0).get<double>(), w.at(1).get<double>(),
+                       w.at(2).get<double>());
+  return fmt::format("{:.4f}", w.get<double>());
+}
+
+void row(std::ostream& md, const std::string& what, const nlohmann::json& j,
+         const std::string& how) {
+  md << fmt::format("| {} | {} | {:.3f} | {:.3f} | {} | {} |\n", what, w_text(j.at("w")),
+                    num(j, "deviation_max_abs_percent"), num(j, "deviation_rms_percent"), range(j),
+                    how);
+}
+
+std::string how(const nlohmann::json& c) {
+  return fmt::format("{}, {} evaluations, {}", c.at("algorithm").get<std::string>(),
+                     c.at("evaluations").get<int>(), c.at("stopping_reason").get<std::string>());
+}
+
+}  // namespace
+
+void model_validation_w(std::ostream& md, const fs::path& results) {
+  const auto w = read_json(results / "optimisation" / "w.json");
+  if (!w) return;
+  const auto wl = read_json(results / "optimisation" / "w_per_leg.json");
+  const nlohmann::json& j = *w;
+  const auto& run = j.at("run");
+  const auto& proto = j.at("prototype");
+  const auto& mm = j.at("criteria").at("minimax");
+  const auto& rms = j.at("criteria").at("rms");
+  md << "## Model validation (Section 3.3, Figs. 4-6) and the mass distribution factor w\n\n";
+  md << fmt::format(
+      "Produced by `{}` (configuration `{}`; seed {}). The prototype (legs with their centre of "
+      "mass at c = {} of their length from the slider, centroidal inertia {:.5f} kg m^2) is "
+      "driven along Eq. 21 by inverse dynamics; the simplified model (M_l reading: {}) gives its "
+      "forces for the same motion; the deviation is {}, at {} Hz ({} samples). The deviation "
+      "series are in `model_validation/deviation/`, the NLopt records in `optimisation/w.json` "
+      "and `optimisation/w_per_leg.json`, their histories in `optimisation/w/`.\n\n",
+      run.at("command").get<std::string>(), run.at("config").at("file").get<std::string>(),
+      run.at("seed").get<std::uint64_t>(), num(proto, "leg_com_fraction"),
+      num(proto, "leg_inertia_kg_m2"), j.at("ml_reading").get<std::string>(),
+      j.at("deviation").get<std::string>(), num(j, "rate_hz"), j.at("samples").get<int>());
+  md << "| model | w | max abs deviation (%) | RMS deviation (%) | range (%) | how w was found "
+        "|\n|---|---|---|---|---|---|\n";
+  row(md, "the paper's w", j.at("paper_w"), "the paper's Fig. 5");
+  row(md, "Fig. 4", j.at("fig4_w"), "the paper's Fig. 4");
+  row(md, "w* minimising the largest deviation", mm, how(mm));
+  row(md, "w* minimising the RMS deviation", rms, how(rms));
+  if (wl) {
+    row(md, "one w per leg, largest deviation", wl->at("criteria").at("minimax"),
+        how(wl->at("criteria").at("minimax")));
+    row(md, "one w per leg, RMS deviation", wl->at("criteria").at("rms"),
+        how(wl->at("criteria").at("rms")));
+  }
+  md << "\n";
+  for (const char* fig : {"fig4", "fig5", "fig6", "convergence_w"})
+    if (fs::exists(results / "figures" / (std::string(fig) + ".png")))
+      md << fmt::format("![{0}](figures/{0}.png)\n", fig);
+  md << "\nFig. 4: forces of both at the Fig. 4 w; Fig. 5: the range [min, max] of the deviation "
+        "over legs and time on an even grid of w (the optima marked are NLopt's, not the "
+        "grid's); Fig. 6: the deviations at the minimax w*; then NLopt's convergence.\n\n";
+
+  md << "**Why our w* is not the paper's 0.58.** Statics splits a leg's weight between its two "
+        "ends in proportion to where its centre of mass lies, so the lumped model's gravity term "
+        "is exact at w = c whatever the leg's inertia (tested: at w = c = 0.5 the static "
+        "deviation vanishes at every point of the path). What remains is dynamic: two point "
+        "masses at the ends have the centroidal inertia w (1 - w) m_l l^2 ";
+  md << fmt::format("({:.5f} kg m^2 at w = c), our uniform rod {:.5f} kg m^2",
+                    num(proto, "leg_inertia_of_two_point_masses_at_c_kg_m2"),
+                    num(proto, "leg_inertia_kg_m2"));
+  md << fmt::format(
+      ". The model therefore overestimates the legs' rotational inertia, and the best w moves "
+      "away from c = {} only as far as the inertial error can be traded against a gravity "
+      "error: w* = {:.4f} (largest deviation) and {:.4f} (RMS), with deviations within {} % and "
+      "{} % against the paper's 1.25 % at 0.58. The paper's ADAMS legs are not described; its "
+      "0.58 says that their centre of mass lies nearer the platform end.",
+      num(proto, "leg_com_fraction"), num(mm, "w"), num(rms, "w"), range(mm), range(rms));
+  if (j.contains("leg_com_fraction_for_target")) {
+    const auto& c = j.at("leg_com_fraction_for_target");
+    auto c_text = [](const nlohmann::json& r) {
+      return r.at("c").is_null() ? std::string("none in [0, 1]")
+                                 : fmt::format("c = {:.4f} (w* = {:.4f})", r.at("c").get<double>(),
+                                               r.at("w_star_at_c").get<double>());
+    };
+    md << fmt::format(
+        " Which leg centre-of-mass fraction would give w* = {}: {} for the largest deviation and "
+        "{} for the RMS ({}; {} and {} NLopt evaluations of the criterion).",
+        num(c, "target_w"), c_text(c.at("minimax")), c_text(c.at("rms")),
+        c.at("method").get<std::string>(), c.at("minimax").at("evaluations").get<long>(),
+        c.at("rms").at("evaluations").get<long>());
+  }
+  md << "\n\n";
+  if (wl) {
+    const auto& p = wl->at("criteria").at("minimax");
+    md << fmt::format(
+        "**One w per leg** (the paper's future work): the largest deviation falls from {:.4f} % "
+        "(common w) to {:.4f} % with w = {}; the RMS criterion gives w = {}. The legs follow "
+        "different motions along the helix, so their best lumping differs slightly.\n\n",
+        num(p, "common_w_objective"), num(p, "objective"), w_text(p.at("w")),
+        w_text(wl->at("criteria").at("rms").at("w")));
+  }
+  md << "**Algorithms.** The largest deviation is a minimax, non-smooth in w (a maximum of "
+        "|affine| pieces): a bounded global search, NLopt's DIRECT-L (deterministic, needs only "
+        "the box), locates the basin, then COBYLA (derivative-free, linear models that follow a "
+        "kink) refines it to the tolerance. The RMS deviation is smooth, so its refinement is "
+        "BOBYQA (quadratic models). Both are deterministic: the same configuration gives the "
+        "same bytes; the seed is recorded and set for any stochastic algorithm a configuration "
+        "may choose. The tests check w* against a fine grid of the same objective and the "
+        "RMS optimum against its closed form.\n\n";
+}
+
+}  // namespace pkmlab::report

@@ -1,0 +1,39 @@
+#include "experiments/scenario.hpp"
+
+namespace pkmlab {
+
+Scenario::Scenario(SimulationConfig cfg)
+    : cfg_(std::move(cfg)),
+      plant_(make_plant(cfg_.plant, cfg_.machine.machine)),
+      trajectory_(cfg_.machine.machine->default_trajectory()) {}
+
+MachinePtr Scenario::controller_model(double uncertainty_factor) const {
+  return machine()->with_masses_scaled(uncertainty_factor);
+}
+
+ControllerContext Scenario::context(double uncertainty_factor) const {
+  return ControllerContext{controller_model(uncertainty_factor), machine(), trajectory_.get(),
+                           cfg_.sim.t_end};
+}
+
+std::unique_ptr<Controller> Scenario::controller(const TomlTable& section, double factor) const {
+  return make_controller(section, context(factor));
+}
+
+std::unique_ptr<Controller> Scenario::controller(const TomlTable& section,
+                                                 const ControllerSpec& spec, double factor) const {
+  return build_controller(section, spec, context(factor));
+}
+
+TrackingOutcome Scenario::track(ClosedLoopSimulator& sim, const Controller& controller) const {
+  return track(sim, *plant_, controller, cfg_.sim);
+}
+
+TrackingOutcome Scenario::track(ClosedLoopSimulator& sim, const Plant& plant,
+                                const Controller& controller,
+                                const SimulationOptions& options) const {
+  return run_tracking(sim, plant, controller, *trajectory_, options, cfg_.forced_lead_s,
+                      metrics());
+}
+
+}  // namespace pkmlab

@@ -1,0 +1,54 @@
+// The one place that assembles a run from a configuration (after Drake's DiagramBuilder): the
+// true machine and its plant, the trajectory, the controllers' model for an uncertainty factor,
+// a controller built from its section, the simulation and metrics options, and the tracking run
+// (the run, its forced response, the Table-2 metrics). Every command and study builds its loops
+// here.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "core/control.hpp"
+#include "core/controllers/context.hpp"
+#include "core/plant.hpp"
+#include "core/trajectory.hpp"
+#include "experiments/config/controllers.hpp"
+#include "experiments/config/simulation.hpp"
+#include "solvers/tracking.hpp"
+
+namespace pkmlab {
+
+class Scenario {
+ public:
+  // Builds the configured plant of the configured machine and the machine's trajectory.
+  explicit Scenario(SimulationConfig cfg);
+
+  const SimulationConfig& config() const { return cfg_; }
+  const MachinePtr& machine() const { return cfg_.machine.machine; }  // the true machine
+  const Plant& plant() const { return *plant_; }
+  const Trajectory& trajectory() const { return *trajectory_; }
+  const SimulationOptions& options() const { return cfg_.sim; }
+  MetricsOptions metrics() const { return MetricsOptions{cfg_.settle_fraction}; }
+
+  // The controllers' model: the true machine with every mass x `uncertainty_factor` (w and the
+  // readings of the configuration).
+  MachinePtr controller_model(double uncertainty_factor) const;
+  ControllerContext context(double uncertainty_factor) const;
+  // A controller from its section (ConfigError at the offending key).
+  std::unique_ptr<Controller> controller(const TomlTable& section, double factor) const;
+  std::unique_ptr<Controller> controller(const TomlTable& section, const ControllerSpec& spec,
+                                         double factor) const;
+
+  // The tracking run of `controller` on the scenario's plant, or on another plant of the same
+  // machine type (a Monte-Carlo trial's), with the scenario's options or others.
+  TrackingOutcome track(ClosedLoopSimulator& sim, const Controller& controller) const;
+  TrackingOutcome track(ClosedLoopSimulator& sim, const Plant& plant, const Controller& controller,
+                        const SimulationOptions& options) const;
+
+ private:
+  SimulationConfig cfg_;
+  std::unique_ptr<Plant> plant_;
+  std::unique_ptr<Trajectory> trajectory_;
+};
+
+}  // namespace pkmlab

@@ -1,0 +1,204 @@
+#include "experiments/studies/gains.hpp"
+
+#include <fmt/core.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "core/controllers/idc.hpp"
+#include "core/controllers/pbrc.hpp"
+#include "core/controllers/pd_gravity.hpp"
+#include "core/controllers/ridc.hpp"
+#include "core/errors.hpp"
+#include "core/machines/prc3/simplified_model.hpp"
+#include "experiments/io/files.hpp"
+#include "experiments/io/tracking_io.hpp"
+#include "solvers/tracking.hpp"
+
+namespace pkmlab {
+
+double loop_bandwidth_hz(const Controller& c, const BandwidthContext& ctx) {
+  const std::optional<double> hz = c.bandwidth_hz(ctx);
+  if (!hz) throw Error("loop bandwidth: no rule for controller '" + c.name() + "'");
+  return *hz;
+}
+
+double metric_value(const Table2Metrics& m, const std::string& metric) {
+  if (metric == "e_max") return m.e_max;
+  if (metric == "e_tol") return m.e_tol;
+  if (metric == "edot_max") return m.edot_max;
+  if (metric == "edot_tol") return m.edot_tol;
+  throw Error("unknown metric '" + metric + "'; use e_max, e_tol, edot_max or edot_tol");
+}
+
+std::vector<std::string> GainStudy::constraint_names() const {
+  if (limits_.bandwidth_enforced) return {"bandwidth", "peak_force", "closed_loop_failed"};
+  return {"peak_force", "closed_loop_failed"};
+}
+
+GainStudy::GainStudy(const SimulationConfig& cfg, const TomlTable& section,
+                     double uncertainty_factor, std::vector<GainParameter> parameters,
+                     GainObjective objective, MachineLimits limits)
+    : scenario_(cfg),
+      ctx_(scenario_.context(uncertainty_factor)),
+      section_(section),
+      spec_(read_controller(section)),
+      name_(section.path()),
+      params_(std::move(parameters)),
+      objective_(std::move(objective)),
+      limits_(limits) {
+  if (params_.empty()) throw Error(name_ + ": no parameters to optimise");
+  metric_value(Table2Metrics{}, objective_.metric);  // refuses an unknown metric
+  if (!(objective_.ts_weight >= 0.0) || !std::isfinite(objective_.ts_weight))
+    throw ParameterError("optimise_gains.ts_weight", objective_.ts_weight, "must be >= 0");
+  if (!(limits_.force_limit_N > 0.0))
+    throw ParameterError("optimise_gains.force_limit_N", limits_.force_limit_N, "must be positive");
+  if (!(limits_.bandwidth_limit_hz() > 0.0))
+    throw ParameterError("optimise_gains.bandwidth_fraction", limits_.bandwidth_fraction,
+                         "the bandwidth limit must be positive");
+  section_.string("label", "");
+  // Reference values of the parameters: the section's own, where it sets them.
+  for (const GainParameter& p : params_)
+    if (!(p.lower < p.upper) || (p.log_scale && !(p.lower > 0.0)))
+      throw ParameterError(name_ + "." + p.key + ".lower", p.lower,
+                           "bounds must satisfy lower < upper (and lower > 0 on a log scale)");
+  // Bad keys are refused now: the reference and a controller at the lower bounds.
+  std::vector<double> lo;
+  for (const GainParameter& p : params_) lo.push_back(p.lower);
+  const auto ref = build(std::nullopt);
+  type_ = ref->name();
+  for (const GainParameter& p : params_) {
+    if (!spec_.has_key(p.key))
+      throw UnknownGainParameter(
+          fmt::format("{}: '{}.{}' cannot be optimised: the '{}' controller's section has no "
+                      "such key",
+                      name_, name_, p.key, type_),
+          name_ + "." + p.key);
+    const std::optional<double> v = spec_.get(p.key);
+    ref_values_.push_back(v ? v : spec_.effective(*ref, p.key));
+  }
+  (void)build(lo);
+  rule_ = ref->bandwidth_rule();
+  reference_ = evaluate(std::nullopt);
+  if (!reference_.ok)
+    throw Error(fmt::format(
+        "{}: the closed loop with these gains (the reference of the objective) failed ({}): {}",
+        name_, reference_.failure_kind, reference_.failure_message));
+  ref_metric_ = metric_value(*reference_.metrics, objective_.metric);
+  ref_ts_ = reference_.t_s_used;
+  if (!(ref_metric_ > 0.0) || !(ref_ts_ > 0.0))
+    throw Error(
+        fmt::format("{}: the reference's {} = {} and t_s = {} must be positive to "
+                    "normalise the objective",
+                    name_, objective_.metric, ref_metric_, ref_ts_));
+  reference_.objective = 1.0 + objective_.ts_weight;
+}
+
+std::unique_ptr<Controller> GainStudy::build(const std::optional<std::vector<double>>& x) const {
+  if (!x) return build_controller(section_, spec_, ctx_);
+  if (x->size() != params_.size())
+    throw Error(fmt::format("{}: {} values for {} parameters", name_, x->size(), params_.size()));
+  ControllerSpec spec = spec_;
+  for (std::size_t i = 0; i < params_.size(); ++i) spec.set(params_[i].key, (*x)[i]);
+  return build_controller(section_, spec, ctx_);
+}
+
+std::unique_ptr<Controller> GainStudy::make(const std::vector<double>& x) const { return build(x); }
+
+GainEvaluation GainStudy::evaluate(const std::optional<std::vector<double>>& x) {
+  GainEvaluation ev;
+  if (x) {
+    ev.x = *x;
+  } else {
+    for (const auto& v : ref_values_) ev.x.push_back(v.value_or(NAN));
+  }
+  const auto c = build(x);
+  ev.bandwidth_hz = loop_bandwidth_hz(
+      *c, BandwidthContext{&scenario_.trajectory(), scenario_.options().t_end,
+                           limits_.bandwidth_samples});
+  const TrackingOutcome o = scenario_.track(sim_, *c);
+  ev.peak_force_N = peak_force(o.run);
+  ev.ok = o.ok();
+  if (ev.ok) {
+    ev.metrics = o.metrics;
+    ev.t_s_used = o.metrics->t_s.value_or(scenario_.options().t_end);
+    ev.objective = ref_metric_ > 0.0 ? metric_value(*o.metrics, objective_.metric) / ref_metric_ +
+                                           objective_.ts_weight * ev.t_s_used / ref_ts_
+                                     : 0.0;  // the reference itself (normalised afterwards)
+  } else {
+    ev.failure_kind = o.failure_kind();
+    ev.failure_message = o.failure_message();
+    ev.objective = objective_.failure_penalty;
+  }
+  ev.constraints.clear();
+  if (limits_.bandwidth_enforced)
+    ev.constraints.push_back(ev.bandwidth_hz / limits_.bandwidth_limit_hz() - 1.0);
+  ev.constraints.push_back(ev.peak_force_N / limits_.force_limit_N - 1.0);
+  ev.constraints.push_back(ev.ok ? -1.0 : 1.0);
+  return ev;
+}
+
+OptProblem GainStudy::problem() {
+  OptProblem p;
+  for (const GainParameter& g : params_)
+    p.parameters.push_back({g.key, g.lower, g.upper, g.log_scale});
+  p.constraint_names = constraint_names();
+  p.constraint_tol = limits_.constraint_tol;
+  p.evaluate = [this](const std::vector<double>& x) {
+    evals_.push_back(evaluate(x));
+    return OptValues{evals_.back().objective, evals_.back().constraints};
+  };
+  return p;
+}
+
+// Why the optimum is or is not better than the paper's gains, in words (with the numbers).
+bool GainStudy::feasible(const GainEvaluation& e) const {
+  return std::all_of(e.constraints.begin(), e.constraints.end(),
+                     [&](double v) { return v <= limits_.constraint_tol; });
+}
+
+std::string GainStudy::verdict(const GainEvaluation& best) const {
+  const MachineLimits& lim = limits_;
+  const GainEvaluation& paper = reference_;
+  const std::string& metric = objective_.metric;
+  const bool paper_feasible = feasible(paper);
+  const bool best_feasible = feasible(best);
+  std::string why_paper;
+  if (lim.bandwidth_enforced && paper.constraints.front() > lim.constraint_tol)
+    why_paper += fmt::format("its loop bandwidth {:.3f} Hz exceeds the limit {:.3f} Hz",
+                             paper.bandwidth_hz, lim.bandwidth_limit_hz());
+  if (paper.peak_force_N > lim.force_limit_N * (1 + lim.constraint_tol))
+    why_paper +=
+        fmt::format("{}its peak force {:.2f} N exceeds the limit {:.2f} N",
+                    why_paper.empty() ? "" : " and ", paper.peak_force_N, lim.force_limit_N);
+  const double pm = 1e3 * metric_value(*paper.metrics, metric);
+  if (!best_feasible) return "no feasible point was found: every evaluation violated a constraint";
+  const double bm = 1e3 * metric_value(*best.metrics, metric);
+  if (!paper_feasible) {
+    if (best.objective < paper.objective)
+      return fmt::format(
+          "improves on the paper's gains, which moreover violate the machine's limits ({}): "
+          "J = {:.4f} against {:.4f} ({} {:.4f} mm against {:.4f} mm, t_s {:.3f} s against "
+          "{:.3f} s)",
+          why_paper, best.objective, paper.objective, metric, bm, pm, best.t_s_used,
+          paper.t_s_used);
+    return fmt::format(
+        "does not improve on the paper's gains, because those violate the machine's limits "
+        "({}): the best feasible point has J = {:.4f} against the paper's {:.4f} ({} {:.4f} mm "
+        "against {:.4f} mm); the gap is the price of respecting the limits",
+        why_paper, best.objective, paper.objective, metric, bm, pm);
+  }
+  if (best.objective < paper.objective)
+    return fmt::format(
+        "improves on the paper's gains: J = {:.4f} against {:.4f} ({} {:.4f} mm against {:.4f} "
+        "mm, t_s {:.3f} s against {:.3f} s)",
+        best.objective, paper.objective, metric, bm, pm, best.t_s_used, paper.t_s_used);
+  return fmt::format(
+      "does not improve on the paper's gains within the budget: the best feasible J = {:.4f} "
+      "against the paper's {:.4f} (the paper's gains are feasible; a larger budget or another "
+      "start may find better)",
+      best.objective, paper.objective);
+}
+
+}  // namespace pkmlab

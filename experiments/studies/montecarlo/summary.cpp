@@ -1,0 +1,201 @@
+#include "experiments/studies/montecarlo/summary.hpp"
+
+#include <fmt/core.h>
+
+#include <map>
+#include <sstream>
+
+#include "core/errors.hpp"
+#include "experiments/io/trials_csv.hpp"
+
+namespace pkmlab {
+
+namespace fs = std::filesystem;
+
+std::string g4(double v) { return fmt::format("{:.4g}", v); }
+
+namespace {
+
+struct MetricDef {
+  const char* column;
+  const char* label;
+};
+const MetricDef kMetrics[] = {
+    {"t_s_s", "t_s (s)"},
+    {"e_max_mm", "e_max (mm)"},
+    {"e_tol_mm", "e_tol (mm)"},
+    {"edot_max_mm_s", "e_dot_max (mm/s)"},
+    {"edot_tol_mm_s", "e_dot_tol (mm/s)"},
+    {"peak_force_N", "peak force (N)"},
+    {"rhs_evals", "RHS evaluations"},
+};
+
+}  // namespace
+
+nlohmann::json stats_json(const SampleStats& s) {
+  return {{"n", s.n},   {"mean", s.mean}, {"std", s.std}, {"min", s.min},
+          {"p5", s.p5}, {"p50", s.p50},   {"p95", s.p95}, {"max", s.max}};
+}
+
+namespace {
+
+std::string describe(const Distribution& d, bool relative, const std::string& unit,
+                     double scale = 1.0) {
+  const auto v = [&](double x) {
+    return fmt::format("{:g}{}", (relative ? 100.0 : scale) * x, relative ? " %" : unit);
+  };
+  switch (d.kind) {
+    case Distribution::Kind::Fixed:
+      return "fixed";
+    case Distribution::Kind::Uniform:
+      if (relative && d.a == -d.b) return fmt::format("uniform +-{}", v(d.b));
+      return fmt::format("uniform [{}, {}]", v(d.a), v(d.b));
+    case Distribution::Kind::Normal:
+      return fmt::format("normal, mean {}, sigma {}", v(d.a), v(d.b));
+  }
+  return "?";
+}
+
+std::vector<std::pair<std::string, std::string>> perturbation_lines(const StudyConfig& cfg,
+                                                                    const ParameterSpecs& specs) {
+  const Perturbations& p = cfg.vary;
+  std::vector<std::pair<std::string, std::string>> out;
+  const auto add = [&](const std::string& what, const std::string& how) {
+    if (how != "fixed") out.emplace_back(what, how);
+  };
+  const auto add_parameters = [&](bool masses) {
+    for (const ParameterDraw& d : p.parameters) {
+      const ParameterSpec& s = specs[d.index];
+      if ((s.kind == ParameterKind::Mass) != masses || !d.dist) continue;
+      const bool relative = s.draw == DrawMode::Relative;
+      add(s.label.empty() ? s.name : s.label,
+          describe(*d.dist, relative, s.unit.empty() || relative ? "" : " " + s.unit));
+    }
+  };
+  add_parameters(true);
+  add("payload on the platform (true plant only)", describe(p.payload_kg, false, " kg"));
+  add_parameters(false);
+  add("initial position error, each axis", describe(p.initial_position_m, false, " mm", 1e3));
+  if (p.noise_sigma_m > 0)
+    out.emplace_back("joint measurement noise",
+                     fmt::format("white, sigma {:g} um, held {:g} ms", 1e6 * p.noise_sigma_m,
+                                 1e3 * p.noise_hold_s));
+  return out;
+}
+
+
+}  // namespace
+
+Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
+                  const fs::path& csv) {
+  const StudyConfig& cfg = study.config();
+  const TrialTable t = read_trials_csv(csv, study.csv_columns());
+  const std::size_t C = cfg.controllers.size();
+  if (t.rows.size() != static_cast<std::size_t>(trials) * C)
+    throw Error(fmt::format("{}: {} rows, expected {} trials x {} controllers", csv.string(),
+                            t.rows.size(), trials, C));
+  const std::size_t c_status = t.col("status"), c_reason = t.col("reason"),
+                    c_settled = t.col("settled"), c_mass = t.col("moving_mass_error_percent"),
+                    c_payload = t.col("payload_kg"), c_emax = t.col("e_max_mm");
+  Summary s;
+  nlohmann::json& j = s.json;
+  j["study"] = cfg.name;
+  j["seed"] = seed;
+  j["trials"] = trials;
+  j["controller_mass_factor"] = cfg.controller_mass_factor;
+  j["forced_response_lead_s"] = cfg.sim.forced_lead_s;
+  j["plant"] = cfg.sim.plant;
+  nlohmann::json pert = nlohmann::json::object();
+  const ParameterSpecs& specs = study.machine().parameters().specs();
+  for (const auto& [what, how] : perturbation_lines(cfg, specs)) pert[what] = how;
+  j["perturbations"] = pert;
+  j["percentiles"] = "linear between order statistics (Hyndman-Fan type 7); std with n - 1";
+  j["controllers"] = nlohmann::json::array();
+
+  std::ostringstream md;
+  md << fmt::format("### Study `{}`: {} trials, seed {}\n\n", cfg.name, trials, seed);
+  md << fmt::format(
+      "Plant: the {} model with the drawn true parameters; controllers' model: the nominal "
+      "masses x {:g} (w and M_l reading of the configuration). What varies from trial to trial "
+      "(each independently):\n\n",
+      cfg.sim.plant == "rigid" ? "rigid-body" : "simplified", cfg.controller_mass_factor);
+  for (const auto& [what, how] : perturbation_lines(cfg, specs))
+    md << "- " << what << ": " << how << "\n";
+  md << fmt::format(
+      "\nEach trial runs every controller on the same machine (common random numbers). Metrics "
+      "as Table 2 (MODEL.md section 5; forced response started {:g} s before t = 0), over the "
+      "trials that did not fail; t_s over the settled ones. A failed trial is counted under its "
+      "reason and enters no statistic.\n\n",
+      cfg.sim.forced_lead_s);
+  md << "| controller | trials | ok | failed | failures by reason | not settled |\n"
+        "|---|---|---|---|---|---|\n";
+  std::ostringstream table;
+  table << "| controller | metric | mean | std | p5 | p50 | p95 | max |\n"
+           "|---|---|---|---|---|---|---|---|\n";
+
+  for (std::size_t c = 0; c < C; ++c) {
+    const StudyController& sc = cfg.controllers[c];
+    std::map<std::string, std::int64_t> reasons;
+    std::int64_t ok = 0, settled = 0;
+    std::map<std::string, std::vector<double>> values;
+    ControllerSample em{sc.label, {}, {}}, vm{sc.label, {}, {}}, vp{sc.label, {}, {}};
+    for (std::size_t r = c; r < t.rows.size(); r += C) {
+      const auto& row = t.rows[r];
+      if (row[c_status] != "ok") {
+        ++reasons[row[c_reason]];
+        continue;
+      }
+      ++ok;
+      const bool is_settled = row[c_settled] == "1";
+      if (is_settled) ++settled;
+      for (const MetricDef& m : kMetrics) {
+        const std::size_t i = t.col(m.column);
+        if (std::string(m.column) == "t_s_s" && !is_settled) continue;
+        values[m.column].push_back(t.number(r, i));
+      }
+      const double e = t.number(r, c_emax);
+      em.values.push_back(e);
+      vm.values.push_back(e);
+      vm.x.push_back(t.number(r, c_mass));
+      vp.values.push_back(e);
+      vp.x.push_back(t.number(r, c_payload));
+    }
+    nlohmann::json cj;
+    cj["key"] = sc.key;
+    cj["label"] = sc.label;
+    cj["trials"] = trials;
+    cj["ok"] = ok;
+    cj["failed"] = trials - ok;
+    cj["failures_by_reason"] = nlohmann::json::object();
+    for (const auto& [reason, n] : reasons) cj["failures_by_reason"][reason] = n;
+    cj["settled"] = settled;
+    cj["not_settled"] = ok - settled;
+    cj["metrics"] = nlohmann::json::object();
+    for (const MetricDef& m : kMetrics) {
+      const SampleStats st = sample_stats(values[m.column]);
+      cj["metrics"][m.column] = stats_json(st);
+      if (st.n > 0)
+        table << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", sc.label, m.label,
+                             g4(st.mean), g4(st.std), g4(st.p5), g4(st.p50), g4(st.p95),
+                             g4(st.max));
+      else
+        table << fmt::format("| {} | {} | - | - | - | - | - | - |\n", sc.label, m.label);
+    }
+    j["controllers"].push_back(cj);
+    std::string by_reason;
+    for (const auto& [reason, n] : reasons)
+      by_reason += (by_reason.empty() ? "" : ", ") + fmt::format("{} {}", reason, n);
+    md << fmt::format("| {} | {} | {} | {} | {} | {} |\n", sc.label, trials, ok, trials - ok,
+                      by_reason.empty() ? "-" : by_reason, ok - settled);
+    if (!em.values.empty()) {
+      s.emax.push_back(std::move(em));
+      s.vs_mass.push_back(std::move(vm));
+      s.vs_payload.push_back(std::move(vp));
+    }
+  }
+  md << "\n" << table.str() << "\n";
+  s.markdown = md.str();
+  return s;
+}
+
+}  // namespace pkmlab

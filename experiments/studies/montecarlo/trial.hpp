@@ -1,0 +1,40 @@
+// One Monte-Carlo trial: the machine drawn, and one controller's closed loop on it.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "core/analysis/metrics.hpp"
+#include "core/parameters.hpp"
+#include "core/types.hpp"
+#include "solvers/closed_loop.hpp"
+
+namespace pkmlab {
+
+// The machine of one trial, as drawn.
+struct TrialDraw {
+  std::int64_t trial = 0;
+  ParameterSet parameters;  // the true machine's (the platform mass without the payload)
+  double payload_kg = 0;    // on the platform (true plant only)
+  Vec3 initial_offset_m = Vec3::Zero();
+  std::uint64_t noise_key = 0;
+  // 100 (moving mass of the true machine with its payload / of the controllers' model - 1): the
+  // error of the total moving mass the controllers' model assumes.
+  double moving_mass_error_percent = 0;
+};
+
+// One controller's closed loop on one trial's machine.
+struct TrialOutcome {
+  bool ok = false;
+  std::string reason;     // "" when ok; cvode, unreachable, singular, fk_not_converged, error,
+                          // invalid_parameters (the drawn machine is not physical), metrics
+  std::string failed_in;  // "" when ok; machine, run, forced_response, metrics
+  std::string message;    // the failure's full message
+  double failure_t = 0;   // s
+  std::optional<Table2Metrics> metrics;
+  double peak_force_N = 0;
+  SimulationStats run, forced;
+};
+
+}  // namespace pkmlab

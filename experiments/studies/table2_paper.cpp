@@ -1,0 +1,58 @@
+#include "experiments/studies/table2_paper.hpp"
+
+#include <fmt/core.h>
+
+#include <set>
+#include <sstream>
+
+namespace pkmlab {
+
+std::optional<PaperTable2Row> paper_row(const std::string& label) {
+  for (const auto& r : kPaperTable2)
+    if (label == r.label) return r;
+  return std::nullopt;
+}
+
+namespace {
+std::string num(const nlohmann::json& j, const char* key, int digits) {
+  if (!j.contains(key) || j.at(key).is_null()) return "-";
+  return fmt::format("{:.{}f}", j.at(key).get<double>(), digits);
+}
+std::string pair(const std::string& ours, std::optional<double> paper, int digits) {
+  return paper ? fmt::format("{} ({:.{}f})", ours, *paper, digits) : ours;
+}
+}  // namespace
+
+std::string table2_markdown(const nlohmann::json& runs, const std::string& plant) {
+  std::set<double> factors;
+  for (const auto& r : runs) factors.insert(r.at("uncertainty_factor").get<double>());
+  std::ostringstream md;
+  for (double f : factors) {
+    md << fmt::format("**{} plant, controller masses x {}** - ours (paper's in brackets)\n\n",
+                      plant, f);
+    md << "| controller | t_s (s) | e_max (mm) | e_tol (mm) | e_dot_max (mm/s) | "
+          "e_dot_tol (mm/s) |\n|---|---|---|---|---|---|\n";
+    for (const auto& r : runs) {
+      if (r.at("uncertainty_factor").get<double>() != f) continue;
+      const std::string label = r.at("controller").get<std::string>();
+      const auto p = paper_row(label);
+      if (r.at("status") != "ok") {
+        md << fmt::format("| {} | failed: {} | | | | |\n", label,
+                          r.at("failure").at("kind").get<std::string>());
+        continue;
+      }
+      const std::string ts = r.at("t_s").is_null() ? "not settled" : num(r, "t_s", 3);
+      md << fmt::format(
+          "| {} | {} | {} | {} | {} | {} |\n", label,
+          pair(ts, p ? std::optional(p->t_s) : std::nullopt, 1),
+          pair(num(r, "e_max_mm", 3), p ? std::optional(p->e_max_mm) : std::nullopt, 1),
+          pair(num(r, "e_tol_mm", 3), p ? std::optional(p->e_tol_mm) : std::nullopt, 1),
+          pair(num(r, "edot_max_mm_s", 3), p ? std::optional(p->edot_max_mm_s) : std::nullopt, 1),
+          pair(num(r, "edot_tol_mm_s", 3), p ? std::optional(p->edot_tol_mm_s) : std::nullopt, 1));
+    }
+    md << "\n";
+  }
+  return md.str();
+}
+
+}  // namespace pkmlab

@@ -1,0 +1,179 @@
+#include "experiments/studies/validation.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "core/errors.hpp"
+
+namespace pkmlab {
+
+ValidationMotion::ValidationMotion(MachinePtr prototype, const Trajectory& traj, double rate_hz)
+    : prototype_(std::move(prototype)) {
+  if (!(rate_hz > 0.0) || !std::isfinite(rate_hz))
+    throw ParameterError("validation.rate_hz", rate_hz,
+                         "must be a positive number of samples per second");
+  const auto n = static_cast<long>(std::llround(traj.duration() * rate_hz));
+  if (n < 1)
+    throw ParameterError("validation.rate_hz", rate_hz,
+                         "gives fewer than 2 samples over the trajectory");
+  const auto count = static_cast<std::size_t>(n) + 1;
+  t_.reserve(count);
+  s_.reserve(count);
+  v_.reserve(count);
+  a_.reserve(count);
+  f_proto_.reserve(count);
+  for (std::size_t k = 0; k < count; ++k) {
+    const double t = static_cast<double>(k) / rate_hz;
+    const TrajectoryPoint pt = traj.sample(t);
+    s_.push_back(prototype_->create_state());
+    prototype_->kinematics(pt.p, *s_.back());
+    const Vec3 f = prototype_->prototype_inverse_dynamics(*s_.back(), pt.v, pt.a);
+    for (int i = 0; i < 3; ++i)
+      if (!(std::abs(f(i)) > 0.0) || !std::isfinite(f(i)))
+        throw Error("model validation: the prototype's force f" + std::to_string(i + 1) + " is " +
+                    ParameterError::format_value(f(i)) +
+                    " N at t = " + ParameterError::format_value(t) +
+                    " s; the percent deviation is not defined there");
+    t_.push_back(t);
+    v_.push_back(pt.v);
+    a_.push_back(pt.a);
+    f_proto_.push_back(f);
+  }
+}
+
+Vec3 ValidationMotion::model_force(const Machine& model, std::size_t k) const {
+  return model.simplified_inverse_dynamics(*s_[k], v_[k], a_[k]);
+}
+
+Vec3 ValidationMotion::model_force_per_leg(const Machine& model, const Vec3& w,
+                                           std::size_t k) const {
+  return model.per_leg_inverse_dynamics(*s_[k], v_[k], a_[k], w);
+}
+
+std::vector<Vec3> ValidationMotion::deviation(const Machine& model) const {
+  require_same_type(*prototype_, model, "model validation");
+  std::vector<Vec3> out(size());
+  for (std::size_t k = 0; k < size(); ++k)
+    out[k] = 100.0 * (model_force(model, k) - f_proto_[k]).cwiseQuotient(f_proto_[k]);
+  return out;
+}
+
+std::vector<Vec3> ValidationMotion::deviation_per_leg(const Machine& model, const Vec3& w) const {
+  require_same_type(*prototype_, model, "model validation");
+  std::vector<Vec3> out(size());
+  for (std::size_t k = 0; k < size(); ++k)
+    out[k] = 100.0 * (model_force_per_leg(model, w, k) - f_proto_[k]).cwiseQuotient(f_proto_[k]);
+  return out;
+}
+
+DeviationStats deviation_stats(const std::vector<Vec3>& deviation) {
+  if (deviation.empty()) throw Error("deviation_stats: no samples");
+  DeviationStats st;
+  st.min = INFINITY;
+  st.max = -INFINITY;
+  double sq = 0.0;
+  for (const Vec3& d : deviation) {
+    st.min = std::min(st.min, d.minCoeff());
+    st.max = std::max(st.max, d.maxCoeff());
+    sq += d.squaredNorm();
+  }
+  st.max_abs = std::max(std::abs(st.min), std::abs(st.max));
+  st.rms = std::sqrt(sq / (3.0 * static_cast<double>(deviation.size())));
+  return st;
+}
+
+const char* criterion_name(WCriterion c) { return c == WCriterion::MaxAbs ? "minimax" : "rms"; }
+
+double criterion_value(const DeviationStats& s, WCriterion c) {
+  return c == WCriterion::MaxAbs ? s.max_abs : s.rms;
+}
+
+namespace {
+
+void check_search(const WSearch& search) {
+  if (!(search.lower >= 0.0 && search.upper <= 1.0 && search.lower < search.upper))
+    throw ParameterError("optimise_w.lower", search.lower,
+                         "the box [lower, upper] for w must lie in [0, 1] with lower < upper "
+                         "(upper = " +
+                             ParameterError::format_value(search.upper) + ")");
+}
+
+}  // namespace
+
+OptResult optimise_common_w(const ValidationMotion& motion, const Machine& model,
+                            WCriterion criterion, const WSearch& search) {
+  check_search(search);
+  OptProblem p;
+  p.parameters = {{"w", search.lower, search.upper}};
+  p.evaluate = [&](const std::vector<double>& x) {
+    const MachinePtr m = model.with_parameter("model.mass_factor_w", x[0]);
+    return OptValues{criterion_value(deviation_stats(motion.deviation(*m)), criterion), {}};
+  };
+  return optimise(p, search.stages, search.seed);
+}
+
+OptResult optimise_per_leg_w(const ValidationMotion& motion, const Machine& model,
+                             WCriterion criterion, const WSearch& search) {
+  check_search(search);
+  OptProblem p;
+  p.parameters = {{"w1", search.lower, search.upper},
+                  {"w2", search.lower, search.upper},
+                  {"w3", search.lower, search.upper}};
+  p.evaluate = [&](const std::vector<double>& x) {
+    const Vec3 w(x[0], x[1], x[2]);
+    return OptValues{
+        criterion_value(deviation_stats(motion.deviation_per_leg(model, w)), criterion), {}};
+  };
+  return optimise(p, search.stages, search.seed);
+}
+
+ComFractionResult com_fraction_for_w(const MachinePtr& prototype,
+                                     const std::string& fraction_parameter,
+                                     const Trajectory& traj, double rate_hz, const Machine& model,
+                                     WCriterion criterion, const WSearch& search, double target_w,
+                                     double tolerance) {
+  if (!(target_w > search.lower && target_w < search.upper))
+    throw ParameterError("validation.target_w", target_w,
+                         "must lie strictly inside the box searched for w");
+  if (!(tolerance > 0.0 && tolerance < 0.5))
+    throw ParameterError("validation.com_tolerance", tolerance, "must lie in (0, 0.5)");
+  ComFractionResult out;
+  auto w_star = [&](double c) {
+    const ValidationMotion motion(prototype->with_parameter(fraction_parameter, c), traj, rate_hz);
+    const OptResult r = optimise_common_w(motion, model, criterion, search);
+    out.evaluations += r.evaluations;
+    return r.x[0];
+  };
+  out.w_star_at_0 = w_star(0.0);
+  out.w_star_at_1 = w_star(1.0);
+  double lo = 0.0, hi = 1.0;
+  double g_lo = out.w_star_at_0 - target_w;
+  const double g_hi = out.w_star_at_1 - target_w;
+  if (g_lo == 0.0) {
+    out.c = 0.0;
+    out.w_star_at_c = out.w_star_at_0;
+    return out;
+  }
+  if (g_hi == 0.0) {
+    out.c = 1.0;
+    out.w_star_at_c = out.w_star_at_1;
+    return out;
+  }
+  if ((g_lo > 0) == (g_hi > 0)) return out;
+  while (hi - lo > tolerance) {
+    const double mid = 0.5 * (lo + hi);
+    const double g_mid = w_star(mid) - target_w;
+    ++out.bisections;
+    if ((g_mid > 0) == (g_lo > 0)) {
+      lo = mid;
+      g_lo = g_mid;
+    } else {
+      hi = mid;
+    }
+  }
+  out.c = 0.5 * (lo + hi);
+  out.w_star_at_c = w_star(*out.c);
+  return out;
+}
+
+}  // namespace pkmlab

@@ -1,0 +1,93 @@
+// Model validation as the paper's Section 3.3 (Figs. 4-6): the prototype is driven along Eq. 21
+// by inverse dynamics, the simplified model's forces are computed for the same motion, and the
+// deviation 100 (f_model - f_prototype) / f_prototype (percent, per leg) measures the model.
+// Then the mass distribution factor w that fits best, by NLopt, for a common w and for one w per
+// leg (the paper's future work), and the leg centre-of-mass fraction that would give a target w.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <memory>
+
+#include "core/machine.hpp"
+#include "core/trajectory.hpp"
+#include "solvers/optimise.hpp"
+
+namespace pkmlab {
+
+// The prototype's motion along a trajectory and its actuator forces, sampled once at `rate_hz`
+// on [0, duration] (both ends included); the simplified model's forces for the same motion.
+class ValidationMotion {
+ public:
+  // `prototype` is the machine whose rigid-body prototype is driven. Throws ParameterError for a
+  // bad rate, KinematicsError if the trajectory leaves the workspace, and Error if a prototype
+  // force is zero (the percent deviation would not exist).
+  ValidationMotion(MachinePtr prototype, const Trajectory& traj, double rate_hz);
+
+  std::size_t size() const { return t_.size(); }
+  double t(std::size_t k) const { return t_[k]; }
+  const std::vector<double>& times() const { return t_; }
+  const Vec3& prototype_force(std::size_t k) const { return f_proto_[k]; }
+  const Machine& prototype() const { return *prototype_; }
+
+  // f_model at sample k: the simplified model of `model` (a machine of the prototype's type).
+  Vec3 model_force(const Machine& model, std::size_t k) const;
+  // The model with one mass factor per leg, w_i (Machine::per_leg_inverse_dynamics).
+  Vec3 model_force_per_leg(const Machine& model, const Vec3& w, std::size_t k) const;
+
+  // 100 (f_model - f_prototype) / f_prototype at every sample.
+  std::vector<Vec3> deviation(const Machine& model) const;
+  std::vector<Vec3> deviation_per_leg(const Machine& model, const Vec3& w) const;
+
+ private:
+  MachinePtr prototype_;
+  std::vector<double> t_;
+  std::vector<std::unique_ptr<KinematicState>> s_;
+  std::vector<Vec3> v_, a_, f_proto_;
+};
+
+struct DeviationStats {
+  double min = 0, max = 0;  // percent, over legs and samples
+  double max_abs = 0;       // max |deviation|
+  double rms = 0;           // sqrt(mean over legs and samples of deviation^2)
+};
+DeviationStats deviation_stats(const std::vector<Vec3>& deviation);
+
+// The two criteria for w: the largest |deviation| (a minimax, non-smooth) and the RMS deviation.
+enum class WCriterion { MaxAbs, Rms };
+const char* criterion_name(WCriterion c);  // "minimax", "rms"
+double criterion_value(const DeviationStats& s, WCriterion c);
+
+struct WSearch {
+  double lower = 0.0, upper = 1.0;  // box for w (each w_i for the per-leg model)
+  std::vector<OptStage> stages;     // e.g. GN_DIRECT_L then a local refinement
+  std::uint64_t seed = 0;
+};
+
+// NLopt over w (the model's "model.mass_factor_w" is replaced) or over (w_1, w_2, w_3).
+OptResult optimise_common_w(const ValidationMotion& motion, const Machine& model,
+                            WCriterion criterion, const WSearch& search);
+OptResult optimise_per_leg_w(const ValidationMotion& motion, const Machine& model,
+                             WCriterion criterion, const WSearch& search);
+
+// Which value c in [0, 1] of the prototype's parameter `fraction_parameter` (the 3-PRC's
+// "prototype.leg_com_fraction"; centroidal inertia kept) makes the common-w optimum equal
+// `target_w`: bisection on c to `tolerance`, each step a full optimise_common_w. c is absent
+// when w*(0) and w*(1) lie on the same side of the target.
+struct ComFractionResult {
+  std::optional<double> c;
+  double w_star_at_c = 0;  // w* of the prototype with that c (when found)
+  double w_star_at_0 = 0, w_star_at_1 = 0;
+  int bisections = 0;
+  long evaluations = 0;  // of the criterion, over every inner optimisation
+};
+ComFractionResult com_fraction_for_w(const MachinePtr& prototype,
+                                     const std::string& fraction_parameter,
+                                     const Trajectory& traj, double rate_hz, const Machine& model,
+                                     WCriterion criterion, const WSearch& search, double target_w,
+                                     double tolerance);
+
+}  // namespace pkmlab

@@ -1,0 +1,131 @@
+// A machine's multibody model on Simbody 3.7: the virtual prototype modelled the way a multibody
+// user would, by an engine nobody here wrote, to cross-check each machine's rigid-body model
+// (core/machines/<name>/) as the paper's ADAMS model checks its own. One implementation per
+// machine (solvers/simbody/<name>/), listed in solvers/simbody/registry.cpp.
+//
+// This header does not include Simbody (core/ and experiments/ stay free of it and of its NDEBUG
+// trap; see docs/ARCHITECTURE.md). Every method is safe to call from several threads on one
+// object (a mutex serialises them); for parallel speed give each thread its own model.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include <string>
+
+#include "core/machine.hpp"
+#include "core/types.hpp"
+
+namespace pkmlab {
+
+struct SimbodyModelOptions {
+  // The legs' transverse radius (m): axial inertia m_l r^2 / 2, capped at 2 I_l so that the
+  // triangle inequality holds for any I_l >= 0. It does not enter the dynamics (3-PRC legs rotate
+  // about s_i0 only).
+  double leg_radius = 0.005;
+  // Largest position-constraint error (m) and platform offset from home (m) accepted after
+  // assembling at home; construction throws Error beyond it.
+  double assembly_tolerance = 1e-10;
+};
+
+// What Simbody's Assembler found at home (actuated joints locked at home, started off home).
+struct SimbodyAssemblyReport {
+  double constraint_error = 0;  // max |position error| of the loop-closure constraints (m)
+  double platform_error = 0;    // |p_assembled - (0, h0, 0)| (m)
+  double leg_angle_error = 0;   // max_i |theta_i| (rad): zero at home by construction
+  double start_offset = 0;      // |p_start - home| (m) of the assembly's starting guess
+};
+
+struct SimbodyInverseDynamics {
+  Vec3 f = Vec3::Zero();  // actuator forces (N or N m), along each actuated joint
+  // |x_ddot of Simbody's constrained solution - the x_ddot asked| (m/s^2): the joint
+  // accelerations prescribed from q_ddot = J x_ddot + J_dot x_dot must move the platform as asked.
+  double platform_acceleration_residual = 0;
+};
+
+struct SimbodyEnergy {
+  double kinetic = 0;    // J
+  double potential = 0;  // J, gravity, zero at y = 0 (as potential_energy() of our prototype)
+  double total() const { return kinetic + potential; }
+};
+
+// Simbody's own integrator (RungeKuttaMersonIntegrator, error-controlled, projecting onto the
+// constraints), for open-loop runs independent of CVODE.
+struct SimbodyIntegratorOptions {
+  double accuracy = 1e-10;              // Simbody's relative accuracy per step
+  double constraint_tolerance = 1e-12;  // position/velocity constraint tolerance of the projection
+};
+
+struct SimbodySample {
+  double t = 0;
+  Vec3 x = Vec3::Zero(), xdot = Vec3::Zero();
+  double energy = 0;            // T + V (J)
+  double constraint_error = 0;  // max |position constraint error| (m)
+};
+
+struct SimbodyRun {
+  std::vector<SimbodySample> samples;  // at the requested times
+  long steps = 0;                      // integrator steps taken
+  long realizations = 0;               // realize() calls made by the integrator
+};
+
+// Joint forces as a function of time, for open-loop runs.
+using SliderForceSchedule = std::function<Vec3(double t)>;
+
+class SimbodyModel {
+ public:
+  virtual ~SimbodyModel() = default;
+  SimbodyModel(const SimbodyModel&) = delete;
+  SimbodyModel& operator=(const SimbodyModel&) = delete;
+
+  // The machine modelled (its parameters: the true ones).
+  virtual const Machine& machine() const = 0;
+  virtual const SimbodyAssemblyReport& assembly() const = 0;
+
+  // Every method below sets the Simbody state from the platform state (x, x_dot) and the
+  // machine's kinematic state `s` at x (created and filled by machine()). Simbody errors are
+  // rethrown as pkmlab::Error naming the call and the state.
+
+  // Platform acceleration x_ddot under joint forces f, applied as mobility forces on the
+  // actuated joints, from Simbody's constrained forward dynamics (realize(Acceleration)).
+  virtual Vec3 forward_dynamics(const KinematicState& s, const Vec3& xdot, const Vec3& f) const = 0;
+
+  // Inverse dynamics by prescribed motion: the actuated joints' accelerations are prescribed
+  // (q_ddot = J x_ddot + J_dot x_dot) and the actuator forces are read from Simbody's
+  // prescribed-motion forces (whose sign is opposite to the applied force).
+  virtual SimbodyInverseDynamics inverse_dynamics(const KinematicState& s, const Vec3& xdot,
+                                                  const Vec3& xddot) const = 0;
+
+  // Inverse dynamics by solving for the joint forces: x_ddot is affine in f, so four forward
+  // dynamics give x_ddot = A f + b and f = A^-1 (x_ddot - b). No prescribed motion involved.
+  virtual Vec3 inverse_dynamics_solved(const KinematicState& s, const Vec3& xdot,
+                                       const Vec3& xddot) const = 0;
+
+  // Simbody's kinetic and gravitational potential energy at the state.
+  virtual SimbodyEnergy energy(const KinematicState& s, const Vec3& xdot) const = 0;
+
+  // Max |position| and |velocity| constraint errors of the state set from (s, x_dot).
+  struct ConstraintErrors {
+    double position = 0, velocity = 0;
+  };
+  virtual ConstraintErrors constraint_errors(const KinematicState& s, const Vec3& xdot) const = 0;
+
+  // Open-loop forward dynamics on Simbody's own integrator from (x0, x_dot0) with the joint
+  // forces f(t), sampled at `times` (increasing, the first >= 0; the run starts at t = 0).
+  virtual SimbodyRun integrate(const Vec3& x0, const Vec3& xdot0,
+                               const SliderForceSchedule& forces, const std::vector<double>& times,
+                               const SimbodyIntegratorOptions& options = {}) const = 0;
+
+ protected:
+  SimbodyModel() = default;
+};
+
+// The Simbody model of `machine` (its type's entry in solvers/simbody/registry.cpp). Throws Error
+// for a machine type without one, and like the model's constructor.
+std::unique_ptr<SimbodyModel> make_simbody_model(const MachinePtr& machine,
+                                                 const SimbodyModelOptions& options = {});
+// Whether a machine type has a Simbody model.
+bool has_simbody_model(const std::string& type);
+
+}  // namespace pkmlab
