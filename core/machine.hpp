@@ -139,6 +139,10 @@ class Machine {
   std::shared_ptr<const Machine> with_masses_scaled(double factor) const;
   // A payload (kg) added to the platform's mass (a true plant's unknown load).
   std::shared_ptr<const Machine> with_payload(double kg) const;
+  // The same machine with a prototype whose distal links (legs, forearms) are two point masses,
+  // a fraction w (the simplified model's) of each link's mass at its platform end and 1 - w at
+  // its actuated end: the prototype the simplified model describes exactly (a test of both).
+  virtual std::shared_ptr<const Machine> with_lumped_prototype() const = 0;
   // The parameter holding the platform's own mass ("masses.m_p").
   virtual std::string platform_mass_parameter() const = 0;
   // Total moving mass (kg) of a parameter set of this type (need not describe a valid machine):

@@ -20,8 +20,13 @@ add_library(pkm_experiments STATIC
   plots/validation.cpp
   plots/montecarlo.cpp
   studies/table2_paper.cpp
+  studies/table2.cpp
+  studies/crosscheck.cpp
   studies/validation.cpp
+  studies/validation_study.cpp
   studies/gains.cpp
+  studies/gains_study.cpp
+  studies/w_control.cpp
   studies/montecarlo/study.cpp
   studies/montecarlo/summary.cpp
   studies/montecarlo/robust_design.cpp
@@ -31,6 +36,7 @@ add_library(pkm_experiments STATIC
   report/validation.cpp
   report/optimisation.cpp
   report/montecarlo.cpp
+  report/report.cpp
   cli/cmd_kinematics.cpp
   cli/cmd_inverse_dynamics.cpp
   cli/cmd_simulate.cpp

@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 
 #include "core/errors.hpp"
 
@@ -238,8 +237,6 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
       s.edot = d.v - y.tail<3>();
       if (!L.continuous) {
         s.f = L.f_hold;
-      } else if (recorder && std::getenv("PKMLAB_LEGACY_RECORDING")) {
-        s.f = L.control(t_out, s.x, y.tail<3>());
       } else if (recorder) {
         L.last_t = t_out;
         L.last_y = y;

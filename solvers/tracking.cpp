@@ -1,7 +1,5 @@
 #include "solvers/tracking.hpp"
 
-#include <cstdlib>
-
 #include "core/errors.hpp"
 
 namespace pkmlab {
@@ -65,7 +63,7 @@ void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller
   pre.t_start = options.t_start - forced_lead_s;
   pre.initial_position_offset.setZero();
   pre.initial_velocity_offset.setZero();
-  if (!std::getenv("PKMLAB_LEGACY_FORCED")) pre.record_forces = false;
+  pre.record_forces = false;
   if (!out.forced) out.forced.emplace();
   sim.run(plant, controller, trajectory, pre, *out.forced);
   if (!out.forced->ok) return;

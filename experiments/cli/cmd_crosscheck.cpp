@@ -1,234 +1,40 @@
 // pkmlab crosscheck: our rigid-body prototype against the Simbody multibody model of the same
-// machine (issue 6): forces along Eq. 21, static forces at home, open-loop forward dynamics from
-// the same state with the same forces, energy conservation. Writes results/crosscheck/: forces.csv,
-// forward.csv, energy.csv, crosscheck.json, run.json and two figures (PNG + PDF).
+// machine (experiments/studies/crosscheck.hpp): forces along the machine's trajectory, static
+// forces at home, open-loop forward dynamics from the same state with the same forces, energy.
 #include <fmt/core.h>
 
-#include <algorithm>
 #include <cmath>
-#include <filesystem>
 
-#include "core/machine.hpp"
-#include "core/trajectory.hpp"
 #include "experiments/cli/commands.hpp"
 #include "experiments/config/machine.hpp"
-#include "experiments/io/files.hpp"
-#include "experiments/plots/plot.hpp"
-#include "solvers/simbody/crosscheck.hpp"
+#include "experiments/studies/crosscheck.hpp"
 
 namespace pkmlab {
 
-namespace {
-
-nlohmann::json vec_json(const Vec3& v) { return {v(0), v(1), v(2)}; }
-
-// "eq21" for the paper's helix, else the trajectory's name: the key of the open-loop drift.
-std::string path_key(const Trajectory& traj) {
-  return traj.name() == "helix_eq21" ? "eq21" : traj.name();
-}
-
-// log10 of a non-negative difference, floored so that an exact zero can be drawn.
-double log10_floor(double v, double floor) { return std::log10(std::max(v, floor)); }
-
-void write_forces_csv(const std::string& path, const ForceCrosscheck& fc) {
-  AtomicFile file(path);
-  CsvWriter csv(file.stream());
-  csv.header({"t", "f1_rigid", "f2_rigid", "f3_rigid", "f1_simbody", "f2_simbody", "f3_simbody",
-              "f1_simbody_solved", "f2_simbody_solved", "f3_simbody_solved"});
-  for (std::size_t k = 0; k < fc.t.size(); ++k) {
-    const Vec3 &a = fc.rigid[k], &b = fc.simbody[k], &c = fc.simbody_solved[k];
-    csv.row({fc.t[k], a(0), a(1), a(2), b(0), b(1), b(2), c(0), c(1), c(2)});
-  }
-  file.commit();
-}
-
-void write_forward_csv(const std::string& path, const ForwardCrosscheck& fc) {
-  AtomicFile file(path);
-  CsvWriter csv(file.stream());
-  std::vector<std::string> h{"t"};
-  for (const char* run : {"rigid_cvode", "simbody_cvode", "simbody_own"})
-    for (const char* q : {"x", "y", "z", "vx", "vy", "vz"}) h.push_back(std::string(q) + "_" + run);
-  h.push_back("simbody_constraint_error");
-  csv.header(h);
-  for (std::size_t k = 0; k < fc.t.size(); ++k) {
-    std::vector<double> row{fc.t[k]};
-    for (const Vec6* y : {&fc.rigid_cvode[k], &fc.simbody_cvode[k], &fc.simbody_own[k]})
-      for (int j = 0; j < 6; ++j) row.push_back((*y)(j));
-    row.push_back(fc.simbody_constraint_error[k]);
-    csv.row(row);
-  }
-  file.commit();
-}
-
-void write_energy_csv(const std::string& path, const EnergyCrosscheck& ec) {
-  AtomicFile file(path);
-  CsvWriter csv(file.stream());
-  csv.header({"t", "energy_simbody", "energy_rigid"});
-  for (std::size_t k = 0; k < ec.t.size(); ++k)
-    csv.row({ec.t[k], ec.energy_simbody[k], ec.energy_ours[k]});
-  file.commit();
-}
-
-void plot_differences(const ForceCrosscheck& forces, const ForwardCrosscheck& fwd,
-                      const std::string& path_label, const std::string& dir) {
-  Series pres{"prescribed motion", {}, {}};
-  Series sol{"solved for f", {}, {}};
-  for (std::size_t k = 0; k < forces.t.size(); ++k) {
-    const Vec3& r = forces.rigid[k];
-    const double dp = (forces.simbody[k] - r).cwiseAbs().cwiseQuotient(r.cwiseAbs()).maxCoeff();
-    const double ds =
-        (forces.simbody_solved[k] - r).cwiseAbs().cwiseQuotient(r.cwiseAbs()).maxCoeff();
-    pres.x.push_back(forces.t[k]);
-    pres.y.push_back(log10_floor(dp, 1e-17));
-    sol.x.push_back(forces.t[k]);
-    sol.y.push_back(log10_floor(ds, 1e-17));
-  }
-  LinesOptions lo;
-  lo.yrange = std::make_pair(-17.0, -7.0);
-  plot_lines({pres, sol}, "Time (s)", "log10 max_i |f_i - f_i,rigid| / |f_i,rigid| (floor 1e-17)",
-             "Forces along " + path_label + ": Simbody against our prototype",
-             dir + "/forces_difference", lo);
-
-  Series same{"both on CVODE", {}, {}};
-  Series own{"Simbody on RK-Merson", {}, {}};
-  for (std::size_t k = 0; k < fwd.t.size(); ++k) {
-    same.x.push_back(fwd.t[k]);
-    same.y.push_back(
-        log10_floor((fwd.simbody_cvode[k] - fwd.rigid_cvode[k]).head<3>().norm(), 1e-18));
-    own.x.push_back(fwd.t[k]);
-    own.y.push_back(log10_floor((fwd.simbody_own[k] - fwd.rigid_cvode[k]).head<3>().norm(), 1e-18));
-  }
-  LinesOptions lf;
-  lf.yrange = std::make_pair(-18.0, -4.0);
-  plot_lines({same, own}, "Time (s)", "log10 |x - x_rigid| (m) (floor 1e-18)",
-             "Open loop from the same state, same forces: Simbody against ours",
-             dir + "/forward_difference", lf);
-}
-
-}  // namespace
-
 int run_crosscheck(const CrosscheckOptions& opt, const std::string& command_line) {
-  namespace fs = std::filesystem;
   if (!(opt.rate_hz > 0.0) || !std::isfinite(opt.rate_hz) || opt.rate_hz > 1e5)
     throw Error(fmt::format("--rate {}: must be a positive number of samples per second (<= 1e5)",
                             opt.rate_hz));
   if (!(opt.forward_duration_s > 0.0) || !(opt.forward_duration_s <= 10.0))
     throw Error(fmt::format("--duration {}: must lie in (0, 10] s", opt.forward_duration_s));
   const MachineConfig cfg = load_machine_config(opt.config);
-  const Machine& machine = *cfg.machine;
-  const auto traj_ptr = machine.default_trajectory();
-  const Trajectory& traj = *traj_ptr;
-  const RigidBodyPlant rigid(cfg.machine);
-  const SimbodyPlant simbody(cfg.machine);
-
-  const ForceCrosscheck forces =
-      crosscheck_forces(rigid, simbody, traj, traj.duration(), opt.rate_hz);
-  const StaticCrosscheck statics = crosscheck_static(rigid, simbody);
-  ForwardCrosscheckOptions fo;
-  fo.duration_s = opt.forward_duration_s;
-  fo.rate_hz = opt.rate_hz;
-  const ForwardCrosscheck fwd = crosscheck_forward(rigid, simbody, traj, fo);
-  // Free motion: thrown upward from near home (away from the singularity the falling 3-PRC
-  // reaches after about 0.4 s), as in the energy-conservation tests.
-  const Vec3 up = -machine.gravity().normalized();
-  const Vec3 lateral_x = Vec3(0.01, 0.0, -0.01), lateral_v = Vec3(0.1, 0.0, -0.2);
-  const Vec3 x0 = machine.home() + (lateral_x - lateral_x.dot(up) * up);
-  const Vec3 v0 = (lateral_v - lateral_v.dot(up) * up) + 0.6 * up;
-  const double energy_duration = 0.35;
-  const EnergyCrosscheck energy =
-      crosscheck_energy(rigid, simbody, x0, v0, energy_duration, opt.rate_hz, fo.simbody);
-
-  const fs::path dir(opt.out_dir);
-  write_forces_csv((dir / "forces.csv").string(), forces);
-  write_forward_csv((dir / "forward.csv").string(), fwd);
-  write_energy_csv((dir / "energy.csv").string(), energy);
-  const SimbodyAssemblyReport& a = simbody.model().assembly();
-  const IntegratorOptions& cv = fo.cvode;
-  // The prototype's parameters: the masses by name, the other prototype parameters by their
-  // trials.csv column names (with units).
-  nlohmann::json proto = {{"simbody_leg_radius_m", SimbodyModelOptions{}.leg_radius}};
-  const ParameterSet& params = machine.parameters();
-  for (std::size_t i = 0; i < params.size(); ++i) {
-    const ParameterSpec& spec = params.specs()[i];
-    const std::string key = spec.name.substr(spec.name.find('.') + 1);
-    if (spec.kind == ParameterKind::Mass)
-      proto["masses_kg"][key] = params.at(i);
-    else if (spec.name.rfind("prototype.", 0) == 0)
-      proto[spec.column.empty() ? key : spec.column] = params.at(i);
-  }
-  nlohmann::json j = {
-      {"prototype", proto},
-      {"assembly",
-       {{"constraint_error_m", a.constraint_error},
-        {"platform_error_m", a.platform_error},
-        {"leg_angle_error_rad", a.leg_angle_error},
-        {"start_offset_m", a.start_offset}}},
-      {"inverse_dynamics",
-       {{"rate_hz", opt.rate_hz},
-        {"samples", forces.t.size()},
-        {"max_rel_diff_prescribed", forces.max_rel_diff},
-        {"max_rel_diff_solved", forces.max_rel_diff_solved},
-        {"max_abs_diff_N", forces.max_abs_diff_N},
-        {"min_abs_force_N", forces.min_abs_force_N},
-        {"max_platform_acceleration_residual_m_s2", forces.max_platform_acceleration_residual}}},
-      {"static_home",
-       {{"rigid_N", vec_json(statics.rigid)},
-        {"simbody_N", vec_json(statics.simbody)},
-        {"simbody_solved_N", vec_json(statics.simbody_solved)},
-        {"max_rel_diff", statics.max_rel_diff}}},
-      {"forward_dynamics",
-       {{"duration_s", fo.duration_s},
-        {"rate_hz", fo.rate_hz},
-        {"forces", "rigid-body inverse dynamics along " + traj.label() +
-                       ", a function of time (open loop)"},
-        {"cvode",
-         {{"method", cv.method == OdeMethod::Adams ? "adams" : "bdf"},
-          {"rtol", cv.rtol},
-          {"atol", cv.atol}}},
-        {"simbody_integrator",
-         {{"name", "RungeKuttaMerson"},
-          {"accuracy", fo.simbody.accuracy},
-          {"constraint_tolerance", fo.simbody.constraint_tolerance}}},
-        {"same_integrator_max_position_diff_m", fwd.same_integrator_position},
-        {"same_integrator_max_velocity_diff_m_s", fwd.same_integrator_velocity},
-        {"own_integrator_max_position_diff_m", fwd.own_integrator_position},
-        {"own_integrator_max_velocity_diff_m_s", fwd.own_integrator_velocity},
-        {"simbody_max_constraint_error_m", fwd.max_constraint_error},
-        {"max_drift_from_" + path_key(traj) + "_m", fwd.max_drift_from_eq21},
-        {"rhs_evals_rigid", fwd.rigid_stats.rhs_evals},
-        {"rhs_evals_simbody", fwd.simbody_stats.rhs_evals},
-        {"simbody_own_steps", fwd.simbody_own_steps}}},
-      {"energy",
-       {{"x0_m", vec_json(x0)},
-        {"xdot0_m_s", vec_json(v0)},
-        {"duration_s", energy_duration},
-        {"simbody_accuracy", fo.simbody.accuracy},
-        {"max_drift_J", energy.max_drift_J},
-        {"max_kinetic_J", energy.max_kinetic_J},
-        {"relative_drift", energy.max_drift_J / energy.max_kinetic_J},
-        {"max_diff_simbody_vs_rigid_J", energy.max_model_diff_J},
-        {"max_constraint_error_m", energy.max_constraint_error}}}};
-  write_json_atomic((dir / "crosscheck.json").string(), j);
-  plot_differences(forces, fwd, traj.label(), dir.string());
-  RunInfo info{command_line, opt.config, std::string(TomlTable::load(opt.config).source_text()),
-               std::nullopt};
-  write_run_info(dir.string(), info,
-                 {{"rate_hz", opt.rate_hz}, {"forward_duration_s", opt.forward_duration_s}});
-
+  const RunInfo info{command_line, opt.config,
+                     std::string(TomlTable::load(opt.config).source_text()), std::nullopt};
+  const CrosscheckSummary s =
+      run_crosscheck_study(cfg.machine, opt.rate_hz, opt.forward_duration_s, opt.out_dir, info);
   fmt::print(
       "forces along {}: max relative difference {:.2e} (prescribed motion), {:.2e} (solved); "
       "static at home: rigid {:.4f} N, simbody {:.4f} N\n",
-      traj.label(), forces.max_rel_diff, forces.max_rel_diff_solved, statics.rigid(0),
-      statics.simbody(0));
+      s.path_label, s.max_rel_diff, s.max_rel_diff_solved, s.static_rigid_N, s.static_simbody_N);
   fmt::print(
       "forward dynamics over {} s: max |dx| {:.2e} m on the same integrator (CVODE), {:.2e} m "
       "on Simbody's own; energy drift (f = 0) {:.2e} of T_max\n",
-      fo.duration_s, fwd.same_integrator_position, fwd.own_integrator_position,
-      energy.max_drift_J / energy.max_kinetic_J);
+      s.forward_duration_s, s.same_integrator_position_m, s.own_integrator_position_m,
+      s.energy_relative_drift);
   fmt::print(
       "wrote {}/ (forces.csv, forward.csv, energy.csv, crosscheck.json, run.json, "
       "forces_difference.png/.pdf, forward_difference.png/.pdf)\n",
-      dir.string());
+      opt.out_dir);
   return 0;
 }
 

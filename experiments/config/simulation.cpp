@@ -37,6 +37,10 @@ SimulationConfig read_simulation_config(const TomlTable& root) {
   return cfg;
 }
 
+double read_uncertainty_factor(const TomlTable& root) {
+  return root.sub("uncertainty").number_in("factor", 0.01, 100.0, 0.8);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Plants
 

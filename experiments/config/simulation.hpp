@@ -27,6 +27,9 @@ struct SimulationConfig {
 // Reads the machine sections, [simulation] and [metrics] (does not finish()).
 SimulationConfig read_simulation_config(const TomlTable& root);
 
+// [uncertainty] factor: the controllers' masses = the true masses x factor (default 0.8).
+double read_uncertainty_factor(const TomlTable& root);
+
 // The plants pkmlab knows ("rigid", "simplified", "simbody"), for messages and help.
 std::vector<std::string> plant_names();
 // Overrides the configuration's plant (e.g. from --plant); refuses an unknown name, naming `what`.

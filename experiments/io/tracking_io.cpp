@@ -18,6 +18,22 @@ void write_timeseries_csv(const std::string& path, const SimulationResult& r) {
   file.commit();
 }
 
+nlohmann::json table2_json(const Table2Metrics& m) {
+  const Table2Report r = to_report_units(m);
+  return {{"settled", r.t_s_s.has_value()},
+          {"t_s", r.t_s_s ? nlohmann::json(*r.t_s_s) : nlohmann::json(nullptr)},
+          {"e_max_mm", r.e_max_mm},
+          {"e_tol_mm", r.e_tol_mm},
+          {"edot_max_mm_s", r.edot_max_mm_s},
+          {"edot_tol_mm_s", r.edot_tol_mm_s}};
+}
+
+std::optional<double> metric_mm(const std::optional<Table2Metrics>& m,
+                                double Table2Metrics::*field) {
+  if (!m) return std::nullopt;
+  return 1e3 * ((*m).*field);
+}
+
 double peak_force(const SimulationResult& r) {
   double m = 0;
   for (const Sample& s : r.samples) m = std::max(m, s.f.cwiseAbs().maxCoeff());

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "solvers/tracking.hpp"
@@ -15,6 +16,13 @@ void write_timeseries_csv(const std::string& path, const SimulationResult& r);
 //  "e_max_mm", "e_tol_mm", "edot_max_mm_s", "edot_tol_mm_s", "peak_force_N", "solver": {...}}.
 // No wall-clock time: the same inputs give the same bytes.
 nlohmann::json outcome_json(const TrackingOutcome& o);
+
+// The Table-2 metrics in report units: {"settled", "t_s" (s or null), "e_max_mm", "e_tol_mm",
+// "edot_max_mm_s", "edot_tol_mm_s"}.
+nlohmann::json table2_json(const Table2Metrics& m);
+// 1e3 x a metric (m to mm), nullopt without metrics.
+std::optional<double> metric_mm(const std::optional<Table2Metrics>& m,
+                                double Table2Metrics::*field);
 
 // Largest |f_i| over the run's samples (N).
 double peak_force(const SimulationResult& r);

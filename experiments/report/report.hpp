@@ -1,13 +1,17 @@
 // REPORT.md sections: one function per experiment, each reading its own result files under the
-// results directory and writing nothing when they are absent. cmd_report.cpp lists them.
+// results directory and writing nothing when they are absent. assemble() lists them.
 #pragma once
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <ostream>
+#include <string>
 
 namespace pkmlab::report {
+
+// The whole REPORT.md from the result files under `results`; `command_line` is recorded.
+std::string assemble(const std::string& results, const std::string& command_line);
 
 // Parses a JSON result file; nullopt when absent, pkmlab::Error when malformed.
 std::optional<nlohmann::json> read_json(const std::filesystem::path& p);

@@ -176,6 +176,14 @@ MachinePtr Prc3Machine::with_parameters(const ParameterSet& p) const {
   return std::make_shared<Prc3Machine>(p);
 }
 
+// Legs as two point masses, (1 - w) m_l at C_i and w m_l at B_i: c = w, I = w (1 - w) m_l l^2
+// (RigidBodyModel::point_mass_legs).
+MachinePtr Prc3Machine::with_lumped_prototype() const {
+  const RigidBodyModel lumped = RigidBodyModel::point_mass_legs(
+      geom_.params().masses, model_.mass_factor_w, geom_.l(), geom_.params().g);
+  return make(geom_.params(), lumped, model_);
+}
+
 double Prc3Machine::moving_mass(const ParameterSet& p, double payload_kg) const {
   return p["masses.m_p"] + payload_kg + 3.0 * p["masses.m_s"] + 3.0 * p["masses.m_l"];
 }

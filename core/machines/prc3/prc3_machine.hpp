@@ -39,6 +39,7 @@ class Prc3Machine final : public Machine {
 
   std::string type() const override { return "prc3"; }
   MachinePtr with_parameters(const ParameterSet& p) const override;
+  MachinePtr with_lumped_prototype() const override;
   std::string platform_mass_parameter() const override { return "masses.m_p"; }
   double moving_mass(const ParameterSet& p, double payload_kg) const override;
 

@@ -9,6 +9,8 @@
 #include <unistd.h>
 
 #include <chrono>
+
+#include "experiments/studies/stopwatch.hpp"
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -28,11 +30,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 std::string study_fingerprint(const TomlTable& root, std::uint64_t seed,
                               const std::vector<std::string>& columns) {

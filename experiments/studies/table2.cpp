@@ -1,0 +1,88 @@
+#include "experiments/studies/table2.hpp"
+
+#include <fmt/core.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include "experiments/io/tracking_io.hpp"
+#include "experiments/studies/table2_paper.hpp"
+
+namespace pkmlab {
+
+namespace {
+
+std::string cell(const std::optional<double>& v) { return v ? format_double(*v) : ""; }
+
+}  // namespace
+
+Table2Study::Table2Study(const TomlTable& root, const SimulationConfig& cfg) : scenario_(cfg) {
+  const TomlTable t2 = root.sub("table2");
+  const std::vector<std::string> rows = t2.string_list(
+      "rows", std::vector<std::string>{"idc", "ridc1", "ridc2", "pbrc", "ridc_bounds", "pd"});
+  const std::vector<double> factors =
+      t2.number_list("uncertainty_factors", std::vector<double>{0.8, 1.2});
+  for (double f : factors)
+    if (!(f > 0.0) || f > 100.0)
+      throw t2.error("uncertainty_factors", fmt::format("factor {} must lie in (0, 100]", f));
+  const TomlTable ctrls = root.sub("controllers");
+
+  for (const std::string& key : rows) {
+    const TomlTable sec = ctrls.sub(key);
+    if (!sec.present()) throw ConfigError::missing(root.file(), "controllers." + key);
+    const std::string label = sec.string("label", key);
+    const ControllerSpec spec = read_controller(sec);
+    for (double f : factors) jobs_.push_back({key, label, f, scenario_.controller(sec, spec, f)});
+  }
+}
+
+int Table2Study::run(const std::string& out_dir, const RunInfo& info) const {
+  namespace fs = std::filesystem;
+  const Plant& plant = scenario_.plant();
+  const fs::path dir(out_dir);
+  ClosedLoopSimulator sim;
+  std::ostringstream csv;
+  csv << "controller,uncertainty_factor,t_s,e_max_mm,e_tol_mm,edot_max_mm_s,edot_tol_mm_s\n";
+  nlohmann::json all = nlohmann::json::array();
+  int failures = 0;
+  for (const Job& job : jobs_) {
+    const TrackingOutcome o = scenario_.track(sim, *job.controller);
+    const std::string stem = job.key + "_" + format_double(job.factor);
+    const fs::path ts = dir / "timeseries" / (stem + (o.ok() ? ".csv" : ".failed.csv"));
+    std::error_code ec;
+    fs::remove(dir / "timeseries" / (stem + (o.ok() ? ".failed.csv" : ".csv")), ec);
+    write_timeseries_csv(ts.string(), o.run);
+    nlohmann::json j = outcome_json(o);
+    j["controller"] = job.label;
+    j["key"] = job.key;
+    j["uncertainty_factor"] = job.factor;
+    j["plant"] = plant.name();
+    for (const auto& [name, value] : job.controller->parameters()) j["parameters"][name] = value;
+    write_json_atomic((dir / "metrics" / (stem + ".json")).string(), j);
+    all.push_back(j);
+    if (o.ok()) {
+      const Table2Metrics& m = *o.metrics;
+      csv << job.label << ',' << format_double(job.factor) << ',' << cell(m.t_s) << ','
+          << format_double(1e3 * m.e_max) << ',' << format_double(1e3 * m.e_tol) << ','
+          << format_double(1e3 * m.edot_max) << ',' << format_double(1e3 * m.edot_tol) << '\n';
+      fmt::print(
+          "{:8s} x{:<4} t_s {:>11}  e_max {:8.4f} mm  e_tol {:8.4f} mm  edot_max {:8.4f} "
+          "mm/s  edot_tol {:8.4f} mm/s  ({:.1f} ms)\n",
+          job.label, job.factor, m.t_s ? fmt::format("{:.3f} s", *m.t_s) : "not settled",
+          1e3 * m.e_max, 1e3 * m.e_tol, 1e3 * m.edot_max, 1e3 * m.edot_tol,
+          1e3 * o.run.stats.wall_time_s);
+    } else {
+      ++failures;
+      csv << job.label << ',' << format_double(job.factor) << ",,,,,\n";
+      fmt::print(stderr, "{} x{}: FAILED ({}): {}\n", job.label, job.factor, o.failure_kind(),
+                 o.failure_message());
+    }
+  }
+  write_text_atomic((dir / "table2.csv").string(), csv.str());
+  write_json_atomic((dir / "table2.json").string(), all);
+  write_text_atomic((dir / "table2.md").string(), table2_markdown(all, plant.name()));
+  write_run_info(dir.string(), info, {{"plant", plant.name()}, {"failed_runs", failures}});
+  return failures;
+}
+
+}  // namespace pkmlab
