@@ -8,7 +8,7 @@ add_library(pkm_solvers STATIC
 # CVODE is linked statically: Debian's libSimTKmath.so exports its own old copy of ~60 SUNDIALS
 # functions, and in a process that also loads Simbody (pkmlab, the Simbody tests) the shared
 # libsundials_cvode.so and it break each other. Static CVODE plus --exclude-libs,ALL (added by
-# pkm_simbody to every executable that links it) keeps the two copies apart (TOOLCHAIN.md).
+# pkm_simbody to every executable that links it) keeps the two copies apart (docs/ARCHITECTURE.md).
 target_link_libraries(pkm_solvers PUBLIC pkm_core SUNDIALS::cvode_static)
 target_link_libraries(pkm_solvers PRIVATE NLopt::nlopt)  # optimise.cpp; nlopt.hpp stays inside it
 pkmlab_warnings(pkm_solvers)
