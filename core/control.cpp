@@ -1,11 +1,19 @@
 #include "core/control.hpp"
 
+#include "core/controllers/context.hpp"
 #include "core/errors.hpp"
 
 namespace pkmlab {
 
 Controller::Controller(MachinePtr model, const std::string& name) : model_(std::move(model)) {
   if (!model_) throw Error(name + ": the controller has no model of the machine (null)");
+}
+
+std::string bound_text(const Bound& b) {
+  const std::string hi = ParameterError::format_value(b.hi);
+  if (b.lo == 0.0) return (b.lo_open ? "must be positive" : "must be >= 0") + (" and at most " + hi);
+  return "must lie in " + std::string(b.lo_open ? "(" : "[") + ParameterError::format_value(b.lo) +
+         ", " + hi + "]";
 }
 
 }  // namespace pkmlab

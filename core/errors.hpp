@@ -29,10 +29,11 @@ class ParameterError : public Error {
   double value_;
 };
 
-// Kinematic failures: an unreachable point, a non-converged forward kinematics, a singularity.
+// Kinematic failures: an unreachable point, a non-converged forward kinematics, a singularity, a
+// joint outside its range.
 class KinematicsError : public Error {
  public:
-  enum class Kind { Unreachable, NotConverged, Singular };
+  enum class Kind { Unreachable, NotConverged, Singular, JointLimit };
   KinematicsError(Kind kind, const std::string& what) : Error(what), kind_(kind) {}
   Kind kind() const { return kind_; }
   static const char* kind_name(Kind k) {
@@ -43,6 +44,8 @@ class KinematicsError : public Error {
         return "fk_not_converged";
       case Kind::Singular:
         return "singular";
+      case Kind::JointLimit:
+        return "joint_limit";
     }
     return "unknown";
   }

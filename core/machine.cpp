@@ -1,5 +1,6 @@
 #include "core/machine.hpp"
 
+#include <cmath>
 #include <typeinfo>
 
 #include "core/errors.hpp"
@@ -38,6 +39,24 @@ const std::string& ParameterSet::choice(std::string_view name) const {
   return s.choices[static_cast<std::size_t>(v)];
 }
 
+void check_parameter_ranges(const ParameterSet& p) {
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const ParameterSpec& s = p.specs()[i];
+    const double v = p.at(i);
+    if (s.kind == ParameterKind::Choice || is_derived(v)) continue;
+    const bool ok = std::isfinite(v) && (s.lower_open ? v > s.lower : v >= s.lower) &&
+                    v <= s.upper;
+    if (ok) continue;
+    std::string range = std::string(s.lower_open ? "(" : "[") +
+                        ParameterError::format_value(s.lower) + ", " +
+                        ParameterError::format_value(s.upper) + "]";
+    if (!s.unit.empty()) range += " " + s.unit;
+    throw ParameterError(s.name, v,
+                         "must lie in " + range +
+                             (s.range_reason.empty() ? "" : " (" + s.range_reason + ")"));
+  }
+}
+
 std::shared_ptr<const Machine> Machine::with_parameter(std::string_view name, double value) const {
   ParameterSet p = params_;
   p.set(name, value);
@@ -58,6 +77,25 @@ std::shared_ptr<const Machine> Machine::with_payload(double kg) const {
   const std::size_t i = p.index(platform_mass_parameter());
   p.set(i, p.at(i) + kg);
   return with_parameters(p);
+}
+
+void Machine::check_joint_limits(const KinematicState& s) const {
+  const auto& js = joints();
+  for (int i = 0; i < 3; ++i) {
+    const JointInfo& j = js[static_cast<std::size_t>(i)];
+    const double q = s.q(i);
+    if (q >= j.lower && q <= j.upper) continue;
+    const double excess = q < j.lower ? j.lower - q : q - j.upper;
+    throw KinematicsError(KinematicsError::Kind::JointLimit,
+                          "joint " + j.name + " = " + ParameterError::format_value(q) + " " +
+                              j.unit + " lies outside its range [" +
+                              ParameterError::format_value(j.lower) + ", " +
+                              ParameterError::format_value(j.upper) + "] " + j.unit + " by " +
+                              ParameterError::format_value(excess) + " " + j.unit +
+                              " (at p = [" + ParameterError::format_value(s.p.x()) + ", " +
+                              ParameterError::format_value(s.p.y()) + ", " +
+                              ParameterError::format_value(s.p.z()) + "] m)");
+  }
 }
 
 Vec3 Machine::simplified_inverse_dynamics(const KinematicState& s, const Vec3& xdot,

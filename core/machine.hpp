@@ -163,6 +163,9 @@ class Machine {
   // Newton-Raphson from `guess`; throws KinematicsError (NotConverged, Singular).
   virtual FkResult forward_kinematics(const Vec3& q, const Vec3& guess,
                                       const FkOptions& options = {}) const = 0;
+  // Throws KinematicsError (JointLimit) naming the first joint (actuated or passive) outside its
+  // range, its value, the range and the excess. The default checks joints() against s.q.
+  virtual void check_joint_limits(const KinematicState& s) const;
   // q_ddot = J x_ddot + J_dot x_dot: the exact J_dot x_dot, and the whole J_dot.
   virtual Vec3 jdot_times_xdot(const KinematicState& s, const Vec3& xdot) const = 0;
   virtual Mat3 jdot(const KinematicState& s, const Vec3& xdot) const = 0;

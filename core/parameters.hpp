@@ -39,6 +39,11 @@ struct ParameterSpec {
   std::string description;
   std::vector<std::string> choices;  // kind Choice: the accepted words, value = index
   std::string derived_keyword;       // e.g. "rod": the file may name the derived default
+  // The range the models are meant for ((lower, upper] when lower_open): a value outside is
+  // refused with range_reason, never run.
+  double lower = -1e300, upper = 1e300;
+  bool lower_open = false;
+  std::string range_reason;
   // Uncertainty studies.
   DrawMode draw = DrawMode::None;
   std::string vary_key;       // [vary.<vary_key>] of a study file, e.g. "m_p"
@@ -78,5 +83,9 @@ class ParameterSet {
 };
 
 inline bool is_derived(double v) { return std::isnan(v); }
+
+// Throws ParameterError (field = the parameter's name) for the first value outside its spec's
+// range: "must lie in (0, 1000] kg: <range_reason>". Derived (NaN) values and choices are skipped.
+void check_parameter_ranges(const ParameterSet& p);
 
 }  // namespace pkmlab

@@ -6,6 +6,7 @@
 #   plots/    gnuplot figures;  report/  REPORT.md sections;  cli/  the commands;  bench/
 add_library(pkm_experiments STATIC
   config/toml.cpp
+  config/limits.cpp
   config/machine.cpp
   config/simulation.cpp
   config/controllers.cpp
@@ -16,6 +17,7 @@ add_library(pkm_experiments STATIC
   io/csv_read.cpp
   io/tracking_io.cpp
   io/trials_csv.cpp
+  io/guard.cpp
   plots/plot.cpp
   plots/validation.cpp
   plots/montecarlo.cpp

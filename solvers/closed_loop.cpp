@@ -29,8 +29,15 @@ struct ControlPath {
         sensor_data(sens.create_data()),
         controller_data(c.create_data()) {}
 
-  Vec3 forces(double t, const Vec3& x, const Vec3& xdot) {
+  bool joint_limits = true;
+
+  void true_kinematics(const Vec3& x) {
     plant->kinematics(x, *s_true);
+    if (joint_limits) plant->machine().check_joint_limits(*s_true);
+  }
+
+  Vec3 forces(double t, const Vec3& x, const Vec3& xdot) {
+    true_kinematics(x);
     ControlInput in;
     in.t = t;
     in.kin = &sensor->measure(t, *s_true, xdot, *sensor_data, in.x, in.xdot);
@@ -74,7 +81,7 @@ void ClosedLoopSimulator::rhs(void* ctx, double t, const double* y, double* ydot
   if (L.continuous) {
     f = L.control(t, x, xdot);
   } else {
-    L.plant->kinematics(x, *L.path.s_true);
+    L.path.true_kinematics(x);
     f = L.f_hold;
   }
   const Vec3 xddot = L.plant->acceleration(*L.path.s_true, xdot, f);
@@ -123,6 +130,7 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
                 "' machine and the controller's model a '" + controller.model().type() + "'");
   Loop L(plant, controller, trajectory, opt.sensor);
   L.continuous = opt.mode == ControlMode::Continuous;
+  L.path.joint_limits = opt.joint_limits;
   // The recording observer: its own sensing and control data, started where the loop starts.
   std::optional<ControlPath> recorder;
   if (L.continuous && opt.record_forces) recorder.emplace(plant, controller, trajectory, L.sensor);
@@ -148,10 +156,26 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
   L.last_t = opt.t_start;
   L.last_y = y;
   L.sensor.reset(*L.path.sensor_data, y.head<3>());
-  if (recorder) L.sensor.reset(*recorder->sensor_data, y.head<3>());
+  if (recorder) {
+    L.sensor.reset(*recorder->sensor_data, y.head<3>());
+    recorder->joint_limits = opt.joint_limits;
+  }
 
   // Output grid k / rate on [max(t_start, 0), t_end]; sample instants j / control_rate.
   const double t_out0 = std::max(opt.t_start, 0.0);
+  const double n_samples = std::floor(opt.t_end * opt.output_rate_hz + 1e-9) -
+                           std::ceil(t_out0 * opt.output_rate_hz - 1e-9) + 1;
+  const auto num = [](double v) { return ParameterError::format_value(v); };
+  if (!(n_samples <= opt.max_samples))
+    throw Error("simulation: " + num(n_samples) + " output samples (t_end " + num(opt.t_end) +
+                " s at " + num(opt.output_rate_hz) + " Hz, about " +
+                num(std::ceil(n_samples * static_cast<double>(sizeof(Sample)) / 1e6)) +
+                " MB) exceed the limit of " + num(opt.max_samples) + " samples");
+  const double updates = (opt.t_end - opt.t_start) * opt.control_rate_hz;
+  if (opt.mode == ControlMode::Sampled && !(updates <= opt.max_control_updates))
+    throw Error("simulation: " + num(updates) + " control updates (" + num(opt.control_rate_hz) +
+                " Hz over " + num(opt.t_end - opt.t_start) + " s) exceed the limit of " +
+                num(opt.max_control_updates));
   const long k0 = static_cast<long>(std::ceil(t_out0 * opt.output_rate_hz - 1e-9));
   const long k1 = static_cast<long>(std::floor(opt.t_end * opt.output_rate_hz + 1e-9));
   res.samples.reserve(static_cast<std::size_t>(std::max(0L, k1 - k0 + 1)));

@@ -39,6 +39,13 @@ struct SimulationOptions {
   // takes 100-500). A loop so stiff that it exceeds it fails as "cvode" (too much work) instead
   // of running for minutes.
   double max_steps_per_second = 20000.0;
+  // Size limits, checked before anything is allocated or run: output samples kept in memory, and
+  // the sampled-data control updates of one run.
+  double max_samples = 1e6;
+  double max_control_updates = 2e6;
+  // Check every joint's range at the true state (Machine::check_joint_limits): leaving it ends
+  // the run as a failure "joint_limit" naming the joint and the excess.
+  bool joint_limits = true;
   // How outputs are read between CVODE's steps (continuous mode): CVODE's own interpolant
   // (CVodeGetDky, the integrator's order), or a cubic Hermite on each step from the state and
   // its derivative at the step's ends (4th order; cheaper: one derivative read per step instead
@@ -60,7 +67,8 @@ struct SimulationStats {
 
 struct SimulationResult {
   bool ok = true;
-  // On failure: the kind ("cvode", "unreachable", "singular", "fk_not_converged", "error"),
+  // On failure: the kind ("cvode", "unreachable", "singular", "fk_not_converged",
+  // "joint_limit", "error"),
   // the message (with the time and the state), and where.
   std::string failure_kind, failure_message;
   double failure_t = 0;

@@ -78,13 +78,17 @@ namespace {
 // a ring of results so that workers run at most `window` trials ahead of the consumer.
 class LocalPool {
  public:
-  LocalPool(std::vector<std::int64_t> trials, int jobs, int window, const TrialFn& fn)
-      : trials_(std::move(trials)),
+  // This rank's trials: first, first + stride, ... (count of them); nothing is stored per
+  // trial, so the memory does not grow with the number of trials.
+  LocalPool(std::int64_t first, std::int64_t stride, std::size_t count, int jobs, int window,
+            const TrialFn& fn)
+      : first_(first),
+        stride_(stride),
+        count_(count),
         window_(static_cast<std::size_t>(std::max(1, window))),
         slots_(window_),
         fn_(fn) {
-    const int n =
-        static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(jobs), trials_.size()));
+    const int n = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(jobs), count_));
     for (int w = 0; w < n; ++w) threads_.emplace_back([this, w] { work(w); });
   }
   ~LocalPool() {
@@ -98,7 +102,7 @@ class LocalPool {
   LocalPool(const LocalPool&) = delete;
   LocalPool& operator=(const LocalPool&) = delete;
 
-  std::size_t size() const { return trials_.size(); }
+  std::size_t size() const { return count_; }
 
   // The result of local trial j (in order j = 0, 1, ...); `tick` runs about every 0.25 s while
   // waiting. Rethrows a trial's exception.
@@ -128,13 +132,13 @@ class LocalPool {
       {
         std::unique_lock<std::mutex> lk(m_);
         space_.wait(
-            lk, [&] { return stop_ || next_ >= trials_.size() || next_ < consumed_ + window_; });
-        if (stop_ || next_ >= trials_.size()) return;
+            lk, [&] { return stop_ || next_ >= count_ || next_ < consumed_ + window_; });
+        if (stop_ || next_ >= count_) return;
         j = next_++;
       }
       std::optional<std::string> result;
       try {
-        result = fn_(w, trials_[j]);
+        result = fn_(w, first_ + static_cast<std::int64_t>(j) * stride_);
       } catch (...) {
         std::lock_guard<std::mutex> lk(m_);
         if (!error_) error_ = std::current_exception();
@@ -151,7 +155,8 @@ class LocalPool {
     }
   }
 
-  std::vector<std::int64_t> trials_;
+  std::int64_t first_, stride_;
+  std::size_t count_;
   std::size_t window_;
   std::vector<std::optional<std::string>> slots_;
   const TrialFn& fn_;
@@ -171,9 +176,9 @@ void run_trials(const ProcessGroup& group, std::int64_t begin, std::int64_t end,
   if (opt.jobs < 1) throw Error("run_trials: jobs must be >= 1");
   if (end < begin) throw Error("run_trials: end < begin");
   const int R = group.size(), r = group.rank();
-  std::vector<std::int64_t> mine;
-  for (std::int64_t k = begin + r; k < end; k += R) mine.push_back(k);
-  LocalPool pool(std::move(mine), opt.jobs, opt.jobs * opt.window_per_worker, trial);
+  const std::int64_t first = begin + r;
+  const auto mine = static_cast<std::size_t>(first < end ? (end - first + R - 1) / R : 0);
+  LocalPool pool(first, R, mine, opt.jobs, opt.jobs * opt.window_per_worker, trial);
   std::int64_t done = 0;
   const std::function<void()> tick = [&] {
     if (progress) progress(done);

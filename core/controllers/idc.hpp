@@ -32,8 +32,8 @@ struct IdcParams {
   IdcGains gains() const { return {2 * kPi * omega_n_hz, zeta}; }
   template <class V>
   void visit(V&& v) {
-    v.number("omega_n_hz", omega_n_hz, Bound::Positive);
-    v.number("zeta", zeta, Bound::Positive);
+    v.number("omega_n_hz", omega_n_hz, Bound::positive(1e3));
+    v.number("zeta", zeta, Bound::positive(1e2));
   }
 };
 

@@ -29,10 +29,10 @@ struct PbrcParams {
   void validate() const;
   template <class V>
   void visit(V&& v) {
-    v.number("K", K, Bound::Positive);
-    v.number("Lambda", Lambda, Bound::Positive);
-    v.number("d", d, Bound::NonNegative);
-    v.number("eps", eps, Bound::Positive);
+    v.number("K", K, Bound::positive(1e7));
+    v.number("Lambda", Lambda, Bound::positive(1e5));
+    v.number("d", d, Bound::non_negative(1e4));
+    v.number("eps", eps, Bound::positive(1e6));
   }
 };
 

@@ -35,10 +35,10 @@ struct PdGravityConfig {
   std::optional<double> kp, kd;
   template <class V>
   void visit(V&& v) {
-    v.number("omega_n_hz", omega_n_hz, Bound::Positive);
-    v.number("zeta", zeta, Bound::Positive);
-    v.optional_number("kp", kp, Bound::NonNegative);
-    v.optional_number("kd", kd, Bound::NonNegative);
+    v.number("omega_n_hz", omega_n_hz, Bound::positive(1e3));
+    v.number("zeta", zeta, Bound::positive(1e2));
+    v.optional_number("kp", kp, Bound::non_negative(1e9));
+    v.optional_number("kd", kd, Bound::non_negative(1e7));
   }
   PdGravityGains resolve(const Machine& model) const;
 };

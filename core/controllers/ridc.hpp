@@ -58,16 +58,16 @@ struct RidcConfig {
   double P_scale = 10.0;
   template <class V>
   void visit(V&& v) {
-    v.number("omega_n_hz", omega_n_hz, Bound::Positive);
-    v.number("zeta", zeta, Bound::Positive);
+    v.number("omega_n_hz", omega_n_hz, Bound::positive(1e3));
+    v.number("zeta", zeta, Bound::positive(1e2));
     v.choice("bounds", bounds, {"paper1", "paper2", "computed"});
     v.integer("bound_samples", bound_samples, 2, 1000000);
-    v.optional_number("X_M", X_M, Bound::NonNegative);
-    v.optional_number("alpha", alpha, Bound::NonNegative);
-    v.optional_number("M_M", M_M, Bound::NonNegative);
-    v.optional_number("Phi", Phi, Bound::NonNegative);
-    v.number("eps", eps, Bound::Positive);
-    v.number("P_scale", P_scale, Bound::Positive);
+    v.optional_number("X_M", X_M, Bound::non_negative(1e6));
+    v.optional_number("alpha", alpha, Bound::non_negative(1.0));
+    v.optional_number("M_M", M_M, Bound::non_negative(1e6));
+    v.optional_number("Phi", Phi, Bound::non_negative(1e9));
+    v.number("eps", eps, Bound::positive(1e6));
+    v.number("P_scale", P_scale, Bound::positive(1e6));
   }
   // The controller's parameters: bounds resolved (computed ones from ctx.truth, ctx.model and
   // ctx.trajectory over [0, ctx.t_end]), then the overrides.

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "experiments/cli/commands.hpp"
+#include "experiments/io/guard.hpp"
 #include "experiments/config/machine.hpp"
 #include "experiments/studies/crosscheck.hpp"
 
@@ -20,8 +21,10 @@ int run_crosscheck(const CrosscheckOptions& opt, const std::string& command_line
   const MachineConfig cfg = load_machine_config(opt.config);
   const RunInfo info{command_line, opt.config,
                      std::string(TomlTable::load(opt.config).source_text()), std::nullopt};
+  OutputSession session(opt.out_dir, "crosscheck", command_line);
   const CrosscheckSummary s =
       run_crosscheck_study(cfg.machine, opt.rate_hz, opt.forward_duration_s, opt.out_dir, info);
+  session.commit();
   fmt::print(
       "forces along {}: max relative difference {:.2e} (prescribed motion), {:.2e} (solved); "
       "static at home: rigid {:.4f} N, simbody {:.4f} N\n",

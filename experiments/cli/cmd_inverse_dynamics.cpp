@@ -7,6 +7,8 @@
 #include "core/machine.hpp"
 #include "core/trajectory.hpp"
 #include "experiments/cli/commands.hpp"
+#include "experiments/io/guard.hpp"
+#include "experiments/config/limits.hpp"
 #include "experiments/config/machine.hpp"
 #include "experiments/io/files.hpp"
 
@@ -23,14 +25,13 @@ int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& c
   }
   const Machine& machine = *cfg.machine;
   const ParameterSet& params = machine.parameters();
-  if (!(opt.rate_hz > 0.0) || !std::isfinite(opt.rate_hz))
-    throw Error(
-        fmt::format("--rate {}: must be a positive number of samples per second", opt.rate_hz));
   const auto traj = machine.default_trajectory();
-  const auto n = static_cast<long>(std::llround(traj->duration() * opt.rate_hz));
+  const long n = limits::sample_count("--rate", traj->duration(), opt.rate_hz, 7) - 1;
+  const std::string dir = std::filesystem::path(opt.out).parent_path().string();
+  OutputSession session(dir.empty() ? "." : dir, "inverse-dynamics", command_line);
 
   AtomicFile file(opt.out);
-  CsvWriter csv(file.stream());
+  CsvWriter csv(file);
   csv.header(
       {"t", "f1_prototype", "f2_prototype", "f3_prototype", "f1_model", "f2_model", "f3_model"});
   const auto s = machine.create_state();
@@ -40,6 +41,7 @@ int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& c
     const double t = static_cast<double>(k) / opt.rate_hz;
     const TrajectoryPoint pt = traj->sample(t);
     machine.kinematics(pt.p, *s);
+    machine.check_joint_limits(*s);
     const Vec3 fp = machine.prototype_inverse_dynamics(*s, pt.v, pt.a);
     const Vec3 fm = machine.simplified_inverse_dynamics(*s, pt.v, pt.a);
     f_min = f_min.cwiseMin(fp);
@@ -58,7 +60,6 @@ int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& c
   info.command = command_line;
   info.config_file = opt.config;
   info.config_text = TomlTable::load(opt.config).source_text();
-  const std::string dir = std::filesystem::path(opt.out).parent_path().string();
   nlohmann::json extra = {{"output", opt.out}, {"mass_factor_w", params["model.mass_factor_w"]}};
   if (params.contains("model.ml_reading")) extra["ml_reading"] = params.choice("model.ml_reading");
   extra.update(nlohmann::json{
@@ -70,6 +71,7 @@ int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& c
        {"deviation_percent_min", dev_min},
        {"deviation_percent_max", dev_max}});
   write_run_info(dir.empty() ? "." : dir, info, extra);
+  session.commit();
   fmt::print("wrote {} ({} rows, w = {}); prototype forces in [{:.3f}, {:.3f}] N\n", opt.out, n + 1,
              params["model.mass_factor_w"], f_min.minCoeff(), f_max.maxCoeff());
   return 0;

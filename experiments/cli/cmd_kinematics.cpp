@@ -7,6 +7,8 @@
 #include "core/machine.hpp"
 #include "core/trajectory.hpp"
 #include "experiments/cli/commands.hpp"
+#include "experiments/io/guard.hpp"
+#include "experiments/config/limits.hpp"
 #include "experiments/config/machine.hpp"
 #include "experiments/io/files.hpp"
 
@@ -43,6 +45,7 @@ int run_kinematics(const KinematicsOptions& opt, const std::string& command_line
     const auto s = machine.create_state();
     machine.kinematics(vec3_of(opt.point, "--point"), *s);
     print_state(machine, *s);
+    machine.check_joint_limits(*s);  // after printing: the user sees where the point lies
     return 0;
   }
   if (!opt.joints.empty()) {
@@ -55,13 +58,12 @@ int run_kinematics(const KinematicsOptions& opt, const std::string& command_line
     print_state(machine, *s);
     return 0;
   }
-  if (!(opt.rate_hz > 0.0) || !std::isfinite(opt.rate_hz))
-    throw Error(
-        fmt::format("--rate {}: must be a positive number of samples per second", opt.rate_hz));
   const auto traj = machine.default_trajectory();
-  const auto n = static_cast<long>(std::llround(traj->duration() * opt.rate_hz));
+  const long n = limits::sample_count("--rate", traj->duration(), opt.rate_hz, 12) - 1;
+  const std::string dir = std::filesystem::path(opt.out).parent_path().string();
+  OutputSession session(dir.empty() ? "." : dir, "kinematics", command_line);
   AtomicFile file(opt.out);
-  CsvWriter csv(file.stream());
+  CsvWriter csv(file);
   std::vector<std::string> header = {"t", "px", "py", "pz"};
   for (const JointInfo& j : machine.joints()) header.push_back(j.name);
   for (const JointInfo& j : machine.joints()) header.push_back(j.name + "_dot");
@@ -72,6 +74,7 @@ int run_kinematics(const KinematicsOptions& opt, const std::string& command_line
     const double t = static_cast<double>(k) / opt.rate_hz;
     const TrajectoryPoint pt = traj->sample(t);
     machine.kinematics(pt.p, *s);
+    machine.check_joint_limits(*s);
     const Vec3 qd = s->J * pt.v;
     const SingularityMeasures m = machine.singularity_measures(*s);
     csv.row({t, pt.p.x(), pt.p.y(), pt.p.z(), s->q(0), s->q(1), s->q(2), qd(0), qd(1), qd(2),
@@ -82,8 +85,8 @@ int run_kinematics(const KinematicsOptions& opt, const std::string& command_line
   info.command = command_line;
   info.config_file = opt.config;
   info.config_text = TomlTable::load(opt.config).source_text();
-  const std::string dir = std::filesystem::path(opt.out).parent_path().string();
   write_run_info(dir.empty() ? "." : dir, info, {{"output", opt.out}, {"rate_hz", opt.rate_hz}});
+  session.commit();
   fmt::print("wrote {} ({} rows)\n", opt.out, n + 1);
   return 0;
 }

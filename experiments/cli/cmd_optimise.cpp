@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include "experiments/cli/commands.hpp"
+#include "experiments/io/guard.hpp"
 #include "experiments/studies/gains_study.hpp"
 #include "experiments/studies/w_control.hpp"
 
@@ -10,14 +11,26 @@ namespace pkmlab {
 
 int run_optimise_w_control(const OptimiseWControlOptions& opt, const std::string& command_line) {
   const TomlTable root = TomlTable::load(opt.config);
-  fmt::print("{}", run_w_control_study(root, opt.config, opt.results, command_line));
+  OutputSession session(opt.results, "optimise-w-control", command_line);
+  const std::string summary = run_w_control_study(root, opt.config, opt.results, command_line);
+  session.commit();
+  fmt::print("{}", summary);
   return 0;
 }
 
 int run_optimise_gains(const OptimiseGainsOptions& opt, const std::string& command_line) {
   const TomlTable root = TomlTable::load(opt.config);
-  fmt::print("{}",
-             run_gains_study(root, opt.config, opt.controller, opt.results, command_line));
+  check_file_name("--controller", opt.controller);
+  OutputSession session(opt.results, "optimise-gains-" + opt.controller, command_line);
+  const GainsStudyResult r =
+      run_gains_study(root, opt.config, opt.controller, opt.results, command_line);
+  session.commit();
+  fmt::print("{}", r.summary);
+  if (!r.feasible) {
+    fmt::print(stderr, "pkmlab: optimise-gains {}: no feasible point (exit {})\n", opt.controller,
+               kExitNoFeasiblePoint);
+    return kExitNoFeasiblePoint;
+  }
   return 0;
 }
 

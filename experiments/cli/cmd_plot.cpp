@@ -5,6 +5,7 @@
 
 #include "core/errors.hpp"
 #include "experiments/cli/commands.hpp"
+#include "experiments/io/guard.hpp"
 #include "experiments/plots/plot.hpp"
 
 namespace pkmlab {
@@ -23,15 +24,16 @@ constexpr FigureSpec kFigures[] = {
 };
 }  // namespace
 
-int run_plot(const PlotOptions& opt, const std::string&) {
+int run_plot(const PlotOptions& opt, const std::string& command_line) {
   namespace fs = std::filesystem;
   for (const auto& f : kFigures) {
     if (opt.figure != f.name) continue;
     const fs::path csv =
         fs::path(opt.results) / "table2" / "timeseries" / (std::string(f.series) + ".csv");
     const fs::path out = fs::path(opt.results) / "figures" / f.name;
-    fs::create_directories(out.parent_path());
+    OutputSession session(opt.results, std::string("plot-") + f.name, command_line);
     plot_tracking_figure(csv.string(), out.string(), f.title);
+    session.commit();
     fmt::print("wrote {}.png and {}.pdf\n", out.string(), out.string());
     return 0;
   }

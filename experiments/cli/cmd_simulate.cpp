@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "experiments/cli/commands.hpp"
+#include "experiments/io/guard.hpp"
 #include "experiments/io/files.hpp"
 #include "experiments/scenario.hpp"
 #include "experiments/io/tracking_io.hpp"
@@ -14,8 +15,7 @@ int run_simulate(const SimulateOptions& opt, const std::string& command_line) {
   const TomlTable root = TomlTable::load(opt.config);
   SimulationConfig cfg = read_simulation_config(root);
   if (opt.plant) set_plant(cfg, *opt.plant, "--plant");
-  const TomlTable unc = root.sub("uncertainty");
-  double factor = unc.number_in("factor", 0.01, 100.0, 0.8);
+  double factor = read_uncertainty_factor(root);
   if (opt.factor) {
     if (!(*opt.factor > 0.0) || *opt.factor > 100.0)
       throw Error(fmt::format("--factor {}: must lie in (0, 100]", *opt.factor));
@@ -33,6 +33,7 @@ int run_simulate(const SimulateOptions& opt, const std::string& command_line) {
           ? (std::filesystem::path("results/simulate") / std::filesystem::path(opt.config).stem())
                 .string()
           : opt.out_dir;
+  OutputSession session(out_dir, "simulate", command_line);
   ClosedLoopSimulator sim;
   const TrackingOutcome o = scenario.track(sim, *controller);
   namespace fs = std::filesystem;
@@ -50,10 +51,11 @@ int run_simulate(const SimulateOptions& opt, const std::string& command_line) {
   write_json_atomic((fs::path(out_dir) / "metrics.json").string(), j);
   RunInfo info{command_line, opt.config, std::string(root.source_text()), std::nullopt};
   write_run_info(out_dir, info, {{"uncertainty_factor", factor}, {"plant", plant.name()}});
+  session.commit();
   if (!o.ok()) {
     fmt::print(stderr, "pkmlab: closed loop failed ({}): {}\n  partial output: {}\n",
                o.failure_kind(), o.failure_message(), ts);
-    return 3;
+    return kExitClosedLoopFailed;
   }
   const Table2Metrics& m = *o.metrics;
   fmt::print(

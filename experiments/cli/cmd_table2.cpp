@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include "experiments/cli/commands.hpp"
+#include "experiments/io/guard.hpp"
 #include "experiments/studies/table2.hpp"
 
 namespace pkmlab {
@@ -14,12 +15,14 @@ int run_table2(const Table2Options& opt, const std::string& command_line) {
   const Table2Study study(root, cfg);
   root.finish();
   const RunInfo info{command_line, opt.config, std::string(root.source_text()), std::nullopt};
+  OutputSession session(opt.out_dir, "table2", command_line);
   const int failures = study.run(opt.out_dir, info);
+  session.commit();
   fmt::print("wrote {}/table2.csv, table2.md, table2.json, timeseries/, metrics/\n", opt.out_dir);
   if (failures > 0) {
     fmt::print(stderr, "pkmlab: {} of {} closed loops failed (marked failed in the outputs)\n",
                failures, study.jobs().size());
-    return 3;
+    return kExitClosedLoopFailed;
   }
   return 0;
 }

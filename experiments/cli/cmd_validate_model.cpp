@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include "experiments/cli/commands.hpp"
+#include "experiments/io/guard.hpp"
 #include "experiments/config/machine.hpp"
 #include "experiments/studies/validation_study.hpp"
 
@@ -14,7 +15,10 @@ int run_validate_model(const ValidateModelOptions& opt, const std::string& comma
   const ValidationSettings set = read_validation_settings(root);
   root.finish();
   const RunInfo info{command_line, opt.config, std::string(root.source_text()), set.seed};
-  fmt::print("{}", run_validation_study(cfg.machine, set, opt.results, info));
+  OutputSession session(opt.results, "validate-model", command_line);
+  const std::string summary = run_validation_study(cfg.machine, set, opt.results, info);
+  session.commit();
+  fmt::print("{}", summary);
   return 0;
 }
 

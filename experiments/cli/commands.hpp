@@ -11,6 +11,15 @@
 
 namespace pkmlab {
 
+// Exit codes of pkmlab (listed in the README).
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitError = 1;               // bad input or a failure, with the reason
+inline constexpr int kExitBenchArguments = 2;      // pkmlab bench: an unknown --benchmark_ flag
+inline constexpr int kExitClosedLoopFailed = 3;    // simulate, table2: a loop failed (marked)
+inline constexpr int kExitStopped = 4;             // montecarlo --stop-after-trials
+inline constexpr int kExitNoFeasiblePoint = 5;     // optimise-gains: every evaluation infeasible
+inline constexpr int kExitUnknownCommand = 64;     // not a pkmlab command
+
 struct KinematicsOptions {
   std::string config = "experiments/configs/paper.toml";
   std::vector<double> point;   // x y z (m): inverse kinematics

@@ -1,12 +1,17 @@
 // pkmlab: the command line. CLI11 is included here only (it is slow to compile).
 #include <CLI/CLI.hpp>
+#include <charconv>
+#include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <exception>
 #include <string>
 
 #include "core/errors.hpp"
 #include "experiments/cli/commands.hpp"
+#include "experiments/config/limits.hpp"
 #include "experiments/io/files.hpp"
+#include "experiments/io/guard.hpp"
 
 int main(int argc, char** argv) {
   using namespace pkmlab;
@@ -88,8 +93,9 @@ int main(int argc, char** argv) {
   bench_cmd->allow_extras();
 
   MonteCarloOptions mco;
-  std::int64_t mc_trials = 0, mc_seed = 0, mc_replay = 0, mc_stop = 0;
-  int mc_jobs = 0;
+  // Integers are read as text and parsed here: a number that does not fit is refused, never
+  // clamped.
+  std::string mc_trials, mc_seed, mc_replay, mc_stop, mc_jobs;
   auto* mc_cmd = app.add_subcommand(
       "montecarlo",
       "Monte-Carlo study of the closed loops (uncertain masses, payload, ...): trials.csv, "
@@ -138,6 +144,22 @@ int main(int argc, char** argv) {
   rep_cmd->add_option("--results", rep.results, "Results directory")->capture_default_str();
   rep_cmd->add_option("--out", rep.out, "Markdown output")->capture_default_str();
 
+  install_cleanup_on_signals();  // no temporary file outlives SIGINT or SIGTERM
+  // A first argument that is neither an option nor a command: say so and list the commands.
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string name = argv[1];
+    std::string known;
+    bool found = false;
+    for (const CLI::App* sc : app.get_subcommands([](CLI::App*) { return true; })) {
+      known += (known.empty() ? "" : ", ") + sc->get_name();
+      found = found || sc->get_name() == name;
+    }
+    if (!found) {
+      std::fprintf(stderr, "pkmlab: error: unknown command '%s'; the commands are: %s (see pkmlab --help)\n",
+                   name.c_str(), known.c_str());
+      return kExitUnknownCommand;
+    }
+  }
   CLI11_PARSE(app, argc, argv);
   const std::string cmdline = command_line(argc, argv);
   try {
@@ -158,11 +180,21 @@ int main(int argc, char** argv) {
       return run_table2(t2, cmdline);
     }
     if (*mc_cmd) {
-      if (*mc_trials_opt) mco.trials = mc_trials;
-      if (*mc_seed_opt) mco.seed = mc_seed;
-      if (*mc_jobs_opt) mco.jobs = mc_jobs;
-      if (*mc_replay_opt) mco.replay = mc_replay;
-      if (*mc_stop_opt) mco.stop_after_trials = mc_stop;
+      const auto int_of = [](const char* option, const std::string& text, std::int64_t lo,
+                             std::int64_t hi) {
+        std::int64_t v = 0;
+        const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+        if (ec != std::errc() || end != text.data() + text.size() || v < lo || v > hi)
+          throw Error(std::string(option) + " " + text + ": not an integer in [" +
+                      std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        return v;
+      };
+      constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+      if (*mc_trials_opt) mco.trials = int_of("--trials", mc_trials, 1, limits::kMaxTrials);
+      if (*mc_seed_opt) mco.seed = int_of("--seed", mc_seed, 0, kMax);
+      if (*mc_jobs_opt) mco.jobs = static_cast<int>(int_of("--jobs", mc_jobs, 1, 4096));
+      if (*mc_replay_opt) mco.replay = int_of("--replay", mc_replay, 0, kMax);
+      if (*mc_stop_opt) mco.stop_after_trials = int_of("--stop-after-trials", mc_stop, 1, kMax);
       return run_montecarlo(mco, cmdline);
     }
     if (*plot_cmd) return run_plot(plo, cmdline);
@@ -172,7 +204,7 @@ int main(int argc, char** argv) {
     if (*og_cmd) return run_optimise_gains(ogo, cmdline);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pkmlab: error: %s\n", e.what());
-    return 1;
+    return kExitError;
   }
   return 0;
 }

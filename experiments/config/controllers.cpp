@@ -16,9 +16,9 @@ namespace {
 struct TomlReader {
   const TomlTable& sec;
   void number(std::string_view key, double& f, Bound b) const {
-    f = b == Bound::Positive      ? sec.positive(key, f)
-        : b == Bound::NonNegative ? sec.non_negative(key, f)
-                                  : sec.number(key, f);
+    const double v = sec.number(key, f);
+    if (!b.contains(v)) throw sec.error(key, bound_text(b));
+    f = v;
   }
   void optional_number(std::string_view key, std::optional<double>& f, Bound b) const {
     if (!sec.contains(key)) return;
@@ -46,12 +46,8 @@ struct KeyVisitor {
   std::optional<double> got;
 
   void check(std::string_view k, double v, Bound b) const {
-    const bool ok = std::isfinite(v) && (b == Bound::Positive      ? v > 0.0
-                                         : b == Bound::NonNegative ? v >= 0.0
-                                                                   : true);
-    if (!ok)
-      throw ParameterError(*section + "." + std::string(k), v,
-                           b == Bound::Positive ? "must be positive" : "must be finite and >= 0");
+    if (!std::isfinite(v) || !b.contains(v))
+      throw ParameterError(*section + "." + std::string(k), v, bound_text(b));
   }
   void number(std::string_view k, double& f, Bound b) {
     if (mode == Mode::List) {

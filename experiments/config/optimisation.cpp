@@ -101,7 +101,7 @@ void write_history_csv(const std::string& path, const OptProblem& problem, const
       throw Error(fmt::format("history '{}': column '{}' has {} values for {} evaluations", path,
                               c.name, c.values.size(), result.history.size()));
   AtomicFile file(path);
-  CsvWriter csv(file.stream());
+  CsvWriter csv(file);
   std::vector<std::string> header = {"evaluation", "stage"};
   for (const OptParameter& p : problem.parameters) header.push_back(p.name);
   header.push_back("objective");

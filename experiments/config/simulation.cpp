@@ -1,8 +1,11 @@
 #include "experiments/config/simulation.hpp"
 
+#include <fmt/core.h>
+
 #include <cmath>
 #include <utility>
 
+#include "experiments/config/limits.hpp"
 #include "solvers/simbody/simbody_plant.hpp"
 
 namespace pkmlab {
@@ -12,19 +15,38 @@ SimulationConfig read_simulation_config(const TomlTable& root) {
   cfg.machine = read_machine_config(root);
   const TomlTable s = root.sub("simulation");
   SimulationOptions& o = cfg.sim;
+  using namespace limits;
   o.t_end = s.positive("t_end", 2.0);
+  if (o.t_end > kMaxDuration_s)
+    throw s.error("t_end", fmt::format("at most {:g} s per run", kMaxDuration_s));
   o.output_rate_hz = s.positive("output_rate_hz", 1000.0);
+  if (o.output_rate_hz > kMaxRate_hz)
+    throw s.error("output_rate_hz", fmt::format("at most {:g} Hz", kMaxRate_hz));
+  const double samples = std::floor(o.t_end * o.output_rate_hz + 1e-9) + 1;
+  if (samples < 2)
+    throw s.error("t_end", fmt::format("gives {:g} output sample(s) at {:g} Hz: a run needs at "
+                                       "least 2 (t_end >= 1 / output_rate_hz)",
+                                       samples, o.output_rate_hz));
+  if (samples > kMaxSamples)
+    throw s.error("output_rate_hz",
+                  fmt::format("{:g} samples over t_end = {:g} s (about {} in memory) exceed the "
+                              "limit of {:g} samples",
+                              samples, o.t_end, bytes_text(samples * sizeof(Sample)),
+                              kMaxSamples));
   o.mode = s.choice("control", {"continuous", "sampled"}, "continuous") == "continuous"
                ? ControlMode::Continuous
                : ControlMode::Sampled;
   o.control_rate_hz = s.positive("control_rate_hz", 1000.0);
+  if (o.control_rate_hz > kMaxControlRate_hz)
+    throw s.error("control_rate_hz", fmt::format("at most {:g} Hz", kMaxControlRate_hz));
   o.integrator.method =
       s.choice("method", {"adams", "bdf"}, "adams") == "adams" ? OdeMethod::Adams : OdeMethod::Bdf;
   o.integrator.rtol = s.number_in("rtol", 1e-14, 1e-2, 1e-8);
   o.integrator.atol = s.number_in("atol", 1e-16, 1e-2, 1e-10);
   o.integrator.max_steps = static_cast<long>(s.integer_in("max_steps", 1, 100000000, 100000));
-  o.integrator.max_step = s.non_negative("max_step", 0.0);
-  o.max_steps_per_second = s.positive("max_steps_per_second", 20000.0);
+  o.integrator.max_step = s.number_in("max_step", 0.0, o.t_end, 0.0);
+  o.max_steps_per_second = s.number_in("max_steps_per_second", 1.0, kMaxStepsPerSecond, 20000.0);
+  o.joint_limits = s.boolean("joint_limits", true);
   o.sensor.exact_state = s.choice("sensor", {"joints", "exact"}, "joints") == "exact";
   o.sensor.fk.tol = s.number_in("fk_tol", 1e-16, 1e-6, 1e-14);
   o.sensor.fk.max_iter = static_cast<int>(s.integer_in("fk_max_iter", 1, 1000, 50));
@@ -33,6 +55,14 @@ SimulationConfig read_simulation_config(const TomlTable& root) {
                        "rigid");
   const TomlTable m = root.sub("metrics");
   cfg.forced_lead_s = m.positive("forced_response_lead_s", 10.0);
+  if (cfg.forced_lead_s > kMaxDuration_s)
+    throw m.error("forced_response_lead_s", fmt::format("at most {:g} s", kMaxDuration_s));
+  const double updates = (o.t_end + cfg.forced_lead_s) * o.control_rate_hz;
+  if (o.mode == ControlMode::Sampled && updates > kMaxControlUpdates)
+    throw s.error("control_rate_hz",
+                  fmt::format("{:g} control updates over the run and its forced response "
+                              "({:g} s) exceed the limit of {:g}",
+                              updates, o.t_end + cfg.forced_lead_s, kMaxControlUpdates));
   cfg.settle_fraction = m.number_in("settle_fraction", 1e-6, 0.5, 0.02);
   return cfg;
 }

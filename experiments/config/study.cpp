@@ -6,6 +6,7 @@
 #include <cmath>
 #include <set>
 
+#include "experiments/config/limits.hpp"
 #include "solvers/optimise.hpp"
 
 namespace pkmlab {
@@ -141,12 +142,13 @@ StudyConfig read_study_config(const TomlTable& root) {
   const TomlTable st = root.sub("study");
   if (!st.present()) throw ConfigError::missing(root.file(), "study");
   cfg.name = st.string("name");
-  if (!plain_key(cfg.name))
+  if (!plain_key(cfg.name) || !is_file_name(cfg.name))
     throw st.error("name",
                    "must be a plain name (letters, digits, '_' and '-'): it names a folder");
   cfg.trials = st.integer("trials");
   if (cfg.trials < 1) throw st.error("trials", "must be at least 1");
-  if (cfg.trials > 1000000000) throw st.error("trials", "must be at most 1e9");
+  if (cfg.trials > limits::kMaxTrials)
+    throw st.error("trials", fmt::format("must be at most {}", limits::kMaxTrials));
   const std::int64_t seed = st.integer("seed");
   if (seed < 0) throw st.error("seed", "must be non-negative");
   cfg.seed = static_cast<std::uint64_t>(seed);

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/types.hpp"
+#include "experiments/io/guard.hpp"
 
 namespace pkmlab {
 
@@ -165,6 +166,7 @@ TomlTable TomlTable::parse(std::string_view text, const std::string& file) {
 }
 
 TomlTable TomlTable::load(const std::string& path) {
+  register_input(path);  // a run never writes over its own configuration
   errno = 0;
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) {
@@ -465,6 +467,19 @@ void TomlTable::finish() const {
 }
 
 std::string shortest_number(double v) { return shortest(v); }
+
+bool is_file_name(std::string_view name) {
+  if (name.empty() || name.size() > 100 || name.front() == '.') return false;
+  for (const char c : name)
+    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+          c == '-' || c == '.'))
+      return false;
+  return true;
+}
+
+void check_file_name(const std::string& what, const std::string& name) {
+  if (!is_file_name(name)) throw Error(what + " '" + name + "': " + kFileNameRule);
+}
 std::string toml_type_name(const toml::node& n) { return type_name(n); }
 
 }  // namespace pkmlab

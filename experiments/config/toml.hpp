@@ -138,6 +138,14 @@ class TomlTable {
   std::string path_;
 };
 
+// A name that becomes part of a file name (a row of Table 2, a study, a problem): 1 to 100 of
+// letters, digits, '_', '-' and '.', not starting with '.'.
+bool is_file_name(std::string_view name);
+inline constexpr const char* kFileNameRule =
+    "names a file: use letters, digits, '_', '-' and '.' (not leading), at most 100 characters";
+// Throws Error "WHAT 'NAME': names a file: ..." unless is_file_name(name).
+void check_file_name(const std::string& what, const std::string& name);
+
 // The shortest text of a number as a TOML file would hold it (17 significant digits at most).
 std::string shortest_number(double v);
 // The TOML type of a node in words ("a string", "an integer", ...), for messages.

@@ -1,5 +1,7 @@
 #include "experiments/io/csv_read.hpp"
 
+#include "experiments/io/guard.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -163,6 +165,7 @@ std::size_t CsvTable::line_of_row(std::size_t row) const {
 }
 
 CsvTable read_csv(const std::string& path, const CsvReadOptions& options) {
+  register_input(path);
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
     throw Error("cannot read CSV '" + path + "': is a directory");

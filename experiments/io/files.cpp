@@ -1,5 +1,7 @@
 #include "experiments/io/files.hpp"
 
+#include "experiments/io/guard.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -99,6 +101,7 @@ class AtomicFile::Buffer : public std::streambuf {
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   if (path_.empty()) throw Error("AtomicFile: empty path");
+  refuse_if_input(path_);
   const std::filesystem::path parent = std::filesystem::path(path_).parent_path();
   if (!parent.empty()) {
     std::error_code ec;
@@ -113,8 +116,14 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
     const int err = errno;
     throw Error("cannot create '" + tmp_path_ + "' (to write '" + path_ + "'): " + os_reason(err));
   }
+  registration_ = std::make_unique<TemporaryFile>(tmp_path_);
   buf_ = std::make_unique<Buffer>(fd);
   out_ = std::make_unique<std::ostream>(buf_.get());
+}
+
+std::string AtomicFile::error_text() const {
+  const int err = buf_ ? buf_->error() : 0;
+  return err != 0 ? os_reason(err) : "the stream failed";
 }
 
 AtomicFile::~AtomicFile() {
@@ -135,12 +144,8 @@ void AtomicFile::commit() {
     ::unlink(tmp_path_.c_str());
     throw Error("cannot write '" + path_ + "': " + os_reason(err));
   }
-  if (std::rename(tmp_path_.c_str(), path_.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp_path_.c_str());
-    throw Error("cannot rename '" + tmp_path_ + "' to '" + path_ + "': " + os_reason(err));
-  }
-  committed_ = true;
+  committed_ = true;  // the temporary now belongs to commit_file (renamed, or staged)
+  commit_file(tmp_path_, path_);
 }
 
 void write_text_atomic(const std::string& path, std::string_view text) {
@@ -188,7 +193,12 @@ void CsvWriter::check_width(std::size_t n) const {
 
 void CsvWriter::emit(const std::string& line) {
   out_ << line;
-  if (!out_) throw Error("CSV: write failed at data row " + std::to_string(rows_ + 1));
+  if (!out_) {
+    if (file_ != nullptr)
+      throw Error("cannot write '" + file_->path() + "' (CSV data row " +
+                  std::to_string(rows_ + 1) + "): " + file_->error_text());
+    throw Error("CSV: write failed at data row " + std::to_string(rows_ + 1));
+  }
 }
 
 void CsvWriter::header(const std::vector<std::string>& names) {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/errors.hpp"
+#include "experiments/io/guard.hpp"
 
 namespace pkmlab {
 
@@ -22,8 +23,9 @@ const char* pkmlab_version();
 
 // A file written under `path + ".tmp.<pid>"` and renamed over `path` by commit(): `path` never
 // holds a half-written file. Without commit() (an exception, an early return) the destructor
-// removes the temporary file. Parent directories are created. Errors throw pkmlab::Error naming
-// the path and the OS reason.
+// removes the temporary file, and so do the signal handlers (io/guard.hpp). Parent directories
+// are created. A path that is one of the run's inputs is refused. Within a StagedOutputs the
+// rename waits for the whole set. Errors throw pkmlab::Error naming the path and the OS reason.
 class AtomicFile {
  public:
   explicit AtomicFile(std::string path);
@@ -37,10 +39,13 @@ class AtomicFile {
 
   const std::string& path() const { return path_; }
   const std::string& temp_path() const { return tmp_path_; }
+  // The system's reason of the first failed write ("No space left on device").
+  std::string error_text() const;
 
  private:
   class Buffer;
   std::string path_, tmp_path_;
+  std::unique_ptr<TemporaryFile> registration_;  // removed on SIGINT/SIGTERM
   std::unique_ptr<Buffer> buf_;
   std::unique_ptr<std::ostream> out_;
   bool committed_ = false;
@@ -59,6 +64,8 @@ std::string format_double(double v);
 class CsvWriter {
  public:
   explicit CsvWriter(std::ostream& out) : out_(out) {}
+  // Over an AtomicFile: a failed write names the file and the system's reason.
+  explicit CsvWriter(AtomicFile& file) : out_(file.stream()), file_(&file) {}
 
   void header(const std::vector<std::string>& names);
   void row(std::span<const double> values);
@@ -78,6 +85,7 @@ class CsvWriter {
   void emit(const std::string& line);
 
   std::ostream& out_;
+  const AtomicFile* file_ = nullptr;
   std::vector<std::string> names_;
   bool has_header_ = false;
   std::size_t rows_ = 0;

@@ -9,7 +9,7 @@ namespace pkmlab {
 
 void write_timeseries_csv(const std::string& path, const SimulationResult& r) {
   AtomicFile file(path);
-  CsvWriter csv(file.stream());
+  CsvWriter csv(file);
   csv.header(tracking_csv_header());
   for (const Sample& s : r.samples) {
     csv.row({s.t, s.xd.x(), s.xd.y(), s.xd.z(), s.x.x(), s.x.y(), s.x.z(), s.e.x(), s.e.y(),

@@ -1,5 +1,7 @@
 #include "experiments/plots/plot.hpp"
 
+#include "experiments/io/guard.hpp"
+
 #include <gnuplot-iostream.h>
 #include <unistd.h>
 
@@ -8,6 +10,9 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <cerrno>
+#include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -104,6 +109,39 @@ constexpr std::string_view kPdfMagic = "%PDF";
 
 using Body = std::function<void(Gnuplot&)>;
 
+}  // namespace
+
+void fix_pdf_creation_date(const std::string& path) {
+  const std::string pdf = slurp(path);
+  static constexpr std::string_view kKey = "/CreationDate (D:";
+  const std::size_t at = pdf.find(kKey);
+  if (at == std::string::npos) return;
+  const std::size_t digits = at + kKey.size();
+  std::size_t n = 0;
+  while (digits + n < pdf.size() && n < 14 && pdf[digits + n] >= '0' && pdf[digits + n] <= '9') ++n;
+  if (n != 14) throw Error("'" + path + "': a /CreationDate that is not D:YYYYMMDDHHmmSS");
+  // SOURCE_DATE_EPOCH (reproducible-builds.org) when set, else the epoch itself.
+  std::time_t when = 0;
+  if (const char* sde = std::getenv("SOURCE_DATE_EPOCH")) {
+    char* end = nullptr;
+    const long long v = std::strtoll(sde, &end, 10);
+    if (end != sde && *end == '\0' && v >= 0) when = static_cast<std::time_t>(v);
+  }
+  std::tm tm{};
+  ::gmtime_r(&when, &tm);
+  char stamp[32];
+  if (std::strftime(stamp, sizeof stamp, "%Y%m%d%H%M%S", &tm) != 14) return;
+  // The same length in place: every byte offset of the PDF (its xref table) stays valid.
+  std::FILE* f = std::fopen(path.c_str(), "r+b");
+  if (f == nullptr) throw Error("cannot rewrite '" + path + "': " + std::strerror(errno));
+  const bool ok = std::fseek(f, static_cast<long>(digits), SEEK_SET) == 0 &&
+                  std::fwrite(stamp, 1, 14, f) == 14;
+  if (std::fclose(f) != 0 || !ok)
+    throw Error("cannot rewrite '" + path + "': " + std::strerror(errno));
+}
+
+namespace {
+
 // Runs one gnuplot session that draws `body` twice, into the PNG and the PDF (temporary names),
 // checks the result and renames both into place. `what` describes the figure for messages.
 void render_png_pdf(const std::string& out_base, const std::string& what, const FigureOptions& opt,
@@ -197,12 +235,13 @@ void render_png_pdf(const std::string& out_base, const std::string& what, const 
     throw Error(figure + ": " + problem + "; gnuplot said: " + log_excerpt(log));
   }
 
-  std::error_code ec;
-  fs::rename(png_tmp, png, ec);
-  if (!ec) fs::rename(pdf_tmp, pdf, ec);
-  if (ec) {
+  try {
+    fix_pdf_creation_date(pdf_tmp);
+    commit_file(png_tmp, png);
+    commit_file(pdf_tmp, pdf);
+  } catch (const Error& e) {
     cleanup();
-    throw Error(figure + ": cannot rename the rendered files into place: " + ec.message());
+    throw Error(figure + ": " + e.what());
   }
   remove_quietly(log_tmp);
 }

@@ -18,6 +18,11 @@
 
 namespace pkmlab {
 
+// Rewrites the PDF's /CreationDate (cairo 1.16 writes the wall clock even with SOURCE_DATE_EPOCH)
+// to SOURCE_DATE_EPOCH, or 1970-01-01 00:00:00 UTC without it, in place: the field keeps its
+// length, so the PDF's byte offsets stay valid and the same figure gives the same bytes.
+void fix_pdf_creation_date(const std::string& path);
+
 // The gnuplot used when FigureOptions::gnuplot is empty.
 const char* default_gnuplot_executable();
 

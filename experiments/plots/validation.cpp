@@ -90,9 +90,36 @@ void plot_convergence(const std::vector<std::pair<std::string, const OptResult*>
         each.y.push_back(e.objective);
       }
     }
-    if (best.x.empty())
-      throw Error(
-          fmt::format("convergence plot '{}': run '{}' has no feasible evaluation", title, label));
+    if (best.x.empty()) {
+      if (runs.size() != 1)
+        throw Error(fmt::format(
+            "convergence plot '{}': run '{}' has no feasible evaluation", title, label));
+      // No feasible point: how close the search came, the largest constraint value
+      // max_k c_k (> 0: violated), each evaluation's and the smallest so far.
+      Series least{"smallest violation so far", {}, {}};
+      Series all{"each evaluation", {}, {}};
+      double so_far = INFINITY;
+      for (const OptEvaluation& e : r->history) {
+        double worst = -INFINITY;
+        for (const double c : e.constraints) worst = std::max(worst, c);
+        if (!std::isfinite(worst)) continue;
+        so_far = std::min(so_far, worst);
+        least.x.push_back(e.index);
+        least.y.push_back(so_far);
+        all.x.push_back(e.index);
+        all.y.push_back(worst);
+      }
+      if (least.x.empty())
+        throw Error(fmt::format(
+            "convergence plot '{}': run '{}' has no feasible evaluation and no constraint values",
+            title, label));
+      LinesOptions o;
+      o.points = true;
+      plot_lines({least, all}, "Evaluation",
+                 "Largest constraint value max_k c_k (> 0: violated)",
+                 title + " (no feasible point)", out_base, o);
+      return;
+    }
     s.push_back(std::move(best));
     if (runs.size() == 1) s.push_back(std::move(each));
   }

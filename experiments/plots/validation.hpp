@@ -40,6 +40,8 @@ void plot_fig15(const std::vector<Fig15Curves>& curves, double w_star, double e_
 
 // The best feasible objective so far against the evaluation number, one curve per run (and,
 // for a single run, the objective of each feasible evaluation). `ylabel` is printed as given.
+// A single run without a feasible evaluation is drawn as its largest constraint value per
+// evaluation (and the smallest so far) instead.
 void plot_convergence(const std::vector<std::pair<std::string, const OptResult*>>& runs,
                       const std::string& ylabel, const std::string& title,
                       const std::string& out_base);

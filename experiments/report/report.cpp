@@ -2,12 +2,15 @@
 // and the sections of report.hpp in the order of the paper.
 #include <fmt/core.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "experiments/io/files.hpp"
+#include "experiments/io/guard.hpp"
 #include "experiments/report/report.hpp"
 
 namespace pkmlab {
@@ -19,6 +22,7 @@ namespace report {
 std::optional<std::string> read_text(const fs::path& p) {
   std::ifstream in(p);
   if (!in) return std::nullopt;
+  register_input(p.string());
   std::ostringstream os;
   os << in.rdbuf();
   return os.str();
@@ -27,6 +31,7 @@ std::optional<std::string> read_text(const fs::path& p) {
 std::optional<nlohmann::json> read_json(const fs::path& p) {
   std::ifstream in(p);
   if (!in) return std::nullopt;
+  register_input(p.string());
   try {
     return nlohmann::json::parse(in);
   } catch (const nlohmann::json::exception& e) {
@@ -87,12 +92,56 @@ std::string report::assemble(const std::string& results, const std::string& comm
         "- Prototype legs: uniform rods (centre of mass at mid-length, inertia m_l l^2 / 12): "
         "options `prototype.leg_com_fraction`, `prototype.leg_inertia`.\n\n";
   // The sections, in the order of the paper. A new experiment: one function and one line here.
-  report::model_validation(md, dir);
-  report::table2(md, dir);
-  report::validation_and_optimisation(md, dir);
-  report::simbody_crosscheck(md, dir);
-  report::montecarlo(md, dir);
+  struct Section {
+    const char* name;
+    const char* reads;  // what its function looks for under the results folder
+    void (*write)(std::ostream&, const fs::path&);
+  };
+  static const Section sections[] = {
+      {"inverse dynamics", "model_validation/run.json", &report::model_validation},
+      {"Table 2", "table2/table2.json, table2/table2.csv", &report::table2},
+      {"model validation and optimisation", "optimisation/w.json, w_control.json, gains_*.json",
+       &report::validation_and_optimisation},
+      {"Simbody cross-check", "crosscheck/crosscheck.json, table2_simbody/",
+       &report::simbody_crosscheck},
+      {"Monte Carlo", "montecarlo/<study>/summary.json", &report::montecarlo},
+  };
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw Error("report --results " + results + ": not a directory (run the studies first, e.g. "
+                "experiments/reproduce.sh)");
+  int written = 0;
+  std::string skipped;
+  for (const Section& s : sections) {
+    const auto before = md.tellp();
+    s.write(md, dir);
+    if (md.tellp() != before) {
+      ++written;
+    } else {
+      std::fprintf(stderr, "pkmlab: report: section '%s' skipped: no %s under %s\n", s.name,
+                   s.reads, results.c_str());
+      skipped += std::string(skipped.empty() ? "" : "; ") + s.reads;
+    }
+  }
+  if (written == 0)
+    throw Error("report --results " + results +
+                ": none of the result files a report reads is there (" + skipped +
+                "); run the studies first, e.g. experiments/reproduce.sh");
   return md.str();
+}
+
+void report::check_output(const std::string& results, const std::string& out) {
+  // The report is written at the top of the results folder or outside it, never inside a
+  // subfolder whose result files it reads (nor over one of them: AtomicFile refuses inputs).
+  std::error_code ec;
+  const fs::path root = fs::weakly_canonical(fs::absolute(results), ec);
+  const fs::path parent = fs::weakly_canonical(fs::absolute(fs::path(out)).parent_path(), ec);
+  const auto [r, p] = std::mismatch(root.begin(), root.end(), parent.begin(), parent.end());
+  if (r == root.end() && p != parent.end())
+    throw Error("report --out " + out + ": inside '" + results +
+                "', whose subfolders hold the result files the report reads; write it at the "
+                "top of the results folder (e.g. " + (fs::path(results) / "REPORT.md").string() +
+                ") or elsewhere");
 }
 
 }  // namespace pkmlab

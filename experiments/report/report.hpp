@@ -10,8 +10,11 @@
 
 namespace pkmlab::report {
 
-// The whole REPORT.md from the result files under `results`; `command_line` is recorded.
+// The whole REPORT.md from the result files under `results`; `command_line` is recorded. Warns
+// on stderr for each section whose files are absent; throws Error when none is there.
 std::string assemble(const std::string& results, const std::string& command_line);
+// Throws Error when `out` lies inside a subfolder of `results` (whose files the report reads).
+void check_output(const std::string& results, const std::string& out);
 
 // Parses a JSON result file; nullopt when absent, pkmlab::Error when malformed.
 std::optional<nlohmann::json> read_json(const std::filesystem::path& p);

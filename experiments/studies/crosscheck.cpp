@@ -28,7 +28,7 @@ double log10_floor(double v, double floor) { return std::log10(std::max(v, floor
 
 void write_forces_csv(const std::string& path, const ForceCrosscheck& fc) {
   AtomicFile file(path);
-  CsvWriter csv(file.stream());
+  CsvWriter csv(file);
   csv.header({"t", "f1_rigid", "f2_rigid", "f3_rigid", "f1_simbody", "f2_simbody", "f3_simbody",
               "f1_simbody_solved", "f2_simbody_solved", "f3_simbody_solved"});
   for (std::size_t k = 0; k < fc.t.size(); ++k) {
@@ -40,7 +40,7 @@ void write_forces_csv(const std::string& path, const ForceCrosscheck& fc) {
 
 void write_forward_csv(const std::string& path, const ForwardCrosscheck& fc) {
   AtomicFile file(path);
-  CsvWriter csv(file.stream());
+  CsvWriter csv(file);
   std::vector<std::string> h{"t"};
   for (const char* run : {"rigid_cvode", "simbody_cvode", "simbody_own"})
     for (const char* q : {"x", "y", "z", "vx", "vy", "vz"}) h.push_back(std::string(q) + "_" + run);
@@ -58,7 +58,7 @@ void write_forward_csv(const std::string& path, const ForwardCrosscheck& fc) {
 
 void write_energy_csv(const std::string& path, const EnergyCrosscheck& ec) {
   AtomicFile file(path);
-  CsvWriter csv(file.stream());
+  CsvWriter csv(file);
   csv.header({"t", "energy_simbody", "energy_rigid"});
   for (std::size_t k = 0; k < ec.t.size(); ++k)
     csv.row({ec.t[k], ec.energy_simbody[k], ec.energy_ours[k]});

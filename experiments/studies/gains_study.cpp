@@ -85,7 +85,7 @@ nlohmann::json evaluation_json(const GainStudy& study, const GainEvaluation& e,
 }  // namespace
 
 
-std::string run_gains_study(const TomlTable& root, const std::string& config_file,
+GainsStudyResult run_gains_study(const TomlTable& root, const std::string& config_file,
                             const std::string& controller, const std::string& results,
                             const std::string& command_line) {
   const auto t_start = std::chrono::steady_clock::now();
@@ -104,6 +104,8 @@ std::string run_gains_study(const TomlTable& root, const std::string& config_fil
   obj.ts_weight = og.non_negative("ts_weight", 0.1);
   obj.failure_penalty = og.positive("failure_penalty", 1e3);
   const std::vector<std::string> names = og.string_list("controllers");
+  for (const std::string& n : names)
+    if (!is_file_name(n)) throw og.error("controllers", "'" + n + "' " + kFileNameRule);
   const TomlTable controllers = root.sub("controllers");
   std::vector<GainProblemConfig> problems;
   for (const std::string& n : names) problems.push_back(read_gain_problem(og, controllers, n));
@@ -213,7 +215,7 @@ std::string run_gains_study(const TomlTable& root, const std::string& config_fil
   out += fmt::format("wrote {}, {}/ (history.csv, run.json), figures/convergence_{} ({:.2f} s in all)\n",
              (res / "optimisation" / (stem + ".json")).string(), dir.string(), stem,
              seconds_since(t_start));
-  return out;
+  return {out, r.feasible};
 }
 
 }  // namespace pkmlab

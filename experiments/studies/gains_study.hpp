@@ -10,9 +10,14 @@
 
 namespace pkmlab {
 
+struct GainsStudyResult {
+  std::string summary;    // for the terminal
+  bool feasible = false;  // whether any evaluation met every constraint
+};
+
 // `controller` names a problem of optimise_gains.controllers. Finishes `root` before anything
-// runs. Returns the summary for the terminal.
-std::string run_gains_study(const TomlTable& root, const std::string& config_file,
+// runs.
+GainsStudyResult run_gains_study(const TomlTable& root, const std::string& config_file,
                             const std::string& controller, const std::string& results,
                             const std::string& command_line);
 

@@ -28,6 +28,8 @@ Table2Study::Table2Study(const TomlTable& root, const SimulationConfig& cfg) : s
   const TomlTable ctrls = root.sub("controllers");
 
   for (const std::string& key : rows) {
+    if (!is_file_name(key))
+      throw t2.error("rows", "'" + key + "' " + kFileNameRule);
     const TomlTable sec = ctrls.sub(key);
     if (!sec.present()) throw ConfigError::missing(root.file(), "controllers." + key);
     const std::string label = sec.string("label", key);

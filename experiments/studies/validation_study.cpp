@@ -177,7 +177,7 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
   const fs::path fig_dir = res / "figures";
   {
     AtomicFile file((dev_dir / "fig4_forces.csv").string());
-    CsvWriter csv(file.stream());
+    CsvWriter csv(file);
     std::vector<std::string> h = {"t"};
     csv_vec3_columns(h, "f_prototype_");
     csv_vec3_columns(h, "f_model_");
@@ -190,7 +190,7 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
   }
   {
     AtomicFile file((dev_dir / "fig5_range.csv").string());
-    CsvWriter csv(file.stream());
+    CsvWriter csv(file);
     csv.header({"w", "deviation_min_percent", "deviation_max_percent", "deviation_max_abs_percent",
                 "deviation_rms_percent"});
     for (std::size_t j = 0; j < grid_w.size(); ++j)
@@ -199,7 +199,7 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
   }
   {
     AtomicFile file((dev_dir / "fig6_optimal.csv").string());
-    CsvWriter csv(file.stream());
+    CsvWriter csv(file);
     std::vector<std::string> h = {"t"};
     csv_vec3_columns(h, "deviation_minimax_");
     csv_vec3_columns(h, "deviation_rms_");

@@ -111,7 +111,7 @@ std::string run_w_control_study(const TomlTable& root, const std::string& config
   const fs::path dir = res / "optimisation" / "w_control";
   {
     AtomicFile file((dir / "fig15.csv").string());
-    CsvWriter csv(file.stream());
+    CsvWriter csv(file);
     std::vector<std::string> h = {"w",        "t_s",           "e_max_mm",
                                   "e_tol_mm", "edot_max_mm_s", "edot_tol_mm_s"};
     for (std::size_t c = 1; c < curves.size(); ++c) {

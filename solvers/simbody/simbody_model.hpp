@@ -55,6 +55,9 @@ struct SimbodyEnergy {
 struct SimbodyIntegratorOptions {
   double accuracy = 1e-10;              // Simbody's relative accuracy per step
   double constraint_tolerance = 1e-12;  // position/velocity constraint tolerance of the projection
+  // A deterministic work budget: at most this many integrator steps over the whole run (a normal
+  // run takes thousands); beyond it the run fails with "too much work" and the time reached.
+  long max_steps = 2000000;
 };
 
 struct SimbodySample {

@@ -1,5 +1,6 @@
 #include "core/machines/prc3/prc3_machine.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/errors.hpp"
@@ -55,6 +56,7 @@ std::shared_ptr<const ParameterSpecs> parameter_specs() {
   using K = ParameterKind;
   static const auto specs = [] {
     auto s = std::make_shared<ParameterSpecs>();
+    // The ranges the models are meant for: a table-top to shop-floor machine.
     const auto add = [&](std::string name, std::string unit, K kind, double def,
                          std::string description) {
       ParameterSpec p;
@@ -63,6 +65,30 @@ std::shared_ptr<const ParameterSpecs> parameter_specs() {
       p.kind = kind;
       p.default_value = def;
       p.description = std::move(description);
+      switch (kind) {
+        case K::Geometry:
+          p.lower = 0.0, p.upper = 10.0, p.lower_open = true;
+          p.range_reason = "a machine of at most 10 m";
+          break;
+        case K::Mass:
+          p.lower = 0.0, p.upper = 1e3, p.lower_open = true;
+          p.range_reason = "bodies of at most 1 t: the models are not meant for more";
+          break;
+        case K::Inertia:
+          p.lower = 0.0, p.upper = 1e3;
+          p.range_reason = "at most 1000 kg m^2";
+          break;
+        case K::Fraction:
+        case K::Model:
+          p.lower = 0.0, p.upper = 1.0;
+          break;
+        case K::Gravity:
+          p.lower = 0.0, p.upper = 100.0;
+          p.range_reason = "at most 10 times the Earth's";
+          break;
+        case K::Choice:
+          break;
+      }
       s->push_back(std::move(p));
       return &s->back();
     };
@@ -77,9 +103,15 @@ std::shared_ptr<const ParameterSpecs> parameter_specs() {
     add("machine.a", "m", K::Geometry, 0.336, "base circle radius");
     add("machine.b", "m", K::Geometry, 0.152, "platform circle radius");
     add("machine.l", "m", K::Geometry, 0.400, "leg length");
-    add("machine.alpha_deg", "deg", K::Geometry, 30.0, "actuator (rail) layout angle");
+    ParameterSpec* alpha =
+        add("machine.alpha_deg", "deg", K::Geometry, 30.0, "actuator (rail) layout angle");
+    alpha->lower = 0.0, alpha->upper = 90.0, alpha->range_reason = "";
     add("machine.d_max", "m", K::Geometry, 0.310, "actuator stroke");
     add("machine.s_max", "m", K::Geometry, 0.250, "C-joint stroke");
+    add("machine.stroke_home_fraction", "", K::Fraction, 0.5,
+        "where home lies along each actuator's stroke: d in [-f d_max, (1 - f) d_max]");
+    add("machine.c_stroke_home_fraction", "", K::Fraction, 0.5,
+        "where home lies along each C joint's stroke: s in [-f s_max, (1 - f) s_max]");
     add("machine.g", "m/s^2", K::Gravity, 9.807, "gravity (Table 1)");
     drawn(add("masses.m_p", "kg", K::Mass, 3.982, "platform"), DrawMode::Relative, "m_p",
           kStreamMp, "m_p_kg",
@@ -154,10 +186,22 @@ Prc3Machine::Prc3Machine(const MachineParams& machine, const RigidBodyModel& pro
       joints_() {
   proto_.validate();
   model_.validate();
-  const double half_stroke = 0.5 * machine.d_max;
+  check_parameter_ranges(parameters());
+  // Bodies whose masses differ by more than 1e4 make the models' matrices ill-conditioned.
+  const Masses& m = machine.masses;
+  const double heaviest = std::max({m.m_p, m.m_s, m.m_l}), lightest = std::min({m.m_p, m.m_s, m.m_l});
+  if (heaviest > 1e4 * lightest)
+    throw ParameterError(heaviest == m.m_p ? "masses.m_p" : heaviest == m.m_s ? "masses.m_s" : "masses.m_l",
+                         heaviest, "more than 1e4 times the lightest body's mass (" +
+                                       ParameterError::format_value(lightest) +
+                                       " kg): the models are not meant for such ratios");
+  const ParameterSet& p = parameters();
+  const double f = p["machine.stroke_home_fraction"], fc = p["machine.c_stroke_home_fraction"];
   for (int i = 0; i < 3; ++i)
-    joints_[i] = JointInfo{std::string(1, 'd') + std::to_string(i + 1), "m", "N", -half_stroke,
-                           half_stroke};
+    joints_[i] = JointInfo{std::string(1, 'd') + std::to_string(i + 1), "m", "N",
+                           -f * machine.d_max, (1.0 - f) * machine.d_max};
+  c_lower_ = -fc * machine.s_max;
+  c_upper_ = (1.0 - fc) * machine.s_max;
 }
 
 const State& Prc3Machine::state(const KinematicState& s) {
@@ -195,6 +239,22 @@ std::unique_ptr<KinematicState> Prc3Machine::create_state() const {
 void Prc3Machine::kinematics(const Vec3& p, KinematicState& s,
                              const SingularityLimits& limits) const {
   compute_kinematics(geom_, p, state(s), limits);
+}
+
+// The sliders (joints()), then the C joints' strokes s_i = -s_i0^T p (Eq. 3).
+void Prc3Machine::check_joint_limits(const KinematicState& ks) const {
+  Machine::check_joint_limits(ks);
+  for (int i = 0; i < 3; ++i) {
+    const double s = -geom_.s0(i).dot(ks.p);
+    if (s >= c_lower_ && s <= c_upper_) continue;
+    const double excess = s < c_lower_ ? c_lower_ - s : s - c_upper_;
+    throw KinematicsError(KinematicsError::Kind::JointLimit,
+                          "C joint " + std::to_string(i + 1) + " stroke s = " +
+                              ParameterError::format_value(s) + " m lies outside its range [" +
+                              ParameterError::format_value(c_lower_) + ", " +
+                              ParameterError::format_value(c_upper_) + "] m by " +
+                              ParameterError::format_value(excess) + " m");
+  }
 }
 
 Vec3 Prc3Machine::inverse_kinematics(const Vec3& p) const {

@@ -49,6 +49,7 @@ class Prc3Machine final : public Machine {
   std::unique_ptr<KinematicState> create_state() const override;
   void kinematics(const Vec3& p, KinematicState& s, const SingularityLimits& limits) const override;
   Vec3 inverse_kinematics(const Vec3& p) const override;
+  void check_joint_limits(const KinematicState& s) const override;
   FkResult forward_kinematics(const Vec3& q, const Vec3& guess,
                               const FkOptions& options) const override;
   Vec3 jdot_times_xdot(const KinematicState& s, const Vec3& xdot) const override;
@@ -88,6 +89,7 @@ class Prc3Machine final : public Machine {
   RigidBodyModel proto_;
   SimplifiedModel model_;
   std::array<JointInfo, 3> joints_;
+  double c_lower_ = 0, c_upper_ = 0;  // the C joints' stroke range (m)
 };
 
 }  // namespace pkmlab::prc3

@@ -221,6 +221,8 @@ RobustOutcome robust_design(const ProcessGroup& group, Study& study, const Runne
           ++base_failed;
       }
       const SampleStats sb = sample_stats(configured), st = sample_stats(tuned.e_max_mm);
+      // "-" where there is no sample (every trial failed).
+      const auto stat = [](const SampleStats& x, double v) { return x.n > 0 ? g4(v) : "-"; };
       nlohmann::json v;
       v["trials"] = study_trials;
       v["configured"] = {{"e_max_mm", stats_json(sb)}, {"failed", base_failed}};
@@ -233,8 +235,8 @@ RobustOutcome robust_design(const ProcessGroup& group, Study& study, const Runne
           "On the study's {} trials (out of sample): e_max p50 / p95 / max = {} / {} / {} mm "
           "with the configured gains ({} failed), {} / {} / {} mm with the optimised ones ({} "
           "failed{}).\n\n",
-          study_trials, g4(sb.p50), g4(sb.p95), g4(sb.max), base_failed, g4(st.p50), g4(st.p95),
-          g4(st.max), total(tuned.failures),
+          study_trials, stat(sb, sb.p50), stat(sb, sb.p95), stat(sb, sb.max), base_failed,
+          stat(st, st.p50), stat(st, st.p95), stat(st, st.max), total(tuned.failures),
           tuned.failures.empty() ? "" : ": " + reasons_text(tuned.failures));
     }
   }

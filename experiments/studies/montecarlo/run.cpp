@@ -15,8 +15,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
+#include "experiments/config/limits.hpp"
 #include "experiments/io/files.hpp"
+#include "experiments/io/guard.hpp"
 #include "experiments/io/tracking_io.hpp"
 #include "experiments/io/trials_csv.hpp"
 #include "experiments/plots/montecarlo.hpp"
@@ -82,7 +85,9 @@ nlohmann::json timing_json(const Timing& t) {
           {"closed_loops_per_cpu_s", t.cpu_s > 0 ? t.loops() / t.cpu_s : 0.0}};
 }
 
-int replay_trial(Study& study, std::uint64_t seed, std::int64_t k, const fs::path& dir) {
+int replay_trial(Study& study, std::uint64_t seed, std::int64_t k, const fs::path& dir,
+                 const std::string& command_line) {
+  const OutputLock lock(dir.string(), "montecarlo-replay", command_line);
   const TrialDraw d = study.draw(seed, k);
   std::string drawn;
   const ParameterSpecs& specs = d.parameters.specs();
@@ -124,7 +129,8 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
   const TomlTable root = TomlTable::load(opt.config);
   StudyConfig cfg = read_study_config(root);
   if (opt.trials) {
-    if (*opt.trials < 1) throw Error(fmt::format("--trials {}: must be at least 1", *opt.trials));
+    if (*opt.trials < 1 || *opt.trials > limits::kMaxTrials)
+      throw Error(fmt::format("--trials {}: must lie in [1, {}]", *opt.trials, limits::kMaxTrials));
     cfg.trials = *opt.trials;
   }
   if (opt.seed) {
@@ -154,7 +160,7 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
   communicating = true;
   if (opt.replay) {
     if (*opt.replay < 0) throw Error("--replay: trial index must be non-negative");
-    return group.is_root() ? replay_trial(study, seed, *opt.replay, dir) : 0;
+    return group.is_root() ? replay_trial(study, seed, *opt.replay, dir, command_line) : 0;
   }
 
   const bool is_root = group.is_root();
@@ -178,8 +184,10 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
   std::int64_t first = 0;
   std::string problem;
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> out(nullptr, &std::fclose);
+  std::optional<OutputLock> lock;  // the root's, for the whole run: one writer per study folder
   if (group.is_root()) {
     try {
+      lock.emplace(dir.string(), "montecarlo", command_line);
       const std::string fp = study_fingerprint(root, seed, study.csv_columns());
       const fs::path fp_file = dir / "study.json";
       if (opt.resume && fs::exists(csv)) {
@@ -265,6 +273,8 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
   if (design) robust = robust_design(group, study, ro, seed, N, csv, group.is_root());
   if (!group.is_root()) return 0;
 
+  // The summary, figures and manifest appear together, run.json last.
+  StagedOutputs staged;
   Summary s = summarise(study, seed, N, csv);
   std::string md = s.markdown;
   if (robust) {
@@ -289,13 +299,14 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
                  (dir / "emax_vs_mass_error").string());
     figures = {"emax_distribution", "emax_vs_mass_error"};
   }
+  if (end > first) write_json_atomic((dir / "timing.json").string(), timing_json(timing));
   RunInfo info{command_line, opt.config, std::string(root.source_text()), seed};
   write_run_info(dir.string(), info,
                  {{"study", cfg.name},
                   {"trials", N},
                   {"figures", figures},
                   {"seed_note", "trial k draws from counter streams keyed by (seed, k) alone"}});
-  if (end > first) write_json_atomic((dir / "timing.json").string(), timing_json(timing));
+  staged.commit_all();
   fmt::print("wrote {}/: trials.csv, summary.json, summary.md{}{}, run.json\n", dir.string(),
              robust ? ", robust_design.json" : "",
              figures.empty() ? "" : ", emax_distribution.{png,pdf}, emax_vs_mass_error.{png,pdf}");

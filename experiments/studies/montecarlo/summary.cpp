@@ -33,8 +33,10 @@ const MetricDef kMetrics[] = {
 }  // namespace
 
 nlohmann::json stats_json(const SampleStats& s) {
-  return {{"n", s.n},   {"mean", s.mean}, {"std", s.std}, {"min", s.min},
-          {"p5", s.p5}, {"p50", s.p50},   {"p95", s.p95}, {"max", s.max}};
+  // No sample, no statistic: null, never a made-up 0.
+  const auto v = [&](double x) { return s.n > 0 ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  return {{"n", s.n},     {"mean", v(s.mean)}, {"std", v(s.std)}, {"min", v(s.min)},
+          {"p5", v(s.p5)}, {"p50", v(s.p50)},  {"p95", v(s.p95)}, {"max", v(s.max)}};
 }
 
 namespace {

@@ -373,6 +373,7 @@ SimbodyRun SimbodyPrc3::integrate(const Vec3& x0, const Vec3& xdot0,
   if (!(options.accuracy > 0.0 && options.accuracy < 1.0) ||
       !(options.constraint_tolerance > 0.0 && options.constraint_tolerance < 1.0))
     throw Error("Simbody integrator: accuracy and constraint_tolerance must lie in (0, 1)");
+  if (options.max_steps < 1) throw Error("Simbody integrator: max_steps must be at least 1");
   for (std::size_t k = 0; k < times.size(); ++k)
     if (!std::isfinite(times[k]) || times[k] < 0.0 || (k > 0 && !(times[k] > times[k - 1])))
       throw Error("Simbody integrator: sample times must be finite, >= 0 and increasing");
@@ -394,19 +395,25 @@ SimbodyRun SimbodyPrc3::integrate(const Vec3& x0, const Vec3& xdot0,
     integ.setAccuracy(options.accuracy);
     integ.setConstraintTolerance(options.constraint_tolerance);
     integ.setAllowInterpolation(false);  // stop exactly at each sample: no interpolation error
+    // stepTo() returns after this many internal steps at most, so the budget below is checked
+    // while a stiff run is still inside one sample interval.
+    integ.setInternalStepLimit(1000);
     integ.initialize(st);
     SimbodyRun run;
     run.samples.reserve(times.size());
     for (const double t : times) {
       // stepTo() also returns at other events (the start of the continuous interval right after
       // initialize(), for one): call it until the sample time is reached.
-      for (int calls = 0; integ.getTime() < t; ++calls) {
-        if (calls == 1000000)
-          throw Error("Simbody integrator: stuck before t = " + std::to_string(t));
+      while (integ.getTime() < t) {
         const auto status = integ.stepTo(t);
         if (status == SimTK::Integrator::EndOfSimulation)
           throw Error("Simbody integrator: ended before t = " + std::to_string(t) + ": " +
                       SimTK::Integrator::getTerminationReasonString(integ.getTerminationReason()));
+        if (integ.getNumStepsTaken() > options.max_steps)
+          throw Error("Simbody integrator: too much work: more than " +
+                      std::to_string(options.max_steps) + " steps before t = " +
+                      std::to_string(integ.getTime()) + " s (sample at " + std::to_string(t) +
+                      " s): the model is too stiff for the integrator at this accuracy");
       }
       const SimTK::State& cur = integ.getState();
       if (std::abs(cur.getTime() - t) > 1e-12 * std::max(1.0, t))
