@@ -28,6 +28,10 @@ struct ControlInput {
   Vec3 xdot = Vec3::Zero();             // measured platform velocity (J^-1 q_dot)
   const KinematicState* kin = nullptr;  // at x
   TrajectoryPoint desired;              // x_d, x_dot_d, x_ddot_d
+  // A controller with states (state_size() > 0): their values, and where to write their rates
+  // (nullptr when the caller only wants the forces, e.g. a recording observer).
+  const double* z = nullptr;
+  double* zdot = nullptr;
 };
 
 // Diagnostics a controller may expose for its last evaluation (for tests and plots).
@@ -65,6 +69,10 @@ class Controller {
   // bandwidth constraint), and the rule in words; nullopt for a controller without a rule.
   virtual std::optional<double> bandwidth_hz(const BandwidthContext&) const { return std::nullopt; }
   virtual std::string bandwidth_rule() const { return "none"; }
+  // ---- controllers with states (an adaptive law's estimates): the simulator integrates them
+  // (state_size() doubles after the plant's); joint_forces() writes their rates to in.zdot.
+  virtual int state_size() const { return 0; }
+  virtual void initial_state(double* z) const { (void)z; }
   // The controller's own model of the machine.
   const Machine& model() const { return *model_; }
   const MachinePtr& model_ptr() const { return model_; }

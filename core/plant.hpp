@@ -20,6 +20,29 @@ class Plant {
   // Platform acceleration under joint forces f at (s, x_dot).
   virtual Vec3 acceleration(const KinematicState& s, const Vec3& xdot, const Vec3& f) const = 0;
   virtual std::string name() const = 0;
+
+  // ---- plants with internal states beyond (x, x_dot): actuator lags, friction bristles,
+  // motor-side masses, ... The simulator carries them (state_size() doubles after x, x_dot).
+  virtual int state_size() const { return 0; }
+  // Their values at the start of a run from (s, x_dot).
+  virtual void initial_state(const KinematicState& s, const Vec3& xdot, double* z) const {
+    (void)s, (void)xdot, (void)z;
+  }
+  // x_ddot and dz/dt under the commanded joint forces f; the default (no states) is
+  // acceleration().
+  virtual Vec3 dynamics(const KinematicState& s, const Vec3& xdot, const Vec3& f, const double* z,
+                        double* zdot) const {
+    (void)z, (void)zdot;
+    return acceleration(s, xdot, f);
+  }
+  // What the joint encoders read: the joints q = IK(x) and q_dot = J x_dot by default (a plant
+  // with a motor-side mass may report the motor side instead).
+  virtual void joint_readings(const KinematicState& s, const Vec3& xdot, const double* z, Vec3& q,
+                              Vec3& qdot) const {
+    (void)z;
+    q = s.q;
+    qdot = s.J * xdot;
+  }
 };
 
 // The rigid-body virtual prototype of a machine with its (true) parameters.

@@ -48,10 +48,15 @@ class JointSensor {
       xdot_m = xdot;
       return truth;
     }
-    const Vec3 qdot = truth.J * xdot;
+    return measure_joints(t, truth.q, truth.J * xdot, d, x_m, xdot_m);
+  }
+
+  // The joint path from the encoders' readings q, q_dot at time t (q + noise n(t) when enabled).
+  const KinematicState& measure_joints(double t, const Vec3& q, const Vec3& qdot, SensorData& d,
+                                       Vec3& x_m, Vec3& xdot_m) const {
     const FkResult r = opt_.noise.enabled()
-                           ? machine_->forward_kinematics(truth.q + opt_.noise.at(t), d.guess, opt_.fk)
-                           : machine_->forward_kinematics(truth.q, d.guess, opt_.fk);
+                           ? machine_->forward_kinematics(q + opt_.noise.at(t), d.guess, opt_.fk)
+                           : machine_->forward_kinematics(q, d.guess, opt_.fk);
     d.fk_iterations += r.iterations;
     ++d.fk_calls;
     d.guess = r.p;

@@ -8,90 +8,9 @@
 
 namespace pkmlab {
 
-// Sensing then control at the true state (x, x_dot), on one set of per-loop data. The loop has
-// one; the recording observer has its own, so that recording never moves the loop's sensor warm
-// start or controller data.
-struct ControlPath {
-  const Plant* plant = nullptr;
-  const Controller* controller = nullptr;
-  const Trajectory* trajectory = nullptr;
-  const JointSensor* sensor = nullptr;
-  std::unique_ptr<KinematicState> s_true;
-  std::unique_ptr<SensorData> sensor_data;
-  std::unique_ptr<ControllerData> controller_data;
-
-  ControlPath(const Plant& p, const Controller& c, const Trajectory& traj, const JointSensor& sens)
-      : plant(&p),
-        controller(&c),
-        trajectory(&traj),
-        sensor(&sens),
-        s_true(p.machine().create_state()),
-        sensor_data(sens.create_data()),
-        controller_data(c.create_data()) {}
-
-  bool joint_limits = true;
-
-  void true_kinematics(const Vec3& x) {
-    plant->kinematics(x, *s_true);
-    if (joint_limits) plant->machine().check_joint_limits(*s_true);
-  }
-
-  Vec3 forces(double t, const Vec3& x, const Vec3& xdot) {
-    true_kinematics(x);
-    ControlInput in;
-    in.t = t;
-    in.kin = &sensor->measure(t, *s_true, xdot, *sensor_data, in.x, in.xdot);
-    in.desired = trajectory->sample(t);
-    return controller->joint_forces(in, *controller_data);
-  }
-};
-
-struct ClosedLoopSimulator::Loop {
-  const Plant* plant = nullptr;
-  JointSensor sensor;
-  ControlPath path;
-  bool continuous = true;
-  Vec3 f_hold = Vec3::Zero();
-  double last_t = 0;
-  Vec6 last_y = Vec6::Zero();
-  long control_updates = 0;
-
-  Loop(const Plant& p, const Controller& c, const Trajectory& traj, const SensorOptions& so)
-      : plant(&p), sensor(p.machine(), so), path(p, c, traj, sensor) {}
-
-  // The controller's forces at the true state (x, x_dot): sensing, then control.
-  Vec3 control(double t, const Vec3& x, const Vec3& xdot) {
-    // Where a failure inside sensing or control is reported (also outside the RHS).
-    last_t = t;
-    last_y << x, xdot;
-    ++control_updates;
-    return path.forces(t, x, xdot);
-  }
-};
-
-ClosedLoopSimulator::ClosedLoopSimulator() = default;
-ClosedLoopSimulator::~ClosedLoopSimulator() = default;
-
-void ClosedLoopSimulator::rhs(void* ctx, double t, const double* y, double* ydot) {
-  Loop& L = *static_cast<Loop*>(ctx);
-  L.last_t = t;
-  L.last_y = Eigen::Map<const Vec6>(y);
-  const Vec3 x(y[0], y[1], y[2]), xdot(y[3], y[4], y[5]);
-  Vec3 f;
-  if (L.continuous) {
-    f = L.control(t, x, xdot);
-  } else {
-    L.path.true_kinematics(x);
-    f = L.f_hold;
-  }
-  const Vec3 xddot = L.plant->acceleration(*L.path.s_true, xdot, f);
-  for (int k = 0; k < 3; ++k) {
-    ydot[k] = xdot(k);
-    ydot[3 + k] = xddot(k);
-  }
-}
-
 namespace {
+
+using StateMap = Eigen::Map<const LoopState>;
 
 std::string state_str(double t, const Vec6& y) {
   char buf[256];
@@ -109,6 +28,112 @@ bool same_options(const IntegratorOptions& a, const IntegratorOptions& b) {
 
 }  // namespace
 
+// Sensing then control at the true state, on one set of per-loop data. The loop has one; the
+// recording observer has its own, so that recording never moves the loop's sensor warm start or
+// controller data.
+struct ControlPath {
+  const Plant* plant = nullptr;
+  const Controller* controller = nullptr;
+  const Trajectory* trajectory = nullptr;
+  const JointSensor* sensor = nullptr;
+  std::unique_ptr<KinematicState> s_true;
+  std::unique_ptr<SensorData> sensor_data;
+  std::unique_ptr<ControllerData> controller_data;
+  bool joint_limits = true;
+  int np = 0;  // the plant's internal states (they follow x, x_dot in y)
+
+  ControlPath(const Plant& p, const Controller& c, const Trajectory& traj, const JointSensor& sens)
+      : plant(&p),
+        controller(&c),
+        trajectory(&traj),
+        sensor(&sens),
+        s_true(p.machine().create_state()),
+        sensor_data(sens.create_data()),
+        controller_data(c.create_data()),
+        np(p.state_size()) {}
+
+  void true_kinematics(const Vec3& x) {
+    plant->kinematics(x, *s_true);
+    if (joint_limits) plant->machine().check_joint_limits(*s_true);
+  }
+
+  // The controller's forces at the state y (size 6 + np + nc); its states' rates into zdot
+  // (nullptr: not wanted).
+  Vec3 forces(double t, const double* y, double* zdot) {
+    const Vec3 x(y[0], y[1], y[2]), xdot(y[3], y[4], y[5]);
+    true_kinematics(x);
+    ControlInput in;
+    in.t = t;
+    if (sensor->options().exact_state) {
+      in.kin = &sensor->measure(t, *s_true, xdot, *sensor_data, in.x, in.xdot);
+    } else {
+      Vec3 q, qdot;
+      plant->joint_readings(*s_true, xdot, y + 6, q, qdot);
+      in.kin = &sensor->measure_joints(t, q, qdot, *sensor_data, in.x, in.xdot);
+    }
+    in.desired = trajectory->sample(t);
+    in.z = y + 6 + np;
+    in.zdot = zdot;
+    return controller->joint_forces(in, *controller_data);
+  }
+};
+
+struct ClosedLoopSimulator::Loop {
+  const Plant* plant = nullptr;
+  JointSensor sensor;
+  ControlPath path;
+  int n = 6, np = 0, nc = 0;
+  bool continuous = true;
+  Vec3 f_hold = Vec3::Zero();
+  LoopState zdot_hold;  // sampled mode: the controller states' rates, held with f
+  double last_t = 0;
+  Vec6 last_y = Vec6::Zero();
+  long control_updates = 0;
+
+  Loop(const Plant& p, const Controller& c, const Trajectory& traj, const SensorOptions& so)
+      : plant(&p),
+        sensor(p.machine(), so),
+        path(p, c, traj, sensor),
+        n(6 + p.state_size() + c.state_size()),
+        np(p.state_size()),
+        nc(c.state_size()) {
+    zdot_hold = LoopState::Zero(nc);
+  }
+
+  // The controller's forces at the state y: sensing, then control.
+  Vec3 control(double t, const double* y, double* zdot) {
+    // Where a failure inside sensing or control is reported (also outside the RHS).
+    last_t = t;
+    last_y = Eigen::Map<const Vec6>(y);
+    ++control_updates;
+    return path.forces(t, y, zdot);
+  }
+};
+
+ClosedLoopSimulator::ClosedLoopSimulator() = default;
+ClosedLoopSimulator::~ClosedLoopSimulator() = default;
+
+void ClosedLoopSimulator::rhs(void* ctx, double t, const double* y, double* ydot) {
+  Loop& L = *static_cast<Loop*>(ctx);
+  L.last_t = t;
+  L.last_y = Eigen::Map<const Vec6>(y);
+  const Vec3 xdot(y[3], y[4], y[5]);
+  double* zdot_c = ydot + 6 + L.np;
+  Vec3 f;
+  if (L.continuous) {
+    f = L.control(t, y, zdot_c);
+  } else {
+    L.path.true_kinematics(Vec3(y[0], y[1], y[2]));
+    f = L.f_hold;
+    for (int k = 0; k < L.nc; ++k) zdot_c[k] = L.zdot_hold(k);
+  }
+  const Vec3 xddot = L.plant->dynamics(*L.path.s_true, xdot, f, y + 6, ydot + 6);
+  for (int k = 0; k < 3; ++k) {
+    ydot[k] = xdot(k);
+    ydot[3 + k] = xddot(k);
+  }
+}
+
 SimulationResult ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
                                           const Trajectory& trajectory,
                                           const SimulationOptions& opt) {
@@ -124,22 +149,26 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
   if (!(opt.t_end > opt.t_start) || !(opt.output_rate_hz > 0) ||
       (opt.mode == ControlMode::Sampled && !(opt.control_rate_hz > 0)))
     throw Error("simulation: need t_end > t_start and positive output and control rates");
-
   if (plant.machine().type() != controller.model().type())
     throw Error("simulation: the plant is a '" + plant.machine().type() +
                 "' machine and the controller's model a '" + controller.model().type() + "'");
   Loop L(plant, controller, trajectory, opt.sensor);
+  if (L.n > kMaxLoopStates || L.np < 0 || L.nc < 0)
+    throw Error("simulation: " + std::to_string(L.n) + " states (the plant's " +
+                std::to_string(L.np) + ", the controller's " + std::to_string(L.nc) +
+                ") exceed the simulator's " + std::to_string(kMaxLoopStates));
   L.continuous = opt.mode == ControlMode::Continuous;
   L.path.joint_limits = opt.joint_limits;
   // The recording observer: its own sensing and control data, started where the loop starts.
   std::optional<ControlPath> recorder;
   if (L.continuous && opt.record_forces) recorder.emplace(plant, controller, trajectory, L.sensor);
 
-  if (!has_integrator_ || !same_options(integrator_options_, opt.integrator)) {
+  if (!integrator_ || integrator_size_ != L.n ||
+      !same_options(integrator_options_, opt.integrator)) {
     integrator_ =
-        std::make_unique<CvodeIntegrator>(6, &ClosedLoopSimulator::rhs, &L, opt.integrator);
+        std::make_unique<CvodeIntegrator>(L.n, &ClosedLoopSimulator::rhs, &L, opt.integrator);
     integrator_options_ = opt.integrator;
-    has_integrator_ = true;
+    integrator_size_ = L.n;
   } else {
     integrator_->set_rhs(&ClosedLoopSimulator::rhs, &L);
   }
@@ -147,14 +176,22 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
   const IntegratorStats stats0 = cv.stats();
 
   std::vector<Sample> buffer = std::move(res.samples);
+  std::vector<double> state_buffer = std::move(res.states);
   buffer.clear();
+  state_buffer.clear();
   res = SimulationResult{};
   res.samples = std::move(buffer);
+  res.states = std::move(state_buffer);
+  res.states_per_sample = opt.record_states ? L.np + L.nc : 0;
+
+  // The initial state: on the desired motion (plus the offsets), the plant's and the
+  // controller's own initial values.
   const TrajectoryPoint d0 = trajectory.sample(opt.t_start);
-  Vec6 y;
-  y << d0.p + opt.initial_position_offset, d0.v + opt.initial_velocity_offset;
+  LoopState y = LoopState::Zero(L.n);
+  y.head<3>() = d0.p + opt.initial_position_offset;
+  y.segment<3>(3) = d0.v + opt.initial_velocity_offset;
   L.last_t = opt.t_start;
-  L.last_y = y;
+  L.last_y = y.head<6>();
   L.sensor.reset(*L.path.sensor_data, y.head<3>());
   if (recorder) {
     L.sensor.reset(*recorder->sensor_data, y.head<3>());
@@ -179,6 +216,9 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
   const long k0 = static_cast<long>(std::ceil(t_out0 * opt.output_rate_hz - 1e-9));
   const long k1 = static_cast<long>(std::floor(opt.t_end * opt.output_rate_hz + 1e-9));
   res.samples.reserve(static_cast<std::size_t>(std::max(0L, k1 - k0 + 1)));
+  if (opt.record_states)
+    res.states.reserve(static_cast<std::size_t>(std::max(0L, k1 - k0 + 1)) *
+                       static_cast<std::size_t>(L.np + L.nc));
   long j_next = 0;
   double t_sample_next = INFINITY;
   auto sample_time = [&](long j) { return static_cast<double>(j) / opt.control_rate_hz; };
@@ -193,10 +233,19 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
                            std::to_string(opt.max_steps_per_second) + "); the loop is too stiff",
                        -1, L.last_t);
   };
+  // Sampled mode: the held force (and controller-state rates) at a sample instant.
+  auto sample_control = [&](double ts) {
+    L.f_hold = L.control(ts, y.data(), L.nc > 0 ? L.zdot_hold.data() : nullptr);
+  };
   try {
+    if (L.np > 0) {
+      L.path.true_kinematics(y.head<3>());
+      plant.initial_state(*L.path.s_true, y.segment<3>(3), y.data() + 6);
+    }
+    if (L.nc > 0) controller.initial_state(y.data() + 6 + L.np);
     cv.reset(t, y.data());
     if (!L.continuous) {
-      L.f_hold = L.control(t, y.head<3>(), y.tail<3>());
+      sample_control(t);
       j_next = static_cast<long>(std::floor(t * opt.control_rate_hz + 1e-9)) + 1;
       t_sample_next = sample_time(j_next);
       cv.set_stop_time(std::min(t_sample_next, opt.t_end));
@@ -204,11 +253,11 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
     // Continuous mode: CVODE takes its own steps (one-step mode) and the outputs are read from
     // its interpolant within each step, with no restart and no CVode call per output.
     double t_reached = t;
-    Vec6 y_step = y;
+    LoopState y_step = y;
     // Hermite mode: the current step [t_a, t_b] with states and derivatives at both ends.
     const bool hermite = opt.interpolation == SimulationOptions::Interpolation::Hermite;
     double t_a = t;
-    Vec6 y_a = y, yd_a = Vec6::Zero(), y_b = y, yd_b = Vec6::Zero();
+    LoopState y_a = y, yd_a = LoopState::Zero(L.n), y_b = y, yd_b = LoopState::Zero(L.n);
     if (hermite && L.continuous) cv.derivative_output(t, yd_a.data());
     yd_b = yd_a;
     for (long k = k0; k <= k1; ++k) {
@@ -244,7 +293,7 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
         // and restart the integrator (the right-hand side is discontinuous at a sample instant).
         while (t_sample_next <= t_out + 1e-12) {
           if (t_sample_next > t) t = cv.advance(t_sample_next, y.data());
-          L.f_hold = L.control(t, y.head<3>(), y.tail<3>());
+          sample_control(t);
           cv.reset(t, y.data());
           ++j_next;
           t_sample_next = sample_time(j_next);
@@ -258,19 +307,21 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
       s.xd = d.p;
       s.x = y.head<3>();
       s.e = d.p - s.x;
-      s.edot = d.v - y.tail<3>();
+      s.edot = d.v - y.segment<3>(3);
       if (!L.continuous) {
         s.f = L.f_hold;
       } else if (recorder) {
         L.last_t = t_out;
-        L.last_y = y;
-        s.f = recorder->forces(t_out, s.x, y.tail<3>());
+        L.last_y = y.head<6>();
+        s.f = recorder->forces(t_out, y.data(), nullptr);
       } else {
         s.f.setZero();
       }
       if (!s.f.allFinite() || !y.allFinite())
-        throw Error("non-finite state or actuator force " + state_str(t_out, y));
+        throw Error("non-finite state or actuator force " + state_str(t_out, y.head<6>()));
       res.samples.push_back(s);
+      if (opt.record_states)
+        res.states.insert(res.states.end(), y.data() + 6, y.data() + L.n);
     }
   } catch (const KinematicsError& e) {
     res.ok = false;

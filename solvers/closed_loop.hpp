@@ -52,7 +52,15 @@ struct SimulationOptions {
   // of one interpolation per output). The tests bound the difference.
   enum class Interpolation { Cvode, Hermite };
   Interpolation interpolation = Interpolation::Cvode;
+  // Keep the plant's and the controller's internal states at every output (SimulationResult::
+  // states), e.g. an adaptive law's estimates for a figure.
+  bool record_states = false;
 };
+
+// The loop's state: (x, x_dot), then the plant's internal states, then the controller's; at
+// most kMaxLoopStates (fixed capacity: the right-hand side never allocates).
+inline constexpr int kMaxLoopStates = 64;
+using LoopState = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxLoopStates, 1>;
 
 struct Sample {
   double t = 0;
@@ -72,8 +80,12 @@ struct SimulationResult {
   // the message (with the time and the state), and where.
   std::string failure_kind, failure_message;
   double failure_t = 0;
-  Vec6 failure_state = Vec6::Zero();
-  std::vector<Sample> samples;  // up to the failure, if any
+  Vec6 failure_state = Vec6::Zero();  // (x, x_dot) at the failure
+  std::vector<Sample> samples;        // up to the failure, if any
+  // With SimulationOptions::record_states: the internal states (plant's, then controller's)
+  // at each sample, states_per_sample values a sample, sample after sample.
+  int states_per_sample = 0;
+  std::vector<double> states;
   SimulationStats stats;
 };
 
@@ -98,7 +110,7 @@ class ClosedLoopSimulator {
   static void rhs(void* ctx, double t, const double* y, double* ydot);
   std::unique_ptr<CvodeIntegrator> integrator_;
   IntegratorOptions integrator_options_{};
-  bool has_integrator_ = false;
+  int integrator_size_ = 0;
 };
 
 }  // namespace pkmlab
