@@ -163,11 +163,16 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
   std::optional<ControlPath> recorder;
   if (L.continuous && opt.record_forces) recorder.emplace(plant, controller, trajectory, L.sensor);
 
-  if (!integrator_ || integrator_size_ != L.n ||
-      !same_options(integrator_options_, opt.integrator)) {
-    integrator_ =
-        std::make_unique<CvodeIntegrator>(L.n, &ClosedLoopSimulator::rhs, &L, opt.integrator);
-    integrator_options_ = opt.integrator;
+  IntegratorOptions iopt = opt.integrator;
+  if (opt.auto_method) {
+    // The fastest pole from a few points of the trajectory (cheap: no closed loop).
+    const std::optional<double> hz =
+        controller.bandwidth_hz(BandwidthContext{&trajectory, std::max(opt.t_end, 0.0), 3});
+    iopt.method = hz && 2.0 * kPi * *hz > opt.stiff_pole_rad_s ? OdeMethod::Bdf : OdeMethod::Adams;
+  }
+  if (!integrator_ || integrator_size_ != L.n || !same_options(integrator_options_, iopt)) {
+    integrator_ = std::make_unique<CvodeIntegrator>(L.n, &ClosedLoopSimulator::rhs, &L, iopt);
+    integrator_options_ = iopt;
     integrator_size_ = L.n;
   } else {
     integrator_->set_rhs(&ClosedLoopSimulator::rhs, &L);
@@ -254,12 +259,16 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
     // its interpolant within each step, with no restart and no CVode call per output.
     double t_reached = t;
     LoopState y_step = y;
-    // Hermite mode: the current step [t_a, t_b] with states and derivatives at both ends.
-    const bool hermite = opt.interpolation == SimulationOptions::Interpolation::Hermite;
+    // Hermite modes: the current step [t_a, t_b] with states and derivatives at both ends.
+    const bool quintic = opt.interpolation == SimulationOptions::Interpolation::Quintic;
+    const bool hermite = quintic || opt.interpolation == SimulationOptions::Interpolation::Hermite;
     double t_a = t;
     LoopState y_a = y, yd_a = LoopState::Zero(L.n), y_b = y, yd_b = LoopState::Zero(L.n);
+    LoopState ydd_a = LoopState::Zero(L.n), ydd_b = LoopState::Zero(L.n);
     if (hermite && L.continuous) cv.derivative_output(t, yd_a.data());
     yd_b = yd_a;
+    bool have_ydd_b = false;    // y'' at the step's end is known
+    bool step_quintic = false;  // the current step has y'' at both ends (order >= 2)
     for (long k = k0; k <= k1; ++k) {
       const double t_out = static_cast<double>(k) / opt.output_rate_hz;
       if (L.continuous) {
@@ -269,11 +278,30 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
             t_a = t_reached;
             y_a = y_b;
             yd_a = yd_b;
+            ydd_a = ydd_b;
+            const bool have_ydd_a = have_ydd_b;
             t_reached = cv.step(opt.t_end, y_b.data());
             cv.derivative_output(t_reached, yd_b.data());
+            step_quintic = quintic && cv.last_order() >= 2;
+            if (step_quintic) {
+              // y'' from the step just taken, at both of its ends (the start's from this
+              // step's interpolant when the previous step gave none).
+              cv.derivative_output(t_reached, ydd_b.data(), 2);
+              if (!have_ydd_a) cv.derivative_output(t_a, ydd_a.data(), 2);
+            }
+            have_ydd_b = step_quintic;
           }
           const double h = t_reached - t_a;
-          if (h > 0) {
+          if (h > 0 && step_quintic) {
+            // Quintic Hermite on [t_a, t_b] from y, y', y'' at both ends.
+            const double s1 = (t_out - t_a) / h, s2 = s1 * s1, s3 = s2 * s1, s4 = s3 * s1,
+                         s5 = s4 * s1;
+            const double h0 = 1 - 10 * s3 + 15 * s4 - 6 * s5, h1 = s1 - 6 * s3 + 8 * s4 - 3 * s5,
+                         h2 = 0.5 * (s2 - 3 * s3 + 3 * s4 - s5), h3 = 10 * s3 - 15 * s4 + 6 * s5,
+                         h4 = -4 * s3 + 7 * s4 - 3 * s5, h5 = 0.5 * (s3 - 2 * s4 + s5);
+            y = h0 * y_a + (h1 * h) * yd_a + (h2 * h * h) * ydd_a + h3 * y_b + (h4 * h) * yd_b +
+                (h5 * h * h) * ydd_b;
+          } else if (h > 0) {
             const double s1 = (t_out - t_a) / h, s2 = s1 * s1, s3 = s2 * s1;
             y = (2 * s3 - 3 * s2 + 1) * y_a + (s3 - 2 * s2 + s1) * h * yd_a +
                 (-2 * s3 + 3 * s2) * y_b + (s3 - s2) * h * yd_b;

@@ -27,6 +27,12 @@ struct SimulationOptions {
   ControlMode mode = ControlMode::Continuous;
   double control_rate_hz = 1000.0;  // Sampled mode only
   IntegratorOptions integrator{OdeMethod::Adams, 1e-8, 1e-10, 100000, 0.0, 0.0, 0};
+  // Choose the method per loop (integrator.method is then ignored): BDF (Newton with a dense
+  // Jacobian) when the loop's fastest pole (Controller::bandwidth_hz) exceeds stiff_pole_rad_s,
+  // Adams otherwise. A stiff loop such as the paper's PBRC (Lambda = 200 1/s) takes several
+  // times fewer steps with BDF.
+  bool auto_method = true;
+  double stiff_pole_rad_s = 100.0;
   SensorOptions sensor{};
   Vec3 initial_position_offset = Vec3::Zero();  // x(t_start) = x_d(t_start) + offset
   Vec3 initial_velocity_offset = Vec3::Zero();
@@ -47,11 +53,11 @@ struct SimulationOptions {
   // the run as a failure "joint_limit" naming the joint and the excess.
   bool joint_limits = true;
   // How outputs are read between CVODE's steps (continuous mode): CVODE's own interpolant
-  // (CVodeGetDky, the integrator's order), or a cubic Hermite on each step from the state and
-  // its derivative at the step's ends (4th order; cheaper: one derivative read per step instead
-  // of one interpolation per output). The tests bound the difference.
-  enum class Interpolation { Cvode, Hermite };
-  Interpolation interpolation = Interpolation::Cvode;
+  // (CVodeGetDky at every output, the integrator's order), or a Hermite polynomial on each step
+  // from the state and its derivatives at the step's ends, read once per step: cubic (y, y';
+  // 4th order) or quintic (y, y', y''; 6th order). The tests bound the differences.
+  enum class Interpolation { Cvode, Hermite, Quintic };
+  Interpolation interpolation = Interpolation::Quintic;
   // Keep the plant's and the controller's internal states at every output (SimulationResult::
   // states), e.g. an adaptive law's estimates for a figure.
   bool record_states = false;

@@ -442,12 +442,12 @@ void CvodeIntegrator::dense_output(double t, double* y) const {
   std::copy_n(N_VGetArrayPointer(m.dky), m.n, y);
 }
 
-void CvodeIntegrator::derivative_output(double t, double* ydot) const {
+void CvodeIntegrator::derivative_output(double t, double* ydot, int k) const {
   Impl& m = impl("derivative_output");
   m.last_error[0] = '\0';
   if (ydot == nullptr) m.invalid("derivative_output: ydot is null");
   if (!m.configured) m.invalid("derivative_output called before reset()");
-  const int flag = CVodeGetDky(m.mem, t, 1, m.dky);
+  const int flag = CVodeGetDky(m.mem, t, k, m.dky);
   if (flag != CV_SUCCESS) {
     throw CvodeError("CvodeIntegrator::derivative_output at t = " + num(t) +
                          " failed: " + flag_name(flag, false) + " (flag " + std::to_string(flag) +
@@ -455,6 +455,13 @@ void CvodeIntegrator::derivative_output(double t, double* ydot) const {
                      flag, m.t);
   }
   std::copy_n(N_VGetArrayPointer(m.dky), m.n, ydot);
+}
+
+int CvodeIntegrator::last_order() const {
+  Impl& m = impl("last_order");
+  int q = 0;
+  if (!m.configured || CVodeGetLastOrder(m.mem, &q) != CV_SUCCESS) return 0;
+  return q;
 }
 
 IntegratorStats CvodeIntegrator::stats() const {

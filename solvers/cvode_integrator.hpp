@@ -108,10 +108,12 @@ class CvodeIntegrator {
   // State at t within the last internal step (CVodeGetDky, k = 0); throws CvodeError (CV_BAD_T)
   // outside it. Does not change the integrator's state.
   void dense_output(double t, double* y) const;
-  // dy/dt from CVODE's interpolant (CVodeGetDky, k = 1) at t within the last step.
-  void derivative_output(double t, double* ydot) const;
+  // The k-th time derivative (k = 1: dy/dt) from CVODE's interpolant (CVodeGetDky) at t within
+  // the last step; k must not exceed the current order.
+  void derivative_output(double t, double* ydot, int k = 1) const;
 
   IntegratorStats stats() const;  // accumulated over all resets + the current run
+  int last_order() const;         // the method order of the last step (CVodeGetLastOrder)
   int size() const;
   // Time of the state last returned (by reset/advance/step); CVODE's internal time may be
   // ahead of it after advance(). NaN before the first reset().

@@ -9,9 +9,10 @@ HelixTrajectory::HelixTrajectory(double h0, double amplitude, double descent, do
 
 TrajectoryPoint HelixTrajectory::sample(double t) const {  // Eq. 21
   const double pi = kPi;
-  const double s1 = std::sin(pi * t), c1 = std::cos(pi * t);
-  const double s2 = std::sin(2 * pi * t), c2 = std::cos(2 * pi * t);
+  // One sine and cosine (of pi t / 2), the others by the double-angle formulas (to a few ulp).
   const double sh = std::sin(pi * t / 2), ch = std::cos(pi * t / 2);
+  const double s1 = 2 * sh * ch, c1 = (ch - sh) * (ch + sh);
+  const double s2 = 2 * s1 * c1, c2 = (c1 - s1) * (c1 + s1);
   TrajectoryPoint out;
   out.p = Vec3(amp_ * (s2 - s1), h0_ - descent_ * (1 - ch), amp_ * (s2 + s1));
   out.v = Vec3(amp_ * (2 * pi * c2 - pi * c1), -descent_ * (pi / 2) * sh,

@@ -39,14 +39,20 @@ SimulationConfig read_simulation_config(const TomlTable& root) {
   o.control_rate_hz = s.positive("control_rate_hz", 1000.0);
   if (o.control_rate_hz > kMaxControlRate_hz)
     throw s.error("control_rate_hz", fmt::format("at most {:g} Hz", kMaxControlRate_hz));
-  o.integrator.method =
-      s.choice("method", {"adams", "bdf"}, "adams") == "adams" ? OdeMethod::Adams : OdeMethod::Bdf;
+  const std::string method = s.choice("method", {"auto", "adams", "bdf"}, "auto");
+  o.auto_method = method == "auto";
+  o.integrator.method = method == "bdf" ? OdeMethod::Bdf : OdeMethod::Adams;
+  o.stiff_pole_rad_s = s.number_in("stiff_pole_rad_s", 1.0, 1e9, 100.0);
   o.integrator.rtol = s.number_in("rtol", 1e-14, 1e-2, 1e-8);
   o.integrator.atol = s.number_in("atol", 1e-16, 1e-2, 1e-10);
   o.integrator.max_steps = static_cast<long>(s.integer_in("max_steps", 1, 100000000, 100000));
   o.integrator.max_step = s.number_in("max_step", 0.0, o.t_end, 0.0);
   o.max_steps_per_second = s.number_in("max_steps_per_second", 1.0, kMaxStepsPerSecond, 20000.0);
   o.joint_limits = s.boolean("joint_limits", true);
+  const std::string interp = s.choice("interpolation", {"cvode", "hermite", "quintic"}, "quintic");
+  o.interpolation = interp == "cvode"     ? SimulationOptions::Interpolation::Cvode
+                    : interp == "hermite" ? SimulationOptions::Interpolation::Hermite
+                                          : SimulationOptions::Interpolation::Quintic;
   o.sensor.exact_state = s.choice("sensor", {"joints", "exact"}, "joints") == "exact";
   o.sensor.fk.tol = s.number_in("fk_tol", 1e-16, 1e-6, 1e-14);
   o.sensor.fk.max_iter = static_cast<int>(s.integer_in("fk_max_iter", 1, 1000, 50));

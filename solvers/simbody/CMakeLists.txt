@@ -9,7 +9,7 @@
 # headers that are C++17. Debian's Simbody is built without NDEBUG and a header's layout depends
 # on it (docs/ARCHITECTURE.md): compiled without NDEBUG in every build type (the sources refuse
 # otherwise).
-add_library(pkm_simbody_model OBJECT prc3/simbody_prc3.cpp)
+add_library(pkm_simbody_model OBJECT prc3/simbody_prc3.cpp delta/simbody_delta.cpp)
 set_target_properties(pkm_simbody_model PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
 target_include_directories(pkm_simbody_model PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(pkm_simbody_model PRIVATE Eigen3::Eigen SimTKsimbody)

@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "core/errors.hpp"
+#include "solvers/simbody/delta/simbody_delta.hpp"
 #include "solvers/simbody/prc3/simbody_prc3.hpp"
 #include "solvers/simbody/simbody_model.hpp"
 
@@ -15,6 +16,7 @@ using Factory = std::unique_ptr<SimbodyModel> (*)(const MachinePtr&, const Simbo
 const std::vector<std::pair<std::string, Factory>>& registry() {
   static const std::vector<std::pair<std::string, Factory>> r = {
       {"prc3", &prc3::make_simbody_model},
+      {"delta", &delta::make_simbody_model},
   };
   return r;
 }
