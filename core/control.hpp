@@ -69,6 +69,11 @@ class Controller {
   // bandwidth constraint), and the rule in words; nullopt for a controller without a rule.
   virtual std::optional<double> bandwidth_hz(const BandwidthContext&) const { return std::nullopt; }
   virtual std::string bandwidth_rule() const { return "none"; }
+  // The slowest decay rate of the same linearised loop (1/s): how long a start-up transient
+  // lasts (the forced response's adaptive lead); nullopt without a rule.
+  virtual std::optional<double> slowest_decay_rate(const BandwidthContext&) const {
+    return std::nullopt;
+  }
   // ---- controllers with states (an adaptive law's estimates): the simulator integrates them
   // (state_size() doubles after the plant's); joint_forces() writes their rates to in.zdot.
   virtual int state_size() const { return 0; }

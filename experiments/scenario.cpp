@@ -33,7 +33,7 @@ TrackingOutcome Scenario::track(ClosedLoopSimulator& sim, const Plant& plant,
                                 const Controller& controller,
                                 const SimulationOptions& options) const {
   return run_tracking(sim, plant, controller, *trajectory_, options, cfg_.forced_lead_s,
-                      metrics());
+                      metrics(), cfg_.lead_decay);
 }
 
 }  // namespace pkmlab

@@ -1,5 +1,8 @@
 #include "solvers/tracking.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "core/errors.hpp"
 
 namespace pkmlab {
@@ -49,18 +52,32 @@ double TrackingOutcome::failure_t() const {
   return 0.0;
 }
 
+double forced_response_lead(const Controller& controller, const Trajectory& trajectory,
+                            double t_end, double forced_lead_s, double lead_decay) {
+  if (!(lead_decay > 0.0 && lead_decay < 1.0)) return forced_lead_s;
+  const std::optional<double> sigma =
+      controller.slowest_decay_rate(BandwidthContext{&trajectory, t_end, 5});
+  if (!sigma || !(*sigma > 0.0)) return forced_lead_s;  // no rule, or not decaying: the maximum
+  const double ln = std::log(1.0 / lead_decay);
+  return std::min(forced_lead_s, (ln + 2.0 * std::log(ln)) / *sigma);
+}
+
 void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller& controller,
                   const Trajectory& trajectory, const SimulationOptions& options,
-                  double forced_lead_s, const MetricsOptions& metrics, TrackingOutcome& out) {
+                  double forced_lead_s, const MetricsOptions& metrics, TrackingOutcome& out,
+                  double lead_decay) {
   out.metrics.reset();
   out.metrics_error.clear();
+  out.forced_lead_s = 0;
   sim.run(plant, controller, trajectory, options, out.run);
   if (!out.run.ok || forced_lead_s <= 0) {
     out.forced.reset();
     return;
   }
+  out.forced_lead_s =
+      forced_response_lead(controller, trajectory, options.t_end, forced_lead_s, lead_decay);
   SimulationOptions pre = options;
-  pre.t_start = options.t_start - forced_lead_s;
+  pre.t_start = options.t_start - out.forced_lead_s;
   pre.initial_position_offset.setZero();
   pre.initial_velocity_offset.setZero();
   pre.record_forces = false;
@@ -77,9 +94,10 @@ void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller
 TrackingOutcome run_tracking(ClosedLoopSimulator& sim, const Plant& plant,
                              const Controller& controller, const Trajectory& trajectory,
                              const SimulationOptions& options, double forced_lead_s,
-                             const MetricsOptions& metrics) {
+                             const MetricsOptions& metrics, double lead_decay) {
   TrackingOutcome out;
-  run_tracking(sim, plant, controller, trajectory, options, forced_lead_s, metrics, out);
+  run_tracking(sim, plant, controller, trajectory, options, forced_lead_s, metrics, out,
+               lead_decay);
   return out;
 }
 

@@ -15,6 +15,7 @@ struct TrackingOutcome {
   std::optional<SimulationResult> forced;
   std::optional<Table2Metrics> metrics;  // absent when the run or the forced response failed
   std::string metrics_error;             // why the metrics could not be computed ("" if none)
+  double forced_lead_s = 0;              // the lead the forced response started with (s)
   bool ok() const { return run.ok && forced && forced->ok && metrics.has_value(); }
   // The one failure vocabulary: where the first failure happened ("run", "forced_response",
   // "metrics"; "" when ok) and its reason (the simulation's failure kind: cvode, unreachable,
@@ -29,16 +30,25 @@ struct TrackingOutcome {
 
 ErrorSeries error_series(const SimulationResult& r);
 
+// The lead of the forced response: forced_lead_s, or, with lead_decay > 0, the time its own
+// start-up transient takes to decay by the factor lead_decay at the loop's slowest decay rate
+// sigma (Controller::slowest_decay_rate), (ln(1/lead_decay) + 2 ln ln(1/lead_decay)) / sigma
+// (the second term covers a double pole's t e^{-sigma t}), at most forced_lead_s.
+double forced_response_lead(const Controller& controller, const Trajectory& trajectory,
+                            double t_end, double forced_lead_s, double lead_decay);
+
 // The run, then (when forced_lead_s > 0 and the run succeeded) the forced response, then the
 // metrics. The forced response records no forces (only its errors enter the metrics). Writes
 // into `out`, reusing its sample buffers (no allocation when runs repeat). Never throws for a
-// failure of the loops or of the metrics: they are recorded in `out`.
+// failure of the loops or of the metrics: they are recorded in `out`. With lead_decay > 0 the
+// lead is adaptive (forced_response_lead).
 void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller& controller,
                   const Trajectory& trajectory, const SimulationOptions& options,
-                  double forced_lead_s, const MetricsOptions& metrics, TrackingOutcome& out);
+                  double forced_lead_s, const MetricsOptions& metrics, TrackingOutcome& out,
+                  double lead_decay = 0.0);
 TrackingOutcome run_tracking(ClosedLoopSimulator& sim, const Plant& plant,
                              const Controller& controller, const Trajectory& trajectory,
                              const SimulationOptions& options, double forced_lead_s,
-                             const MetricsOptions& metrics = {});
+                             const MetricsOptions& metrics = {}, double lead_decay = 0.0);
 
 }  // namespace pkmlab

@@ -20,6 +20,11 @@ double max_pole(const Mat3& S, const Mat3& D);
 // at zeta = 1 is exact here, where an eigensolver would perturb it by sqrt(machine epsilon).
 double max_pole(double k, double d);
 
+// The slowest decay rate of the same loops: min over the poles of -Re(pole) (1/s); 0 (or
+// negative) for a loop that is not asymptotically stable.
+double slowest_decay(const Mat3& S, const Mat3& D);
+double slowest_decay(double k, double d);
+
 // max over ctx.samples points of the trajectory in [0, ctx.t_end] of fn(kinematic state of
 // `model` at the desired point, desired point). Throws ParameterError for fewer than 2 samples
 // and Error without a trajectory.
@@ -37,6 +42,14 @@ double max_along(const Machine& model, const BandwidthContext& ctx, F&& fn) {
     best = std::max(best, fn(*s, pt));
   }
   return best;
+}
+
+// The same with the minimum.
+template <class F>
+double min_along(const Machine& model, const BandwidthContext& ctx, F&& fn) {
+  return -max_along(model, ctx, [&](const KinematicState& s, const TrajectoryPoint& pt) {
+    return -fn(s, pt);
+  });
 }
 
 }  // namespace pkmlab

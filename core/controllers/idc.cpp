@@ -37,6 +37,11 @@ std::optional<double> InverseDynamicsController::bandwidth_hz(const BandwidthCon
   return max_pole(gains_.kp(), gains_.kd()) / (2.0 * kPi);
 }
 
+std::optional<double> InverseDynamicsController::slowest_decay_rate(
+    const BandwidthContext&) const {
+  return slowest_decay(gains_.kp(), gains_.kd());
+}
+
 std::string InverseDynamicsController::bandwidth_rule() const {
   return "the fastest pole of e'' + K_D e' + K_P e = 0: omega_n for zeta <= 1 (the paper's "
          "rule), omega_n (zeta + sqrt(zeta^2 - 1)) above";

@@ -55,6 +55,7 @@ class InverseDynamicsController final : public Controller {
   // The fastest pole of e'' + K_D e' + K_P e = 0: omega_n for zeta <= 1 (the paper's rule).
   std::optional<double> bandwidth_hz(const BandwidthContext& ctx) const override;
   std::string bandwidth_rule() const override;
+  std::optional<double> slowest_decay_rate(const BandwidthContext& ctx) const override;
 
   const IdcGains& gains() const { return gains_; }
 

@@ -1,6 +1,7 @@
 #include "core/controllers/pbrc.hpp"
 
 #include <algorithm>
+#include <Eigen/Eigenvalues>
 #include <cmath>
 
 #include "core/analysis/poles.hpp"
@@ -98,6 +99,23 @@ std::optional<double> PassivityBasedRobustController::bandwidth_hz(
         return max_pole(p.Lambda * G, p.Lambda * Mat3::Identity() + G);
       });
   return fastest / (2.0 * kPi);
+}
+
+std::optional<double> PassivityBasedRobustController::slowest_decay_rate(
+    const BandwidthContext& ctx) const {
+  // The poles -Lambda and those of -M^-1 (C + K_eff): the slowest along the trajectory.
+  const PbrcParams& p = params_;
+  const Machine& m = model();
+  return min_along(m, ctx, [&](const KinematicState& s, const TrajectoryPoint& pt) {
+    TaskSpaceDynamics d;
+    m.task_space_dynamics(s, pt.v, d);
+    Regressor Y;
+    m.regressor(s, pt.v, pt.a, pt.v, Y);
+    const Mat3 K_eff = Y.cols() == 3 ? k_eff(Mat3(Y), p) : k_eff(Y, p);
+    const Mat3 G = d.M.inverse() * (d.C + K_eff);
+    const double r_decay = Eigen::EigenSolver<Mat3>(G, false).eigenvalues().real().minCoeff();
+    return std::min(p.Lambda, r_decay);
+  });
 }
 
 std::string PassivityBasedRobustController::bandwidth_rule() const {

@@ -55,6 +55,7 @@ class PassivityBasedRobustController final : public Controller {
   // the maximum along the trajectory (M, C, Y of the model at the desired state).
   std::optional<double> bandwidth_hz(const BandwidthContext& ctx) const override;
   std::string bandwidth_rule() const override;
+  std::optional<double> slowest_decay_rate(const BandwidthContext& ctx) const override;
 
   const PbrcParams& params() const { return params_; }
   const ParamVector& theta0() const { return theta0_; }

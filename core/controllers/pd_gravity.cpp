@@ -64,6 +64,16 @@ std::optional<double> PdGravityController::bandwidth_hz(const BandwidthContext& 
   return fastest / (2.0 * kPi);
 }
 
+std::optional<double> PdGravityController::slowest_decay_rate(const BandwidthContext& ctx) const {
+  const Machine& m = model();
+  return min_along(m, ctx, [&](const KinematicState& s, const TrajectoryPoint& pt) {
+    TaskSpaceDynamics d;
+    m.task_space_dynamics(s, pt.v, d);
+    const Mat3 Minv = d.M.inverse();
+    return slowest_decay(gains_.kp * Minv, gains_.kd * Minv);
+  });
+}
+
 std::string PdGravityController::bandwidth_rule() const {
   return "the fastest pole of M e'' + K_d e' + K_p e = 0 along Eq. 21";
 }

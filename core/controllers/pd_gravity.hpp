@@ -59,6 +59,7 @@ class PdGravityController final : public Controller {
   // The fastest pole of M e'' + K_d e' + K_p e = 0 along the trajectory.
   std::optional<double> bandwidth_hz(const BandwidthContext& ctx) const override;
   std::string bandwidth_rule() const override;
+  std::optional<double> slowest_decay_rate(const BandwidthContext& ctx) const override;
 
   const PdGravityGains& gains() const { return gains_; }
   PdGravityConfig effective_params() const;

@@ -141,6 +141,13 @@ std::optional<double> RobustInverseDynamicsController::bandwidth_hz(
   return max_pole(p.pd.kp() + g * Q_(3, 0), p.pd.kd() + g * Q_(3, 3)) / (2.0 * kPi);
 }
 
+std::optional<double> RobustInverseDynamicsController::slowest_decay_rate(
+    const BandwidthContext&) const {
+  const RidcParams& p = params_;
+  const double g = rho(Vec6::Zero()) / p.eps;
+  return slowest_decay(p.pd.kp() + g * Q_(3, 0), p.pd.kd() + g * Q_(3, 3));
+}
+
 std::string RobustInverseDynamicsController::bandwidth_rule() const {
   return "the fastest pole of e'' + (K_D + g Q_22) e' + (K_P + g Q_21) e = 0, g = rho_0 / eps: "
          "the PD loop with the robust term r = g B^T Q E of its boundary layer";

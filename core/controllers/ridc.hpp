@@ -100,6 +100,7 @@ class RobustInverseDynamicsController final : public Controller {
   // e'' + (K_D + g Q_22) e' + (K_P + g Q_21) e = 0.
   std::optional<double> bandwidth_hz(const BandwidthContext& ctx) const override;
   std::string bandwidth_rule() const override;
+  std::optional<double> slowest_decay_rate(const BandwidthContext& ctx) const override;
 
   const RidcParams& params() const { return params_; }
   // The section that builds this controller with every bound resolved.

@@ -63,6 +63,7 @@ SimulationConfig read_simulation_config(const TomlTable& root) {
   cfg.forced_lead_s = m.positive("forced_response_lead_s", 10.0);
   if (cfg.forced_lead_s > kMaxDuration_s)
     throw m.error("forced_response_lead_s", fmt::format("at most {:g} s", kMaxDuration_s));
+  cfg.lead_decay = m.number_in("forced_response_decay", 0.0, 0.5, 0.0);
   const double updates = (o.t_end + cfg.forced_lead_s) * o.control_rate_hz;
   if (o.mode == ControlMode::Sampled && updates > kMaxControlUpdates)
     throw s.error("control_rate_hz",

@@ -21,6 +21,7 @@ struct SimulationConfig {
   SimulationOptions sim;          // [simulation]
   std::string plant = "rigid";    // [simulation] plant = "rigid" | "simplified" | "simbody"
   double forced_lead_s = 10.0;    // [metrics] forced_response_lead_s: T_pre of docs/MODEL.md
+  double lead_decay = 0.0;        // [metrics] forced_response_decay: adaptive lead (0: fixed)
   double settle_fraction = 0.02;  // [metrics] settle_fraction
 };
 

@@ -134,7 +134,7 @@ TrialOutcome Study::run(int w, std::size_t c, const TrialDraw& d, TrackingOutcom
   Worker& wk = *workers_.at(static_cast<std::size_t>(w));
   TrackingOutcome& t = wk.outcome;
   run_tracking(wk.sim, *plant, *controllers_.at(c), scenario_.trajectory(), options(d),
-               cfg_.sim.forced_lead_s, scenario_.metrics(), t);
+               cfg_.sim.forced_lead_s, scenario_.metrics(), t, cfg_.sim.lead_decay);
   o.ok = t.ok();
   o.run = t.run.stats;
   if (t.forced) o.forced = t.forced->stats;
