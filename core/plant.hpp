@@ -24,17 +24,22 @@ class Plant {
   // ---- plants with internal states beyond (x, x_dot): actuator lags, friction bristles,
   // motor-side masses, ... The simulator carries them (state_size() doubles after x, x_dot).
   virtual int state_size() const { return 0; }
-  // Their values at the start of a run from (s, x_dot).
-  virtual void initial_state(const KinematicState& s, const Vec3& xdot, double* z) const {
-    (void)s, (void)xdot, (void)z;
+  // Their values at the start of a run from (s, x_dot), in equilibrium with the joint forces f0
+  // (the true machine's inverse dynamics along the desired motion at the start).
+  virtual void initial_state(const KinematicState& s, const Vec3& xdot, const Vec3& f0,
+                             double* z) const {
+    (void)s, (void)xdot, (void)f0, (void)z;
   }
-  // x_ddot and dz/dt under the commanded joint forces f; the default (no states) is
+  // x_ddot and dz/dt at time t under the commanded joint forces f; the default (no states) is
   // acceleration().
-  virtual Vec3 dynamics(const KinematicState& s, const Vec3& xdot, const Vec3& f, const double* z,
-                        double* zdot) const {
-    (void)z, (void)zdot;
+  virtual Vec3 dynamics(double t, const KinematicState& s, const Vec3& xdot, const Vec3& f,
+                        const double* z, double* zdot) const {
+    (void)t, (void)z, (void)zdot;
     return acceleration(s, xdot, f);
   }
+  // A rate (1/s) the plant's internal states can be as fast as (a stiff actuator lag, a
+  // structural mode): the simulator's automatic choice of the integrator counts it; 0 for none.
+  virtual double fastest_rate_rad_s() const { return 0.0; }
   // What the joint encoders read: the joints q = IK(x) and q_dot = J x_dot by default (a plant
   // with a motor-side mass may report the motor side instead).
   virtual void joint_readings(const KinematicState& s, const Vec3& xdot, const double* z, Vec3& q,

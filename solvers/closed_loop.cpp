@@ -127,7 +127,7 @@ void ClosedLoopSimulator::rhs(void* ctx, double t, const double* y, double* ydot
     f = L.f_hold;
     for (int k = 0; k < L.nc; ++k) zdot_c[k] = L.zdot_hold(k);
   }
-  const Vec3 xddot = L.plant->dynamics(*L.path.s_true, xdot, f, y + 6, ydot + 6);
+  const Vec3 xddot = L.plant->dynamics(t, *L.path.s_true, xdot, f, y + 6, ydot + 6);
   for (int k = 0; k < 3; ++k) {
     ydot[k] = xdot(k);
     ydot[3 + k] = xddot(k);
@@ -168,7 +168,8 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
     // The fastest pole from a few points of the trajectory (cheap: no closed loop).
     const std::optional<double> hz =
         controller.bandwidth_hz(BandwidthContext{&trajectory, std::max(opt.t_end, 0.0), 3});
-    iopt.method = hz && 2.0 * kPi * *hz > opt.stiff_pole_rad_s ? OdeMethod::Bdf : OdeMethod::Adams;
+    const double fastest = std::max(hz ? 2.0 * kPi * *hz : 0.0, plant.fastest_rate_rad_s());
+    iopt.method = fastest > opt.stiff_pole_rad_s ? OdeMethod::Bdf : OdeMethod::Adams;
   }
   if (!integrator_ || integrator_size_ != L.n || !same_options(integrator_options_, iopt)) {
     integrator_ = std::make_unique<CvodeIntegrator>(L.n, &ClosedLoopSimulator::rhs, &L, iopt);
@@ -244,8 +245,11 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
   };
   try {
     if (L.np > 0) {
+      // In equilibrium with the true machine's inverse dynamics along the desired motion.
       L.path.true_kinematics(y.head<3>());
-      plant.initial_state(*L.path.s_true, y.segment<3>(3), y.data() + 6);
+      const Vec3 f0 =
+          plant.machine().prototype_inverse_dynamics(*L.path.s_true, y.segment<3>(3), d0.a);
+      plant.initial_state(*L.path.s_true, y.segment<3>(3), f0, y.data() + 6);
     }
     if (L.nc > 0) controller.initial_state(y.data() + 6 + L.np);
     cv.reset(t, y.data());

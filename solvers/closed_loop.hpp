@@ -28,8 +28,8 @@ struct SimulationOptions {
   double control_rate_hz = 1000.0;  // Sampled mode only
   IntegratorOptions integrator{OdeMethod::Adams, 1e-8, 1e-10, 100000, 0.0, 0.0, 0};
   // Choose the method per loop (integrator.method is then ignored): BDF (Newton with a dense
-  // Jacobian) when the loop's fastest pole (Controller::bandwidth_hz) exceeds stiff_pole_rad_s,
-  // Adams otherwise. A stiff loop such as the paper's PBRC (Lambda = 200 1/s) takes several
+  // Jacobian) when the loop's fastest pole (Controller::bandwidth_hz, Plant::fastest_rate_rad_s)
+  // exceeds stiff_pole_rad_s, Adams otherwise. A stiff loop such as the paper's PBRC (Lambda = 200 1/s) takes several
   // times fewer steps with BDF.
   bool auto_method = true;
   double stiff_pole_rad_s = 100.0;
