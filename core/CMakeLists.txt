@@ -11,7 +11,13 @@ add_library(pkm_core STATIC
   machines/prc3/simplified_model.cpp
   machines/prc3/rigid_body_model.cpp
   machines/prc3/prc3_machine.cpp
+  machines/delta/geometry.cpp
+  machines/delta/kinematics.cpp
+  machines/delta/simplified_model.cpp
+  machines/delta/rigid_body_model.cpp
+  machines/delta/delta_machine.cpp
   trajectories/helix.cpp
+  trajectories/delta_d1.cpp
   analysis/metrics.cpp
   analysis/lyapunov.cpp
   analysis/poles.cpp

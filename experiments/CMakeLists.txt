@@ -38,6 +38,7 @@ add_library(pkm_experiments STATIC
   report/validation.cpp
   report/optimisation.cpp
   report/montecarlo.cpp
+  report/delta.cpp
   report/report.cpp
   cli/cmd_kinematics.cpp
   cli/cmd_inverse_dynamics.cpp

@@ -21,4 +21,19 @@ for controller in idc ridc pbrc; do
   "$pkmlab" optimise-gains --controller "$controller" \
     --config experiments/configs/optimise_gains.toml --results results
 done
+# The Delta robot (docs/MODEL.md section 6): the same methodology, every result under results/delta.
+delta=experiments/configs/delta.toml
+"$pkmlab" kinematics --config "$delta" --trajectory --out results/delta/kinematics/trajectory.csv
+"$pkmlab" inverse-dynamics --config "$delta" --w 0.5 --out results/delta/model_validation/forces.csv
+"$pkmlab" validate-model --config experiments/configs/delta_validation.toml --results results/delta
+"$pkmlab" table2 --config experiments/configs/delta_table2.toml --out results/delta/table2
+"$pkmlab" table2 --config experiments/configs/delta_table2.toml --plant simbody \
+  --out results/delta/table2_simbody
+"$pkmlab" crosscheck --config "$delta" --out results/delta/crosscheck
+make -f Makefile.plots PKMLAB="$pkmlab" RESULTS=results delta-figures
+for controller in idc ridc pbrc; do
+  "$pkmlab" optimise-gains --controller "$controller" \
+    --config experiments/configs/delta_gains.toml --results results/delta
+done
+"$pkmlab" montecarlo --config experiments/configs/delta_montecarlo.toml --out results/delta/montecarlo/delta
 "$pkmlab" report --results results --out results/REPORT.md

@@ -1,7 +1,7 @@
 #include "core/controllers/pbrc.hpp"
 
-#include <algorithm>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 #include "core/analysis/poles.hpp"
@@ -76,10 +76,8 @@ Vec3 PassivityBasedRobustController::joint_forces(const ControlInput& in,
   const Vec3 r = e_dot + L * e;             // Eq. 50
   Regressor Y;
   model().regressor(*in.kin, in.xdot, a, v, Y);
-  const Vec3 f_x =
-      Y.cols() == 3
-          ? pbrc_law(Mat3(Y), Vec3(theta0_), r, params_, data.diagnostics)
-          : pbrc_law(Y, theta0_, r, params_, data.diagnostics);
+  const Vec3 f_x = Y.cols() == 3 ? pbrc_law(Mat3(Y), Vec3(theta0_), r, params_, data.diagnostics)
+                                 : pbrc_law(Y, theta0_, r, params_, data.diagnostics);
   return pkmlab::joint_forces(*in.kin, f_x);
 }
 
@@ -87,17 +85,16 @@ std::optional<double> PassivityBasedRobustController::bandwidth_hz(
     const BandwidthContext& ctx) const {
   const PbrcParams& p = params_;
   const Machine& m = model();
-  const double fastest =
-      max_along(m, ctx, [&](const KinematicState& s, const TrajectoryPoint& pt) {
-        TaskSpaceDynamics d;
-        m.task_space_dynamics(s, pt.v, d);
-        Regressor Y;
-        m.regressor(s, pt.v, pt.a, pt.v, Y);
-        const Mat3 K_eff = Y.cols() == 3 ? k_eff(Mat3(Y), p) : k_eff(Y, p);
-        const Mat3 Minv = d.M.inverse();
-        const Mat3 G = Minv * (d.C + K_eff);
-        return max_pole(p.Lambda * G, p.Lambda * Mat3::Identity() + G);
-      });
+  const double fastest = max_along(m, ctx, [&](const KinematicState& s, const TrajectoryPoint& pt) {
+    TaskSpaceDynamics d;
+    m.task_space_dynamics(s, pt.v, d);
+    Regressor Y;
+    m.regressor(s, pt.v, pt.a, pt.v, Y);
+    const Mat3 K_eff = Y.cols() == 3 ? k_eff(Mat3(Y), p) : k_eff(Y, p);
+    const Mat3 Minv = d.M.inverse();
+    const Mat3 G = Minv * (d.C + K_eff);
+    return max_pole(p.Lambda * G, p.Lambda * Mat3::Identity() + G);
+  });
   return fastest / (2.0 * kPi);
 }
 
@@ -119,7 +116,7 @@ std::optional<double> PassivityBasedRobustController::slowest_decay_rate(
 }
 
 std::string PassivityBasedRobustController::bandwidth_rule() const {
-  return "the fastest pole of M r' + (C + K_eff) r = 0, r = e' + Lambda e, along Eq. 21: "
+  return "the fastest pole of M r' + (C + K_eff) r = 0, r = e' + Lambda e, along the trajectory: "
          "max(Lambda, max_t |eig(M^-1 (C + K_eff))|), K_eff = K I + (d / eps) Y Y^T with the "
          "robust term in its boundary layer";
 }

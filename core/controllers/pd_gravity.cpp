@@ -54,13 +54,12 @@ Vec3 PdGravityController::joint_forces(const ControlInput& in, ControllerData&) 
 
 std::optional<double> PdGravityController::bandwidth_hz(const BandwidthContext& ctx) const {
   const Machine& m = model();
-  const double fastest =
-      max_along(m, ctx, [&](const KinematicState& s, const TrajectoryPoint& pt) {
-        TaskSpaceDynamics d;
-        m.task_space_dynamics(s, pt.v, d);
-        const Mat3 Minv = d.M.inverse();
-        return max_pole(gains_.kp * Minv, gains_.kd * Minv);
-      });
+  const double fastest = max_along(m, ctx, [&](const KinematicState& s, const TrajectoryPoint& pt) {
+    TaskSpaceDynamics d;
+    m.task_space_dynamics(s, pt.v, d);
+    const Mat3 Minv = d.M.inverse();
+    return max_pole(gains_.kp * Minv, gains_.kd * Minv);
+  });
   return fastest / (2.0 * kPi);
 }
 
@@ -75,7 +74,7 @@ std::optional<double> PdGravityController::slowest_decay_rate(const BandwidthCon
 }
 
 std::string PdGravityController::bandwidth_rule() const {
-  return "the fastest pole of M e'' + K_d e' + K_p e = 0 along Eq. 21";
+  return "the fastest pole of M e'' + K_d e' + K_p e = 0 along the trajectory";
 }
 
 PdGravityConfig PdGravityController::effective_params() const {

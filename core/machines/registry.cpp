@@ -1,6 +1,7 @@
 #include "core/machines/registry.hpp"
 
 #include "core/errors.hpp"
+#include "core/machines/delta/delta_machine.hpp"
 #include "core/machines/prc3/prc3_machine.hpp"
 
 namespace pkmlab {
@@ -8,6 +9,7 @@ namespace pkmlab {
 const std::vector<MachineType>& machine_types() {
   static const std::vector<MachineType> types = {
       {"prc3", "3-PRC translational PKM (Li & Xu 2009)", &prc3::parameter_specs, &prc3::make},
+      {"delta", "Delta robot (Autonox RL5-1450, CIIRC)", &delta::parameter_specs, &delta::make},
   };
   return types;
 }

@@ -7,10 +7,10 @@
 #include "core/machine.hpp"
 #include "core/trajectory.hpp"
 #include "experiments/cli/commands.hpp"
-#include "experiments/io/guard.hpp"
 #include "experiments/config/limits.hpp"
 #include "experiments/config/machine.hpp"
 #include "experiments/io/files.hpp"
+#include "experiments/io/guard.hpp"
 
 namespace pkmlab {
 
@@ -26,7 +26,8 @@ Vec3 vec3_of(const std::vector<double>& v, const char* option) {
 void print_state(const Machine& machine, const KinematicState& s) {
   const SingularityMeasures m = machine.singularity_measures(s);
   fmt::print("p (m)      = [{:.12g}, {:.12g}, {:.12g}]\n", s.p.x(), s.p.y(), s.p.z());
-  fmt::print("q (m)      = [{:.12g}, {:.12g}, {:.12g}]\n", s.q(0), s.q(1), s.q(2));
+  fmt::print("q ({})      = [{:.12g}, {:.12g}, {:.12g}]\n", machine.joints()[0].unit, s.q(0),
+             s.q(1), s.q(2));
   for (int i = 0; i < 3; ++i)
     fmt::print("J row {}    = [{:.9g}, {:.9g}, {:.9g}]\n", i + 1, s.J(i, 0), s.J(i, 1), s.J(i, 2));
   fmt::print("min |lambda_i| = {:.6g}, det J_x = {:.6g}, cond J = {:.6g}\n", m.min_abs_lambda,

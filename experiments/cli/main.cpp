@@ -3,8 +3,8 @@
 #include <charconv>
 #include <cstdint>
 #include <cstdio>
-#include <limits>
 #include <exception>
+#include <limits>
 #include <string>
 
 #include "core/errors.hpp"
@@ -73,7 +73,10 @@ int main(int argc, char** argv) {
 
   PlotOptions plo;
   auto* plot_cmd = app.add_subcommand("plot", "Render a figure of the paper from the results");
-  plot_cmd->add_option("--figure", plo.figure, "fig9 | fig11 | fig12 | fig14")->required();
+  plot_cmd
+      ->add_option("--figure", plo.figure,
+                   "fig9 | fig11 | fig12 | fig14 | delta_idc | delta_ridc | delta_pbrc | delta_pd")
+      ->required();
   plot_cmd->add_option("--results", plo.results, "Results directory")->capture_default_str();
 
   CrosscheckOptions cc;
@@ -155,8 +158,9 @@ int main(int argc, char** argv) {
       found = found || sc->get_name() == name;
     }
     if (!found) {
-      std::fprintf(stderr, "pkmlab: error: unknown command '%s'; the commands are: %s (see pkmlab --help)\n",
-                   name.c_str(), known.c_str());
+      std::fprintf(
+          stderr, "pkmlab: error: unknown command '%s'; the commands are: %s (see pkmlab --help)\n",
+          name.c_str(), known.c_str());
       return kExitUnknownCommand;
     }
   }

@@ -153,7 +153,9 @@ StudyConfig read_study_config(const TomlTable& root) {
   if (seed < 0) throw st.error("seed", "must be non-negative");
   cfg.seed = static_cast<std::uint64_t>(seed);
   cfg.controller_mass_factor = st.number_in("controller_mass_factor", 0.01, 100.0, 1.0);
-  st.choice("trajectory", {"helix_eq21"}, "helix_eq21");
+  // The machine's own trajectory (Eq. 21 for the 3-PRC, D1 for the Delta).
+  const std::string path = cfg.sim.machine.machine->default_trajectory()->name();
+  st.choice("trajectory", {std::string_view(path)}, path);
   const std::vector<std::string> keys = st.string_list("controllers");
   const TomlTable ctrls = root.sub("controllers");
   std::set<std::string> seen;

@@ -1,18 +1,16 @@
 #include "experiments/plots/plot.hpp"
 
-#include "experiments/io/guard.hpp"
-
 #include <gnuplot-iostream.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <exception>
-#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -21,6 +19,7 @@
 
 #include "core/errors.hpp"
 #include "experiments/io/csv_read.hpp"
+#include "experiments/io/guard.hpp"
 
 #ifndef PKMLAB_GNUPLOT
 #define PKMLAB_GNUPLOT "gnuplot"
@@ -134,8 +133,8 @@ void fix_pdf_creation_date(const std::string& path) {
   // The same length in place: every byte offset of the PDF (its xref table) stays valid.
   std::FILE* f = std::fopen(path.c_str(), "r+b");
   if (f == nullptr) throw Error("cannot rewrite '" + path + "': " + std::strerror(errno));
-  const bool ok = std::fseek(f, static_cast<long>(digits), SEEK_SET) == 0 &&
-                  std::fwrite(stamp, 1, 14, f) == 14;
+  const bool ok =
+      std::fseek(f, static_cast<long>(digits), SEEK_SET) == 0 && std::fwrite(stamp, 1, 14, f) == 14;
   if (std::fclose(f) != 0 || !ok)
     throw Error("cannot rewrite '" + path + "': " + std::strerror(errno));
 }
@@ -268,7 +267,7 @@ std::string line_style(std::size_t i) {
 }  // namespace
 
 void plot_tracking_figure(const std::string& csv_path, const std::string& out_base,
-                          const std::string& title, const FigureOptions& options) {
+                          const std::string& title, const FigureOptions& options, bool torques) {
   CsvReadOptions ro;
   ro.expect_header = tracking_csv_header();
   const CsvTable tab = read_csv(csv_path, ro);
@@ -290,7 +289,8 @@ void plot_tracking_figure(const std::string& csv_path, const std::string& out_ba
   const std::vector<Panel> panels = {
       {"Position error (mm)", {{"e_x", "e_x"}, {"e_y", "e_y"}, {"e_z", "e_z"}}, 1e3},
       {"Velocity error (mm/s)", {{"edot_x", "ė_x"}, {"edot_y", "ė_y"}, {"edot_z", "ė_z"}}, 1e3},
-      {"Actuation force (N)", {{"f1", "f_1"}, {"f2", "f_2"}, {"f3", "f_3"}}, 1.0},
+      torques ? Panel{"Joint torque (N m)", {{"f1", "τ_1"}, {"f2", "τ_2"}, {"f3", "τ_3"}}, 1.0}
+              : Panel{"Actuation force (N)", {{"f1", "f_1"}, {"f2", "f_2"}, {"f3", "f_3"}}, 1.0},
   };
   std::vector<std::vector<XY>> data;
   for (const Panel& p : panels) {

@@ -39,11 +39,14 @@ const std::vector<std::string>& tracking_csv_header();
 // The paper's tracking figure (Figs. 9, 11, 12, 14): three stacked panels against time (s),
 //   position error e_x, e_y, e_z (mm); velocity error (mm/s); actuation forces f1, f2, f3 (N),
 // from a CSV with exactly tracking_csv_header(). `title` is printed literally (no markup).
+// `torques`: the joints are revolute (the Delta's), the third panel is "Joint torque (N m)",
+// tau_1..tau_3.
 // Throws pkmlab::Error for a missing CSV, another header, a non-numeric, empty or non-finite
 // cell (naming file, line and column), fewer than 2 rows or a time column that does not
 // increase, and for a failed rendering (naming the figure and the CSV).
 void plot_tracking_figure(const std::string& csv_path, const std::string& out_base,
-                          const std::string& title, const FigureOptions& options = {});
+                          const std::string& title, const FigureOptions& options = {},
+                          bool torques = false);
 
 // A general line plot for later figures.
 struct Series {

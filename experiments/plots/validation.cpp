@@ -20,7 +20,8 @@ std::vector<double> component(const std::vector<Vec3>& v, int i, double scale = 
 }  // namespace
 
 void plot_fig4(const std::vector<double>& t, const std::vector<Vec3>& f_prototype,
-               const std::vector<Vec3>& f_model, double w, const std::string& out_base) {
+               const std::vector<Vec3>& f_model, double w, const std::string& out_base,
+               const ValidationLabels& labels) {
   std::vector<Series> s;
   for (int i = 0; i < 3; ++i)
     s.push_back({fmt::format("f{} prototype", i + 1), t, component(f_prototype, i)});
@@ -28,33 +29,35 @@ void plot_fig4(const std::vector<double>& t, const std::vector<Vec3>& f_prototyp
     s.push_back({fmt::format("f{} model", i + 1), t, component(f_model, i)});
   LinesOptions o;
   o.xrange = std::make_pair(t.front(), t.back());
-  plot_lines(s, "Time (s)", "Actuation force (N)",
-             fmt::format("Fig. 4: actuation forces along Eq. 21, prototype and model (w = {})", w),
+  plot_lines(s, "Time (s)", labels.actuation,
+             fmt::format("Fig. 4: {} along {}, prototype and model (w = {})",
+                         labels.actuation_plural, labels.path, w),
              out_base, o);
 }
 
 void plot_fig5(const std::vector<double>& w, const std::vector<double>& dev_min,
                const std::vector<double>& dev_max, const std::vector<WMark>& marks,
-               const std::string& out_base) {
+               const std::string& out_base, const ValidationLabels& labels) {
   std::vector<Series> s = {{"max over legs, time", w, dev_max},
                            {"min over legs, time", w, dev_min}};
   for (const WMark& m : marks)
     s.push_back({fmt::format("{} {:.4f}", m.label, m.w), {m.w, m.w}, {m.min, m.max}});
   LinesOptions o;
   o.xrange = std::make_pair(w.front(), w.back());
-  plot_lines(s, "Mass distribution factor w", "Deviation of the model's force (%)",
-             "Fig. 5: range of 100 (f_model - f_prototype) / f_prototype against w", out_base, o);
+  plot_lines(s, "Mass distribution factor w", labels.deviation_axis,
+             "Fig. 5: range of " + labels.deviation + " against w", out_base, o);
 }
 
 void plot_fig6(const std::vector<double>& t, const std::vector<Vec3>& deviation,
-               const std::string& what, const std::string& out_base) {
+               const std::string& what, const std::string& out_base,
+               const ValidationLabels& labels) {
   std::vector<Series> s;
   for (int i = 0; i < 3; ++i)
     s.push_back({fmt::format("leg {}", i + 1), t, component(deviation, i)});
   LinesOptions o;
   o.xrange = std::make_pair(t.front(), t.back());
-  plot_lines(s, "Time (s)", "Deviation of the model's force (%)",
-             "Fig. 6: deviation along Eq. 21 at " + what, out_base, o);
+  plot_lines(s, "Time (s)", labels.deviation_axis,
+             "Fig. 6: deviation along " + labels.path + " at " + what, out_base, o);
 }
 
 void plot_fig15(const std::vector<Fig15Curves>& curves, double w_star, double e_max_star_mm,
@@ -92,8 +95,8 @@ void plot_convergence(const std::vector<std::pair<std::string, const OptResult*>
     }
     if (best.x.empty()) {
       if (runs.size() != 1)
-        throw Error(fmt::format(
-            "convergence plot '{}': run '{}' has no feasible evaluation", title, label));
+        throw Error(fmt::format("convergence plot '{}': run '{}' has no feasible evaluation", title,
+                                label));
       // No feasible point: how close the search came, the largest constraint value
       // max_k c_k (> 0: violated), each evaluation's and the smallest so far.
       Series least{"smallest violation so far", {}, {}};
@@ -115,8 +118,7 @@ void plot_convergence(const std::vector<std::pair<std::string, const OptResult*>
             title, label));
       LinesOptions o;
       o.points = true;
-      plot_lines({least, all}, "Evaluation",
-                 "Largest constraint value max_k c_k (> 0: violated)",
+      plot_lines({least, all}, "Evaluation", "Largest constraint value max_k c_k (> 0: violated)",
                  title + " (no feasible point)", out_base, o);
       return;
     }

@@ -11,9 +11,19 @@
 
 namespace pkmlab {
 
+// How Figs. 4-6 name the path, the actuation and the deviation (the defaults: the 3-PRC's).
+struct ValidationLabels {
+  std::string path = "Eq. 21";
+  std::string actuation = "Actuation force (N)";
+  std::string actuation_plural = "actuation forces";
+  std::string deviation = "100 (f_model - f_prototype) / f_prototype";
+  std::string deviation_axis = "Deviation of the model's force (%)";
+};
+
 // Fig. 4: the actuator forces of the prototype and of the simplified model at w, against time.
 void plot_fig4(const std::vector<double>& t, const std::vector<Vec3>& f_prototype,
-               const std::vector<Vec3>& f_model, double w, const std::string& out_base);
+               const std::vector<Vec3>& f_model, double w, const std::string& out_base,
+               const ValidationLabels& labels = {});
 
 // Fig. 5: the range [min, max] of the deviation over legs and time against w, with a vertical
 // mark at each optimum (label, w, its min and max deviation).
@@ -23,11 +33,12 @@ struct WMark {
 };
 void plot_fig5(const std::vector<double>& w, const std::vector<double>& dev_min,
                const std::vector<double>& dev_max, const std::vector<WMark>& marks,
-               const std::string& out_base);
+               const std::string& out_base, const ValidationLabels& labels = {});
 
 // Fig. 6: the deviation of each leg against time at the optimal w (described in `what`).
 void plot_fig6(const std::vector<double>& t, const std::vector<Vec3>& deviation,
-               const std::string& what, const std::string& out_base);
+               const std::string& what, const std::string& out_base,
+               const ValidationLabels& labels = {});
 
 // Fig. 15: PBRC's e_max and e_tol (mm) against the controller's w, one pair of curves per
 // uncertainty factor (the first is the optimised one), with the optimum marked.

@@ -11,6 +11,32 @@ namespace pkmlab::report {
 
 namespace fs = std::filesystem;
 
+void montecarlo_study(std::ostream& md, const fs::path& dir, const std::string& link) {
+  const auto text = read_text(dir / "summary.md");
+  const auto run = read_json(dir / "run.json");
+  if (!text) return;
+  if (run)
+    md << fmt::format(
+        "Produced by `{}` (configuration `{}`, seed {}; per-trial rows in "
+        "`{}trials.csv`).\n\n",
+        run->at("command").get<std::string>(), run->at("config").at("file").get<std::string>(),
+        run->contains("seed") ? run->at("seed").dump() : "?", link);
+  md << *text;
+  for (const char* fig : {"emax_distribution", "emax_vs_mass_error"})
+    if (fs::exists(dir / (std::string(fig) + ".png")))
+      md << fmt::format("![{0}]({1}{0}.png)\n", fig, link);
+  md << "\n";
+  const auto timing = read_json(dir / "timing.json");
+  if (timing)
+    md << fmt::format(
+        "Throughput of this run (wall clock, not reproducible): {:.1f} trials/s on {} rank(s) "
+        "x {} thread(s), {:.1f} closed loops/s per core (a closed loop = the 2 s run plus its "
+        "forced response).\n\n",
+        timing->at("trials_per_s").get<double>(), timing->at("ranks").get<int>(),
+        timing->at("threads_per_rank").get<int>(),
+        timing->at("closed_loops_per_s_per_core").get<double>());
+}
+
 void montecarlo(std::ostream& md, const fs::path& results) {
   const fs::path root = results / "montecarlo";
   std::error_code ec;
@@ -26,31 +52,8 @@ void montecarlo(std::ostream& md, const fs::path& results) {
         "quantities of the study file come from counter-based random streams keyed by (seed, "
         "k) alone, so the per-trial CSV is the same bytes for any number of threads or MPI "
         "ranks, and any trial can be replayed alone (`--replay K`).\n\n";
-  for (const fs::path& dir : studies) {
-    const auto text = read_text(dir / "summary.md");
-    const auto run = read_json(dir / "run.json");
-    if (!text) continue;
-    if (run)
-      md << fmt::format(
-          "Produced by `{}` (configuration `{}`, seed {}; per-trial rows in "
-          "`montecarlo/{}/trials.csv`).\n\n",
-          run->at("command").get<std::string>(), run->at("config").at("file").get<std::string>(),
-          run->contains("seed") ? run->at("seed").dump() : "?", dir.filename().string());
-    md << *text;
-    for (const char* fig : {"emax_distribution", "emax_vs_mass_error"})
-      if (fs::exists(dir / (std::string(fig) + ".png")))
-        md << fmt::format("![{0}](montecarlo/{1}/{0}.png)\n", fig, dir.filename().string());
-    md << "\n";
-    const auto timing = read_json(dir / "timing.json");
-    if (timing)
-      md << fmt::format(
-          "Throughput of this run (wall clock, not reproducible): {:.1f} trials/s on {} rank(s) "
-          "x {} thread(s), {:.1f} closed loops/s per core (a closed loop = the 2 s run plus its "
-          "forced response).\n\n",
-          timing->at("trials_per_s").get<double>(), timing->at("ranks").get<int>(),
-          timing->at("threads_per_rank").get<int>(),
-          timing->at("closed_loops_per_s_per_core").get<double>());
-  }
+  for (const fs::path& dir : studies)
+    montecarlo_study(md, dir, "montecarlo/" + dir.filename().string() + "/");
 }
 
 }  // namespace pkmlab::report

@@ -80,16 +80,19 @@ void w_control(std::ostream& md, const fs::path& results) {
         num(c, "grid_w_of_smallest_e_max"));
 }
 
-void gains(std::ostream& md, const fs::path& results) {
+}  // namespace
+
+GainsSummary gains_tables(std::ostream& md, const fs::path& results, const std::string& heading,
+                          const std::string& link, const std::string& trajectory) {
   std::vector<fs::path> files;
   const fs::path dir = results / "optimisation";
-  if (!fs::is_directory(dir)) return;
+  if (!fs::is_directory(dir)) return {};
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string n = e.path().filename().string();
     if (e.is_regular_file() && n.rfind("gains_", 0) == 0 && e.path().extension() == ".json")
       files.push_back(e.path());
   }
-  if (files.empty()) return;
+  if (files.empty()) return {};
   // The paper's order: IDC, RIDC, PBRC, then any other.
   auto rank = [](const fs::path& p) {
     const std::string n = p.stem().string();
@@ -101,9 +104,11 @@ void gains(std::ostream& md, const fs::path& results) {
   std::sort(files.begin(), files.end(), [&](const fs::path& a, const fs::path& b) {
     return std::make_pair(rank(a), a.string()) < std::make_pair(rank(b), b.string());
   });
-  md << "## Gains tuned by NLopt under the machine's limits\n\n";
+  md << heading << "\n\n";
   bool first = true;
-  std::string optima, papers;
+  GainsSummary out;
+  std::string& optima = out.optima;
+  std::string& papers = out.reference_bandwidths;
   for (const fs::path& p : files) {
     const nlohmann::json j = *read_json(p);
     if (j.at("optimum").at("feasible").get<bool>() && j.at("optimum").contains("table2"))
@@ -120,7 +125,7 @@ void gains(std::ostream& md, const fs::path& results) {
           "`pkmlab optimise-gains --controller NAME` (configuration `{}`). Objective: {} with "
           "metric {} and ts_weight {}. Constraints: loop bandwidth at most {} x the {} Hz "
           "structural resonance = {:.3f} Hz; peak actuator force at most {} N; the closed loop "
-          "must not fail. {}. Every evaluation is a full closed-loop run of Eq. 21 on the {} "
+          "must not fail. {}. Every evaluation is a full closed-loop run of {} on the {} "
           "plant (controller masses x {}) with its forced response. Algorithms: NLopt's original "
           "DIRECT-L (GN_ORIG_DIRECT_L: deterministic, bounded, and the only DIRECT that takes "
           "inequality constraints, treating infeasible points as undefined) over the box, then "
@@ -131,14 +136,15 @@ void gains(std::ostream& md, const fs::path& results) {
           od.at("formula").get<std::string>(), od.at("metric").get<std::string>(),
           num(od, "ts_weight"), num(lim, "bandwidth_fraction"), num(lim, "structural_resonance_hz"),
           num(lim, "bandwidth_limit_hz"), num(lim, "force_limit_N"),
-          lim.at("constraints").get<std::string>(), j.at("plant").get<std::string>(),
+          lim.at("constraints").get<std::string>(), trajectory, j.at("plant").get<std::string>(),
           num(j, "uncertainty_factor"));
       first = false;
     }
     const auto& pa = j.at("paper");
     const auto& op = j.at("optimum");
     const auto& o = j.at("optimisation");
-    md << fmt::format("### {} (`{}`)\n\n", j.at("controller").get<std::string>(),
+    md << fmt::format("{}# {} (`{}`)\n\n", heading.substr(0, heading.find(' ')),
+                      j.at("controller").get<std::string>(),
                       j.at("base_section").get<std::string>());
     md << fmt::format("Bandwidth rule: {}. NLopt: {}, {} evaluations, stopping reason {}.\n\n",
                       lim.at("bandwidth_rule").get<std::string>(),
@@ -149,7 +155,8 @@ void gains(std::ostream& md, const fs::path& results) {
           "|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto* e : {&pa, &op}) {
       md << fmt::format("| {} | {} | {:.4f} | {} | {:.3f} | {:.2f} | {} |\n",
-                        e == &pa ? "the paper's" : "NLopt's optimum",
+                        e == &pa ? "the " + j.value("reference_label", std::string("paper's gains"))
+                                 : std::string("NLopt's optimum"),
                         params_text(e->at("parameters")), num(*e, "objective"),
                         e->at("feasible").get<bool>() ? "yes" : "no", num(*e, "bandwidth_hz"),
                         num(*e, "peak_force_N"), t2_cells(e->at("table2")));
@@ -157,8 +164,17 @@ void gains(std::ostream& md, const fs::path& results) {
     md << "\n" << fmt::format("Verdict: {}.\n\n", j.at("verdict").get<std::string>());
     const std::string fig = "convergence_" + p.stem().string();
     if (fs::exists(results / "figures" / (fig + ".png")))
-      md << fmt::format("![{0}](figures/{0}.png)\n\n", fig);
+      md << fmt::format("![{0}]({1}figures/{0}.png)\n\n", fig, link);
   }
+  return out;
+}
+
+namespace {
+
+void gains(std::ostream& md, const fs::path& results) {
+  const GainsSummary g =
+      gains_tables(md, results, "## Gains tuned by NLopt under the machine's limits", "", "Eq. 21");
+  if (g.reference_bandwidths.empty()) return;
   md << fmt::format(
       "**What the limits do.** The feasible optima reach e_max of {}. Their error is mostly the "
       "offset left by the underestimated gravity load (controller masses x 0.8; see Table 2), "
@@ -169,7 +185,7 @@ void gains(std::ostream& md, const fs::path& results) {
       "is a "
       "pole of its own), and PBRC's small error in Table 2 is bought with that bandwidth, which "
       "the 6 Hz structural resonance would not allow on the machine.\n\n",
-      optima, papers);
+      g.optima, g.reference_bandwidths);
 }
 
 }  // namespace

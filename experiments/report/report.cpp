@@ -1,5 +1,7 @@
 // REPORT.md from the result files of the runs (nothing typed in): the header, the readings,
 // and the sections of report.hpp in the order of the paper.
+#include "experiments/report/report.hpp"
+
 #include <fmt/core.h>
 
 #include <algorithm>
@@ -11,7 +13,6 @@
 
 #include "experiments/io/files.hpp"
 #include "experiments/io/guard.hpp"
-#include "experiments/report/report.hpp"
 
 namespace pkmlab {
 
@@ -105,10 +106,13 @@ std::string report::assemble(const std::string& results, const std::string& comm
       {"Simbody cross-check", "crosscheck/crosscheck.json, table2_simbody/",
        &report::simbody_crosscheck},
       {"Monte Carlo", "montecarlo/<study>/summary.json", &report::montecarlo},
+      {"Delta robot", "delta/ (model_validation, optimisation, table2, crosscheck, montecarlo)",
+       &report::delta},
   };
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
-    throw Error("report --results " + results + ": not a directory (run the studies first, e.g. "
+    throw Error("report --results " + results +
+                ": not a directory (run the studies first, e.g. "
                 "experiments/reproduce.sh)");
   int written = 0;
   std::string skipped;
@@ -140,8 +144,8 @@ void report::check_output(const std::string& results, const std::string& out) {
   if (r == root.end() && p != parent.end())
     throw Error("report --out " + out + ": inside '" + results +
                 "', whose subfolders hold the result files the report reads; write it at the "
-                "top of the results folder (e.g. " + (fs::path(results) / "REPORT.md").string() +
-                ") or elsewhere");
+                "top of the results folder (e.g. " +
+                (fs::path(results) / "REPORT.md").string() + ") or elsewhere");
 }
 
 }  // namespace pkmlab

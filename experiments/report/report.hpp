@@ -33,4 +33,20 @@ void montecarlo(std::ostream& md, const std::filesystem::path& results);
 void validation_and_optimisation(std::ostream& md, const std::filesystem::path& results);
 void model_validation_w(std::ostream& md, const std::filesystem::path& results);
 
+// The tables of optimisation/gains_*.json under `results` (any machine) below `heading` (a
+// markdown heading; one controller per subheading one level down), figures linked as
+// `link` + "figures/..."; `trajectory` names the path the evaluations track. Returns the
+// feasible optima's e_max and the reference gains' bandwidths as text (empty: no file).
+struct GainsSummary {
+  std::string optima, reference_bandwidths;
+};
+GainsSummary gains_tables(std::ostream& md, const std::filesystem::path& results,
+                          const std::string& heading, const std::string& link,
+                          const std::string& trajectory);
+// One Monte-Carlo study folder (summary.md, run.json, figures, timing.json), figures linked as
+// `link` + "<file>.png".
+void montecarlo_study(std::ostream& md, const std::filesystem::path& dir, const std::string& link);
+// The Delta robot's section, from results/delta/ (report/delta.cpp).
+void delta(std::ostream& md, const std::filesystem::path& results);
+
 }  // namespace pkmlab::report

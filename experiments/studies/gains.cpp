@@ -114,9 +114,9 @@ GainEvaluation GainStudy::evaluate(const std::optional<std::vector<double>>& x) 
     for (const auto& v : ref_values_) ev.x.push_back(v.value_or(NAN));
   }
   const auto c = build(x);
-  ev.bandwidth_hz = loop_bandwidth_hz(
-      *c, BandwidthContext{&scenario_.trajectory(), scenario_.options().t_end,
-                           limits_.bandwidth_samples});
+  ev.bandwidth_hz =
+      loop_bandwidth_hz(*c, BandwidthContext{&scenario_.trajectory(), scenario_.options().t_end,
+                                             limits_.bandwidth_samples});
   const TrackingOutcome o = scenario_.track(sim_, *c);
   ev.peak_force_N = peak_force(o.run);
   ev.ok = o.ok();
@@ -178,27 +178,27 @@ std::string GainStudy::verdict(const GainEvaluation& best) const {
   if (!paper_feasible) {
     if (best.objective < paper.objective)
       return fmt::format(
-          "improves on the paper's gains, which moreover violate the machine's limits ({}): "
+          "improves on the {}, which moreover violate the machine's limits ({}): "
           "J = {:.4f} against {:.4f} ({} {:.4f} mm against {:.4f} mm, t_s {:.3f} s against "
           "{:.3f} s)",
-          why_paper, best.objective, paper.objective, metric, bm, pm, best.t_s_used,
+          ref_label_, why_paper, best.objective, paper.objective, metric, bm, pm, best.t_s_used,
           paper.t_s_used);
     return fmt::format(
-        "does not improve on the paper's gains, because those violate the machine's limits "
-        "({}): the best feasible point has J = {:.4f} against the paper's {:.4f} ({} {:.4f} mm "
+        "does not improve on the {}, because those violate the machine's limits "
+        "({}): the best feasible point has J = {:.4f} against the {} {:.4f} ({} {:.4f} mm "
         "against {:.4f} mm); the gap is the price of respecting the limits",
-        why_paper, best.objective, paper.objective, metric, bm, pm);
+        ref_label_, why_paper, best.objective, owner_label(), paper.objective, metric, bm, pm);
   }
   if (best.objective < paper.objective)
     return fmt::format(
-        "improves on the paper's gains: J = {:.4f} against {:.4f} ({} {:.4f} mm against {:.4f} "
+        "improves on the {}: J = {:.4f} against {:.4f} ({} {:.4f} mm against {:.4f} "
         "mm, t_s {:.3f} s against {:.3f} s)",
-        best.objective, paper.objective, metric, bm, pm, best.t_s_used, paper.t_s_used);
+        ref_label_, best.objective, paper.objective, metric, bm, pm, best.t_s_used, paper.t_s_used);
   return fmt::format(
-      "does not improve on the paper's gains within the budget: the best feasible J = {:.4f} "
-      "against the paper's {:.4f} (the paper's gains are feasible; a larger budget or another "
+      "does not improve on the {} within the budget: the best feasible J = {:.4f} "
+      "against the {} {:.4f} (the {} are feasible; a larger budget or another "
       "start may find better)",
-      best.objective, paper.objective);
+      ref_label_, best.objective, owner_label(), paper.objective, ref_label_);
 }
 
 }  // namespace pkmlab

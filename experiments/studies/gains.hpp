@@ -32,13 +32,13 @@
 #include <utility>
 #include <vector>
 
-#include "core/control.hpp"
 #include "core/analysis/metrics.hpp"
+#include "core/control.hpp"
 #include "core/plant.hpp"
 #include "core/trajectory.hpp"
+#include "experiments/config/simulation.hpp"
 #include "experiments/config/toml.hpp"
 #include "experiments/scenario.hpp"
-#include "experiments/config/simulation.hpp"
 #include "solvers/closed_loop.hpp"
 #include "solvers/optimise.hpp"
 
@@ -114,6 +114,9 @@ class GainStudy {
   const GainObjective& objective() const { return objective_; }
   const MachineLimits& limits() const { return limits_; }
   std::string controller_type() const { return type_; }
+  // How the reference is named in words: "paper's gains" (the default), "rule's gains".
+  void set_reference_label(std::string label) { ref_label_ = std::move(label); }
+  const std::string& reference_label() const { return ref_label_; }
   std::string bandwidth_rule_text() const { return rule_; }
 
   // A controller with the parameters set to x (physical units).
@@ -141,6 +144,9 @@ class GainStudy {
   TomlTable section_;
   ControllerSpec spec_;
   std::string name_, type_, rule_;
+  std::string ref_label_ = "paper's gains";
+  // "paper's" of "paper's gains": the possessive alone.
+  std::string owner_label() const { return ref_label_.substr(0, ref_label_.rfind(' ')); }
   std::vector<GainParameter> params_;
   std::vector<std::optional<double>> ref_values_;
   GainObjective objective_;

@@ -4,18 +4,17 @@
 #include <fmt/core.h>
 
 #include <chrono>
-
-#include "experiments/studies/stopwatch.hpp"
 #include <cmath>
 #include <filesystem>
 
 #include "core/trajectory.hpp"
-#include "experiments/studies/gains.hpp"
-#include "experiments/io/files.hpp"
 #include "experiments/config/optimisation.hpp"
+#include "experiments/io/files.hpp"
+#include "experiments/io/tracking_io.hpp"
 #include "experiments/plots/validation.hpp"
 #include "experiments/scenario.hpp"
-#include "experiments/io/tracking_io.hpp"
+#include "experiments/studies/gains.hpp"
+#include "experiments/studies/stopwatch.hpp"
 #include "solvers/tracking.hpp"
 
 namespace pkmlab {
@@ -84,10 +83,9 @@ nlohmann::json evaluation_json(const GainStudy& study, const GainEvaluation& e,
 
 }  // namespace
 
-
 GainsStudyResult run_gains_study(const TomlTable& root, const std::string& config_file,
-                            const std::string& controller, const std::string& results,
-                            const std::string& command_line) {
+                                 const std::string& controller, const std::string& results,
+                                 const std::string& command_line) {
   const auto t_start = std::chrono::steady_clock::now();
   const SimulationConfig cfg = read_simulation_config(root);
   const double factor = read_uncertainty_factor(root);
@@ -103,6 +101,7 @@ GainsStudyResult run_gains_study(const TomlTable& root, const std::string& confi
   obj.metric = og.choice("metric", {"e_max", "e_tol", "edot_max", "edot_tol"}, "e_max");
   obj.ts_weight = og.non_negative("ts_weight", 0.1);
   obj.failure_penalty = og.positive("failure_penalty", 1e3);
+  const std::string ref_label = og.string("reference_label", "paper's gains");
   const std::vector<std::string> names = og.string_list("controllers");
   for (const std::string& n : names)
     if (!is_file_name(n)) throw og.error("controllers", "'" + n + "' " + kFileNameRule);
@@ -119,7 +118,8 @@ GainsStudyResult run_gains_study(const TomlTable& root, const std::string& confi
   }
   // Every base section is read (and checked) before the document is finished.
   std::vector<ControllerSpec> specs;
-  for (const GainProblemConfig& g : problems) specs.push_back(read_controller(controllers.sub(g.base)));
+  for (const GainProblemConfig& g : problems)
+    specs.push_back(read_controller(controllers.sub(g.base)));
   for (const GainProblemConfig& g : problems) controllers.sub(g.base).string("label", "");
   root.finish();
 
@@ -131,6 +131,7 @@ GainsStudyResult run_gains_study(const TomlTable& root, const std::string& confi
     throw og.sub(chosen->name).error("parameters", e.what());
   }
   GainStudy& study = *maybe_study;
+  study.set_reference_label(ref_label);
   OptProblem problem = study.problem();
   const auto t_opt = std::chrono::steady_clock::now();
   const OptResult r = optimise(problem, chosen->stages, seed);
@@ -173,7 +174,8 @@ GainsStudyResult run_gains_study(const TomlTable& root, const std::string& confi
         {"failure_penalty", obj.failure_penalty},
         {"formula",
          "J = metric / metric_paper + ts_weight * t_s / t_s_paper (t_s = t_end when "
-         "not settled); the paper's gains have J = 1 + ts_weight"}}},
+         "not settled); the " +
+             ref_label + " have J = 1 + ts_weight"}}},
       {"limits",
        {{"structural_resonance_hz", lim.structural_resonance_hz},
         {"bandwidth_fraction", lim.bandwidth_fraction},
@@ -186,6 +188,7 @@ GainsStudyResult run_gains_study(const TomlTable& root, const std::string& confi
          "bandwidth = bandwidth_hz / limit - 1, peak_force = peak_force_N / "
          "limit - 1, closed_loop_failed = 1 if the run failed else -1; "
          "feasible when all <= constraint_tol"}}},
+      {"reference_label", ref_label},
       {"paper", evaluation_json(study, paper, study.reference_values())},
       {"optimum", evaluation_json(study, best, best_x)},
       {"optimisation", optimisation_json(problem, chosen->stages, r)},
@@ -196,7 +199,7 @@ GainsStudyResult run_gains_study(const TomlTable& root, const std::string& confi
   write_run_info(dir.string(), info,
                  {{"outputs", {(res / "optimisation" / (stem + ".json")).string(), dir.string()}}});
   plot_convergence({{chosen->name, &r}},
-                   fmt::format("Objective J (the paper's gains: {})", paper.objective),
+                   fmt::format("Objective J (the {}: {})", ref_label, paper.objective),
                    "NLopt convergence: " + chosen->name + " gains under the machine's limits",
                    (res / "figures" / ("convergence_" + stem)).string());
 
@@ -204,17 +207,19 @@ GainsStudyResult run_gains_study(const TomlTable& root, const std::string& confi
   for (std::size_t i = 0; i < best.x.size(); ++i)
     xs += fmt::format("{}{} = {:.6g}", i ? ", " : "", study.parameters()[i].key, best.x[i]);
   std::string out = fmt::format(
-      "{}: {} -> J = {:.4f} (paper's gains: {:.4f}{}), {} = {:.4f} mm, t_s = {}, "
+      "{}: {} -> J = {:.4f} ({}: {:.4f}{}), {} = {:.4f} mm, t_s = {}, "
       "bandwidth {:.3f} Hz, peak force {:.2f} N; {} evaluations ({}), {:.2f} s\n",
-      chosen->name, xs, best.objective, paper.objective, paper_feasible ? "" : ", infeasible",
-      obj.metric, best.metrics ? 1e3 * metric_value(*best.metrics, obj.metric) : NAN,
+      chosen->name, xs, best.objective, ref_label, paper.objective,
+      paper_feasible ? "" : ", infeasible", obj.metric,
+      best.metrics ? 1e3 * metric_value(*best.metrics, obj.metric) : NAN,
       best.metrics && best.metrics->t_s ? fmt::format("{:.3f} s", *best.metrics->t_s)
                                         : "not settled",
       best.bandwidth_hz, best.peak_force_N, r.evaluations, algorithms_text(chosen->stages), opt_s);
   out += fmt::format("{}: {}\n", chosen->name, study.verdict(best));
-  out += fmt::format("wrote {}, {}/ (history.csv, run.json), figures/convergence_{} ({:.2f} s in all)\n",
-             (res / "optimisation" / (stem + ".json")).string(), dir.string(), stem,
-             seconds_since(t_start));
+  out += fmt::format(
+      "wrote {}, {}/ (history.csv, run.json), figures/convergence_{} ({:.2f} s in all)\n",
+      (res / "optimisation" / (stem + ".json")).string(), dir.string(), stem,
+      seconds_since(t_start));
   return {out, r.feasible};
 }
 

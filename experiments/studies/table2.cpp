@@ -28,8 +28,7 @@ Table2Study::Table2Study(const TomlTable& root, const SimulationConfig& cfg) : s
   const TomlTable ctrls = root.sub("controllers");
 
   for (const std::string& key : rows) {
-    if (!is_file_name(key))
-      throw t2.error("rows", "'" + key + "' " + kFileNameRule);
+    if (!is_file_name(key)) throw t2.error("rows", "'" + key + "' " + kFileNameRule);
     const TomlTable sec = ctrls.sub(key);
     if (!sec.present()) throw ConfigError::missing(root.file(), "controllers." + key);
     const std::string label = sec.string("label", key);
@@ -82,7 +81,8 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info) const {
   }
   write_text_atomic((dir / "table2.csv").string(), csv.str());
   write_json_atomic((dir / "table2.json").string(), all);
-  write_text_atomic((dir / "table2.md").string(), table2_markdown(all, plant.name()));
+  write_text_atomic((dir / "table2.md").string(),
+                    table2_markdown(all, plant.name(), plant.machine().type() == "prc3"));
   write_run_info(dir.string(), info, {{"plant", plant.name()}, {"failed_runs", failures}});
   return failures;
 }

@@ -23,19 +23,23 @@ std::string pair(const std::string& ours, std::optional<double> paper, int digit
 }
 }  // namespace
 
-std::string table2_markdown(const nlohmann::json& runs, const std::string& plant) {
+std::string table2_markdown(const nlohmann::json& runs, const std::string& plant,
+                            bool beside_paper) {
   std::set<double> factors;
   for (const auto& r : runs) factors.insert(r.at("uncertainty_factor").get<double>());
   std::ostringstream md;
   for (double f : factors) {
-    md << fmt::format("**{} plant, controller masses x {}** - ours (paper's in brackets)\n\n",
-                      plant, f);
+    if (beside_paper)
+      md << fmt::format("**{} plant, controller masses x {}** - ours (paper's in brackets)\n\n",
+                        plant, f);
+    else
+      md << fmt::format("**{} plant, controller masses x {}**\n\n", plant, f);
     md << "| controller | t_s (s) | e_max (mm) | e_tol (mm) | e_dot_max (mm/s) | "
           "e_dot_tol (mm/s) |\n|---|---|---|---|---|---|\n";
     for (const auto& r : runs) {
       if (r.at("uncertainty_factor").get<double>() != f) continue;
       const std::string label = r.at("controller").get<std::string>();
-      const auto p = paper_row(label);
+      const auto p = beside_paper ? paper_row(label) : std::nullopt;
       if (r.at("status") != "ok") {
         md << fmt::format("| {} | failed: {} | | | | |\n", label,
                           r.at("failure").at("kind").get<std::string>());

@@ -24,6 +24,9 @@ std::optional<PaperTable2Row> paper_row(const std::string& label);
 
 // One table per uncertainty factor: ours beside the paper's for each row of `runs` (the array of
 // outcome_json() objects written by `pkmlab table2`).
-std::string table2_markdown(const nlohmann::json& runs, const std::string& plant);
+// `beside_paper`: the paper's values in brackets (the 3-PRC only; another machine's table stands
+// alone).
+std::string table2_markdown(const nlohmann::json& runs, const std::string& plant,
+                            bool beside_paper = true);
 
 }  // namespace pkmlab

@@ -7,8 +7,9 @@
 
 namespace pkmlab {
 
-ValidationMotion::ValidationMotion(MachinePtr prototype, const Trajectory& traj, double rate_hz)
-    : prototype_(std::move(prototype)) {
+ValidationMotion::ValidationMotion(MachinePtr prototype, const Trajectory& traj, double rate_hz,
+                                   DeviationScale scale)
+    : prototype_(std::move(prototype)), scale_(scale) {
   if (!(rate_hz > 0.0) || !std::isfinite(rate_hz))
     throw ParameterError("validation.rate_hz", rate_hz,
                          "must be a positive number of samples per second");
@@ -27,9 +28,11 @@ ValidationMotion::ValidationMotion(MachinePtr prototype, const Trajectory& traj,
     const TrajectoryPoint pt = traj.sample(t);
     s_.push_back(prototype_->create_state());
     prototype_->kinematics(pt.p, *s_.back());
+    prototype_->check_joint_limits(*s_.back());
     const Vec3 f = prototype_->prototype_inverse_dynamics(*s_.back(), pt.v, pt.a);
     for (int i = 0; i < 3; ++i)
-      if (!(std::abs(f(i)) > 0.0) || !std::isfinite(f(i)))
+      if (!std::isfinite(f(i)) ||
+          (scale_ == DeviationScale::Instantaneous && !(std::abs(f(i)) > 0.0)))
         throw Error("model validation: the prototype's force f" + std::to_string(i + 1) + " is " +
                     ParameterError::format_value(f(i)) +
                     " N at t = " + ParameterError::format_value(t) +
@@ -38,7 +41,12 @@ ValidationMotion::ValidationMotion(MachinePtr prototype, const Trajectory& traj,
     v_.push_back(pt.v);
     a_.push_back(pt.a);
     f_proto_.push_back(f);
+    leg_peak_ = leg_peak_.cwiseMax(f.cwiseAbs());
   }
+  for (int i = 0; i < 3; ++i)
+    if (scale_ == DeviationScale::LegPeak && !(leg_peak_(i) > 0.0))
+      throw Error("model validation: leg " + std::to_string(i + 1) +
+                  "'s prototype force is zero along the whole motion; no deviation scale");
 }
 
 Vec3 ValidationMotion::model_force(const Machine& model, std::size_t k) const {
@@ -54,15 +62,20 @@ std::vector<Vec3> ValidationMotion::deviation(const Machine& model) const {
   require_same_type(*prototype_, model, "model validation");
   std::vector<Vec3> out(size());
   for (std::size_t k = 0; k < size(); ++k)
-    out[k] = 100.0 * (model_force(model, k) - f_proto_[k]).cwiseQuotient(f_proto_[k]);
+    out[k] = scale_ == DeviationScale::Instantaneous
+                 ? Vec3(100.0 * (model_force(model, k) - f_proto_[k]).cwiseQuotient(f_proto_[k]))
+                 : Vec3(100.0 * (model_force(model, k) - f_proto_[k]).cwiseQuotient(leg_peak_));
   return out;
 }
 
 std::vector<Vec3> ValidationMotion::deviation_per_leg(const Machine& model, const Vec3& w) const {
   require_same_type(*prototype_, model, "model validation");
   std::vector<Vec3> out(size());
-  for (std::size_t k = 0; k < size(); ++k)
-    out[k] = 100.0 * (model_force_per_leg(model, w, k) - f_proto_[k]).cwiseQuotient(f_proto_[k]);
+  for (std::size_t k = 0; k < size(); ++k) {
+    const Vec3 diff = model_force_per_leg(model, w, k) - f_proto_[k];
+    out[k] = scale_ == DeviationScale::Instantaneous ? Vec3(100.0 * diff.cwiseQuotient(f_proto_[k]))
+                                                     : Vec3(100.0 * diff.cwiseQuotient(leg_peak_));
+  }
   return out;
 }
 
@@ -128,10 +141,10 @@ OptResult optimise_per_leg_w(const ValidationMotion& motion, const Machine& mode
 }
 
 ComFractionResult com_fraction_for_w(const MachinePtr& prototype,
-                                     const std::string& fraction_parameter,
-                                     const Trajectory& traj, double rate_hz, const Machine& model,
-                                     WCriterion criterion, const WSearch& search, double target_w,
-                                     double tolerance) {
+                                     const std::string& fraction_parameter, const Trajectory& traj,
+                                     double rate_hz, const Machine& model, WCriterion criterion,
+                                     const WSearch& search, double target_w, double tolerance,
+                                     DeviationScale scale) {
   if (!(target_w > search.lower && target_w < search.upper))
     throw ParameterError("validation.target_w", target_w,
                          "must lie strictly inside the box searched for w");
@@ -139,7 +152,8 @@ ComFractionResult com_fraction_for_w(const MachinePtr& prototype,
     throw ParameterError("validation.com_tolerance", tolerance, "must lie in (0, 0.5)");
   ComFractionResult out;
   auto w_star = [&](double c) {
-    const ValidationMotion motion(prototype->with_parameter(fraction_parameter, c), traj, rate_hz);
+    const ValidationMotion motion(prototype->with_parameter(fraction_parameter, c), traj, rate_hz,
+                                  scale);
     const OptResult r = optimise_common_w(motion, model, criterion, search);
     out.evaluations += r.evaluations;
     return r.x[0];

@@ -6,11 +6,10 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <memory>
 
 #include "core/machine.hpp"
 #include "core/trajectory.hpp"
@@ -18,32 +17,43 @@
 
 namespace pkmlab {
 
+// What a force deviation is measured against, per leg: the prototype's force at the same instant
+// (the paper's percent deviation, for forces that never cross zero) or the largest |force| of
+// that leg along the motion (for torques that cross zero, such as the Delta's).
+enum class DeviationScale { Instantaneous, LegPeak };
+
 // The prototype's motion along a trajectory and its actuator forces, sampled once at `rate_hz`
 // on [0, duration] (both ends included); the simplified model's forces for the same motion.
 class ValidationMotion {
  public:
   // `prototype` is the machine whose rigid-body prototype is driven. Throws ParameterError for a
   // bad rate, KinematicsError if the trajectory leaves the workspace, and Error if a prototype
-  // force is zero (the percent deviation would not exist).
-  ValidationMotion(MachinePtr prototype, const Trajectory& traj, double rate_hz);
+  // force is zero where the scale is Instantaneous (the percent deviation would not exist).
+  ValidationMotion(MachinePtr prototype, const Trajectory& traj, double rate_hz,
+                   DeviationScale scale = DeviationScale::Instantaneous);
 
   std::size_t size() const { return t_.size(); }
   double t(std::size_t k) const { return t_[k]; }
   const std::vector<double>& times() const { return t_; }
   const Vec3& prototype_force(std::size_t k) const { return f_proto_[k]; }
   const Machine& prototype() const { return *prototype_; }
+  DeviationScale scale() const { return scale_; }
+  const Vec3& leg_peak_force() const { return leg_peak_; }
 
   // f_model at sample k: the simplified model of `model` (a machine of the prototype's type).
   Vec3 model_force(const Machine& model, std::size_t k) const;
   // The model with one mass factor per leg, w_i (Machine::per_leg_inverse_dynamics).
   Vec3 model_force_per_leg(const Machine& model, const Vec3& w, std::size_t k) const;
 
-  // 100 (f_model - f_prototype) / f_prototype at every sample.
+  // 100 (f_model - f_prototype) / scale at every sample (scale: f_prototype at the sample, or
+  // max_t |f_prototype,i| of the leg).
   std::vector<Vec3> deviation(const Machine& model) const;
   std::vector<Vec3> deviation_per_leg(const Machine& model, const Vec3& w) const;
 
  private:
   MachinePtr prototype_;
+  DeviationScale scale_;
+  Vec3 leg_peak_ = Vec3::Zero();  // max_t |f_prototype,i|
   std::vector<double> t_;
   std::vector<std::unique_ptr<KinematicState>> s_;
   std::vector<Vec3> v_, a_, f_proto_;
@@ -85,9 +95,9 @@ struct ComFractionResult {
   long evaluations = 0;  // of the criterion, over every inner optimisation
 };
 ComFractionResult com_fraction_for_w(const MachinePtr& prototype,
-                                     const std::string& fraction_parameter,
-                                     const Trajectory& traj, double rate_hz, const Machine& model,
-                                     WCriterion criterion, const WSearch& search, double target_w,
-                                     double tolerance);
+                                     const std::string& fraction_parameter, const Trajectory& traj,
+                                     double rate_hz, const Machine& model, WCriterion criterion,
+                                     const WSearch& search, double target_w, double tolerance,
+                                     DeviationScale scale = DeviationScale::Instantaneous);
 
 }  // namespace pkmlab

@@ -3,14 +3,14 @@
 #include <fmt/core.h>
 
 #include <chrono>
-
-#include "experiments/studies/stopwatch.hpp"
 #include <cmath>
 #include <filesystem>
 
 #include "core/trajectory.hpp"
+#include "experiments/config/limits.hpp"
 #include "experiments/config/optimisation.hpp"
 #include "experiments/plots/validation.hpp"
+#include "experiments/studies/stopwatch.hpp"
 #include "experiments/studies/validation.hpp"
 
 namespace pkmlab {
@@ -55,10 +55,15 @@ WSearch read_search(const TomlTable& sec, WCriterion c, bool per_leg, std::uint6
 ValidationSettings read_validation_settings(const TomlTable& root) {
   ValidationSettings v;
   const TomlTable s = root.sub("validation");
-  v.rate_hz = s.number_in("rate_hz", 1.0, 1e6, 1000.0);
+  v.rate_hz = s.number_in("rate_hz", 1.0, 1e5, 1000.0);
+  v.scale =
+      s.choice("deviation_scale", {"instantaneous", "leg_peak"}, "instantaneous") == "leg_peak"
+          ? DeviationScale::LegPeak
+          : DeviationScale::Instantaneous;
   v.fig4_w = s.number_in("fig4_w", 0.0, 1.0, 0.5);
   v.fig5_points = static_cast<int>(s.integer_in("fig5_points", 2, 100001, 101));
   v.target_w = s.number_in("target_w", 0.0, 1.0, 0.58);
+  v.target_label = s.string("target_label", "paper's w");
   v.com_tolerance = s.number_in("com_tolerance", 1e-12, 0.1, 1e-6);
   v.com_search = s.boolean("com_search", true);
   v.seed = read_seed(s, 2009);
@@ -93,7 +98,6 @@ void csv_vec3_columns(std::vector<std::string>& header, const std::string& stem)
   for (int i = 1; i <= 3; ++i) header.push_back(fmt::format("{}{}", stem, i));
 }
 
-
 }  // namespace
 
 std::string run_validation_study(const MachinePtr& machine, const ValidationSettings& set,
@@ -102,7 +106,8 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
 
   const auto traj_ptr = machine->default_trajectory();
   const Trajectory& traj = *traj_ptr;
-  const ValidationMotion motion(machine, traj, set.rate_hz);
+  limits::sample_count("validation.rate_hz", traj.duration(), set.rate_hz, 0);
+  const ValidationMotion motion(machine, traj, set.rate_hz, set.scale);
   const std::size_t n = motion.size();
   auto with_w = [&](double w) { return machine->with_parameter("model.mass_factor_w", w); };
 
@@ -164,8 +169,9 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
   if (set.com_search)
     for (int k = 0; k < 2; ++k) {
       const auto t0 = std::chrono::steady_clock::now();
-      com[k] = com_fraction_for_w(machine, mass.parameter, traj, set.rate_hz, *machine,
-                                  kCriteria[k], set.common[k], set.target_w, set.com_tolerance);
+      com[k] =
+          com_fraction_for_w(machine, mass.parameter, traj, set.rate_hz, *machine, kCriteria[k],
+                             set.common[k], set.target_w, set.com_tolerance, set.scale);
       com_s[k] = seconds_since(t0);
     }
 
@@ -220,7 +226,10 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
       {"prototype", nlohmann::json::object()},
       {"rate_hz", set.rate_hz},
       {"samples", n},
-      {"deviation", "100 (f_model - f_prototype) / f_prototype, per leg, along " + traj.label()}};
+      {"deviation", std::string(set.scale == DeviationScale::Instantaneous
+                                    ? "100 (f_model - f_prototype) / f_prototype"
+                                    : "100 (f_model - f_prototype) / max_t |f_prototype,i|") +
+                        ", per leg, along " + traj.label()}};
   for (const auto& [name, value] : mass.prototype) common_info["prototype"][name] = value;
   const ParameterSet& params = machine->parameters();
   if (params.contains("model.ml_reading"))
@@ -287,17 +296,27 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
   write_run_info(hist_dir.string(), info, {{"outputs", outputs}});
 
   // Figures.
-  plot_fig4(motion.times(), f_proto, f_model4, set.fig4_w, (fig_dir / "fig4").string());
+  ValidationLabels labels;
+  labels.path = traj.label();
+  if (machine->joints()[0].force_unit != "N") {
+    labels.actuation = "Actuation torque (" + machine->joints()[0].force_unit + ")";
+    labels.actuation_plural = "actuation torques";
+  }
+  if (set.scale == DeviationScale::LegPeak) {
+    labels.deviation = "100 (f_model - f_prototype) / max |f_prototype,i|";
+    labels.deviation_axis = "Deviation, % of the leg's peak";
+  }
+  plot_fig4(motion.times(), f_proto, f_model4, set.fig4_w, (fig_dir / "fig4").string(), labels);
   std::vector<WMark> marks;
   for (int k = 0; k < 2; ++k)
     marks.push_back({fmt::format("w* {}", criterion_name(kCriteria[k])), found[k].common.x[0],
                      found[k].common_stats.min, found[k].common_stats.max});
-  marks.push_back({"paper's w", set.target_w, paper_stats.min, paper_stats.max});
-  plot_fig5(grid_w, grid_min, grid_max, marks, (fig_dir / "fig5").string());
+  marks.push_back({set.target_label, set.target_w, paper_stats.min, paper_stats.max});
+  plot_fig5(grid_w, grid_min, grid_max, marks, (fig_dir / "fig5").string(), labels);
   plot_fig6(motion.times(), found[0].common_dev,
             fmt::format("the minimax w* = {:.4f} (range [{:.3f}, {:.3f}] %)", found[0].common.x[0],
                         found[0].common_stats.min, found[0].common_stats.max),
-            (fig_dir / "fig6").string());
+            (fig_dir / "fig6").string(), labels);
   plot_convergence({{"common w, minimax", &found[0].common},
                     {"common w, RMS", &found[1].common},
                     {"w per leg, minimax", &found[0].per_leg},

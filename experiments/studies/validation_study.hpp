@@ -19,10 +19,12 @@ struct ValidationSettings {
   double fig4_w = 0.5;
   int fig5_points = 101;
   double target_w = 0.58;
+  std::string target_label = "paper's w";  // how Fig. 5 marks target_w
   double com_tolerance = 1e-6;
   bool com_search = true;
   std::uint64_t seed = 2009;
-  WSearch common[2], per_leg[2];  // indexed by WCriterion (MaxAbs, Rms)
+  DeviationScale scale = DeviationScale::Instantaneous;  // [validation] deviation_scale
+  WSearch common[2], per_leg[2];                         // indexed by WCriterion (MaxAbs, Rms)
 };
 
 // [validation], [optimise_w] and [optimise_w_per_leg] (every key optional).

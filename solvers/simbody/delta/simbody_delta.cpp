@@ -27,7 +27,6 @@ namespace pkmlab::delta {
 namespace {
 
 SimTK::Vec3 to_simtk(const Vec3& v) { return SimTK::Vec3(v.x(), v.y(), v.z()); }
-Vec3 from_simtk(const SimTK::Vec3& v) { return Vec3(v[0], v[1], v[2]); }
 
 std::string vec_str(const Vec3& v) {
   char buf[128];
@@ -250,10 +249,9 @@ void SimbodyDelta::Impl::assemble_at_home() {
   assembly.platform_error = (Vec3(q[qp], q[qp + 1], q[qp + 2]) - Geometry::home()).norm();
   assembly.leg_angle_error = 0;  // here: the largest angle between a bar and u_i at home
   for (int b = 0; b < 6; ++b) {
-    const Vec3 axis = from_simtk(bar[b].getBodyRotation(st).x());
-    const double c = std::clamp(axis.dot(home.u[b / 2]), -1.0, 1.0);
-    assembly.leg_angle_error =
-        std::max(assembly.leg_angle_error, std::atan2(axis.cross(home.u[b / 2]).norm(), c));
+    const SimTK::Vec3 axis = bar[b].getBodyRotation(st).x(), u = to_simtk(home.u[b / 2]);
+    assembly.leg_angle_error = std::max(
+        assembly.leg_angle_error, std::atan2(SimTK::cross(axis, u).norm(), SimTK::dot(axis, u)));
   }
   assembly.start_offset = start_offset.norm();
   if (!(assembly.constraint_error <= options.assembly_tolerance) ||
@@ -427,6 +425,7 @@ SimbodySpinRun SimbodyDelta::integrate_watching_spin(
   if (!(options.accuracy > 0.0 && options.accuracy < 1.0) ||
       !(options.constraint_tolerance > 0.0 && options.constraint_tolerance < 1.0))
     throw Error("Simbody integrator: accuracy and constraint_tolerance must lie in (0, 1)");
+  if (options.max_steps < 1) throw Error("Simbody integrator: max_steps must be at least 1");
   for (std::size_t k = 0; k < times.size(); ++k)
     if (!std::isfinite(times[k]) || times[k] < 0.0 || (k > 0 && !(times[k] > times[k - 1])))
       throw Error("Simbody integrator: sample times must be finite, >= 0 and increasing");
@@ -448,19 +447,23 @@ SimbodySpinRun SimbodyDelta::integrate_watching_spin(
     integ.setAccuracy(options.accuracy);
     integ.setConstraintTolerance(options.constraint_tolerance);
     integ.setAllowInterpolation(false);  // stop exactly at each sample: no interpolation error
+    integ.setInternalStepLimit(1000);    // stepTo() returns often enough to check the budget
     integ.initialize(st);
     SimbodySpinRun out;
     out.run.samples.reserve(times.size());
     for (const double t : times) {
       // stepTo() also returns at other events (the start of the continuous interval right after
       // initialize(), for one): call it until the sample time is reached.
-      for (int calls = 0; integ.getTime() < t; ++calls) {
-        if (calls == 1000000)
-          throw Error("Simbody integrator: stuck before t = " + std::to_string(t));
+      while (integ.getTime() < t) {
         const auto status = integ.stepTo(t);
         if (status == SimTK::Integrator::EndOfSimulation)
           throw Error("Simbody integrator: ended before t = " + std::to_string(t) + ": " +
                       SimTK::Integrator::getTerminationReasonString(integ.getTerminationReason()));
+        if (integ.getNumStepsTaken() > options.max_steps)
+          throw Error("Simbody integrator: too much work: more than " +
+                      std::to_string(options.max_steps) + " steps before t = " +
+                      std::to_string(integ.getTime()) + " s (sample at " + std::to_string(t) +
+                      " s): the model is too stiff for the integrator at this accuracy");
       }
       const SimTK::State& cur = integ.getState();
       if (std::abs(cur.getTime() - t) > 1e-12 * std::max(1.0, t))

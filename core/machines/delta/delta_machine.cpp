@@ -1,0 +1,343 @@
+#include "core/machines/delta/delta_machine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+#include <utility>
+
+#include "core/errors.hpp"
+#include "core/trajectories/delta_d1.hpp"
+
+namespace pkmlab::delta {
+
+namespace {
+
+// Stream purposes of the drawable parameters (Monte Carlo): fixed forever, so that a study's
+// draws never change. 1-8 are taken (the 3-PRC's 1, 2, 3, 5, 6 and the study's own 4, 7, 8:
+// payload, initial error, joint noise); the Delta's start at 9.
+constexpr std::uint64_t kStreamMPlatform = 9, kStreamMArm = 10, kStreamMElbow = 11,
+                        kStreamMBar = 12, kStreamForearmCom = 13, kStreamBarInertia = 14,
+                        kStreamArmInertia = 15;
+
+constexpr double kDeg = kPi / 180.0;
+
+struct Parts {
+  MachineParams machine;
+  RigidBodyModel prototype;
+  SimplifiedModel model;
+};
+
+Parts parts_of(const ParameterSet& p) {
+  Parts out;
+  MachineParams& m = out.machine;
+  m.r0 = p["machine.r0"];
+  m.r3 = p["machine.r3"];
+  m.l1 = p["machine.l1"];
+  m.l2 = p["machine.l2"];
+  m.q_min = p["machine.q_min_deg"] * kDeg;
+  m.q_max = p["machine.q_max_deg"] * kDeg;
+  m.g = p["machine.g"];
+  m.masses.m_platform = p["masses.m_platform"];
+  m.masses.m_arm = p["masses.m_arm"];
+  m.masses.m_elbow = p["masses.m_elbow"];
+  m.masses.m_bar = p["masses.m_bar"];
+  m.arm.com_distance = p["arm.com_distance"];
+  m.arm.inertia = p["arm.inertia"];
+  m.arm.gear_ratio = p["drive.gear_ratio"];
+  m.arm.gearbox_inertia = p["drive.gearbox_inertia"];
+  m.arm.motor_inertia = p["drive.motor_inertia"];
+  out.prototype.forearm_com_fraction = p["prototype.forearm_com_fraction"];
+  out.prototype.bar_inertia = p["prototype.bar_inertia"];
+  out.prototype.bar_axial_inertia = p["prototype.bar_axial_inertia"];
+  out.model.mass_factor_w = p["model.mass_factor_w"];
+  return out;
+}
+
+Geometry checked_geometry(const Parts& parts) {
+  Geometry g = Geometry::make(parts.machine);
+  parts.prototype.validate();
+  parts.model.validate();
+  return g;
+}
+
+}  // namespace
+
+std::shared_ptr<const ParameterSpecs> parameter_specs() {
+  using K = ParameterKind;
+  static const auto specs = [] {
+    auto s = std::make_shared<ParameterSpecs>();
+    const auto add = [&](std::string name, std::string unit, K kind, double def,
+                         std::string description) {
+      ParameterSpec p;
+      p.name = std::move(name);
+      p.unit = std::move(unit);
+      p.kind = kind;
+      p.default_value = def;
+      p.description = std::move(description);
+      // The ranges the models are meant for (as the 3-PRC's; angles and the ratio below).
+      switch (kind) {
+        case K::Geometry:
+          p.lower = 0.0, p.upper = 10.0, p.lower_open = true;
+          p.range_reason = "a machine of at most 10 m";
+          break;
+        case K::Mass:
+          p.lower = 0.0, p.upper = 1e3, p.lower_open = true;
+          p.range_reason = "bodies of at most 1 t: the models are not meant for more";
+          break;
+        case K::Inertia:
+          p.lower = 0.0, p.upper = 1e3;
+          p.range_reason = "at most 1000 kg m^2";
+          break;
+        case K::Fraction:
+        case K::Model:
+          p.lower = 0.0, p.upper = 1.0;
+          break;
+        case K::Gravity:
+          p.lower = 0.0, p.upper = 100.0;
+          p.range_reason = "at most 10 times the Earth's";
+          break;
+        case K::Choice:
+          break;
+      }
+      s->push_back(std::move(p));
+      return &s->back();
+    };
+    const auto drawn = [](ParameterSpec* p, DrawMode mode, std::string key, std::uint64_t stream,
+                          std::string column, std::string label) {
+      p->draw = mode;
+      p->vary_key = std::move(key);
+      p->stream = stream;
+      p->column = std::move(column);
+      p->label = std::move(label);
+    };
+    add("machine.r0", "m", K::Geometry, 0.330, "motor axes' distance from the base centre");
+    add("machine.r3", "m", K::Geometry, 0.125,
+        "platform joints' distance from the platform centre");
+    add("machine.l1", "m", K::Geometry, 0.420, "upper arm length (motor axis to elbow)");
+    add("machine.l2", "m", K::Geometry, 1.055, "forearm length (elbow to platform joint)");
+    // (add() returns a pointer into the vector: use it before the next add.)
+    const auto angle = [](ParameterSpec* q) {
+      q->lower = -180.0, q->upper = 180.0, q->lower_open = true;
+      q->range_reason = "an angle";
+    };
+    angle(add("machine.q_min_deg", "deg", K::Geometry, -40.0,
+              "joint range, lower end (q: the upper arm's angle below the horizontal)"));
+    angle(add("machine.q_max_deg", "deg", K::Geometry, 90.0, "joint range, upper end"));
+    add("machine.g", "m/s^2", K::Gravity, 9.81, "gravity");
+    drawn(add("masses.m_platform", "kg", K::Mass, 2.916, "platform"), DrawMode::Relative,
+          "m_platform", kStreamMPlatform, "m_platform_kg", "m_platform (true platform mass)");
+    drawn(add("masses.m_arm", "kg", K::Mass, 3.696, "one upper arm"), DrawMode::Relative, "m_arm",
+          kStreamMArm, "m_arm_kg", "m_arm (true upper-arm mass)");
+    drawn(add("masses.m_elbow", "kg", K::Mass, 0.226, "the elbow pins of one arm (at B_i)"),
+          DrawMode::Relative, "m_elbow", kStreamMElbow, "m_elbow_kg",
+          "m_elbow (true elbow-pin mass)");
+    drawn(add("masses.m_bar", "kg", K::Mass, 0.525, "one bar of a forearm pair"),
+          DrawMode::Relative, "m_bar", kStreamMBar, "m_bar_kg", "m_bar (true forearm-bar mass)");
+    add("arm.com_distance", "m", K::Geometry, 0.2463,
+        "upper arm's centre of mass from the motor axis, along the arm");
+    ParameterSpec* arm_inertia =
+        add("arm.inertia", "kg m^2", K::Inertia, 0.0654,
+            "upper arm's centroidal inertia about the axis parallel to the motor axis");
+    arm_inertia->scales_with = "masses.m_arm";
+    drawn(arm_inertia, DrawMode::Relative, "arm_inertia", kStreamArmInertia, "arm_inertia_kg_m2",
+          "upper-arm inertia (after scaling with m_arm)");
+    ParameterSpec* ratio =
+        add("drive.gear_ratio", "", K::Geometry, 55.0, "gearbox ratio (motor turns per arm turn)");
+    ratio->upper = 1e3, ratio->range_reason = "a gearbox of at most 1000:1";
+    add("drive.gearbox_inertia", "kg m^2", K::Inertia, 2.07e-4, "gearbox inertia, motor side");
+    add("drive.motor_inertia", "kg m^2", K::Inertia, 0.0, "motor rotor inertia");
+    drawn(add("prototype.forearm_com_fraction", "", K::Fraction, 0.5,
+              "c, a bar's centre of mass at B_i + c (C_i - B_i)"),
+          DrawMode::Absolute, "forearm_com_fraction", kStreamForearmCom, "forearm_com_fraction",
+          "forearm centre of mass c");
+    ParameterSpec* bar_inertia = add("prototype.bar_inertia", "kg m^2", K::Inertia, 0.0430,
+                                     "one bar's centroidal inertia about a transverse axis");
+    bar_inertia->scales_with = "masses.m_bar";
+    drawn(bar_inertia, DrawMode::Relative, "bar_inertia", kStreamBarInertia, "bar_inertia_kg_m2",
+          "forearm-bar inertia (after scaling with m_bar)");
+    add("prototype.bar_axial_inertia", "kg m^2", K::Inertia, 5.2e-5,
+        "one bar's inertia about its own axis (Simbody only: the bars do not spin)");
+    add("model.mass_factor_w", "", K::Model, 0.5,
+        "w, the share of a forearm pair's mass lumped at the platform joint C_i");
+    return std::shared_ptr<const ParameterSpecs>(std::move(s));
+  }();
+  return specs;
+}
+
+MachinePtr make(const ParameterSet& values) { return std::make_shared<DeltaMachine>(values); }
+
+DeltaMachine::DeltaMachine(const ParameterSet& values)
+    : Machine(values), geom_(checked_geometry(parts_of(values))), joints_() {
+  const Parts parts = parts_of(values);
+  proto_ = parts.prototype;
+  model_ = parts.model;
+  check_parameter_ranges(parameters());
+  // Bodies whose masses differ by more than 1e4 make the models' matrices ill-conditioned.
+  const Masses& ms = geom_.params().masses;
+  const std::pair<const char*, double> bodies[] = {{"masses.m_platform", ms.m_platform},
+                                                   {"masses.m_arm", ms.m_arm},
+                                                   {"masses.m_elbow", ms.m_elbow},
+                                                   {"masses.m_bar", ms.m_bar}};
+  const auto [lightest, heaviest] =
+      std::minmax_element(std::begin(bodies), std::end(bodies),
+                          [](const auto& a, const auto& b) { return a.second < b.second; });
+  if (heaviest->second > 1e4 * lightest->second)
+    throw ParameterError(heaviest->first, heaviest->second,
+                         "more than 1e4 times the lightest body's mass (" +
+                             ParameterError::format_value(lightest->second) +
+                             " kg): the models are not meant for such ratios");
+  const MachineParams& m = geom_.params();
+  for (int i = 0; i < 3; ++i)
+    joints_[i] =
+        JointInfo{std::string(1, 'q') + std::to_string(i + 1), "rad", "N m", m.q_min, m.q_max};
+}
+
+const State& DeltaMachine::state(const KinematicState& s) {
+#ifndef NDEBUG
+  if (dynamic_cast<const State*>(&s) == nullptr)
+    throw Error("delta: a kinematic state of another machine type was passed to the Delta");
+#endif
+  return static_cast<const State&>(s);
+}
+
+State& DeltaMachine::state(KinematicState& s) {
+  return const_cast<State&>(state(static_cast<const KinematicState&>(s)));
+}
+
+MachinePtr DeltaMachine::with_parameters(const ParameterSet& p) const {
+  return std::make_shared<DeltaMachine>(p);
+}
+
+// Bars as two point masses, w m_bar at C_i and (1 - w) m_bar at B_i: c = w, I = w (1 - w) m_bar
+// l2^2, axial 0 (RigidBodyModel::point_mass_bars).
+MachinePtr DeltaMachine::with_lumped_prototype() const {
+  const RigidBodyModel lumped = RigidBodyModel::point_mass_bars(
+      model_.mass_factor_w, geom_.params().masses.m_bar, geom_.l2());
+  ParameterSet p = parameters();
+  p.set("prototype.forearm_com_fraction", lumped.forearm_com_fraction);
+  p.set("prototype.bar_inertia", lumped.bar_inertia);
+  p.set("prototype.bar_axial_inertia", lumped.bar_axial_inertia);
+  return with_parameters(p);
+}
+
+double DeltaMachine::moving_mass(const ParameterSet& p, double payload_kg) const {
+  return p["masses.m_platform"] + payload_kg +
+         3.0 * (p["masses.m_arm"] + p["masses.m_elbow"] + 2.0 * p["masses.m_bar"]);
+}
+
+std::unique_ptr<KinematicState> DeltaMachine::create_state() const {
+  return std::make_unique<State>();
+}
+
+void DeltaMachine::kinematics(const Vec3& p, KinematicState& s,
+                              const SingularityLimits& limits) const {
+  compute_kinematics(geom_, p, state(s), limits);
+}
+
+Vec3 DeltaMachine::inverse_kinematics(const Vec3& p) const {
+  return delta::inverse_kinematics(geom_, p);
+}
+
+FkResult DeltaMachine::forward_kinematics(const Vec3& q, const Vec3& guess,
+                                          const FkOptions& options) const {
+  return delta::forward_kinematics(geom_, q, guess, options);
+}
+
+Vec3 DeltaMachine::jdot_times_xdot(const KinematicState& s, const Vec3& xdot) const {
+  return delta::jdot_times_xdot(geom_, state(s), xdot);
+}
+
+Mat3 DeltaMachine::jdot(const KinematicState& s, const Vec3& xdot) const {
+  return delta::jdot(geom_, state(s), xdot);
+}
+
+SingularityMeasures DeltaMachine::singularity_measures(const KinematicState& s) const {
+  return delta::singularity_measures(state(s));
+}
+
+const std::vector<PassiveRateInfo>& DeltaMachine::passive_rates() const {
+  static const std::vector<PassiveRateInfo> rates = [] {
+    std::vector<PassiveRateInfo> r;
+    const char* axes[3] = {"_wx", "_wy", "_wz"};
+    for (const char* kind : {"E", "P"})
+      for (int i = 1; i <= 3; ++i) {
+        const std::string joint = kind + std::to_string(i);
+        for (const char* axis : axes) r.push_back({joint + axis, "rad/s", joint});
+      }
+    return r;
+  }();
+  return rates;
+}
+
+// Each bar turns at w_f = u_i x (v_C - v_B) / l2 (zero spin), v_B = l1 t_i J_i x_dot, v_C = x_dot.
+// Elbow E_i: w_f relative to the upper arm (angular velocity q_dot_i a_i); platform joint P_i:
+// w_f relative to the platform, which does not rotate. Components in the base frame.
+void DeltaMachine::passive_jacobian(const KinematicState& ks, PassiveJacobian& Jp) const {
+  const State& s = state(ks);
+  Jp.resize(18, 3);
+  for (int i = 0; i < 3; ++i) {
+    const Mat3 JB = (geom_.l1() * s.t[i]) * s.J.row(i);
+    Mat3 Su;
+    const Vec3& u = s.u[i];
+    Su << 0.0, -u.z(), u.y(), u.z(), 0.0, -u.x(), -u.y(), u.x(), 0.0;
+    const Mat3 Jw = Su * (Mat3::Identity() - JB) / geom_.l2();
+    Jp.block<3, 3>(3 * i, 0) = Jw - geom_.a(i) * s.J.row(i);
+    Jp.block<3, 3>(9 + 3 * i, 0) = Jw;
+  }
+}
+
+std::unique_ptr<Trajectory> DeltaMachine::default_trajectory() const {
+  return std::make_unique<DeltaD1Trajectory>();
+}
+
+MassDistributionInfo DeltaMachine::mass_distribution() const {
+  const double c = proto_.forearm_com_fraction, l2 = geom_.l2();
+  MassDistributionInfo info;
+  info.parameter = "prototype.forearm_com_fraction";
+  info.key = "forearm_com_fraction";
+  info.prototype = {{"forearm_com_fraction", c},
+                    {"bar_inertia_kg_m2", proto_.bar_inertia},
+                    {"bar_inertia_of_two_point_masses_at_c_kg_m2",
+                     c * (1 - c) * geom_.params().masses.m_bar * l2 * l2}};
+  info.kept = {{"bar_inertia_kg_m2", proto_.bar_inertia}};
+  info.method =
+      "bisection on the prototype's forearm_com_fraction c in [0, 1] (measured from the elbow), "
+      "the bars' centroidal inertia kept; each step a full NLopt search for w*";
+  return info;
+}
+
+void DeltaMachine::task_space_dynamics(const KinematicState& s, const Vec3& xdot,
+                                       TaskSpaceDynamics& out) const {
+  delta::task_space_dynamics(geom_, model_, state(s), xdot, out);
+}
+
+void DeltaMachine::regressor(const KinematicState& s, const Vec3& xdot, const Vec3& a,
+                             const Vec3& v, Regressor& Y) const {
+  Y = delta::regressor(geom_, state(s), xdot, a, v);
+}
+
+ParamVector DeltaMachine::theta() const { return delta::theta(geom_.params(), model_); }
+
+std::vector<std::string> DeltaMachine::theta_names() const {
+  return {"m_bar_p", "I_bar_a", "K_bar_a"};
+}
+
+Vec3 DeltaMachine::per_leg_inverse_dynamics(const KinematicState& s, const Vec3& xdot,
+                                            const Vec3& xddot, const Vec3& w) const {
+  return delta::per_leg_inverse_dynamics(geom_, w, state(s), xdot, xddot);
+}
+
+void DeltaMachine::prototype_dynamics(const KinematicState& s, const Vec3& xdot,
+                                      RigidBodyDynamics& out) const {
+  rigid_body_dynamics(geom_, proto_, state(s), xdot, out);
+}
+
+double DeltaMachine::kinetic_energy(const KinematicState& s, const Vec3& xdot) const {
+  return delta::kinetic_energy(geom_, proto_, state(s), xdot);
+}
+
+double DeltaMachine::potential_energy(const KinematicState& s) const {
+  return delta::potential_energy(geom_, proto_, state(s));
+}
+
+}  // namespace pkmlab::delta

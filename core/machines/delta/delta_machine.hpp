@@ -1,0 +1,81 @@
+// The Delta robot (Clavel's three-arm translational PKM with parallelogram forearms) behind the
+// machine interface (core/machine.hpp): geometry and parameters (geometry.hpp; the 3-DOF Autonox
+// RL5-1450 of CIIRC by default), closed-form IK, Newton and three-sphere FK (kinematics.hpp), the
+// simplified model with the forearm mass factor w (simplified_model.hpp) and the rigid-body
+// virtual prototype (rigid_body_model.hpp). docs/MODEL.md section 6.
+#pragma once
+
+#include <memory>
+
+#include "core/machine.hpp"
+#include "core/machines/delta/geometry.hpp"
+#include "core/machines/delta/kinematics.hpp"
+#include "core/machines/delta/rigid_body_model.hpp"
+#include "core/machines/delta/simplified_model.hpp"
+
+namespace pkmlab::delta {
+
+// The parameters of a configuration file, in reading order: [machine] r0, r3, l1, l2, q_min_deg,
+// q_max_deg, g; [masses] m_platform, m_arm, m_elbow, m_bar; [arm] com_distance, inertia; [drive]
+// gear_ratio, gearbox_inertia, motor_inertia; [prototype] forearm_com_fraction, bar_inertia,
+// bar_axial_inertia; [model] mass_factor_w.
+std::shared_ptr<const ParameterSpecs> parameter_specs();
+// The registry's factory. Throws ParameterError naming the parameter.
+MachinePtr make(const ParameterSet& values);
+
+class DeltaMachine final : public Machine {
+ public:
+  // From a parameter set of parameter_specs(); validates.
+  explicit DeltaMachine(const ParameterSet& values);
+
+  const Geometry& geometry() const { return geom_; }
+  const RigidBodyModel& prototype() const { return proto_; }
+  const SimplifiedModel& model() const { return model_; }
+  // The Delta part of a kinematic state (checked in debug builds).
+  static const State& state(const KinematicState& s);
+  static State& state(KinematicState& s);
+
+  std::string type() const override { return "delta"; }
+  MachinePtr with_parameters(const ParameterSet& p) const override;
+  MachinePtr with_lumped_prototype() const override;
+  std::string platform_mass_parameter() const override { return "masses.m_platform"; }
+  double moving_mass(const ParameterSet& p, double payload_kg) const override;
+
+  Vec3 home() const override { return Geometry::home(); }
+  Vec3 gravity() const override { return Vec3(0.0, 0.0, -geom_.params().g); }
+  const std::array<JointInfo, 3>& joints() const override { return joints_; }
+  std::unique_ptr<KinematicState> create_state() const override;
+  void kinematics(const Vec3& p, KinematicState& s, const SingularityLimits& limits) const override;
+  Vec3 inverse_kinematics(const Vec3& p) const override;
+  FkResult forward_kinematics(const Vec3& q, const Vec3& guess,
+                              const FkOptions& options) const override;
+  Vec3 jdot_times_xdot(const KinematicState& s, const Vec3& xdot) const override;
+  Mat3 jdot(const KinematicState& s, const Vec3& xdot) const override;
+  SingularityMeasures singularity_measures(const KinematicState& s) const override;
+  const std::vector<PassiveRateInfo>& passive_rates() const override;
+  void passive_jacobian(const KinematicState& s, PassiveJacobian& Jp) const override;
+  std::unique_ptr<Trajectory> default_trajectory() const override;
+  MassDistributionInfo mass_distribution() const override;
+
+  void task_space_dynamics(const KinematicState& s, const Vec3& xdot,
+                           TaskSpaceDynamics& out) const override;
+  void regressor(const KinematicState& s, const Vec3& xdot, const Vec3& a, const Vec3& v,
+                 Regressor& Y) const override;
+  ParamVector theta() const override;
+  std::vector<std::string> theta_names() const override;
+  Vec3 per_leg_inverse_dynamics(const KinematicState& s, const Vec3& xdot, const Vec3& xddot,
+                                const Vec3& w) const override;
+
+  void prototype_dynamics(const KinematicState& s, const Vec3& xdot,
+                          RigidBodyDynamics& out) const override;
+  double kinetic_energy(const KinematicState& s, const Vec3& xdot) const override;
+  double potential_energy(const KinematicState& s) const override;
+
+ private:
+  Geometry geom_;
+  RigidBodyModel proto_;
+  SimplifiedModel model_;
+  std::array<JointInfo, 3> joints_;
+};
+
+}  // namespace pkmlab::delta
