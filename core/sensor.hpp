@@ -13,8 +13,16 @@
 
 namespace pkmlab {
 
+// Where the joint path's Newton-Raphson FK starts. The FK solution is unique in the assembly
+// mode, so the start changes the iterations, not the answer beyond FK's tolerance: from the
+// plant's true position (the exact preimage of noise-free readings) one step lands within
+// round-off of it; from the last estimate (what an on-line controller has) about three steps
+// leave a jitter of up to the tolerance (1e-14 m) that high-order Adams steps feel.
+enum class FkStart { TruePosition, LastEstimate };
+
 struct SensorOptions {
   bool exact_state = false;  // true: skip the joint path, hand the true state to the controller
+  FkStart fk_start = FkStart::TruePosition;
   FkOptions fk{};
   JointNoise noise{};  // optional white noise on q (joint path only; see core/joint_noise.hpp)
 };
@@ -22,7 +30,7 @@ struct SensorOptions {
 struct SensorData {
   explicit SensorData(const Machine& m) : kin(m.create_state()) {}
   std::unique_ptr<KinematicState> kin;  // at the measured position
-  Vec3 guess = Vec3::Zero();            // FK warm start: the last estimate
+  Vec3 guess = Vec3::Zero();            // FK start: the last estimate (or the true position)
   long fk_iterations = 0, fk_calls = 0;
 };
 
@@ -30,7 +38,9 @@ class JointSensor {
  public:
   JointSensor(const Machine& machine, const SensorOptions& opt) : machine_(&machine), opt_(opt) {}
 
-  std::unique_ptr<SensorData> create_data() const { return std::make_unique<SensorData>(*machine_); }
+  std::unique_ptr<SensorData> create_data() const {
+    return std::make_unique<SensorData>(*machine_);
+  }
   void reset(SensorData& d, const Vec3& x0) const {
     d.guess = x0;
     d.fk_iterations = 0;
@@ -48,10 +58,12 @@ class JointSensor {
       xdot_m = xdot;
       return truth;
     }
+    if (opt_.fk_start == FkStart::TruePosition) d.guess = truth.p;
     return measure_joints(t, truth.q, truth.J * xdot, d, x_m, xdot_m);
   }
 
-  // The joint path from the encoders' readings q, q_dot at time t (q + noise n(t) when enabled).
+  // The joint path from the encoders' readings q, q_dot at time t (q + noise n(t) when enabled),
+  // FK started at d.guess (set it to the true position first for FkStart::TruePosition).
   const KinematicState& measure_joints(double t, const Vec3& q, const Vec3& qdot, SensorData& d,
                                        Vec3& x_m, Vec3& xdot_m) const {
     const FkResult r = opt_.noise.enabled()

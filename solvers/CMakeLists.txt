@@ -1,6 +1,7 @@
 # solvers: numerical engines around the core (CVODE, closed loop, NLopt, Monte Carlo).
 add_library(pkm_solvers STATIC
   cvode_integrator.cpp
+  small_vector_ops.cpp
   closed_loop.cpp
   tracking.cpp
   optimise.cpp

@@ -23,7 +23,8 @@ std::string state_str(double t, const Vec6& y) {
 bool same_options(const IntegratorOptions& a, const IntegratorOptions& b) {
   return a.method == b.method && a.rtol == b.rtol && a.atol == b.atol &&
          a.max_steps == b.max_steps && a.max_step == b.max_step &&
-         a.initial_step == b.initial_step && a.max_order == b.max_order;
+         a.initial_step == b.initial_step && a.max_order == b.max_order &&
+         a.small_vector_ops == b.small_vector_ops;
 }
 
 }  // namespace
@@ -69,6 +70,7 @@ struct ControlPath {
     } else {
       Vec3 q, qdot;
       plant->joint_readings(*s_true, xdot, y + 6, q, qdot);
+      if (sensor->options().fk_start == FkStart::TruePosition) sensor_data->guess = x;
       in.kin = &sensor->measure_joints(t, q, qdot, *sensor_data, in.x, in.xdot);
     }
     in.desired = trajectory->sample(t);
@@ -271,6 +273,9 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
     LoopState ydd_a = LoopState::Zero(L.n), ydd_b = LoopState::Zero(L.n);
     if (hermite && L.continuous) cv.derivative_output(t, yd_a.data());
     yd_b = yd_a;
+    // Whether an output needs the whole state (the recorder's forces, the recorded internal
+    // states) or only (x, x_dot).
+    const bool full_state = L.n > 6 && (recorder || opt.record_states);
     bool have_ydd_b = false;    // y'' at the step's end is known
     bool step_quintic = false;  // the current step has y'' at both ends (order >= 2)
     for (long k = k0; k <= k1; ++k) {
@@ -303,8 +308,13 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
             const double h0 = 1 - 10 * s3 + 15 * s4 - 6 * s5, h1 = s1 - 6 * s3 + 8 * s4 - 3 * s5,
                          h2 = 0.5 * (s2 - 3 * s3 + 3 * s4 - s5), h3 = 10 * s3 - 15 * s4 + 6 * s5,
                          h4 = -4 * s3 + 7 * s4 - 3 * s5, h5 = 0.5 * (s3 - 2 * s4 + s5);
-            y = h0 * y_a + (h1 * h) * yd_a + (h2 * h * h) * ydd_a + h3 * y_b + (h4 * h) * yd_b +
-                (h5 * h * h) * ydd_b;
+            const double c1 = h1 * h, c2 = h2 * h * h, c4 = h4 * h, c5 = h5 * h * h;
+            if (full_state) {
+              y = h0 * y_a + c1 * yd_a + c2 * ydd_a + h3 * y_b + c4 * yd_b + c5 * ydd_b;
+            } else {  // (x, x_dot) only, in fixed size: all the errors need
+              y.head<6>() = h0 * y_a.head<6>() + c1 * yd_a.head<6>() + c2 * ydd_a.head<6>() +
+                            h3 * y_b.head<6>() + c4 * yd_b.head<6>() + c5 * ydd_b.head<6>();
+            }
           } else if (h > 0) {
             const double s1 = (t_out - t_a) / h, s2 = s1 * s1, s3 = s2 * s1;
             y = (2 * s3 - 3 * s2 + 1) * y_a + (s3 - 2 * s2 + s1) * h * yd_a +
@@ -349,11 +359,10 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
       } else {
         s.f.setZero();
       }
-      if (!s.f.allFinite() || !y.allFinite())
+      if (!s.f.allFinite() || !(full_state ? y.allFinite() : y.head<6>().allFinite()))
         throw Error("non-finite state or actuator force " + state_str(t_out, y.head<6>()));
       res.samples.push_back(s);
-      if (opt.record_states)
-        res.states.insert(res.states.end(), y.data() + 6, y.data() + L.n);
+      if (opt.record_states) res.states.insert(res.states.end(), y.data() + 6, y.data() + L.n);
     }
   } catch (const KinematicsError& e) {
     res.ok = false;

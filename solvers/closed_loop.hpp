@@ -26,7 +26,7 @@ struct SimulationOptions {
   double output_rate_hz = 1000.0;  // samples written on t = k / rate within [max(t_start,0), t_end]
   ControlMode mode = ControlMode::Continuous;
   double control_rate_hz = 1000.0;  // Sampled mode only
-  IntegratorOptions integrator{OdeMethod::Adams, 1e-8, 1e-10, 100000, 0.0, 0.0, 0};
+  IntegratorOptions integrator{OdeMethod::Adams, 1e-8, 1e-10, 100000, 0.0, 0.0, 0, true};
   // Choose the method per loop (integrator.method is then ignored): BDF (Newton with a dense
   // Jacobian) when the loop's fastest pole (Controller::bandwidth_hz, Plant::fastest_rate_rad_s)
   // exceeds stiff_pole_rad_s, Adams otherwise. A stiff loop such as the paper's PBRC (Lambda = 200 1/s) takes several

@@ -1,5 +1,6 @@
 // CVODE 6.4 wrapper: see cvode_integrator.hpp for the contract.
 #include "solvers/cvode_integrator.hpp"
+#include "solvers/small_vector_ops.hpp"
 
 #include <cvode/cvode.h>
 #include <cvode/cvode_ls.h>
@@ -307,6 +308,8 @@ CvodeIntegrator::CvodeIntegrator(int n, RhsFn rhs, void* ctx, const IntegratorOp
   // closed-loop run's instructions went there for this 6-state problem).
   if (N_VEnableFusedOps_Serial(m.y, SUNTRUE) != 0 || N_VEnableFusedOps_Serial(m.dky, SUNTRUE) != 0)
     throw CvodeError("CvodeIntegrator: N_VEnableFusedOps_Serial failed", CV_MEM_FAIL, kNaN);
+  if (opt.small_vector_ops && !(use_small_vector_ops(m.y) && use_small_vector_ops(m.dky)))
+    throw CvodeError("CvodeIntegrator: use_small_vector_ops failed", CV_MEM_FAIL, kNaN);
   N_VConst(0.0, m.y);
   m.mem = CVodeCreate(opt.method == OdeMethod::Bdf ? CV_BDF : CV_ADAMS, m.sunctx);
   if (m.mem == nullptr) throw CvodeError("CvodeIntegrator: CVodeCreate failed", CV_MEM_FAIL, kNaN);

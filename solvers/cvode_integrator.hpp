@@ -31,6 +31,9 @@ struct IntegratorOptions {
   double max_step = 0.0;      // 0 = unlimited (CVodeSetMaxStep)
   double initial_step = 0.0;  // 0 = CVODE's choice
   int max_order = 0;          // 0 = method default (BDF 5, Adams 12)
+  // The small-vector operations of small_vector_ops.hpp (bit-identical to NVECTOR_SERIAL's,
+  // less overhead per call); false: SUNDIALS' serial operations, for comparison.
+  bool small_vector_ops = true;
 };
 
 struct IntegratorStats {

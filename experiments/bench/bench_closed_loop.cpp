@@ -1,6 +1,6 @@
-// Benchmarks (Google Benchmark), run by `pkmlab bench`: one right-hand-side evaluation of each
-// controller on the rigid plant, and one whole Table-2 run (2 s, rigid plant, FK in the loop,
-// rtol 1e-8) per controller, with and without recording the actuator forces at 1 kHz.
+// Benchmarks of one closed loop (Google Benchmark, run by `pkmlab bench`): one right-hand-side
+// evaluation of each controller on the 3-PRC's rigid plant, and one whole Table-2 run (2 s, FK in
+// the loop, rtol 1e-8) per controller, with and without recording the actuator forces at 1 kHz.
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -70,18 +70,21 @@ void BM_RightHandSide(benchmark::State& state) {
 }
 BENCHMARK(BM_RightHandSide)->DenseRange(0, 3);
 
-// One whole Table-2 run: 2 s of Eq. 21 at rtol 1e-8, output at 1 kHz, FK in the loop.
-// range(1): 0 = errors only, outputs from CVODE's interpolant; 1 = errors only, Hermite outputs;
-// 2 = errors and actuator forces at 1 kHz (as `pkmlab table2` writes them).
+// One whole Table-2 run: 2 s of Eq. 21 at rtol 1e-8, output at 1 kHz, FK in the loop, with the
+// defaults (the integrator chosen from the loop's fastest pole, quintic Hermite outputs,
+// small-vector operations, FK started at the true position).
+// range(1): 0 = errors only; 1 = errors only, FK warm-started from the last estimate (what an
+// on-line controller does; its jitter of up to FK's tolerance costs Adams steps); 2 = errors and
+// actuator forces at 1 kHz (as `pkmlab table2` writes them).
 void BM_Table2Run(benchmark::State& state) {
-  static const char* kModes[] = {" (errors, CVODE interpolant)", " (errors, Hermite outputs)",
+  static const char* kModes[] = {" (errors)", " (errors, FK from the last estimate)",
                                  " (errors and forces)"};
   const Setup s;
   auto ctrl = s.make(static_cast<int>(state.range(0)));
   ClosedLoopSimulator sim;
   SimulationOptions opt;
   opt.record_forces = state.range(1) == 2;
-  if (state.range(1) == 1) opt.interpolation = SimulationOptions::Interpolation::Hermite;
+  if (state.range(1) == 1) opt.sensor.fk_start = FkStart::LastEstimate;
   SimulationResult r;
   for (auto _ : state) {
     sim.run(s.plant, *ctrl, s.traj, opt, r);
@@ -99,22 +102,4 @@ BENCHMARK(BM_Table2Run)
     ->ReportAggregatesOnly(true);
 
 }  // namespace
-}  // namespace pkmlab
-
-namespace pkmlab {
-
-// `pkmlab bench [--benchmark_filter=...] [--benchmark_format=json] ...`: the table above.
-int run_bench(std::vector<std::string> args) {
-  std::vector<char*> argv;
-  static std::string prog = "pkmlab bench";
-  argv.push_back(prog.data());
-  for (auto& a : args) argv.push_back(a.data());
-  int argc = static_cast<int>(argv.size());
-  benchmark::Initialize(&argc, argv.data());
-  if (benchmark::ReportUnrecognizedArguments(argc, argv.data())) return 2;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
-
 }  // namespace pkmlab

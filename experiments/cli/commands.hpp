@@ -81,7 +81,7 @@ int run_plot(const PlotOptions& opt, const std::string& command_line);
 namespace pkmlab {
 // `pkmlab bench`: Google Benchmark's table of the closed loop's costs; extra arguments are
 // passed to Google Benchmark (--benchmark_filter, --benchmark_format=json, ...).
-int run_bench(std::vector<std::string> args);
+int run_bench(std::vector<std::string> args, const std::string& command_line);
 }  // namespace pkmlab
 
 namespace pkmlab {

@@ -173,7 +173,7 @@ int main(int argc, char** argv) {
       return run_inverse_dynamics(id, cmdline);
     }
     if (*rep_cmd) return run_report(rep, cmdline);
-    if (*bench_cmd) return run_bench(bench_cmd->remaining());
+    if (*bench_cmd) return run_bench(bench_cmd->remaining(), cmdline);
     if (*sim_cmd) {
       if (*sim_factor_opt) simo.factor = sim_factor;
       if (*sim_plant_opt) simo.plant = sim_plant;

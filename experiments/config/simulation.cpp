@@ -31,8 +31,7 @@ SimulationConfig read_simulation_config(const TomlTable& root) {
     throw s.error("output_rate_hz",
                   fmt::format("{:g} samples over t_end = {:g} s (about {} in memory) exceed the "
                               "limit of {:g} samples",
-                              samples, o.t_end, bytes_text(samples * sizeof(Sample)),
-                              kMaxSamples));
+                              samples, o.t_end, bytes_text(samples * sizeof(Sample)), kMaxSamples));
   o.mode = s.choice("control", {"continuous", "sampled"}, "continuous") == "continuous"
                ? ControlMode::Continuous
                : ControlMode::Sampled;
@@ -54,11 +53,15 @@ SimulationConfig read_simulation_config(const TomlTable& root) {
                     : interp == "hermite" ? SimulationOptions::Interpolation::Hermite
                                           : SimulationOptions::Interpolation::Quintic;
   o.sensor.exact_state = s.choice("sensor", {"joints", "exact"}, "joints") == "exact";
+  o.sensor.fk_start =
+      s.choice("fk_start", {"true_position", "last_estimate"}, "true_position") == "last_estimate"
+          ? FkStart::LastEstimate
+          : FkStart::TruePosition;
   o.sensor.fk.tol = s.number_in("fk_tol", 1e-16, 1e-6, 1e-14);
   o.sensor.fk.max_iter = static_cast<int>(s.integer_in("fk_max_iter", 1, 1000, 50));
   const std::vector<std::string> plants = plant_names();
-  cfg.plant = s.choice("plant", std::vector<std::string_view>(plants.begin(), plants.end()),
-                       "rigid");
+  cfg.plant =
+      s.choice("plant", std::vector<std::string_view>(plants.begin(), plants.end()), "rigid");
   const TomlTable m = root.sub("metrics");
   cfg.forced_lead_s = m.positive("forced_response_lead_s", 10.0);
   if (cfg.forced_lead_s > kMaxDuration_s)
@@ -88,14 +91,17 @@ using PlantFactory = std::unique_ptr<Plant> (*)(const MachinePtr&);
 // The plants pkmlab knows. A new plant: one class implementing Plant and one line here.
 const std::vector<std::pair<std::string, PlantFactory>>& plant_registry() {
   static const std::vector<std::pair<std::string, PlantFactory>> r = {
-      {"rigid", [](const MachinePtr& m) -> std::unique_ptr<Plant> {
+      {"rigid",
+       [](const MachinePtr& m) -> std::unique_ptr<Plant> {
          return std::make_unique<RigidBodyPlant>(m);
        }},
-      {"simplified", [](const MachinePtr& m) -> std::unique_ptr<Plant> {
+      {"simplified",
+       [](const MachinePtr& m) -> std::unique_ptr<Plant> {
          return std::make_unique<SimplifiedPlant>(m);
        }},
       // The machine's Simbody multibody model (solvers/simbody/).
-      {"simbody", [](const MachinePtr& m) -> std::unique_ptr<Plant> {
+      {"simbody",
+       [](const MachinePtr& m) -> std::unique_ptr<Plant> {
          return std::make_unique<SimbodyPlant>(m);
        }},
   };

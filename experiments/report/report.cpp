@@ -108,6 +108,7 @@ std::string report::assemble(const std::string& results, const std::string& comm
       {"Monte Carlo", "montecarlo/<study>/summary.json", &report::montecarlo},
       {"Delta robot", "delta/ (model_validation, optimisation, table2, crosscheck, montecarlo)",
        &report::delta},
+      {"benchmarks", "bench/bench.json", &report::bench},
   };
   std::error_code ec;
   if (!fs::is_directory(dir, ec))

@@ -46,6 +46,8 @@ GainsSummary gains_tables(std::ostream& md, const std::filesystem::path& results
 // One Monte-Carlo study folder (summary.md, run.json, figures, timing.json), figures linked as
 // `link` + "<file>.png".
 void montecarlo_study(std::ostream& md, const std::filesystem::path& dir, const std::string& link);
+// `pkmlab bench --out results/bench` (report/bench.cpp).
+void bench(std::ostream& md, const std::filesystem::path& results);
 // The Delta robot's section, from results/delta/ (report/delta.cpp).
 void delta(std::ostream& md, const std::filesystem::path& results);
 

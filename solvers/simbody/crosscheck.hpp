@@ -60,7 +60,7 @@ OpenLoopRun integrate_open_loop(const Plant& plant, const Vec3& x0, const Vec3& 
 struct ForwardCrosscheckOptions {
   double duration_s = 2.0;
   double rate_hz = 1000.0;
-  IntegratorOptions cvode{OdeMethod::Adams, 1e-10, 1e-12, 1000000, 0.0, 0.0, 0};
+  IntegratorOptions cvode{OdeMethod::Adams, 1e-10, 1e-12, 1000000, 0.0, 0.0, 0, true};
   SimbodyIntegratorOptions simbody{1e-10, 1e-12};
 };
 

@@ -1,0 +1,78 @@
+// `pkmlab bench [--out DIR] [--benchmark_* ...]`: the benchmarks of bench_closed_loop.cpp and
+// bench_montecarlo.cpp. With --out, Google Benchmark's JSON (its context: date, host, CPUs,
+// clock, load) goes to DIR/bench.json with DIR/run.json beside it, staged and committed whole;
+// the figures are wall-clock times on a shared machine, not reproducible.
+#include <benchmark/benchmark.h>
+#include <fmt/core.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/errors.hpp"
+#include "experiments/cli/commands.hpp"
+#include "experiments/io/files.hpp"
+#include "experiments/io/guard.hpp"
+
+namespace pkmlab {
+
+int run_bench(std::vector<std::string> args, const std::string& command) {
+  namespace fs = std::filesystem;
+  std::optional<std::string> out;
+  std::vector<std::string> pass;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--out") {
+      if (i + 1 >= args.size()) throw Error("bench --out: needs a directory");
+      out = args[++i];
+    } else if (args[i].rfind("--out=", 0) == 0) {
+      out = args[i].substr(6);
+    } else {
+      pass.push_back(args[i]);
+    }
+  }
+  std::optional<OutputSession> session;
+  std::optional<TemporaryFile> registration;
+  std::string raw;
+  if (out) {
+    for (const std::string& a : pass)
+      if (a.rfind("--benchmark_out", 0) == 0)
+        throw Error("bench: --out writes DIR/bench.json; drop " + a);
+    session.emplace(*out, "bench", command);
+    raw = (fs::path(*out) / ".bench.json.raw").string();
+    registration.emplace(raw);
+    pass.push_back("--benchmark_out=" + raw);
+    pass.push_back("--benchmark_out_format=json");
+  }
+  std::vector<char*> argv;
+  static std::string prog = "pkmlab bench";
+  argv.push_back(prog.data());
+  for (auto& a : pass) argv.push_back(a.data());
+  int argc = static_cast<int>(argv.size());
+  benchmark::Initialize(&argc, argv.data());
+  if (benchmark::ReportUnrecognizedArguments(argc, argv.data())) return 2;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  if (out) {
+    nlohmann::json j;
+    {
+      std::ifstream in(raw);
+      if (!in) throw Error("bench: Google Benchmark wrote no " + raw);
+      j = nlohmann::json::parse(in, nullptr, false);
+    }
+    std::remove(raw.c_str());
+    if (j.is_discarded()) throw Error("bench: " + raw + " is not valid JSON");
+    const std::string path = (fs::path(*out) / "bench.json").string();
+    write_json_atomic(path, j);
+    write_run_info(*out, RunInfo{command, "", "", std::nullopt},
+                   {{"outputs", {path}}, {"reproducible", false}});
+    session->commit();
+    fmt::print("wrote {} and {}\n", path, (fs::path(*out) / "run.json").string());
+  }
+  return 0;
+}
+
+}  // namespace pkmlab
