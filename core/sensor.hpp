@@ -7,6 +7,7 @@
 
 #include <memory>
 
+#include "core/effects/sensing.hpp"
 #include "core/errors.hpp"
 #include "core/joint_noise.hpp"
 #include "core/machine.hpp"
@@ -25,6 +26,9 @@ struct SensorOptions {
   FkStart fk_start = FkStart::TruePosition;
   FkOptions fk{};
   JointNoise noise{};  // optional white noise on q (joint path only; see core/joint_noise.hpp)
+  // Sampled-data sensing: quantisation, delay, velocity from positions (core/effects/sensing.hpp;
+  // sampled-data control only). Off by default.
+  effects::SampledSensing sampled{};
 };
 
 struct SensorData {
@@ -32,6 +36,7 @@ struct SensorData {
   std::unique_ptr<KinematicState> kin;  // at the measured position
   Vec3 guess = Vec3::Zero();            // FK start: the last estimate (or the true position)
   long fk_iterations = 0, fk_calls = 0;
+  effects::SensingHistory history;  // the encoders' past readings (sampled sensing only)
 };
 
 class JointSensor {
@@ -45,6 +50,7 @@ class JointSensor {
     d.guess = x0;
     d.fk_iterations = 0;
     d.fk_calls = 0;
+    d.history.primed = false;
   }
 
   // From the plant's true kinematic state and velocity at time t, the measured state (x_m,
@@ -69,6 +75,27 @@ class JointSensor {
     const FkResult r = opt_.noise.enabled()
                            ? machine_->forward_kinematics(q + opt_.noise.at(t), d.guess, opt_.fk)
                            : machine_->forward_kinematics(q, d.guess, opt_.fk);
+    return from_fk(r, qdot, d, x_m, xdot_m);
+  }
+
+  // The sampled path (options().sampled.on; once per sample instant t): the readings q (+ noise
+  // n(t)) quantised into the history, the controller given those of delay_periods instants ago
+  // with their velocity (exact, by backward difference or filtered), then FK as above.
+  const KinematicState& measure_sampled(double t, const Vec3& q, const Vec3& qdot, SensorData& d,
+                                        Vec3& x_m, Vec3& xdot_m) const {
+    Vec3 q_m, qdot_m;
+    effects::sampled_readings(opt_.sampled, d.history,
+                              opt_.noise.enabled() ? Vec3(q + opt_.noise.at(t)) : q, qdot, q_m,
+                              qdot_m);
+    return from_fk(machine_->forward_kinematics(q_m, d.guess, opt_.fk), qdot_m, d, x_m, xdot_m);
+  }
+
+  const SensorOptions& options() const { return opt_; }
+  const Machine& machine() const { return *machine_; }
+
+ private:
+  const KinematicState& from_fk(const FkResult& r, const Vec3& qdot, SensorData& d, Vec3& x_m,
+                                Vec3& xdot_m) const {
     d.fk_iterations += r.iterations;
     ++d.fk_calls;
     d.guess = r.p;
@@ -78,10 +105,6 @@ class JointSensor {
     return *d.kin;
   }
 
-  const SensorOptions& options() const { return opt_; }
-  const Machine& machine() const { return *machine_; }
-
- private:
   const Machine* machine_;
   SensorOptions opt_;
 };

@@ -71,7 +71,9 @@ struct ControlPath {
       Vec3 q, qdot;
       plant->joint_readings(*s_true, xdot, y + 6, q, qdot);
       if (sensor->options().fk_start == FkStart::TruePosition) sensor_data->guess = x;
-      in.kin = &sensor->measure_joints(t, q, qdot, *sensor_data, in.x, in.xdot);
+      in.kin = sensor->options().sampled.on
+                   ? &sensor->measure_sampled(t, q, qdot, *sensor_data, in.x, in.xdot)
+                   : &sensor->measure_joints(t, q, qdot, *sensor_data, in.x, in.xdot);
     }
     in.desired = trajectory->sample(t);
     in.z = y + 6 + np;
@@ -154,7 +156,22 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
   if (plant.machine().type() != controller.model().type())
     throw Error("simulation: the plant is a '" + plant.machine().type() +
                 "' machine and the controller's model a '" + controller.model().type() + "'");
-  Loop L(plant, controller, trajectory, opt.sensor);
+  // Sampled-data sensing (quantisation, delay, velocity from positions) reads the encoders once
+  // per control period: it needs the sampled loop and the joint path.
+  SensorOptions sensor = opt.sensor;
+  if (sensor.sampled.on) {
+    if (opt.mode != ControlMode::Sampled || sensor.exact_state)
+      throw Error(
+          "simulation: encoder quantisation, measurement delay and velocity from positions need "
+          "sampled-data control (simulation.control = \"sampled\") and the joint sensor "
+          "(simulation.sensor = \"joints\")");
+    const int delay = sensor.sampled.delay_periods;
+    if (delay < 0 || delay > effects::kMaxDelayPeriods)
+      throw Error("simulation: a measurement delay of " + std::to_string(delay) +
+                  " periods is outside [0, " + std::to_string(effects::kMaxDelayPeriods) + "]");
+    sensor.sampled.period_s = 1.0 / opt.control_rate_hz;
+  }
+  Loop L(plant, controller, trajectory, sensor);
   if (L.n > kMaxLoopStates || L.np < 0 || L.nc < 0)
     throw Error("simulation: " + std::to_string(L.n) + " states (the plant's " +
                 std::to_string(L.np) + ", the controller's " + std::to_string(L.nc) +

@@ -74,6 +74,8 @@ SimulationConfig read_simulation_config(const TomlTable& root) {
                               "({:g} s) exceed the limit of {:g}",
                               updates, o.t_end + cfg.forced_lead_s, kMaxControlUpdates));
   cfg.settle_fraction = m.number_in("settle_fraction", 1e-6, 0.5, 0.02);
+  cfg.effects = read_effects_config(root, cfg.machine, o);
+  o.sensor.sampled = cfg.effects.sensing;
   return cfg;
 }
 

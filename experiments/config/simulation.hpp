@@ -10,6 +10,7 @@
 #include "core/analysis/metrics.hpp"
 #include "core/plant.hpp"
 #include "core/trajectory.hpp"
+#include "experiments/config/effects.hpp"
 #include "experiments/config/machine.hpp"
 #include "experiments/config/toml.hpp"
 #include "solvers/closed_loop.hpp"
@@ -23,6 +24,7 @@ struct SimulationConfig {
   double forced_lead_s = 10.0;    // [metrics] forced_response_lead_s: T_pre of docs/MODEL.md
   double lead_decay = 0.0;        // [metrics] forced_response_decay: adaptive lead (0: fixed)
   double settle_fraction = 0.02;  // [metrics] settle_fraction
+  EffectsConfig effects;          // [effects.*] (config/effects.hpp): all off by default
 };
 
 // Reads the machine sections, [simulation] and [metrics] (does not finish()).

@@ -198,6 +198,34 @@ StudyConfig read_study_config(const TomlTable& root) {
       throw noise.error("sigma_um", "measurement noise needs simulation.sensor = \"joints\"");
   }
 
+  // The effects' values (config/effects.hpp), each only when its effect is on.
+  const EffectsConfig& ec = cfg.sim.effects;
+  const auto effect_draw = [&](const char* key, bool on, const char* section) {
+    const TomlTable sec = v.sub(key);
+    if (sec.present() && !on)
+      throw v.error(key, fmt::format("draws an effect that is off: needs [effects.{}]", section));
+    return read_relative(sec);
+  };
+  EffectDraws& ed = p.effects;
+  ed.friction = effect_draw("friction", ec.plant.actuated.enabled(), "friction");
+  ed.passive_friction = effect_draw(
+      "passive_friction", ec.plant.passive_rotation.enabled() || ec.plant.passive_slide.enabled(),
+      "passive_friction");
+  ed.actuator_bandwidth = effect_draw("actuator_bandwidth", ec.plant.actuator.bandwidth_hz > 0.0,
+                                      "actuator] bandwidth_hz, in [effects.actuator");
+  ed.mode_frequency = effect_draw("mode_frequency", ec.plant.mode.enabled(), "structural_mode");
+  ed.mode_damping = effect_draw("mode_damping", ec.plant.mode.enabled(), "structural_mode");
+  ed.encoder_resolution = effect_draw("encoder_resolution", ec.sensing.resolution > 0.0,
+                                      "sensing] counts_per_m (or _rad), in [effects.sensing");
+  if (const TomlTable dl = v.sub("delay_periods"); dl.present()) {
+    if (!ec.sensing.on) throw v.error("delay_periods", "needs [effects.sensing]");
+    if (dl.choice("distribution", {"fixed", "uniform"}) == "uniform") {
+      ed.delay_low = static_cast<int>(dl.integer_in("low", 0, effects::kMaxDelayPeriods));
+      ed.delay_high =
+          static_cast<int>(dl.integer_in("high", ed.delay_low, effects::kMaxDelayPeriods));
+    }
+  }
+
   const TomlTable rd = root.sub("robust_design");
   if (rd.present()) cfg.robust_design = read_robust_design(rd, ctrls, cfg);
   return cfg;

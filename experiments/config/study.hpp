@@ -32,15 +32,15 @@
 #include <string>
 #include <vector>
 
-#include "experiments/config/toml.hpp"
 #include "experiments/config/simulation.hpp"
+#include "experiments/config/toml.hpp"
 #include "solvers/montecarlo.hpp"
 
 namespace pkmlab {
 
 // One drawable machine parameter (ParameterSpec::draw != None).
 struct ParameterDraw {
-  std::size_t index = 0;  // into the machine's ParameterSet
+  std::size_t index = 0;             // into the machine's ParameterSet
   std::optional<Distribution> dist;  // relative: delta (fraction; absent = 0); absolute: the
                                      // value (absent = the nominal value)
 };
@@ -52,6 +52,7 @@ struct Perturbations {
   Distribution initial_position_m;        // per axis
   double noise_sigma_m = 0.0;             // joint noise standard deviation; 0 = none
   double noise_hold_s = 1e-3;
+  EffectDraws effects;  // the [effects.*] values drawn (config/effects.hpp); none by default
 };
 
 struct RobustDesignConfig {

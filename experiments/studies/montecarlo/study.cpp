@@ -25,7 +25,8 @@ Study::Study(const TomlTable& root, StudyConfig config, int workers)
   if (workers < 1) throw Error("Study: need at least one worker");
   for (const StudyController& c : cfg_.controllers)
     specs_.push_back(read_controller(root_.sub("controllers").sub(c.key)));
-  for (std::size_t c = 0; c < cfg_.controllers.size(); ++c) controllers_.push_back(build(c, {}, {}));
+  for (std::size_t c = 0; c < cfg_.controllers.size(); ++c)
+    controllers_.push_back(build(c, {}, {}));
   for (int w = 0; w < workers; ++w) workers_.push_back(std::make_unique<Worker>());
   if (cfg_.robust_design) {
     // Every gain of the search box must make a controller: check the corners now.
@@ -99,6 +100,7 @@ TrialDraw Study::draw(std::uint64_t seed, std::int64_t k) const {
   rng::CounterRng r0 = trial_rng(seed, k, kStreamInitialPosition);
   for (int i = 0; i < 3; ++i) d.initial_offset_m(i) = p.initial_position_m.sample(r0);
   d.noise_key = trial_rng(seed, k, kStreamNoise).next();
+  d.effects = draw_effects(cfg_.sim.effects, p.effects, seed, k);
   const double true_total = machine().moving_mass(d.parameters, d.payload_kg);
   d.moving_mass_error_percent =
       100.0 * (true_total / model_->moving_mass(model_->parameters(), 0.0) - 1.0);
@@ -109,12 +111,13 @@ std::unique_ptr<Plant> Study::true_plant(const TrialDraw& d) const {
   ParameterSet p = d.parameters;
   const std::size_t i = p.index(machine().platform_mass_parameter());
   p.set(i, p.at(i) + d.payload_kg);
-  return make_plant(cfg_.sim.plant, machine().with_parameters(p));
+  return make_effects_plant(cfg_.sim.plant, machine().with_parameters(p), d.effects.plant);
 }
 
 SimulationOptions Study::options(const TrialDraw& d) const {
   SimulationOptions o = cfg_.sim.sim;
   o.initial_position_offset = d.initial_offset_m;
+  o.sensor.sampled = d.effects.sensing;
   if (cfg_.vary.noise_sigma_m > 0.0)
     o.sensor.noise = JointNoise{cfg_.vary.noise_sigma_m, cfg_.vary.noise_hold_s, d.noise_key};
   return o;
@@ -141,8 +144,8 @@ TrialOutcome Study::run(int w, std::size_t c, const TrialDraw& d, TrackingOutcom
   if (!o.ok) {
     o.reason = t.reason();
     o.failed_in = t.failed_in();
-    o.message = t.failed_in() == "forced_response" ? t.forced->failure_message
-                                                   : t.failure_message();
+    o.message =
+        t.failed_in() == "forced_response" ? t.forced->failure_message : t.failure_message();
     o.failure_t = t.failure_t();
   }
   o.metrics = t.metrics;

@@ -8,6 +8,7 @@
 #include "core/analysis/metrics.hpp"
 #include "core/parameters.hpp"
 #include "core/types.hpp"
+#include "experiments/config/effects.hpp"
 #include "solvers/closed_loop.hpp"
 
 namespace pkmlab {
@@ -19,6 +20,7 @@ struct TrialDraw {
   double payload_kg = 0;    // on the platform (true plant only)
   Vec3 initial_offset_m = Vec3::Zero();
   std::uint64_t noise_key = 0;
+  EffectsConfig effects;  // the trial's [effects.*] (config/effects.hpp), drawn or as configured
   // 100 (moving mass of the true machine with its payload / of the controllers' model - 1): the
   // error of the total moving mass the controllers' model assumes.
   double moving_mass_error_percent = 0;

@@ -1,0 +1,309 @@
+#include "core/effects/plant_effects.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/errors.hpp"
+
+namespace pkmlab::effects {
+
+namespace {
+
+double clamp_abs(double v, double limit) { return std::clamp(v, -limit, limit); }
+
+}  // namespace
+
+EffectsPlant::EffectsPlant(std::unique_ptr<Plant> base, std::unique_ptr<Plant> loaded,
+                           const PlantEffects& e)
+    : base_(std::move(base)), loaded_(std::move(loaded)), e_(e) {
+  if (!base_) throw Error("EffectsPlant: no base plant");
+  if (e_.disturbances.payload()) {
+    if (!loaded_) throw Error("EffectsPlant: a payload step needs the loaded plant");
+    require_same_type(base_->machine(), loaded_->machine(), "EffectsPlant: the loaded plant");
+    if (loaded_->state_size() != base_->state_size())
+      throw Error("EffectsPlant: the loaded plant has another number of states");
+  }
+  if (e_.mode.enabled() && !(e_.mode.motor_mass > 0.0))
+    throw Error("EffectsPlant: a structural mode needs a positive motor-side mass");
+  if (e_.actuated.lugre() && !(e_.actuated.sigma0 > 0.0))
+    throw Error("EffectsPlant: LuGre friction needs sigma_0 > 0");
+  int n = 0;
+  if (e_.actuated.lugre()) layout_.lugre = n, n += 3;
+  if (e_.actuator.rate_limit > 0.0) layout_.rate = n, n += 3;
+  if (e_.actuator.bandwidth_hz > 0.0) layout_.lag = n, n += 3;
+  if (e_.mode.enabled()) layout_.mode = n, n += 6;
+  // The passive joints: consecutive rate rows of one joint and one unit form a group (a turn of
+  // one to three components, or a slide), with the law of its unit.
+  const auto& rates = machine().passive_rates();
+  passive_ = e_.passive_rotation.enabled() || e_.passive_slide.enabled();
+  int np = 0;
+  if (passive_) {
+    for (std::size_t r = 0; r < rates.size();) {
+      std::size_t end = r + 1;
+      while (end < rates.size() && end - r < 3 && rates[end].joint == rates[r].joint &&
+             rates[end].unit == rates[r].unit)
+        ++end;
+      Group g;
+      g.row = static_cast<int>(r);
+      g.size = static_cast<int>(end - r);
+      g.law = rates[r].unit == "m/s" ? &e_.passive_slide : &e_.passive_rotation;
+      if (g.law->enabled()) {
+        if (g.law->lugre()) {
+          if (!(g.law->sigma0 > 0.0)) throw Error("EffectsPlant: LuGre friction needs sigma_0 > 0");
+          g.state = np;
+          np += g.size;
+        }
+        groups_[static_cast<std::size_t>(n_groups_++)] = g;
+      }
+      r = end;
+    }
+  }
+  if (np > 0) layout_.passive = n, layout_.passive_size = np, n += np;
+  layout_.size = n;
+  // The lightest joint-space inertia at home, diag(J^-T M J^-1), for the integrator's choice.
+  auto s = machine().create_state();
+  machine().kinematics(machine().home(), *s);
+  RigidBodyDynamics rb;
+  machine().prototype_dynamics(*s, Vec3::Zero(), rb);
+  const Mat3 Mq = s->J_inv.transpose() * rb.M * s->J_inv;
+  joint_mass_ = std::max(1e-12, Mq.diagonal().minCoeff());
+}
+
+Vec3 EffectsPlant::acceleration(const KinematicState& s, const Vec3& xdot, const Vec3& f) const {
+  if (layout_.size > 0 || base_->state_size() > 0)
+    throw Error("EffectsPlant: acceleration() without states; call dynamics()");
+  return dynamics(0.0, s, xdot, f, nullptr, nullptr);
+}
+
+Vec3 EffectsPlant::actuator_force(const Vec3& f_command, const double* z) const {
+  const double* ze = z + base_states();
+  const ActuatorDynamics& a = e_.actuator;
+  Vec3 f = f_command;
+  if (layout_.lag >= 0) {
+    for (int i = 0; i < 3; ++i) f(i) = ze[layout_.lag + i];
+  } else if (layout_.rate >= 0) {
+    for (int i = 0; i < 3; ++i) f(i) = ze[layout_.rate + i];
+  }
+  if (a.force_limit > 0.0)
+    for (int i = 0; i < 3; ++i) f(i) = clamp_abs(f(i), a.force_limit);
+  return f;
+}
+
+bool EffectsPlant::saturated(const Vec3& f_command, const double* z) const {
+  if (!(e_.actuator.force_limit > 0.0)) return false;
+  const double* ze = z + base_states();
+  for (int i = 0; i < 3; ++i) {
+    const double fr = layout_.rate >= 0 ? ze[layout_.rate + i] : f_command(i);
+    if (std::abs(fr) > e_.actuator.force_limit) return true;
+  }
+  return false;
+}
+
+Vec3 EffectsPlant::passive_force(const KinematicState& s, const Vec3& xdot, const double* zp,
+                                 double* zpdot, double* power) const {
+  PassiveJacobian Jp;
+  machine().passive_jacobian(s, Jp);
+  Vec3 Q = Vec3::Zero();
+  double P = 0.0;
+  for (int k = 0; k < n_groups_; ++k) {
+    const Group& g = groups_[static_cast<std::size_t>(k)];
+    double w[3], F[3], zd[3];
+    for (int j = 0; j < g.size; ++j) w[j] = Jp.row(g.row + j).dot(xdot);
+    if (g.state >= 0) {
+      lugre_friction(*g.law, w, zp + g.state, g.size, F, zd);
+      if (zpdot)
+        for (int j = 0; j < g.size; ++j) zpdot[g.state + j] = zd[j];
+    } else {
+      stribeck_friction(*g.law, w, g.size, F);
+    }
+    // The joint's friction torque opposes its rate: the generalised force on x is -Jp^T F.
+    for (int j = 0; j < g.size; ++j) {
+      Q -= Jp.row(g.row + j).transpose() * F[j];
+      P += F[j] * w[j];
+    }
+  }
+  if (power) *power = P;
+  return Q;
+}
+
+Vec3 EffectsPlant::dynamics(double t, const KinematicState& s, const Vec3& xdot, const Vec3& f,
+                            const double* z, double* zdot) const {
+  const int nb = base_states();
+  const double* ze = z ? z + nb : nullptr;
+  double* zed = zdot ? zdot + nb : nullptr;
+  const ActuatorDynamics& a = e_.actuator;
+  // The actuator chain: rate limit, saturation, lag.
+  Vec3 fr = f;
+  if (layout_.rate >= 0)
+    for (int i = 0; i < 3; ++i) {
+      fr(i) = ze[layout_.rate + i];
+      zed[layout_.rate + i] = clamp_abs((f(i) - fr(i)) / a.rate_time_constant_s, a.rate_limit);
+    }
+  Vec3 fs = fr;
+  if (a.force_limit > 0.0)
+    for (int i = 0; i < 3; ++i) fs(i) = clamp_abs(fr(i), a.force_limit);
+  Vec3 fa = fs;
+  if (layout_.lag >= 0) {
+    const double w = 2.0 * kPi * a.bandwidth_hz;
+    for (int i = 0; i < 3; ++i) {
+      fa(i) = ze[layout_.lag + i];
+      zed[layout_.lag + i] = w * (fs(i) - fa(i));
+      // The lag's output stays within the limit; the clamp only removes the integrator's
+      // round-off beyond it.
+      if (a.force_limit > 0.0) fa(i) = clamp_abs(fa(i), a.force_limit);
+    }
+  }
+  const Vec3 qdot = s.J * xdot;
+  // The transmission: the joint receives the spring-damper's force.
+  Vec3 f_joint = fa;
+  if (layout_.mode >= 0) {
+    const double k = e_.mode.stiffness(), c = e_.mode.damping(), mm = e_.mode.motor_mass;
+    for (int i = 0; i < 3; ++i) {
+      const double qm = ze[layout_.mode + i], qmd = ze[layout_.mode + 3 + i];
+      f_joint(i) = k * (qm - s.q(i)) + c * (qmd - qdot(i));
+      zed[layout_.mode + i] = qmd;
+      zed[layout_.mode + 3 + i] = (fa(i) - f_joint(i)) / mm;
+    }
+  }
+  // Friction in the actuated joints, at the joint's rate.
+  if (e_.actuated.enabled()) {
+    for (int i = 0; i < 3; ++i) {
+      double F = 0.0;
+      const double v = qdot(i);
+      if (layout_.lugre >= 0) {
+        lugre_friction(e_.actuated, &v, ze + layout_.lugre + i, 1, &F, zed + layout_.lugre + i);
+      } else {
+        stribeck_friction(e_.actuated, &v, 1, &F);
+      }
+      f_joint(i) -= F;
+    }
+  }
+  // Generalised forces on x: the passive joints' friction and the force pulse.
+  Vec3 Q = Vec3::Zero();
+  if (passive_)
+    Q += passive_force(s, xdot, layout_.passive >= 0 ? ze + layout_.passive : nullptr,
+                       layout_.passive >= 0 ? zed + layout_.passive : nullptr, nullptr);
+  const Disturbances& d = e_.disturbances;
+  if (d.pulse() && t >= d.pulse_start_s && t < d.pulse_start_s + d.pulse_duration_s)
+    Q += d.pulse_force_N;
+  if (passive_ || d.pulse()) f_joint += s.J_inv.transpose() * Q;  // J^-T Q: the same power
+  const Plant& p = d.payload() && t >= d.payload_time_s ? *loaded_ : *base_;
+  return p.dynamics(t, s, xdot, f_joint, z, zdot);
+}
+
+void EffectsPlant::initial_state(const KinematicState& s, const Vec3& xdot, const Vec3& f0,
+                                 double* z) const {
+  base_->initial_state(s, xdot, f0, z);
+  double* ze = z + base_states();
+  const Vec3 qdot = s.J * xdot;
+  // The force the joints need at the start: the rigid machine's plus the friction in steady
+  // sliding (LuGre's bristles at their steady state).
+  Vec3 need = f0;
+  if (e_.actuated.enabled())
+    for (int i = 0; i < 3; ++i) {
+      const double v = qdot(i);
+      double F = 0.0;
+      if (layout_.lugre >= 0) {
+        lugre_steady_state(e_.actuated, &v, 1, ze + layout_.lugre + i);
+        double zd = 0.0;
+        lugre_friction(e_.actuated, &v, ze + layout_.lugre + i, 1, &F, &zd);
+      } else {
+        stribeck_friction(e_.actuated, &v, 1, &F);
+      }
+      need(i) += F;
+    }
+  if (passive_) {
+    if (layout_.passive >= 0) {
+      PassiveJacobian Jp;
+      machine().passive_jacobian(s, Jp);
+      for (int k = 0; k < n_groups_; ++k) {
+        const Group& g = groups_[static_cast<std::size_t>(k)];
+        if (g.state < 0) continue;
+        double w[3];
+        for (int j = 0; j < g.size; ++j) w[j] = Jp.row(g.row + j).dot(xdot);
+        lugre_steady_state(*g.law, w, g.size, ze + layout_.passive + g.state);
+      }
+    }
+    need -= s.J_inv.transpose() *
+            passive_force(s, xdot, layout_.passive >= 0 ? ze + layout_.passive : nullptr, nullptr,
+                          nullptr);
+  }
+  const double lim = e_.actuator.force_limit;
+  for (int i = 0; i < 3; ++i) {
+    const double fi = lim > 0.0 ? clamp_abs(need(i), lim) : need(i);
+    if (layout_.rate >= 0) ze[layout_.rate + i] = fi;
+    if (layout_.lag >= 0) ze[layout_.lag + i] = fi;
+    if (layout_.mode >= 0) {
+      ze[layout_.mode + i] = s.q(i) + fi / e_.mode.stiffness();
+      ze[layout_.mode + 3 + i] = qdot(i);
+    }
+  }
+}
+
+double EffectsPlant::fastest_rate_rad_s() const {
+  double r = base_->fastest_rate_rad_s();
+  const double m = joint_mass_;
+  const auto law_rate = [&](const FrictionLaw& f) {
+    if (!f.enabled()) return 0.0;
+    double v = f.viscous / m;
+    if (f.lugre())
+      v = std::max({v, std::sqrt(f.sigma0 / m), f.sigma1 / m});
+    else if (f.smoothing_velocity > 0.0)
+      v = std::max(v, std::max(f.coulomb, f.stiction) / (f.smoothing_velocity * m));
+    return v;
+  };
+  r = std::max(
+      {r, law_rate(e_.actuated), law_rate(e_.passive_rotation), law_rate(e_.passive_slide)});
+  if (e_.actuator.rate_limit > 0.0) r = std::max(r, 1.0 / e_.actuator.rate_time_constant_s);
+  if (e_.actuator.bandwidth_hz > 0.0) r = std::max(r, 2.0 * kPi * e_.actuator.bandwidth_hz);
+  if (e_.mode.enabled())
+    r = std::max(r, 2.0 * kPi * e_.mode.frequency_hz * std::sqrt(1.0 + e_.mode.motor_mass / m));
+  return r;
+}
+
+void EffectsPlant::joint_readings(const KinematicState& s, const Vec3& xdot, const double* z,
+                                  Vec3& q, Vec3& qdot) const {
+  if (layout_.mode >= 0 && e_.mode.encoder_on_motor) {
+    const double* ze = z + base_states();
+    for (int i = 0; i < 3; ++i) {
+      q(i) = ze[layout_.mode + i];
+      qdot(i) = ze[layout_.mode + 3 + i];
+    }
+    return;
+  }
+  base_->joint_readings(s, xdot, z, q, qdot);
+}
+
+FrictionPower EffectsPlant::friction_power(const KinematicState& s, const Vec3& xdot,
+                                           const double* z) const {
+  FrictionPower p;
+  const double* ze = z + base_states();
+  const Vec3 qdot = s.J * xdot;
+  if (e_.actuated.enabled())
+    for (int i = 0; i < 3; ++i) {
+      const double v = qdot(i);
+      double F = 0.0, zd = 0.0;
+      if (layout_.lugre >= 0) {
+        const double zi = ze[layout_.lugre + i];
+        lugre_friction(e_.actuated, &v, &zi, 1, &F, &zd);
+        p.bristle_rate += e_.actuated.sigma0 * zi * zd;
+      } else {
+        stribeck_friction(e_.actuated, &v, 1, &F);
+      }
+      p.actuated += F * v;
+    }
+  if (passive_) {
+    double zpd[kMaxPassiveRates] = {};
+    const double* zp = layout_.passive >= 0 ? ze + layout_.passive : nullptr;
+    passive_force(s, xdot, zp, zp ? zpd : nullptr, &p.passive);
+    for (int k = 0; k < n_groups_; ++k) {
+      const Group& g = groups_[static_cast<std::size_t>(k)];
+      if (g.state < 0) continue;
+      for (int j = 0; j < g.size; ++j)
+        p.bristle_rate += g.law->sigma0 * zp[g.state + j] * zpd[g.state + j];
+    }
+  }
+  return p;
+}
+
+}  // namespace pkmlab::effects
