@@ -78,6 +78,10 @@ class Controller {
   // (state_size() doubles after the plant's); joint_forces() writes their rates to in.zdot.
   virtual int state_size() const { return 0; }
   virtual void initial_state(double* z) const { (void)z; }
+  // Whether the forced response (solvers/tracking.hpp) holds these states at initial_state()
+  // throughout its lead, t < the run's start, so that they evolve only from the start on, as in
+  // the run (an adaptive law's estimates: theta^ held at theta^(0), adapting from t = 0).
+  virtual bool hold_states_in_forced_lead() const { return false; }
   // The controller's own model of the machine.
   const Machine& model() const { return *model_; }
   const MachinePtr& model_ptr() const { return model_; }

@@ -4,8 +4,15 @@ namespace pkmlab {
 
 Scenario::Scenario(SimulationConfig cfg)
     : cfg_(std::move(cfg)),
-      plant_(make_plant(cfg_.plant, cfg_.machine.machine)),
+      plant_(make_effects_plant(cfg_.plant, cfg_.machine.machine, cfg_.effects.plant)),
       trajectory_(cfg_.machine.machine->default_trajectory()) {}
+
+Scenario::Scenario(SimulationConfig cfg, std::unique_ptr<Trajectory> trajectory)
+    : cfg_(std::move(cfg)),
+      plant_(make_effects_plant(cfg_.plant, cfg_.machine.machine, cfg_.effects.plant)),
+      trajectory_(std::move(trajectory)) {
+  if (!trajectory_) trajectory_ = cfg_.machine.machine->default_trajectory();
+}
 
 MachinePtr Scenario::controller_model(double uncertainty_factor) const {
   return machine()->with_masses_scaled(uncertainty_factor);
@@ -32,8 +39,8 @@ TrackingOutcome Scenario::track(ClosedLoopSimulator& sim, const Controller& cont
 TrackingOutcome Scenario::track(ClosedLoopSimulator& sim, const Plant& plant,
                                 const Controller& controller,
                                 const SimulationOptions& options) const {
-  return run_tracking(sim, plant, controller, *trajectory_, options, cfg_.forced_lead_s,
-                      metrics(), cfg_.lead_decay);
+  return run_tracking(sim, plant, controller, *trajectory_, options, cfg_.forced_lead_s, metrics(),
+                      cfg_.lead_decay);
 }
 
 }  // namespace pkmlab

@@ -22,6 +22,9 @@ class Scenario {
  public:
   // Builds the configured plant of the configured machine and the machine's trajectory.
   explicit Scenario(SimulationConfig cfg);
+  // The same with another trajectory (experiments/config/trajectories.hpp: checked against the
+  // workspace by whoever made it).
+  Scenario(SimulationConfig cfg, std::unique_ptr<Trajectory> trajectory);
 
   const SimulationConfig& config() const { return cfg_; }
   const MachinePtr& machine() const { return cfg_.machine.machine; }  // the true machine

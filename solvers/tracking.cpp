@@ -52,6 +52,39 @@ double TrackingOutcome::failure_t() const {
   return 0.0;
 }
 
+namespace {
+
+// The forced response of a controller whose states are held during the lead
+// (Controller::hold_states_in_forced_lead): the same controller, its states' rates set to zero
+// before t_release (the run's start), so that they keep initial_state() until then.
+class StatesHeldBefore final : public Controller {
+ public:
+  StatesHeldBefore(const Controller& inner, double t_release)
+      : Controller(inner.model_ptr(), inner.name()), inner_(inner), t_release_(t_release) {}
+  std::unique_ptr<ControllerData> create_data() const override { return inner_.create_data(); }
+  Vec3 joint_forces(const ControlInput& in, ControllerData& data) const override {
+    const Vec3 f = inner_.joint_forces(in, data);
+    if (in.zdot != nullptr && in.t < t_release_)
+      for (int k = 0; k < inner_.state_size(); ++k) in.zdot[k] = 0.0;
+    return f;
+  }
+  std::string name() const override { return inner_.name(); }
+  std::optional<double> bandwidth_hz(const BandwidthContext& c) const override {
+    return inner_.bandwidth_hz(c);
+  }
+  std::optional<double> slowest_decay_rate(const BandwidthContext& c) const override {
+    return inner_.slowest_decay_rate(c);
+  }
+  int state_size() const override { return inner_.state_size(); }
+  void initial_state(double* z) const override { inner_.initial_state(z); }
+
+ private:
+  const Controller& inner_;
+  double t_release_;
+};
+
+}  // namespace
+
 double forced_response_lead(const Controller& controller, const Trajectory& trajectory,
                             double t_end, double forced_lead_s, double lead_decay) {
   if (!(lead_decay > 0.0 && lead_decay < 1.0)) return forced_lead_s;
@@ -82,7 +115,12 @@ void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller
   pre.initial_velocity_offset.setZero();
   pre.record_forces = false;
   if (!out.forced) out.forced.emplace();
-  sim.run(plant, controller, trajectory, pre, *out.forced);
+  if (controller.state_size() > 0 && controller.hold_states_in_forced_lead()) {
+    const StatesHeldBefore held(controller, options.t_start);
+    sim.run(plant, held, trajectory, pre, *out.forced);
+  } else {
+    sim.run(plant, controller, trajectory, pre, *out.forced);
+  }
   if (!out.forced->ok) return;
   try {
     out.metrics = table2_metrics(error_series(out.run), error_series(*out.forced), metrics);

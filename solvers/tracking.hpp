@@ -41,7 +41,9 @@ double forced_response_lead(const Controller& controller, const Trajectory& traj
 // metrics. The forced response records no forces (only its errors enter the metrics). Writes
 // into `out`, reusing its sample buffers (no allocation when runs repeat). Never throws for a
 // failure of the loops or of the metrics: they are recorded in `out`. With lead_decay > 0 the
-// lead is adaptive (forced_response_lead).
+// lead is adaptive (forced_response_lead). A controller with states that asks for it
+// (Controller::hold_states_in_forced_lead: an adaptive law) keeps them at initial_state()
+// throughout the lead and lets them evolve from options.t_start on, as in the run.
 void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller& controller,
                   const Trajectory& trajectory, const SimulationOptions& options,
                   double forced_lead_s, const MetricsOptions& metrics, TrackingOutcome& out,

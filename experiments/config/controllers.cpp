@@ -3,6 +3,7 @@
 #include <cmath>
 #include <utility>
 
+#include "core/controllers/adaptive.hpp"
 #include "core/controllers/idc.hpp"
 #include "core/controllers/pbrc.hpp"
 #include "core/controllers/pd_gravity.hpp"
@@ -85,9 +86,9 @@ struct KeyVisitor {
     if (mode == Mode::Get) got = f;
     if (mode == Mode::Set) {
       if (!(value >= lo && value <= hi) || value != std::floor(value))
-        throw ParameterError(*section + "." + std::string(k), value,
-                             "must be an integer in [" + std::to_string(lo) + ", " +
-                                 std::to_string(hi) + "]");
+        throw ParameterError(
+            *section + "." + std::string(k), value,
+            "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
       f = static_cast<int>(value);
     }
   }
@@ -153,6 +154,7 @@ const std::vector<ControllerSpec::Ops>& controller_registry() {
       ops_for<RobustInverseDynamicsController>("ridc"),
       ops_for<PassivityBasedRobustController>("pbrc"),
       ops_for<PdGravityController>("pd_gravity"),
+      ops_for<AdaptiveController>("adaptive"),
   };
   return r;
 }

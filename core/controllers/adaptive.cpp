@@ -1,0 +1,132 @@
+#include "core/controllers/adaptive.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/errors.hpp"
+
+namespace pkmlab {
+
+void AdaptiveParams::validate() const {
+  const auto positive = [](const char* f, double v) {
+    if (!std::isfinite(v) || !(v > 0.0)) throw ParameterError(f, v, "must be positive");
+  };
+  const auto non_negative = [](const char* f, double v) {
+    if (!std::isfinite(v) || v < 0.0) throw ParameterError(f, v, "must be finite and >= 0");
+  };
+  positive("adaptive.K", K);
+  positive("adaptive.Lambda", Lambda);
+  non_negative("adaptive.gamma", gamma);
+  non_negative("adaptive.sigma", sigma);
+  non_negative("adaptive.nu", nu);
+  positive("adaptive.box_lower", box_lower);
+  if (!std::isfinite(box_upper) || !(box_upper > box_lower) || box_lower > 1.0 || box_upper < 1.0)
+    throw ParameterError("adaptive.box_upper", box_upper,
+                         "the box [box_lower, box_upper] x theta_0 must contain theta_0 "
+                         "(box_lower <= 1 <= box_upper, box_lower < box_upper)");
+  if (gamma_scaling != "theta0" && gamma_scaling != "identity")
+    throw Error("adaptive.gamma_scaling: must be \"theta0\" or \"identity\"");
+  if (projection != "box" && projection != "none")
+    throw Error("adaptive.projection: must be \"box\" or \"none\"");
+  if (modification != "none" && modification != "sigma" && modification != "e")
+    throw Error("adaptive.modification: must be \"none\", \"sigma\" or \"e\"");
+}
+
+namespace {
+
+PbrcParams frozen_params(const AdaptiveParams& p) {
+  PbrcParams q;
+  q.K = p.K;
+  q.Lambda = p.Lambda;
+  q.d = 0.0;
+  return q;
+}
+
+}  // namespace
+
+AdaptiveController::AdaptiveController(MachinePtr model, const AdaptiveParams& params)
+    : Controller(model, "adaptive"), params_(params), frozen_(model, frozen_params(params)) {
+  params_.validate();
+  theta0_ = this->model().theta();
+  const Eigen::Index n = theta0_.size();
+  gamma_ = ParamVector::Zero(n);
+  lo_ = ParamVector::Zero(n);
+  hi_ = ParamVector::Zero(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double t0 = theta0_(j);
+    gamma_(j) = params_.gamma * (params_.gamma_scaling == "theta0" ? t0 * t0 : 1.0);
+    if (projects() && !(t0 != 0.0 && std::isfinite(t0)))
+      throw ParameterError("adaptive.projection", t0,
+                           "the model's theta component " + std::to_string(j) +
+                               " is zero: no box relative to it (set projection = \"none\")");
+    const double a = params_.box_lower * t0, b = params_.box_upper * t0;
+    lo_(j) = std::min(a, b);
+    hi_(j) = std::max(a, b);
+  }
+}
+
+void AdaptiveController::initial_state(double* z) const {
+  for (Eigen::Index j = 0; j < theta0_.size(); ++j) z[j] = theta0_(j);
+}
+
+Vec3 AdaptiveController::joint_forces(const ControlInput& in, ControllerData& data) const {
+  if (in.kin == nullptr) throw Error("adaptive: ControlInput::kin is null");
+  const double L = params_.Lambda;
+  const Vec3 e = in.desired.p - in.x;
+  const Vec3 e_dot = in.desired.v - in.xdot;
+  const Vec3 v = in.desired.v + L * e;
+  const Vec3 a = in.desired.a + L * e_dot;
+  const Vec3 r = e_dot + L * e;
+  Regressor Y;
+  model().regressor(*in.kin, in.xdot, a, v, Y);
+  const Eigen::Index n = theta0_.size();
+  // theta^: the states, kept inside the box (the integrator may step a little past a face).
+  Vec3 f_x = params_.K * r;
+  double xi2 = 0;
+  ControlDiagnostics& diag = data.diagnostics;
+  diag.robust_term.setZero();
+  const bool proj = projects();
+  const bool sigma_mod = params_.modification == "sigma";
+  const bool e_mod = params_.modification == "e";
+  const double r_norm = r.norm();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double th = in.z != nullptr ? in.z[j] : theta0_(j);
+    if (proj) th = std::clamp(th, lo_(j), hi_(j));
+    f_x += Y.col(j) * th;
+    const double xi = Y.col(j).dot(r);  // (Y^T r)_j
+    xi2 += xi * xi;
+    if (j < 3) diag.robust_term(j) = th - theta0_(j);
+    if (in.zdot == nullptr) continue;
+    double rate = gamma_(j) * xi;
+    if (sigma_mod) rate -= params_.sigma * (th - theta0_(j));
+    if (e_mod) rate -= params_.nu * r_norm * (th - theta0_(j));
+    if (proj) {
+      const double raw = in.z[j];
+      if ((raw <= lo_(j) && rate < 0.0) || (raw >= hi_(j) && rate > 0.0)) rate = 0.0;
+    }
+    in.zdot[j] = rate;
+  }
+  diag.robust_norm_arg = std::sqrt(xi2);
+  diag.saturated = false;
+  return pkmlab::joint_forces(*in.kin, f_x);
+}
+
+std::vector<std::pair<std::string, double>> AdaptiveController::parameters() const {
+  std::vector<std::pair<std::string, double>> out = {{"K", params_.K},
+                                                     {"Lambda", params_.Lambda},
+                                                     {"gamma", params_.gamma},
+                                                     {"box_lower", params_.box_lower},
+                                                     {"box_upper", params_.box_upper},
+                                                     {"sigma", params_.sigma},
+                                                     {"nu", params_.nu}};
+  for (Eigen::Index j = 0; j < theta0_.size(); ++j)
+    out.emplace_back("Gamma_" + std::to_string(j + 1), gamma_(j));
+  return out;
+}
+
+std::string AdaptiveController::bandwidth_rule() const {
+  return "with theta^ frozen the loop is PBRC's with d = 0: the fastest pole of "
+         "M r' + (C + K) r = 0, r = e' + Lambda e, along the trajectory";
+}
+
+}  // namespace pkmlab

@@ -1,0 +1,107 @@
+// REPORT.md: Slotine-Li adaptive control (docs/MODEL.md section 8.1), from adaptive/ and
+// table2/ (its rows beside PBRC) under the results folder and under results/delta/.
+#include <fmt/core.h>
+
+#include <filesystem>
+
+#include "experiments/report/report.hpp"
+
+namespace pkmlab::report {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string ts_text(const nlohmann::json& r) {
+  return r.at("t_s").is_null() ? "not settled" : fmt::format("{:.3f}", r.at("t_s").get<double>());
+}
+
+// Table 2's PBRC and adaptive rows side by side, per factor.
+void table2_beside(std::ostream& md, const fs::path& t2) {
+  const auto runs = read_json(t2 / "table2.json");
+  if (!runs) return;
+  bool any = false;
+  for (const auto& r : *runs) any = any || r.value("key", "") == "adaptive";
+  if (!any) return;
+  md << "| controller | masses x | t_s (s) | e_max (mm) | e_tol (mm) | e_dot_max (mm/s) | "
+        "e_dot_tol (mm/s) |\n|---|---|---|---|---|---|---|\n";
+  for (const char* key : {"pbrc", "adaptive"})
+    for (const auto& r : *runs) {
+      if (r.value("key", "") != key) continue;
+      if (r.at("status") != "ok") {
+        md << fmt::format("| {} | {} | failed | | | | |\n", r.at("controller").get<std::string>(),
+                          r.at("uncertainty_factor").get<double>());
+        continue;
+      }
+      md << fmt::format("| {} | {} | {} | {:.4f} | {:.4f} | {:.4f} | {:.4f} |\n",
+                        r.at("controller").get<std::string>(),
+                        r.at("uncertainty_factor").get<double>(), ts_text(r),
+                        r.at("e_max_mm").get<double>(), r.at("e_tol_mm").get<double>(),
+                        r.at("edot_max_mm_s").get<double>(), r.at("edot_tol_mm_s").get<double>());
+    }
+  md << "\n";
+}
+
+void one_machine(std::ostream& md, const fs::path& root, const std::string& link,
+                 const std::string& heading) {
+  const auto a = read_json(root / "adaptive" / "adaptive.json");
+  if (!a) return;
+  const auto run = read_json(root / "adaptive" / "run.json");
+  md << heading << "\n\n";
+  if (run)
+    md << fmt::format(
+        "`{}` (configuration `{}`), along {}.\n\n", run->at("command").get<std::string>(),
+        run->at("config").at("file").get<std::string>(), a->at("trajectory").get<std::string>());
+  md << "Table 2 (`table2/table2.json`), PBRC and the adaptive controller on the rigid-body "
+        "prototype:\n\n";
+  table2_beside(md, root / "table2");
+  md << "theta^ at the end of each run against the true lumped values (the true masses at the "
+        "model's w); the metrics of the run with its forced response, theta^ held at theta^(0) "
+        "during the lead:\n\n";
+  md << "| plant | masses x | t_s (s) | e_max (mm) | parameter | true | theta^(0) | theta^(end) "
+        "| theta^(end) / true |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : a->at("runs")) {
+    bool first = true;
+    for (const auto& th : r.at("theta")) {
+      md << fmt::format("| {} | {} | {} | {} | {} | {:.5g} | {:.5g} | {:.5g} | {:.4f} |\n",
+                        first ? r.at("plant").get<std::string>() : "",
+                        first ? fmt::format("{}", r.at("uncertainty_factor").get<double>()) : "",
+                        first && r.at("status") == "ok" ? ts_text(r) : "",
+                        first && r.at("status") == "ok"
+                            ? fmt::format("{:.4f}", r.at("e_max_mm").get<double>())
+                            : "",
+                        th.at("name").get<std::string>(), th.at("true").get<double>(),
+                        th.at("initial").get<double>(), th.at("final").get<double>(),
+                        th.at("final_over_true").get<double>());
+      first = false;
+    }
+  }
+  md << "\n";
+  for (const auto& r : a->at("runs")) {
+    const std::string stem = fmt::format("{}_{}", r.at("plant").get<std::string>(),
+                                         r.at("uncertainty_factor").get<double>());
+    for (const char* f : {"adaptive_error_", "adaptive_theta_"})
+      if (fs::exists(root / "figures" / (std::string(f) + stem + ".png")))
+        md << fmt::format("![{0}{1}]({2}figures/{0}{1}.png)\n", f, stem, link);
+  }
+  md << "\nOn the simplified plant the model's structure is the plant's, and theta^ moves "
+        "towards the true theta as far as the motion excites it in 2 s; on the prototype no "
+        "theta reproduces the plant exactly, and theta^ seeks the lumped values that cancel the "
+        "tracking error along this motion, not the true ones.\n\n";
+}
+
+}  // namespace
+
+void adaptive(std::ostream& md, const fs::path& results) {
+  if (!fs::exists(results / "adaptive" / "adaptive.json") &&
+      !fs::exists(results / "delta" / "adaptive" / "adaptive.json"))
+    return;
+  md << "## Adaptive control (Slotine-Li) on the regressor\n\n";
+  md << "f_x = Y theta^ + K r, theta^' = Gamma Y^T r with theta^ as the simulator's controller "
+        "states, Gamma = gamma diag(theta_0^2), projection onto [0.2, 5] x theta_0 "
+        "(docs/MODEL.md section 8.1).\n\n";
+  one_machine(md, results, "", "### 3-PRC, Eq. 21");
+  one_machine(md, results / "delta", "delta/", "### Delta, D1");
+}
+
+}  // namespace pkmlab::report

@@ -1,0 +1,117 @@
+// Slotine-Li's Lyapunov function V = 1/2 r^T M_x r + 1/2 theta~^T Gamma^-1 theta~ along a
+// simulated run, the simplified model as the plant (no modification, projection off): V' =
+// -r^T K r, so V does not increase beyond the integrator's tolerance and V(t) + int_0^t r^T K r
+// stays V(0) (energy balance); and persistently exciting motion drives theta^ to theta.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/trajectories/fourier.hpp"
+#include "tests/adaptive/adaptive_fixtures.hpp"
+#include "tests/support/machines.hpp"
+
+namespace pkmlab {
+namespace {
+
+using testing::pbrc_design;
+
+struct Lyapunov {
+  std::vector<double> V, dissipated;  // V(t_k) and int_0^t_k r^T K r (trapezoid)
+};
+
+// V along a run with recorded states, from the samples' true e, e_dot and the plant's M_x.
+Lyapunov lyapunov_along(const SimulationResult& run, const Machine& truth,
+                        const AdaptiveController& c) {
+  Lyapunov out;
+  const ParamVector theta = truth.theta();
+  const auto s = truth.create_state();
+  const int n = c.state_size();
+  const double L = c.params().Lambda, K = c.params().K;
+  double diss = 0, prev_p = 0;
+  for (std::size_t k = 0; k < run.samples.size(); ++k) {
+    const Sample& sm = run.samples[k];
+    const Vec3 r = sm.edot + L * sm.e;
+    truth.kinematics(sm.x, *s);
+    TaskSpaceDynamics d;
+    truth.task_space_dynamics(*s, Vec3::Zero(), d);  // M_x depends on x only
+    double v = 0.5 * r.dot(d.M * r);
+    for (int j = 0; j < n; ++j) {
+      const double tt =
+          run.states[k * static_cast<std::size_t>(n) + static_cast<std::size_t>(j)] - theta(j);
+      v += 0.5 * tt * tt / c.gamma_diagonal()(j);
+    }
+    const double p = K * r.squaredNorm();
+    if (k > 0) diss += 0.5 * (p + prev_p) * (sm.t - run.samples[k - 1].t);
+    prev_p = p;
+    out.V.push_back(v);
+    out.dissipated.push_back(diss);
+  }
+  return out;
+}
+
+class LyapunovOnMachine : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(LyapunovOnMachine, NonIncreasingAndBalanced) {
+  const MachinePtr truth = default_machine(GetParam());
+  const SimplifiedPlant plant(truth);
+  AdaptiveParams p;
+  p.K = pbrc_design(GetParam()).K;
+  p.Lambda = pbrc_design(GetParam()).Lambda;
+  p.gamma = 0.5;
+  p.projection = "none";
+  const AdaptiveController c(truth->with_masses_scaled(0.8), p);
+  const auto traj = truth->default_trajectory();
+  ClosedLoopSimulator sim;
+  SimulationOptions o = testing::exact_options(2.0);
+  o.output_rate_hz = 1e4;  // the trapezoid of the dissipation is O(h^2): 1e-4 of the step to 1 kHz
+  const SimulationResult run = sim.run(plant, c, *traj, o);
+  ASSERT_TRUE(run.ok) << run.failure_message;
+  const Lyapunov ly = lyapunov_along(run, *truth, c);
+  const double V0 = ly.V.front();
+  double worst_rise = 0, worst_balance = 0;
+  for (std::size_t k = 1; k < ly.V.size(); ++k) {
+    worst_rise = std::max(worst_rise, ly.V[k] - ly.V[k - 1]);
+    worst_balance = std::max(worst_balance, std::abs(ly.V[k] + ly.dissipated[k] - V0));
+  }
+  RecordProperty("V0", std::to_string(V0));
+  RecordProperty("V_end", std::to_string(ly.V.back()));
+  // The run dissipates a visible part of V(0), and V never rises beyond integrator noise.
+  EXPECT_LT(ly.V.back(), V0 - 1e-3 * V0) << "V0 " << V0 << " V(end) " << ly.V.back();
+  EXPECT_LE(worst_rise, 1e-7 * V0) << "V0 " << V0;
+  EXPECT_LE(worst_balance, 1e-5 * V0) << "V0 " << V0;
+}
+
+TEST_P(LyapunovOnMachine, PersistentExcitationDrivesEstimateToTheta) {
+  const MachinePtr truth = default_machine(GetParam());
+  const SimplifiedPlant plant(truth);
+  AdaptiveParams p;
+  p.K = pbrc_design(GetParam()).K;
+  p.Lambda = pbrc_design(GetParam()).Lambda;
+  p.gamma = GetParam() == "delta" ? 20.0 : 2000.0;
+  p.projection = "none";
+  const AdaptiveController c(truth->with_masses_scaled(0.8), p);
+  // Three harmonics per axis about home at 1 Hz (rich in accelerations and velocities).
+  const double amp = GetParam() == "delta" ? 0.03 : 0.012;
+  FourierTrajectory::Coefficients A(3, 3), B(3, 3);
+  A << 1.0, 0.4, 0.2, 0.3, 0.8, 0.3, 0.6, -0.3, 0.5;
+  B << 0.0, 0.5, -0.3, 0.7, 0.0, 0.2, -0.4, 0.3, 0.0;
+  const FourierTrajectory traj(truth->home(), 1.0, amp * A, amp * B, 20.0);
+  ClosedLoopSimulator sim;
+  const SimulationResult run = sim.run(plant, c, traj, testing::exact_options(20.0));
+  ASSERT_TRUE(run.ok) << run.failure_message;
+  const ParamVector theta = truth->theta(), theta0 = c.theta0();
+  const std::size_t last = (run.samples.size() - 1) * static_cast<std::size_t>(c.state_size());
+  for (int j = 0; j < c.state_size(); ++j) {
+    const double est = run.states[last + static_cast<std::size_t>(j)];
+    RecordProperty("theta_" + std::to_string(j), std::to_string(est / theta(j)));
+    // From 20 % off to within 0.5 %.
+    EXPECT_NEAR(est / theta(j), 1.0, 5e-3)
+        << "theta_" << j << " = " << est << " true " << theta(j) << " start " << theta0(j);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Machines, LyapunovOnMachine, ::testing::ValuesIn(testing::machine_names()),
+                         testing::MachineParamName());
+
+}  // namespace
+}  // namespace pkmlab
