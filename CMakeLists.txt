@@ -6,6 +6,9 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The static libraries also go into shared objects (the Python module; a user's own module or
+# plugin linking the installed pkmlab::* targets): position-independent code everywhere.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -69,6 +72,8 @@ endif()
 add_subdirectory(core)
 add_subdirectory(solvers)
 add_subdirectory(experiments)
+add_subdirectory(python)        # the Python module `pkmlab` (PKMLAB_PYTHON: pybind11 + NumPy found)
+include(cmake/install.cmake)    # install(EXPORT) pkmlab::*, pkmlabConfig.cmake, CPack (DEB)
 
 if(PKMLAB_BUILD_TESTS)
   find_package(GTest 1.12 REQUIRED)

@@ -11,22 +11,33 @@ add_library(pkm_core STATIC
   machines/prc3/simplified_model.cpp
   machines/prc3/rigid_body_model.cpp
   machines/prc3/prc3_machine.cpp
+  machines/prc3/drawing.cpp
   machines/delta/geometry.cpp
   machines/delta/kinematics.cpp
   machines/delta/simplified_model.cpp
   machines/delta/rigid_body_model.cpp
   machines/delta/delta_machine.cpp
+  machines/delta/drawing.cpp
   trajectories/helix.cpp
   trajectories/delta_d1.cpp
+  trajectories/point_to_point.cpp
+  trajectories/circle.cpp
+  trajectories/fourier.cpp
+  trajectories/workspace_check.cpp
   analysis/metrics.cpp
   analysis/lyapunov.cpp
   analysis/poles.cpp
+  analysis/identification.cpp
   controllers/idc.cpp
   controllers/ridc.cpp
   controllers/pbrc.cpp
   controllers/pd_gravity.cpp
+  effects/plant_effects.cpp
+  controllers/adaptive.cpp
 )
-target_include_directories(pkm_core PUBLIC ${PROJECT_SOURCE_DIR})
+# Headers as #include "core/..." from the source tree, and from include/pkmlab once installed.
+target_include_directories(pkm_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                           $<INSTALL_INTERFACE:include/pkmlab>)
 target_link_libraries(pkm_core PUBLIC Eigen3::Eigen)
 target_compile_features(pkm_core PUBLIC cxx_std_20)
 pkmlab_warnings(pkm_core)

@@ -36,9 +36,9 @@ class Trajectory;
 // Fixed capacities: the right-hand side never allocates.
 inline constexpr int kMaxModelParameters = 16;  // length of theta
 inline constexpr int kMaxPassiveRates = 24;     // rows of the passive-joint Jacobian
-using ParamVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxModelParameters, 1>;
-using Regressor =
-    Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::ColMajor, 3, kMaxModelParameters>;
+using ParamVector =
+    Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxModelParameters, 1>;
+using Regressor = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::ColMajor, 3, kMaxModelParameters>;
 using PassiveJacobian =
     Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor, kMaxPassiveRates, 3>;
 
@@ -54,9 +54,9 @@ struct MassDistributionInfo {
 
 // One actuated joint.
 struct JointInfo {
-  std::string name;        // "d1", "q1"
-  std::string unit;        // "m" (prismatic) or "rad" (revolute)
-  std::string force_unit;  // "N" or "N m"
+  std::string name;             // "d1", "q1"
+  std::string unit;             // "m" (prismatic) or "rad" (revolute)
+  std::string force_unit;       // "N" or "N m"
   double lower = 0, upper = 0;  // the joint's range, in `unit`
 };
 
@@ -91,6 +91,22 @@ struct FkOptions {
 struct FkResult {
   Vec3 p = Vec3::Zero();
   int iterations = 0;
+};
+
+// A picture of the mechanism at one pose (`pkmlab draw`): straight segments in the task frame
+// (m), each in one of five parts drawn in its own style, and the joints as points. Each machine
+// names its parts in its own words (the 3-PRC: base, rails, sliders, legs, platform; the Delta:
+// base, motor axes, upper arms, forearms, platform).
+enum class DrawingPart { Base, Guides, Actuated, Distal, Platform };
+inline constexpr int kDrawingParts = 5;
+struct DrawingSegment {
+  DrawingPart part = DrawingPart::Base;
+  Vec3 a = Vec3::Zero(), b = Vec3::Zero();
+};
+struct MechanismDrawing {
+  std::array<std::string, kDrawingParts> part_names;  // indexed by DrawingPart
+  std::vector<DrawingSegment> segments;
+  std::vector<Vec3> joints;  // joint centres, drawn as points
 };
 
 // The per-pose scratch (Pinocchio's Data). Machines derive their own, adding what their
@@ -176,6 +192,8 @@ class Machine {
   // The trajectory the machine's studies run by default (the 3-PRC: the paper's Eq. 21).
   virtual std::unique_ptr<Trajectory> default_trajectory() const = 0;
   virtual MassDistributionInfo mass_distribution() const = 0;
+  // The mechanism at the pose of `s` (filled by kinematics()), for pictures.
+  virtual MechanismDrawing drawing(const KinematicState& s) const = 0;
 
   // ---- the simplified model (the controllers' model), with this machine's parameters
   virtual void task_space_dynamics(const KinematicState& s, const Vec3& xdot,

@@ -11,7 +11,9 @@ add_library(pkm_experiments STATIC
   config/simulation.cpp
   config/controllers.cpp
   config/study.cpp
+  config/effects.cpp
   config/optimisation.cpp
+  config/trajectories.cpp
   scenario.cpp
   io/files.cpp
   io/csv_read.cpp
@@ -21,6 +23,7 @@ add_library(pkm_experiments STATIC
   plots/plot.cpp
   plots/validation.cpp
   plots/montecarlo.cpp
+  plots/draw.cpp
   studies/table2_paper.cpp
   studies/table2.cpp
   studies/crosscheck.cpp
@@ -29,10 +32,15 @@ add_library(pkm_experiments STATIC
   studies/gains.cpp
   studies/gains_study.cpp
   studies/w_control.cpp
+  studies/adaptive.cpp
+  studies/excitation.cpp
+  studies/identify.cpp
+  studies/workspace_w.cpp
   studies/montecarlo/study.cpp
   studies/montecarlo/summary.cpp
   studies/montecarlo/robust_design.cpp
   studies/montecarlo/run.cpp
+  studies/draw.cpp
   report/table2.cpp
   report/crosscheck.cpp
   report/validation.cpp
@@ -40,6 +48,10 @@ add_library(pkm_experiments STATIC
   report/montecarlo.cpp
   report/delta.cpp
   report/bench.cpp
+  report/adaptive.cpp
+  report/identification.cpp
+  report/workspace.cpp
+  report/machines.cpp
   report/report.cpp
   cli/cmd_kinematics.cpp
   cli/cmd_inverse_dynamics.cpp
@@ -51,6 +63,10 @@ add_library(pkm_experiments STATIC
   cli/cmd_validate_model.cpp
   cli/cmd_optimise.cpp
   cli/cmd_montecarlo.cpp
+  cli/cmd_adaptive.cpp
+  cli/cmd_identify.cpp
+  cli/cmd_workspace_w.cpp
+  cli/cmd_draw.cpp
 )
 target_link_libraries(pkm_experiments PUBLIC pkm_montecarlo)
 target_link_libraries(pkm_experiments PUBLIC pkm_simbody pkm_solvers pkm_core

@@ -11,6 +11,9 @@ add_library(pkm_solvers STATIC
 # libsundials_cvode.so and it break each other. Static CVODE plus --exclude-libs,ALL (added by
 # pkm_simbody to every executable that links it) keeps the two copies apart (docs/ARCHITECTURE.md).
 target_link_libraries(pkm_solvers PUBLIC pkm_core SUNDIALS::cvode_static)
+# The same for every program or shared object that links pkm_solvers (the Python module, a
+# downstream project of the installed pkmlab::solvers that loads Simbody on its own).
+target_link_options(pkm_solvers INTERFACE LINKER:--exclude-libs,libsundials_cvode.a)
 target_link_libraries(pkm_solvers PRIVATE NLopt::nlopt)  # optimise.cpp; nlopt.hpp stays inside it
 pkmlab_warnings(pkm_solvers)
 

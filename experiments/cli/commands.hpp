@@ -13,12 +13,12 @@ namespace pkmlab {
 
 // Exit codes of pkmlab (listed in the README).
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitError = 1;               // bad input or a failure, with the reason
-inline constexpr int kExitBenchArguments = 2;      // pkmlab bench: an unknown --benchmark_ flag
-inline constexpr int kExitClosedLoopFailed = 3;    // simulate, table2: a loop failed (marked)
-inline constexpr int kExitStopped = 4;             // montecarlo --stop-after-trials
-inline constexpr int kExitNoFeasiblePoint = 5;     // optimise-gains: every evaluation infeasible
-inline constexpr int kExitUnknownCommand = 64;     // not a pkmlab command
+inline constexpr int kExitError = 1;             // bad input or a failure, with the reason
+inline constexpr int kExitBenchArguments = 2;    // pkmlab bench: an unknown --benchmark_ flag
+inline constexpr int kExitClosedLoopFailed = 3;  // simulate, table2: a loop failed (marked)
+inline constexpr int kExitStopped = 4;           // montecarlo --stop-after-trials
+inline constexpr int kExitNoFeasiblePoint = 5;   // optimise-gains: every evaluation infeasible
+inline constexpr int kExitUnknownCommand = 64;   // not a pkmlab command
 
 struct KinematicsOptions {
   std::string config = "experiments/configs/paper.toml";
@@ -125,6 +125,40 @@ int run_crosscheck(const CrosscheckOptions& opt, const std::string& command_line
 }  // namespace pkmlab
 
 namespace pkmlab {
+// `pkmlab draw` (issue 15): the machine of a configuration in 3-D (experiments/studies/draw.hpp).
+struct DrawOptions {
+  std::string config = "experiments/configs/paper.toml";  // a machine file
+  std::vector<double> point;  // x y z (m): the pose; default the machine's home
+  bool trajectory = false;    // also an animated GIF along the machine's trajectory
+  std::string out_dir = "results/draw";
+};
+// Writes <type>_home.{png,pdf} (or <type>_pose with --point), <type>_trajectory.gif with
+// --trajectory, and run.json under out_dir. Exit 0.
+int run_draw(const DrawOptions& opt, const std::string& command_line);
+}  // namespace pkmlab
+
+namespace pkmlab {
 // `pkmlab montecarlo`: experiments/studies/montecarlo/run.hpp (its options).
 int run_montecarlo(const MonteCarloOptions& opt, const std::string& command_line);
+}  // namespace pkmlab
+
+namespace pkmlab {
+// Issue 14: adaptive control, identification, w for control across the workspace.
+struct AdaptiveOptions {
+  std::string config = "experiments/configs/adaptive.toml";
+  std::string results = "results";  // writes adaptive/ and figures/adaptive_*
+};
+int run_adaptive(const AdaptiveOptions& opt, const std::string& command_line);
+
+struct IdentifyOptions {
+  std::string config = "experiments/configs/identify.toml";
+  std::string results = "results";  // writes identification/ and figures/excitation_*
+};
+int run_identify(const IdentifyOptions& opt, const std::string& command_line);
+
+struct WorkspaceWOptions {
+  std::string config = "experiments/configs/workspace_w.toml";
+  std::string results = "results";  // writes workspace_w/ and figures fig15_workspace, w_star_map
+};
+int run_workspace_w(const WorkspaceWOptions& opt, const std::string& command_line);
 }  // namespace pkmlab

@@ -142,6 +142,42 @@ int main(int argc, char** argv) {
   og_cmd->add_option("--config", ogo.config, "Experiment file (TOML)")->capture_default_str();
   og_cmd->add_option("--results", ogo.results, "Results directory")->capture_default_str();
 
+  DrawOptions dro;
+  auto* draw_cmd = app.add_subcommand(
+      "draw",
+      "The machine in 3-D (guides, actuated links, legs, platform, the path) with gnuplot: PNG "
+      "and PDF at a pose (home or --point), an animated GIF along its trajectory (--trajectory)");
+  draw_cmd->add_option("--config", dro.config, "Machine file (TOML)")->capture_default_str();
+  draw_cmd->add_option("--point", dro.point, "Platform position x y z (m); default home")
+      ->expected(3);
+  draw_cmd->add_flag("--trajectory", dro.trajectory,
+                     "Also <type>_trajectory.gif along the machine's trajectory");
+  draw_cmd->add_option("--out", dro.out_dir, "Output directory")->capture_default_str();
+
+  AdaptiveOptions ado;
+  auto* ad_cmd = app.add_subcommand(
+      "adaptive",
+      "Slotine-Li adaptive control along the machine's trajectory: metrics, theta^(t) against "
+      "the true lumped values, figures");
+  ad_cmd->add_option("--config", ado.config, "Experiment file (TOML)")->capture_default_str();
+  ad_cmd->add_option("--results", ado.results, "Results directory")->capture_default_str();
+
+  IdentifyOptions ido;
+  auto* idf_cmd = app.add_subcommand(
+      "identify",
+      "Identify the model's parameters theta from joint data of the prototype (least squares on "
+      "the regressor), on the machine's trajectory and on an optimised excitation");
+  idf_cmd->add_option("--config", ido.config, "Identification file (TOML)")->capture_default_str();
+  idf_cmd->add_option("--results", ido.results, "Results directory")->capture_default_str();
+
+  WorkspaceWOptions wwo;
+  auto* ww_cmd = app.add_subcommand(
+      "workspace-w",
+      "Fig. 15 over trajectories spread over the workspace: w* per trajectory and one robust w "
+      "(NLopt), with a map of w*");
+  ww_cmd->add_option("--config", wwo.config, "Experiment file (TOML)")->capture_default_str();
+  ww_cmd->add_option("--results", wwo.results, "Results directory")->capture_default_str();
+
   ReportOptions rep;
   auto* rep_cmd = app.add_subcommand("report", "Write REPORT.md from the result files present");
   rep_cmd->add_option("--results", rep.results, "Results directory")->capture_default_str();
@@ -202,10 +238,14 @@ int main(int argc, char** argv) {
       return run_montecarlo(mco, cmdline);
     }
     if (*plot_cmd) return run_plot(plo, cmdline);
+    if (*draw_cmd) return run_draw(dro, cmdline);
     if (*cc_cmd) return run_crosscheck(cc, cmdline);
     if (*vm_cmd) return run_validate_model(vmo, cmdline);
     if (*owc_cmd) return run_optimise_w_control(owc, cmdline);
     if (*og_cmd) return run_optimise_gains(ogo, cmdline);
+    if (*ad_cmd) return run_adaptive(ado, cmdline);
+    if (*idf_cmd) return run_identify(ido, cmdline);
+    if (*ww_cmd) return run_workspace_w(wwo, cmdline);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pkmlab: error: %s\n", e.what());
     return kExitError;

@@ -102,9 +102,9 @@ std::string log_excerpt(const std::string& log) {
 }
 
 constexpr const char* kStatusTag = "PKMLAB_GNUPLOT_STATUS ";
-constexpr std::size_t kStatusChecks = 4;
 constexpr std::string_view kPngMagic = "\x89PNG\r\n\x1a\n";
 constexpr std::string_view kPdfMagic = "%PDF";
+constexpr std::string_view kGifMagic = "GIF89a";
 
 using Body = std::function<void(Gnuplot&)>;
 
@@ -141,16 +141,30 @@ void fix_pdf_creation_date(const std::string& path) {
 
 namespace {
 
-// Runs one gnuplot session that draws `body` twice, into the PNG and the PDF (temporary names),
-// checks the result and renames both into place. `what` describes the figure for messages.
-void render_png_pdf(const std::string& out_base, const std::string& what, const FigureOptions& opt,
-                    const std::string& terminal_options, const Body& body) {
+// One output file of a gnuplot session: its extension, the terminal that writes it, the
+// signature the file must start with.
+struct Output {
+  std::string extension;  // ".png"
+  std::string terminal;   // "pngcairo size 900,1000 noenhanced font ..."
+  std::string_view magic;
+  std::string name;  // "PNG", for messages
+};
+
+// Runs one gnuplot session that draws `body` into each output in turn (temporary names), checks
+// the result and renames every file into place (all or none). `what` describes the figure.
+void render_outputs(const std::string& out_base, const std::string& what, const FigureOptions& opt,
+                    const std::vector<Output>& outputs, const Body& body) {
   if (out_base.empty()) throw Error(what + ": empty output name");
   if (opt.width_px < 100 || opt.height_px < 100 || opt.width_px > 20000 || opt.height_px > 20000)
     throw Error(what + ": figure size " + std::to_string(opt.width_px) + "x" +
                 std::to_string(opt.height_px) + " px out of range [100, 20000]");
-  const std::string png = out_base + ".png", pdf = out_base + ".pdf";
-  const std::string figure = "figure '" + png + "' / '" + pdf + "' (" + what + ")";
+  std::vector<std::string> paths, tmps;
+  std::string names;
+  for (const Output& o : outputs) {
+    paths.push_back(out_base + o.extension);
+    names += (names.empty() ? "'" : " / '") + paths.back() + "'";
+  }
+  const std::string figure = "figure " + names + " (" + what + ")";
 
   const fs::path parent = fs::path(out_base).parent_path();
   if (!parent.empty()) {
@@ -163,11 +177,10 @@ void render_png_pdf(const std::string& out_base, const std::string& what, const 
   static std::atomic<unsigned> counter{0};
   const std::string tag = ".tmp." + std::to_string(static_cast<long long>(::getpid())) + "." +
                           std::to_string(counter.fetch_add(1));
-  const std::string png_tmp = png + tag, pdf_tmp = pdf + tag,
-                    log_tmp = out_base + ".gnuplot.log" + tag;
+  for (const std::string& p : paths) tmps.push_back(p + tag);
+  const std::string log_tmp = out_base + ".gnuplot.log" + tag;
   const auto cleanup = [&] {
-    remove_quietly(png_tmp);
-    remove_quietly(pdf_tmp);
+    for (const std::string& t : tmps) remove_quietly(t);
     remove_quietly(log_tmp);
   };
 
@@ -177,29 +190,22 @@ void render_png_pdf(const std::string& out_base, const std::string& what, const 
   const std::string cmd =
       "{ " + sh_quote(exe) + "; cat >/dev/null; } >" + sh_quote(log_tmp) + " 2>&1";
 
-  const double w_in = opt.width_px / 150.0, h_in = opt.height_px / 150.0;
   // `reset` (at the start of each body) clears gnuplot's error state, so the state is printed
-  // before and after each body: kStatusChecks lines, each of which must report 0.
-  const auto status = [](Gnuplot& gp, const char* step) {
+  // before and after each body: two lines per output, each of which must report 0.
+  const auto status = [](Gnuplot& gp, const std::string& step) {
     gp << "print sprintf('" << kStatusTag << "%d " << step << ": %s', GPVAL_ERRNO, GPVAL_ERRMSG)\n";
   };
   try {
     Gnuplot gp(cmd);
     gp << "set encoding utf8\n";
-    gp << "set terminal pngcairo size " << opt.width_px << "," << opt.height_px << " "
-       << terminal_options << " font 'DejaVu Sans,11' linewidth 1\n";
-    gp << "set output " << gp_quote(png_tmp) << "\n";
-    status(gp, "png setup");
-    body(gp);
-    gp << "set output\n";
-    status(gp, "png");
-    gp << "set terminal pdfcairo size " << w_in << "in," << h_in << "in " << terminal_options
-       << " font 'DejaVu Sans,9' linewidth 0.7\n";
-    gp << "set output " << gp_quote(pdf_tmp) << "\n";
-    status(gp, "pdf setup");
-    body(gp);
-    gp << "set output\n";
-    status(gp, "pdf");
+    for (std::size_t k = 0; k < outputs.size(); ++k) {
+      gp << "set terminal " << outputs[k].terminal << "\n";
+      gp << "set output " << gp_quote(tmps[k]) << "\n";
+      status(gp, outputs[k].extension.substr(1) + " setup");
+      body(gp);
+      gp << "set output\n";
+      status(gp, outputs[k].extension.substr(1));
+    }
     gp.flush();
   } catch (const std::exception& e) {  // e.g. popen failed
     cleanup();
@@ -218,16 +224,16 @@ void render_png_pdf(const std::string& out_base, const std::string& what, const 
   std::string problem;
   if (gnuplot_error) {
     problem = "gnuplot reported an error";
-  } else if (checks < kStatusChecks) {
+  } else if (checks < 2 * outputs.size()) {
     problem = "gnuplot '" + exe + "' did not finish the script";
-  } else if (file_size_or_zero(png_tmp) == 0) {
-    problem = "gnuplot wrote no PNG";
-  } else if (file_size_or_zero(pdf_tmp) == 0) {
-    problem = "gnuplot wrote no PDF";
-  } else if (!starts_with_file(png_tmp, kPngMagic)) {
-    problem = "the PNG output is not a PNG file";
-  } else if (!starts_with_file(pdf_tmp, kPdfMagic)) {
-    problem = "the PDF output is not a PDF file";
+  } else {
+    for (std::size_t k = 0; k < outputs.size() && problem.empty(); ++k) {
+      const std::string& kind = outputs[k].name;
+      if (file_size_or_zero(tmps[k]) == 0)
+        problem = "gnuplot wrote no " + kind;
+      else if (!starts_with_file(tmps[k], outputs[k].magic))
+        problem = "the " + kind + " output is not a " + kind + " file";
+    }
   }
   if (!problem.empty()) {
     cleanup();
@@ -235,14 +241,29 @@ void render_png_pdf(const std::string& out_base, const std::string& what, const 
   }
 
   try {
-    fix_pdf_creation_date(pdf_tmp);
-    commit_file(png_tmp, png);
-    commit_file(pdf_tmp, pdf);
+    for (std::size_t k = 0; k < outputs.size(); ++k)
+      if (outputs[k].magic == kPdfMagic) fix_pdf_creation_date(tmps[k]);
+    for (std::size_t k = 0; k < outputs.size(); ++k) commit_file(tmps[k], paths[k]);
   } catch (const Error& e) {
     cleanup();
     throw Error(figure + ": " + e.what());
   }
   remove_quietly(log_tmp);
+}
+
+// The figures: `body` drawn into out_base.png (pngcairo) and out_base.pdf (pdfcairo), the PDF
+// of the same aspect at 150 px per inch.
+void render_png_pdf(const std::string& out_base, const std::string& what, const FigureOptions& opt,
+                    const std::string& terminal_options, const Body& body) {
+  const double w_in = opt.width_px / 150.0, h_in = opt.height_px / 150.0;
+  std::ostringstream png, pdf;
+  png << "pngcairo size " << opt.width_px << "," << opt.height_px << " " << terminal_options
+      << " font 'DejaVu Sans,11' linewidth 1";
+  pdf << "pdfcairo size " << w_in << "in," << h_in << "in " << terminal_options
+      << " font 'DejaVu Sans,9' linewidth 0.7";
+  render_outputs(out_base, what, opt,
+                 {{".png", png.str(), kPngMagic, "PNG"}, {".pdf", pdf.str(), kPdfMagic, "PDF"}},
+                 body);
 }
 
 using XY = std::vector<std::pair<double, double>>;
@@ -382,6 +403,19 @@ void render_gnuplot_figure(const std::string& out_base, const std::string& what,
                            const std::string& body, const FigureOptions& options,
                            const std::string& terminal_options) {
   render_png_pdf(out_base, what, options, terminal_options, [&](Gnuplot& gp) { gp << body; });
+}
+
+void render_gnuplot_animation(const std::string& out_base, const std::string& what,
+                              const std::string& frames, const FigureOptions& options,
+                              int delay_cs) {
+  if (delay_cs < 1 || delay_cs > 1000)
+    throw Error(what + ": frame delay " + std::to_string(delay_cs) +
+                " (1/100 s) out of range [1, 1000]");
+  std::ostringstream gif;
+  gif << "gif animate delay " << delay_cs << " loop 0 optimize size " << options.width_px << ","
+      << options.height_px << " noenhanced font 'DejaVuSans,10'";
+  render_outputs(out_base, what, options, {{".gif", gif.str(), kGifMagic, "GIF"}},
+                 [&](Gnuplot& gp) { gp << frames; });
 }
 
 std::string gnuplot_quote(const std::string& s) { return gp_quote(s); }

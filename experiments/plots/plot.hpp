@@ -75,6 +75,13 @@ void render_gnuplot_figure(const std::string& out_base, const std::string& what,
                            const std::string& body, const FigureOptions& options = {},
                            const std::string& terminal_options = "noenhanced");
 
+// An animated GIF (gnuplot's gif terminal, libgd) out_base + ".gif": `frames` holds one plot
+// command per frame (each after its data), checked and committed like the figures above.
+// `delay_cs` is the time per frame in 1/100 s.
+void render_gnuplot_animation(const std::string& out_base, const std::string& what,
+                              const std::string& frames, const FigureOptions& options,
+                              int delay_cs);
+
 // A gnuplot single-quoted string ('' for a quote; control characters become spaces).
 std::string gnuplot_quote(const std::string& s);
 

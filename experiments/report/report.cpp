@@ -99,6 +99,7 @@ std::string report::assemble(const std::string& results, const std::string& comm
     void (*write)(std::ostream&, const fs::path&);
   };
   static const Section sections[] = {
+      {"machines", "draw/<machine>/run.json", &report::machines},
       {"inverse dynamics", "model_validation/run.json", &report::model_validation},
       {"Table 2", "table2/table2.json, table2/table2.csv", &report::table2},
       {"model validation and optimisation", "optimisation/w.json, w_control.json, gains_*.json",
@@ -108,6 +109,11 @@ std::string report::assemble(const std::string& results, const std::string& comm
       {"Monte Carlo", "montecarlo/<study>/summary.json", &report::montecarlo},
       {"Delta robot", "delta/ (model_validation, optimisation, table2, crosscheck, montecarlo)",
        &report::delta},
+      {"adaptive control", "adaptive/adaptive.json (or delta/adaptive/)", &report::adaptive},
+      {"identification", "identification/identification.json (or delta/identification/)",
+       &report::identification},
+      {"w across the workspace", "workspace_w/workspace_w.json (or delta/workspace_w/)",
+       &report::workspace},
       {"benchmarks", "bench/bench.json", &report::bench},
   };
   std::error_code ec;

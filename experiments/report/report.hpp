@@ -50,5 +50,14 @@ void montecarlo_study(std::ostream& md, const std::filesystem::path& dir, const 
 void bench(std::ostream& md, const std::filesystem::path& results);
 // The Delta robot's section, from results/delta/ (report/delta.cpp).
 void delta(std::ostream& md, const std::filesystem::path& results);
+// The machines' pictures beside their parameters, from results/draw/*/run.json
+// (report/machines.cpp).
+void machines(std::ostream& md, const std::filesystem::path& results);
+
+// Issue 14 (report/adaptive.cpp, identification.cpp, workspace.cpp): the adaptive controller,
+// the identification and w for control across the workspace, for the 3-PRC and results/delta/.
+void adaptive(std::ostream& md, const std::filesystem::path& results);
+void identification(std::ostream& md, const std::filesystem::path& results);
+void workspace(std::ostream& md, const std::filesystem::path& results);
 
 }  // namespace pkmlab::report

@@ -56,6 +56,7 @@ class DeltaMachine final : public Machine {
   void passive_jacobian(const KinematicState& s, PassiveJacobian& Jp) const override;
   std::unique_ptr<Trajectory> default_trajectory() const override;
   MassDistributionInfo mass_distribution() const override;
+  MechanismDrawing drawing(const KinematicState& s) const override;  // drawing.cpp
 
   void task_space_dynamics(const KinematicState& s, const Vec3& xdot,
                            TaskSpaceDynamics& out) const override;

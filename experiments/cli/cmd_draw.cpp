@@ -1,0 +1,33 @@
+// pkmlab draw: pictures of the machine of a configuration (experiments/studies/draw.hpp).
+#include <fmt/core.h>
+
+#include <cmath>
+
+#include "experiments/cli/commands.hpp"
+#include "experiments/config/machine.hpp"
+#include "experiments/studies/draw.hpp"
+
+namespace pkmlab {
+
+int run_draw(const DrawOptions& opt, const std::string& command_line) {
+  DrawRequest r;
+  r.machine = load_machine_config(opt.config);
+  r.config_file = opt.config;
+  r.config_text = std::string(TomlTable::load(opt.config).source_text());
+  if (!opt.point.empty()) {
+    if (opt.point.size() != 3)
+      throw Error(fmt::format("--point takes three numbers, got {}", opt.point.size()));
+    for (double x : opt.point)
+      if (!std::isfinite(x)) throw Error(fmt::format("--point: {} is not a finite number", x));
+    r.point = Vec3(opt.point[0], opt.point[1], opt.point[2]);
+  }
+  r.trajectory = opt.trajectory;
+  r.out_dir = opt.out_dir;
+  const std::vector<std::string> files = draw_machine(r, command_line);
+  fmt::print("wrote");
+  for (const std::string& f : files) fmt::print(" {}", f);
+  fmt::print("\n");
+  return 0;
+}
+
+}  // namespace pkmlab

@@ -1,0 +1,88 @@
+// REPORT.md: the machines as `pkmlab draw` drew them (results/draw/<folder>/run.json): each
+// machine's picture at home beside its parameters, its animation along its trajectory linked.
+// Every value is read from run.json.
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "experiments/report/report.hpp"
+
+namespace pkmlab::report {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string value_text(const nlohmann::json& v) {
+  if (v.is_string()) return v.get<std::string>();
+  return fmt::format("{:.6g}", v.get<double>());
+}
+
+// A markdown table cell: no '|' and no line break.
+std::string cell(std::string s) {
+  for (char& c : s)
+    if (c == '|' || c == '\n') c = ' ';
+  return s;
+}
+
+void machine(std::ostream& md, const std::string& folder, const nlohmann::json& r) {
+  const std::string link = "draw/" + folder + "/";
+  const auto& figures = r.at("figures");
+  const auto& p = r.at("point_m");
+  const auto& q = r.at("joints");
+  md << fmt::format("### {} (`{}`)\n\n", r.at("description").get<std::string>(),
+                    r.at("machine").get<std::string>());
+  md << fmt::format(
+      "`{}`: the machine at {} p = ({:.4g}, {:.4g}, {:.4g}) m, joints q = ({:.5g}, "
+      "{:.5g}, {:.5g}) {}.\n\n",
+      r.at("command").get<std::string>(), r.at("pose").get<std::string>(), p.at(0).get<double>(),
+      p.at(1).get<double>(), p.at(2).get<double>(), q.at(0).get<double>(), q.at(1).get<double>(),
+      q.at(2).get<double>(), r.at("joint_unit").get<std::string>());
+  const std::string still = figures.at(0).get<std::string>();
+  md << fmt::format(
+      "<table><tr><td valign=\"top\"><img src=\"{0}{1}.png\" width=\"440\" alt=\"{1}\"><br>"
+      "<a href=\"{0}{1}.pdf\">{1}.pdf</a></td><td valign=\"top\">\n\n",
+      link, still);
+  md << "| parameter | value | unit | what |\n|---|---|---|---|\n";
+  for (const auto& par : r.at("parameters"))
+    md << fmt::format("| `{}` | {} | {} | {} |\n", par.at("name").get<std::string>(),
+                      value_text(par.at("value")), cell(par.at("unit").get<std::string>()),
+                      cell(par.at("description").get<std::string>()));
+  md << "\n</td></tr></table>\n\n";
+  if (r.contains("trajectory") && figures.size() > 1) {
+    const auto& t = r.at("trajectory");
+    md << fmt::format("Along its trajectory ({}, {} s): [{}.gif]({}{}.gif), {} frames.\n\n",
+                      t.at("label").get<std::string>(), t.at("duration_s").get<double>(),
+                      figures.at(1).get<std::string>(), link, figures.at(1).get<std::string>(),
+                      t.at("frames").get<int>());
+  }
+}
+
+}  // namespace
+
+void machines(std::ostream& md, const fs::path& results) {
+  const fs::path root = results / "draw";
+  std::error_code ec;
+  if (!fs::is_directory(root, ec)) return;
+  std::vector<std::string> folders;
+  for (const auto& e : fs::directory_iterator(root, ec))
+    if (e.is_directory() && fs::exists(e.path() / "run.json"))
+      folders.push_back(e.path().filename().string());
+  if (folders.empty()) return;
+  std::sort(folders.begin(), folders.end());
+  md << "## The machines\n\n"
+        "Each machine drawn by `pkmlab draw` in 3-D (gravity down the picture, equal scales): "
+        "its fixed base, the actuators' guides (rails or motor axes), the actuated links "
+        "(sliders or upper arms), the distal links (legs or forearms), the platform and, "
+        "dashed in pink, the desired path of the platform centre; beside it the parameters the "
+        "machine was built from.\n\n";
+  for (const std::string& f : folders) {
+    const auto run = read_json(root / f / "run.json");
+    if (run) machine(md, f, *run);
+  }
+}
+
+}  // namespace pkmlab::report

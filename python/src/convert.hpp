@@ -1,0 +1,43 @@
+// Conversions between Python and pkmlab for the bindings: points and matrices (NumPy), the
+// configuration of a run (a file path or a dict written as TOML text for the strict reader),
+// result JSON as Python objects, and the GIL released around C++ work.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/types.hpp"
+#include "experiments/config/toml.hpp"
+
+namespace pkmlab::python {
+
+namespace py = pybind11;
+
+// A point or vector of three finite numbers from any sequence or array; throws pkmlab::Error
+// naming `what` otherwise.
+Vec3 vec3(const py::handle& v, const char* what);
+py::array_t<double> array(const Vec3& v);
+py::array_t<double> array(const Mat3& m);
+// Rows x cols of a column-major Eigen matrix.
+py::array_t<double> array(const double* col_major, py::ssize_t rows, py::ssize_t cols);
+
+// Where a configuration comes from: a file (str or os.PathLike), or a dict written as TOML text
+// under the name "<dict>" (its values: tables, arrays, str, bool, int, float). Read with the GIL.
+struct ConfigSource {
+  std::string path;  // empty for a dict
+  std::string text;  // the dict's TOML text
+  bool is_file() const { return !path.empty(); }
+  std::string name() const { return is_file() ? path : "<dict>"; }
+};
+ConfigSource config_source(const py::handle& config);
+// Loads and parses it (the strict reader's errors name the file, line, field and reason). Needs
+// no GIL.
+TomlTable load(const ConfigSource& c);
+
+// JSON (result files' vocabulary) as Python objects: dict, list, str, int, float, bool, None.
+py::object to_python(const nlohmann::json& j);
+
+}  // namespace pkmlab::python

@@ -1,0 +1,319 @@
+// pkmlab.Machine: a machine of the registry (core/machine.hpp) with its kinematics, the
+// simplified model and the rigid-body prototype, each at a platform position p (the state is
+// computed by the machine's closed-form inverse kinematics at every call).
+#include <pybind11/stl.h>
+
+#include "core/machines/registry.hpp"
+#include "core/trajectory.hpp"
+#include "experiments/config/machine.hpp"
+#include "python/src/bindings.hpp"
+#include "python/src/convert.hpp"
+
+namespace pkmlab::python {
+
+namespace {
+
+struct PyMachine {
+  MachinePtr m;
+
+  // The kinematic state at p (KinematicsError where p is unreachable or singular).
+  std::unique_ptr<KinematicState> at(const py::handle& p) const {
+    auto s = m->create_state();
+    m->kinematics(vec3(p, "p"), *s);
+    return s;
+  }
+};
+
+py::dict parameters_dict(const Machine& m) {
+  py::dict d;
+  const ParameterSet& p = m.parameters();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const ParameterSpec& s = p.specs()[i];
+    if (s.kind == ParameterKind::Choice)
+      d[py::str(s.name)] = p.choice(s.name);
+    else
+      d[py::str(s.name)] = p.at(i);
+  }
+  return d;
+}
+
+// `base` with the values of `values` (name -> number, or a word for a choice).
+MachinePtr with_values(const Machine& base, const py::dict& values) {
+  ParameterSet p = base.parameters();
+  for (const auto& [k, v] : values) {
+    const std::string name = py::str(k);
+    const ParameterSpec& s = p.specs()[p.index(name)];
+    if (s.kind == ParameterKind::Choice) {
+      const std::string word = py::str(v);
+      std::size_t i = 0;
+      while (i < s.choices.size() && s.choices[i] != word) ++i;
+      if (i == s.choices.size()) {
+        std::string known;
+        for (const std::string& c : s.choices) known += (known.empty() ? "" : ", ") + c;
+        throw Error("parameter '" + name + "' = '" + word + "': one of " + known);
+      }
+      p.set(name, static_cast<double>(i));
+    } else {
+      p.set(name, v.cast<double>());
+    }
+  }
+  return base.with_parameters(p);
+}
+
+py::array_t<double> rows3(const std::vector<Vec3>& v) {
+  py::array_t<double> out({static_cast<py::ssize_t>(v.size()), py::ssize_t{3}});
+  auto o = out.mutable_unchecked<2>();
+  for (std::size_t r = 0; r < v.size(); ++r)
+    for (py::ssize_t c = 0; c < 3; ++c) o(static_cast<py::ssize_t>(r), c) = v[r](c);
+  return out;
+}
+
+}  // namespace
+
+void bind_machines(py::module_& mod) {
+  mod.def(
+      "machine_types",
+      [] {
+        py::list l;
+        for (const MachineType& t : machine_types())
+          l.append(py::dict(py::arg("name") = t.name, py::arg("description") = t.description));
+        return l;
+      },
+      "The machines of the registry: [{'name': 'prc3', 'description': ...}, ...].");
+
+  py::class_<PyMachine>(mod, "Machine", R"doc(
+A machine of the registry with one set of parameters (immutable).
+
+  m = pkmlab.Machine("prc3")                       # every parameter at its default
+  m = pkmlab.Machine("delta", {"masses.m_platform": 3.5})
+  m = pkmlab.Machine.from_config("experiments/configs/paper.toml")
+
+Positions p, velocities xdot, accelerations and forces are arrays of three (SI units). Every
+method computes the kinematic state at p by the closed-form inverse kinematics first (raising
+pkmlab.KinematicsError where p is unreachable or singular).)doc")
+      .def(py::init([](const std::string& type, const py::object& parameters) {
+             MachinePtr m = default_machine(type);
+             if (!parameters.is_none()) m = with_values(*m, parameters.cast<py::dict>());
+             return PyMachine{m};
+           }),
+           py::arg("type") = "prc3", py::arg("parameters") = py::none())
+      .def_static(
+          "from_config",
+          [](const py::object& config) {
+            const ConfigSource src = config_source(config);
+            const TomlTable root = load(src);
+            return PyMachine{read_machine_config(root).machine};
+          },
+          py::arg("config"),
+          "The machine of a configuration file or dict ([machine] type and its sections; other "
+          "sections are ignored).")
+      .def_property_readonly("type", [](const PyMachine& s) { return s.m->type(); })
+      .def_property_readonly(
+          "description", [](const PyMachine& s) { return machine_type(s.m->type()).description; })
+      .def_property_readonly(
+          "parameters", [](const PyMachine& s) { return parameters_dict(*s.m); },
+          "name -> value (a word for a choice), as in a configuration file")
+      .def(
+          "with_parameters",
+          [](const PyMachine& s, const py::dict& values) {
+            return PyMachine{with_values(*s.m, values)};
+          },
+          py::arg("values"))
+      .def(
+          "with_masses_scaled",
+          [](const PyMachine& s, double f) { return PyMachine{s.m->with_masses_scaled(f)}; },
+          py::arg("factor"))
+      .def(
+          "with_payload",
+          [](const PyMachine& s, double kg) { return PyMachine{s.m->with_payload(kg)}; },
+          py::arg("kg"))
+      .def_property_readonly("home", [](const PyMachine& s) { return array(s.m->home()); })
+      .def_property_readonly("gravity", [](const PyMachine& s) { return array(s.m->gravity()); })
+      .def_property_readonly(
+          "joints",
+          [](const PyMachine& s) {
+            py::list l;
+            for (const JointInfo& j : s.m->joints())
+              l.append(py::dict(py::arg("name") = j.name, py::arg("unit") = j.unit,
+                                py::arg("force_unit") = j.force_unit, py::arg("lower") = j.lower,
+                                py::arg("upper") = j.upper));
+            return l;
+          })
+      // ---- kinematics
+      .def(
+          "ik",
+          [](const PyMachine& s, const py::object& p) {
+            return array(s.m->inverse_kinematics(vec3(p, "p")));
+          },
+          py::arg("p"), "Joint values q = IK(p) (closed form).")
+      .def(
+          "jacobian", [](const PyMachine& s, const py::object& p) { return array(s.at(p)->J); },
+          py::arg("p"), "J with q_dot = J x_dot.")
+      .def(
+          "kinematics",
+          [](const PyMachine& s, const py::object& p) {
+            const auto st = s.at(p);
+            const SingularityMeasures sm = s.m->singularity_measures(*st);
+            return py::dict(py::arg("p") = array(st->p), py::arg("q") = array(st->q),
+                            py::arg("J") = array(st->J), py::arg("J_inv") = array(st->J_inv),
+                            py::arg("min_abs_lambda") = sm.min_abs_lambda,
+                            py::arg("det_jx") = sm.det_jx, py::arg("cond_j") = sm.cond_j);
+          },
+          py::arg("p"))
+      .def(
+          "fk",
+          [](const PyMachine& s, const py::object& q, const py::object& guess) {
+            const Vec3 g = guess.is_none() ? s.m->home() : vec3(guess, "guess");
+            return array(s.m->forward_kinematics(vec3(q, "q"), g).p);
+          },
+          py::arg("q"), py::arg("guess") = py::none(),
+          "Platform position from joint values (Newton-Raphson from guess, default home).")
+      .def(
+          "check_joint_limits",
+          [](const PyMachine& s, const py::object& p) { s.m->check_joint_limits(*s.at(p)); },
+          py::arg("p"), "Raises KinematicsError naming the first joint outside its range.")
+      .def(
+          "jdot",
+          [](const PyMachine& s, const py::object& p, const py::object& xdot) {
+            return array(s.m->jdot(*s.at(p), vec3(xdot, "xdot")));
+          },
+          py::arg("p"), py::arg("xdot"))
+      .def(
+          "jdot_times_xdot",
+          [](const PyMachine& s, const py::object& p, const py::object& xdot) {
+            return array(s.m->jdot_times_xdot(*s.at(p), vec3(xdot, "xdot")));
+          },
+          py::arg("p"), py::arg("xdot"))
+      // ---- the simplified model
+      .def(
+          "task_space_dynamics",
+          [](const PyMachine& s, const py::object& p, const py::object& xdot) {
+            TaskSpaceDynamics d;
+            s.m->task_space_dynamics(*s.at(p), vec3(xdot, "xdot"), d);
+            return py::make_tuple(array(d.M), array(d.C), array(d.G));
+          },
+          py::arg("p"), py::arg("xdot"),
+          "(M_x, C_x, G_x) of the simplified model: f_x = M_x x_ddot + C_x x_dot + G_x.")
+      .def(
+          "regressor",
+          [](const PyMachine& s, const py::object& p, const py::object& xdot, const py::object& a,
+             const py::object& v) {
+            Regressor Y;
+            s.m->regressor(*s.at(p), vec3(xdot, "xdot"), vec3(a, "a"), vec3(v, "v"), Y);
+            return array(Y.data(), 3, Y.cols());
+          },
+          py::arg("p"), py::arg("xdot"), py::arg("a"), py::arg("v"),
+          "Y (3 x n) with Y theta = M_x a + C_x v + G_x.")
+      .def_property_readonly("theta",
+                             [](const PyMachine& s) {
+                               const ParamVector t = s.m->theta();
+                               return array(t.data(), t.size(), 1).attr("reshape")(-1);
+                             })
+      .def_property_readonly("theta_names", [](const PyMachine& s) { return s.m->theta_names(); })
+      .def(
+          "simplified_inverse_dynamics",
+          [](const PyMachine& s, const py::object& p, const py::object& xdot,
+             const py::object& xddot) {
+            return array(s.m->simplified_inverse_dynamics(*s.at(p), vec3(xdot, "xdot"),
+                                                          vec3(xddot, "xddot")));
+          },
+          py::arg("p"), py::arg("xdot"), py::arg("xddot"),
+          "Joint forces f of the simplified model.")
+      .def(
+          "simplified_forward_dynamics",
+          [](const PyMachine& s, const py::object& p, const py::object& xdot, const py::object& f) {
+            return array(
+                s.m->simplified_forward_dynamics(*s.at(p), vec3(xdot, "xdot"), vec3(f, "f")));
+          },
+          py::arg("p"), py::arg("xdot"), py::arg("f"))
+      .def(
+          "per_leg_inverse_dynamics",
+          [](const PyMachine& s, const py::object& p, const py::object& xdot,
+             const py::object& xddot, const py::object& w) {
+            return array(s.m->per_leg_inverse_dynamics(*s.at(p), vec3(xdot, "xdot"),
+                                                       vec3(xddot, "xddot"), vec3(w, "w")));
+          },
+          py::arg("p"), py::arg("xdot"), py::arg("xddot"), py::arg("w"))
+      // ---- the rigid-body prototype
+      .def(
+          "prototype_dynamics",
+          [](const PyMachine& s, const py::object& p, const py::object& xdot) {
+            RigidBodyDynamics d;
+            s.m->prototype_dynamics(*s.at(p), vec3(xdot, "xdot"), d);
+            return py::make_tuple(array(d.M), array(d.h));
+          },
+          py::arg("p"), py::arg("xdot"), "(M, h) with M x_ddot + h = J^T f.")
+      .def(
+          "prototype_inverse_dynamics",
+          [](const PyMachine& s, const py::object& p, const py::object& xdot,
+             const py::object& xddot) {
+            return array(s.m->prototype_inverse_dynamics(*s.at(p), vec3(xdot, "xdot"),
+                                                         vec3(xddot, "xddot")));
+          },
+          py::arg("p"), py::arg("xdot"), py::arg("xddot"))
+      .def(
+          "prototype_forward_dynamics",
+          [](const PyMachine& s, const py::object& p, const py::object& xdot, const py::object& f) {
+            return array(
+                s.m->prototype_forward_dynamics(*s.at(p), vec3(xdot, "xdot"), vec3(f, "f")));
+          },
+          py::arg("p"), py::arg("xdot"), py::arg("f"))
+      .def(
+          "kinetic_energy",
+          [](const PyMachine& s, const py::object& p, const py::object& xdot) {
+            return s.m->kinetic_energy(*s.at(p), vec3(xdot, "xdot"));
+          },
+          py::arg("p"), py::arg("xdot"), "Of the prototype, body by body (J).")
+      .def(
+          "potential_energy",
+          [](const PyMachine& s, const py::object& p) { return s.m->potential_energy(*s.at(p)); },
+          py::arg("p"))
+      // ---- the trajectory and the picture
+      .def(
+          "trajectory",
+          [](const PyMachine& s, const py::object& times) {
+            const auto traj = s.m->default_trajectory();
+            const auto t =
+                py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(times);
+            if (!t || t.ndim() > 1)
+              throw Error("trajectory: times must be a number or a 1-D array");
+            std::vector<Vec3> p, v, a;
+            for (py::ssize_t k = 0; k < t.size(); ++k) {
+              const TrajectoryPoint pt = traj->sample(t.data()[k]);
+              p.push_back(pt.p);
+              v.push_back(pt.v);
+              a.push_back(pt.a);
+            }
+            return py::dict(py::arg("name") = traj->name(), py::arg("label") = traj->label(),
+                            py::arg("duration") = traj->duration(), py::arg("p") = rows3(p),
+                            py::arg("v") = rows3(v), py::arg("a") = rows3(a));
+          },
+          py::arg("t"), "The machine's trajectory at the times t: p, v, a as (N, 3) arrays.")
+      .def(
+          "drawing",
+          [](const PyMachine& s, const py::object& p) {
+            const MechanismDrawing d = s.m->drawing(*s.at(p));
+            py::dict out;
+            for (int part = 0; part < kDrawingParts; ++part) {
+              std::vector<Vec3> ends;
+              for (const DrawingSegment& seg : d.segments) {
+                if (static_cast<int>(seg.part) != part) continue;
+                ends.push_back(seg.a);
+                ends.push_back(seg.b);
+              }
+              out[py::str(d.part_names[static_cast<std::size_t>(part)])] =
+                  rows3(ends).attr("reshape")(-1, 2, 3);
+            }
+            out["joints"] = rows3(d.joints);
+            return out;
+          },
+          py::arg("p"),
+          "The mechanism at p for a picture: part name -> (k, 2, 3) segment ends; 'joints' -> (m, "
+          "3).")
+      .def("__repr__", [](const PyMachine& s) {
+        return "<pkmlab.Machine '" + s.m->type() + "': " + machine_type(s.m->type()).description +
+               ">";
+      });
+}
+
+}  // namespace pkmlab::python

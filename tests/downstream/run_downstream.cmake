@@ -1,0 +1,46 @@
+# cmake -P run_downstream.cmake: the installed tree as a user gets it.
+#   -DBUILD=<pkmlab build dir> -DSOURCE=<pkmlab source dir> -DWORK=<scratch dir>
+#   -DGENERATOR=<generator> [-DSANITIZE_FLAGS=<flags>] [-DBUILD_TYPE=<type>]
+# 1. cmake --install BUILD --prefix WORK/prefix, and the tree's folders checked;
+# 2. the downstream project (project/) configured against WORK/prefix alone, built and run;
+# 3. the installed program run with an installed configuration.
+function(step)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  string(REPLACE ";" " " cmd "${ARGN}")
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "failed (${rc}): ${cmd}\n${out}\n${err}")
+  endif()
+  message(STATUS "ok: ${cmd}")
+  set(step_output "${out}" PARENT_SCOPE)
+endfunction()
+
+file(REMOVE_RECURSE ${WORK})
+set(P ${WORK}/prefix)
+step(${CMAKE_COMMAND} --install ${BUILD} --prefix ${P})
+foreach(f bin/pkmlab include/pkmlab/core/machine.hpp include/pkmlab/solvers/closed_loop.hpp
+          include/pkmlab/experiments/scenario.hpp lib/libpkm_core.a lib/libpkm_solvers.a
+          lib/cmake/pkmlab/pkmlabConfig.cmake lib/cmake/pkmlab/pkmlabConfigVersion.cmake
+          lib/cmake/pkmlab/pkmlabTargets.cmake share/pkmlab/configs/paper.toml
+          share/pkmlab/configs/delta.toml share/doc/pkmlab/README.md share/doc/pkmlab/MODEL.md)
+  if(NOT EXISTS ${P}/${f})
+    message(FATAL_ERROR "the installed tree has no ${f}")
+  endif()
+endforeach()
+
+set(flags)
+if(SANITIZE_FLAGS)
+  set(flags "-DCMAKE_CXX_FLAGS=${SANITIZE_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${SANITIZE_FLAGS}")
+endif()
+step(${CMAKE_COMMAND} -S ${SOURCE}/tests/downstream/project -B ${WORK}/build -G ${GENERATOR}
+     -DCMAKE_BUILD_TYPE=${BUILD_TYPE} -DCMAKE_PREFIX_PATH=${P} ${flags})
+step(${CMAKE_COMMAND} --build ${WORK}/build)
+step(${WORK}/build/closed_loop)
+message(STATUS "${step_output}")
+if(NOT step_output MATCHES "IDC on the simbody plant")
+  message(FATAL_ERROR "closed_loop printed no Simbody result")
+endif()
+
+step(${P}/bin/pkmlab --help)
+step(${P}/bin/pkmlab kinematics --config ${P}/share/pkmlab/configs/delta.toml --point 0 0 -1)
+message(STATUS "${step_output}")
+file(REMOVE_RECURSE ${WORK})
