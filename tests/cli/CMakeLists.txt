@@ -1,5 +1,5 @@
 # Command-line behaviour: bad input gives a clear message, a non-zero exit and no output file.
-foreach(case help unreachable_point malformed_toml unknown_key wrong_type out_of_range
+foreach(case help unreachable_point kinematics_point malformed_toml unknown_key wrong_type out_of_range
              leg_too_short bad_w missing_config good_run simulate_ok simulate_blowup
              unknown_controller bad_gain bad_plant table2_unknown_row
              mc_negative_sigma mc_unknown_controller mc_zero_trials

@@ -38,6 +38,19 @@ case "$case_name" in
     ;;
   unreachable_point)
     expect_error "unreachable" "0.9" -- kinematics --point 0 0.9 0 ;;
+  kinematics_point)
+    # At home (0, h0, 0), h0 = sqrt(l^2 - (a - b)^2): the sliders at zero and the actuator
+    # singularity measure of the closed form |lambda| = |(b - a) cos(alpha) - h0 sin(alpha)| / l
+    # (Table 1: a = 0.336, b = 0.152, l = 0.4, alpha = 30 deg), as the command prints them.
+    read -r h0 lam < <(awk 'BEGIN { a = 0.336; b = 0.152; l = 0.4; al = atan2(1, 1) * 4 / 6;
+      h0 = sqrt(l * l - (a - b) * (a - b)); lam = ((b - a) * cos(al) - h0 * sin(al)) / l;
+      printf "%.15g %.6g\n", h0, (lam < 0 ? -lam : lam) }')
+    out=$("$pkmlab" kinematics --point 0 "$h0" 0) || fail "kinematics --point at home failed: $out"
+    grep -qF "min |lambda_i| = $lam," <<<"$out" || fail "expected 'min |lambda_i| = $lam,' in: $out"
+    qline=$(grep '^q (m)' <<<"$out") || fail "no q line in: $out"
+    awk -F'[][,]' '{ for (i = 2; i <= 4; ++i) if ($i > 1e-6 || $i < -1e-6) exit 1 }' <<<"$qline" \
+      || fail "the sliders are not at zero at home: $qline"
+    echo "ok [$case_name]: $(grep -F 'min |lambda_i|' <<<"$out")" ;;
   malformed_toml)
     printf '[machine]\na = = 0.3\n' | write bad.toml
     expect_error "bad.toml:2:" -- inverse-dynamics --config "$tmp/bad.toml" --out "$tmp/out/f.csv" ;;
@@ -117,7 +130,7 @@ case "$case_name" in
     sed 's/^trials = 1000/trials = 0/' experiments/configs/montecarlo_default.toml | write bad.toml
     expect_error "study.trials" "0" "at least 1" -- \
       montecarlo --config "$tmp/bad.toml" --out "$tmp/out/mc"
-    expect_error "--trials" "at least 1" -- montecarlo --trials 0 --out "$tmp/out/mc" ;;
+    expect_error "--trials 0" "not an integer in [1, " -- montecarlo --trials 0 --out "$tmp/out/mc" ;;
   validate_bad_algorithm)
     printf '[optimise_w.minimax.global]\nalgorithm = "GN_FOO"\n' | write bad.toml
     expect_error "bad.toml:2:" "optimise_w.minimax.global.algorithm" "GN_FOO" "unknown algorithm" -- \
@@ -192,7 +205,7 @@ TOML
   gains_unknown_parameter)
     sed -e 's/^parameters = \["omega_n_hz", "zeta"\]/parameters = ["omega_n_hz", "zetta"]/' \
         -e '0,/^zeta = {/s//zetta = {/' experiments/configs/optimise_gains.toml | write bad.toml
-    expect_error "optimise_gains.idc.parameters" "'zetta' cannot be optimised" -- \
+    expect_error "optimise_gains.idc.parameters" "'controllers.idc.zetta' cannot be optimised" -- \
       optimise-gains --controller idc --config "$tmp/bad.toml" --results "$tmp/out" ;;
   w_control_bad_points)
     printf '[controller]\ntype = "pbrc"\n[fig15]\npoints = 1\n' | write bad.toml

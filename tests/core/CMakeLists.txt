@@ -1,1 +1,4 @@
-pkmlab_add_test(test_core SOURCES test_kinematics.cpp test_simplified_model.cpp test_rigid_body_model.cpp test_controllers.cpp test_metrics.cpp LIBS pkm_core)
+pkmlab_add_test(test_core
+                SOURCES test_controllers.cpp test_ridc.cpp test_controller_bandwidth.cpp
+                        test_lyapunov.cpp test_metrics.cpp test_trajectories.cpp
+                LIBS pkm_core)

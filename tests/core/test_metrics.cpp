@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "core/errors.hpp"
 #include "core/analysis/metrics.hpp"
+#include "core/errors.hpp"
 
 namespace pkmlab {
 namespace {

@@ -2,45 +2,58 @@
 // message that names the file, the position, the field and the value or the reason.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
-#include <filesystem>
 #include <initializer_list>
 #include <numbers>
 #include <string>
 
+#include "core/machines/prc3/prc3_machine.hpp"
+#include "experiments/config/machine.hpp"
 #include "experiments/config/toml.hpp"
+#include "tests/support/files.hpp"
 
 namespace pkmlab {
 namespace {
 
-std::string source_dir() {
-  if (const char* env = std::getenv("PKMLAB_SOURCE_DIR")) return env;
-  // tests/experiments/test_config.cpp -> the source root.
-  return std::filesystem::path(__FILE__).parent_path().parent_path().parent_path().string();
-}
+using testing::source_dir;
 
 std::string paper_file() { return source_dir() + "/experiments/configs/paper.toml"; }
 
+// The 3-PRC behind a configuration (the default [machine] type).
+const prc3::Prc3Machine& prc3_of(const MachineConfig& c) {
+  EXPECT_EQ(c.type, "prc3");
+  EXPECT_EQ(c.machine->type(), "prc3");
+  return dynamic_cast<const prc3::Prc3Machine&>(*c.machine);
+}
+
 // Table 1 of Li & Xu (2009), typed in from the paper.
 void expect_table1(const MachineConfig& c) {
-  EXPECT_EQ(c.machine.a, 0.336);
-  EXPECT_EQ(c.machine.b, 0.152);
-  EXPECT_EQ(c.machine.l, 0.400);
-  EXPECT_EQ(c.machine.alpha, 30.0 * std::numbers::pi / 180.0);
-  EXPECT_EQ(c.machine.d_max, 0.310);
-  EXPECT_EQ(c.machine.s_max, 0.250);
-  EXPECT_EQ(c.machine.g, 9.807);
-  for (const Masses* m : {&c.machine.masses, &c.prototype.masses, &c.model.masses}) {
-    EXPECT_EQ(m->m_p, 3.982);
-    EXPECT_EQ(m->m_s, 1.297);
-    EXPECT_EQ(m->m_l, 0.906);
+  ASSERT_NE(c.machine, nullptr);
+  const prc3::Prc3Machine& m = prc3_of(c);
+  const prc3::MachineParams& mp = m.geometry().params();
+  EXPECT_EQ(mp.a, 0.336);
+  EXPECT_EQ(mp.b, 0.152);
+  EXPECT_EQ(mp.l, 0.400);
+  EXPECT_EQ(mp.alpha, 30.0 * std::numbers::pi / 180.0);
+  EXPECT_EQ(mp.d_max, 0.310);
+  EXPECT_EQ(mp.s_max, 0.250);
+  EXPECT_EQ(mp.g, 9.807);
+  for (const prc3::Masses* ms : {&mp.masses, &m.prototype().masses, &m.model().masses}) {
+    EXPECT_EQ(ms->m_p, 3.982);
+    EXPECT_EQ(ms->m_s, 1.297);
+    EXPECT_EQ(ms->m_l, 0.906);
   }
-  EXPECT_EQ(c.prototype.g, 9.807);
-  EXPECT_EQ(c.model.g, 9.807);
-  EXPECT_EQ(c.prototype.leg_com_fraction, 0.5);
-  EXPECT_DOUBLE_EQ(c.prototype.leg_inertia, 0.906 * 0.4 * 0.4 / 12.0);
-  EXPECT_EQ(c.model.mass_factor_w, 0.58);
-  EXPECT_EQ(c.model.ml_reading, MlReading::Consistent);
+  EXPECT_EQ(m.prototype().g, 9.807);
+  EXPECT_EQ(m.model().g, 9.807);
+  EXPECT_EQ(m.prototype().leg_com_fraction, 0.5);
+  EXPECT_DOUBLE_EQ(m.prototype().leg_inertia, 0.906 * 0.4 * 0.4 / 12.0);
+  EXPECT_EQ(m.model().mass_factor_w, 0.58);
+  EXPECT_EQ(m.model().ml_reading, prc3::MlReading::Consistent);
+  // The parameter set the machine was built from, by name (the derived inertia resolved).
+  const ParameterSet& p = m.parameters();
+  EXPECT_EQ(p["machine.alpha_deg"], 30.0);
+  EXPECT_EQ(p["masses.m_p"], 3.982);
+  EXPECT_DOUBLE_EQ(p["prototype.leg_inertia"], 0.906 * 0.4 * 0.4 / 12.0);
+  EXPECT_EQ(p.choice("model.ml_reading"), "consistent");
 }
 
 // Parses `text`, expects a ConfigError whose message contains every one of `parts`.
@@ -78,22 +91,31 @@ TEST(MachineConfig, ValuesAndConversions) {
       "[masses]\nm_l = 1.2\n"
       "[model]\nmass_factor_w = 0.5\nml_reading = \"printed\"\n",
       "values.toml");
-  EXPECT_EQ(c.machine.alpha, 45.0 * std::numbers::pi / 180.0);
-  EXPECT_EQ(c.machine.g, 10.0);  // TOML integer accepted as a number
-  EXPECT_EQ(c.prototype.g, 10.0);
-  EXPECT_EQ(c.model.g, 10.0);
-  EXPECT_EQ(c.model.masses.m_l, 1.2);
-  EXPECT_EQ(c.prototype.masses.m_l, 1.2);
-  EXPECT_DOUBLE_EQ(c.prototype.leg_inertia, 1.2 * 0.5 * 0.5 / 12.0);  // "rod" follows m_l, l
-  EXPECT_EQ(c.model.mass_factor_w, 0.5);
-  EXPECT_EQ(c.model.ml_reading, MlReading::Printed);
+  const prc3::Prc3Machine& m = prc3_of(c);
+  EXPECT_EQ(m.geometry().params().alpha, 45.0 * std::numbers::pi / 180.0);
+  EXPECT_EQ(m.geometry().params().g, 10.0);  // TOML integer accepted as a number
+  EXPECT_EQ(m.prototype().g, 10.0);
+  EXPECT_EQ(m.model().g, 10.0);
+  EXPECT_EQ(m.gravity(), Vec3(0.0, -10.0, 0.0));
+  EXPECT_EQ(m.model().masses.m_l, 1.2);
+  EXPECT_EQ(m.prototype().masses.m_l, 1.2);
+  EXPECT_DOUBLE_EQ(m.prototype().leg_inertia, 1.2 * 0.5 * 0.5 / 12.0);  // "rod" follows m_l, l
+  EXPECT_EQ(m.model().mass_factor_w, 0.5);
+  EXPECT_EQ(m.model().ml_reading, prc3::MlReading::Printed);
 
   const MachineConfig d =
       parse_machine_config("[prototype]\nleg_inertia = 0.02\nleg_com_fraction = 0.4\n", "p.toml");
-  EXPECT_EQ(d.prototype.leg_inertia, 0.02);
-  EXPECT_EQ(d.prototype.leg_com_fraction, 0.4);
-  EXPECT_EQ(parse_machine_config("[prototype]\nleg_inertia = 0\n", "p.toml").prototype.leg_inertia,
+  EXPECT_EQ(prc3_of(d).prototype().leg_inertia, 0.02);
+  EXPECT_EQ(prc3_of(d).prototype().leg_com_fraction, 0.4);
+  EXPECT_EQ(prc3_of(parse_machine_config("[prototype]\nleg_inertia = 0\n", "p.toml"))
+                .prototype()
+                .leg_inertia,
             0.0);
+  // "rod" names the derived default explicitly.
+  EXPECT_DOUBLE_EQ(prc3_of(parse_machine_config("[prototype]\nleg_inertia = \"rod\"\n", "p.toml"))
+                       .prototype()
+                       .leg_inertia,
+                   0.906 * 0.4 * 0.4 / 12.0);
 }
 
 TEST(MachineConfigErrors, MalformedTomlHasLineAndColumn) {
@@ -112,6 +134,15 @@ TEST(MachineConfigErrors, UnknownKeyInKnownSection) {
   refused("[model]\nw = 0.5\n", {"unknown key 'model.w'"});
   // The first unknown key in file order.
   refused("[model]\nzz = 1\n[machine]\naa = 1\n", {"bad.toml:2:1", "model.zz"});
+}
+
+TEST(MachineConfigErrors, UnknownMachineType) {
+  const ConfigError e =
+      refused("[machine]\ntype = \"hexapod\"\n",
+              {"bad.toml:2:8", "field 'machine.type'", "hexapod", "\"prc3\"", "\"delta\""});
+  EXPECT_EQ(e.field(), "machine.type");
+  const MachineConfig c = parse_machine_config("[machine]\ntype = \"prc3\"\n", "typed.toml");
+  expect_table1(c);
 }
 
 TEST(MachineConfigErrors, UnknownSection) {

@@ -18,25 +18,17 @@
 #include <vector>
 
 #include "experiments/io/files.hpp"
+#include "tests/support/files.hpp"
 
 namespace pkmlab {
 namespace {
 
 namespace fs = std::filesystem;
 
-// A fresh directory per test, removed afterwards.
+// A fresh directory per test, removed afterwards (tests/support/files.hpp).
 class IoTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("pkmlab_io_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string path(const std::string& name) const { return tmp_.file(name); }
 
   std::vector<std::string> entries(const fs::path& d) const {
     std::vector<std::string> out;
@@ -46,14 +38,10 @@ class IoTest : public ::testing::Test {
     return out;
   }
 
-  static std::string slurp(const std::string& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
+  static std::string slurp(const std::string& p) { return testing::slurp(p); }
 
-  fs::path dir_;
+  testing::TempDir tmp_{"io"};
+  const fs::path& dir_ = tmp_.path();
 };
 
 TEST_F(IoTest, AtomicFileCommitWritesExactlyTheContent) {

@@ -21,6 +21,7 @@
 #include "experiments/io/csv_read.hpp"
 #include "experiments/io/files.hpp"
 #include "experiments/plots/plot.hpp"
+#include "tests/support/files.hpp"
 
 namespace pkmlab {
 namespace {
@@ -29,18 +30,13 @@ namespace fs = std::filesystem;
 
 class PlotTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("pkmlab_plot_" + std::to_string(::getpid()) + "_" +
-                                        info->test_suite_name() + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
+  // Each test is a run of its own: the inputs an earlier one read may be written here.
+  void SetUp() override { clear_inputs(); }
   void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);  // kept for inspection on failure
+    if (HasFailure()) tmp_.keep();  // kept for inspection on failure
   }
 
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string path(const std::string& name) const { return tmp_.file(name); }
 
   std::vector<std::string> entries() const {
     std::vector<std::string> out;
@@ -49,12 +45,7 @@ class PlotTest : public ::testing::Test {
     return out;
   }
 
-  static std::string slurp(const std::string& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
+  static std::string slurp(const std::string& p) { return testing::slurp(p); }
   static void spit(const std::string& p, const std::string& text) {
     std::ofstream out(p, std::ios::binary);
     out << text;
@@ -124,7 +115,8 @@ class PlotTest : public ::testing::Test {
     EXPECT_TRUE(starts_with(pdf, "%PDF")) << base;
   }
 
-  fs::path dir_;
+  testing::TempDir tmp_{"plot"};
+  const fs::path& dir_ = tmp_.path();
 };
 
 // A script standing in for gnuplot.
@@ -219,6 +211,7 @@ TEST_F(PlotTest, TooFewRowsOrTimeNotIncreasingThrows) {
   write_tracking_csv(csv, 1);
   EXPECT_NE(thrown([&] { plot_tracking_figure(csv, path("f"), "x"); }).find("at least 2"),
             std::string::npos);
+  clear_inputs();  // a new run: the CSV the figure read may be written again
   write_tracking_csv(csv, 10);
   spit(csv, with_cell(slurp(csv), 4, 1, "0"));
   const std::string m = thrown([&] { plot_tracking_figure(csv, path("f"), "x"); });

@@ -12,12 +12,14 @@
 #include <string>
 #include <thread>
 
-#include "core/controllers/pbrc.hpp"
+#include "core/controllers/context.hpp"
 #include "core/joint_noise.hpp"
 #include "core/trajectory.hpp"
-#include "experiments/studies/montecarlo/study.hpp"
+#include "experiments/config/controllers.hpp"
 #include "experiments/config/simulation.hpp"
 #include "experiments/io/tracking_io.hpp"
+#include "experiments/io/trials_csv.hpp"
+#include "experiments/studies/montecarlo/study.hpp"
 #include "solvers/montecarlo.hpp"
 #include "solvers/tracking.hpp"
 
@@ -192,25 +194,27 @@ TEST(Study, AZeroWidthDistributionReproducesTheSingleRunMetricsExactly) {
   Study study(root, cfg, 1);
   root.finish();
   const TrialDraw d = study.draw(cfg.seed, 2);
-  EXPECT_EQ(d.masses.m_p, 3.982);
-  EXPECT_EQ(d.masses.m_s, 1.297);
+  EXPECT_EQ(d.parameters["masses.m_p"], 3.982);
+  EXPECT_EQ(d.parameters["masses.m_s"], 1.297);
   EXPECT_EQ(d.payload_kg, 0.0);
-  EXPECT_EQ(d.leg_inertia, cfg.sim.machine.prototype.leg_inertia);
+  EXPECT_EQ(d.parameters["prototype.leg_inertia"],
+            cfg.sim.machine.machine->parameters()["prototype.leg_inertia"]);
+  EXPECT_EQ(d.parameters.values(), cfg.sim.machine.machine->parameters().values());
 
   // The single-run path of pkmlab table2: run_tracking on the paper's plant with the table2
   // controllers at masses x 0.8.
-  const Geometry geom = Geometry::make(cfg.sim.machine.machine);
-  const HelixTrajectory traj(geom.h0());
-  const auto plant = make_plant(cfg.sim, geom);
+  const MachinePtr machine = cfg.sim.machine.machine;
+  const auto traj = machine->default_trajectory();
+  const auto plant = make_plant(cfg.sim.plant, machine);
   const TomlTable ctrls = root.sub("controllers");
   ClosedLoopSimulator sim;
   for (std::size_t c = 0; c < cfg.controllers.size(); ++c) {
-    ControllerContext ctx{&geom, controller_model(cfg.sim, geom, 0.8), cfg.sim.machine.prototype,
-                          &traj, cfg.sim.sim.t_end};
+    const ControllerContext ctx{machine->with_masses_scaled(0.8), machine, traj.get(),
+                                cfg.sim.sim.t_end};
     auto ctrl = make_controller(ctrls.sub(cfg.controllers[c].key), ctx);
     const TrackingOutcome ref =
-        run_tracking(sim, *plant, *ctrl, traj, cfg.sim.sim, cfg.sim.forced_lead_s,
-                     MetricsOptions{cfg.sim.settle_fraction});
+        run_tracking(sim, *plant, *ctrl, *traj, cfg.sim.sim, cfg.sim.forced_lead_s,
+                     MetricsOptions{cfg.sim.settle_fraction}, cfg.sim.lead_decay);
     ASSERT_TRUE(ref.ok()) << ref.failure_message();
     const TrialOutcome o = study.run(0, c, d);
     ASSERT_TRUE(o.ok) << o.message;
@@ -241,12 +245,12 @@ sigma_mm = 0.1
   const TrialDraw d5 = a.draw(11, 5);
   b.draw(11, 4);  // other draws in between change nothing
   const TrialDraw e5 = b.draw(11, 5);
-  EXPECT_EQ(d5.masses.m_l, e5.masses.m_l);
+  EXPECT_EQ(d5.parameters["masses.m_l"], e5.parameters["masses.m_l"]);
   EXPECT_EQ(d5.initial_offset_m, e5.initial_offset_m);
-  EXPECT_NE(d5.masses.m_l, a.draw(11, 6).masses.m_l);
-  EXPECT_NE(d5.masses.m_l, a.draw(12, 5).masses.m_l);
-  EXPECT_GE(d5.masses.m_l, 0.906 * 0.8);
-  EXPECT_LE(d5.masses.m_l, 0.906 * 1.2);
+  EXPECT_NE(d5.parameters["masses.m_l"], a.draw(11, 6).parameters["masses.m_l"]);
+  EXPECT_NE(d5.parameters["masses.m_l"], a.draw(12, 5).parameters["masses.m_l"]);
+  EXPECT_GE(d5.parameters["masses.m_l"], 0.906 * 0.8);
+  EXPECT_LE(d5.parameters["masses.m_l"], 0.906 * 1.2);
   // The same trial on another worker of another study object: the same row, bit for bit.
   EXPECT_EQ(a.csv_rows(0, 11, 5), b.csv_rows(2, 11, 5));
 }
@@ -294,7 +298,7 @@ sigma_percent = 300.0
       EXPECT_FALSE(o.failed_in.empty());
       EXPECT_FALSE(o.message.empty());
     }
-    if (d.masses.m_l <= 0) {
+    if (d.parameters["masses.m_l"] <= 0) {
       EXPECT_EQ(o.reason, "invalid_parameters");
       EXPECT_EQ(o.failed_in, "machine");
     }

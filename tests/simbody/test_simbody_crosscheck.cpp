@@ -4,21 +4,21 @@
 
 #include <cmath>
 
-#include "core/machines/prc3/rigid_body_model.hpp"
-#include "core/trajectory.hpp"
+#include "core/plant.hpp"
+#include "core/trajectories/helix.hpp"
 #include "solvers/simbody/crosscheck.hpp"
-#include "tests/core/fixtures.hpp"
-#include "tests/core/numdiff.hpp"
+#include "tests/support/fixtures.hpp"
+#include "tests/support/numdiff.hpp"
 
 namespace pkmlab {
 namespace {
 
+// The paper's machine, legs as uniform rods, on both plants.
 struct Plants {
-  Geometry geom = testing::paper_geometry();
-  RigidBodyModel truth = RigidBodyModel::uniform_rods(Masses{}, 0.4, 9.807);
-  RigidBodyPlant rigid{geom, truth};
-  SimbodyPlant simbody{geom, truth};
-  HelixTrajectory traj{geom.h0()};
+  MachinePtr truth = testing::paper_machine();
+  RigidBodyPlant rigid{truth};
+  SimbodyPlant simbody{truth};
+  HelixTrajectory traj{testing::paper_geometry().h0()};
 };
 
 // Open loop from x_d(0), x_dot_d(0) under f(t) = our inverse dynamics along Eq. 21, 0.2 s.
@@ -50,7 +50,7 @@ TEST(SimbodyCrosscheck, ForwardDynamicsAgreeOver02s) {
 TEST(SimbodyCrosscheck, EnergyIsConservedWithZeroActuatorForce) {
   const Plants p;
   const EnergyCrosscheck ec =
-      crosscheck_energy(p.rigid, p.simbody, p.geom.home() + Vec3(0.01, 0.0, -0.01),
+      crosscheck_energy(p.rigid, p.simbody, p.truth->home() + Vec3(0.01, 0.0, -0.01),
                         Vec3(0.1, 0.6, -0.2), 0.35, 200.0);
   ASSERT_GT(ec.max_kinetic_J, 0.05);  // energy is really exchanged
   EXPECT_LT(ec.max_drift_J / ec.max_kinetic_J, 1e-8)

@@ -8,15 +8,15 @@
 #include <string>
 
 #include "core/errors.hpp"
-#include "core/machines/prc3/kinematics.hpp"
-#include "core/machines/prc3/rigid_body_model.hpp"
-#include "core/trajectory.hpp"
-#include "solvers/simbody/simbody_plant.hpp"
+#include "core/machines/prc3/prc3_machine.hpp"
+#include "core/plant.hpp"
+#include "core/trajectories/helix.hpp"
 #include "solvers/simbody/simbody_model.hpp"
-#include "tests/core/fixtures.hpp"
-#include "tests/core/numdiff.hpp"
+#include "solvers/simbody/simbody_plant.hpp"
+#include "tests/support/fixtures.hpp"
+#include "tests/support/numdiff.hpp"
 
-namespace pkmlab {
+namespace pkmlab::prc3 {
 namespace {
 
 using testing::rel_err;
@@ -25,6 +25,16 @@ struct LegCase {
   const char* name;
   RigidBodyModel model;
 };
+
+// The paper's machine (Table 1) with the prototype's legs of the case.
+std::shared_ptr<const Prc3Machine> machine_with(const RigidBodyModel& rb) {
+  return Prc3Machine::make(MachineParams{}, rb, SimplifiedModel{});
+}
+
+std::unique_ptr<SimbodyModel> simbody_of(const RigidBodyModel& rb,
+                                         const SimbodyModelOptions& options = {}) {
+  return make_simbody_model(machine_with(rb), options);
+}
 
 std::vector<LegCase> leg_cases() {
   const Masses m;
@@ -43,9 +53,8 @@ std::vector<LegCase> leg_cases() {
 class SimbodyVsRigid : public ::testing::TestWithParam<LegCase> {};
 
 TEST_P(SimbodyVsRigid, AssemblesAtHome) {
-  const Geometry g = testing::paper_geometry();
-  const SimbodyPrototype sb(g, GetParam().model);
-  const SimbodyAssemblyReport& a = sb.assembly();
+  const auto sb = simbody_of(GetParam().model);
+  const SimbodyAssemblyReport& a = sb->assembly();
   EXPECT_GT(a.start_offset, 1e-3);  // the Assembler really had to move the platform
   EXPECT_LT(a.constraint_error, 1e-12);
   EXPECT_LT(a.platform_error, 1e-12);
@@ -54,13 +63,13 @@ TEST_P(SimbodyVsRigid, AssemblesAtHome) {
 
 TEST_P(SimbodyVsRigid, StateFromPlatformStateSatisfiesTheConstraints) {
   const Geometry g = testing::paper_geometry();
-  const SimbodyPrototype sb(g, GetParam().model);
+  const auto sb = simbody_of(GetParam().model);
   testing::RandomStates rs(61);
   double worst_q = 0, worst_u = 0;
   for (int k = 0; k < 50; ++k) {
-    KinematicState s;
+    State s;
     compute_kinematics(g, rs.position(g), s);
-    const auto e = sb.constraint_errors(s, rs.vector(0.3));
+    const auto e = sb->constraint_errors(s, rs.vector(0.3));
     worst_q = std::max(worst_q, e.position);
     worst_u = std::max(worst_u, e.velocity);
   }
@@ -71,15 +80,16 @@ TEST_P(SimbodyVsRigid, StateFromPlatformStateSatisfiesTheConstraints) {
 TEST_P(SimbodyVsRigid, ForwardDynamicsAgree) {
   const Geometry g = testing::paper_geometry();
   const RigidBodyModel& rb = GetParam().model;
-  const SimbodyPrototype sb(g, rb);
+  const auto m = machine_with(rb);
+  const auto sb = make_simbody_model(m);
   testing::RandomStates rs(62);
   double worst = 0;
   for (int k = 0; k < 100; ++k) {
-    KinematicState s;
+    State s;
     compute_kinematics(g, rs.position(g), s);
     const Vec3 xdot = rs.vector(0.3), f = Vec3::Constant(-25.0) + rs.vector(20.0);
-    worst = std::max(
-        worst, rel_err(sb.forward_dynamics(s, xdot, f), rigid_forward_dynamics(g, rb, s, xdot, f)));
+    worst = std::max(worst, rel_err(sb->forward_dynamics(s, xdot, f),
+                                    m->prototype_forward_dynamics(s, xdot, f)));
   }
   EXPECT_LT(worst, 1e-11);
   RecordProperty("max_relative_difference", testing::sci(worst));
@@ -88,16 +98,17 @@ TEST_P(SimbodyVsRigid, ForwardDynamicsAgree) {
 TEST_P(SimbodyVsRigid, InverseDynamicsAgreeAlongEq21) {
   const Geometry g = testing::paper_geometry();
   const RigidBodyModel& rb = GetParam().model;
-  const SimbodyPrototype sb(g, rb);
+  const auto m = machine_with(rb);
+  const auto sb = make_simbody_model(m);
   const HelixTrajectory traj(g.h0());
   double worst = 0, worst_solved = 0, worst_residual = 0;
   for (int k = 0; k <= 400; ++k) {
     const TrajectoryPoint d = traj.sample(0.005 * k);
-    KinematicState s;
+    State s;
     compute_kinematics(g, d.p, s);
-    const Vec3 fr = rigid_inverse_dynamics(g, rb, s, d.v, d.a);
-    const SimbodyInverseDynamics id = sb.inverse_dynamics(s, d.v, d.a);
-    const Vec3 fs = sb.inverse_dynamics_solved(s, d.v, d.a);
+    const Vec3 fr = m->prototype_inverse_dynamics(s, d.v, d.a);
+    const SimbodyInverseDynamics id = sb->inverse_dynamics(s, d.v, d.a);
+    const Vec3 fs = sb->inverse_dynamics_solved(s, d.v, d.a);
     // Componentwise relative difference (the forces stay near -25 N, far from zero).
     worst = std::max(worst, (id.f - fr).cwiseAbs().cwiseQuotient(fr.cwiseAbs()).maxCoeff());
     worst_solved =
@@ -115,15 +126,16 @@ TEST_P(SimbodyVsRigid, InverseDynamicsAgreeAlongEq21) {
 TEST_P(SimbodyVsRigid, EnergiesAgree) {
   const Geometry g = testing::paper_geometry();
   const RigidBodyModel& rb = GetParam().model;
-  const SimbodyPrototype sb(g, rb);
+  const auto m = machine_with(rb);
+  const auto sb = make_simbody_model(m);
   testing::RandomStates rs(63);
   double worst_T = 0, worst_V = 0;
   for (int k = 0; k < 50; ++k) {
-    KinematicState s;
+    State s;
     compute_kinematics(g, rs.position(g), s);
     const Vec3 xdot = rs.vector(0.3);
-    const SimbodyEnergy e = sb.energy(s, xdot);
-    const double T = kinetic_energy(g, rb, s, xdot), V = potential_energy(g, rb, s);
+    const SimbodyEnergy e = sb->energy(s, xdot);
+    const double T = m->kinetic_energy(s, xdot), V = m->potential_energy(s);
     worst_T = std::max(worst_T, std::abs(e.kinetic - T) / T);
     worst_V = std::max(worst_V, std::abs(e.potential - V) / std::abs(V));
   }
@@ -137,33 +149,41 @@ INSTANTIATE_TEST_SUITE_P(Legs, SimbodyVsRigid, ::testing::ValuesIn(leg_cases()),
                          });
 
 TEST(SimbodyPlant, IsAPlantNamedSimbody) {
-  const Geometry g = testing::paper_geometry();
-  const RigidBodyModel rb = RigidBodyModel::uniform_rods(Masses{}, 0.4, 9.807);
-  const SimbodyPlant plant(g, rb);
-  const RigidBodyPlant rigid(g, rb);
+  const MachinePtr m = testing::paper_machine();
+  const SimbodyPlant plant(m);
+  const RigidBodyPlant rigid(m);
   EXPECT_EQ(plant.name(), "simbody");
-  KinematicState s;
-  plant.kinematics(g.home() + Vec3(0.01, -0.01, 0.02), s);
+  EXPECT_EQ(&plant.machine(), m.get());
+  EXPECT_EQ(&plant.model().machine(), m.get());
+  const auto s = m->create_state();
+  plant.kinematics(m->home() + Vec3(0.01, -0.01, 0.02), *s);
   const Vec3 xdot(0.1, -0.2, 0.05), f(-20, -30, -25);
-  EXPECT_LT(rel_err(plant.acceleration(s, xdot, f), rigid.acceleration(s, xdot, f)), 1e-11);
+  EXPECT_LT(rel_err(plant.acceleration(*s, xdot, f), rigid.acceleration(*s, xdot, f)), 1e-11);
 }
 
 TEST(SimbodyPrototype, RefusesBadOptionsAndModels) {
-  const Geometry g = testing::paper_geometry();
   const RigidBodyModel rb = RigidBodyModel::uniform_rods(Masses{}, 0.4, 9.807);
   SimbodyModelOptions bad;
   bad.leg_radius = -0.01;
-  EXPECT_THROW(SimbodyPrototype(g, rb, bad), ParameterError);
-  RigidBodyModel negative = rb;
+  EXPECT_THROW(simbody_of(rb, bad), ParameterError);
+  // A non-physical prototype is refused: no machine (hence no Simbody model) is built from it
+  // (the prototype's masses are the machine's).
+  MachineParams negative;
   negative.masses.m_l = -1.0;
-  EXPECT_THROW(SimbodyPrototype(g, negative), ParameterError);
+  EXPECT_THROW(make_simbody_model(Prc3Machine::make(negative, rb, SimplifiedModel{})),
+               ParameterError);
+  EXPECT_THROW(make_simbody_model(testing::paper_machine()->with_parameter("masses.m_l", -1.0)),
+               ParameterError);
+  // No machine at all, and the registry of Simbody models.
+  EXPECT_THROW(make_simbody_model(MachinePtr{}), Error);
+  EXPECT_TRUE(has_simbody_model("prc3"));
+  EXPECT_FALSE(has_simbody_model("no_such_machine"));
 }
 
 TEST(SimbodyPrototype, SimbodyErrorsBecomePkmlabErrors) {
-  const Geometry g = testing::paper_geometry();
-  const SimbodyPrototype sb(g, RigidBodyModel::uniform_rods(Masses{}, 0.4, 9.807));
-  EXPECT_THROW(sb.integrate(g.home(), Vec3::Zero(), nullptr, {0.1, 0.05}), Error);
+  const auto sb = make_simbody_model(testing::paper_machine());
+  EXPECT_THROW(sb->integrate(sb->machine().home(), Vec3::Zero(), nullptr, {0.1, 0.05}), Error);
 }
 
 }  // namespace
-}  // namespace pkmlab
+}  // namespace pkmlab::prc3

@@ -1,26 +1,24 @@
 // Table 2 on the Simbody plant within 1 % of Table 2 on our rigid-body plant, for every metric:
 // the paper's experiment (experiments/configs/table2.toml) run through the configuration path
-// that `pkmlab table2 --plant simbody` uses (make_plant, make_controller).
+// that `pkmlab table2 --plant simbody` uses (Scenario: make_plant, the controllers' model,
+// make_controller, run_tracking).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <string>
 #include <vector>
 
-#include "core/trajectory.hpp"
 #include "experiments/config/simulation.hpp"
+#include "experiments/scenario.hpp"
 #include "solvers/tracking.hpp"
-#include "tests/core/numdiff.hpp"
+#include "tests/support/files.hpp"
+#include "tests/support/numdiff.hpp"
 
 namespace pkmlab {
 namespace {
 
-std::string source_dir() {
-  const char* d = std::getenv("PKMLAB_SOURCE_DIR");
-  return d ? d : ".";
-}
+using testing::source_dir;
 
 double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
 
@@ -33,27 +31,23 @@ TEST(Table2OnBothPlants, EveryMetricWithinOnePercent) {
   const TomlTable t2 = root.sub("table2");
   const std::vector<std::string> rows = t2.string_list("rows");
   const std::vector<double> factors = t2.number_list("uncertainty_factors");
-  const Geometry geom = Geometry::make(cfg.machine.machine);
-  const HelixTrajectory traj(geom.h0());
   cfg.plant = "rigid";
-  const auto rigid = make_plant(cfg, geom);
+  const Scenario rigid(cfg);
   cfg.plant = "simbody";
-  const auto simbody = make_plant(cfg, geom);
-  ASSERT_EQ(simbody->name(), "simbody");
+  const Scenario simbody(cfg);
+  ASSERT_EQ(rigid.plant().name(), "rigid");
+  ASSERT_EQ(simbody.plant().name(), "simbody");
   ClosedLoopSimulator sim;
   double worst = 0;
   for (const std::string& key : rows) {
     for (const double factor : factors) {
       const TomlTable sec = root.sub("controllers").sub(key);
       SCOPED_TRACE(sec.string("label", key) + " x" + std::to_string(factor));
-      const ControllerContext ctx{&geom, controller_model(cfg, geom, factor), cfg.machine.prototype,
-                                  &traj, cfg.sim.t_end};
-      auto run = [&](const Plant& plant) {
-        auto controller = make_controller(sec, ctx);
-        return run_tracking(sim, plant, *controller, traj, cfg.sim, cfg.forced_lead_s,
-                            MetricsOptions{cfg.settle_fraction});
+      auto run = [&](const Scenario& sc) {
+        const auto controller = sc.controller(sec, factor);
+        return sc.track(sim, *controller);
       };
-      const TrackingOutcome a = run(*rigid), b = run(*simbody);
+      const TrackingOutcome a = run(rigid), b = run(simbody);
       ASSERT_TRUE(a.ok()) << a.failure_message();
       ASSERT_TRUE(b.ok()) << b.failure_message();
       const Table2Metrics &ma = *a.metrics, &mb = *b.metrics;

@@ -4,25 +4,31 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
+#include <string>
 
-#include "core/machines/prc3/kinematics.hpp"
-#include "core/machines/prc3/rigid_body_model.hpp"
+#include "core/machine.hpp"
 #include "solvers/cvode_integrator.hpp"
-#include "tests/core/numdiff.hpp"
+#include "tests/support/fixtures.hpp"
+#include "tests/support/numdiff.hpp"
 
 namespace pkmlab {
 namespace {
 
+// The paper's machine with its legs' centre of mass at fraction c (uniform-rod inertia), in free
+// motion: x_ddot = M^-1 (0 - h).
 struct FreeMotion {
-  Geometry geom = Geometry::make(MachineParams{});
-  RigidBodyModel model = RigidBodyModel::uniform_rods(Masses{}, 0.4, 9.807);
-  KinematicState s;
+  explicit FreeMotion(double c)
+      : machine(testing::paper_machine()->with_parameter("prototype.leg_com_fraction", c)),
+        s(machine->create_state()) {}
+  MachinePtr machine;
+  std::unique_ptr<KinematicState> s;
 
   static void rhs(void* ctx, double, const double* y, double* ydot) {
     auto& self = *static_cast<FreeMotion*>(ctx);
     const Vec3 x(y[0], y[1], y[2]), xdot(y[3], y[4], y[5]);
-    compute_kinematics(self.geom, x, self.s);
-    const Vec3 xddot = rigid_forward_dynamics(self.geom, self.model, self.s, xdot, Vec3::Zero());
+    self.machine->kinematics(x, *self.s);
+    const Vec3 xddot = self.machine->prototype_forward_dynamics(*self.s, xdot, Vec3::Zero());
     for (int k = 0; k < 3; ++k) {
       ydot[k] = xdot(k);
       ydot[3 + k] = xddot(k);
@@ -30,8 +36,8 @@ struct FreeMotion {
   }
   double energy(const double* y) {
     const Vec3 x(y[0], y[1], y[2]), xdot(y[3], y[4], y[5]);
-    compute_kinematics(geom, x, s);
-    return kinetic_energy(geom, model, s, xdot) + potential_energy(geom, model, s);
+    machine->kinematics(x, *s);
+    return machine->kinetic_energy(*s, xdot) + machine->potential_energy(*s);
   }
 };
 
@@ -47,14 +53,14 @@ class EnergyConservation : public ::testing::TestWithParam<EnergyCase> {};
 
 TEST_P(EnergyConservation, DriftIsAtTheIntegratorsTolerance) {
   const EnergyCase& c = GetParam();
-  FreeMotion sys;
-  sys.model.leg_com_fraction = c.c;
+  FreeMotion sys(c.c);
   IntegratorOptions opt;
   opt.method = c.method;
   opt.rtol = 1e-12;
   opt.atol = 1e-14;
   CvodeIntegrator cv(6, &FreeMotion::rhs, &sys, opt);
-  double y[6] = {0.01, sys.geom.h0(), -0.01, c.vx, c.vy, c.vz};
+  const Vec3 home = sys.machine->home();
+  double y[6] = {home.x() + 0.01, home.y(), home.z() - 0.01, c.vx, c.vy, c.vz};
   const double E0 = sys.energy(y);
   cv.reset(0.0, y);
   double worst = 0, T_max = 0;
@@ -63,7 +69,7 @@ TEST_P(EnergyConservation, DriftIsAtTheIntegratorsTolerance) {
     const double E = sys.energy(y);
     worst = std::max(worst, std::abs(E - E0));
     const Vec3 xdot(y[3], y[4], y[5]);
-    T_max = std::max(T_max, kinetic_energy(sys.geom, sys.model, sys.s, xdot));
+    T_max = std::max(T_max, sys.machine->kinetic_energy(*sys.s, xdot));
   }
   ASSERT_GT(T_max, 0.05);  // the machine really moves: energy is exchanged
   // Relative to the largest kinetic energy reached; with rtol = 1e-12 the drift is ~1e-10.

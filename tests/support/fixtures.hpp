@@ -1,23 +1,52 @@
-// Shared test fixtures: the paper's machine and reproducible random states near home.
+// Shared fixtures of the 3-PRC tests: the paper's machine (Table 1, legs as uniform rods, the
+// model's w = 0.58) and reproducible random states in a box around its home.
 #pragma once
 
+#include <memory>
 #include <random>
-#include <vector>
 
-#include "core/machines/prc3/kinematics.hpp"
-#include "core/machine.hpp"
+#include "core/machines/prc3/prc3_machine.hpp"
 
 namespace pkmlab::testing {
 
-inline Geometry paper_geometry() { return Geometry::make(MachineParams{}); }
+inline prc3::Geometry paper_geometry() { return prc3::Geometry::make(prc3::MachineParams{}); }
+
+// Table 1; the prototype's legs are uniform rods (c = 1/2, I = m_l l^2 / 12); the simplified
+// model has w = 0.58 and the consistent reading of M_l.
+inline std::shared_ptr<const prc3::Prc3Machine> paper_machine() {
+  static const auto m = prc3::Prc3Machine::make(
+      prc3::MachineParams{}, prc3::RigidBodyModel::uniform_rods(prc3::Masses{}, 0.4, 9.807),
+      prc3::SimplifiedModel{});
+  return m;
+}
+
+// The paper's machine with its simplified model at w (and the M_l reading r) and every mass
+// times `factor`: the controllers' model.
+inline MachinePtr paper_model(double factor = 1.0, double w = 0.58,
+                              prc3::MlReading r = prc3::MlReading::Consistent) {
+  prc3::MachineParams mp;
+  mp.masses = prc3::Masses{}.scaled(factor);
+  prc3::SimplifiedModel sm;
+  sm.mass_factor_w = w;
+  sm.ml_reading = r;
+  return prc3::Prc3Machine::make(mp, prc3::RigidBodyModel::uniform_rods(mp.masses, 0.4, 9.807), sm);
+}
+
+// A 3-PRC kinematic state at p (default singularity limits).
+inline prc3::State state_at(const prc3::Geometry& g, const Vec3& p) {
+  prc3::State s;
+  prc3::compute_kinematics(g, p, s);
+  return s;
+}
 
 // Random platform positions within a box around home that the machine reaches (away from
 // singularities), and random velocities of magnitude up to 0.3 m/s. Seeded: reproducible.
 struct RandomStates {
   explicit RandomStates(unsigned seed) : rng(seed) {}
-  Vec3 position(const Geometry& g) {
+  Vec3 position(const prc3::Geometry& g) { return position(g.home()); }
+  Vec3 position(const Vec3& home) {
     std::uniform_real_distribution<double> u(-1.0, 1.0);
-    return g.home() + Vec3(0.06 * u(rng), 0.04 * u(rng), 0.06 * u(rng));
+    return home + Vec3(0.06 * u(rng), 0.04 * u(rng), 0.06 * u(rng));
   }
   Vec3 vector(double scale) {
     std::uniform_real_distribution<double> u(-1.0, 1.0);

@@ -1,7 +1,11 @@
-// One finite-difference helper for every derivative test (central differences).
+// One finite-difference helper for every derivative test (central differences), and the number
+// format of the tests' recorded properties.
 #pragma once
 
+#include <algorithm>
+#include <cstdio>
 #include <functional>
+#include <string>
 
 #include "core/types.hpp"
 
@@ -47,16 +51,11 @@ double rel_err(const A& approx, const B& exact) {
   return (approx - exact).norm() / scale;
 }
 
-}  // namespace pkmlab::testing
-
-#include <cstdio>
-#include <string>
-
-namespace pkmlab::testing {
 // A number for RecordProperty, in scientific notation.
 inline std::string sci(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3e", v);
   return buf;
 }
+
 }  // namespace pkmlab::testing

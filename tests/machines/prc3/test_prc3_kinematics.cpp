@@ -1,15 +1,20 @@
-// Kinematics against closed forms and finite differences of the inverse kinematics.
+// The 3-PRC's kinematics (docs/MODEL.md section 2) against closed forms and finite differences
+// of the inverse kinematics, over its whole workspace. (The generic properties every machine
+// has run in tests/machines/.)
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "core/errors.hpp"
 #include "core/machines/prc3/kinematics.hpp"
+#include "core/machines/prc3/prc3_machine.hpp"
+#include "core/trajectories/helix.hpp"
 #include "core/trajectory.hpp"
-#include "tests/core/fixtures.hpp"
-#include "tests/core/numdiff.hpp"
+#include "tests/support/fixtures.hpp"
+#include "tests/support/numdiff.hpp"
 
-namespace pkmlab {
+namespace pkmlab::prc3 {
 namespace {
 
 using testing::central_diff;
@@ -53,7 +58,7 @@ TEST(Kinematics, IkClosesEveryLoop) {
   const Geometry g = testing::paper_geometry();
   testing::RandomStates rs(1);
   for (int k = 0; k < 200; ++k) {
-    KinematicState s;
+    State s;
     compute_kinematics(g, rs.position(g), s);
     for (int i = 0; i < 3; ++i) {
       EXPECT_NEAR((s.B[i] - s.C[i]).norm(), g.l(), 1e-14);
@@ -74,7 +79,7 @@ TEST(Kinematics, IkThenFkReturnsThePointOverTheWorkspace) {
     for (int iy = -8; iy <= 20; ++iy)
       for (int iz = -6; iz <= 6; ++iz) {
         const Vec3 p = g.home() + Vec3(0.015 * ix, 0.01 * iy, 0.015 * iz);
-        KinematicState s;
+        State s;
         try {
           compute_kinematics(g, p, s, SingularityLimits{0.0, 0.0});
         } catch (const KinematicsError& e) {
@@ -153,7 +158,7 @@ TEST(Kinematics, FkNonConvergenceIsReported) {
 
 TEST(Kinematics, SingularityMeasuresAtHomeMatchClosedForm) {
   const Geometry g = testing::paper_geometry();
-  KinematicState s;
+  State s;
   compute_kinematics(g, g.home(), s);
   const double alpha = g.params().alpha;
   // At home l_i0 = ((b - a) r_i + h0 y) / l, so l_i0^T d_i0 = ((b - a) cos a - h0 sin a) / l.
@@ -174,7 +179,7 @@ TEST(Kinematics, SingularityIsReported) {
   // Raising the platform turns every leg towards the normal of its rail: l_i0^T d_i0 -> 0 at the
   // workspace boundary (the IK radicand is (l lambda)^2). With a limit of 0.3 the singularity is
   // reported before the point becomes unreachable (lambda = -0.235 at dy = 0.2 m).
-  KinematicState s;
+  State s;
   bool reported = false;
   double last_lambda = 1;
   for (double dy = 0.0; dy < 0.3 && !reported; dy += 0.001) {
@@ -198,7 +203,7 @@ TEST(Kinematics, JacobianMatchesFiniteDifferencesOfIk) {
   double worst = 0;
   for (int k = 0; k < 100; ++k) {
     const Vec3 p = rs.position(g);
-    KinematicState s;
+    State s;
     compute_kinematics(g, p, s);
     const Mat3 J_fd =
         testing::jacobian([&](const Vec3& x) { return inverse_kinematics(g, x); }, p, 1e-6);
@@ -216,7 +221,7 @@ TEST(Kinematics, JdotXdotMatchesSecondDifferenceOfIk) {
   double worst = 0;
   for (int k = 0; k < 100; ++k) {
     const Vec3 p = rs.position(g), xdot = rs.vector(0.3);
-    KinematicState s;
+    State s;
     compute_kinematics(g, p, s);
     // Along p(t) = p + t x_dot (x_ddot = 0): q_ddot = J_dot x_dot.
     const Vec3 fd =
@@ -234,11 +239,11 @@ TEST(Kinematics, FullJdotMatchesFiniteDifferenceOfJ) {
   double worst = 0;
   for (int k = 0; k < 100; ++k) {
     const Vec3 p = rs.position(g), xdot = rs.vector(0.3);
-    KinematicState s;
+    State s;
     compute_kinematics(g, p, s);
     const Mat3 fd = central_diff<Mat3>(
         [&](double t) {
-          KinematicState st;
+          State st;
           compute_kinematics(g, p + t * xdot, st);
           return st.J;
         },
@@ -250,23 +255,69 @@ TEST(Kinematics, FullJdotMatchesFiniteDifferenceOfJ) {
   EXPECT_LT(worst, 1e-7) << "largest relative error of J_dot";
 }
 
-TEST(Trajectory, Eq21DerivativesMatchFiniteDifferences) {
-  const HelixTrajectory traj(0.355168);
-  for (double t = -1.0; t <= 2.5; t += 0.05) {
-    const TrajectoryPoint pt = traj.sample(t);
-    const Vec3 v_fd = central_diff<Vec3>([&](double h) { return traj.sample(t + h).p; }, 1e-5);
-    const Vec3 a_fd = central_diff<Vec3>([&](double h) { return traj.sample(t + h).v; }, 1e-5);
-    EXPECT_LT((v_fd - pt.v).norm(), 1e-9);
-    EXPECT_LT((a_fd - pt.a).norm(), 1e-8);
+// J = J_q^-1 J_x (Eq. 4): row i is the unit leg vector l_i0 over lambda_i = l_i0^T d_i0, so the
+// actuator singularity measure min |lambda_i| is min_i 1 / ||J_i||, and det J = det J_x / prod
+// lambda_i.
+TEST(Kinematics, JacobianRowsAreTheLegsOverLambda) {
+  const Geometry g = testing::paper_geometry();
+  testing::RandomStates rs(5);
+  for (int k = 0; k < 100; ++k) {
+    State s;
+    compute_kinematics(g, rs.position(g), s);
+    double min_inv_row = INFINITY;
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(s.l0[i].norm(), 1.0, 1e-14);
+      EXPECT_NEAR(s.lambda(i), s.l0[i].dot(g.d0(i)), 1e-15);
+      EXPECT_LT(testing::rel_err(Eigen::RowVector3d(s.J.row(i)),
+                                 Eigen::RowVector3d(s.l0[i].transpose() / s.lambda(i))),
+                1e-14);
+      min_inv_row = std::min(min_inv_row, 1.0 / s.J.row(i).norm());
+    }
+    const SingularityMeasures m = singularity_measures(s);
+    EXPECT_NEAR(m.min_abs_lambda, min_inv_row, 1e-14);
+    EXPECT_NEAR(m.det_jx, s.Jx.determinant(), 1e-15);
+    EXPECT_NEAR(s.J.determinant(), m.det_jx / s.lambda.prod(), 1e-12 * std::abs(s.J.determinant()));
   }
-  // The paper's product form: px = 0.05 sin(pi t / 2) cos(3 pi t / 2).
-  const double t = 0.37;
-  EXPECT_NEAR(traj.sample(t).p.x(), 0.05 * std::sin(kPi * t / 2) * std::cos(3 * kPi * t / 2),
-              1e-16);
-  EXPECT_NEAR(traj.sample(t).p.z(), 0.05 * std::cos(kPi * t / 2) * std::sin(3 * kPi * t / 2),
-              1e-16);
-  EXPECT_NEAR(traj.sample(0.0).p.y(), 0.355168, 1e-16);
-  EXPECT_NEAR(traj.sample(2.0).p.y(), 0.355168 - 0.05, 1e-15);
+}
+
+// The passive-joint rates against central differences of the joints' positions along
+// p + t x_dot: the R joint's angle (the leg's rotation about s_i0 from its direction at home),
+// the C joint's rotation (the same angle: the platform does not rotate), and the C joint's slide
+// (the leg's lower end B_i along s_i0 from the platform point p + b r_i).
+TEST(Kinematics, PassiveJacobianMatchesFiniteDifferencesOfTheJointPositions) {
+  const auto m = testing::paper_machine();
+  const Geometry& g = m->geometry();
+  State home;
+  compute_kinematics(g, g.home(), home);
+  auto positions = [&](const Vec3& p) {
+    State s;
+    compute_kinematics(g, p, s);
+    Eigen::Matrix<double, 9, 1> out;
+    for (int i = 0; i < 3; ++i) {
+      const Vec3& s0 = g.s0(i);
+      const double angle = std::atan2(s0.dot(home.l0[i].cross(s.l0[i])), home.l0[i].dot(s.l0[i]));
+      out(i) = angle;
+      out(3 + i) = angle;
+      out(6 + i) = s0.dot(s.B[i] - (p + g.b() * g.r(i)));
+    }
+    return out;
+  };
+  ASSERT_EQ(m->passive_rates().size(), 9u);
+  testing::RandomStates rs(6);
+  double worst = 0;
+  for (int k = 0; k < 100; ++k) {
+    const Vec3 p = rs.position(g), xdot = rs.vector(0.3);
+    State s;
+    compute_kinematics(g, p, s);
+    PassiveJacobian Jp;
+    m->passive_jacobian(s, Jp);
+    ASSERT_EQ(Jp.rows(), 9);
+    const Eigen::Matrix<double, 9, 1> fd =
+        (positions(p + 1e-6 * xdot) - positions(p - 1e-6 * xdot)) / 2e-6;
+    const Eigen::Matrix<double, 9, 1> exact = Jp * xdot;
+    worst = std::max(worst, (fd - exact).norm() / exact.norm());
+  }
+  EXPECT_LT(worst, 1e-8) << "largest relative error of the passive rates";
 }
 
 TEST(Trajectory, SliderRangeAlongEq21) {
@@ -286,4 +337,4 @@ TEST(Trajectory, SliderRangeAlongEq21) {
 }
 
 }  // namespace
-}  // namespace pkmlab
+}  // namespace pkmlab::prc3

@@ -1,21 +1,31 @@
-// The rigid-body prototype (MODEL.md section 4) against a second formulation (Lagrange, by finite
-// differences of its energies), against the simplified model for point-mass legs, and statics.
+// The 3-PRC's rigid-body prototype (docs/MODEL.md section 4) against a second formulation
+// (Lagrange, by finite differences of its energies), against the simplified model for point-mass
+// legs, and statics, for several leg centre-of-mass fractions.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "core/errors.hpp"
+#include "core/machines/prc3/prc3_machine.hpp"
 #include "core/machines/prc3/rigid_body_model.hpp"
 #include "core/machines/prc3/simplified_model.hpp"
-#include "tests/core/fixtures.hpp"
-#include "tests/core/numdiff.hpp"
+#include "tests/support/fixtures.hpp"
+#include "tests/support/numdiff.hpp"
 
-namespace pkmlab {
+namespace pkmlab::prc3 {
 namespace {
 
 using testing::rel_err;
 
 RigidBodyModel rods() { return RigidBodyModel::uniform_rods(Masses{}, 0.4, 9.807); }
+
+// The paper's machine (Table 1) with the prototype rb (its masses are Table 1's too): the
+// Machine interface's inverse and forward dynamics of the prototype.
+std::shared_ptr<const Prc3Machine> machine_with(const RigidBodyModel& rb) {
+  return Prc3Machine::make(MachineParams{}, rb, SimplifiedModel{});
+}
 
 // Legs of two point masses at w equal the simplified model (consistent reading) to round-off.
 TEST(RigidBodyModel, PointMassLegsEqualTheSimplifiedModel) {
@@ -27,7 +37,7 @@ TEST(RigidBodyModel, PointMassLegsEqualTheSimplifiedModel) {
     SimplifiedModel sm;
     sm.mass_factor_w = w;
     for (int k = 0; k < 40; ++k) {
-      KinematicState s;
+      State s;
       compute_kinematics(g, rs.position(g), s);
       const Vec3 xdot = rs.vector(0.3);
       RigidBodyDynamics r;
@@ -52,7 +62,7 @@ TEST(RigidBodyModel, KaneEqualsLagrangeByFiniteDifferences) {
   for (int k = 0; k < 60; ++k) {
     rb.leg_com_fraction = 0.1 + 0.8 * (k % 7) / 6.0;
     const Vec3 p = rs.position(g), xdot = rs.vector(0.3);
-    KinematicState s;
+    State s;
     compute_kinematics(g, p, s);
     RigidBodyDynamics d;
     rigid_body_dynamics(g, rb, s, xdot, d);
@@ -65,7 +75,7 @@ TEST(RigidBodyModel, KaneEqualsLagrangeByFiniteDifferences) {
         xdot, 1e-3);
     worst_M = std::max(worst_M, rel_err(M_fd, d.M));
     auto state_at = [&](const Vec3& x) {
-      KinematicState st;
+      State st;
       compute_kinematics(g, x, st);
       return st;
     };
@@ -87,11 +97,11 @@ TEST(RigidBodyModel, KaneEqualsLagrangeByFiniteDifferences) {
   EXPECT_LT(worst_h, 1e-7) << "h against Lagrange by finite differences";
 }
 
-// Static force at home, by hand (see test_simplified_model.cpp): with the leg's centre of mass at
-// fraction c, gravity splits the leg as (1 - c) on the slider and c on the platform.
+// Static force at home, by hand (see test_prc3_simplified_model.cpp): with the leg's centre of mass
+// at fraction c, gravity splits the leg as (1 - c) on the slider and c on the platform.
 TEST(RigidBodyModel, StaticForceAtHomeMatchesHandDerivation) {
   const Geometry g = testing::paper_geometry();
-  KinematicState s;
+  State s;
   compute_kinematics(g, g.home(), s);
   const double a = 0.336, b = 0.152, l = 0.4, gr = 9.807, al = kPi / 6;
   const double h0 = std::sqrt(l * l - (a - b) * (a - b));
@@ -99,12 +109,12 @@ TEST(RigidBodyModel, StaticForceAtHomeMatchesHandDerivation) {
   for (double c : {0.0, 0.3, 0.5, 1.0}) {
     RigidBodyModel rb = rods();
     rb.leg_com_fraction = c;
-    const Vec3 f = rigid_inverse_dynamics(g, rb, s, Vec3::Zero(), Vec3::Zero());
+    const Vec3 f = machine_with(rb)->prototype_inverse_dynamics(s, Vec3::Zero(), Vec3::Zero());
     const double m_s = 1.297 + (1 - c) * 0.906, m_p = 3.982 + 3 * c * 0.906;
     const double expected = -m_s * gr * std::sin(al) + m_p * gr * l * lambda / (3 * h0);
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(f(i), expected, 1e-12);
   }
-  const Vec3 f = rigid_inverse_dynamics(g, rods(), s, Vec3::Zero(), Vec3::Zero());
+  const Vec3 f = machine_with(rods())->prototype_inverse_dynamics(s, Vec3::Zero(), Vec3::Zero());
   EXPECT_NEAR(f(0), -25.14, 0.005);  // MODEL.md section 3
 }
 
@@ -112,11 +122,12 @@ TEST(RigidBodyModel, ForwardDynamicsInvertsInverseDynamics) {
   const Geometry g = testing::paper_geometry();
   testing::RandomStates rs(22);
   for (int k = 0; k < 50; ++k) {
-    KinematicState s;
+    State s;
     compute_kinematics(g, rs.position(g), s);
     const Vec3 xdot = rs.vector(0.3), xddot = rs.vector(3.0);
-    const Vec3 f = rigid_inverse_dynamics(g, rods(), s, xdot, xddot);
-    EXPECT_LT(rel_err(rigid_forward_dynamics(g, rods(), s, xdot, f), xddot), 1e-12);
+    const auto m = machine_with(rods());
+    const Vec3 f = m->prototype_inverse_dynamics(s, xdot, xddot);
+    EXPECT_LT(rel_err(m->prototype_forward_dynamics(s, xdot, f), xddot), 1e-12);
   }
 }
 
@@ -135,4 +146,4 @@ TEST(RigidBodyModel, RejectsNonPhysicalLegs) {
 }
 
 }  // namespace
-}  // namespace pkmlab
+}  // namespace pkmlab::prc3

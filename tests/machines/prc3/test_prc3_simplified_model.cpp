@@ -1,14 +1,19 @@
-// The simplified model (MODEL.md section 3) against its structural properties and closed forms.
+// The 3-PRC's simplified model (docs/MODEL.md section 3) against its structural properties and
+// closed forms, for several w and both readings of M_l.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "core/errors.hpp"
+#include "core/machines/prc3/prc3_machine.hpp"
 #include "core/machines/prc3/simplified_model.hpp"
-#include "tests/core/fixtures.hpp"
-#include "tests/core/numdiff.hpp"
+#include "tests/support/fixtures.hpp"
+#include "tests/support/numdiff.hpp"
 
-namespace pkmlab {
+namespace pkmlab::prc3 {
 namespace {
 
 using testing::rel_err;
@@ -18,6 +23,12 @@ SimplifiedModel paper_model(double w = 0.58, MlReading r = MlReading::Consistent
   m.mass_factor_w = w;
   m.ml_reading = r;
   return m;
+}
+
+// The paper's machine (Table 1, uniform-rod legs) with the simplified model m (its masses are
+// Table 1's too): the Machine interface's inverse and forward dynamics of the model.
+std::shared_ptr<const Prc3Machine> machine_with(const SimplifiedModel& m) {
+  return Prc3Machine::make(MachineParams{}, RigidBodyModel::uniform_rods(Masses{}, 0.4, 9.807), m);
 }
 
 TEST(SimplifiedModel, LumpedMassesConserveTheLegAndGiveThePapersBound) {
@@ -46,7 +57,7 @@ TEST(SimplifiedModel, MassMatrixIsSymmetricPositiveDefinite) {
   for (double w : {0.0, 0.3, 0.58, 1.0})
     for (MlReading r : {MlReading::Consistent, MlReading::Printed})
       for (int k = 0; k < 50; ++k) {
-        KinematicState s;
+        State s;
         compute_kinematics(g, rs.position(g), s);
         TaskSpaceDynamics d;
         task_space_dynamics(g, paper_model(w, r), s, rs.vector(0.3), d);
@@ -65,14 +76,14 @@ TEST(SimplifiedModel, MdotMinusTwoCIsSkewSymmetric) {
     const Vec3 p = rs.position(g), xdot = rs.vector(0.3);
     const SimplifiedModel model = paper_model(0.58);
     auto M_at = [&](double t) {
-      KinematicState s;
+      State s;
       compute_kinematics(g, p + t * xdot, s);
       TaskSpaceDynamics d;
       task_space_dynamics(g, model, s, xdot, d);
       return Mat3(d.M);
     };
     const Mat3 Mdot = testing::central_diff<Mat3>(M_at, 1e-6);
-    KinematicState s;
+    State s;
     compute_kinematics(g, p, s);
     TaskSpaceDynamics d;
     task_space_dynamics(g, model, s, xdot, d);
@@ -89,7 +100,7 @@ TEST(SimplifiedModel, RegressorTimesThetaIsTheModel) {
   for (MlReading r : {MlReading::Consistent, MlReading::Printed})
     for (int k = 0; k < 100; ++k) {
       const SimplifiedModel model = paper_model(0.1 + 0.008 * k, r);
-      KinematicState s;
+      State s;
       compute_kinematics(g, rs.position(g), s);
       const Vec3 xdot = rs.vector(0.3), a = rs.vector(3.0), v = rs.vector(0.3);
       TaskSpaceDynamics d;
@@ -102,7 +113,7 @@ TEST(SimplifiedModel, RegressorTimesThetaIsTheModel) {
 
 TEST(SimplifiedModel, ReadingsOfMlAgreeAtOneHalfOnly) {
   const Geometry g = testing::paper_geometry();
-  KinematicState s;
+  State s;
   compute_kinematics(g, g.home() + Vec3(0.02, -0.01, 0.03), s);
   TaskSpaceDynamics a, b;
   task_space_dynamics(g, paper_model(0.5, MlReading::Consistent), s, Vec3(0.1, 0, 0.1), a);
@@ -125,11 +136,11 @@ double static_force_at_home(double m_s, double m_p) {
 
 TEST(SimplifiedModel, StaticForceAtHomeMatchesHandDerivation) {
   const Geometry g = testing::paper_geometry();
-  KinematicState s;
+  State s;
   compute_kinematics(g, g.home(), s);
   for (double w : {0.0, 0.5, 0.58, 1.0}) {
     const SimplifiedModel m = paper_model(w);
-    const Vec3 f = simplified_inverse_dynamics(g, m, s, Vec3::Zero(), Vec3::Zero());
+    const Vec3 f = machine_with(m)->simplified_inverse_dynamics(s, Vec3::Zero(), Vec3::Zero());
     const double expected = static_force_at_home(1.297 + (1 - w) * 0.906, 3.982 + 3 * w * 0.906);
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(f(i), expected, 1e-12);
   }
@@ -142,14 +153,14 @@ TEST(SimplifiedModel, ForwardDynamicsInvertsInverseDynamics) {
   const Geometry g = testing::paper_geometry();
   testing::RandomStates rs(13);
   for (int k = 0; k < 50; ++k) {
-    KinematicState s;
+    State s;
     compute_kinematics(g, rs.position(g), s);
     const Vec3 xdot = rs.vector(0.3), xddot = rs.vector(3.0);
-    const SimplifiedModel m = paper_model();
-    const Vec3 f = simplified_inverse_dynamics(g, m, s, xdot, xddot);
-    EXPECT_LT(rel_err(simplified_forward_dynamics(g, m, s, xdot, f), xddot), 1e-12);
+    const auto m = machine_with(paper_model());
+    const Vec3 f = m->simplified_inverse_dynamics(s, xdot, xddot);
+    EXPECT_LT(rel_err(m->simplified_forward_dynamics(s, xdot, f), xddot), 1e-12);
   }
 }
 
 }  // namespace
-}  // namespace pkmlab
+}  // namespace pkmlab::prc3
