@@ -27,3 +27,4 @@ add_subdirectory(python)      # the Python module (pytest)
 add_subdirectory(downstream)  # the installed tree and the Debian packages
 add_subdirectory(adaptive)
 add_subdirectory(effects)
+add_subdirectory(config_property)  # issue 10: property test of the configuration reader

@@ -1,4 +1,5 @@
 #include "experiments/config/toml.hpp"
+#include "experiments/config/toml_syntax.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -85,6 +86,16 @@ std::pair<std::uint32_t, std::uint32_t> position_of(const toml::source_region& r
   return {static_cast<std::uint32_t>(r.begin.line), static_cast<std::uint32_t>(r.begin.column)};
 }
 
+// A syntax error, at the field of its line when the line holds a `key = value`.
+ConfigError syntax_error(const std::string& file, std::string_view text,
+                         const toml::source_region& where, std::string_view description) {
+  const auto [line, col] = position_of(where);
+  const std::string reason = "TOML syntax error: " + std::string(description);
+  const std::string field = toml_key_at(text, line, col);
+  if (field.empty()) return ConfigError::general(file, line, col, reason);
+  return ConfigError(file, line, col, field, {}, reason);
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -148,17 +159,11 @@ TomlTable TomlTable::parse(std::string_view text, const std::string& file) {
   try {
     doc->root = toml::parse(doc->text, file);
   } catch (const toml::parse_error& e) {
-    const auto [line, col] = position_of(e.source());
-    throw ConfigError::general(file, line, col,
-                               "TOML syntax error: " + std::string(e.description()));
+    throw syntax_error(file, doc->text, e.source(), e.description());
   }
 #else
   toml::parse_result res = toml::parse(doc->text, file);
-  if (!res) {
-    const auto [line, col] = position_of(res.error().source());
-    throw ConfigError::general(file, line, col,
-                               "TOML syntax error: " + std::string(res.error().description()));
-  }
+  if (!res) throw syntax_error(file, doc->text, res.error().source(), res.error().description());
   doc->root = std::move(res).table();
 #endif
   const toml::table* root = &doc->root;

@@ -10,3 +10,14 @@ foreach(case help unreachable_point kinematics_point malformed_toml unknown_key 
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_case.sh $<TARGET_FILE:pkmlab> ${case}
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endforeach()
+
+# Faults and hostile input (issue 10, items 1-13): nothing destroyed, nothing unbounded, nothing
+# half-written. 77 = skipped (disk_full where neither a tmpfs nor a file-size limit is possible).
+foreach(case output_is_input size_limits output_lock key_as_path crosscheck_heavy_mass
+             gains_infeasible disk_full out_of_range_numbers stroke_limit null_statistics
+             report_no_results reproducible_pdf unknown_command mc_rerun_interrupted)
+  add_test(NAME cli.fault.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault_case.sh $<TARGET_FILE:pkmlab> ${case}
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli.fault.${case} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+endforeach()

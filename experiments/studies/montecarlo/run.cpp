@@ -9,8 +9,6 @@
 #include <unistd.h>
 
 #include <chrono>
-
-#include "experiments/studies/stopwatch.hpp"
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -26,13 +24,13 @@
 #include "experiments/studies/montecarlo/robust_design.hpp"
 #include "experiments/studies/montecarlo/study.hpp"
 #include "experiments/studies/montecarlo/summary.hpp"
+#include "experiments/studies/stopwatch.hpp"
 
 namespace pkmlab {
 
 namespace fs = std::filesystem;
 
 namespace {
-
 
 std::string study_fingerprint(const TomlTable& root, std::uint64_t seed,
                               const std::vector<std::string>& columns) {
@@ -218,8 +216,9 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
         write_text_atomic(csv.string(), trial_csv_header(study.csv_columns()));
       }
       // What this run will write anew: an earlier run's summary must not outlive its trials.
-      for (const char* f : {"summary.json", "summary.md", "robust_design.json", "timing.json",
-                            "emax_distribution.png", "emax_distribution.pdf",
+      // The manifest first: a reader who finds no run.json knows the set is not complete.
+      for (const char* f : {"run.json", "summary.json", "summary.md", "robust_design.json",
+                            "timing.json", "emax_distribution.png", "emax_distribution.pdf",
                             "emax_vs_mass_error.png", "emax_vs_mass_error.pdf"}) {
         std::error_code ec;
         fs::remove(dir / f, ec);
@@ -312,7 +311,6 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
              figures.empty() ? "" : ", emax_distribution.{png,pdf}, emax_vs_mass_error.{png,pdf}");
   return 0;
 }
-
 
 }  // namespace
 
