@@ -5,10 +5,11 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 experiments/setup/ensure-deps.sh
 cmake --preset release >/dev/null
-cmake --build --preset release
+cmake --build --preset release --target pkmlab   # the program only (tests/run.sh builds the rest)
 pkmlab=build/release/experiments/pkmlab
 config=experiments/configs/paper.toml
 "$pkmlab" kinematics --config "$config" --trajectory --out results/kinematics/trajectory.csv
+"$pkmlab" draw --config "$config" --trajectory --out results/draw/prc3   # pictures (REPORT.md)
 "$pkmlab" inverse-dynamics --config "$config" --w 0.58 --out results/model_validation/forces.csv
 "$pkmlab" table2 --config experiments/configs/table2.toml --out results/table2
 "$pkmlab" crosscheck --config "$config" --out results/crosscheck
@@ -17,6 +18,10 @@ make -f Makefile.plots PKMLAB="$pkmlab" RESULTS=results figures
 "$pkmlab" montecarlo --config experiments/configs/montecarlo_default.toml --out results/montecarlo/default
 "$pkmlab" validate-model --config experiments/configs/model_validation.toml --results results
 "$pkmlab" optimise-w-control --config experiments/configs/optimise_w_control.toml --results results
+# Adaptive control, identification and w across the workspace (docs/MODEL.md section 8).
+"$pkmlab" adaptive --config experiments/configs/adaptive.toml --results results
+"$pkmlab" identify --config experiments/configs/identify.toml --results results
+"$pkmlab" workspace-w --config experiments/configs/workspace_w.toml --results results
 for controller in idc ridc pbrc; do
   "$pkmlab" optimise-gains --controller "$controller" \
     --config experiments/configs/optimise_gains.toml --results results
@@ -24,6 +29,7 @@ done
 # The Delta robot (docs/MODEL.md section 6): the same methodology, every result under results/delta.
 delta=experiments/configs/delta.toml
 "$pkmlab" kinematics --config "$delta" --trajectory --out results/delta/kinematics/trajectory.csv
+"$pkmlab" draw --config "$delta" --trajectory --out results/draw/delta
 "$pkmlab" inverse-dynamics --config "$delta" --w 0.5 --out results/delta/model_validation/forces.csv
 "$pkmlab" validate-model --config experiments/configs/delta_validation.toml --results results/delta
 "$pkmlab" table2 --config experiments/configs/delta_table2.toml --out results/delta/table2
@@ -31,9 +37,14 @@ delta=experiments/configs/delta.toml
   --out results/delta/table2_simbody
 "$pkmlab" crosscheck --config "$delta" --out results/delta/crosscheck
 make -f Makefile.plots PKMLAB="$pkmlab" RESULTS=results delta-figures
+"$pkmlab" adaptive --config experiments/configs/delta_adaptive.toml --results results/delta
+"$pkmlab" identify --config experiments/configs/delta_identify.toml --results results/delta
+"$pkmlab" workspace-w --config experiments/configs/delta_workspace_w.toml --results results/delta
 for controller in idc ridc pbrc; do
   "$pkmlab" optimise-gains --controller "$controller" \
     --config experiments/configs/delta_gains.toml --results results/delta
 done
 "$pkmlab" montecarlo --config experiments/configs/delta_montecarlo.toml --out results/delta/montecarlo/delta
+# Speed (wall clock of this machine: reported, not reproducible).
+"$pkmlab" bench --out results/bench
 "$pkmlab" report --results results --out results/REPORT.md
