@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "core/errors.hpp"
+#include "core/parameter_ranges.hpp"
 #include "core/trajectories/delta_d1.hpp"
 
 namespace pkmlab::delta {
@@ -68,48 +69,10 @@ std::shared_ptr<const ParameterSpecs> parameter_specs() {
     auto s = std::make_shared<ParameterSpecs>();
     const auto add = [&](std::string name, std::string unit, K kind, double def,
                          std::string description) {
-      ParameterSpec p;
-      p.name = std::move(name);
-      p.unit = std::move(unit);
-      p.kind = kind;
-      p.default_value = def;
-      p.description = std::move(description);
-      // The ranges the models are meant for (as the 3-PRC's; angles and the ratio below).
-      switch (kind) {
-        case K::Geometry:
-          p.lower = 0.0, p.upper = 10.0, p.lower_open = true;
-          p.range_reason = "a machine of at most 10 m";
-          break;
-        case K::Mass:
-          p.lower = 0.0, p.upper = 1e3, p.lower_open = true;
-          p.range_reason = "bodies of at most 1 t: the models are not meant for more";
-          break;
-        case K::Inertia:
-          p.lower = 0.0, p.upper = 1e3;
-          p.range_reason = "at most 1000 kg m^2";
-          break;
-        case K::Fraction:
-        case K::Model:
-          p.lower = 0.0, p.upper = 1.0;
-          break;
-        case K::Gravity:
-          p.lower = 0.0, p.upper = 100.0;
-          p.range_reason = "at most 10 times the Earth's";
-          break;
-        case K::Choice:
-          break;
-      }
-      s->push_back(std::move(p));
-      return &s->back();
+      return add_parameter_spec(*s, std::move(name), std::move(unit), kind, def,
+                                std::move(description));
     };
-    const auto drawn = [](ParameterSpec* p, DrawMode mode, std::string key, std::uint64_t stream,
-                          std::string column, std::string label) {
-      p->draw = mode;
-      p->vary_key = std::move(key);
-      p->stream = stream;
-      p->column = std::move(column);
-      p->label = std::move(label);
-    };
+    const auto drawn = set_drawn;
     add("machine.r0", "m", K::Geometry, 0.330, "motor axes' distance from the base centre");
     add("machine.r3", "m", K::Geometry, 0.125,
         "platform joints' distance from the platform centre");

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/errors.hpp"
+#include "core/parameter_ranges.hpp"
 #include "core/trajectories/helix.hpp"
 
 namespace pkmlab::prc3 {
@@ -56,50 +57,13 @@ std::shared_ptr<const ParameterSpecs> parameter_specs() {
   using K = ParameterKind;
   static const auto specs = [] {
     auto s = std::make_shared<ParameterSpecs>();
-    // The ranges the models are meant for: a table-top to shop-floor machine.
+    // The ranges the models are meant for: core/parameter_ranges.hpp.
     const auto add = [&](std::string name, std::string unit, K kind, double def,
                          std::string description) {
-      ParameterSpec p;
-      p.name = std::move(name);
-      p.unit = std::move(unit);
-      p.kind = kind;
-      p.default_value = def;
-      p.description = std::move(description);
-      switch (kind) {
-        case K::Geometry:
-          p.lower = 0.0, p.upper = 10.0, p.lower_open = true;
-          p.range_reason = "a machine of at most 10 m";
-          break;
-        case K::Mass:
-          p.lower = 0.0, p.upper = 1e3, p.lower_open = true;
-          p.range_reason = "bodies of at most 1 t: the models are not meant for more";
-          break;
-        case K::Inertia:
-          p.lower = 0.0, p.upper = 1e3;
-          p.range_reason = "at most 1000 kg m^2";
-          break;
-        case K::Fraction:
-        case K::Model:
-          p.lower = 0.0, p.upper = 1.0;
-          break;
-        case K::Gravity:
-          p.lower = 0.0, p.upper = 100.0;
-          p.range_reason = "at most 10 times the Earth's";
-          break;
-        case K::Choice:
-          break;
-      }
-      s->push_back(std::move(p));
-      return &s->back();
+      return add_parameter_spec(*s, std::move(name), std::move(unit), kind, def,
+                                std::move(description));
     };
-    const auto drawn = [](ParameterSpec* p, DrawMode mode, std::string key, std::uint64_t stream,
-                          std::string column, std::string label) {
-      p->draw = mode;
-      p->vary_key = std::move(key);
-      p->stream = stream;
-      p->column = std::move(column);
-      p->label = std::move(label);
-    };
+    const auto drawn = set_drawn;
     add("machine.a", "m", K::Geometry, 0.336, "base circle radius");
     add("machine.b", "m", K::Geometry, 0.152, "platform circle radius");
     add("machine.l", "m", K::Geometry, 0.400, "leg length");
@@ -113,22 +77,18 @@ std::shared_ptr<const ParameterSpecs> parameter_specs() {
     add("machine.c_stroke_home_fraction", "", K::Fraction, 0.5,
         "where home lies along each C joint's stroke: s in [-f s_max, (1 - f) s_max]");
     add("machine.g", "m/s^2", K::Gravity, 9.807, "gravity (Table 1)");
-    drawn(add("masses.m_p", "kg", K::Mass, 3.982, "platform"), DrawMode::Relative, "m_p",
-          kStreamMp, "m_p_kg",
-          "m_p (true platform mass)");
+    drawn(add("masses.m_p", "kg", K::Mass, 3.982, "platform"), DrawMode::Relative, "m_p", kStreamMp,
+          "m_p_kg", "m_p (true platform mass)");
     drawn(add("masses.m_s", "kg", K::Mass, 1.297, "one slider"), DrawMode::Relative, "m_s",
-          kStreamMs, "m_s_kg",
-          "m_s (true slider mass)");
-    drawn(add("masses.m_l", "kg", K::Mass, 0.906, "one leg"), DrawMode::Relative, "m_l",
-          kStreamMl, "m_l_kg",
-          "m_l (true leg mass)");
+          kStreamMs, "m_s_kg", "m_s (true slider mass)");
+    drawn(add("masses.m_l", "kg", K::Mass, 0.906, "one leg"), DrawMode::Relative, "m_l", kStreamMl,
+          "m_l_kg", "m_l (true leg mass)");
     drawn(add("prototype.leg_com_fraction", "", K::Fraction, 0.5,
               "c, the legs' centre of mass at C_i + c (B_i - C_i)"),
           DrawMode::Absolute, "leg_com_fraction", kStreamLegCom, "leg_com_fraction",
           "leg centre of mass c");
-    ParameterSpec* inertia =
-        add("prototype.leg_inertia", "kg m^2", K::Inertia, NAN,
-            "the legs' centroidal inertia about s_i0; \"rod\" = m_l l^2 / 12");
+    ParameterSpec* inertia = add("prototype.leg_inertia", "kg m^2", K::Inertia, NAN,
+                                 "the legs' centroidal inertia about s_i0; \"rod\" = m_l l^2 / 12");
     inertia->derived_keyword = "rod";
     inertia->scales_with = "masses.m_l";
     drawn(inertia, DrawMode::Relative, "leg_inertia", kStreamLegInertia, "leg_inertia_kg_m2",
@@ -189,12 +149,16 @@ Prc3Machine::Prc3Machine(const MachineParams& machine, const RigidBodyModel& pro
   check_parameter_ranges(parameters());
   // Bodies whose masses differ by more than 1e4 make the models' matrices ill-conditioned.
   const Masses& m = machine.masses;
-  const double heaviest = std::max({m.m_p, m.m_s, m.m_l}), lightest = std::min({m.m_p, m.m_s, m.m_l});
+  const double heaviest = std::max({m.m_p, m.m_s, m.m_l}),
+               lightest = std::min({m.m_p, m.m_s, m.m_l});
   if (heaviest > 1e4 * lightest)
-    throw ParameterError(heaviest == m.m_p ? "masses.m_p" : heaviest == m.m_s ? "masses.m_s" : "masses.m_l",
-                         heaviest, "more than 1e4 times the lightest body's mass (" +
-                                       ParameterError::format_value(lightest) +
-                                       " kg): the models are not meant for such ratios");
+    throw ParameterError(heaviest == m.m_p   ? "masses.m_p"
+                         : heaviest == m.m_s ? "masses.m_s"
+                                             : "masses.m_l",
+                         heaviest,
+                         "more than 1e4 times the lightest body's mass (" +
+                             ParameterError::format_value(lightest) +
+                             " kg): the models are not meant for such ratios");
   const ParameterSet& p = parameters();
   const double f = p["machine.stroke_home_fraction"], fc = p["machine.c_stroke_home_fraction"];
   for (int i = 0; i < 3; ++i)
@@ -248,12 +212,12 @@ void Prc3Machine::check_joint_limits(const KinematicState& ks) const {
     const double s = -geom_.s0(i).dot(ks.p);
     if (s >= c_lower_ && s <= c_upper_) continue;
     const double excess = s < c_lower_ ? c_lower_ - s : s - c_upper_;
-    throw KinematicsError(KinematicsError::Kind::JointLimit,
-                          "C joint " + std::to_string(i + 1) + " stroke s = " +
-                              ParameterError::format_value(s) + " m lies outside its range [" +
-                              ParameterError::format_value(c_lower_) + ", " +
-                              ParameterError::format_value(c_upper_) + "] m by " +
-                              ParameterError::format_value(excess) + " m");
+    throw KinematicsError(
+        KinematicsError::Kind::JointLimit,
+        "C joint " + std::to_string(i + 1) + " stroke s = " + ParameterError::format_value(s) +
+            " m lies outside its range [" + ParameterError::format_value(c_lower_) + ", " +
+            ParameterError::format_value(c_upper_) + "] m by " +
+            ParameterError::format_value(excess) + " m");
   }
 }
 
@@ -334,8 +298,8 @@ void Prc3Machine::task_space_dynamics(const KinematicState& s, const Vec3& xdot,
   prc3::task_space_dynamics(geom_, model_, state(s), xdot, out);
 }
 
-void Prc3Machine::regressor(const KinematicState& s, const Vec3& xdot, const Vec3& a,
-                            const Vec3& v, Regressor& Y) const {
+void Prc3Machine::regressor(const KinematicState& s, const Vec3& xdot, const Vec3& a, const Vec3& v,
+                            Regressor& Y) const {
   Y = prc3::regressor(geom_, model_, state(s), xdot, a, v);
 }
 
