@@ -46,8 +46,10 @@ std::string run_adaptive_study(const TomlTable& root, const std::string& config_
       ad.string_list("plants", std::vector<std::string>{cfg.plant});
   const std::string dir_name = ad.string("folder", "adaptive");
   if (!is_file_name(dir_name)) throw ad.error("folder", kFileNameRule);
+  if (!is_file_name(key)) throw ad.error("controller", kFileNameRule);
   const TomlTable sec = root.sub("controllers").sub(key);
-  if (!sec.present()) throw ConfigError::missing(root.file(), "controllers." + key);
+  if (!sec.present())
+    throw ad.error("controller", fmt::format("names no section [controllers.{}]", key));
   const std::string label = sec.string("label", key);
   const ControllerSpec spec = read_controller(sec);
   if (spec.type() != "adaptive") throw sec.error("type", "the adaptive study needs \"adaptive\"");

@@ -169,6 +169,13 @@ case "$case_name" in
       expect_error "k.toml:2:" "table2.rows" "'$key' names a file" -- \
         table2 --config "$tmp/k.toml" --out "$tmp/out/x/sub"
     done
+    # The adaptive study's controller key names a section and its figures' files.
+    printf '[adaptive]\ncontroller = "../../evil"\n' | write k.toml
+    expect_error "k.toml:2:" "adaptive.controller" "names a file" -- \
+      adaptive --config "$tmp/k.toml" --results "$tmp/out/x/sub"
+    printf '[adaptive]\ncontroller = "nosuch"\n' | write k.toml
+    expect_error "k.toml:2:" "adaptive.controller" "names no section [controllers.nosuch]" -- \
+      adaptive --config "$tmp/k.toml" --results "$tmp/out/x/sub"
     [ -z "$(find "$tmp" -type f ! -name k.toml)" ] || fail "written: $(find "$tmp" -type f ! -name k.toml)"
     ;;
   crosscheck_heavy_mass)
