@@ -2,15 +2,6 @@
 // only translation units of pkmlab that include Simbody's headers.
 #include "solvers/simbody/delta/simbody_delta.hpp"
 
-// Debian's Simbody is built without NDEBUG and a header's layout depends on it: code including
-// Simbody's headers with NDEBUG defined crashes in realizeTopology() (docs/ARCHITECTURE.md). CMake
-// compiles pkm_simbody_model with -UNDEBUG; this makes a mistake a build error instead of a crash.
-#ifdef NDEBUG
-#error "Simbody-facing code must be compiled without NDEBUG (see docs/ARCHITECTURE.md)"
-#endif
-
-#include <Simbody.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -21,67 +12,18 @@
 #include <vector>
 
 #include "core/errors.hpp"
+#include "solvers/simbody/simbody_common.hpp"  // Simbody, without NDEBUG
 
 namespace pkmlab::delta {
 
 namespace {
 
-SimTK::Vec3 to_simtk(const Vec3& v) { return SimTK::Vec3(v.x(), v.y(), v.z()); }
-
-std::string vec_str(const Vec3& v) {
-  char buf[128];
-  std::snprintf(buf, sizeof buf, "[%.9g, %.9g, %.9g]", v.x(), v.y(), v.z());
-  return buf;
-}
-
-// Simbody reports the generalised force that a prescribed motion needs with the opposite sign to
-// the force applied (tau = -f_applied). Checked on this model: tests/delta/test_delta_simbody.cpp
-// compares inverse_dynamics() with inverse_dynamics_solved(), which applies forces only.
-constexpr double kPrescribedForceSign = -1.0;
-
-// An arm's acceleration udot, prescribed (Motion::Custom at acceleration level) from a value set
-// before each realisation. Disabled by default: only the inverse-dynamics state enables it.
-class PrescribedArmAcceleration final : public SimTK::Motion::Custom::Implementation {
- public:
-  explicit PrescribedArmAcceleration(const double* udot) : udot_(udot) {}
-  Implementation* clone() const override { return new PrescribedArmAcceleration(*this); }
-  SimTK::Motion::Level getLevel(const SimTK::State&) const override {
-    return SimTK::Motion::Acceleration;
-  }
-  void calcPrescribedAcceleration(const SimTK::State&, int nu, SimTK::Real* udot) const override {
-    for (int k = 0; k < nu; ++k) udot[k] = *udot_;
-  }
-
- private:
-  const double* udot_;
-};
-
-// Arm torques as a function of time (open-loop runs on Simbody's integrator); nothing when no
-// schedule is set.
-class ScheduledArmTorques final : public SimTK::Force::Custom::Implementation {
- public:
-  ScheduledArmTorques(const SliderForceSchedule* schedule,
-                      const std::array<SimTK::MobilizedBody::Pin, 3>* arms)
-      : schedule_(schedule), arms_(arms) {}
-  void calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>&,
-                 SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector& mobility_forces) const override {
-    if (!*schedule_) return;
-    const Vec3 f = (*schedule_)(state.getTime());
-    for (int i = 0; i < 3; ++i) (*arms_)[i].applyOneMobilityForce(state, 0, f(i), mobility_forces);
-  }
-  SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0; }
-  bool dependsOnlyOnPositions() const override { return false; }
-
- private:
-  const SliderForceSchedule* schedule_;
-  const std::array<SimTK::MobilizedBody::Pin, 3>* arms_;
-};
-
-double max_abs(const SimTK::Vector& v) {
-  double m = 0;
-  for (int k = 0; k < v.size(); ++k) m = std::max(m, std::abs(v[k]));
-  return m;
-}
+using simbody_common::kPrescribedForceSign;
+using simbody_common::max_abs;
+using simbody_common::to_simtk;
+using simbody_common::vec_str;
+using PrescribedArmAcceleration = simbody_common::PrescribedAcceleration;
+using ScheduledArmTorques = simbody_common::ScheduledMobilityForces<SimTK::MobilizedBody::Pin>;
 
 }  // namespace
 

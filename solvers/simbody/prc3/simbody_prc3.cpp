@@ -2,15 +2,6 @@
 // only translation units of pkmlab that include Simbody's headers.
 #include "solvers/simbody/prc3/simbody_prc3.hpp"
 
-// Debian's Simbody is built without NDEBUG and a header's layout depends on it: code including
-// Simbody's headers with NDEBUG defined crashes in realizeTopology() (docs/ARCHITECTURE.md). CMake
-// compiles pkm_simbody with -UNDEBUG; this makes a mistake a build error instead of a crash.
-#ifdef NDEBUG
-#error "Simbody-facing code must be compiled without NDEBUG (see docs/ARCHITECTURE.md)"
-#endif
-
-#include <Simbody.h>
-
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -19,70 +10,19 @@
 #include <string>
 
 #include "core/errors.hpp"
+#include "solvers/simbody/simbody_common.hpp"  // Simbody, without NDEBUG
 
 namespace pkmlab::prc3 {
 
 namespace {
 
-SimTK::Vec3 to_simtk(const Vec3& v) { return SimTK::Vec3(v.x(), v.y(), v.z()); }
-Vec3 from_simtk(const SimTK::Vec3& v) { return Vec3(v[0], v[1], v[2]); }
-
-std::string vec_str(const Vec3& v) {
-  char buf[128];
-  std::snprintf(buf, sizeof buf, "[%.9g, %.9g, %.9g]", v.x(), v.y(), v.z());
-  return buf;
-}
-
-// Simbody reports the generalised force that a prescribed motion needs with the opposite sign to
-// the force applied (tau = -f_applied; tests/simbody/test_simbody_sign.cpp checks it on a single
-// body and documents the convention).
-constexpr double kPrescribedForceSign = -1.0;
-
-// The slider's acceleration udot, prescribed (Motion::Custom at acceleration level) from a value
-// the prototype sets before each realisation. Disabled by default: only the inverse-dynamics state
-// enables it.
-class PrescribedSliderAcceleration final : public SimTK::Motion::Custom::Implementation {
- public:
-  explicit PrescribedSliderAcceleration(const double* udot) : udot_(udot) {}
-  Implementation* clone() const override { return new PrescribedSliderAcceleration(*this); }
-  SimTK::Motion::Level getLevel(const SimTK::State&) const override {
-    return SimTK::Motion::Acceleration;
-  }
-  void calcPrescribedAcceleration(const SimTK::State&, int nu, SimTK::Real* udot) const override {
-    for (int k = 0; k < nu; ++k) udot[k] = *udot_;
-  }
-
- private:
-  const double* udot_;
-};
-
-// Slider forces as a function of time (open-loop runs on Simbody's integrator); nothing when no
-// schedule is set.
-class ScheduledSliderForces final : public SimTK::Force::Custom::Implementation {
- public:
-  ScheduledSliderForces(const SliderForceSchedule* schedule,
-                        const std::array<SimTK::MobilizedBody::Slider, 3>* sliders)
-      : schedule_(schedule), sliders_(sliders) {}
-  void calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>&,
-                 SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector& mobility_forces) const override {
-    if (!*schedule_) return;
-    const Vec3 f = (*schedule_)(state.getTime());
-    for (int i = 0; i < 3; ++i)
-      (*sliders_)[i].applyOneMobilityForce(state, 0, f(i), mobility_forces);
-  }
-  SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0; }
-  bool dependsOnlyOnPositions() const override { return false; }
-
- private:
-  const SliderForceSchedule* schedule_;
-  const std::array<SimTK::MobilizedBody::Slider, 3>* sliders_;
-};
-
-double max_abs(const SimTK::Vector& v) {
-  double m = 0;
-  for (int k = 0; k < v.size(); ++k) m = std::max(m, std::abs(v[k]));
-  return m;
-}
+using simbody_common::from_simtk;
+using simbody_common::kPrescribedForceSign;
+using simbody_common::max_abs;
+using simbody_common::to_simtk;
+using simbody_common::vec_str;
+using PrescribedSliderAcceleration = simbody_common::PrescribedAcceleration;
+using ScheduledSliderForces = simbody_common::ScheduledMobilityForces<SimTK::MobilizedBody::Slider>;
 
 }  // namespace
 
@@ -231,8 +171,7 @@ void SimbodyPrc3::Impl::assemble_at_home() {
   }
 }
 
-void SimbodyPrc3::Impl::set_state(SimTK::State& st, const State& s,
-                                       const Vec3& xdot) const {
+void SimbodyPrc3::Impl::set_state(SimTK::State& st, const State& s, const Vec3& xdot) const {
   const Vec3 qdot = s.J * xdot;
   SimTK::Vector& q = st.updQ();
   for (int k = 0; k < 3; ++k) q[qp + k] = s.p(k);
@@ -244,7 +183,8 @@ void SimbodyPrc3::Impl::set_state(SimTK::State& st, const State& s,
   for (int k = 0; k < 3; ++k) u[up + k] = xdot(k);
   for (int i = 0; i < 3; ++i) {
     u[us[i]] = qdot(i);
-    // theta_dot = n_i^T (v_B - v_C) / l, v_B = P_i x_dot, v_C = d_dot_i d_i0 (docs/MODEL.md section 4).
+    // theta_dot = n_i^T (v_B - v_C) / l, v_B = P_i x_dot, v_C = d_dot_i d_i0 (docs/MODEL.md section
+    // 4).
     u[ul[i]] = s.n[i].dot(geom.P(i) * xdot - qdot(i) * geom.d0(i)) / geom.l();
   }
 }
@@ -293,7 +233,7 @@ const Machine& SimbodyPrc3::machine() const { return *machine_; }
 const SimbodyAssemblyReport& SimbodyPrc3::assembly() const { return impl_->assembly; }
 
 Vec3 SimbodyPrc3::forward_dynamics(const KinematicState& ks, const Vec3& xdot,
-                                        const Vec3& f) const {
+                                   const Vec3& f) const {
   const State& s = Prc3Machine::state(ks);
   Impl& m = *impl_;
   const std::lock_guard<std::mutex> lock(m.mutex);
@@ -306,7 +246,7 @@ Vec3 SimbodyPrc3::forward_dynamics(const KinematicState& ks, const Vec3& xdot,
 }
 
 SimbodyInverseDynamics SimbodyPrc3::inverse_dynamics(const KinematicState& ks, const Vec3& xdot,
-                                                          const Vec3& xddot) const {
+                                                     const Vec3& xddot) const {
   const State& s = Prc3Machine::state(ks);
   Impl& m = *impl_;
   const std::lock_guard<std::mutex> lock(m.mutex);
@@ -325,7 +265,7 @@ SimbodyInverseDynamics SimbodyPrc3::inverse_dynamics(const KinematicState& ks, c
 }
 
 Vec3 SimbodyPrc3::inverse_dynamics_solved(const KinematicState& ks, const Vec3& xdot,
-                                               const Vec3& xddot) const {
+                                          const Vec3& xddot) const {
   const State& s = Prc3Machine::state(ks);
   Impl& m = *impl_;
   const std::lock_guard<std::mutex> lock(m.mutex);
@@ -355,7 +295,7 @@ SimbodyEnergy SimbodyPrc3::energy(const KinematicState& ks, const Vec3& xdot) co
 }
 
 SimbodyPrc3::ConstraintErrors SimbodyPrc3::constraint_errors(const KinematicState& ks,
-                                                                       const Vec3& xdot) const {
+                                                             const Vec3& xdot) const {
   const State& s = Prc3Machine::state(ks);
   Impl& m = *impl_;
   const std::lock_guard<std::mutex> lock(m.mutex);
@@ -367,9 +307,9 @@ SimbodyPrc3::ConstraintErrors SimbodyPrc3::constraint_errors(const KinematicStat
 }
 
 SimbodyRun SimbodyPrc3::integrate(const Vec3& x0, const Vec3& xdot0,
-                                       const SliderForceSchedule& forces,
-                                       const std::vector<double>& times,
-                                       const SimbodyIntegratorOptions& options) const {
+                                  const SliderForceSchedule& forces,
+                                  const std::vector<double>& times,
+                                  const SimbodyIntegratorOptions& options) const {
   if (!(options.accuracy > 0.0 && options.accuracy < 1.0) ||
       !(options.constraint_tolerance > 0.0 && options.constraint_tolerance < 1.0))
     throw Error("Simbody integrator: accuracy and constraint_tolerance must lie in (0, 1)");
