@@ -135,8 +135,9 @@ OutputLock::OutputLock(const std::string& dir, const std::string& name,
     fd_ = -1;
     std::string who = n > 0 ? std::string(holder, static_cast<std::size_t>(n)) : "";
     while (!who.empty() && (who.back() == '\n' || who.back() == ' ')) who.pop_back();
-    for (char& c : who)
-      if (c == '\n') c = ';';
+    std::string one_line;
+    for (const char c : who) one_line += c == '\n' ? std::string("; ") : std::string(1, c);
+    who = std::move(one_line);
     if (err == EWOULDBLOCK)
       throw Error("'" + dir + "' is being written by another pkmlab run" +
                   (who.empty() ? std::string() : " (" + who + ")") + " (lock '" + path_ +
@@ -177,8 +178,7 @@ void StagedOutputs::commit_all() {
       if (is_manifest(s) != manifests || s.temporary.empty()) continue;
       if (std::rename(s.temporary.c_str(), s.path.c_str()) != 0) {
         const int err = errno;
-        throw Error("cannot rename '" + s.temporary + "' to '" + s.path + "': " +
-                    os_reason(err));
+        throw Error("cannot rename '" + s.temporary + "' to '" + s.path + "': " + os_reason(err));
       }
       s.temporary.clear();
       s.registration.reset();
@@ -194,8 +194,7 @@ void commit_file(const std::string& temporary, const std::string& path) {
         ::unlink(s.temporary.c_str());
         s.temporary.clear();
       }
-    current_stage->staged_.push_back(
-        {temporary, path, std::make_unique<TemporaryFile>(temporary)});
+    current_stage->staged_.push_back({temporary, path, std::make_unique<TemporaryFile>(temporary)});
     return;
   }
   if (std::rename(temporary.c_str(), path.c_str()) != 0) {

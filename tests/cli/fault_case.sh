@@ -131,7 +131,9 @@ case "$case_name" in
     rm -f "$D/.pkmlab-montecarlo.lock"
     echo "ok [$case_name]: lock held: ${err%$'\n'rc=*}"
     if strace -f -qq -o "$tmp/trace" -e trace=rename,renameat,renameat2 true 2>/dev/null; then
-      strace -f -qq -o "$tmp/trace" -e trace=rename,renameat,renameat2 \
+      # LeakSanitizer cannot run under ptrace: off for this one traced run (sanitize preset).
+      ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0" \
+        strace -f -qq -o "$tmp/trace" -e trace=rename,renameat,renameat2 \
         timeout "$limit" "$pkmlab" "${mc[@]}" --seed 1 --out "$tmp/D2" >/dev/null \
         || fail "the traced run failed"
       renamed=$(sed -nE '/= 0$/ s/.*"([^"]*)".*/\1/p' "$tmp/trace" | sed 's#.*/##')
