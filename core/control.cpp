@@ -11,7 +11,8 @@ Controller::Controller(MachinePtr model, const std::string& name) : model_(std::
 
 std::string bound_text(const Bound& b) {
   const std::string hi = ParameterError::format_value(b.hi);
-  if (b.lo == 0.0) return (b.lo_open ? "must be positive" : "must be >= 0") + (" and at most " + hi);
+  if (b.lo == 0.0)
+    return (b.lo_open ? "must be positive" : "must be >= 0") + (" and at most " + hi);
   return "must lie in " + std::string(b.lo_open ? "(" : "[") + ParameterError::format_value(b.lo) +
          ", " + hi + "]";
 }

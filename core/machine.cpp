@@ -33,8 +33,8 @@ const std::string& ParameterSet::choice(std::string_view name) const {
   const std::size_t i = index(name);
   const ParameterSpec& s = (*specs_)[i];
   const double v = values_[i];
-  if (s.kind != ParameterKind::Choice || !(v >= 0) ||
-      v >= static_cast<double>(s.choices.size()) || v != std::floor(v))
+  if (s.kind != ParameterKind::Choice || !(v >= 0) || v >= static_cast<double>(s.choices.size()) ||
+      v != std::floor(v))
     throw ParameterError(s.name, v, "not one of the parameter's choices");
   return s.choices[static_cast<std::size_t>(v)];
 }
@@ -44,16 +44,15 @@ void check_parameter_ranges(const ParameterSet& p) {
     const ParameterSpec& s = p.specs()[i];
     const double v = p.at(i);
     if (s.kind == ParameterKind::Choice || is_derived(v)) continue;
-    const bool ok = std::isfinite(v) && (s.lower_open ? v > s.lower : v >= s.lower) &&
-                    v <= s.upper;
+    const bool ok = std::isfinite(v) && (s.lower_open ? v > s.lower : v >= s.lower) && v <= s.upper;
     if (ok) continue;
     std::string range = std::string(s.lower_open ? "(" : "[") +
                         ParameterError::format_value(s.lower) + ", " +
                         ParameterError::format_value(s.upper) + "]";
     if (!s.unit.empty()) range += " " + s.unit;
-    throw ParameterError(s.name, v,
-                         "must lie in " + range +
-                             (s.range_reason.empty() ? "" : " (" + s.range_reason + ")"));
+    throw ParameterError(
+        s.name, v,
+        "must lie in " + range + (s.range_reason.empty() ? "" : " (" + s.range_reason + ")"));
   }
 }
 
@@ -86,15 +85,14 @@ void Machine::check_joint_limits(const KinematicState& s) const {
     const double q = s.q(i);
     if (q >= j.lower && q <= j.upper) continue;
     const double excess = q < j.lower ? j.lower - q : q - j.upper;
-    throw KinematicsError(KinematicsError::Kind::JointLimit,
-                          "joint " + j.name + " = " + ParameterError::format_value(q) + " " +
-                              j.unit + " lies outside its range [" +
-                              ParameterError::format_value(j.lower) + ", " +
-                              ParameterError::format_value(j.upper) + "] " + j.unit + " by " +
-                              ParameterError::format_value(excess) + " " + j.unit +
-                              " (at p = [" + ParameterError::format_value(s.p.x()) + ", " +
-                              ParameterError::format_value(s.p.y()) + ", " +
-                              ParameterError::format_value(s.p.z()) + "] m)");
+    throw KinematicsError(
+        KinematicsError::Kind::JointLimit,
+        "joint " + j.name + " = " + ParameterError::format_value(q) + " " + j.unit +
+            " lies outside its range [" + ParameterError::format_value(j.lower) + ", " +
+            ParameterError::format_value(j.upper) + "] " + j.unit + " by " +
+            ParameterError::format_value(excess) + " " + j.unit + " (at p = [" +
+            ParameterError::format_value(s.p.x()) + ", " + ParameterError::format_value(s.p.y()) +
+            ", " + ParameterError::format_value(s.p.z()) + "] m)");
   }
 }
 
@@ -128,8 +126,7 @@ Vec3 Machine::prototype_forward_dynamics(const KinematicState& s, const Vec3& xd
 
 void require_same_type(const Machine& a, const Machine& b, const std::string& what) {
   if (a.type() != b.type() || typeid(a) != typeid(b))
-    throw Error(what + ": machines of different types ('" + a.type() + "' and '" + b.type() +
-                "')");
+    throw Error(what + ": machines of different types ('" + a.type() + "' and '" + b.type() + "')");
 }
 
 }  // namespace pkmlab

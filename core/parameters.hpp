@@ -46,11 +46,11 @@ struct ParameterSpec {
   std::string range_reason;
   // Uncertainty studies.
   DrawMode draw = DrawMode::None;
-  std::string vary_key;       // [vary.<vary_key>] of a study file, e.g. "m_p"
-  std::uint64_t stream = 0;   // the trial stream purpose (unique per machine, never reused)
-  std::string scales_with;    // an Inertia drawn relatively first scales with this mass
-  std::string column;         // its column in trials.csv ("m_p_kg")
-  std::string label;          // how a study's report names it ("m_p (true platform mass)")
+  std::string vary_key;      // [vary.<vary_key>] of a study file, e.g. "m_p"
+  std::uint64_t stream = 0;  // the trial stream purpose (unique per machine, never reused)
+  std::string scales_with;   // an Inertia drawn relatively first scales with this mass
+  std::string column;        // its column in trials.csv ("m_p_kg")
+  std::string label;         // how a study's report names it ("m_p (true platform mass)")
 };
 
 using ParameterSpecs = std::vector<ParameterSpec>;

@@ -29,8 +29,8 @@ struct SimulationOptions {
   IntegratorOptions integrator{OdeMethod::Adams, 1e-8, 1e-10, 100000, 0.0, 0.0, 0, true};
   // Choose the method per loop (integrator.method is then ignored): BDF (Newton with a dense
   // Jacobian) when the loop's fastest pole (Controller::bandwidth_hz, Plant::fastest_rate_rad_s)
-  // exceeds stiff_pole_rad_s, Adams otherwise. A stiff loop such as the paper's PBRC (Lambda = 200 1/s) takes several
-  // times fewer steps with BDF.
+  // exceeds stiff_pole_rad_s, Adams otherwise. A stiff loop such as the paper's PBRC (Lambda = 200
+  // 1/s) takes several times fewer steps with BDF.
   bool auto_method = true;
   double stiff_pole_rad_s = 100.0;
   SensorOptions sensor{};

@@ -1,6 +1,5 @@
 // CVODE 6.4 wrapper: see cvode_integrator.hpp for the contract.
 #include "solvers/cvode_integrator.hpp"
-#include "solvers/small_vector_ops.hpp"
 
 #include <cvode/cvode.h>
 #include <cvode/cvode_ls.h>
@@ -19,6 +18,8 @@
 #include <limits>
 #include <type_traits>
 #include <utility>
+
+#include "solvers/small_vector_ops.hpp"
 
 static_assert(std::is_same_v<sunrealtype, double>,
               "pkmlab's CVODE wrapper copies double arrays: SUNDIALS must use double precision");

@@ -131,8 +131,7 @@ class LocalPool {
       std::size_t j = 0;
       {
         std::unique_lock<std::mutex> lk(m_);
-        space_.wait(
-            lk, [&] { return stop_ || next_ >= count_ || next_ < consumed_ + window_; });
+        space_.wait(lk, [&] { return stop_ || next_ >= count_ || next_ < consumed_ + window_; });
         if (stop_ || next_ >= count_) return;
         j = next_++;
       }

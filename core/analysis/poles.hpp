@@ -47,9 +47,8 @@ double max_along(const Machine& model, const BandwidthContext& ctx, F&& fn) {
 // The same with the minimum.
 template <class F>
 double min_along(const Machine& model, const BandwidthContext& ctx, F&& fn) {
-  return -max_along(model, ctx, [&](const KinematicState& s, const TrajectoryPoint& pt) {
-    return -fn(s, pt);
-  });
+  return -max_along(model, ctx,
+                    [&](const KinematicState& s, const TrajectoryPoint& pt) { return -fn(s, pt); });
 }
 
 }  // namespace pkmlab

@@ -32,10 +32,10 @@ struct Bound {
 std::string bound_text(const Bound& b);
 
 struct ControllerContext {
-  MachinePtr model;                       // the controller's model (nominal, perturbed)
-  MachinePtr truth;                       // the true machine (for bounds computed from it)
-  const Trajectory* trajectory = nullptr; // the desired motion (for bounds along it)
-  double t_end = 2.0;                     // s
+  MachinePtr model;                        // the controller's model (nominal, perturbed)
+  MachinePtr truth;                        // the true machine (for bounds computed from it)
+  const Trajectory* trajectory = nullptr;  // the desired motion (for bounds along it)
+  double t_end = 2.0;                      // s
 };
 
 }  // namespace pkmlab

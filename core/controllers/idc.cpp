@@ -37,8 +37,7 @@ std::optional<double> InverseDynamicsController::bandwidth_hz(const BandwidthCon
   return max_pole(gains_.kp(), gains_.kd()) / (2.0 * kPi);
 }
 
-std::optional<double> InverseDynamicsController::slowest_decay_rate(
-    const BandwidthContext&) const {
+std::optional<double> InverseDynamicsController::slowest_decay_rate(const BandwidthContext&) const {
   return slowest_decay(gains_.kp(), gains_.kd());
 }
 

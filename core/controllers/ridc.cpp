@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/errors.hpp"
 #include "core/analysis/lyapunov.hpp"
 #include "core/analysis/poles.hpp"
+#include "core/errors.hpp"
 
 namespace pkmlab {
 
@@ -50,9 +50,10 @@ RidcParams RidcConfig::resolve(const ControllerContext& ctx) const {
   p.pd = IdcGains{2 * kPi * omega_n_hz, zeta};
   if (bounds == "computed") {
     if (!ctx.truth || !ctx.model || ctx.trajectory == nullptr)
-      throw Error("ridc: bounds = \"computed\" needs the true machine, the model and the trajectory");
-    p.bounds = compute_ridc_bounds(*ctx.truth, *ctx.model, *ctx.trajectory, 0.0, ctx.t_end,
-                                   bound_samples);
+      throw Error(
+          "ridc: bounds = \"computed\" needs the true machine, the model and the trajectory");
+    p.bounds =
+        compute_ridc_bounds(*ctx.truth, *ctx.model, *ctx.trajectory, 0.0, ctx.t_end, bound_samples);
   } else if (bounds == "paper1" || bounds == "paper2") {
     p.bounds = RidcBounds::paper(bounds == "paper1" ? 1 : 2);
   } else {
@@ -133,8 +134,7 @@ Vec3 RobustInverseDynamicsController::joint_forces(const ControlInput& in,
   return pkmlab::joint_forces(*in.kin, f_x);
 }
 
-std::optional<double> RobustInverseDynamicsController::bandwidth_hz(
-    const BandwidthContext&) const {
+std::optional<double> RobustInverseDynamicsController::bandwidth_hz(const BandwidthContext&) const {
   // With scalar gains the blocks of Q are q_21 I and q_22 I.
   const RidcParams& p = params_;
   const double g = rho(Vec6::Zero()) / p.eps;

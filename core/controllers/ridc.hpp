@@ -11,9 +11,8 @@
 //   Phi >= ||H^_x - H_x||   (2-norms; M_x, H_x the true plant's). f = J^-T f_x.
 #pragma once
 
-#include <string>
-
 #include <optional>
+#include <string>
 
 #include "core/control.hpp"
 #include "core/controllers/context.hpp"

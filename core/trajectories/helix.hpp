@@ -1,6 +1,7 @@
 // The paper's helix along y (Eq. 21), the 3-PRC's default trajectory, with analytic velocity and
 // acceleration:
-//   px = A (sin 2 pi t - sin pi t),  py = h0 - D (1 - cos(pi t / 2)),  pz = A (sin 2 pi t + sin pi t)
+//   px = A (sin 2 pi t - sin pi t),  py = h0 - D (1 - cos(pi t / 2)),  pz = A (sin 2 pi t + sin pi
+//   t)
 // A = D = 0.025 m, i.e. px = 0.05 sin(pi t/2) cos(3 pi t/2), pz = 0.05 cos(pi t/2) sin(3 pi t/2).
 #pragma once
 

@@ -6,8 +6,8 @@
 #include <cmath>
 
 #include "experiments/cli/commands.hpp"
-#include "experiments/io/guard.hpp"
 #include "experiments/config/machine.hpp"
+#include "experiments/io/guard.hpp"
 #include "experiments/studies/crosscheck.hpp"
 
 namespace pkmlab {

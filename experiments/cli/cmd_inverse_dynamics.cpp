@@ -7,10 +7,10 @@
 #include "core/machine.hpp"
 #include "core/trajectory.hpp"
 #include "experiments/cli/commands.hpp"
-#include "experiments/io/guard.hpp"
 #include "experiments/config/limits.hpp"
 #include "experiments/config/machine.hpp"
 #include "experiments/io/files.hpp"
+#include "experiments/io/guard.hpp"
 
 namespace pkmlab {
 
@@ -62,14 +62,13 @@ int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& c
   info.config_text = TomlTable::load(opt.config).source_text();
   nlohmann::json extra = {{"output", opt.out}, {"mass_factor_w", params["model.mass_factor_w"]}};
   if (params.contains("model.ml_reading")) extra["ml_reading"] = params.choice("model.ml_reading");
-  extra.update(nlohmann::json{
-       {"rate_hz", opt.rate_hz},
-       {"prototype_force_min_N", {f_min(0), f_min(1), f_min(2)}},
-       {"prototype_force_max_N", {f_max(0), f_max(1), f_max(2)}},
-       {"static_force_home_prototype_N", static_p(0)},
-       {"static_force_home_model_N", static_m(0)},
-       {"deviation_percent_min", dev_min},
-       {"deviation_percent_max", dev_max}});
+  extra.update(nlohmann::json{{"rate_hz", opt.rate_hz},
+                              {"prototype_force_min_N", {f_min(0), f_min(1), f_min(2)}},
+                              {"prototype_force_max_N", {f_max(0), f_max(1), f_max(2)}},
+                              {"static_force_home_prototype_N", static_p(0)},
+                              {"static_force_home_model_N", static_m(0)},
+                              {"deviation_percent_min", dev_min},
+                              {"deviation_percent_max", dev_max}});
   write_run_info(dir.empty() ? "." : dir, info, extra);
   session.commit();
   fmt::print("wrote {} ({} rows, w = {}); prototype forces in [{:.3f}, {:.3f}] N\n", opt.out, n + 1,

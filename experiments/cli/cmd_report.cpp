@@ -4,8 +4,8 @@
 #include <filesystem>
 
 #include "experiments/cli/commands.hpp"
-#include "experiments/io/guard.hpp"
 #include "experiments/io/files.hpp"
+#include "experiments/io/guard.hpp"
 #include "experiments/report/report.hpp"
 
 namespace pkmlab {

@@ -4,10 +4,10 @@
 #include <filesystem>
 
 #include "experiments/cli/commands.hpp"
-#include "experiments/io/guard.hpp"
 #include "experiments/io/files.hpp"
-#include "experiments/scenario.hpp"
+#include "experiments/io/guard.hpp"
 #include "experiments/io/tracking_io.hpp"
+#include "experiments/scenario.hpp"
 
 namespace pkmlab {
 

@@ -3,8 +3,8 @@
 #include <fmt/core.h>
 
 #include "experiments/cli/commands.hpp"
-#include "experiments/io/guard.hpp"
 #include "experiments/config/machine.hpp"
+#include "experiments/io/guard.hpp"
 #include "experiments/studies/validation_study.hpp"
 
 namespace pkmlab {

@@ -8,14 +8,14 @@
 
 namespace pkmlab::limits {
 
-inline constexpr double kMaxSamples = 1e6;          // one time series (memory or a CSV file)
-inline constexpr double kMaxDuration_s = 1e3;       // simulated time of one run, s
-inline constexpr double kMaxRate_hz = 1e6;          // output and sampling rates, Hz
-inline constexpr double kMaxControlRate_hz = 1e5;   // sampled-data control, Hz
-inline constexpr double kMaxControlUpdates = 2e6;   // sampled-data control updates of one run
-inline constexpr double kMaxStepsPerSecond = 1e7;   // CVODE step budget per simulated second
+inline constexpr double kMaxSamples = 1e6;             // one time series (memory or a CSV file)
+inline constexpr double kMaxDuration_s = 1e3;          // simulated time of one run, s
+inline constexpr double kMaxRate_hz = 1e6;             // output and sampling rates, Hz
+inline constexpr double kMaxControlRate_hz = 1e5;      // sampled-data control, Hz
+inline constexpr double kMaxControlUpdates = 2e6;      // sampled-data control updates of one run
+inline constexpr double kMaxStepsPerSecond = 1e7;      // CVODE step budget per simulated second
 inline constexpr std::int64_t kMaxTrials = 100000000;  // Monte-Carlo trials of one study
-inline constexpr double kCsvBytesPerValue = 22;     // a shortest round-trip double and a comma
+inline constexpr double kCsvBytesPerValue = 22;        // a shortest round-trip double and a comma
 
 // "FIELD = VALUE: COUNT WHAT (about SIZE) exceed the limit of LIMIT" when count > limit.
 // `bytes_each` sizes one item (0: no size). Throws pkmlab::Error.

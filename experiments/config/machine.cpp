@@ -34,8 +34,8 @@ double read_parameter(const TomlTable& root, const ParameterSpec& spec) {
     }
     if (const toml::node* n = sec.node(key)) {
       if (!n->is_number())
-        throw sec.error(key, "expected \"" + spec.derived_keyword + "\" or a number (" +
-                                 spec.unit + "), got " + toml_type_name(*n));
+        throw sec.error(key, "expected \"" + spec.derived_keyword + "\" or a number (" + spec.unit +
+                                 "), got " + toml_type_name(*n));
       return sec.number(key);
     }
     return spec.default_value;

@@ -1,5 +1,4 @@
 #include "experiments/config/toml.hpp"
-#include "experiments/config/toml_syntax.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -14,6 +13,7 @@
 #include <vector>
 
 #include "core/types.hpp"
+#include "experiments/config/toml_syntax.hpp"
 #include "experiments/io/guard.hpp"
 
 namespace pkmlab {

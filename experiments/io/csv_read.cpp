@@ -1,7 +1,5 @@
 #include "experiments/io/csv_read.hpp"
 
-#include "experiments/io/guard.hpp"
-
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -14,6 +12,7 @@
 #include <system_error>
 
 #include "core/errors.hpp"
+#include "experiments/io/guard.hpp"
 
 namespace pkmlab {
 

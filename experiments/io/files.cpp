@@ -1,7 +1,5 @@
 #include "experiments/io/files.hpp"
 
-#include "experiments/io/guard.hpp"
-
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -14,6 +12,8 @@
 #include <filesystem>
 #include <streambuf>
 #include <system_error>
+
+#include "experiments/io/guard.hpp"
 
 #ifndef PKMLAB_GIT_HASH
 #define PKMLAB_GIT_HASH "unknown"

@@ -42,11 +42,10 @@ std::vector<std::string> trial_csv_columns(const ParameterSpecs& specs) {
   cols.insert(cols.end(), {"payload_kg", "moving_mass_error_percent"});
   for (const ParameterSpec& s : specs)
     if (drawn_other(s)) cols.push_back(s.column);
-  cols.insert(cols.end(),
-              {"x0_error_x_mm", "x0_error_y_mm", "x0_error_z_mm", "settled", "t_s_s", "e_max_mm",
-               "e_tol_mm", "edot_max_mm_s", "edot_tol_mm_s", "peak_force_N", "steps", "rhs_evals",
-               "error_test_fails", "nonlin_conv_fails", "fk_calls", "fk_iterations",
-               "forced_steps", "forced_rhs_evals"});
+  cols.insert(cols.end(), {"x0_error_x_mm", "x0_error_y_mm", "x0_error_z_mm", "settled", "t_s_s",
+                           "e_max_mm", "e_tol_mm", "edot_max_mm_s", "edot_tol_mm_s", "peak_force_N",
+                           "steps", "rhs_evals", "error_test_fails", "nonlin_conv_fails",
+                           "fk_calls", "fk_iterations", "forced_steps", "forced_rhs_evals"});
   return cols;
 }
 

@@ -113,8 +113,7 @@ CrosscheckSummary run_crosscheck_study(const MachinePtr& machine_ptr, double rat
   const RigidBodyPlant rigid(machine_ptr);
   const SimbodyPlant simbody(machine_ptr);
 
-  const ForceCrosscheck forces =
-      crosscheck_forces(rigid, simbody, traj, traj.duration(), rate_hz);
+  const ForceCrosscheck forces = crosscheck_forces(rigid, simbody, traj, traj.duration(), rate_hz);
   const StaticCrosscheck statics = crosscheck_static(rigid, simbody);
   ForwardCrosscheckOptions fo;
   fo.duration_s = forward_duration_s;
@@ -171,8 +170,8 @@ CrosscheckSummary run_crosscheck_study(const MachinePtr& machine_ptr, double rat
       {"forward_dynamics",
        {{"duration_s", fo.duration_s},
         {"rate_hz", fo.rate_hz},
-        {"forces", "rigid-body inverse dynamics along " + traj.label() +
-                       ", a function of time (open loop)"},
+        {"forces",
+         "rigid-body inverse dynamics along " + traj.label() + ", a function of time (open loop)"},
         {"cvode",
          {{"method", cv.method == OdeMethod::Adams ? "adams" : "bdf"},
           {"rtol", cv.rtol},
@@ -205,9 +204,14 @@ CrosscheckSummary run_crosscheck_study(const MachinePtr& machine_ptr, double rat
   write_run_info(dir.string(), info,
                  {{"rate_hz", rate_hz}, {"forward_duration_s", forward_duration_s}});
 
-  return {traj.label(),         forces.max_rel_diff,          forces.max_rel_diff_solved,
-          statics.rigid(0),      statics.simbody(0),           fo.duration_s,
-          fwd.same_integrator_position, fwd.own_integrator_position,
+  return {traj.label(),
+          forces.max_rel_diff,
+          forces.max_rel_diff_solved,
+          statics.rigid(0),
+          statics.simbody(0),
+          fo.duration_s,
+          fwd.same_integrator_position,
+          fwd.own_integrator_position,
           energy.max_drift_J / energy.max_kinetic_J};
 }
 

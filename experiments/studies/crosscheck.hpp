@@ -11,7 +11,7 @@
 namespace pkmlab {
 
 struct CrosscheckSummary {
-  std::string path_label;  // the trajectory's ("Eq. 21")
+  std::string path_label;                            // the trajectory's ("Eq. 21")
   double max_rel_diff = 0, max_rel_diff_solved = 0;  // forces along the path
   double static_rigid_N = 0, static_simbody_N = 0;   // joint 1 at home
   double forward_duration_s = 0;

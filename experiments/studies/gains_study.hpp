@@ -18,7 +18,7 @@ struct GainsStudyResult {
 // `controller` names a problem of optimise_gains.controllers. Finishes `root` before anything
 // runs.
 GainsStudyResult run_gains_study(const TomlTable& root, const std::string& config_file,
-                            const std::string& controller, const std::string& results,
-                            const std::string& command_line);
+                                 const std::string& controller, const std::string& results,
+                                 const std::string& command_line);
 
 }  // namespace pkmlab

@@ -4,18 +4,17 @@
 #include <fmt/core.h>
 
 #include <chrono>
-
-#include "experiments/studies/stopwatch.hpp"
 #include <cmath>
 #include <filesystem>
 
 #include "core/trajectory.hpp"
-#include "experiments/studies/gains.hpp"
-#include "experiments/io/files.hpp"
 #include "experiments/config/optimisation.hpp"
+#include "experiments/io/files.hpp"
+#include "experiments/io/tracking_io.hpp"
 #include "experiments/plots/validation.hpp"
 #include "experiments/scenario.hpp"
-#include "experiments/io/tracking_io.hpp"
+#include "experiments/studies/gains.hpp"
+#include "experiments/studies/stopwatch.hpp"
 #include "solvers/tracking.hpp"
 
 namespace pkmlab {

@@ -3,7 +3,8 @@
 // multibody model (solvers/simbody/<name>/). Pure computation; `pkmlab crosscheck` writes the
 // results.
 //
-//   forces     inverse dynamics along the trajectory (Eq. 21 for the 3-PRC) on both: Simbody by prescribed slider motion and,
+//   forces     inverse dynamics along the trajectory (Eq. 21 for the 3-PRC) on both: Simbody by
+//   prescribed slider motion and,
 //              as a second route, by solving its forward dynamics for f;
 //   static     the forces holding the machine at rest at home;
 //   forward    open-loop forward dynamics from the same initial state x_d(0), x_dot_d(0) with

@@ -10,9 +10,8 @@
 
 #include <functional>
 #include <memory>
-#include <vector>
-
 #include <string>
+#include <vector>
 
 #include "core/machine.hpp"
 #include "core/types.hpp"
@@ -116,8 +115,8 @@ class SimbodyModel {
 
   // Open-loop forward dynamics on Simbody's own integrator from (x0, x_dot0) with the joint
   // forces f(t), sampled at `times` (increasing, the first >= 0; the run starts at t = 0).
-  virtual SimbodyRun integrate(const Vec3& x0, const Vec3& xdot0,
-                               const SliderForceSchedule& forces, const std::vector<double>& times,
+  virtual SimbodyRun integrate(const Vec3& x0, const Vec3& xdot0, const SliderForceSchedule& forces,
+                               const std::vector<double>& times,
                                const SimbodyIntegratorOptions& options = {}) const = 0;
 
  protected:

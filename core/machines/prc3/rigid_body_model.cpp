@@ -74,8 +74,7 @@ double kinetic_energy(const Geometry& geom, const RigidBodyModel& model, const S
   return T;
 }
 
-double potential_energy(const Geometry& geom, const RigidBodyModel& model,
-                        const State& s) {
+double potential_energy(const Geometry& geom, const RigidBodyModel& model, const State& s) {
   (void)geom;
   const Masses& m = model.masses;
   const double c = model.leg_com_fraction;

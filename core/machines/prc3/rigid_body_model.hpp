@@ -25,7 +25,6 @@ struct RigidBodyModel {
   void validate() const;
 };
 
-
 void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model, const State& s,
                          const Vec3& xdot, RigidBodyDynamics& out);
 

@@ -15,8 +15,8 @@ void SimplifiedModel::validate() const {
     throw ParameterError("machine.g", g, "must be finite and non-negative");
 }
 
-void task_space_dynamics(const Geometry& geom, const SimplifiedModel& model,
-                         const State& s, const Vec3& xdot, TaskSpaceDynamics& out) {
+void task_space_dynamics(const Geometry& geom, const SimplifiedModel& model, const State& s,
+                         const Vec3& xdot, TaskSpaceDynamics& out) {
   const double ms = model.m_bar_s(), mp = model.m_bar_p();
   const Mat3& s0 = geom.s0_matrix();
   const double kappa_ml = model.ml_coefficient() * model.masses.m_l;
@@ -32,8 +32,8 @@ void task_space_dynamics(const Geometry& geom, const SimplifiedModel& model,
   out.G.y() += mp * model.g;
 }
 
-Mat3 regressor(const Geometry& geom, const SimplifiedModel& model, const State& s,
-               const Vec3& xdot, const Vec3& a, const Vec3& v) {  // Eq. 46
+Mat3 regressor(const Geometry& geom, const SimplifiedModel& model, const State& s, const Vec3& xdot,
+               const Vec3& a, const Vec3& v) {  // Eq. 46
   const double sa = std::sin(geom.params().alpha);
   const Mat3& s0 = geom.s0_matrix();
   Mat3 Y;

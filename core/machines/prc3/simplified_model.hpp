@@ -38,8 +38,8 @@ void task_space_dynamics(const Geometry& geom, const SimplifiedModel& model, con
                          const Vec3& xdot, TaskSpaceDynamics& out);
 
 // Regressor Y(x, x_dot, a, v) with Y theta = M_x a + C_x v + G_x (Eq. 46).
-Mat3 regressor(const Geometry& geom, const SimplifiedModel& model, const State& s,
-               const Vec3& xdot, const Vec3& a, const Vec3& v);
+Mat3 regressor(const Geometry& geom, const SimplifiedModel& model, const State& s, const Vec3& xdot,
+               const Vec3& a, const Vec3& v);
 
 // The simplified model with a mass factor w_i for leg i: w_i m_l at B_i, (1 - w_i) m_l at slider
 // i. From the kinetic energy of these point masses (B_i moves with P_i x_dot):

@@ -35,8 +35,8 @@ const MetricDef kMetrics[] = {
 nlohmann::json stats_json(const SampleStats& s) {
   // No sample, no statistic: null, never a made-up 0.
   const auto v = [&](double x) { return s.n > 0 ? nlohmann::json(x) : nlohmann::json(nullptr); };
-  return {{"n", s.n},     {"mean", v(s.mean)}, {"std", v(s.std)}, {"min", v(s.min)},
-          {"p5", v(s.p5)}, {"p50", v(s.p50)},  {"p95", v(s.p95)}, {"max", v(s.max)}};
+  return {{"n", s.n},      {"mean", v(s.mean)}, {"std", v(s.std)}, {"min", v(s.min)},
+          {"p5", v(s.p5)}, {"p50", v(s.p50)},   {"p95", v(s.p95)}, {"max", v(s.max)}};
 }
 
 namespace {
@@ -84,7 +84,6 @@ std::vector<std::pair<std::string, std::string>> perturbation_lines(const StudyC
                                  1e3 * p.noise_hold_s));
   return out;
 }
-
 
 }  // namespace
 
