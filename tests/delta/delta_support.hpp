@@ -11,6 +11,7 @@
 
 #include "core/machines/delta/delta_machine.hpp"
 #include "core/trajectories/delta_d1.hpp"
+#include "tests/support/numdiff.hpp"
 
 namespace pkmlab::delta::testing {
 
@@ -45,31 +46,11 @@ class RandomStates {
   double offset_;
 };
 
-template <class T>
-T central_diff(const std::function<T(double)>& f, double h) {
-  return (f(h) - f(-h)) / (2.0 * h);
-}
-template <class T>
-T central_diff2(const std::function<T(double)>& f, double h) {
-  return (f(h) - 2.0 * f(0.0) + f(-h)) / (h * h);
-}
-inline Mat3 jacobian(const std::function<Vec3(const Vec3&)>& f, const Vec3& x, double h) {
-  Mat3 J;
-  for (int k = 0; k < 3; ++k) {
-    const Vec3 e = h * Vec3::Unit(k);
-    J.col(k) = (f(x + e) - f(x - e)) / (2.0 * h);
-  }
-  return J;
-}
-template <class A, class B>
-double rel_err(const A& approx, const B& exact) {
-  const double scale = std::max(1.0e-300, static_cast<double>(exact.norm()));
-  return (approx - exact).norm() / scale;
-}
-inline std::string sci(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3e", v);
-  return buf;
-}
+// The finite differences and error measures of tests/support/numdiff.hpp.
+using pkmlab::testing::central_diff;
+using pkmlab::testing::central_diff2;
+using pkmlab::testing::jacobian;
+using pkmlab::testing::rel_err;
+using pkmlab::testing::sci;
 
 }  // namespace pkmlab::delta::testing
