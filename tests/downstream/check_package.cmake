@@ -4,16 +4,7 @@ cmake_policy(SET CMP0057 NEW)  # if(IN_LIST)
 # cpack -G DEB makes pkmlab, pkmlab-dev (and python3-pkmlab); each is unpacked with dpkg-deb -x
 # into WORK/root, then the program runs from there (pkmlab --help, kinematics with a packaged
 # configuration) and the Python module imports from there.
-# (A command's arguments must not hold ';': CMake would split them into a list.)
-function(step)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  string(REPLACE ";" " " cmd "${ARGN}")
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "failed (${rc}): ${cmd}\n${out}\n${err}")
-  endif()
-  message(STATUS "ok: ${cmd}")
-  set(step_output "${out}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/step.cmake)
 
 file(REMOVE_RECURSE ${WORK})
 step(cpack -G DEB --config ${BUILD}/CPackConfig.cmake -B ${WORK}/packages)

@@ -4,15 +4,7 @@
 # 1. cmake --install BUILD --prefix WORK/prefix, and the tree's folders checked;
 # 2. the downstream project (project/) configured against WORK/prefix alone, built and run;
 # 3. the installed program run with an installed configuration.
-function(step)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  string(REPLACE ";" " " cmd "${ARGN}")
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "failed (${rc}): ${cmd}\n${out}\n${err}")
-  endif()
-  message(STATUS "ok: ${cmd}")
-  set(step_output "${out}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/step.cmake)
 
 file(REMOVE_RECURSE ${WORK})
 set(P ${WORK}/prefix)
