@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/effects/plant_effects.hpp"
 #include "core/errors.hpp"
 
 namespace pkmlab {
@@ -95,6 +96,32 @@ double forced_response_lead(const Controller& controller, const Trajectory& traj
   return std::min(forced_lead_s, (ln + 2.0 * std::log(ln)) / *sigma);
 }
 
+namespace {
+
+const effects::EffectsPlant* saturating_plant(const Plant& plant) {
+  const auto* e = dynamic_cast<const effects::EffectsPlant*>(&plant);
+  return e != nullptr && e->effects().actuator.force_limit > 0.0 ? e : nullptr;
+}
+
+}  // namespace
+
+bool plant_saturates(const Plant& plant) { return saturating_plant(plant) != nullptr; }
+
+std::optional<double> saturated_time(const Plant& plant, const SimulationResult& run,
+                                     double output_rate_hz) {
+  const effects::EffectsPlant* e = saturating_plant(plant);
+  if (e == nullptr) return std::nullopt;
+  const std::size_t n = run.samples.size();
+  const auto per = static_cast<std::size_t>(run.states_per_sample);
+  if (per < static_cast<std::size_t>(e->state_size()) || run.states.size() < n * per)
+    throw Error("saturated_time: the run holds no internal states (record_states)");
+  const double none = 0.0;  // a plant without internal states (a force limit alone)
+  long count = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (e->saturated(run.samples[i].f, per == 0 ? &none : run.states.data() + i * per)) ++count;
+  return static_cast<double>(count) / output_rate_hz;
+}
+
 void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller& controller,
                   const Trajectory& trajectory, const SimulationOptions& options,
                   double forced_lead_s, const MetricsOptions& metrics, TrackingOutcome& out,
@@ -102,7 +129,16 @@ void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller
   out.metrics.reset();
   out.metrics_error.clear();
   out.forced_lead_s = 0;
-  sim.run(plant, controller, trajectory, options, out.run);
+  out.saturated_s.reset();
+  if (saturating_plant(plant) != nullptr && !options.record_states) {
+    SimulationOptions with_states = options;
+    with_states.record_states = true;
+    sim.run(plant, controller, trajectory, with_states, out.run);
+  } else {
+    sim.run(plant, controller, trajectory, options, out.run);
+  }
+  if (saturating_plant(plant) != nullptr)
+    out.saturated_s = saturated_time(plant, out.run, options.output_rate_hz);
   if (!out.run.ok || forced_lead_s <= 0) {
     out.forced.reset();
     return;

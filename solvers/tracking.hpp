@@ -16,6 +16,10 @@ struct TrackingOutcome {
   std::optional<Table2Metrics> metrics;  // absent when the run or the forced response failed
   std::string metrics_error;             // why the metrics could not be computed ("" if none)
   double forced_lead_s = 0;              // the lead the forced response started with (s)
+  // With an actuator force limit in the plant (effects::EffectsPlant): the time the run spent
+  // saturated (s), the output samples at which some actuator's rate-limited command exceeds the
+  // limit, times the output period. Absent without a force limit.
+  std::optional<double> saturated_s;
   bool ok() const { return run.ok && forced && forced->ok && metrics.has_value(); }
   // The one failure vocabulary: where the first failure happened ("run", "forced_response",
   // "metrics"; "" when ok) and its reason (the simulation's failure kind: cvode, unreachable,
@@ -36,6 +40,14 @@ ErrorSeries error_series(const SimulationResult& r);
 // (the second term covers a double pole's t e^{-sigma t}), at most forced_lead_s.
 double forced_response_lead(const Controller& controller, const Trajectory& trajectory,
                             double t_end, double forced_lead_s, double lead_decay);
+
+// The time `run` spent with an actuator saturated on `plant` (TrackingOutcome::saturated_s), or
+// nothing when the plant has no force limit. The run must hold its internal states
+// (SimulationOptions::record_states).
+// Whether the plant limits its actuators' force (an effects::EffectsPlant with a force limit).
+bool plant_saturates(const Plant& plant);
+std::optional<double> saturated_time(const Plant& plant, const SimulationResult& run,
+                                     double output_rate_hz);
 
 // The run, then (when forced_lead_s > 0 and the run succeeded) the forced response, then the
 // metrics. The forced response records no forces (only its errors enter the metrics). Writes

@@ -79,6 +79,7 @@ nlohmann::json outcome_json(const TrackingOutcome& o) {
     j["transient_threshold_mm"] = 1e3 * m.transient_threshold;
   }
   j["peak_force_N"] = peak_force(o.run);
+  if (o.saturated_s) j["saturated_time_s"] = *o.saturated_s;
   j["solver"] = solver_json(o.run.stats);
   if (o.forced) j["solver_forced_response"] = solver_json(o.forced->stats);
   return j;

@@ -25,10 +25,21 @@ Table2Study::Table2Study(const TomlTable& root, const SimulationConfig& cfg) : s
   for (double f : factors)
     if (!(f > 0.0) || f > 100.0)
       throw t2.error("uncertainty_factors", fmt::format("factor {} must lie in (0, 100]", f));
-  const TomlTable ctrls = root.sub("controllers");
-
-  for (const std::string& key : rows) {
+  for (const std::string& key : rows)
     if (!is_file_name(key)) throw t2.error("rows", "'" + key + "' " + kFileNameRule);
+  add_rows(root, rows, factors);
+}
+
+Table2Study::Table2Study(const TomlTable& root, const SimulationConfig& cfg,
+                         const std::vector<std::string>& rows, const std::vector<double>& factors)
+    : scenario_(cfg) {
+  add_rows(root, rows, factors);
+}
+
+void Table2Study::add_rows(const TomlTable& root, const std::vector<std::string>& rows,
+                           const std::vector<double>& factors) {
+  const TomlTable ctrls = root.sub("controllers");
+  for (const std::string& key : rows) {
     const TomlTable sec = ctrls.sub(key);
     if (!sec.present()) throw ConfigError::missing(root.file(), "controllers." + key);
     const std::string label = sec.string("label", key);
@@ -37,13 +48,16 @@ Table2Study::Table2Study(const TomlTable& root, const SimulationConfig& cfg) : s
   }
 }
 
-int Table2Study::run(const std::string& out_dir, const RunInfo& info) const {
+int Table2Study::run(const std::string& out_dir, const RunInfo& info,
+                     std::vector<TrackingOutcome>* outcomes) const {
   namespace fs = std::filesystem;
   const Plant& plant = scenario_.plant();
   const fs::path dir(out_dir);
   ClosedLoopSimulator sim;
   std::ostringstream csv;
-  csv << "controller,uncertainty_factor,t_s,e_max_mm,e_tol_mm,edot_max_mm_s,edot_tol_mm_s\n";
+  const bool saturation = plant_saturates(plant);
+  csv << "controller,uncertainty_factor,t_s,e_max_mm,e_tol_mm,edot_max_mm_s,edot_tol_mm_s"
+      << (saturation ? ",saturated_s\n" : "\n");
   nlohmann::json all = nlohmann::json::array();
   int failures = 0;
   for (const Job& job : jobs_) {
@@ -61,11 +75,14 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info) const {
     for (const auto& [name, value] : job.controller->parameters()) j["parameters"][name] = value;
     write_json_atomic((dir / "metrics" / (stem + ".json")).string(), j);
     all.push_back(j);
+    if (outcomes) outcomes->push_back(o);
     if (o.ok()) {
       const Table2Metrics& m = *o.metrics;
       csv << job.label << ',' << format_double(job.factor) << ',' << cell(m.t_s) << ','
           << format_double(1e3 * m.e_max) << ',' << format_double(1e3 * m.e_tol) << ','
-          << format_double(1e3 * m.edot_max) << ',' << format_double(1e3 * m.edot_tol) << '\n';
+          << format_double(1e3 * m.edot_max) << ',' << format_double(1e3 * m.edot_tol);
+      if (saturation) csv << ',' << cell(o.saturated_s);
+      csv << '\n';
       fmt::print(
           "{:8s} x{:<4} t_s {:>11}  e_max {:8.4f} mm  e_tol {:8.4f} mm  edot_max {:8.4f} "
           "mm/s  edot_tol {:8.4f} mm/s  ({:.1f} ms)\n",
@@ -74,7 +91,8 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info) const {
           1e3 * o.run.stats.wall_time_s);
     } else {
       ++failures;
-      csv << job.label << ',' << format_double(job.factor) << ",,,,,\n";
+      csv << job.label << ',' << format_double(job.factor) << ",,,,,"
+          << (saturation ? ",\n" : "\n");
       fmt::print(stderr, "{} x{}: FAILED ({}): {}\n", job.label, job.factor, o.failure_kind(),
                  o.failure_message());
     }

@@ -19,6 +19,10 @@ class Table2Study {
   // Reads [table2] and builds every row's controllers from [controllers.<row>] (a bad section is
   // refused before anything runs or is written). Does not finish() the document.
   Table2Study(const TomlTable& root, const SimulationConfig& cfg);
+  // The same with the rows and the uncertainty factors given (keys of [controllers.*]) instead
+  // of read from [table2] (the effects study's, experiments/studies/effects.hpp).
+  Table2Study(const TomlTable& root, const SimulationConfig& cfg,
+              const std::vector<std::string>& rows, const std::vector<double>& factors);
 
   struct Job {
     std::string key, label;
@@ -29,10 +33,15 @@ class Table2Study {
   const Scenario& scenario() const { return scenario_; }
 
   // Runs every job and writes the files under `dir` (each file atomically, run.json last).
-  // Returns the number of failed closed loops (marked failed in the outputs).
-  int run(const std::string& dir, const RunInfo& info) const;
+  // Returns the number of failed closed loops (marked failed in the outputs). With `outcomes`,
+  // also every job's outcome, in the order of jobs(). With the plant's actuator force limit on,
+  // table2.csv has a column saturated_s (the time the run spent saturated).
+  int run(const std::string& dir, const RunInfo& info,
+          std::vector<TrackingOutcome>* outcomes = nullptr) const;
 
  private:
+  void add_rows(const TomlTable& root, const std::vector<std::string>& rows,
+                const std::vector<double>& factors);
   Scenario scenario_;
   std::vector<Job> jobs_;
 };

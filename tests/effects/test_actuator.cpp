@@ -3,7 +3,9 @@
 // arrangement of the chain (limit; rate limit + limit; limit + lag; all three), and the plant's
 // acceleration is the plain plant's under the clamped force (written out here). Along a closed
 // loop whose limit is below the forces the controller asks for, the force applied (the lag's
-// state, and actuator_force of the recorded command and states) never exceeds it.
+// state, and actuator_force of the recorded command and states) never exceeds it. The time a
+// tracking run reports saturated is the number of output samples whose command exceeds the
+// limit (counted here from the recorded commands) over the output rate.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,6 +16,7 @@
 
 #include "core/controllers/idc.hpp"
 #include "solvers/closed_loop.hpp"
+#include "solvers/tracking.hpp"
 #include "tests/effects/effects_fixtures.hpp"
 #include "tests/support/machines.hpp"
 #include "tests/support/numdiff.hpp"
@@ -129,6 +132,45 @@ TEST_P(Actuator, ClosedLoopNeverExceedsTheLimit) {
         << "lag state beyond the limit by " << worst_state / L - 1.0;
     RecordProperty("lag_state_over_limit", testing::sci(worst_state / L - 1.0));
   }
+}
+
+TEST_P(Actuator, SaturatedTimeIsTheTimeTheCommandExceedsTheLimit) {
+  InverseDynamicsController c(m_);
+  auto traj = m_->default_trajectory();
+  SimulationOptions o;
+  o.t_end = 1.0;
+  ClosedLoopSimulator sim;
+  RigidBodyPlant plain(m_);
+  const TrackingOutcome ideal = run_tracking(sim, plain, c, *traj, o, 1.0);
+  ASSERT_TRUE(ideal.ok()) << ideal.failure_message();
+  EXPECT_FALSE(ideal.saturated_s) << "a plant without a force limit reports saturation";
+  double peak = 0;
+  for (const Sample& s : ideal.run.samples) peak = std::max(peak, s.f.cwiseAbs().maxCoeff());
+  for (const double fraction : {0.9, 2.0}) {
+    SCOPED_TRACE(fraction);
+    const double L = fraction * peak;
+    effects::PlantEffects e;
+    e.actuator.force_limit = L;  // no rate limit: the saturation acts on the command itself
+    auto p = testing::effects_plant(m_, e);
+    ASSERT_TRUE(plant_saturates(*p));
+    const TrackingOutcome r = run_tracking(sim, *p, c, *traj, o, 1.0);
+    ASSERT_TRUE(r.ok()) << r.failure_message();
+    ASSERT_TRUE(r.saturated_s);
+    long beyond = 0;
+    for (const Sample& s : r.run.samples)
+      if (s.f.cwiseAbs().maxCoeff() > L) ++beyond;
+    EXPECT_EQ(*r.saturated_s, static_cast<double>(beyond) / o.output_rate_hz);
+    if (fraction < 1.0) {
+      EXPECT_GT(beyond, 0);
+    } else {
+      EXPECT_EQ(beyond, 0);
+    }
+  }
+  effects::PlantEffects lag_only;
+  lag_only.actuator.bandwidth_hz = 100.0;
+  auto lagged = testing::effects_plant(m_, lag_only);
+  EXPECT_FALSE(plant_saturates(*lagged));
+  EXPECT_FALSE(run_tracking(sim, *lagged, c, *traj, o, 1.0).saturated_s);
 }
 
 INSTANTIATE_TEST_SUITE_P(Machines, Actuator, ::testing::ValuesIn(testing::machine_names()),
