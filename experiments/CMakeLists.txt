@@ -42,6 +42,7 @@ add_library(pkm_experiments STATIC
   studies/montecarlo/robust_design.cpp
   studies/montecarlo/run.cpp
   studies/draw.cpp
+  studies/effects.cpp
   report/table2.cpp
   report/crosscheck.cpp
   report/validation.cpp
@@ -52,6 +53,7 @@ add_library(pkm_experiments STATIC
   report/adaptive.cpp
   report/identification.cpp
   report/workspace.cpp
+  report/realistic.cpp
   report/machines.cpp
   report/report.cpp
   cli/cmd_kinematics.cpp
@@ -68,6 +70,7 @@ add_library(pkm_experiments STATIC
   cli/cmd_identify.cpp
   cli/cmd_workspace_w.cpp
   cli/cmd_draw.cpp
+  cli/cmd_effects.cpp
 )
 target_link_libraries(pkm_experiments PUBLIC pkm_montecarlo)
 target_link_libraries(pkm_experiments PUBLIC pkm_simbody pkm_solvers pkm_core

@@ -161,4 +161,12 @@ struct WorkspaceWOptions {
   std::string results = "results";  // writes workspace_w/ and figures fig15_workspace, w_star_map
 };
 int run_workspace_w(const WorkspaceWOptions& opt, const std::string& command_line);
+
+// Issue 13: the realistic machine, one effect at a time (experiments/studies/effects.hpp).
+struct EffectsOptions {
+  std::string config = "experiments/configs/realistic.toml";
+  std::string out_dir = "results/realistic/effects";
+};
+// Exit 0, or 3 when a closed loop failed (marked failed in the outputs).
+int run_effects(const EffectsOptions& opt, const std::string& command_line);
 }  // namespace pkmlab

@@ -178,6 +178,14 @@ int main(int argc, char** argv) {
   ww_cmd->add_option("--config", wwo.config, "Experiment file (TOML)")->capture_default_str();
   ww_cmd->add_option("--results", wwo.results, "Results directory")->capture_default_str();
 
+  EffectsOptions efo;
+  auto* ef_cmd = app.add_subcommand(
+      "effects",
+      "The Table-2 rows on the ideal loop, with each [effects.*] effect alone and with all of "
+      "them (the realistic machine), with one figure per effect");
+  ef_cmd->add_option("--config", efo.config, "Experiment file (TOML)")->capture_default_str();
+  ef_cmd->add_option("--out", efo.out_dir, "Output directory")->capture_default_str();
+
   ReportOptions rep;
   auto* rep_cmd = app.add_subcommand("report", "Write REPORT.md from the result files present");
   rep_cmd->add_option("--results", rep.results, "Results directory")->capture_default_str();
@@ -246,6 +254,7 @@ int main(int argc, char** argv) {
     if (*ad_cmd) return run_adaptive(ado, cmdline);
     if (*idf_cmd) return run_identify(ido, cmdline);
     if (*ww_cmd) return run_workspace_w(wwo, cmdline);
+    if (*ef_cmd) return run_effects(efo, cmdline);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pkmlab: error: %s\n", e.what());
     return kExitError;

@@ -285,6 +285,23 @@ std::string line_style(std::size_t i) {
   return "lc rgb '" + std::string(kColors[k]) + "' dt " + std::to_string(kDashes[k]) + " lw 1.6";
 }
 
+// The checks every line plot makes of its series (naming the series and the index).
+void check_series(const std::string& what, const std::string& out_base,
+                  const std::vector<Series>& series) {
+  if (series.empty()) throw Error(what + " ('" + out_base + "'): no series");
+  for (std::size_t s = 0; s < series.size(); ++s) {
+    const Series& ser = series[s];
+    const std::string name = "series " + std::to_string(s + 1) + " ('" + ser.label + "')";
+    if (ser.x.empty()) throw Error(what + ": " + name + " has no samples");
+    if (ser.x.size() != ser.y.size())
+      throw Error(what + ": " + name + " has " + std::to_string(ser.x.size()) + " x and " +
+                  std::to_string(ser.y.size()) + " y values");
+    for (std::size_t k = 0; k < ser.x.size(); ++k)
+      if (!std::isfinite(ser.x[k]) || !std::isfinite(ser.y[k]))
+        throw Error(what + ": " + name + " has a non-finite value at index " + std::to_string(k));
+  }
+}
+
 }  // namespace
 
 void plot_tracking_figure(const std::string& csv_path, const std::string& out_base,
@@ -302,19 +319,22 @@ void plot_tracking_figure(const std::string& csv_path, const std::string& out_ba
                   ": column 1 ('t'): time does not increase (" + std::to_string(t[r - 1]) +
                   " then " + std::to_string(t[r]) + ")");
 
-  struct Panel {
+  struct TrackingPanel {
     std::string ylabel;
     std::vector<std::pair<std::string, std::string>> curves;  // column, legend (enhanced)
     double scale;
   };
-  const std::vector<Panel> panels = {
+  const std::vector<TrackingPanel> panels = {
       {"Position error (mm)", {{"e_x", "e_x"}, {"e_y", "e_y"}, {"e_z", "e_z"}}, 1e3},
       {"Velocity error (mm/s)", {{"edot_x", "ė_x"}, {"edot_y", "ė_y"}, {"edot_z", "ė_z"}}, 1e3},
-      torques ? Panel{"Joint torque (N m)", {{"f1", "τ_1"}, {"f2", "τ_2"}, {"f3", "τ_3"}}, 1.0}
-              : Panel{"Actuation force (N)", {{"f1", "f_1"}, {"f2", "f_2"}, {"f3", "f_3"}}, 1.0},
+      torques
+          ? TrackingPanel{"Joint torque (N m)", {{"f1", "τ_1"}, {"f2", "τ_2"}, {"f3", "τ_3"}}, 1.0}
+          : TrackingPanel{"Actuation force (N)",
+                          {{"f1", "f_1"}, {"f2", "f_2"}, {"f3", "f_3"}},
+                          1.0},
   };
   std::vector<std::vector<XY>> data;
-  for (const Panel& p : panels) {
+  for (const TrackingPanel& p : panels) {
     data.emplace_back();
     for (const auto& c : p.curves)
       data.back().push_back(zip_scaled(t, tab.column(c.first), p.scale));
@@ -352,18 +372,7 @@ void plot_lines(const std::vector<Series>& series, const std::string& xlabel,
                 const std::string& ylabel, const std::string& title, const std::string& out_base,
                 const LinesOptions& options) {
   const std::string what = "line plot '" + title + "'";
-  if (series.empty()) throw Error(what + " ('" + out_base + "'): no series");
-  for (std::size_t s = 0; s < series.size(); ++s) {
-    const Series& ser = series[s];
-    const std::string name = "series " + std::to_string(s + 1) + " ('" + ser.label + "')";
-    if (ser.x.empty()) throw Error(what + ": " + name + " has no samples");
-    if (ser.x.size() != ser.y.size())
-      throw Error(what + ": " + name + " has " + std::to_string(ser.x.size()) + " x and " +
-                  std::to_string(ser.y.size()) + " y values");
-    for (std::size_t k = 0; k < ser.x.size(); ++k)
-      if (!std::isfinite(ser.x[k]) || !std::isfinite(ser.y[k]))
-        throw Error(what + ": " + name + " has a non-finite value at index " + std::to_string(k));
-  }
+  check_series(what, out_base, series);
   const auto check_range = [&](const std::optional<std::pair<double, double>>& r,
                                const char* axis) {
     if (r && !(std::isfinite(r->first) && std::isfinite(r->second) && r->first < r->second))
@@ -397,6 +406,40 @@ void plot_lines(const std::vector<Series>& series, const std::string& xlabel,
   };
   render_png_pdf(out_base, what, options.figure, options.enhanced_text ? "enhanced" : "noenhanced",
                  body);
+}
+
+void plot_panels(const std::vector<Panel>& panels, int columns, const std::string& xlabel,
+                 const std::string& ylabel, const std::string& title, const std::string& out_base,
+                 const FigureOptions& figure) {
+  const std::string what = "panels '" + title + "'";
+  if (panels.empty()) throw Error(what + " ('" + out_base + "'): no panel");
+  if (columns < 1) throw Error(what + ": columns must be at least 1");
+  for (const Panel& p : panels)
+    check_series(what + ", panel '" + p.title + "'", out_base, p.series);
+  const std::size_t cols = static_cast<std::size_t>(columns);
+  const std::size_t rows = (panels.size() + cols - 1) / cols;
+  const Body body = [&](Gnuplot& gp) {
+    gp << "reset\nset encoding utf8\n";
+    gp << "set multiplot layout " << rows << "," << cols << " rowsfirst title " << gp_quote(title)
+       << "\n";
+    gp << "set grid xtics ytics lc rgb '#d0d0d0' lw 1 dt 1\n";
+    gp << "set key inside right top vertical Left reverse samplen 2.5 font ',8'\n";
+    gp << "set format x '%g'\nset format y '%g'\nset tics nomirror out\nset border 3\n";
+    gp << "set ylabel " << gp_quote(ylabel) << "\n";
+    for (std::size_t i = 0; i < panels.size(); ++i) {
+      const Panel& p = panels[i];
+      gp << "set title " << gp_quote(p.title) << "\n";
+      gp << "set xlabel " << gp_quote(i + cols >= panels.size() ? xlabel : "") << "\n";
+      gp << "plot ";
+      for (std::size_t s = 0; s < p.series.size(); ++s)
+        gp << (s > 0 ? ", " : "") << "'-' using 1:2 with lines " << line_style(s) << " title "
+           << gp_quote(p.series[s].label);
+      gp << "\n";
+      for (const Series& ser : p.series) gp.send1d(zip_scaled(ser.x, ser.y, 1.0));
+    }
+    gp << "unset multiplot\n";
+  };
+  render_png_pdf(out_base, what, figure, "noenhanced", body);
 }
 
 void render_gnuplot_figure(const std::string& out_base, const std::string& what,

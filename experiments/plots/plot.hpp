@@ -68,6 +68,17 @@ void plot_lines(const std::vector<Series>& series, const std::string& xlabel,
                 const std::string& ylabel, const std::string& title, const std::string& out_base,
                 const LinesOptions& options = {});
 
+// Panels in a grid of `columns` columns (row by row), each with its title, its curves (styled by
+// their index, the same in every panel) and its key; one x label under the grid and one y label
+// per panel. Checked as plot_lines (and: no panel, a panel without a series, columns < 1).
+struct Panel {
+  std::string title;
+  std::vector<Series> series;
+};
+void plot_panels(const std::vector<Panel>& panels, int columns, const std::string& xlabel,
+                 const std::string& ylabel, const std::string& title, const std::string& out_base,
+                 const FigureOptions& figure = {"", 1000, 1000});
+
 // The engine under every figure: gnuplot commands `body` drawn twice, into out_base.png
 // (pngcairo) and out_base.pdf (pdfcairo), both or neither, gnuplot's error state checked after
 // each; a failure throws pkmlab::Error naming `what` and quoting gnuplot's log.

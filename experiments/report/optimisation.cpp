@@ -123,9 +123,9 @@ GainsSummary gains_tables(std::ostream& md, const fs::path& results, const std::
     if (first) {
       md << fmt::format(
           "`pkmlab optimise-gains --controller NAME` (configuration `{}`). Objective: {} with "
-          "metric {} and ts_weight {}. Constraints: loop bandwidth at most {} x the {} Hz "
-          "structural resonance = {:.3f} Hz; peak actuator force at most {} N; the closed loop "
-          "must not fail. {}. Every evaluation is a full closed-loop run of {} on the {} "
+          "metric {} and ts_weight {}. Constraints: {}; peak actuator force at most {} N; the "
+          "closed loop must not fail. {}. Every evaluation is a full closed-loop run of {} on the "
+          "{} "
           "plant (controller masses x {}) with its forced response. Algorithms: NLopt's original "
           "DIRECT-L (GN_ORIG_DIRECT_L: deterministic, bounded, and the only DIRECT that takes "
           "inequality constraints, treating infeasible points as undefined) over the box, then "
@@ -134,10 +134,16 @@ GainsSummary gains_tables(std::ostream& md, const fs::path& results, const std::
           "decades).\n\n",
           j.at("run").at("config").at("file").get<std::string>(),
           od.at("formula").get<std::string>(), od.at("metric").get<std::string>(),
-          num(od, "ts_weight"), num(lim, "bandwidth_fraction"), num(lim, "structural_resonance_hz"),
-          num(lim, "bandwidth_limit_hz"), num(lim, "force_limit_N"),
-          lim.at("constraints").get<std::string>(), trajectory, j.at("plant").get<std::string>(),
-          num(j, "uncertainty_factor"));
+          num(od, "ts_weight"),
+          lim.value("bandwidth_enforced", true)
+              ? fmt::format("loop bandwidth at most {} x the {} Hz structural resonance = {:.3f} "
+                            "Hz",
+                            num(lim, "bandwidth_fraction"), num(lim, "structural_resonance_hz"),
+                            num(lim, "bandwidth_limit_hz"))
+              : std::string("no bandwidth rule (bandwidth_limit = false: the structural mode in "
+                            "the plant stands in for it)"),
+          num(lim, "force_limit_N"), lim.at("constraints").get<std::string>(), trajectory,
+          j.at("plant").get<std::string>(), num(j, "uncertainty_factor"));
       first = false;
     }
     const auto& pa = j.at("paper");

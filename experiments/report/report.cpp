@@ -114,6 +114,10 @@ std::string report::assemble(const std::string& results, const std::string& comm
        &report::identification},
       {"w across the workspace", "workspace_w/workspace_w.json (or delta/workspace_w/)",
        &report::workspace},
+      {"realistic machine",
+       "realistic/ (table2, effects, montecarlo, optimisation, mode_6hz), "
+       "delta/realistic/",
+       &report::realistic},
       {"benchmarks", "bench/bench.json", &report::bench},
   };
   std::error_code ec;

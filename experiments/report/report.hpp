@@ -59,5 +59,8 @@ void machines(std::ostream& md, const std::filesystem::path& results);
 void adaptive(std::ostream& md, const std::filesystem::path& results);
 void identification(std::ostream& md, const std::filesystem::path& results);
 void workspace(std::ostream& md, const std::filesystem::path& results);
+// Issue 13 (report/realistic.cpp): the realistic machine of each machine (realistic/,
+// delta/realistic/).
+void realistic(std::ostream& md, const std::filesystem::path& results);
 
 }  // namespace pkmlab::report

@@ -211,6 +211,39 @@ TOML
     printf '[controller]\ntype = "pbrc"\n[fig15]\npoints = 1\n' | write bad.toml
     expect_error "fig15.points" "1" "[2, 1001]" -- \
       optimise-w-control --config "$tmp/bad.toml" --results "$tmp/out" ;;
+  effects_cases)
+    # pkmlab effects assembles each case from the configuration: its ideal case must be the
+    # Table 2 of the same file without the [effects.*] sections, and each effect's case the Table
+    # 2 of the file with that section alone (run here by pkmlab table2, byte for byte).
+    base='[simulation]\nt_end = 0.3\n[metrics]\nforced_response_lead_s = 1.0\n[table2]\nrows = ["idc", "pd"]\nuncertainty_factors = [0.8]\n[controllers.idc]\ntype = "idc"\nlabel = "IDC"\nomega_n_hz = 3.0\nzeta = 1.0\n[controllers.pd]\ntype = "pd_gravity"\nlabel = "PD+G"\nomega_n_hz = 3.0\nzeta = 1.0\n'
+    friction='[effects.friction]\nviscous = 10.0\ncoulomb = 4.0\nsmoothing_velocity = 1e-4\n'
+    payload='[effects.payload]\nmass_kg = 0.5\ntime_s = 0.1\n'
+    limit='[effects.actuator]\nforce_limit = 30.0\n'
+    printf "$base$friction$payload$limit" | write all.toml
+    printf "$base" | write ideal.toml
+    printf "$base$friction" | write friction.toml
+    printf "$base$limit" | write actuator.toml
+    "$pkmlab" effects --config "$tmp/all.toml" --out "$tmp/e" >/dev/null || fail "effects failed"
+    for c in ideal friction actuator; do
+      "$pkmlab" table2 --config "$tmp/$c.toml" --out "$tmp/t_$c" >/dev/null \
+        || fail "table2 on $c.toml failed"
+      cmp "$tmp/e/$c/table2.csv" "$tmp/t_$c/table2.csv" \
+        || fail "case $c differs from table2 on $c.toml: $(diff "$tmp/e/$c/table2.csv" "$tmp/t_$c/table2.csv")"
+    done
+    head -n 1 "$tmp/e/actuator/table2.csv" | grep -q ',saturated_s$' \
+      || fail "no saturated_s column with the force limit on"
+    if head -n 1 "$tmp/e/friction/table2.csv" | grep -q saturated; then
+      fail "a saturated_s column without a force limit"
+    fi
+    for f in friction payload actuator realistic; do
+      [ -s "$tmp/e/figures/effect_$f.png" ] && [ -s "$tmp/e/figures/effect_$f.pdf" ] \
+        || fail "no figure for $f"
+    done
+    [ ! -e "$tmp/e/figures/effect_ideal.png" ] || fail "a figure of the ideal case alone"
+    rows=$(($(wc -l < "$tmp/e/effects.csv") - 1))
+    [ "$rows" -eq 10 ] || fail "effects.csv has $rows rows, expected 5 cases x 2 controllers"
+    expect_error "no [effects.*] section" -- effects --config "$tmp/ideal.toml" --out "$tmp/out/e"
+    ;;
   *) fail "unknown case" ;;
 esac
 exit 0

@@ -1,0 +1,25 @@
+// pkmlab effects: the realistic machine one effect at a time (experiments/studies/effects.hpp).
+#include <fmt/core.h>
+
+#include "experiments/cli/commands.hpp"
+#include "experiments/io/guard.hpp"
+#include "experiments/studies/effects.hpp"
+
+namespace pkmlab {
+
+int run_effects(const EffectsOptions& opt, const std::string& command_line) {
+  const TomlTable root = TomlTable::load(opt.config);
+  OutputSession session(opt.out_dir, "effects", command_line);
+  const EffectsStudyResult r = run_effects_study(root, opt.config, opt.out_dir, command_line);
+  session.commit();
+  fmt::print("wrote {}/effects.csv, effects.json, <case>/ and figures/effect_*: {} closed loops\n",
+             opt.out_dir, r.runs);
+  if (r.failures > 0) {
+    fmt::print(stderr, "pkmlab: {} of {} closed loops failed (marked failed in the outputs)\n",
+               r.failures, r.runs);
+    return kExitClosedLoopFailed;
+  }
+  return 0;
+}
+
+}  // namespace pkmlab

@@ -1,0 +1,214 @@
+// REPORT.md: the realistic machine (docs/MODEL.md section 7.6), for every machine that has one:
+// its Table 2 beside the ideal one, the values of its effects, each effect alone (pkmlab
+// effects), the Monte-Carlo distributions beside the ideal study's, the gains optimised with the
+// structural mode in the plant beside those under the bandwidth rule, and the paper's 6 Hz as a
+// drive mode.
+#include <fmt/core.h>
+
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include "experiments/report/report.hpp"
+
+namespace pkmlab::report {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct MachineDirs {
+  const char* name;
+  fs::path realistic, ideal_table2, ideal_montecarlo, ideal_results;
+  std::string link;  // the realistic folder, relative to REPORT.md
+};
+
+std::string num(const nlohmann::json& j, const char* key, const char* fmt_spec = "{:.4f}") {
+  if (!j.contains(key) || j.at(key).is_null()) return "-";
+  return fmt::format(fmt::runtime(fmt_spec), j.at(key).get<double>());
+}
+
+std::string t_s(const nlohmann::json& r) {
+  if (r.value("status", "") != "ok") return "failed";
+  if (!r.contains("t_s") || r.at("t_s").is_null()) return "not settled";
+  return fmt::format("{:.3f}", r.at("t_s").get<double>());
+}
+
+std::string row_key(const nlohmann::json& r) {
+  return r.at("key").get<std::string>() + "@" +
+         fmt::format("{}", r.at("uncertainty_factor").get<double>());
+}
+
+void side_by_side(std::ostream& md, const nlohmann::json& ideal, const nlohmann::json& real,
+                  const std::string& what = "realistic") {
+  std::map<std::string, const nlohmann::json*> by_key;
+  for (const auto& r : ideal) by_key[row_key(r)] = &r;
+  md << fmt::format(
+      "| controller | factor | ideal t_s (s) | ideal e_max (mm) | ideal e_tol (mm) | {0} t_s "
+      "(s) | {0} e_max (mm) | {0} e_tol (mm) | peak command | saturated (s) |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n",
+      what);
+  for (const auto& r : real) {
+    const auto it = by_key.find(row_key(r));
+    const nlohmann::json none = nlohmann::json::object();
+    const nlohmann::json& i = it == by_key.end() ? none : *it->second;
+    md << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+                      r.at("controller").get<std::string>(),
+                      r.at("uncertainty_factor").get<double>(), i.empty() ? "-" : t_s(i),
+                      num(i, "e_max_mm"), num(i, "e_tol_mm"), t_s(r), num(r, "e_max_mm"),
+                      num(r, "e_tol_mm"), num(r, "peak_force_N", "{:.1f}"),
+                      num(r, "saturated_time_s", "{:.3f}"));
+  }
+  md << "\n";
+}
+
+void effect_values(std::ostream& md, const nlohmann::json& effects) {
+  md << "| effect | value |\n|---|---|\n";
+  for (const auto& [group, values] : effects.items()) {
+    if (!values.is_object()) continue;
+    std::string text;
+    const auto add = [&](const std::string& prefix, const nlohmann::json& o) {
+      for (const auto& [k, v] : o.items())
+        if (!v.is_object()) text += (text.empty() ? "" : ", ") + prefix + k + " = " + v.dump();
+    };
+    add("", values);
+    for (const auto& [k, v] : values.items())
+      if (v.is_object()) add(k + ".", v);
+    md << fmt::format("| {} | {} |\n", group, text);
+  }
+  md << fmt::format("\n(SI units; joint quantities in {} and the matching forces.)\n\n",
+                    effects.value("joint_unit", "?"));
+}
+
+void per_effect(std::ostream& md, const nlohmann::json& e, const std::string& link) {
+  const auto& cases = e.at("cases");
+  std::vector<std::string> controllers;
+  std::map<std::string, std::map<std::string, const nlohmann::json*>> cell;
+  for (const auto& r : e.at("runs")) {
+    const std::string c = r.at("controller").get<std::string>() + " x" +
+                          fmt::format("{}", r.at("uncertainty_factor").get<double>());
+    if (cell.find(c) == cell.end()) controllers.push_back(c);
+    cell[c][r.at("case").get<std::string>()] = &r;
+  }
+  md << "e_max (mm), each case alone on the ideal loop (`failed`: the loop left the workspace or "
+        "the integrator gave up):\n\n| controller |";
+  for (const auto& c : cases) md << " " << c.at("key").get<std::string>() << " |";
+  md << "\n|---|";
+  for (std::size_t k = 0; k < cases.size(); ++k) md << "---|";
+  md << "\n";
+  for (const std::string& c : controllers) {
+    md << "| " << c << " |";
+    for (const auto& cs : cases) {
+      const auto it = cell[c].find(cs.at("key").get<std::string>());
+      if (it == cell[c].end()) {
+        md << " - |";
+      } else {
+        const nlohmann::json& r = *it->second;
+        md << " " << (r.value("status", "") == "ok" ? num(r, "e_max_mm") : "failed") << " |";
+      }
+    }
+    md << "\n";
+  }
+  md << "\n";
+  for (const auto& c : cases) {
+    const std::string key = c.at("key").get<std::string>();
+    if (key == "ideal") continue;
+    md << fmt::format("![{0}]({1}effects/figures/effect_{0}.png)\n", key, link);
+  }
+  md << "\n";
+}
+
+void montecarlo_side_by_side(std::ostream& md, const nlohmann::json& ideal,
+                             const nlohmann::json& real) {
+  std::map<std::string, const nlohmann::json*> by_key;
+  for (const auto& c : ideal.at("controllers")) by_key[c.at("key").get<std::string>()] = &c;
+  md << fmt::format(
+      "| controller | ideal: ok / trials | ideal e_max p50 (mm) | ideal p95 | realistic: ok / "
+      "trials | realistic e_max p50 (mm) | realistic p95 | realistic max |\n"
+      "|---|---|---|---|---|---|---|---|\n");
+  for (const auto& c : real.at("controllers")) {
+    const auto it = by_key.find(c.at("key").get<std::string>());
+    const auto& rm = c.at("metrics").at("e_max_mm");
+    std::string ideal_cells = "- | - | -";
+    if (it != by_key.end()) {
+      const auto& im = it->second->at("metrics").at("e_max_mm");
+      ideal_cells =
+          fmt::format("{} / {} | {} | {}", it->second->at("ok").get<int>(),
+                      it->second->at("trials").get<int>(), num(im, "p50"), num(im, "p95"));
+    }
+    md << fmt::format("| {} | {} | {} / {} | {} | {} | {} |\n", c.at("label").get<std::string>(),
+                      ideal_cells, c.at("ok").get<int>(), c.at("trials").get<int>(), num(rm, "p50"),
+                      num(rm, "p95"), num(rm, "max"));
+  }
+  md << "\n";
+}
+
+void machine_section(std::ostream& md, const MachineDirs& m) {
+  const auto real_t2 = read_json(m.realistic / "table2" / "table2.json");
+  const auto effects = read_json(m.realistic / "effects" / "effects.json");
+  if (!real_t2 && !effects) return;
+  md << fmt::format("### {}\n\n", m.name);
+  if (real_t2) {
+    const auto run = read_json(m.realistic / "table2" / "run.json");
+    const auto ideal = read_json(m.ideal_table2 / "table2.json");
+    if (run)
+      md << fmt::format(
+          "`{}`, beside the ideal Table 2 (`{}`). \"peak command\" is the largest "
+          "commanded force or torque; the actuators apply at most their limit.\n\n",
+          run->at("command").get<std::string>(), (m.ideal_table2 / "table2.json").string());
+    side_by_side(md, ideal ? *ideal : nlohmann::json::array(), *real_t2);
+  }
+  if (effects) {
+    for (const auto& c : effects->at("cases"))
+      if (c.at("key") == "realistic") {
+        md << "The realistic machine's effects (docs/MODEL.md section 7.6 gives each value's "
+              "source):\n\n";
+        effect_values(md, c.at("effects"));
+      }
+    per_effect(md, *effects, m.link);
+  }
+  const auto mc_real = read_json(m.realistic / "montecarlo" / "summary.json");
+  const auto mc_ideal = read_json(m.ideal_montecarlo / "summary.json");
+  if (mc_real) {
+    md << fmt::format("Monte Carlo, the ideal study (`{}`) beside the realistic one:\n\n",
+                      (m.ideal_montecarlo / "summary.json").string());
+    montecarlo_side_by_side(md, mc_ideal ? *mc_ideal : nlohmann::json{{"controllers", {}}},
+                            *mc_real);
+    montecarlo_study(md, m.realistic / "montecarlo", m.link + "montecarlo/");
+  }
+  if (fs::exists(m.realistic / "optimisation")) {
+    gains_tables(md, m.realistic,
+                 "#### Gains optimised on the realistic machine (the mode in the plant, no "
+                 "bandwidth rule; the ideal machine's, under the rule, are above)",
+                 m.link, "the test path");
+  }
+  const auto mode6 = read_json(m.realistic / "mode_6hz" / "table2.json");
+  if (mode6) {
+    md << "The paper's 6 Hz resonance as each drive's mode (`mode_6hz.toml`: the ideal loop, "
+          "the mode alone, linear scale on the slider, 5 % damping):\n\n";
+    side_by_side(md, read_json(m.ideal_table2 / "table2.json").value_or(nlohmann::json::array()),
+                 *mode6, "6 Hz mode");
+  }
+}
+
+}  // namespace
+
+void realistic(std::ostream& md, const fs::path& results) {
+  const MachineDirs machines[] = {
+      {"3-PRC", results / "realistic", results / "table2", results / "montecarlo" / "default",
+       results, "realistic/"},
+      {"Delta", results / "delta" / "realistic", results / "delta" / "table2",
+       results / "delta" / "montecarlo" / "delta", results / "delta", "delta/realistic/"},
+  };
+  std::ostringstream body;
+  for (const MachineDirs& m : machines) machine_section(body, m);
+  if (body.str().empty()) return;
+  md << "## The realistic machine: friction, actuators, a structural mode, sampled sensing\n\n";
+  md << "What the paper left out (docs/MODEL.md section 7), switched on together at values "
+        "typical of the hardware (section 7.6), on the plant only: the controllers keep their "
+        "models. Each effect is then switched on alone (`pkmlab effects`), on the same axes as "
+        "the ideal loop.\n\n";
+  md << body.str();
+}
+
+}  // namespace pkmlab::report

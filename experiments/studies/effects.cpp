@@ -1,0 +1,180 @@
+#include "experiments/studies/effects.hpp"
+
+#include <fmt/core.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include "experiments/config/simulation.hpp"
+#include "experiments/io/files.hpp"
+#include "experiments/io/tracking_io.hpp"
+#include "experiments/plots/plot.hpp"
+#include "experiments/studies/table2.hpp"
+
+namespace pkmlab {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Case {
+  std::string key, label;
+  SimulationConfig cfg;
+};
+
+// `base` with the effects `e` and the control mode `mode` (sampled sensing rides on the mode).
+SimulationConfig with_effects(const SimulationConfig& base, const EffectsConfig& e,
+                              ControlMode mode) {
+  SimulationConfig c = base;
+  c.effects = e;
+  c.sim.mode = mode;
+  c.sim.sensor.sampled = e.sensing;
+  return c;
+}
+
+std::vector<Case> cases_of(const SimulationConfig& cfg) {
+  std::vector<Case> cases;
+  cases.push_back({"ideal", "ideal (the paper's loop)",
+                   with_effects(cfg, EffectsConfig{}, ControlMode::Continuous)});
+  const bool sampled = cfg.sim.mode == ControlMode::Sampled;
+  if (sampled)
+    cases.push_back(
+        {"sampled",
+         fmt::format("sampled-data control at {:g} Hz (zero-order hold)", cfg.sim.control_rate_hz),
+         with_effects(cfg, EffectsConfig{}, ControlMode::Sampled)});
+  for (EffectGroup g : kEffectGroups) {
+    if (!has_effect(cfg.effects, g)) continue;
+    const ControlMode mode =
+        g == EffectGroup::Sensing ? ControlMode::Sampled : ControlMode::Continuous;
+    cases.push_back(
+        {effect_key(g), effect_label(g), with_effects(cfg, only_effect(cfg.effects, g), mode)});
+  }
+  cases.push_back({"realistic", "the realistic machine (every effect)", cfg});
+  return cases;
+}
+
+std::string cell(const std::optional<double>& v) { return v ? format_double(*v) : ""; }
+
+// |e| (mm) of a run against time.
+Series error_norm(const std::string& label, const SimulationResult& r) {
+  Series s;
+  s.label = label;
+  for (const Sample& x : r.samples) {
+    s.x.push_back(x.t);
+    s.y.push_back(1e3 * x.e.norm());
+  }
+  return s;
+}
+
+}  // namespace
+
+EffectsStudyResult run_effects_study(const TomlTable& root, const std::string& config_file,
+                                     const std::string& out_dir, const std::string& command_line) {
+  const SimulationConfig cfg = read_simulation_config(root);
+  if (!cfg.effects.any())
+    throw Error(
+        fmt::format("{}: no [effects.*] section is on: the effects study compares "
+                    "each effect with the ideal loop (docs/MODEL.md section 7)",
+                    config_file));
+  const TomlTable t2 = root.sub("table2");
+  const TomlTable es = root.sub("effects_study");
+  const std::vector<std::string> rows =
+      es.string_list("rows", t2.string_list("rows", std::vector<std::string>{"idc", "pbrc"}));
+  for (const std::string& key : rows)
+    if (!is_file_name(key)) throw es.error("rows", "'" + key + "' " + kFileNameRule);
+  const std::vector<double> factors =
+      es.number_list("uncertainty_factors", std::vector<double>{0.8});
+  if (factors.empty()) throw es.error("uncertainty_factors", "give at least one factor");
+  for (double f : factors)
+    if (!(f > 0.0) || f > 100.0)
+      throw es.error("uncertainty_factors", fmt::format("factor {} must lie in (0, 100]", f));
+  t2.number_list("uncertainty_factors", std::vector<double>{});  // table2's, read, not used here
+
+  // Every case's study is built (and its controllers checked) before anything runs.
+  std::vector<Case> cases = cases_of(cfg);
+  std::vector<Table2Study> studies;
+  studies.reserve(cases.size());
+  for (const Case& c : cases) studies.emplace_back(root, c.cfg, rows, factors);
+  root.finish();
+
+  const RunInfo info{command_line, config_file, std::string(root.source_text()), std::nullopt};
+  const fs::path dir(out_dir);
+  EffectsStudyResult res;
+  std::vector<std::vector<TrackingOutcome>> outcomes(cases.size());
+  std::ostringstream csv;
+  csv << "case,controller,uncertainty_factor,t_s,e_max_mm,e_tol_mm,edot_max_mm_s,edot_tol_mm_s,"
+         "peak_force_N,saturated_s\n";
+  nlohmann::json all = nlohmann::json::array();
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    fmt::print("-- {}: {}\n", cases[i].key, cases[i].label);
+    res.failures += studies[i].run((dir / cases[i].key).string(), info, &outcomes[i]);
+    const auto& jobs = studies[i].jobs();
+    for (std::size_t j = 0; j < jobs.size(); ++j) {
+      const TrackingOutcome& o = outcomes[i][j];
+      ++res.runs;
+      csv << cases[i].key << ',' << jobs[j].label << ',' << format_double(jobs[j].factor) << ',';
+      nlohmann::json r = {{"case", cases[i].key},
+                          {"controller", jobs[j].label},
+                          {"key", jobs[j].key},
+                          {"uncertainty_factor", jobs[j].factor},
+                          {"status", o.ok() ? "ok" : "failed"}};
+      if (o.ok()) {
+        const Table2Metrics& m = *o.metrics;
+        csv << cell(m.t_s) << ',' << format_double(1e3 * m.e_max) << ','
+            << format_double(1e3 * m.e_tol) << ',' << format_double(1e3 * m.edot_max) << ','
+            << format_double(1e3 * m.edot_tol) << ',';
+        r["t_s"] = m.t_s ? nlohmann::json(*m.t_s) : nlohmann::json(nullptr);
+        r["e_max_mm"] = 1e3 * m.e_max;
+        r["e_tol_mm"] = 1e3 * m.e_tol;
+        r["edot_max_mm_s"] = 1e3 * m.edot_max;
+        r["edot_tol_mm_s"] = 1e3 * m.edot_tol;
+      } else {
+        csv << ",,,,,";
+        r["failure"] = {{"kind", o.failure_kind()}, {"message", o.failure_message()}};
+      }
+      const double peak = peak_force(o.run);
+      csv << format_double(peak) << ',' << cell(o.saturated_s) << '\n';
+      r["peak_force_N"] = peak;
+      if (o.saturated_s) r["saturated_time_s"] = *o.saturated_s;
+      all.push_back(r);
+    }
+  }
+
+  // One figure per case: each row's |e| at the first factor, with the case and the ideal.
+  const auto& jobs0 = studies[0].jobs();
+  for (std::size_t i = 1; i < cases.size(); ++i) {
+    std::vector<Panel> panels;
+    for (std::size_t j = 0; j < jobs0.size(); ++j) {
+      if (jobs0[j].factor != factors.front()) continue;
+      Panel p;
+      p.title = jobs0[j].label;
+      p.series.push_back(error_norm("ideal", outcomes[0][j].run));
+      const SimulationResult& r = outcomes[i][j].run;
+      if (!r.samples.empty())
+        p.series.push_back(error_norm(cases[i].key + (outcomes[i][j].ok() ? "" : " (failed)"), r));
+      panels.push_back(std::move(p));
+    }
+    plot_panels(panels, 2, "Time (s)", "|e| (mm)",
+                fmt::format("{}: tracking error, controller masses x {}", cases[i].label,
+                            format_double(factors.front())),
+                (dir / "figures" / ("effect_" + cases[i].key)).string());
+  }
+
+  nlohmann::json case_list = nlohmann::json::array();
+  for (const Case& c : cases)
+    case_list.push_back(
+        {{"key", c.key},
+         {"label", c.label},
+         {"control", c.cfg.sim.mode == ControlMode::Sampled ? "sampled" : "continuous"},
+         {"effects", effects_json(c.cfg.effects, *cfg.machine.machine)}});
+  write_text_atomic((dir / "effects.csv").string(), csv.str());
+  write_json_atomic((dir / "effects.json").string(), {{"machine", cfg.machine.machine->type()},
+                                                      {"plant", cfg.plant},
+                                                      {"control_rate_hz", cfg.sim.control_rate_hz},
+                                                      {"cases", case_list},
+                                                      {"runs", all}});
+  write_run_info(dir.string(), info, {{"failed_runs", res.failures}});
+  return res;
+}
+
+}  // namespace pkmlab
