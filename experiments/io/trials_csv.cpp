@@ -34,7 +34,42 @@ bool drawn_other(const ParameterSpec& s) {
 
 }  // namespace
 
-std::vector<std::string> trial_csv_columns(const ParameterSpecs& specs) {
+namespace {
+
+bool drawn(const Distribution& d) { return !(d.kind == Distribution::Kind::Fixed && d.a == 0.0); }
+
+}  // namespace
+
+std::vector<std::string> trial_effect_columns(const EffectDraws& dr) {
+  std::vector<std::string> c;
+  if (drawn(dr.friction)) c.push_back("friction_coulomb");
+  if (drawn(dr.passive_friction)) c.push_back("passive_friction_coulomb");
+  if (drawn(dr.actuator_bandwidth)) c.push_back("actuator_bandwidth_hz");
+  if (drawn(dr.mode_frequency)) c.push_back("mode_frequency_hz");
+  if (drawn(dr.mode_damping)) c.push_back("mode_damping_ratio");
+  if (drawn(dr.encoder_resolution)) c.push_back("encoder_resolution");
+  if (dr.delay_low >= 0) c.push_back("delay_periods");
+  return c;
+}
+
+std::vector<double> trial_effect_values(const EffectDraws& dr, const EffectsConfig& e) {
+  std::vector<double> v;
+  const auto& p = e.plant;
+  if (drawn(dr.friction)) v.push_back(p.actuated.coulomb);
+  if (drawn(dr.passive_friction))
+    v.push_back(p.passive_rotation.enabled() ? p.passive_rotation.coulomb
+                                             : p.passive_slide.coulomb);
+  if (drawn(dr.actuator_bandwidth)) v.push_back(p.actuator.bandwidth_hz);
+  if (drawn(dr.mode_frequency)) v.push_back(p.mode.frequency_hz);
+  if (drawn(dr.mode_damping)) v.push_back(p.mode.damping_ratio);
+  if (drawn(dr.encoder_resolution)) v.push_back(e.sensing.resolution);
+  if (dr.delay_low >= 0) v.push_back(static_cast<double>(e.sensing.delay_periods));
+  return v;
+}
+
+std::vector<std::string> trial_csv_columns(const ParameterSpecs& specs,
+                                           const std::vector<std::string>& effect_columns,
+                                           bool saturation) {
   std::vector<std::string> cols = {"trial",  "controller", "status",
                                    "reason", "failed_in",  "failure_t_s"};
   for (const ParameterSpec& s : specs)
@@ -42,10 +77,13 @@ std::vector<std::string> trial_csv_columns(const ParameterSpecs& specs) {
   cols.insert(cols.end(), {"payload_kg", "moving_mass_error_percent"});
   for (const ParameterSpec& s : specs)
     if (drawn_other(s)) cols.push_back(s.column);
-  cols.insert(cols.end(), {"x0_error_x_mm", "x0_error_y_mm", "x0_error_z_mm", "settled", "t_s_s",
-                           "e_max_mm", "e_tol_mm", "edot_max_mm_s", "edot_tol_mm_s", "peak_force_N",
-                           "steps", "rhs_evals", "error_test_fails", "nonlin_conv_fails",
-                           "fk_calls", "fk_iterations", "forced_steps", "forced_rhs_evals"});
+  cols.insert(cols.end(), {"x0_error_x_mm", "x0_error_y_mm", "x0_error_z_mm"});
+  cols.insert(cols.end(), effect_columns.begin(), effect_columns.end());
+  cols.insert(cols.end(),
+              {"settled", "t_s_s", "e_max_mm", "e_tol_mm", "edot_max_mm_s", "edot_tol_mm_s",
+               "peak_force_N", "steps", "rhs_evals", "error_test_fails", "nonlin_conv_fails",
+               "fk_calls", "fk_iterations", "forced_steps", "forced_rhs_evals"});
+  if (saturation) cols.push_back("saturated_s");
   return cols;
 }
 
@@ -66,6 +104,7 @@ std::string trial_csv_row(const TrialDraw& d, const std::string& key, const Tria
   for (std::size_t i = 0; i < specs.size(); ++i)
     if (drawn_other(specs[i])) s += num(d.parameters.at(i)) + ",";
   for (int i = 0; i < 3; ++i) s += num(1e3 * d.initial_offset_m(i)) + ",";
+  for (double v : d.effect_values) s += num(v) + ",";
   if (o.metrics) {
     const Table2Metrics& m = *o.metrics;
     s += std::string(m.t_s ? "1" : "0") + "," + (m.t_s ? num(*m.t_s) : "") + "," +
@@ -78,6 +117,10 @@ std::string trial_csv_row(const TrialDraw& d, const std::string& key, const Tria
   s += fmt::format("{},{},{},{},{},{},{},{}", o.run.steps, o.run.rhs_evals, o.run.error_test_fails,
                    o.run.nonlin_conv_fails, o.run.fk_calls, o.run.fk_iterations, o.forced.steps,
                    o.forced.rhs_evals);
+  if (d.saturation_column) {
+    s += ',';
+    if (o.saturated_s) s += num(*o.saturated_s);
+  }
   return s;
 }
 

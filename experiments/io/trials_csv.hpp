@@ -16,7 +16,18 @@ namespace pkmlab {
 // The columns for a machine's parameters: trial, controller, status, reason, failed_in,
 // failure_t_s, the drawable masses, payload_kg, moving_mass_error_percent, the other drawable
 // parameters, the initial errors, the metrics and the solver statistics.
-std::vector<std::string> trial_csv_columns(const ParameterSpecs& specs);
+// With effects on (config/effects.hpp), the drawn effects' values follow the initial errors
+// (trial_effect_columns) and saturated_s (the time an actuator spent saturated) ends the row when
+// the plant limits its force: columns that exist only when their effect is on.
+std::vector<std::string> trial_csv_columns(const ParameterSpecs& specs,
+                                           const std::vector<std::string>& effect_columns = {},
+                                           bool saturation = false);
+// The columns of the drawn effects, in the order of TrialDraw::effect_values: friction_coulomb,
+// passive_friction_coulomb, actuator_bandwidth_hz, mode_frequency_hz, mode_damping_ratio,
+// encoder_resolution (joint units per count), delay_periods; each only when it is drawn.
+std::vector<std::string> trial_effect_columns(const EffectDraws& draws);
+// The values of those columns for one trial's effects.
+std::vector<double> trial_effect_values(const EffectDraws& draws, const EffectsConfig& e);
 // The header line ("trial,controller,...\n").
 std::string trial_csv_header(const std::vector<std::string>& columns);
 // One row (without the newline): doubles as the shortest round-trip text, empty cells where a

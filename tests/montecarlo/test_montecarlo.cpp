@@ -310,6 +310,74 @@ sigma_percent = 300.0
   EXPECT_TRUE(reasons.count("invalid_parameters"));
 }
 
+// The effects' draws (issue 13): their own streams, keyed apart from the machine's (the masses,
+// the payload and the initial error of every trial are those of the same study without them),
+// each value within its distribution, its columns in trials.csv only when drawn, and
+// saturated_s only with a force limit.
+TEST(Study, EffectDrawsAreKeyedApartAndAppearOnlyWhenOn) {
+  const std::string base = R"(
+[study]
+name = "e"
+trials = 8
+seed = 77
+controllers = ["idc"]
+[metrics]
+forced_response_lead_s = 1.0
+[vary.m_p]
+distribution = "uniform"
+half_width_percent = 20.0
+[vary.payload]
+distribution = "uniform"
+low_kg = 0.0
+high_kg = 1.0
+[vary.initial_position]
+distribution = "normal"
+sigma_mm = 0.2
+[controllers.idc]
+type = "idc"
+)";
+  const std::string with = base + R"(
+[effects.friction]
+coulomb = 4.0
+smoothing_velocity = 1e-4
+[effects.actuator]
+force_limit = 1000.0
+[vary.friction]
+distribution = "uniform"
+half_width_percent = 30.0
+)";
+  const TomlTable r0 = TomlTable::parse(base, "plain.toml"), r1 = TomlTable::parse(with, "e.toml");
+  const StudyConfig c0 = read_study_config(r0), c1 = read_study_config(r1);
+  Study plain(r0, c0, 1), drawn(r1, c1, 1);
+  const auto& cols0 = plain.csv_columns();
+  const auto& cols1 = drawn.csv_columns();
+  EXPECT_EQ(std::count(cols0.begin(), cols0.end(), "friction_coulomb"), 0);
+  EXPECT_EQ(std::count(cols0.begin(), cols0.end(), "saturated_s"), 0);
+  EXPECT_EQ(std::count(cols1.begin(), cols1.end(), "friction_coulomb"), 1);
+  EXPECT_EQ(cols1.back(), "saturated_s");
+  EXPECT_EQ(cols1.size(), cols0.size() + 2);
+  std::set<double> values;
+  for (std::int64_t k = 0; k < 8; ++k) {
+    const TrialDraw a = plain.draw(c0.seed, k), b = drawn.draw(c1.seed, k);
+    EXPECT_EQ(a.parameters.values(), b.parameters.values()) << "trial " << k;
+    EXPECT_EQ(a.payload_kg, b.payload_kg);
+    EXPECT_EQ(a.initial_offset_m, b.initial_offset_m);
+    EXPECT_TRUE(a.effect_values.empty());
+    ASSERT_EQ(b.effect_values.size(), 1u);
+    const double f = b.effect_values[0];
+    EXPECT_EQ(f, b.effects.plant.actuated.coulomb);
+    EXPECT_GE(f, 4.0 * 0.7);
+    EXPECT_LE(f, 4.0 * 1.3);
+    EXPECT_EQ(b.effects.plant.actuated.stiction, f) << "the break-away force scales with it";
+    EXPECT_EQ(drawn.draw(c1.seed, k).effect_values, b.effect_values) << "not a function of k";
+    values.insert(f);
+    const std::string row = trial_csv_row(b, "idc", drawn.run(0, 0, b));
+    EXPECT_EQ(static_cast<std::size_t>(std::count(row.begin(), row.end(), ',')) + 1, cols1.size());
+    EXPECT_NE(row.back(), ',') << "saturated_s is empty: " << row;
+  }
+  EXPECT_EQ(values.size(), 8u) << "the draws do not vary from trial to trial";
+}
+
 TEST(StudyConfig, RefusesBadFilesNamingTheField) {
   const auto error_of = [](const std::string& extra, const std::string& base = kStudy) {
     try {

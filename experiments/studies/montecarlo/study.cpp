@@ -21,7 +21,9 @@ Study::Study(const TomlTable& root, StudyConfig config, int workers)
       root_(root),
       scenario_(cfg_.sim),
       model_(scenario_.controller_model(cfg_.controller_mass_factor)),
-      columns_(trial_csv_columns(scenario_.machine()->parameters().specs())) {
+      columns_(trial_csv_columns(scenario_.machine()->parameters().specs(),
+                                 trial_effect_columns(cfg_.vary.effects),
+                                 cfg_.sim.effects.plant.actuator.force_limit > 0.0)) {
   if (workers < 1) throw Error("Study: need at least one worker");
   for (const StudyController& c : cfg_.controllers)
     specs_.push_back(read_controller(root_.sub("controllers").sub(c.key)));
@@ -33,8 +35,8 @@ Study::Study(const TomlTable& root, StudyConfig config, int workers)
     const RobustDesignConfig& rd = *cfg_.robust_design;
     for (std::size_t c = 0; c < cfg_.controllers.size(); ++c)
       if (cfg_.controllers[c].key == rd.controller) {
-        build(c, rd.parameters, rd.lower);
-        build(c, rd.parameters, rd.upper);
+        build(c, rd.parameters, rd.lower, "robust_design.lower");
+        build(c, rd.parameters, rd.upper, "robust_design.upper");
       }
   }
 }
@@ -42,7 +44,8 @@ Study::Study(const TomlTable& root, StudyConfig config, int workers)
 Study::~Study() = default;
 
 std::unique_ptr<Controller> Study::build(std::size_t c, const std::vector<std::string>& names,
-                                         const std::vector<double>& values) const {
+                                         const std::vector<double>& values,
+                                         const char* field) const {
   const std::string& key = cfg_.controllers.at(c).key;
   const TomlTable sec = root_.sub("controllers").sub(key);
   ControllerContext ctx = scenario_.context(cfg_.controller_mass_factor);
@@ -57,8 +60,8 @@ std::unique_ptr<Controller> Study::build(std::size_t c, const std::vector<std::s
     try {
       spec.set(names[i], values.at(i));
     } catch (const ParameterError& e) {
-      throw ConfigError(root_.file(), 0, 0, "robust_design.parameters",
-                        ParameterError::format_value(values.at(i)), e.what());
+      throw ConfigError(root_.file(), 0, 0, field, ParameterError::format_value(values.at(i)),
+                        "element " + std::to_string(i) + " (" + names[i] + "): " + e.what());
     }
   }
   return build_controller(sec, spec, ctx);
@@ -101,6 +104,8 @@ TrialDraw Study::draw(std::uint64_t seed, std::int64_t k) const {
   for (int i = 0; i < 3; ++i) d.initial_offset_m(i) = p.initial_position_m.sample(r0);
   d.noise_key = trial_rng(seed, k, kStreamNoise).next();
   d.effects = draw_effects(cfg_.sim.effects, p.effects, seed, k);
+  d.effect_values = trial_effect_values(p.effects, d.effects);
+  d.saturation_column = cfg_.sim.effects.plant.actuator.force_limit > 0.0;
   const double true_total = machine().moving_mass(d.parameters, d.payload_kg);
   d.moving_mass_error_percent =
       100.0 * (true_total / model_->moving_mass(model_->parameters(), 0.0) - 1.0);
@@ -150,6 +155,7 @@ TrialOutcome Study::run(int w, std::size_t c, const TrialDraw& d, TrackingOutcom
   }
   o.metrics = t.metrics;
   o.peak_force_N = peak_force(t.run);
+  o.saturated_s = t.saturated_s;
   if (keep) *keep = t;
   return o;
 }

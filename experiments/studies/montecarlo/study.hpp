@@ -58,8 +58,12 @@ class Study {
   const std::vector<std::string>& csv_columns() const { return columns_; }
 
  private:
+  // Controller c with the gains `names` set to `values`; a value the controller refuses is
+  // reported at the configuration's field `field` (the box's lower or upper list, or the
+  // parameters).
   std::unique_ptr<Controller> build(std::size_t c, const std::vector<std::string>& names,
-                                    const std::vector<double>& values) const;
+                                    const std::vector<double>& values,
+                                    const char* field = "robust_design.parameters") const;
 
   StudyConfig cfg_;
   TomlTable root_;

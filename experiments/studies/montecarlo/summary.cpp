@@ -78,6 +78,16 @@ std::vector<std::pair<std::string, std::string>> perturbation_lines(const StudyC
   add("payload on the platform (true plant only)", describe(p.payload_kg, false, " kg"));
   add_parameters(false);
   add("initial position error, each axis", describe(p.initial_position_m, false, " mm", 1e3));
+  const EffectDraws& e = p.effects;
+  add("friction of the actuated joints (x 1 + delta)", describe(e.friction, true, ""));
+  add("friction of the passive joints (x 1 + delta)", describe(e.passive_friction, true, ""));
+  add("actuators' force-loop bandwidth", describe(e.actuator_bandwidth, true, ""));
+  add("structural mode's frequency", describe(e.mode_frequency, true, ""));
+  add("structural mode's damping ratio", describe(e.mode_damping, true, ""));
+  add("encoders' resolution (per count)", describe(e.encoder_resolution, true, ""));
+  if (e.delay_low >= 0)
+    out.emplace_back("measurement delay", fmt::format("uniform over {} .. {} control periods",
+                                                      e.delay_low, e.delay_high));
   if (p.noise_sigma_m > 0)
     out.emplace_back("joint measurement noise",
                      fmt::format("white, sigma {:g} um, held {:g} ms", 1e6 * p.noise_sigma_m,

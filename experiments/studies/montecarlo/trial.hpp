@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/analysis/metrics.hpp"
 #include "core/parameters.hpp"
@@ -21,6 +22,10 @@ struct TrialDraw {
   Vec3 initial_offset_m = Vec3::Zero();
   std::uint64_t noise_key = 0;
   EffectsConfig effects;  // the trial's [effects.*] (config/effects.hpp), drawn or as configured
+  // The drawn effects' values, in the order of trial_effect_columns (empty without [vary.*] of
+  // an effect), and whether the rows carry saturated_s (the plant has a force limit).
+  std::vector<double> effect_values;
+  bool saturation_column = false;
   // 100 (moving mass of the true machine with its payload / of the controllers' model - 1): the
   // error of the total moving mass the controllers' model assumes.
   double moving_mass_error_percent = 0;
@@ -36,6 +41,7 @@ struct TrialOutcome {
   double failure_t = 0;   // s
   std::optional<Table2Metrics> metrics;
   double peak_force_N = 0;
+  std::optional<double> saturated_s;  // with a force limit in the plant (TrackingOutcome's)
   SimulationStats run, forced;
 };
 
