@@ -48,6 +48,9 @@ FrictionLaw read_law(const TomlTable& s, const Units& u) {
   if (f.model == FrictionLaw::Model::Stribeck) {
     for (const char* k : {"sigma0", "sigma1", "damping_velocity"})
       if (s.contains(k)) throw s.error(k, "is a LuGre parameter (model = \"lugre\")");
+    if (!(g_max > 0.0) && s.contains("smoothing_velocity"))
+      throw s.error("smoothing_velocity",
+                    "smooths the Coulomb and break-away forces: it needs coulomb or static > 0");
     if (g_max > 0.0) {
       f.smoothing_velocity = s.number_in("smoothing_velocity", 1e-12, 1.0);
       if (f.stribeck_velocity > 0.0 && f.smoothing_velocity > 0.1 * f.stribeck_velocity)
@@ -217,6 +220,8 @@ EffectsConfig read_effects_config(const TomlTable& root, const MachineConfig& mc
     if (s.contains("rate_limit")) {
       a.rate_limit = s.number_in("rate_limit", 1e-6, 1e12);
       a.rate_time_constant_s = s.number_in("rate_time_constant_s", 1e-8, 1e-2, 1e-5);
+    } else if (s.contains("rate_time_constant_s")) {
+      throw s.error("rate_time_constant_s", "is the rate limiter's: it needs rate_limit");
     }
     if (s.contains("force_limit")) a.force_limit = s.number_in("force_limit", 1e-6, 1e7);
     if (s.contains("bandwidth_hz")) a.bandwidth_hz = s.number_in("bandwidth_hz", 1e-3, 1e6);
