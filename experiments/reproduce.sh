@@ -7,6 +7,9 @@ experiments/setup/ensure-deps.sh
 cmake --preset release >/dev/null
 cmake --build --preset release --target pkmlab   # the program only (tests/run.sh builds the rest)
 pkmlab=build/release/experiments/pkmlab
+# A study whose closed loops may fail by design (the realistic machine's effects alone, the
+# paper's 6 Hz mode) exits 3 and marks each failed loop in its outputs: that is its finding.
+loops_may_fail() { "$@" || [ $? -eq 3 ]; }
 config=experiments/configs/paper.toml
 "$pkmlab" kinematics --config "$config" --trajectory --out results/kinematics/trajectory.csv
 "$pkmlab" draw --config "$config" --trajectory --out results/draw/prc3   # pictures (REPORT.md)
@@ -45,6 +48,27 @@ for controller in idc ridc pbrc; do
     --config experiments/configs/delta_gains.toml --results results/delta
 done
 "$pkmlab" montecarlo --config experiments/configs/delta_montecarlo.toml --out results/delta/montecarlo/delta
+# The realistic machine (docs/MODEL.md section 7): Table 2 beside the ideal one, each effect alone,
+# Monte Carlo with the effects drawn, the gains with the structural mode in the plant, the
+# paper's 6 Hz as a drive mode; then the Delta's.
+loops_may_fail "$pkmlab" table2 --config experiments/configs/realistic.toml \
+  --out results/realistic/table2
+loops_may_fail "$pkmlab" effects --config experiments/configs/realistic.toml \
+  --out results/realistic/effects
+loops_may_fail "$pkmlab" table2 --config experiments/configs/mode_6hz.toml \
+  --out results/realistic/mode_6hz
+"$pkmlab" montecarlo --config experiments/configs/montecarlo_realistic.toml \
+  --out results/realistic/montecarlo
+for controller in idc pbrc; do
+  "$pkmlab" optimise-gains --controller "$controller" \
+    --config experiments/configs/optimise_gains_realistic.toml --results results/realistic
+done
+loops_may_fail "$pkmlab" table2 --config experiments/configs/delta_realistic.toml \
+  --out results/delta/realistic/table2
+loops_may_fail "$pkmlab" effects --config experiments/configs/delta_realistic.toml \
+  --out results/delta/realistic/effects
+"$pkmlab" montecarlo --config experiments/configs/delta_montecarlo_realistic.toml \
+  --out results/delta/realistic/montecarlo
 # Speed (wall clock of this machine: reported, not reproducible).
 "$pkmlab" bench --out results/bench
 "$pkmlab" report --results results --out results/REPORT.md

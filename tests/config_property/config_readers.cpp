@@ -30,8 +30,13 @@ Reader reader_of(const std::string& stem) {
       {"simulate_pbrc", Reader::Simulate},
       {"table2", Reader::Table2},
       {"delta_table2", Reader::Table2},
+      {"realistic", Reader::Table2},  // also pkmlab effects' (the same reading)
+      {"delta_realistic", Reader::Table2},
+      {"mode_6hz", Reader::Table2},
       {"montecarlo_default", Reader::MonteCarlo},
       {"delta_montecarlo", Reader::MonteCarlo},
+      {"montecarlo_realistic", Reader::MonteCarlo},
+      {"delta_montecarlo_realistic", Reader::MonteCarlo},
       {"model_validation", Reader::Validation},
       {"delta_validation", Reader::Validation},
       {"adaptive", Reader::Adaptive},
