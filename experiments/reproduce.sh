@@ -67,6 +67,10 @@ loops_may_fail "$pkmlab" table2 --config experiments/configs/delta_realistic.tom
   --out results/delta/realistic/table2
 loops_may_fail "$pkmlab" effects --config experiments/configs/delta_realistic.toml \
   --out results/delta/realistic/effects
+for controller in idc pbrc; do
+  "$pkmlab" optimise-gains --controller "$controller" \
+    --config experiments/configs/delta_gains_realistic.toml --results results/delta/realistic
+done
 "$pkmlab" montecarlo --config experiments/configs/delta_montecarlo_realistic.toml \
   --out results/delta/realistic/montecarlo
 # Speed (wall clock of this machine: reported, not reproducible).

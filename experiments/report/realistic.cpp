@@ -5,9 +5,11 @@
 // drive mode.
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <sstream>
+#include <vector>
 
 #include "experiments/report/report.hpp"
 
@@ -143,6 +145,41 @@ void montecarlo_side_by_side(std::ostream& md, const nlohmann::json& ideal,
   md << "\n";
 }
 
+// How the optimum moves: each controller's optimum on the ideal machine (under the bandwidth
+// rule) beside the realistic machine's (the mode in the plant), both on their own machine.
+void gains_moves(std::ostream& md, const fs::path& ideal, const fs::path& real) {
+  std::error_code ec;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(real / "optimisation", ec))
+    if (e.path().extension() == ".json" && e.path().stem().string().rfind("gains_", 0) == 0)
+      files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  if (files.empty()) return;
+  const auto params = [](const nlohmann::json& o) {
+    std::string t;
+    for (const auto& [k, v] : o.at("parameters").items())
+      t += fmt::format("{}{} = {:.4g}", t.empty() ? "" : ", ", k, v.get<double>());
+    return t;
+  };
+  const auto e_max = [](const nlohmann::json& o) {
+    return o.contains("table2") ? fmt::format("{:.4f}", o.at("table2").at("e_max_mm").get<double>())
+                                : std::string("-");
+  };
+  md << "How the optimum moves (each on its own machine, controller masses x 0.8):\n\n"
+        "| controller | ideal machine, bandwidth rule | e_max (mm) | realistic machine, mode in "
+        "the "
+        "plant | e_max (mm) |\n|---|---|---|---|---|\n";
+  for (const fs::path& f : files) {
+    const auto r = read_json(f);
+    const auto i = read_json(ideal / "optimisation" / f.filename());
+    if (!r) continue;
+    md << fmt::format("| {} | {} | {} | {} | {} |\n", r->at("controller").get<std::string>(),
+                      i ? params(i->at("optimum")) : "-", i ? e_max(i->at("optimum")) : "-",
+                      params(r->at("optimum")), e_max(r->at("optimum")));
+  }
+  md << "\n";
+}
+
 void machine_section(std::ostream& md, const MachineDirs& m) {
   const auto real_t2 = read_json(m.realistic / "table2" / "table2.json");
   const auto effects = read_json(m.realistic / "effects" / "effects.json");
@@ -177,6 +214,7 @@ void machine_section(std::ostream& md, const MachineDirs& m) {
     montecarlo_study(md, m.realistic / "montecarlo", m.link + "montecarlo/");
   }
   if (fs::exists(m.realistic / "optimisation")) {
+    gains_moves(md, m.ideal_results, m.realistic);
     gains_tables(md, m.realistic,
                  "#### Gains optimised on the realistic machine (the mode in the plant, no "
                  "bandwidth rule; the ideal machine's, under the rule, are above)",
