@@ -130,14 +130,16 @@ void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller
   out.metrics_error.clear();
   out.forced_lead_s = 0;
   out.saturated_s.reset();
-  if (saturating_plant(plant) != nullptr && !options.record_states) {
-    SimulationOptions with_states = options;
-    with_states.record_states = true;
-    sim.run(plant, controller, trajectory, with_states, out.run);
+  const bool saturates = saturating_plant(plant) != nullptr;
+  if (saturates && !(options.record_states && options.record_forces)) {
+    SimulationOptions recorded = options;  // the commands and the states saturated_time reads
+    recorded.record_states = true;
+    recorded.record_forces = true;
+    sim.run(plant, controller, trajectory, recorded, out.run);
   } else {
     sim.run(plant, controller, trajectory, options, out.run);
   }
-  if (saturating_plant(plant) != nullptr)
+  if (saturates && out.run.ok)
     out.saturated_s = saturated_time(plant, out.run, options.output_rate_hz);
   if (!out.run.ok || forced_lead_s <= 0) {
     out.forced.reset();

@@ -18,7 +18,8 @@ struct TrackingOutcome {
   double forced_lead_s = 0;              // the lead the forced response started with (s)
   // With an actuator force limit in the plant (effects::EffectsPlant): the time the run spent
   // saturated (s), the output samples at which some actuator's rate-limited command exceeds the
-  // limit, times the output period. Absent without a force limit.
+  // limit, times the output period (saturated_time). Absent without a force limit, and for a
+  // run that failed (as its other metrics).
   std::optional<double> saturated_s;
   bool ok() const { return run.ok && forced && forced->ok && metrics.has_value(); }
   // The one failure vocabulary: where the first failure happened ("run", "forced_response",
@@ -41,11 +42,12 @@ ErrorSeries error_series(const SimulationResult& r);
 double forced_response_lead(const Controller& controller, const Trajectory& trajectory,
                             double t_end, double forced_lead_s, double lead_decay);
 
-// The time `run` spent with an actuator saturated on `plant` (TrackingOutcome::saturated_s), or
-// nothing when the plant has no force limit. The run must hold its internal states
-// (SimulationOptions::record_states).
 // Whether the plant limits its actuators' force (an effects::EffectsPlant with a force limit).
 bool plant_saturates(const Plant& plant);
+// The time `run` spent with an actuator saturated on `plant` (TrackingOutcome::saturated_s): the
+// number of output samples (both ends of the grid included) whose rate-limited command exceeds
+// the limit, over the output rate; nothing when the plant has no force limit. The run must hold
+// its commands and internal states (SimulationOptions::record_forces, record_states).
 std::optional<double> saturated_time(const Plant& plant, const SimulationResult& run,
                                      double output_rate_hz);
 

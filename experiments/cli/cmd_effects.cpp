@@ -9,8 +9,9 @@ namespace pkmlab {
 
 int run_effects(const EffectsOptions& opt, const std::string& command_line) {
   const TomlTable root = TomlTable::load(opt.config);
+  const EffectsStudy study(root, opt.config);  // everything checked before anything is written
   OutputSession session(opt.out_dir, "effects", command_line);
-  const EffectsStudyResult r = run_effects_study(root, opt.config, opt.out_dir, command_line);
+  const EffectsStudyResult r = study.run(opt.out_dir, command_line);
   session.commit();
   fmt::print("wrote {}/effects.csv, effects.json, <case>/ and figures/effect_*: {} closed loops\n",
              opt.out_dir, r.runs);

@@ -68,36 +68,55 @@ Series error_norm(const std::string& label, const SimulationResult& r) {
 
 }  // namespace
 
-EffectsStudyResult run_effects_study(const TomlTable& root, const std::string& config_file,
-                                     const std::string& out_dir, const std::string& command_line) {
-  const SimulationConfig cfg = read_simulation_config(root);
-  if (!cfg.effects.any())
+struct EffectsStudy::Impl {
+  std::string config_file, source_text;
+  SimulationConfig cfg;
+  std::vector<double> factors;
+  std::vector<Case> cases;
+  std::vector<Table2Study> studies;
+};
+
+EffectsStudy::~EffectsStudy() = default;
+
+EffectsStudy::EffectsStudy(const TomlTable& root, std::string config_file)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.config_file = std::move(config_file);
+  m.source_text = std::string(root.source_text());
+  m.cfg = read_simulation_config(root);
+  if (!m.cfg.effects.any())
     throw Error(
         fmt::format("{}: no [effects.*] section is on: the effects study compares "
                     "each effect with the ideal loop (docs/MODEL.md section 7)",
-                    config_file));
+                    m.config_file));
   const TomlTable t2 = root.sub("table2");
   const TomlTable es = root.sub("effects_study");
+  const TomlTable& rows_from = es.contains("rows") ? es : t2;
   const std::vector<std::string> rows =
-      es.string_list("rows", t2.string_list("rows", std::vector<std::string>{"idc", "pbrc"}));
+      rows_from.string_list("rows", std::vector<std::string>{"idc", "pbrc"});
   for (const std::string& key : rows)
-    if (!is_file_name(key)) throw es.error("rows", "'" + key + "' " + kFileNameRule);
-  const std::vector<double> factors =
-      es.number_list("uncertainty_factors", std::vector<double>{0.8});
-  if (factors.empty()) throw es.error("uncertainty_factors", "give at least one factor");
-  for (double f : factors)
+    if (!is_file_name(key)) throw rows_from.error("rows", "'" + key + "' " + kFileNameRule);
+  m.factors = es.number_list("uncertainty_factors", std::vector<double>{0.8});
+  if (m.factors.empty()) throw es.error("uncertainty_factors", "give at least one factor");
+  for (double f : m.factors)
     if (!(f > 0.0) || f > 100.0)
       throw es.error("uncertainty_factors", fmt::format("factor {} must lie in (0, 100]", f));
   t2.number_list("uncertainty_factors", std::vector<double>{});  // table2's, read, not used here
-
   // Every case's study is built (and its controllers checked) before anything runs.
-  std::vector<Case> cases = cases_of(cfg);
-  std::vector<Table2Study> studies;
-  studies.reserve(cases.size());
-  for (const Case& c : cases) studies.emplace_back(root, c.cfg, rows, factors);
+  m.cases = cases_of(m.cfg);
+  m.studies.reserve(m.cases.size());
+  for (const Case& c : m.cases) m.studies.emplace_back(root, c.cfg, rows, m.factors);
   root.finish();
+}
 
-  const RunInfo info{command_line, config_file, std::string(root.source_text()), std::nullopt};
+EffectsStudyResult EffectsStudy::run(const std::string& out_dir,
+                                     const std::string& command_line) const {
+  const Impl& im = *impl_;
+  const SimulationConfig& cfg = im.cfg;
+  const std::vector<double>& factors = im.factors;
+  const std::vector<Case>& cases = im.cases;
+  const std::vector<Table2Study>& studies = im.studies;
+  const RunInfo info{command_line, im.config_file, im.source_text, std::nullopt};
   const fs::path dir(out_dir);
   EffectsStudyResult res;
   std::vector<std::vector<TrackingOutcome>> outcomes(cases.size());
@@ -148,12 +167,15 @@ EffectsStudyResult run_effects_study(const TomlTable& root, const std::string& c
       if (jobs0[j].factor != factors.front()) continue;
       Panel p;
       p.title = jobs0[j].label;
-      p.series.push_back(error_norm("ideal", outcomes[0][j].run));
+      // A loop that failed before its first output has no curve (its failure is in the files).
+      if (!outcomes[0][j].run.samples.empty())
+        p.series.push_back(error_norm("ideal", outcomes[0][j].run));
       const SimulationResult& r = outcomes[i][j].run;
       if (!r.samples.empty())
         p.series.push_back(error_norm(cases[i].key + (outcomes[i][j].ok() ? "" : " (failed)"), r));
-      panels.push_back(std::move(p));
+      if (!p.series.empty()) panels.push_back(std::move(p));
     }
+    if (panels.empty()) continue;
     plot_panels(panels, 2, "Time (s)", "|e| (mm)",
                 fmt::format("{}: tracking error, controller masses x {}", cases[i].label,
                             format_double(factors.front())),

@@ -15,6 +15,7 @@
 // the figures show the first factor.
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include "experiments/config/toml.hpp"
@@ -25,9 +26,20 @@ struct EffectsStudyResult {
   int runs = 0, failures = 0;
 };
 
-// Reads the configuration (refusing one with no effect on before anything runs), finishes the
-// document, runs every case and writes the files under out_dir (run.json last).
-EffectsStudyResult run_effects_study(const TomlTable& root, const std::string& config_file,
-                                     const std::string& out_dir, const std::string& command_line);
+class Table2Study;
+
+class EffectsStudy {
+ public:
+  // Reads the configuration and builds every case's study (refusing a configuration with no
+  // effect on, or a bad key, before anything runs or is written); finishes the document.
+  EffectsStudy(const TomlTable& root, std::string config_file);
+  ~EffectsStudy();
+  // Runs every case and writes the files under out_dir (run.json last).
+  EffectsStudyResult run(const std::string& out_dir, const std::string& command_line) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace pkmlab

@@ -219,10 +219,10 @@ TOML
     friction='[effects.friction]\nviscous = 10.0\ncoulomb = 4.0\nsmoothing_velocity = 1e-4\n'
     payload='[effects.payload]\nmass_kg = 0.5\ntime_s = 0.1\n'
     limit='[effects.actuator]\nforce_limit = 30.0\n'
-    printf "$base$friction$payload$limit" | write all.toml
-    printf "$base" | write ideal.toml
-    printf "$base$friction" | write friction.toml
-    printf "$base$limit" | write actuator.toml
+    printf '%b' "$base$friction$payload$limit" | write all.toml
+    printf '%b' "$base" | write ideal.toml
+    printf '%b' "$base$friction" | write friction.toml
+    printf '%b' "$base$limit" | write actuator.toml
     "$pkmlab" effects --config "$tmp/all.toml" --out "$tmp/e" >/dev/null || fail "effects failed"
     for c in ideal friction actuator; do
       "$pkmlab" table2 --config "$tmp/$c.toml" --out "$tmp/t_$c" >/dev/null \
@@ -243,6 +243,7 @@ TOML
     rows=$(($(wc -l < "$tmp/e/effects.csv") - 1))
     [ "$rows" -eq 10 ] || fail "effects.csv has $rows rows, expected 5 cases x 2 controllers"
     expect_error "no [effects.*] section" -- effects --config "$tmp/ideal.toml" --out "$tmp/out/e"
+    [ ! -e "$tmp/out/e" ] || fail "a refused configuration created its output folder"
     ;;
   *) fail "unknown case" ;;
 esac
