@@ -157,6 +157,10 @@ void write_text_atomic(const std::string& path, std::string_view text) {
 // ---------------------------------------------------------------------------------------------
 // CSV
 
+std::string format_double(const std::optional<double>& v) {
+  return v ? format_double(*v) : std::string();
+}
+
 std::string format_double(double v) {
   if (!std::isfinite(v)) throw Error("format_double: non-finite value");
   char buf[64];

@@ -56,6 +56,8 @@ void write_text_atomic(const std::string& path, std::string_view text);
 // The shortest decimal text that reads back (strtod) as exactly v; locale-independent.
 // Throws pkmlab::Error for a non-finite value.
 std::string format_double(double v);
+// format_double of the value, or "" (an empty CSV cell) without one.
+std::string format_double(const std::optional<double>& v);
 
 // CSV (RFC 4180 quoting for header names; "\n" line ends) over a stream. Doubles are written as
 // the shortest round-trip representation. A non-finite value throws pkmlab::Error naming the

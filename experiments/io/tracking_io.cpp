@@ -34,6 +34,13 @@ std::optional<double> metric_mm(const std::optional<Table2Metrics>& m,
   return 1e3 * ((*m).*field);
 }
 
+std::string table2_csv_cells(const std::optional<Table2Metrics>& m) {
+  if (!m) return ",,,,";
+  return format_double(m->t_s) + ',' + format_double(1e3 * m->e_max) + ',' +
+         format_double(1e3 * m->e_tol) + ',' + format_double(1e3 * m->edot_max) + ',' +
+         format_double(1e3 * m->edot_tol);
+}
+
 double peak_force(const SimulationResult& r) {
   double m = 0;
   for (const Sample& s : r.samples) m = std::max(m, s.f.cwiseAbs().maxCoeff());

@@ -24,6 +24,10 @@ nlohmann::json table2_json(const Table2Metrics& m);
 std::optional<double> metric_mm(const std::optional<Table2Metrics>& m,
                                 double Table2Metrics::*field);
 
+// The Table-2 metrics as five CSV cells, "t_s,e_max_mm,e_tol_mm,edot_max_mm_s,edot_tol_mm_s"
+// (shortest round-trip text; t_s empty when not settled), all five empty without metrics.
+std::string table2_csv_cells(const std::optional<Table2Metrics>& m);
+
 // Largest |f_i| over the run's samples (N).
 double peak_force(const SimulationResult& r);
 

@@ -40,31 +40,23 @@ bool drawn(const Distribution& d) { return !(d.kind == Distribution::Kind::Fixed
 
 }  // namespace
 
-std::vector<std::string> trial_effect_columns(const EffectDraws& dr) {
-  std::vector<std::string> c;
-  if (drawn(dr.friction)) c.push_back("friction_coulomb");
-  if (drawn(dr.passive_friction)) c.push_back("passive_friction_coulomb");
-  if (drawn(dr.actuator_bandwidth)) c.push_back("actuator_bandwidth_hz");
-  if (drawn(dr.mode_frequency)) c.push_back("mode_frequency_hz");
-  if (drawn(dr.mode_damping)) c.push_back("mode_damping_ratio");
-  if (drawn(dr.encoder_resolution)) c.push_back("encoder_resolution");
-  if (dr.delay_low >= 0) c.push_back("delay_periods");
-  return c;
-}
-
-std::vector<double> trial_effect_values(const EffectDraws& dr, const EffectsConfig& e) {
-  std::vector<double> v;
+std::vector<std::pair<const char*, double>> trial_effect_cells(const EffectDraws& dr,
+                                                               const EffectsConfig& e) {
+  std::vector<std::pair<const char*, double>> c;
   const auto& p = e.plant;
-  if (drawn(dr.friction)) v.push_back(p.actuated.coulomb);
+  if (drawn(dr.friction)) c.emplace_back("friction_coulomb", p.actuated.coulomb);
   if (drawn(dr.passive_friction))
-    v.push_back(p.passive_rotation.enabled() ? p.passive_rotation.coulomb
-                                             : p.passive_slide.coulomb);
-  if (drawn(dr.actuator_bandwidth)) v.push_back(p.actuator.bandwidth_hz);
-  if (drawn(dr.mode_frequency)) v.push_back(p.mode.frequency_hz);
-  if (drawn(dr.mode_damping)) v.push_back(p.mode.damping_ratio);
-  if (drawn(dr.encoder_resolution)) v.push_back(e.sensing.resolution);
-  if (dr.delay_low >= 0) v.push_back(static_cast<double>(e.sensing.delay_periods));
-  return v;
+    c.emplace_back("passive_friction_coulomb", p.passive_rotation.enabled()
+                                                   ? p.passive_rotation.coulomb
+                                                   : p.passive_slide.coulomb);
+  if (drawn(dr.actuator_bandwidth))
+    c.emplace_back("actuator_bandwidth_hz", p.actuator.bandwidth_hz);
+  if (drawn(dr.mode_frequency)) c.emplace_back("mode_frequency_hz", p.mode.frequency_hz);
+  if (drawn(dr.mode_damping)) c.emplace_back("mode_damping_ratio", p.mode.damping_ratio);
+  if (drawn(dr.encoder_resolution)) c.emplace_back("encoder_resolution", e.sensing.resolution);
+  if (dr.delay_low >= 0)
+    c.emplace_back("delay_periods", static_cast<double>(e.sensing.delay_periods));
+  return c;
 }
 
 std::vector<std::string> trial_csv_columns(const ParameterSpecs& specs,
@@ -117,7 +109,7 @@ std::string trial_csv_row(const TrialDraw& d, const std::string& key, const Tria
   s += fmt::format("{},{},{},{},{},{},{},{}", o.run.steps, o.run.rhs_evals, o.run.error_test_fails,
                    o.run.nonlin_conv_fails, o.run.fk_calls, o.run.fk_iterations, o.forced.steps,
                    o.forced.rhs_evals);
-  if (d.saturation_column) {
+  if (d.effects.plant.actuator.force_limit > 0.0) {
     s += ',';
     if (o.saturated_s) s += num(*o.saturated_s);
   }

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/parameters.hpp"
@@ -22,12 +23,12 @@ namespace pkmlab {
 std::vector<std::string> trial_csv_columns(const ParameterSpecs& specs,
                                            const std::vector<std::string>& effect_columns = {},
                                            bool saturation = false);
-// The columns of the drawn effects, in the order of TrialDraw::effect_values: friction_coulomb,
+// The drawn effects' cells of one trial (column name, value), in this order: friction_coulomb,
 // passive_friction_coulomb, actuator_bandwidth_hz, mode_frequency_hz, mode_damping_ratio,
-// encoder_resolution (joint units per count), delay_periods; each only when it is drawn.
-std::vector<std::string> trial_effect_columns(const EffectDraws& draws);
-// The values of those columns for one trial's effects.
-std::vector<double> trial_effect_values(const EffectDraws& draws, const EffectsConfig& e);
+// encoder_resolution (joint units per count), delay_periods; each only when it is drawn. The
+// names do not depend on the trial.
+std::vector<std::pair<const char*, double>> trial_effect_cells(const EffectDraws& draws,
+                                                               const EffectsConfig& e);
 // The header line ("trial,controller,...\n").
 std::string trial_csv_header(const std::vector<std::string>& columns);
 // One row (without the newline): doubles as the shortest round-trip text, empty cells where a

@@ -87,12 +87,6 @@ void crosscheck_section(std::ostream& md, const fs::path& results) {
       num(fw, "own_integrator_max_position_diff_m"), num(fw, "max_drift_from_eq21_m"));
 }
 
-const nlohmann::json* find_row(const nlohmann::json& runs, const std::string& key, double f) {
-  for (const auto& r : runs)
-    if (r.at("key") == key && r.at("uncertainty_factor").get<double>() == f) return &r;
-  return nullptr;
-}
-
 void table2_both_plants(std::ostream& md, const fs::path& results) {
   const auto rigid = read_json(results / "table2" / "table2.json");
   const auto simbody = read_json(results / "table2_simbody" / "table2.json");

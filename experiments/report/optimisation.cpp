@@ -82,17 +82,15 @@ void w_control(std::ostream& md, const fs::path& results) {
 
 }  // namespace
 
-GainsSummary gains_tables(std::ostream& md, const fs::path& results, const std::string& heading,
-                          const std::string& link, const std::string& trajectory) {
+std::vector<fs::path> gains_files(const fs::path& results) {
   std::vector<fs::path> files;
   const fs::path dir = results / "optimisation";
-  if (!fs::is_directory(dir)) return {};
+  if (!fs::is_directory(dir)) return files;
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string n = e.path().filename().string();
     if (e.is_regular_file() && n.rfind("gains_", 0) == 0 && e.path().extension() == ".json")
       files.push_back(e.path());
   }
-  if (files.empty()) return {};
   // The paper's order: IDC, RIDC, PBRC, then any other.
   auto rank = [](const fs::path& p) {
     const std::string n = p.stem().string();
@@ -104,6 +102,13 @@ GainsSummary gains_tables(std::ostream& md, const fs::path& results, const std::
   std::sort(files.begin(), files.end(), [&](const fs::path& a, const fs::path& b) {
     return std::make_pair(rank(a), a.string()) < std::make_pair(rank(b), b.string());
   });
+  return files;
+}
+
+GainsSummary gains_tables(std::ostream& md, const fs::path& results, const std::string& heading,
+                          const std::string& link, const std::string& trajectory) {
+  const std::vector<fs::path> files = gains_files(results);
+  if (files.empty()) return {};
   md << heading << "\n\n";
   bool first = true;
   GainsSummary out;

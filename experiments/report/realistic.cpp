@@ -5,7 +5,6 @@
 // drive mode.
 #include <fmt/core.h>
 
-#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <sstream>
@@ -36,24 +35,18 @@ std::string t_s(const nlohmann::json& r) {
   return fmt::format("{:.3f}", r.at("t_s").get<double>());
 }
 
-std::string row_key(const nlohmann::json& r) {
-  return r.at("key").get<std::string>() + "@" +
-         fmt::format("{}", r.at("uncertainty_factor").get<double>());
-}
-
 void side_by_side(std::ostream& md, const nlohmann::json& ideal, const nlohmann::json& real,
                   const std::string& what = "realistic") {
-  std::map<std::string, const nlohmann::json*> by_key;
-  for (const auto& r : ideal) by_key[row_key(r)] = &r;
   md << fmt::format(
       "| controller | factor | ideal t_s (s) | ideal e_max (mm) | ideal e_tol (mm) | {0} t_s "
       "(s) | {0} e_max (mm) | {0} e_tol (mm) | peak command | saturated (s) |\n"
       "|---|---|---|---|---|---|---|---|---|---|\n",
       what);
   for (const auto& r : real) {
-    const auto it = by_key.find(row_key(r));
     const nlohmann::json none = nlohmann::json::object();
-    const nlohmann::json& i = it == by_key.end() ? none : *it->second;
+    const nlohmann::json* found =
+        find_row(ideal, r.at("key").get<std::string>(), r.at("uncertainty_factor").get<double>());
+    const nlohmann::json& i = found ? *found : none;
     md << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
                       r.at("controller").get<std::string>(),
                       r.at("uncertainty_factor").get<double>(), i.empty() ? "-" : t_s(i),
@@ -148,12 +141,7 @@ void montecarlo_side_by_side(std::ostream& md, const nlohmann::json& ideal,
 // How the optimum moves: each controller's optimum on the ideal machine (under the bandwidth
 // rule) beside the realistic machine's (the mode in the plant), both on their own machine.
 void gains_moves(std::ostream& md, const fs::path& ideal, const fs::path& real) {
-  std::error_code ec;
-  std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(real / "optimisation", ec))
-    if (e.path().extension() == ".json" && e.path().stem().string().rfind("gains_", 0) == 0)
-      files.push_back(e.path());
-  std::sort(files.begin(), files.end());
+  const std::vector<fs::path> files = gains_files(real);
   if (files.empty()) return;
   const auto params = [](const nlohmann::json& o) {
     std::string t;

@@ -40,6 +40,12 @@ std::optional<nlohmann::json> read_json(const fs::path& p) {
   }
 }
 
+const nlohmann::json* find_row(const nlohmann::json& runs, const std::string& key, double f) {
+  for (const auto& r : runs)
+    if (r.at("key") == key && r.at("uncertainty_factor").get<double>() == f) return &r;
+  return nullptr;
+}
+
 void model_validation(std::ostream& md, const fs::path& dir) {
   const auto run = read_json(dir / "model_validation" / "run.json");
   if (!run) return;

@@ -7,6 +7,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <vector>
 
 namespace pkmlab::report {
 
@@ -20,6 +21,9 @@ void check_output(const std::string& results, const std::string& out);
 std::optional<nlohmann::json> read_json(const std::filesystem::path& p);
 // Reads a text file whole; nullopt when absent.
 std::optional<std::string> read_text(const std::filesystem::path& p);
+// The row of a table2.json (an array of runs) with this controller key and uncertainty factor,
+// or null.
+const nlohmann::json* find_row(const nlohmann::json& runs, const std::string& key, double f);
 
 void model_validation(std::ostream& md, const std::filesystem::path& results);
 void table2(std::ostream& md, const std::filesystem::path& results);
@@ -40,6 +44,8 @@ void model_validation_w(std::ostream& md, const std::filesystem::path& results);
 struct GainsSummary {
   std::string optima, reference_bandwidths;
 };
+// The gains_*.json under results/optimisation, in the paper's order (IDC, RIDC, PBRC, others).
+std::vector<std::filesystem::path> gains_files(const std::filesystem::path& results);
 GainsSummary gains_tables(std::ostream& md, const std::filesystem::path& results,
                           const std::string& heading, const std::string& link,
                           const std::string& trajectory);

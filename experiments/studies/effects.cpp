@@ -53,8 +53,6 @@ std::vector<Case> cases_of(const SimulationConfig& cfg) {
   return cases;
 }
 
-std::string cell(const std::optional<double>& v) { return v ? format_double(*v) : ""; }
-
 // |e| (mm) of a run against time.
 Series error_norm(const std::string& label, const SimulationResult& r) {
   Series s;
@@ -137,22 +135,13 @@ EffectsStudyResult EffectsStudy::run(const std::string& out_dir,
                           {"key", jobs[j].key},
                           {"uncertainty_factor", jobs[j].factor},
                           {"status", o.ok() ? "ok" : "failed"}};
-      if (o.ok()) {
-        const Table2Metrics& m = *o.metrics;
-        csv << cell(m.t_s) << ',' << format_double(1e3 * m.e_max) << ','
-            << format_double(1e3 * m.e_tol) << ',' << format_double(1e3 * m.edot_max) << ','
-            << format_double(1e3 * m.edot_tol) << ',';
-        r["t_s"] = m.t_s ? nlohmann::json(*m.t_s) : nlohmann::json(nullptr);
-        r["e_max_mm"] = 1e3 * m.e_max;
-        r["e_tol_mm"] = 1e3 * m.e_tol;
-        r["edot_max_mm_s"] = 1e3 * m.edot_max;
-        r["edot_tol_mm_s"] = 1e3 * m.edot_tol;
-      } else {
-        csv << ",,,,,";
+      csv << table2_csv_cells(o.ok() ? o.metrics : std::nullopt) << ',';
+      if (o.ok())
+        r.update(table2_json(*o.metrics));
+      else
         r["failure"] = {{"kind", o.failure_kind()}, {"message", o.failure_message()}};
-      }
       const double peak = peak_force(o.run);
-      csv << format_double(peak) << ',' << cell(o.saturated_s) << '\n';
+      csv << format_double(peak) << ',' << format_double(o.saturated_s) << '\n';
       r["peak_force_N"] = peak;
       if (o.saturated_s) r["saturated_time_s"] = *o.saturated_s;
       all.push_back(r);

@@ -10,12 +10,6 @@
 
 namespace pkmlab {
 
-namespace {
-
-std::string cell(const std::optional<double>& v) { return v ? format_double(*v) : ""; }
-
-}  // namespace
-
 Table2Study::Table2Study(const TomlTable& root, const SimulationConfig& cfg) : scenario_(cfg) {
   const TomlTable t2 = root.sub("table2");
   const std::vector<std::string> rows = t2.string_list(
@@ -76,13 +70,12 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info,
     write_json_atomic((dir / "metrics" / (stem + ".json")).string(), j);
     all.push_back(j);
     if (outcomes) outcomes->push_back(o);
+    csv << job.label << ',' << format_double(job.factor) << ','
+        << table2_csv_cells(o.ok() ? o.metrics : std::nullopt);
+    if (saturation) csv << ',' << format_double(o.saturated_s);  // empty for a failed run
+    csv << '\n';
     if (o.ok()) {
       const Table2Metrics& m = *o.metrics;
-      csv << job.label << ',' << format_double(job.factor) << ',' << cell(m.t_s) << ','
-          << format_double(1e3 * m.e_max) << ',' << format_double(1e3 * m.e_tol) << ','
-          << format_double(1e3 * m.edot_max) << ',' << format_double(1e3 * m.edot_tol);
-      if (saturation) csv << ',' << cell(o.saturated_s);
-      csv << '\n';
       fmt::print(
           "{:8s} x{:<4} t_s {:>11}  e_max {:8.4f} mm  e_tol {:8.4f} mm  edot_max {:8.4f} "
           "mm/s  edot_tol {:8.4f} mm/s  ({:.1f} ms)\n",
@@ -91,8 +84,6 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info,
           1e3 * o.run.stats.wall_time_s);
     } else {
       ++failures;
-      csv << job.label << ',' << format_double(job.factor) << ",,,,,"
-          << (saturation ? ",\n" : "\n");
       fmt::print(stderr, "{} x{}: FAILED ({}): {}\n", job.label, job.factor, o.failure_kind(),
                  o.failure_message());
     }

@@ -16,13 +16,24 @@ struct Study::Worker {
   TrackingOutcome outcome;  // reused: no allocation when trials repeat
 };
 
+namespace {
+
+// The drawn effects' columns of trials.csv (their names do not depend on the trial).
+std::vector<std::string> effect_columns(const StudyConfig& cfg) {
+  std::vector<std::string> names;
+  for (const auto& cell : trial_effect_cells(cfg.vary.effects, cfg.sim.effects))
+    names.emplace_back(cell.first);
+  return names;
+}
+
+}  // namespace
+
 Study::Study(const TomlTable& root, StudyConfig config, int workers)
     : cfg_(std::move(config)),
       root_(root),
       scenario_(cfg_.sim),
       model_(scenario_.controller_model(cfg_.controller_mass_factor)),
-      columns_(trial_csv_columns(scenario_.machine()->parameters().specs(),
-                                 trial_effect_columns(cfg_.vary.effects),
+      columns_(trial_csv_columns(scenario_.machine()->parameters().specs(), effect_columns(cfg_),
                                  cfg_.sim.effects.plant.actuator.force_limit > 0.0)) {
   if (workers < 1) throw Error("Study: need at least one worker");
   for (const StudyController& c : cfg_.controllers)
@@ -104,8 +115,8 @@ TrialDraw Study::draw(std::uint64_t seed, std::int64_t k) const {
   for (int i = 0; i < 3; ++i) d.initial_offset_m(i) = p.initial_position_m.sample(r0);
   d.noise_key = trial_rng(seed, k, kStreamNoise).next();
   d.effects = draw_effects(cfg_.sim.effects, p.effects, seed, k);
-  d.effect_values = trial_effect_values(p.effects, d.effects);
-  d.saturation_column = cfg_.sim.effects.plant.actuator.force_limit > 0.0;
+  for (const auto& cell : trial_effect_cells(p.effects, d.effects))
+    d.effect_values.push_back(cell.second);
   const double true_total = machine().moving_mass(d.parameters, d.payload_kg);
   d.moving_mass_error_percent =
       100.0 * (true_total / model_->moving_mass(model_->parameters(), 0.0) - 1.0);

@@ -22,10 +22,9 @@ struct TrialDraw {
   Vec3 initial_offset_m = Vec3::Zero();
   std::uint64_t noise_key = 0;
   EffectsConfig effects;  // the trial's [effects.*] (config/effects.hpp), drawn or as configured
-  // The drawn effects' values, in the order of trial_effect_columns (empty without [vary.*] of
-  // an effect), and whether the rows carry saturated_s (the plant has a force limit).
+  // The drawn effects' values, in the order of trial_effect_cells (empty without [vary.*] of an
+  // effect). The rows carry saturated_s when effects.plant has a force limit.
   std::vector<double> effect_values;
-  bool saturation_column = false;
   // 100 (moving mass of the true machine with its payload / of the controllers' model - 1): the
   // error of the total moving mass the controllers' model assumes.
   double moving_mass_error_percent = 0;
