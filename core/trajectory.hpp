@@ -2,6 +2,8 @@
 // (core/trajectories/).
 #pragma once
 
+#include <atomic>
+#include <cstdint>
 #include <string>
 
 #include "core/types.hpp"
@@ -14,6 +16,9 @@ struct TrajectoryPoint {
   Vec3 a = Vec3::Zero();  // acceleration (m/s^2)
 };
 
+// A trajectory is immutable: sample(t) is a function of t alone for the object's life. The
+// closed-loop simulator relies on it to keep the samples of its output grid between runs
+// (keyed by instance_id(): a new object, a copy or an assigned-to one gets a new id).
 class Trajectory {
  public:
   virtual ~Trajectory() = default;
@@ -23,6 +28,23 @@ class Trajectory {
   virtual std::string name() const = 0;  // an identifier: "helix_eq21"
   // How reports and figures name it: "Eq. 21".
   virtual std::string label() const { return name(); }
+  // Unique in the process (never reused), whatever the object's address.
+  std::uint64_t instance_id() const { return id_; }
+
+ protected:
+  Trajectory() : id_(next_id()) {}
+  Trajectory(const Trajectory&) : id_(next_id()) {}
+  Trajectory& operator=(const Trajectory&) {
+    id_ = next_id();
+    return *this;
+  }
+
+ private:
+  static std::uint64_t next_id() {
+    static std::atomic<std::uint64_t> counter{0};
+    return ++counter;
+  }
+  std::uint64_t id_;
 };
 
 }  // namespace pkmlab

@@ -1,5 +1,6 @@
 #include "solvers/closed_loop.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -60,7 +61,7 @@ struct ControlPath {
 
   // The controller's forces at the state y (size 6 + np + nc); its states' rates into zdot
   // (nullptr: not wanted).
-  Vec3 forces(double t, const double* y, double* zdot) {
+  Vec3 forces(double t, const double* y, double* zdot, const TrajectoryPoint* desired = nullptr) {
     const Vec3 x(y[0], y[1], y[2]), xdot(y[3], y[4], y[5]);
     true_kinematics(x);
     ControlInput in;
@@ -75,7 +76,7 @@ struct ControlPath {
                    ? &sensor->measure_sampled(t, q, qdot, *sensor_data, in.x, in.xdot)
                    : &sensor->measure_joints(t, q, qdot, *sensor_data, in.x, in.xdot);
     }
-    in.desired = trajectory->sample(t);
+    in.desired = desired != nullptr ? *desired : trajectory->sample(t);
     in.z = y + 6 + np;
     in.zdot = zdot;
     return controller->joint_forces(in, *controller_data);
@@ -116,6 +117,24 @@ struct ClosedLoopSimulator::Loop {
 
 ClosedLoopSimulator::ClosedLoopSimulator() = default;
 ClosedLoopSimulator::~ClosedLoopSimulator() = default;
+
+const ClosedLoopSimulator::DesiredOnGrid& ClosedLoopSimulator::desired_on_grid(
+    const Trajectory& trajectory, long k0, long k1, double rate_hz) {
+  DesiredOnGrid& d = desired_;
+  if (d.trajectory_id == trajectory.instance_id() && d.k0 == k0 && d.k1 == k1 &&
+      d.rate_hz == rate_hz)
+    return d;
+  d.trajectory_id = 0;  // invalid until filled (sample() may throw)
+  d.points.clear();
+  d.points.reserve(static_cast<std::size_t>(std::max(0L, k1 - k0 + 1)));
+  for (long k = k0; k <= k1; ++k)
+    d.points.push_back(trajectory.sample(static_cast<double>(k) / rate_hz));
+  d.k0 = k0;
+  d.k1 = k1;
+  d.rate_hz = rate_hz;
+  d.trajectory_id = trajectory.instance_id();
+  return d;
+}
 
 void ClosedLoopSimulator::rhs(void* ctx, double t, const double* y, double* ydot) {
   Loop& L = *static_cast<Loop*>(ctx);
@@ -241,6 +260,7 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
   const long k0 = static_cast<long>(std::ceil(t_out0 * opt.output_rate_hz - 1e-9));
   const long k1 = static_cast<long>(std::floor(opt.t_end * opt.output_rate_hz + 1e-9));
   res.samples.reserve(static_cast<std::size_t>(std::max(0L, k1 - k0 + 1)));
+  const std::vector<TrajectoryPoint>* desired = nullptr;  // the output grid's, filled below
   if (opt.record_states)
     res.states.reserve(static_cast<std::size_t>(std::max(0L, k1 - k0 + 1)) *
                        static_cast<std::size_t>(L.np + L.nc));
@@ -263,6 +283,7 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
     L.f_hold = L.control(ts, y.data(), L.nc > 0 ? L.zdot_hold.data() : nullptr);
   };
   try {
+    desired = &desired_on_grid(trajectory, k0, k1, opt.output_rate_hz).points;
     if (L.np > 0) {
       // In equilibrium with the true machine's inverse dynamics along the desired motion.
       L.path.true_kinematics(y.head<3>());
@@ -362,7 +383,7 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
       }
       Sample s;
       s.t = t_out;
-      const TrajectoryPoint d = trajectory.sample(t_out);
+      const TrajectoryPoint& d = (*desired)[static_cast<std::size_t>(k - k0)];
       s.xd = d.p;
       s.x = y.head<3>();
       s.e = d.p - s.x;
@@ -372,7 +393,7 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
       } else if (recorder) {
         L.last_t = t_out;
         L.last_y = y.head<6>();
-        s.f = recorder->forces(t_out, y.data(), nullptr);
+        s.f = recorder->forces(t_out, y.data(), nullptr, &d);
       } else {
         s.f.setZero();
       }

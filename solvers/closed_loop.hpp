@@ -2,6 +2,7 @@
 // them by name (Plant, Controller and Trajectory are interfaces; the sensor is the joint path).
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -114,9 +115,21 @@ class ClosedLoopSimulator {
  private:
   struct Loop;
   static void rhs(void* ctx, double t, const double* y, double* ydot);
+  // The desired motion on the output grid of the last run (k0..k1 at rate_hz of the trajectory
+  // instance_id), kept for the next run on the same grid: a run's forced response, the trials
+  // of a study and an optimisation's evaluations sample it once.
+  struct DesiredOnGrid {
+    std::uint64_t trajectory_id = 0;
+    long k0 = 0, k1 = -1;
+    double rate_hz = 0;
+    std::vector<TrajectoryPoint> points;
+  };
+  const DesiredOnGrid& desired_on_grid(const Trajectory& trajectory, long k0, long k1,
+                                       double rate_hz);
   std::unique_ptr<CvodeIntegrator> integrator_;
   IntegratorOptions integrator_options_{};
   int integrator_size_ = 0;
+  DesiredOnGrid desired_;
 };
 
 }  // namespace pkmlab

@@ -1,10 +1,12 @@
 // Sampled-data control with zero-order hold in the closed-loop simulator: convergence to the
 // continuous loop at first order in the sampling period, agreement with a tight-tolerance
 // reference, and bit-identical reruns on a reused simulator (continuous, sampled, after a
-// failed run).
+// failed run, on another trajectory in the same storage).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -155,6 +157,49 @@ TEST(Reproducibility, ReusedSimulatorGivesBitIdenticalRuns) {
   const SimulationResult r4 = sim.run(plant, pbrc, traj, opt);
   ASSERT_TRUE(r4.ok);
   expect_bit_identical(r1, r4);
+}
+
+// The simulator keeps the desired motion of its output grid between runs (keyed by the
+// trajectory's instance id). A new trajectory built in the storage of the old one (same address)
+// and another output rate must each be sampled anew: every sample's x_d is the trajectory's own,
+// and the runs are bit-identical to a fresh simulator's (forces recorded, so the recording
+// observer's desired motion is checked too).
+TEST(Reproducibility, ReusedSimulatorSamplesEachTrajectoryItself) {
+  const RigidBodyPlant plant(rigid_true());
+  const InverseDynamicsController idc(controller_model(0.8));
+  std::optional<HelixTrajectory> traj;
+  traj.emplace(geom().h0());
+  SimulationOptions opt;
+  ClosedLoopSimulator sim;
+  const SimulationResult a = sim.run(plant, idc, *traj, opt);
+  ASSERT_TRUE(a.ok) << a.failure_message;
+  const HelixTrajectory* first = &*traj;
+  const std::uint64_t first_id = traj->instance_id();
+  traj.reset();
+  traj.emplace(geom().h0(), 0.02, 0.03);  // another helix, in the same storage
+  ASSERT_EQ(&*traj, first);
+  EXPECT_NE(traj->instance_id(), first_id);
+  for (const double rate : {1000.0, 500.0}) {
+    opt.output_rate_hz = rate;
+    const SimulationResult b = sim.run(plant, idc, *traj, opt);
+    ClosedLoopSimulator fresh;
+    const SimulationResult c = fresh.run(plant, idc, *traj, opt);
+    ASSERT_TRUE(b.ok && c.ok) << b.failure_message << c.failure_message;
+    expect_bit_identical(b, c);
+    ASSERT_EQ(b.samples.size(), static_cast<std::size_t>(2.0 * rate) + 1);
+    for (const Sample& s : b.samples) {
+      const TrajectoryPoint d = traj->sample(s.t);
+      ASSERT_TRUE(s.xd == d.p && s.e == Vec3(d.p - s.x)) << "t = " << s.t;
+    }
+  }
+  // A copy and an assigned-to trajectory are new objects to the simulator.
+  const HelixTrajectory copy = *traj;
+  EXPECT_NE(copy.instance_id(), traj->instance_id());
+  HelixTrajectory assigned(geom().h0());
+  const std::uint64_t before = assigned.instance_id();
+  assigned = copy;
+  EXPECT_NE(assigned.instance_id(), before);
+  EXPECT_NE(assigned.instance_id(), copy.instance_id());
 }
 
 }  // namespace
