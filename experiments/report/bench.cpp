@@ -11,6 +11,11 @@ namespace pkmlab::report {
 
 namespace fs = std::filesystem;
 
+namespace {
+// One IDC right-hand side on the machine the speed targets were set on (0.50 us).
+constexpr double kTargetRhsNs = 500.0;
+}  // namespace
+
 void bench(std::ostream& md, const fs::path& results) {
   const auto b = read_json(results / "bench" / "bench.json");
   if (!b || !b->contains("benchmarks")) return;
@@ -24,6 +29,22 @@ void bench(std::ostream& md, const fs::path& results) {
       ctx.value("host_name", std::string("?")), ctx.value("num_cpus", 0),
       ctx.value("mhz_per_cpu", 0), ctx.contains("load_avg") ? ctx.at("load_avg").dump() : "?",
       ctx.value("date", std::string("?")));
+  // The targets are wall-clock times of the machine they were set on, where one IDC right-hand
+  // side took kTargetRhsNs: scaled by this machine's own, they can be read against its figures.
+  double rhs_ns = 0.0;
+  for (const auto& e : b->at("benchmarks"))
+    if (e.value("run_name", e.value("name", std::string())) == "BM_RightHandSide/0" &&
+        e.value("time_unit", std::string()) == "ns")
+      rhs_ns = e.value("real_time", 0.0);
+  if (rhs_ns > 0.0) {
+    const double s = rhs_ns / kTargetRhsNs;
+    md << fmt::format(
+        "The targets were set on a machine where one IDC right-hand side (`BM_RightHandSide/0`) "
+        "took {:.0f} ns; here it takes {:.0f} ns. Scaled by that ratio ({:.2f}) they are: IDC "
+        "{:.2f} ms, PBRC {:.2f} ms, RIDC(1) {:.2f} ms, {:.0f} closed loops per second per "
+        "core.\n\n",
+        kTargetRhsNs, rhs_ns, s, 0.3 * s, 0.8 * s, 0.5 * s, 1000.0 / s);
+  }
   md << "| benchmark | what | time | RHS evaluations | CVODE steps | closed loops/s per core |\n"
         "|---|---|---|---|---|---|\n";
   for (const auto& e : b->at("benchmarks")) {
