@@ -23,7 +23,8 @@ void compute_kinematics(const Geometry& geom, const Vec3& p, State& s,
   const double l = geom.l();
   s.p = p;
   for (int i = 0; i < 3; ++i) {
-    const Vec3 w = geom.P(i) * p + geom.b() * geom.r(i) - geom.A(i);
+    const Vec3 B = geom.P(i) * p + geom.b() * geom.r(i);
+    const Vec3 w = B - geom.A(i);
     const double k = w.dot(geom.d0(i));
     const double radicand = k * k - w.squaredNorm() + l * l;
     if (!(radicand >= 0.0)) {
@@ -35,7 +36,7 @@ void compute_kinematics(const Geometry& geom, const Vec3& p, State& s,
     const double d = k + std::sqrt(radicand);
     s.q(i) = d;
     s.C[i] = geom.A(i) + d * geom.d0(i);
-    s.B[i] = geom.P(i) * p + geom.b() * geom.r(i);
+    s.B[i] = B;
     s.l0[i] = (w - d * geom.d0(i)) / l;
     s.n[i] = geom.s0(i).cross(s.l0[i]);
     s.lambda(i) = s.l0[i].dot(geom.d0(i));
