@@ -44,6 +44,7 @@ Geometry Geometry::make(const MachineParams& params) {
   Geometry g;
   g.params_ = params;
   g.h0_ = std::sqrt(params.l * params.l - (params.a - params.b) * (params.a - params.b));
+  g.sin_alpha_ = std::sin(params.alpha);
   const Vec3 y_hat(0, 1, 0);
   for (int i = 0; i < 3; ++i) {
     const double phi = 2.0 * kPi * i / 3.0;

@@ -45,17 +45,19 @@ class Geometry {
   double h0() const { return h0_; }  // home height sqrt(l^2 - (a-b)^2)
   Vec3 home() const { return Vec3(0.0, h0_, 0.0); }
 
-  const Vec3& r(int i) const { return r_[i]; }    // radial unit vector
-  const Vec3& A(int i) const { return A_[i]; }    // base point a r_i
-  const Vec3& d0(int i) const { return d0_[i]; }  // rail direction
-  const Vec3& s0(int i) const { return s0_[i]; }  // R and C joint axis
-  const Mat3& P(int i) const { return P_[i]; }    // I - s0 s0^T
-  const Mat3& s0_matrix() const { return s0m_; }  // rows s_i0^T (paper's s_0)
+  const Vec3& r(int i) const { return r_[i]; }     // radial unit vector
+  const Vec3& A(int i) const { return A_[i]; }     // base point a r_i
+  const Vec3& d0(int i) const { return d0_[i]; }   // rail direction
+  const Vec3& s0(int i) const { return s0_[i]; }   // R and C joint axis
+  const Mat3& P(int i) const { return P_[i]; }     // I - s0 s0^T
+  const Mat3& s0_matrix() const { return s0m_; }   // rows s_i0^T (paper's s_0)
+  double sin_alpha() const { return sin_alpha_; }  // std::sin(params().alpha)
 
  private:
   Geometry() = default;
   MachineParams params_;
   double h0_ = 0;
+  double sin_alpha_ = 0;
   std::array<Vec3, 3> r_, A_, d0_, s0_;
   std::array<Mat3, 3> P_;
   Mat3 s0m_;

@@ -27,14 +27,14 @@ void task_space_dynamics(const Geometry& geom, const SimplifiedModel& model, con
   // Eq. 20b: C_x = m_s J^T J_dot
   out.C.noalias() = ms * s.J.transpose() * jdot(geom, s, xdot);
   // Eq. 20c: G_x = -m_s g sin(alpha) J^T 1 + m_p g y_hat
-  const double sa = std::sin(geom.params().alpha);
+  const double sa = geom.sin_alpha();
   out.G.noalias() = (-ms * model.g * sa) * s.J.transpose() * Vec3::Ones();
   out.G.y() += mp * model.g;
 }
 
 Mat3 regressor(const Geometry& geom, const SimplifiedModel& model, const State& s, const Vec3& xdot,
                const Vec3& a, const Vec3& v) {  // Eq. 46
-  const double sa = std::sin(geom.params().alpha);
+  const double sa = geom.sin_alpha();
   const Mat3& s0 = geom.s0_matrix();
   Mat3 Y;
   Y.col(0) = s.J.transpose() * (s.J * a + jdot(geom, s, xdot) * v) -
@@ -53,7 +53,7 @@ Vec3 per_leg_inverse_dynamics(const Geometry& geom, const SimplifiedModel& model
   const Masses& m = model.masses;
   const double mp = m.m_p + m.m_l * w.sum();
   const Vec3 ms = Vec3::Constant(m.m_s) + m.m_l * (Vec3::Ones() - w);
-  const double sa = std::sin(geom.params().alpha);
+  const double sa = geom.sin_alpha();
   const Vec3 jdv = jdot_times_xdot(geom, s, xdot);
   const Vec3 jxdd = s.J * xddot;
   // Task-space force M x_ddot + C x_dot + G, leg by leg.
