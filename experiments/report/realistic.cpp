@@ -233,7 +233,9 @@ void realistic(std::ostream& md, const fs::path& results) {
   md << "What the paper left out (docs/MODEL.md section 7), switched on together at values "
         "typical of the hardware (section 7.6), on the plant only: the controllers keep their "
         "models. Each effect is then switched on alone (`pkmlab effects`), on the same axes as "
-        "the ideal loop.\n\n";
+        "the ideal loop. A loop that chatters (the quantised velocity through a high gain) is "
+        "not converged in the integrator's tolerance: its t_s and edot figures are one "
+        "realisation (docs/MODEL.md section 7.6 compares rtol 1e-8, 1e-9 and 1e-10).\n\n";
   md << body.str();
 }
 
