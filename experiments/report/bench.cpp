@@ -42,7 +42,8 @@ void bench(std::ostream& md, const fs::path& results) {
         "The targets were set on a machine where one IDC right-hand side (`BM_RightHandSide/0`) "
         "took {:.0f} ns; here it takes {:.0f} ns. Scaled by that ratio ({:.2f}) they are: IDC "
         "{:.2f} ms, PBRC {:.2f} ms, RIDC(1) {:.2f} ms, {:.0f} closed loops per second per "
-        "core.\n\n",
+        "core. The right-hand side has itself become faster since the targets were set, so "
+        "these scaled figures are stricter than the originals.\n\n",
         kTargetRhsNs, rhs_ns, s, 0.3 * s, 0.8 * s, 0.5 * s, 1000.0 / s);
   }
   md << "| benchmark | what | time | RHS evaluations | CVODE steps | closed loops/s per core |\n"
