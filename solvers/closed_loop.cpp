@@ -260,7 +260,6 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
   const long k0 = static_cast<long>(std::ceil(t_out0 * opt.output_rate_hz - 1e-9));
   const long k1 = static_cast<long>(std::floor(opt.t_end * opt.output_rate_hz + 1e-9));
   res.samples.reserve(static_cast<std::size_t>(std::max(0L, k1 - k0 + 1)));
-  const std::vector<TrajectoryPoint>* desired = nullptr;  // the output grid's, filled below
   if (opt.record_states)
     res.states.reserve(static_cast<std::size_t>(std::max(0L, k1 - k0 + 1)) *
                        static_cast<std::size_t>(L.np + L.nc));
@@ -282,6 +281,7 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
   auto sample_control = [&](double ts) {
     L.f_hold = L.control(ts, y.data(), L.nc > 0 ? L.zdot_hold.data() : nullptr);
   };
+  const std::vector<TrajectoryPoint>* desired = nullptr;  // x_d on the output grid
   try {
     desired = &desired_on_grid(trajectory, k0, k1, opt.output_rate_hz).points;
     if (L.np > 0) {
