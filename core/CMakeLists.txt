@@ -27,6 +27,7 @@ add_library(pkm_core STATIC
   analysis/metrics.cpp
   analysis/lyapunov.cpp
   analysis/poles.cpp
+  analysis/stability.cpp
   analysis/identification.cpp
   controllers/idc.cpp
   controllers/ridc.cpp

@@ -78,6 +78,20 @@ std::shared_ptr<const Machine> Machine::with_payload(double kg) const {
   return with_parameters(p);
 }
 
+std::shared_ptr<const Machine> Machine::without_drive_inertia(double fraction) const {
+  const DriveInertia d = drive_inertia();
+  if (d.parameters.empty() || !(d.value > 0.0))
+    throw Error("the '" + type() + "' machine declares no drive inertia to move to a motor side");
+  if (!(fraction >= 0.0 && fraction <= 1.0))
+    throw ParameterError("effects.structural_mode.motor_fraction", fraction, "must lie in [0, 1]");
+  ParameterSet p = params_;
+  for (const std::string& name : d.parameters) {
+    const std::size_t i = p.index(name);
+    p.set(i, p.at(i) * (1.0 - fraction));
+  }
+  return with_parameters(p);
+}
+
 void Machine::check_joint_limits(const KinematicState& s) const {
   const auto& js = joints();
   for (int i = 0; i < 3; ++i) {

@@ -138,6 +138,19 @@ struct RigidBodyDynamics {
   Vec3 h = Vec3::Zero();  // velocity-product and gravity terms
 };
 
+// The drive's part of each actuated joint's inertia (kg on a slide, kg m^2 on a turn): the sum of
+// `parameters` times `scale`, `value` with the machine's own parameters. The two-mass drive model
+// (core/effects, docs/MODEL.md section 7.3) moves a fraction of it out of the rigid body to the
+// drive's motor side, so that the machine's total inertia stays what it is.
+struct DriveInertia {
+  std::vector<std::string> parameters;  // empty: the machine declares no drive inertia
+  double scale = 1.0;
+  double value = 0.0;
+  // Gravity's generalised force on a unit of drive inertia at each joint (m/s^2 along a slide:
+  // g . the joint's axis; 0 for a balanced rotor): the motor side's weight moves with it.
+  Vec3 gravity = Vec3::Zero();
+};
+
 class Machine {
  public:
   virtual ~Machine() = default;
@@ -161,6 +174,13 @@ class Machine {
   virtual std::shared_ptr<const Machine> with_lumped_prototype() const = 0;
   // The parameter holding the platform's own mass ("masses.m_p").
   virtual std::string platform_mass_parameter() const = 0;
+  // The drive's inertia at each actuated joint (the 3-PRC's slider, the Delta's reflected gearbox
+  // and motor); none by default.
+  virtual DriveInertia drive_inertia() const { return {}; }
+  // This machine with `fraction` (in [0, 1]) of drive_inertia() taken out of its rigid body: each
+  // of its parameters x (1 - fraction). Throws ParameterError (as with_parameters) when that does
+  // not describe a machine, and Error when the machine declares no drive inertia.
+  std::shared_ptr<const Machine> without_drive_inertia(double fraction) const;
   // Total moving mass (kg) of a parameter set of this type (need not describe a valid machine):
   // platform plus payload plus every moving body (for reports and uncertainty studies).
   virtual double moving_mass(const ParameterSet& p, double payload_kg) const = 0;

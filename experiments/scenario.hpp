@@ -31,7 +31,7 @@ class Scenario {
   const Plant& plant() const { return *plant_; }
   const Trajectory& trajectory() const { return *trajectory_; }
   const SimulationOptions& options() const { return cfg_.sim; }
-  MetricsOptions metrics() const { return MetricsOptions{cfg_.settle_fraction}; }
+  MetricsOptions metrics() const { return MetricsOptions{cfg_.settle_fraction, cfg_.stability}; }
 
   // The controllers' model: the true machine with every mass x `uncertainty_factor` (w and the
   // readings of the configuration).

@@ -1,5 +1,6 @@
 #include "solvers/tracking.hpp"
 
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 
@@ -107,19 +108,60 @@ const effects::EffectsPlant* saturating_plant(const Plant& plant) {
 
 bool plant_saturates(const Plant& plant) { return saturating_plant(plant) != nullptr; }
 
-std::optional<double> saturated_time(const Plant& plant, const SimulationResult& run,
-                                     double output_rate_hz) {
+std::vector<char> saturation_flags(const Plant& plant, const SimulationResult& run) {
   const effects::EffectsPlant* e = saturating_plant(plant);
-  if (e == nullptr) return std::nullopt;
+  if (e == nullptr) return {};
   const std::size_t n = run.samples.size();
   const auto per = static_cast<std::size_t>(run.states_per_sample);
   if (per < static_cast<std::size_t>(e->state_size()) || run.states.size() < n * per)
     throw Error("saturated_time: the run holds no internal states (record_states)");
   const double none = 0.0;  // a plant without internal states (a force limit alone)
-  long count = 0;
+  std::vector<char> flags(n, 0);
   for (std::size_t i = 0; i < n; ++i)
-    if (e->saturated(run.samples[i].f, per == 0 ? &none : run.states.data() + i * per)) ++count;
+    flags[i] = e->saturated(run.samples[i].f, per == 0 ? &none : run.states.data() + i * per);
+  return flags;
+}
+
+std::optional<double> saturated_time(const Plant& plant, const SimulationResult& run,
+                                     double output_rate_hz) {
+  if (saturating_plant(plant) == nullptr) return std::nullopt;
+  const std::vector<char> flags = saturation_flags(plant, run);
+  const long count = std::count(flags.begin(), flags.end(), 1);
   return static_cast<double>(count) / output_rate_hz;
+}
+
+StabilityVerdict run_stability(const Plant& plant, const SimulationResult& run,
+                               const SimulationOptions& options, const VerdictOptions& verdict) {
+  if (!run.ok) return verdict_of_failure(run.failure_kind, run.failure_t);
+  std::vector<TimeInterval> events;
+  if (const auto* e = dynamic_cast<const effects::EffectsPlant*>(&plant)) {
+    const effects::Disturbances& d = e->effects().disturbances;
+    if (d.payload()) events.push_back({d.payload_time_s, d.payload_time_s});
+    if (d.pulse()) events.push_back({d.pulse_start_s, d.pulse_start_s + d.pulse_duration_s});
+  }
+  // One encoder count (or the joint noise's sigma) in the task space: ||dx/dq||_2 at x_d(0).
+  double count_m = 0.0;
+  const double joint =
+      std::max(options.mode == ControlMode::Sampled ? options.sensor.sampled.resolution : 0.0,
+               options.sensor.noise.enabled() ? options.sensor.noise.sigma : 0.0);
+  if (joint > 0.0 && !run.samples.empty() && !options.sensor.exact_state) {
+    const auto s = plant.machine().create_state();
+    plant.machine().kinematics(run.samples.front().xd, *s);
+    count_m = joint * Eigen::JacobiSVD<Mat3>(s->J_inv).singularValues()(0);
+  }
+  std::vector<double> t(run.samples.size());
+  std::vector<Vec3> e(run.samples.size()), f;
+  const bool commands = options.record_forces || options.mode == ControlMode::Sampled;
+  if (commands) f.resize(run.samples.size());
+  for (std::size_t i = 0; i < run.samples.size(); ++i) {
+    t[i] = run.samples[i].t;
+    e[i] = run.samples[i].e;
+    if (commands) f[i] = run.samples[i].f;
+  }
+  std::vector<char> sat;
+  if (saturating_plant(plant) != nullptr && options.record_states && options.record_forces)
+    sat = saturation_flags(plant, run);
+  return classify_stability(VerdictInput{t, e, sat, events, count_m, f}, verdict);
 }
 
 void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller& controller,
@@ -141,6 +183,10 @@ void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller
   }
   if (saturates && out.run.ok)
     out.saturated_s = saturated_time(plant, out.run, options.output_rate_hz);
+  SimulationOptions as_run = options;  // what the run recorded (saturation_flags reads it)
+  as_run.record_states = options.record_states || saturates;
+  as_run.record_forces = options.record_forces || saturates;
+  out.stability = run_stability(plant, out.run, as_run, metrics.stability);
   if (!out.run.ok || forced_lead_s <= 0) {
     out.forced.reset();
     return;

@@ -4,6 +4,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/analysis/metrics.hpp"
 #include "solvers/closed_loop.hpp"
@@ -21,6 +22,10 @@ struct TrackingOutcome {
   // limit, times the output period (saturated_time). Absent without a force limit, and for a
   // run that failed (as its other metrics).
   std::optional<double> saturated_s;
+  // The run's stability verdict (analysis/stability.hpp): stable, limit cycle, diverged (the run
+  // left the machine) or undetermined; computed for every run, failed or not.
+  StabilityVerdict stability;
+  bool stable() const { return stability.verdict == Verdict::Stable; }
   bool ok() const { return run.ok && forced && forced->ok && metrics.has_value(); }
   // The one failure vocabulary: where the first failure happened ("run", "forced_response",
   // "metrics"; "" when ok) and its reason (the simulation's failure kind: cvode, unreachable,
@@ -50,6 +55,18 @@ bool plant_saturates(const Plant& plant);
 // its commands and internal states (SimulationOptions::record_forces, record_states).
 std::optional<double> saturated_time(const Plant& plant, const SimulationResult& run,
                                      double output_rate_hz);
+
+// Per output sample of `run` on `plant`: whether some actuator's rate-limited command exceeds
+// the limit (empty when the plant has no force limit). The run must hold its commands and
+// internal states, as for saturated_time.
+std::vector<char> saturation_flags(const Plant& plant, const SimulationResult& run);
+
+// The verdict of `run` (analysis/stability.hpp) on `plant` under `options`: the plant's scheduled
+// events (payload step, force pulse) excluded from the window, one encoder count (or the joint
+// noise's sigma, the larger) mapped to the task space at the run's first desired point. A
+// failed run gets verdict_of_failure.
+StabilityVerdict run_stability(const Plant& plant, const SimulationResult& run,
+                               const SimulationOptions& options, const VerdictOptions& verdict);
 
 // The run, then (when forced_lead_s > 0 and the run succeeded) the forced response, then the
 // metrics. The forced response records no forces (only its errors enter the metrics). Writes

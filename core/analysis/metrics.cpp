@@ -135,6 +135,7 @@ Table2Metrics table2_metrics(const ErrorSeries& run, const ErrorSeries& forced,
     m.t_s = run.t[begin];
   }
 
+  for (const Vec3& v : run.e) m.e_max_run = std::max(m.e_max_run, v.cwiseAbs().maxCoeff());
   Extrema e, edot;
   for (std::size_t k = begin; k < run.t.size(); ++k) {
     e.add(run.e[k]);
@@ -155,6 +156,7 @@ Table2Report to_report_units(const Table2Metrics& m) {
   r.edot_max_mm_s = 1e3 * m.edot_max;
   r.edot_tol_mm_s = 1e3 * m.edot_tol;
   r.transient_threshold_mm = 1e3 * m.transient_threshold;
+  r.e_max_run_mm = 1e3 * m.e_max_run;
   return r;
 }
 

@@ -10,7 +10,9 @@
 //   window     the samples with t >= t_s (the whole run if not settled);
 //   e_max      max over the window of |e_i| (all components);
 //   e_tol      max_{window,i} e_i - min_{window,i} e_i, pooled over the components;
-//   edot_max, edot_tol: the same for e_dot.
+//   edot_max, edot_tol: the same for e_dot;
+//   e_max_run  max over the whole run of |e_i|: beside e_max, what a loop with a long or slow
+//              transient (an adaptive law) does before t_s, which the window leaves out.
 // Only e enters the settling time; e_dot enters only the window's extrema.
 //
 // Pure computation: Eigen and the standard library, no I/O. Bad input throws pkmlab::Error.
@@ -21,6 +23,7 @@
 #include <span>
 #include <vector>
 
+#include "core/analysis/stability.hpp"
 #include "core/types.hpp"
 
 namespace pkmlab {
@@ -36,10 +39,12 @@ struct Table2Metrics {
   double e_max = 0.0, e_tol = 0.0, edot_max = 0.0, edot_tol = 0.0;  // SI (m, m/s), over t >= t_s
                                                                     // (whole run if not settled)
   double transient_threshold = 0.0;  // settle_fraction * max |e_inf| (m)
+  double e_max_run = 0.0;            // max |e_i| over every sample of the run (m)
 };
 
 struct MetricsOptions {
   double settle_fraction = 0.02;  // in (0, 1)
+  VerdictOptions stability{};     // the stability verdict (analysis/stability.hpp)
 };
 
 // run: the closed loop from x(0) = x_d(0); forced: the same loop started long before t = 0,
@@ -70,6 +75,7 @@ struct Table2Report {
   double e_max_mm = 0.0, e_tol_mm = 0.0;
   double edot_max_mm_s = 0.0, edot_tol_mm_s = 0.0;
   double transient_threshold_mm = 0.0;
+  double e_max_run_mm = 0.0;
 };
 Table2Report to_report_units(const Table2Metrics& m);
 

@@ -162,7 +162,7 @@ Vec3 EffectsPlant::dynamics(double t, const KinematicState& s, const Vec3& xdot,
       const double qm = ze[layout_.mode + i], qmd = ze[layout_.mode + 3 + i];
       f_joint(i) = k * (qm - s.q(i)) + c * (qmd - qdot(i));
       zed[layout_.mode + i] = qmd;
-      zed[layout_.mode + 3 + i] = (fa(i) - f_joint(i)) / mm;
+      zed[layout_.mode + 3 + i] = (fa(i) + e_.mode.motor_gravity(i) - f_joint(i)) / mm;
     }
   }
   // Friction in the actuated joints, at the joint's rate.
@@ -234,7 +234,7 @@ void EffectsPlant::initial_state(const KinematicState& s, const Vec3& xdot, cons
     if (layout_.rate >= 0) ze[layout_.rate + i] = fi;
     if (layout_.lag >= 0) ze[layout_.lag + i] = fi;
     if (layout_.mode >= 0) {
-      ze[layout_.mode + i] = s.q(i) + fi / e_.mode.stiffness();
+      ze[layout_.mode + i] = s.q(i) + (fi + e_.mode.motor_gravity(i)) / e_.mode.stiffness();
       ze[layout_.mode + 3 + i] = qdot(i);
     }
   }

@@ -27,11 +27,20 @@ struct ActuatorDynamics {
 
 // A two-mass model per axis: a motor-side mass m_m (kg, or kg m^2 for a revolute joint) drives
 // the joint through a spring k and damper c; f = sqrt(k / m_m) / (2 pi) with the joint locked,
-// zeta = c / (2 sqrt(k m_m)).
+// zeta = c / (2 sqrt(k m_m)). The motor side is part of the drive's own inertia, moved out of
+// the rigid body (docs/MODEL.md section 7.3): a configuration gives motor_fraction, and the
+// plant factory (experiments/config/effects.hpp make_effects_plant) sets motor_mass =
+// motor_fraction x Machine::drive_inertia() and builds the base plant on
+// Machine::without_drive_inertia(motor_fraction). EffectsPlant itself adds motor_mass to
+// whatever base plant it is given.
 struct StructuralMode {
   double frequency_hz = 0.0;  // 0: none (the drive is rigid)
   double damping_ratio = 0.0;
+  double motor_fraction = 0.0;  // of the machine's drive inertia, on the motor side
   double motor_mass = 0.0;
+  // Gravity's force on the motor side at each joint (N or N m: m_m g . axis on a slide, the
+  // weight the rigid body no longer carries; DriveInertia::gravity x motor_mass).
+  Vec3 motor_gravity = Vec3::Zero();
   bool encoder_on_motor = false;  // the encoder reads the motor side (else the joint side)
   bool enabled() const { return frequency_hz > 0.0; }
   double stiffness() const {

@@ -234,12 +234,25 @@ EffectsConfig read_effects_config(const TomlTable& root, const MachineConfig& mc
     effects::StructuralMode& md = p.mode;
     md.frequency_hz = s.number_in("frequency_hz", 1e-3, 1e5);
     md.damping_ratio = s.number_in("damping_ratio", 0.0, 10.0);
-    const char* mass_key = slide_joints ? "motor_mass_kg" : "motor_inertia_kg_m2";
-    const char* other = slide_joints ? "motor_inertia_kg_m2" : "motor_mass_kg";
-    if (s.contains(other))
-      throw s.error(other, fmt::format("the '{}' machine's joints are {}: use {}", m.type(),
-                                       slide_joints ? "prismatic" : "revolute", mass_key));
-    md.motor_mass = s.number_in(mass_key, 1e-9, 1e6);
+    for (const char* gone : {"motor_mass_kg", "motor_inertia_kg_m2"})
+      if (s.contains(gone))
+        throw s.error(gone,
+                      "the motor side is the drive's own inertia, moved out of the rigid body "
+                      "(docs/MODEL.md section 7.3): give motor_fraction, the part of it on the "
+                      "motor side, instead of an added mass");
+    md.motor_fraction = s.number_in("motor_fraction", 1e-6, 1.0);
+    const DriveInertia drive = m.drive_inertia();
+    if (!(drive.value > 0.0))
+      throw s.error("motor_fraction",
+                    fmt::format("the '{}' machine declares no drive inertia", m.type()));
+    try {
+      (void)m.without_drive_inertia(md.motor_fraction);
+    } catch (const ParameterError& e) {
+      throw s.error("motor_fraction",
+                    fmt::format("{:g} of the drive's inertia leaves no valid rigid body: {}",
+                                md.motor_fraction, e.what()));
+    }
+    md.motor_mass = md.motor_fraction * drive.value;
     md.encoder_on_motor = s.choice("encoder", {"joint", "motor"}, "joint") == "motor";
   }
   if (const TomlTable s = ef.sub("sensing"); s.present()) {
@@ -324,10 +337,20 @@ EffectsConfig draw_effects(const EffectsConfig& base, const EffectDraws& dr, std
 std::unique_ptr<Plant> make_effects_plant(const std::string& name, const MachinePtr& machine,
                                           const effects::PlantEffects& e) {
   if (!e.any()) return make_plant(name, machine);
+  // One drive model: the mode's motor side is motor_fraction of this machine's drive inertia
+  // (a drawn m_s scales both parts), taken out of the rigid body the base plant simulates.
+  effects::PlantEffects pe = e;
+  MachinePtr body = machine;
+  if (pe.mode.enabled() && pe.mode.motor_fraction > 0.0) {
+    const DriveInertia drive = machine->drive_inertia();
+    pe.mode.motor_mass = pe.mode.motor_fraction * drive.value;
+    pe.mode.motor_gravity = pe.mode.motor_mass * drive.gravity;
+    body = machine->without_drive_inertia(pe.mode.motor_fraction);
+  }
   std::unique_ptr<Plant> loaded;
-  if (e.disturbances.payload())
-    loaded = make_plant(name, machine->with_payload(e.disturbances.payload_kg));
-  return std::make_unique<effects::EffectsPlant>(make_plant(name, machine), std::move(loaded), e);
+  if (pe.disturbances.payload())
+    loaded = make_plant(name, body->with_payload(pe.disturbances.payload_kg));
+  return std::make_unique<effects::EffectsPlant>(make_plant(name, body), std::move(loaded), pe);
 }
 
 nlohmann::json effects_json(const EffectsConfig& e, const Machine& m) {
@@ -343,13 +366,17 @@ nlohmann::json effects_json(const EffectsConfig& e, const Machine& m) {
                      {"rate_time_constant_s", p.actuator.rate_time_constant_s},
                      {"force_limit", p.actuator.force_limit},
                      {"bandwidth_hz", p.actuator.bandwidth_hz}};
-  if (p.mode.enabled())
-    j["structural_mode"] = {{"frequency_hz", p.mode.frequency_hz},
-                            {"damping_ratio", p.mode.damping_ratio},
-                            {"motor_mass", p.mode.motor_mass},
-                            {"stiffness", p.mode.stiffness()},
-                            {"damping", p.mode.damping()},
-                            {"encoder", p.mode.encoder_on_motor ? "motor" : "joint"}};
+  if (p.mode.enabled()) {
+    effects::StructuralMode md = p.mode;  // the motor side of this machine's drive
+    if (md.motor_fraction > 0.0) md.motor_mass = md.motor_fraction * m.drive_inertia().value;
+    j["structural_mode"] = {{"frequency_hz", md.frequency_hz},
+                            {"damping_ratio", md.damping_ratio},
+                            {"motor_fraction", md.motor_fraction},
+                            {"motor_mass", md.motor_mass},
+                            {"stiffness", md.stiffness()},
+                            {"damping", md.damping()},
+                            {"encoder", md.encoder_on_motor ? "motor" : "joint"}};
+  }
   if (e.sensing.on) {
     const char* v = e.sensing.velocity == effects::SampledSensing::Velocity::Exact ? "exact"
                     : e.sensing.velocity == effects::SampledSensing::Velocity::Difference

@@ -11,8 +11,9 @@
 //   [effects.passive_friction.rotation], [effects.passive_friction.slide]
 //                                   the passive joints' turning and sliding rates, the same keys
 //   [effects.actuator]              rate_limit, rate_time_constant_s, force_limit, bandwidth_hz
-//   [effects.structural_mode]       frequency_hz, damping_ratio, motor_mass_kg (prismatic) or
-//                                   motor_inertia_kg_m2 (revolute), encoder = "joint" | "motor"
+//   [effects.structural_mode]       frequency_hz, damping_ratio, motor_fraction (the part of the
+//                                   machine's drive inertia on the motor side, moved out of the
+//                                   rigid body), encoder = "joint" | "motor"
 //   [effects.sensing]               counts_per_m (prismatic) or counts_per_rad (revolute),
 //                                   delay_periods, velocity = "exact" | "difference" | "filter",
 //                                   filter_hz (sampled-data control only)
@@ -69,7 +70,9 @@ EffectsConfig read_effects_config(const TomlTable& root, const MachineConfig& ma
                                   const SimulationOptions& sim);
 
 // The plant `name` of `machine`, decorated with the plant-side effects when any is on (else the
-// plain plant, unchanged).
+// plain plant, unchanged). With a structural mode of motor_fraction > 0, the base plant is of
+// machine->without_drive_inertia(motor_fraction) and the mode's motor side is that part of
+// machine->drive_inertia(): one drive, its inertia counted once (docs/MODEL.md section 7.3).
 std::unique_ptr<Plant> make_effects_plant(const std::string& name, const MachinePtr& machine,
                                           const effects::PlantEffects& e);
 

@@ -74,6 +74,14 @@ SimulationConfig read_simulation_config(const TomlTable& root) {
                               "({:g} s) exceed the limit of {:g}",
                               updates, o.t_end + cfg.forced_lead_s, kMaxControlUpdates));
   cfg.settle_fraction = m.number_in("settle_fraction", 1e-6, 0.5, 0.02);
+  VerdictOptions& v = cfg.stability;
+  v.window_fraction = m.number_in("stability_window_fraction", 0.05, 1.0, v.window_fraction);
+  v.event_guard_s = m.number_in("stability_event_guard_s", 0.0, 10.0, v.event_guard_s);
+  v.band_low_hz = m.number_in("stability_band_hz", 0.1, 1e5, v.band_low_hz);
+  v.threshold_counts = m.number_in("stability_threshold_counts", 0.0, 1e6, v.threshold_counts);
+  v.threshold_floor_m = m.number_in("stability_floor_m", 1e-12, 1.0, v.threshold_floor_m);
+  v.command_fraction =
+      m.number_in("stability_command_percent", 0.01, 100.0, 100.0 * v.command_fraction) / 100.0;
   cfg.effects = read_effects_config(root, cfg.machine, o);
   o.sensor.sampled = cfg.effects.sensing;
   return cfg;

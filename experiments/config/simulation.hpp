@@ -24,6 +24,7 @@ struct SimulationConfig {
   double forced_lead_s = 10.0;    // [metrics] forced_response_lead_s: T_pre of docs/MODEL.md
   double lead_decay = 0.0;        // [metrics] forced_response_decay: adaptive lead (0: fixed)
   double settle_fraction = 0.02;  // [metrics] settle_fraction
+  VerdictOptions stability;       // [metrics] stability_* (docs/MODEL.md section 5.11)
   EffectsConfig effects;          // [effects.*] (config/effects.hpp): all off by default
 };
 

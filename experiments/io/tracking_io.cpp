@@ -1,5 +1,7 @@
 #include "experiments/io/tracking_io.hpp"
 
+#include <fmt/core.h>
+
 #include <algorithm>
 
 #include "experiments/io/files.hpp"
@@ -25,7 +27,8 @@ nlohmann::json table2_json(const Table2Metrics& m) {
           {"e_max_mm", r.e_max_mm},
           {"e_tol_mm", r.e_tol_mm},
           {"edot_max_mm_s", r.edot_max_mm_s},
-          {"edot_tol_mm_s", r.edot_tol_mm_s}};
+          {"edot_tol_mm_s", r.edot_tol_mm_s},
+          {"e_max_run_mm", r.e_max_run_mm}};
 }
 
 std::optional<double> metric_mm(const std::optional<Table2Metrics>& m,
@@ -35,10 +38,50 @@ std::optional<double> metric_mm(const std::optional<Table2Metrics>& m,
 }
 
 std::string table2_csv_cells(const std::optional<Table2Metrics>& m) {
-  if (!m) return ",,,,";
+  if (!m) return ",,,,,";
   return format_double(m->t_s) + ',' + format_double(1e3 * m->e_max) + ',' +
          format_double(1e3 * m->e_tol) + ',' + format_double(1e3 * m->edot_max) + ',' +
-         format_double(1e3 * m->edot_tol);
+         format_double(1e3 * m->edot_tol) + ',' + format_double(1e3 * m->e_max_run);
+}
+
+nlohmann::json stability_json(const StabilityVerdict& v) {
+  const bool lc = v.verdict == Verdict::LimitCycle;
+  return {{"verdict", verdict_name(v.verdict)},
+          {"reason", v.reason},
+          {"window_s", {v.window_start_s, v.window_end_s}},
+          {"amplitude_mm", 1e3 * v.amplitude_m},
+          {"amplitude_first_third_mm", 1e3 * v.amplitude_first_m},
+          {"threshold_mm", 1e3 * v.threshold_m},
+          {"frequency_hz", lc ? nlohmann::json(v.frequency_hz) : nlohmann::json(nullptr)},
+          {"command_amplitude", v.command_amplitude},
+          {"command_level", v.command_level},
+          {"command_ratio", v.command_ratio},
+          {"saturated_in_window_s", v.saturated_s}};
+}
+
+std::string stability_csv_cells(const StabilityVerdict& v, bool run_ok) {
+  const bool lc = v.verdict == Verdict::LimitCycle;
+  return std::string(verdict_name(v.verdict)) + ',' + (lc ? format_double(v.frequency_hz) : "") +
+         ',' + (run_ok ? format_double(1e3 * v.amplitude_m) : "") + ',' +
+         (run_ok ? format_double(100.0 * v.command_ratio) : "");
+}
+
+std::string verdict_cell(const nlohmann::json& run) {
+  if (!run.contains("stability") || !run.at("stability").is_object()) return "-";
+  const nlohmann::json& s = run.at("stability");
+  const std::string v = s.value("verdict", "");
+  if (v == "limit_cycle")
+    return s.contains("frequency_hz") && s.at("frequency_hz").is_number()
+               ? fmt::format("**limit cycle** {:.1f} Hz", s.at("frequency_hz").get<double>())
+               : "**limit cycle**";
+  if (v == "diverged") return "**diverged**";
+  return v.empty() ? "-" : v;
+}
+
+bool unstable(const nlohmann::json& run) {
+  if (!run.contains("stability") || !run.at("stability").is_object()) return false;
+  const std::string v = run.at("stability").value("verdict", "");
+  return v == "limit_cycle" || v == "diverged";
 }
 
 double peak_force(const SimulationResult& r) {
@@ -84,7 +127,9 @@ nlohmann::json outcome_json(const TrackingOutcome& o) {
     j["edot_max_mm_s"] = 1e3 * m.edot_max;
     j["edot_tol_mm_s"] = 1e3 * m.edot_tol;
     j["transient_threshold_mm"] = 1e3 * m.transient_threshold;
+    j["e_max_run_mm"] = 1e3 * m.e_max_run;
   }
+  j["stability"] = stability_json(o.stability);
   j["peak_force_N"] = peak_force(o.run);
   if (o.saturated_s) j["saturated_time_s"] = *o.saturated_s;
   j["solver"] = solver_json(o.run.stats);

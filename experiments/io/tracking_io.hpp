@@ -18,15 +18,34 @@ void write_timeseries_csv(const std::string& path, const SimulationResult& r);
 nlohmann::json outcome_json(const TrackingOutcome& o);
 
 // The Table-2 metrics in report units: {"settled", "t_s" (s or null), "e_max_mm", "e_tol_mm",
-// "edot_max_mm_s", "edot_tol_mm_s"}.
+// "edot_max_mm_s", "edot_tol_mm_s", "e_max_run_mm" (max |e| over the whole run)}.
 nlohmann::json table2_json(const Table2Metrics& m);
 // 1e3 x a metric (m to mm), nullopt without metrics.
 std::optional<double> metric_mm(const std::optional<Table2Metrics>& m,
                                 double Table2Metrics::*field);
 
-// The Table-2 metrics as five CSV cells, "t_s,e_max_mm,e_tol_mm,edot_max_mm_s,edot_tol_mm_s"
-// (shortest round-trip text; t_s empty when not settled), all five empty without metrics.
+// The Table-2 metrics as six CSV cells,
+// "t_s,e_max_mm,e_tol_mm,edot_max_mm_s,edot_tol_mm_s,e_max_run_mm" (shortest round-trip text;
+// t_s empty when not settled), all six empty without metrics.
 std::string table2_csv_cells(const std::optional<Table2Metrics>& m);
+
+// The stability verdict (analysis/stability.hpp): {"verdict", "reason", "window_s": [a, b],
+// "amplitude_mm", "amplitude_first_third_mm", "threshold_mm", "frequency_hz" (a limit cycle's,
+// else null), "command_amplitude", "command_level", "command_ratio", "saturated_in_window_s"}.
+nlohmann::json stability_json(const StabilityVerdict& v);
+// Its four CSV cells, "verdict,osc_frequency_hz,osc_amplitude_mm,osc_command_percent" (the
+// frequency empty unless a limit cycle; the error's oscillation amplitude and the commands'
+// oscillation in percent of their level empty for a run that failed). kStabilityCsvColumns names
+// them.
+inline constexpr const char* kStabilityCsvColumns =
+    "verdict,osc_frequency_hz,osc_amplitude_mm,osc_command_percent";
+std::string stability_csv_cells(const StabilityVerdict& v, bool run_ok);
+
+// A run's verdict (its "stability" object, as outcome_json writes it) as a table cell:
+// "stable", "**limit cycle** 95.1 Hz", "**diverged**", "undetermined"; "-" without one.
+std::string verdict_cell(const nlohmann::json& run);
+// Whether the run's verdict is a limit cycle or a divergence.
+bool unstable(const nlohmann::json& run);
 
 // Largest |f_i| over the run's samples (N).
 double peak_force(const SimulationResult& r);

@@ -9,6 +9,7 @@
 
 #include "core/errors.hpp"
 #include "experiments/io/files.hpp"
+#include "experiments/io/tracking_io.hpp"
 
 namespace pkmlab {
 
@@ -71,10 +72,26 @@ std::vector<std::string> trial_csv_columns(const ParameterSpecs& specs,
     if (drawn_other(s)) cols.push_back(s.column);
   cols.insert(cols.end(), {"x0_error_x_mm", "x0_error_y_mm", "x0_error_z_mm"});
   cols.insert(cols.end(), effect_columns.begin(), effect_columns.end());
-  cols.insert(cols.end(),
-              {"settled", "t_s_s", "e_max_mm", "e_tol_mm", "edot_max_mm_s", "edot_tol_mm_s",
-               "peak_force_N", "steps", "rhs_evals", "error_test_fails", "nonlin_conv_fails",
-               "fk_calls", "fk_iterations", "forced_steps", "forced_rhs_evals"});
+  cols.insert(cols.end(), {"settled",
+                           "t_s_s",
+                           "e_max_mm",
+                           "e_tol_mm",
+                           "edot_max_mm_s",
+                           "edot_tol_mm_s",
+                           "e_max_run_mm",
+                           "verdict",
+                           "osc_frequency_hz",
+                           "osc_amplitude_mm",
+                           "osc_command_percent",
+                           "peak_force_N",
+                           "steps",
+                           "rhs_evals",
+                           "error_test_fails",
+                           "nonlin_conv_fails",
+                           "fk_calls",
+                           "fk_iterations",
+                           "forced_steps",
+                           "forced_rhs_evals"});
   if (saturation) cols.push_back("saturated_s");
   return cols;
 }
@@ -101,10 +118,11 @@ std::string trial_csv_row(const TrialDraw& d, const std::string& key, const Tria
     const Table2Metrics& m = *o.metrics;
     s += std::string(m.t_s ? "1" : "0") + "," + (m.t_s ? num(*m.t_s) : "") + "," +
          num(1e3 * m.e_max) + "," + num(1e3 * m.e_tol) + "," + num(1e3 * m.edot_max) + "," +
-         num(1e3 * m.edot_tol) + ",";
+         num(1e3 * m.edot_tol) + "," + num(1e3 * m.e_max_run) + ",";
   } else {
-    s += ",,,,,,";
+    s += ",,,,,,,";
   }
+  s += stability_csv_cells(o.stability, o.failed_in != "machine" && o.failed_in != "run") + ",";
   s += (o.ok ? num(o.peak_force_N) : "") + ",";
   s += fmt::format("{},{},{},{},{},{},{},{}", o.run.steps, o.run.rhs_evals, o.run.error_test_fails,
                    o.run.nonlin_conv_fails, o.run.fk_calls, o.run.fk_iterations, o.forced.steps,

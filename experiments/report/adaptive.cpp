@@ -23,23 +23,50 @@ void table2_beside(std::ostream& md, const fs::path& t2) {
   bool any = false;
   for (const auto& r : *runs) any = any || r.value("key", "") == "adaptive";
   if (!any) return;
-  md << "| controller | masses x | t_s (s) | e_max (mm) | e_tol (mm) | e_dot_max (mm/s) | "
-        "e_dot_tol (mm/s) |\n|---|---|---|---|---|---|---|\n";
+  md << "| controller | masses x | t_s (s) | e_max (mm), t >= t_s | max abs(e) (mm), whole run | "
+        "e_tol (mm) | e_dot_max (mm/s) | e_dot_tol (mm/s) | loop |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
   for (const char* key : {"pbrc", "adaptive"})
     for (const auto& r : *runs) {
       if (r.value("key", "") != key) continue;
       if (r.at("status") != "ok") {
-        md << fmt::format("| {} | {} | failed | | | | |\n", r.at("controller").get<std::string>(),
-                          r.at("uncertainty_factor").get<double>());
+        md << fmt::format("| {} | {} | failed | | | | | | {} |\n",
+                          r.at("controller").get<std::string>(),
+                          r.at("uncertainty_factor").get<double>(), verdict_cell(r));
         continue;
       }
-      md << fmt::format("| {} | {} | {} | {:.4f} | {:.4f} | {:.4f} | {:.4f} |\n",
-                        r.at("controller").get<std::string>(),
-                        r.at("uncertainty_factor").get<double>(), ts_text(r),
-                        r.at("e_max_mm").get<double>(), r.at("e_tol_mm").get<double>(),
-                        r.at("edot_max_mm_s").get<double>(), r.at("edot_tol_mm_s").get<double>());
+      md << fmt::format(
+          "| {} | {} | {} | {:.4f} | {} | {:.4f} | {:.4f} | {:.4f} | {} |\n",
+          r.at("controller").get<std::string>(), r.at("uncertainty_factor").get<double>(),
+          ts_text(r), r.at("e_max_mm").get<double>(),
+          r.contains("e_max_run_mm") ? fmt::format("{:.4f}", r.at("e_max_run_mm").get<double>())
+                                     : "-",
+          r.at("e_tol_mm").get<double>(), r.at("edot_max_mm_s").get<double>(),
+          r.at("edot_tol_mm_s").get<double>(), verdict_cell(r));
     }
   md << "\n";
+  // The comparison, from the numbers, with the window each measure is taken over.
+  for (const auto& a : *runs) {
+    if (a.value("key", "") != "adaptive" || a.at("status") != "ok" || !a.contains("e_max_run_mm"))
+      continue;
+    const double f = a.at("uncertainty_factor").get<double>();
+    const nlohmann::json* p = find_row(*runs, "pbrc", f);
+    if (p == nullptr || p->at("status") != "ok" || !p->contains("e_max_run_mm")) continue;
+    const auto cmp = [](double x, double y) {
+      return x < y ? "below" : x > y ? "above" : "equal to";
+    };
+    const double ea = a.at("e_max_mm").get<double>(), ep = p->at("e_max_mm").get<double>();
+    const double ra = a.at("e_max_run_mm").get<double>(), rp = p->at("e_max_run_mm").get<double>();
+    md << fmt::format(
+        "Masses x {}: over t >= t_s the adaptive law's e_max is {:.4f} mm, {} PBRC's {:.4f} mm, "
+        "but its t_s is {} against PBRC's {}; over the whole run its max abs(e) is {:.4f} mm, {} "
+        "PBRC's {:.4f} mm.{}\n\n",
+        f, ea, cmp(ea, ep), ep, ts_text(a), ts_text(*p), ra, cmp(ra, rp), rp,
+        (ea < ep) != (ra < rp) ? " The two measures rank the controllers differently: the "
+                                 "post-settling window leaves out the adaptive law's longer "
+                                 "transient."
+                               : "");
+  }
 }
 
 void one_machine(std::ostream& md, const fs::path& root, const std::string& link,
@@ -58,17 +85,21 @@ void one_machine(std::ostream& md, const fs::path& root, const std::string& link
   md << "theta^ at the end of each run against the true lumped values (the true masses at the "
         "model's w); the metrics of the run with its forced response, theta^ held at theta^(0) "
         "during the lead:\n\n";
-  md << "| plant | masses x | t_s (s) | e_max (mm) | parameter | true | theta^(0) | theta^(end) "
-        "| theta^(end) / true |\n|---|---|---|---|---|---|---|---|---|\n";
+  md << "| plant | masses x | t_s (s) | e_max (mm), t >= t_s | max abs(e) (mm), whole run | "
+        "parameter | true | theta^(0) | theta^(end) | theta^(end) / true |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : a->at("runs")) {
     bool first = true;
     for (const auto& th : r.at("theta")) {
-      md << fmt::format("| {} | {} | {} | {} | {} | {:.5g} | {:.5g} | {:.5g} | {:.4f} |\n",
+      md << fmt::format("| {} | {} | {} | {} | {} | {} | {:.5g} | {:.5g} | {:.5g} | {:.4f} |\n",
                         first ? r.at("plant").get<std::string>() : "",
                         first ? fmt::format("{}", r.at("uncertainty_factor").get<double>()) : "",
                         first && r.at("status") == "ok" ? ts_text(r) : "",
                         first && r.at("status") == "ok"
                             ? fmt::format("{:.4f}", r.at("e_max_mm").get<double>())
+                            : "",
+                        first && r.contains("e_max_run_mm")
+                            ? fmt::format("{:.4f}", r.at("e_max_run_mm").get<double>())
                             : "",
                         th.at("name").get<std::string>(), th.at("true").get<double>(),
                         th.at("initial").get<double>(), th.at("final").get<double>(),

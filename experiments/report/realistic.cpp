@@ -39,22 +39,41 @@ void side_by_side(std::ostream& md, const nlohmann::json& ideal, const nlohmann:
                   const std::string& what = "realistic") {
   md << fmt::format(
       "| controller | factor | ideal t_s (s) | ideal e_max (mm) | ideal e_tol (mm) | {0} t_s "
-      "(s) | {0} e_max (mm) | {0} e_tol (mm) | peak command | saturated (s) |\n"
-      "|---|---|---|---|---|---|---|---|---|---|\n",
+      "(s) | {0} e_max (mm) | {0} e_tol (mm) | peak command | saturated (s) | {0} loop |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|\n",
       what);
   for (const auto& r : real) {
     const nlohmann::json none = nlohmann::json::object();
     const nlohmann::json* found =
         find_row(ideal, r.at("key").get<std::string>(), r.at("uncertainty_factor").get<double>());
     const nlohmann::json& i = found ? *found : none;
-    md << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+    md << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
                       r.at("controller").get<std::string>(),
                       r.at("uncertainty_factor").get<double>(), i.empty() ? "-" : t_s(i),
                       num(i, "e_max_mm"), num(i, "e_tol_mm"), t_s(r), num(r, "e_max_mm"),
                       num(r, "e_tol_mm"), num(r, "peak_force_N", "{:.1f}"),
-                      num(r, "saturated_time_s", "{:.3f}"));
+                      num(r, "saturated_time_s", "{:.3f}"), verdict_cell(r));
   }
   md << "\n";
+  // The finding, from the verdicts: which rows are oscillations, not tracking errors.
+  std::vector<std::string> lc;
+  for (const auto& r : real)
+    if (unstable(r))
+      lc.push_back(fmt::format("{} x{} ({})", r.at("controller").get<std::string>(),
+                               r.at("uncertainty_factor").get<double>(), verdict_cell(r)));
+  if (lc.empty()) {
+    md << fmt::format("Every {} row is a stable loop (docs/MODEL.md section 5.11).\n\n", what);
+  } else {
+    std::string list;
+    for (std::size_t k = 0; k < lc.size(); ++k) {
+      list.append(k == 0 ? "" : k + 1 == lc.size() ? " and " : ", ");
+      list.append(lc[k]);
+    }
+    md << fmt::format(
+        "{} of the {} {} rows are not stable loops: {}. Their e_max, e_tol and t_s measure a "
+        "sustained oscillation (docs/MODEL.md section 5.11), not a tracking error.\n\n",
+        lc.size(), real.size(), what, list);
+  }
 }
 
 void effect_values(std::ostream& md, const nlohmann::json& effects) {
@@ -86,7 +105,7 @@ void per_effect(std::ostream& md, const nlohmann::json& e, const std::string& li
     cell[c][r.at("case").get<std::string>()] = &r;
   }
   md << "e_max (mm), each case alone on the ideal loop (`failed`: the loop left the workspace or "
-        "the integrator gave up):\n\n| controller |";
+        "the integrator gave up; a limit cycle's e_max is its oscillation's):\n\n| controller |";
   for (const auto& c : cases) md << " " << c.at("key").get<std::string>() << " |";
   md << "\n|---|";
   for (std::size_t k = 0; k < cases.size(); ++k) md << "---|";
@@ -99,7 +118,9 @@ void per_effect(std::ostream& md, const nlohmann::json& e, const std::string& li
         md << " - |";
       } else {
         const nlohmann::json& r = *it->second;
-        md << " " << (r.value("status", "") == "ok" ? num(r, "e_max_mm") : "failed") << " |";
+        md << " " << (r.value("status", "") == "ok" ? num(r, "e_max_mm") : "failed");
+        if (unstable(r)) md << " " << verdict_cell(r);
+        md << " |";
       }
     }
     md << "\n";
@@ -118,8 +139,9 @@ void montecarlo_side_by_side(std::ostream& md, const nlohmann::json& ideal,
   std::map<std::string, const nlohmann::json*> by_key;
   for (const auto& c : ideal.at("controllers")) by_key[c.at("key").get<std::string>()] = &c;
   md << fmt::format(
-      "| controller | ideal: ok / trials | ideal e_max p50 (mm) | ideal p95 | realistic: ok / "
-      "trials | realistic e_max p50 (mm) | realistic p95 | realistic max |\n"
+      "| controller | ideal: stable / trials | ideal e_max p50 (mm) | ideal p95 | realistic: "
+      "stable / limit cycles / trials | realistic e_max p50 (mm) | realistic p95 | realistic max "
+      "|\n"
       "|---|---|---|---|---|---|---|---|\n");
   for (const auto& c : real.at("controllers")) {
     const auto it = by_key.find(c.at("key").get<std::string>());
@@ -127,15 +149,17 @@ void montecarlo_side_by_side(std::ostream& md, const nlohmann::json& ideal,
     std::string ideal_cells = "- | - | -";
     if (it != by_key.end()) {
       const auto& im = it->second->at("metrics").at("e_max_mm");
-      ideal_cells =
-          fmt::format("{} / {} | {} | {}", it->second->at("ok").get<int>(),
-                      it->second->at("trials").get<int>(), num(im, "p50"), num(im, "p95"));
+      ideal_cells = fmt::format(
+          "{} / {} | {} | {}", it->second->value("stable", it->second->at("ok").get<int>()),
+          it->second->at("trials").get<int>(), num(im, "p50"), num(im, "p95"));
     }
-    md << fmt::format("| {} | {} | {} / {} | {} | {} | {} |\n", c.at("label").get<std::string>(),
-                      ideal_cells, c.at("ok").get<int>(), c.at("trials").get<int>(), num(rm, "p50"),
-                      num(rm, "p95"), num(rm, "max"));
+    md << fmt::format("| {} | {} | {} / {} / {} | {} | {} | {} |\n",
+                      c.at("label").get<std::string>(), ideal_cells,
+                      c.value("stable", c.at("ok").get<int>()), c.value("limit_cycles", 0),
+                      c.at("trials").get<int>(), num(rm, "p50"), num(rm, "p95"), num(rm, "max"));
   }
-  md << "\n";
+  md << "\n(e_max over the stable trials only: a limit cycle's is its oscillation's "
+        "amplitude.)\n\n";
 }
 
 // How the optimum moves: each controller's optimum on the ideal machine (under the bandwidth

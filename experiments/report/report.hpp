@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "experiments/io/tracking_io.hpp"
+
 namespace pkmlab::report {
 
 // The whole REPORT.md from the result files under `results`; `command_line` is recorded. Warns

@@ -120,7 +120,8 @@ EffectsStudyResult EffectsStudy::run(const std::string& out_dir,
   std::vector<std::vector<TrackingOutcome>> outcomes(cases.size());
   std::ostringstream csv;
   csv << "case,controller,uncertainty_factor,t_s,e_max_mm,e_tol_mm,edot_max_mm_s,edot_tol_mm_s,"
-         "peak_force_N,saturated_s\n";
+         "e_max_run_mm,"
+      << kStabilityCsvColumns << ",peak_force_N,saturated_s\n";
   nlohmann::json all = nlohmann::json::array();
   for (std::size_t i = 0; i < cases.size(); ++i) {
     fmt::print("-- {}: {}\n", cases[i].key, cases[i].label);
@@ -135,7 +136,9 @@ EffectsStudyResult EffectsStudy::run(const std::string& out_dir,
                           {"key", jobs[j].key},
                           {"uncertainty_factor", jobs[j].factor},
                           {"status", o.ok() ? "ok" : "failed"}};
-      csv << table2_csv_cells(o.ok() ? o.metrics : std::nullopt) << ',';
+      csv << table2_csv_cells(o.ok() ? o.metrics : std::nullopt) << ','
+          << stability_csv_cells(o.stability, o.run.ok) << ',';
+      r["stability"] = stability_json(o.stability);
       if (o.ok())
         r.update(table2_json(*o.metrics));
       else

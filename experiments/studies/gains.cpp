@@ -120,7 +120,14 @@ GainEvaluation GainStudy::evaluate(const std::optional<std::vector<double>>& x) 
   const TrackingOutcome o = scenario_.track(sim_, *c);
   ev.peak_force_N = peak_force(o.run);
   ev.ok = o.ok();
-  if (ev.ok) {
+  ev.stability = o.stability;
+  if (ev.ok && !ev.stable()) {  // the metrics measure an oscillation: penalised like a failure
+    ev.metrics = o.metrics;
+    ev.t_s_used = o.metrics->t_s.value_or(scenario_.options().t_end);
+    ev.failure_kind = verdict_name(o.stability.verdict);
+    ev.failure_message = o.stability.reason;
+    ev.objective = objective_.failure_penalty;
+  } else if (ev.ok) {
     ev.metrics = o.metrics;
     ev.t_s_used = o.metrics->t_s.value_or(scenario_.options().t_end);
     ev.objective = ref_metric_ > 0.0 ? metric_value(*o.metrics, objective_.metric) / ref_metric_ +
@@ -135,7 +142,7 @@ GainEvaluation GainStudy::evaluate(const std::optional<std::vector<double>>& x) 
   if (limits_.bandwidth_enforced)
     ev.constraints.push_back(ev.bandwidth_hz / limits_.bandwidth_limit_hz() - 1.0);
   ev.constraints.push_back(ev.peak_force_N / limits_.force_limit_N - 1.0);
-  ev.constraints.push_back(ev.ok ? -1.0 : 1.0);
+  ev.constraints.push_back(ev.ok && ev.stable() ? -1.0 : 1.0);
   return ev;
 }
 
@@ -172,6 +179,11 @@ std::string GainStudy::verdict(const GainEvaluation& best) const {
     why_paper +=
         fmt::format("{}its peak force {:.2f} N exceeds the limit {:.2f} N",
                     why_paper.empty() ? "" : " and ", paper.peak_force_N, lim.force_limit_N);
+  if (!paper.stable())
+    why_paper += fmt::format(
+        "{}its loop is a {} ({})", why_paper.empty() ? "" : " and ",
+        paper.stability.verdict == Verdict::LimitCycle ? "limit cycle" : "diverging loop",
+        paper.stability.reason);
   const double pm = 1e3 * metric_value(*paper.metrics, metric);
   if (!best_feasible) return "no feasible point was found: every evaluation violated a constraint";
   const double bm = 1e3 * metric_value(*best.metrics, metric);

@@ -70,6 +70,12 @@ struct GainEvaluation {
   std::vector<double> x;  // the parameters (physical units)
   bool ok = false;
   std::string failure_kind, failure_message;
+  // The loop's stability verdict (analysis/stability.hpp): a limit cycle or a divergence is never
+  // feasible (constraint closed_loop_failed), whatever its metrics.
+  StabilityVerdict stability;
+  bool stable() const {
+    return stability.verdict != Verdict::LimitCycle && stability.verdict != Verdict::Diverged;
+  }
   std::optional<Table2Metrics> metrics;
   double peak_force_N = 0;
   double bandwidth_hz = 0;

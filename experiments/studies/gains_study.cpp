@@ -75,9 +75,11 @@ nlohmann::json evaluation_json(const GainStudy& study, const GainEvaluation& e,
                       {"feasible", feasible},
                       {"bandwidth_hz", e.bandwidth_hz},
                       {"peak_force_N", e.peak_force_N},
-                      {"status", e.ok ? "ok" : "failed"}};
+                      {"status", e.ok ? "ok" : "failed"},
+                      {"stability", stability_json(e.stability)}};
   if (e.metrics) j["table2"] = table2_json(*e.metrics);
-  if (!e.ok) j["failure"] = {{"kind", e.failure_kind}, {"message", e.failure_message}};
+  if (!e.ok || !e.stable())
+    j["failure"] = {{"kind", e.failure_kind}, {"message", e.failure_message}};
   return j;
 }
 

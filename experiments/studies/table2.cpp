@@ -50,8 +50,9 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info,
   ClosedLoopSimulator sim;
   std::ostringstream csv;
   const bool saturation = plant_saturates(plant);
-  csv << "controller,uncertainty_factor,t_s,e_max_mm,e_tol_mm,edot_max_mm_s,edot_tol_mm_s"
-      << (saturation ? ",saturated_s\n" : "\n");
+  csv << "controller,uncertainty_factor,t_s,e_max_mm,e_tol_mm,edot_max_mm_s,edot_tol_mm_s,"
+         "e_max_run_mm,"
+      << kStabilityCsvColumns << (saturation ? ",saturated_s\n" : "\n");
   nlohmann::json all = nlohmann::json::array();
   int failures = 0;
   for (const Job& job : jobs_) {
@@ -71,16 +72,20 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info,
     all.push_back(j);
     if (outcomes) outcomes->push_back(o);
     csv << job.label << ',' << format_double(job.factor) << ','
-        << table2_csv_cells(o.ok() ? o.metrics : std::nullopt);
+        << table2_csv_cells(o.ok() ? o.metrics : std::nullopt) << ','
+        << stability_csv_cells(o.stability, o.run.ok);
     if (saturation) csv << ',' << format_double(o.saturated_s);  // empty for a failed run
     csv << '\n';
     if (o.ok()) {
       const Table2Metrics& m = *o.metrics;
       fmt::print(
           "{:8s} x{:<4} t_s {:>11}  e_max {:8.4f} mm  e_tol {:8.4f} mm  edot_max {:8.4f} "
-          "mm/s  edot_tol {:8.4f} mm/s  ({:.1f} ms)\n",
+          "mm/s  edot_tol {:8.4f} mm/s  {}  ({:.1f} ms)\n",
           job.label, job.factor, m.t_s ? fmt::format("{:.3f} s", *m.t_s) : "not settled",
           1e3 * m.e_max, 1e3 * m.e_tol, 1e3 * m.edot_max, 1e3 * m.edot_tol,
+          o.stability.verdict == Verdict::LimitCycle
+              ? fmt::format("LIMIT CYCLE {:.1f} Hz", o.stability.frequency_hz)
+              : verdict_name(o.stability.verdict),
           1e3 * o.run.stats.wall_time_s);
     } else {
       ++failures;

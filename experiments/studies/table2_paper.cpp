@@ -5,6 +5,8 @@
 #include <set>
 #include <sstream>
 
+#include "experiments/io/tracking_io.hpp"
+
 namespace pkmlab {
 
 std::optional<PaperTable2Row> paper_row(const std::string& label) {
@@ -34,25 +36,27 @@ std::string table2_markdown(const nlohmann::json& runs, const std::string& plant
                         plant, f);
     else
       md << fmt::format("**{} plant, controller masses x {}**\n\n", plant, f);
-    md << "| controller | t_s (s) | e_max (mm) | e_tol (mm) | e_dot_max (mm/s) | "
-          "e_dot_tol (mm/s) |\n|---|---|---|---|---|---|\n";
+    md << "| controller | t_s (s) | e_max (mm), t >= t_s | e_tol (mm) | e_dot_max (mm/s) | "
+          "e_dot_tol (mm/s) | max abs(e) (mm), whole run | loop |\n"
+          "|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : runs) {
       if (r.at("uncertainty_factor").get<double>() != f) continue;
       const std::string label = r.at("controller").get<std::string>();
       const auto p = beside_paper ? paper_row(label) : std::nullopt;
       if (r.at("status") != "ok") {
-        md << fmt::format("| {} | failed: {} | | | | |\n", label,
-                          r.at("failure").at("kind").get<std::string>());
+        md << fmt::format("| {} | failed: {} | | | | | | {} |\n", label,
+                          r.at("failure").at("kind").get<std::string>(), verdict_cell(r));
         continue;
       }
       const std::string ts = r.at("t_s").is_null() ? "not settled" : num(r, "t_s", 3);
       md << fmt::format(
-          "| {} | {} | {} | {} | {} | {} |\n", label,
+          "| {} | {} | {} | {} | {} | {} | {} | {} |\n", label,
           pair(ts, p ? std::optional(p->t_s) : std::nullopt, 1),
           pair(num(r, "e_max_mm", 3), p ? std::optional(p->e_max_mm) : std::nullopt, 1),
           pair(num(r, "e_tol_mm", 3), p ? std::optional(p->e_tol_mm) : std::nullopt, 1),
           pair(num(r, "edot_max_mm_s", 3), p ? std::optional(p->edot_max_mm_s) : std::nullopt, 1),
-          pair(num(r, "edot_tol_mm_s", 3), p ? std::optional(p->edot_tol_mm_s) : std::nullopt, 1));
+          pair(num(r, "edot_tol_mm_s", 3), p ? std::optional(p->edot_tol_mm_s) : std::nullopt, 1),
+          r.contains("e_max_run_mm") ? num(r, "e_max_run_mm", 3) : "-", verdict_cell(r));
     }
     md << "\n";
   }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -20,8 +21,10 @@
 #include "experiments/io/tracking_io.hpp"
 #include "experiments/io/trials_csv.hpp"
 #include "experiments/studies/montecarlo/study.hpp"
+#include "experiments/studies/montecarlo/summary.hpp"
 #include "solvers/montecarlo.hpp"
 #include "solvers/tracking.hpp"
+#include "tests/support/files.hpp"
 
 namespace pkmlab {
 namespace {
@@ -303,7 +306,8 @@ sigma_percent = 300.0
       EXPECT_EQ(o.failed_in, "machine");
     }
     const std::string row = trial_csv_row(d, "idc", o);
-    EXPECT_EQ(std::count(row.begin(), row.end(), ','), 30);
+    EXPECT_EQ(static_cast<std::size_t>(std::count(row.begin(), row.end(), ',')),
+              study.csv_columns().size() - 1);  // every cell, failed or not (33 columns)
     EXPECT_EQ(row.find("nan"), std::string::npos);
   }
   EXPECT_TRUE(reasons.count("unreachable") || reasons.count("singular")) << reasons.size();
@@ -411,6 +415,57 @@ TEST(StudyConfig, RefusesBadFilesNamingTheField) {
                      "[1.0]\nupper = [2.0]\n")
                 .find("robust_design.parameters"),
             std::string::npos);
+}
+
+// Issue 20: a limit cycle (a sustained oscillation, docs/MODEL.md section 5.11) is counted like a
+// failure, with its rate and frequency, and its e_max enters no statistic of the stable trials.
+TEST(Summary, LimitCyclesAreCountedAndKeptOutOfTheStatistics) {
+  const TomlTable root = TomlTable::parse(kStudy, "lc.toml");
+  const StudyConfig cfg = read_study_config(root);
+  Study study(root, cfg, 1);
+  root.finish();
+  std::string text = trial_csv_header(study.csv_columns());
+  for (std::int64_t k = 0; k < 4; ++k) text += study.csv_rows(0, cfg.seed, k);
+  // Mark trial 2's IDC row a limit cycle of 95 Hz with an e_max of 123 mm (what an oscillation
+  // would show): the verdict columns follow edot_tol_mm_s.
+  const std::vector<std::string>& cols = study.csv_columns();
+  const auto at = [&](const std::string& c) {
+    return static_cast<std::size_t>(std::find(cols.begin(), cols.end(), c) - cols.begin());
+  };
+  std::vector<std::string> lines;
+  for (std::size_t a = 0, b; (b = text.find('\n', a)) != std::string::npos; a = b + 1)
+    lines.push_back(text.substr(a, b - a));
+  ASSERT_EQ(lines.size(), 9u);
+  std::vector<std::string> cells;
+  for (std::size_t a = 0, b = 0; b != std::string::npos; a = b + 1) {
+    b = lines[5].find(',', a);
+    cells.push_back(lines[5].substr(a, b == std::string::npos ? b : b - a));
+  }
+  ASSERT_EQ(cells[at("controller")], "idc");
+  ASSERT_EQ(cells[at("verdict")], "stable");
+  cells[at("verdict")] = "limit_cycle";
+  cells[at("osc_frequency_hz")] = "95";
+  cells[at("e_max_mm")] = "123";
+  std::string row;
+  for (std::size_t i = 0; i < cells.size(); ++i) row += (i ? "," : "") + cells[i];
+  lines[5] = row;
+  std::string edited;
+  for (const std::string& l : lines) edited += l + "\n";
+  pkmlab::testing::TempDir dir("mc_lc");
+  const std::string csv = dir.file("trials.csv");
+  { std::ofstream(csv) << edited; }
+  const Summary s = summarise(study, cfg.seed, 4, csv);
+  const nlohmann::json& idc = s.json.at("controllers").at(0);
+  EXPECT_EQ(idc.at("limit_cycles"), 1);
+  EXPECT_EQ(idc.at("stable"), 3);
+  EXPECT_DOUBLE_EQ(idc.at("limit_cycle_rate").get<double>(), 0.25);
+  EXPECT_EQ(idc.at("metrics").at("e_max_mm").at("n"), 3);
+  EXPECT_LT(idc.at("metrics").at("e_max_mm").at("max").get<double>(), 100.0);
+  EXPECT_DOUBLE_EQ(idc.at("limit_cycle_frequency_hz").at("p50").get<double>(), 95.0);
+  const nlohmann::json& pbrc = s.json.at("controllers").at(1);
+  EXPECT_EQ(pbrc.at("limit_cycles"), 0);
+  EXPECT_EQ(pbrc.at("metrics").at("e_max_mm").at("n"), 4);
+  EXPECT_NE(s.markdown.find("1 (25.0 %, 95 Hz)"), std::string::npos) << s.markdown;
 }
 
 }  // namespace

@@ -39,6 +39,13 @@ class DeltaMachine final : public Machine {
   MachinePtr with_parameters(const ParameterSet& p) const override;
   MachinePtr with_lumped_prototype() const override;
   std::string platform_mass_parameter() const override { return "masses.m_platform"; }
+  // The gearbox and the motor, reflected to the arm: ratio^2 (J_gearbox + J_motor).
+  DriveInertia drive_inertia() const override {
+    return {{"drive.gearbox_inertia", "drive.motor_inertia"},
+            geom_.params().arm.gear_ratio * geom_.params().arm.gear_ratio,
+            geom_.params().arm.reflected_inertia(),
+            Vec3::Zero()};
+  }
   double moving_mass(const ParameterSet& p, double payload_kg) const override;
 
   Vec3 home() const override { return Geometry::home(); }

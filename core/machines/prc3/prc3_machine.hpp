@@ -41,6 +41,14 @@ class Prc3Machine final : public Machine {
   MachinePtr with_parameters(const ParameterSet& p) const override;
   MachinePtr with_lumped_prototype() const override;
   std::string platform_mass_parameter() const override { return "masses.m_p"; }
+  // The slider (forcer, carriage, scale) moves along its joint: all of m_s is the drive's.
+  DriveInertia drive_inertia() const override {
+    const Vec3 g = gravity();
+    return {{"masses.m_s"},
+            1.0,
+            parameters()["masses.m_s"],
+            Vec3(g.dot(geom_.d0(0)), g.dot(geom_.d0(1)), g.dot(geom_.d0(2)))};
+  }
   double moving_mass(const ParameterSet& p, double payload_kg) const override;
 
   Vec3 home() const override { return geom_.home(); }

@@ -21,7 +21,8 @@ struct DesignEval {
   std::map<std::string, std::int64_t> failures;
 };
 
-constexpr double kFailedEmaxMm = 1e3;  // a failed trial's e_max in the percentile (a penalty)
+// A failed trial's (or a limit cycle's) e_max in the percentile (a penalty).
+constexpr double kFailedEmaxMm = 1e3;
 
 // The controller `c` with gains x on trials [0, n) of the stream `seed`: e_max and peak force
 // of each trial on the root (a failed trial: e_max = kFailedEmaxMm, peak force = +inf there).
@@ -33,7 +34,8 @@ DesignEval evaluate_design(const ProcessGroup& group, Study& study, const Runner
   const std::vector<std::string>& cols = study.csv_columns();
   const TrialTable proto = parse_trial_rows("", cols, "robust design");
   const std::size_t c_status = proto.col("status"), c_reason = proto.col("reason"),
-                    c_emax = proto.col("e_max_mm"), c_force = proto.col("peak_force_N");
+                    c_emax = proto.col("e_max_mm"), c_force = proto.col("peak_force_N"),
+                    c_verdict = proto.col("verdict");
   run_trials(
       group, 0, n, ro,
       [&](int w, std::int64_t k) -> std::string {
@@ -42,7 +44,9 @@ DesignEval evaluate_design(const ProcessGroup& group, Study& study, const Runner
       },
       [&](std::int64_t, std::string&& row) {
         const TrialTable t = parse_trial_rows(row, cols, "robust design");
-        if (t.rows.at(0)[c_status] == "ok") {
+        if (t.rows.at(0)[c_status] == "ok" && t.rows.at(0)[c_verdict] == "limit_cycle") {
+          ++ev.failures["limit_cycle"];  // an oscillation's e_max is no tracking error
+        } else if (t.rows.at(0)[c_status] == "ok") {
           ev.e_max_mm.push_back(t.number(0, c_emax));
           ev.peak_force_N.push_back(t.number(0, c_force));
         } else {
@@ -215,7 +219,7 @@ RobustOutcome robust_design(const ProcessGroup& group, Study& study, const Runne
       const TrialTable t = read_trials_csv(trials_csv, study.csv_columns());
       const std::size_t C = cfg.controllers.size();
       for (std::size_t r = c; r < t.rows.size(); r += C) {
-        if (t.rows[r][t.col("status")] == "ok")
+        if (t.rows[r][t.col("status")] == "ok" && t.rows[r][t.col("verdict")] != "limit_cycle")
           configured.push_back(t.number(r, t.col("e_max_mm")));
         else
           ++base_failed;

@@ -167,6 +167,7 @@ TrialOutcome Study::run(int w, std::size_t c, const TrialDraw& d, TrackingOutcom
   o.metrics = t.metrics;
   o.peak_force_N = peak_force(t.run);
   o.saturated_s = t.saturated_s;
+  o.stability = t.stability;
   if (keep) *keep = t;
   return o;
 }

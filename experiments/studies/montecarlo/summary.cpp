@@ -2,7 +2,10 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
+#include <cmath>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "core/errors.hpp"
@@ -26,6 +29,7 @@ const MetricDef kMetrics[] = {
     {"e_tol_mm", "e_tol (mm)"},
     {"edot_max_mm_s", "e_dot_max (mm/s)"},
     {"edot_tol_mm_s", "e_dot_tol (mm/s)"},
+    {"e_max_run_mm", "max abs(e), whole run (mm)"},
     {"peak_force_N", "peak force (N)"},
     {"rhs_evals", "RHS evaluations"},
 };
@@ -95,6 +99,53 @@ std::vector<std::pair<std::string, std::string>> perturbation_lines(const StudyC
   return out;
 }
 
+// With the measurement delay drawn: per controller and delay, the stable trials, the limit
+// cycles and the stable trials' e_max p95 (markdown; the same in j["controllers"][c]["by_delay"]).
+std::string by_delay(const TrialTable& t, const StudyConfig& cfg, nlohmann::json& j) {
+  const std::size_t C = cfg.controllers.size(), c_delay = t.col("delay_periods"),
+                    c_status = t.col("status"), c_verdict = t.col("verdict"),
+                    c_emax = t.col("e_max_mm");
+  std::ostringstream md;
+  md << "By measurement delay (control periods): stable trials / limit cycles / failed, and the "
+        "stable trials' e_max p95 (mm):\n\n| controller |";
+  std::set<long> delays;
+  for (std::size_t r = 0; r < t.rows.size(); ++r) delays.insert(std::lround(t.number(r, c_delay)));
+  for (const long d : delays) md << " delay " << d << " |";
+  md << "\n|---|";
+  for (std::size_t k = 0; k < delays.size(); ++k) md << "---|";
+  md << "\n";
+  for (std::size_t c = 0; c < C; ++c) {
+    md << "| " << cfg.controllers[c].label << " |";
+    nlohmann::json per = nlohmann::json::object();
+    for (const long d : delays) {
+      std::int64_t stable = 0, lc = 0, failed = 0;
+      std::vector<double> e;
+      for (std::size_t r = c; r < t.rows.size(); r += C) {
+        if (std::lround(t.number(r, c_delay)) != d) continue;
+        if (t.rows[r][c_status] != "ok") {
+          ++failed;
+        } else if (t.rows[r][c_verdict] == "limit_cycle") {
+          ++lc;
+        } else {
+          ++stable;
+          e.push_back(t.number(r, c_emax));
+        }
+      }
+      const SampleStats st = sample_stats(e);
+      per[std::to_string(d)] = {
+          {"stable", stable},
+          {"limit_cycles", lc},
+          {"failed", failed},
+          {"e_max_mm_p95_stable", st.n > 0 ? nlohmann::json(st.p95) : nlohmann::json(nullptr)}};
+      md << fmt::format(" {} / {} / {}, {} |", stable, lc, failed, st.n > 0 ? g4(st.p95) : "-");
+    }
+    j["controllers"][c]["by_delay"] = per;
+    md << "\n";
+  }
+  md << "\n";
+  return md.str();
+}
+
 }  // namespace
 
 Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
@@ -107,7 +158,8 @@ Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
                             t.rows.size(), trials, C));
   const std::size_t c_status = t.col("status"), c_reason = t.col("reason"),
                     c_settled = t.col("settled"), c_mass = t.col("moving_mass_error_percent"),
-                    c_payload = t.col("payload_kg"), c_emax = t.col("e_max_mm");
+                    c_payload = t.col("payload_kg"), c_emax = t.col("e_max_mm"),
+                    c_verdict = t.col("verdict"), c_freq = t.col("osc_frequency_hz");
   Summary s;
   nlohmann::json& j = s.json;
   j["study"] = cfg.name;
@@ -135,11 +187,14 @@ Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
   md << fmt::format(
       "\nEach trial runs every controller on the same machine (common random numbers). Metrics "
       "as Table 2 (MODEL.md section 5; forced response started {:g} s before t = 0), over the "
-      "trials that did not fail; t_s over the settled ones. A failed trial is counted under its "
-      "reason and enters no statistic.\n\n",
+      "trials that did not fail and whose loop is not a limit cycle; t_s over the settled ones. "
+      "A failed trial is counted under its reason, and a limit cycle (a sustained oscillation "
+      "after the transient, MODEL.md section 5.11: its e_max is the oscillation's amplitude, not "
+      "a tracking error) as one; neither enters a statistic.\n\n",
       cfg.sim.forced_lead_s);
-  md << "| controller | trials | ok | failed | failures by reason | not settled |\n"
-        "|---|---|---|---|---|---|\n";
+  md << "| controller | trials | stable | limit cycles (rate, median frequency) | failed | "
+        "failures by reason | not settled |\n"
+        "|---|---|---|---|---|---|---|\n";
   std::ostringstream table;
   table << "| controller | metric | mean | std | p5 | p50 | p95 | max |\n"
            "|---|---|---|---|---|---|---|---|\n";
@@ -147,7 +202,8 @@ Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
   for (std::size_t c = 0; c < C; ++c) {
     const StudyController& sc = cfg.controllers[c];
     std::map<std::string, std::int64_t> reasons;
-    std::int64_t ok = 0, settled = 0;
+    std::int64_t ok = 0, settled = 0, limit_cycles = 0, undetermined = 0;
+    std::vector<double> lc_freq;
     std::map<std::string, std::vector<double>> values;
     ControllerSample em{sc.label, {}, {}}, vm{sc.label, {}, {}}, vp{sc.label, {}, {}};
     for (std::size_t r = c; r < t.rows.size(); r += C) {
@@ -157,6 +213,12 @@ Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
         continue;
       }
       ++ok;
+      if (row[c_verdict] == "limit_cycle") {
+        ++limit_cycles;
+        lc_freq.push_back(t.number(r, c_freq));
+        continue;
+      }
+      if (row[c_verdict] != "stable") ++undetermined;
       const bool is_settled = row[c_settled] == "1";
       if (is_settled) ++settled;
       for (const MetricDef& m : kMetrics) {
@@ -177,10 +239,16 @@ Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
     cj["trials"] = trials;
     cj["ok"] = ok;
     cj["failed"] = trials - ok;
+    cj["stable"] = ok - limit_cycles - undetermined;
+    cj["limit_cycles"] = limit_cycles;
+    cj["limit_cycle_rate"] = static_cast<double>(limit_cycles) / static_cast<double>(trials);
+    cj["undetermined"] = undetermined;
+    const SampleStats fs_ = sample_stats(lc_freq);
+    cj["limit_cycle_frequency_hz"] = stats_json(fs_);
     cj["failures_by_reason"] = nlohmann::json::object();
     for (const auto& [reason, n] : reasons) cj["failures_by_reason"][reason] = n;
     cj["settled"] = settled;
-    cj["not_settled"] = ok - settled;
+    cj["not_settled"] = ok - limit_cycles - settled;
     cj["metrics"] = nlohmann::json::object();
     for (const MetricDef& m : kMetrics) {
       const SampleStats st = sample_stats(values[m.column]);
@@ -196,8 +264,17 @@ Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
     std::string by_reason;
     for (const auto& [reason, n] : reasons)
       by_reason += (by_reason.empty() ? "" : ", ") + fmt::format("{} {}", reason, n);
-    md << fmt::format("| {} | {} | {} | {} | {} | {} |\n", sc.label, trials, ok, trials - ok,
-                      by_reason.empty() ? "-" : by_reason, ok - settled);
+    const std::string lc =
+        limit_cycles == 0
+            ? "0"
+            : fmt::format("{} ({:.1f} %, {} Hz)", limit_cycles,
+                          100.0 * static_cast<double>(limit_cycles) / static_cast<double>(trials),
+                          g4(fs_.p50));
+    md << fmt::format("| {} | {} | {}{} | {} | {} | {} | {} |\n", sc.label, trials,
+                      ok - limit_cycles - undetermined,
+                      undetermined > 0 ? fmt::format(" (+{} undetermined)", undetermined) : "", lc,
+                      trials - ok, by_reason.empty() ? "-" : by_reason,
+                      ok - limit_cycles - settled);
     if (!em.values.empty()) {
       s.emax.push_back(std::move(em));
       s.vs_mass.push_back(std::move(vm));
@@ -205,6 +282,8 @@ Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
     }
   }
   md << "\n" << table.str() << "\n";
+  if (std::find(t.columns.begin(), t.columns.end(), "delay_periods") != t.columns.end())
+    md << by_delay(t, cfg, j);
   s.markdown = md.str();
   return s;
 }

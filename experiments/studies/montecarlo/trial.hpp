@@ -41,6 +41,7 @@ struct TrialOutcome {
   std::optional<Table2Metrics> metrics;
   double peak_force_N = 0;
   std::optional<double> saturated_s;  // with a force limit in the plant (TrackingOutcome's)
+  StabilityVerdict stability;         // TrackingOutcome's (undetermined for a machine failure)
   SimulationStats run, forced;
 };
 

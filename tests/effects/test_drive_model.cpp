@@ -1,0 +1,104 @@
+// Issue 20, one drive model (docs/MODEL.md section 7.3): the two-mass mode's motor side is the
+// drive's own inertia moved out of the rigid body, so that (1) the machine's total inertia is the
+// prototype's, at every pose, and (2) as the drive's stiffness grows (the mode's frequency to
+// infinity at a fixed damping ratio) the two-mass plant's closed loop converges to the rigid
+// plant's, at the rate of the spring's quasi-static deflection, f^-2.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "core/controllers/idc.hpp"
+#include "core/machines/registry.hpp"
+#include "experiments/config/effects.hpp"
+#include "experiments/config/simulation.hpp"
+#include "solvers/closed_loop.hpp"
+#include "tests/support/machines.hpp"
+#include "tests/support/numdiff.hpp"
+
+namespace pkmlab {
+namespace {
+
+class DriveModel : public ::testing::TestWithParam<std::string> {
+ protected:
+  // The 3-PRC: half the slider on the motor side; the Delta: all of the reflected drive.
+  double fraction() const { return GetParam() == "prc3" ? 0.5 : 1.0; }
+};
+
+// The joint-space inertia J^-T M J^-1 of the prototype at p.
+Mat3 joint_inertia(const Machine& m, const Vec3& p) {
+  const auto s = m.create_state();
+  m.kinematics(p, *s);
+  RigidBodyDynamics d;
+  m.prototype_dynamics(*s, Vec3::Zero(), d);
+  return s->J_inv.transpose() * d.M * s->J_inv;
+}
+
+TEST_P(DriveModel, TheMotorSideIsMovedOutOfTheRigidBodyNotAdded) {
+  const MachinePtr m = default_machine(GetParam());
+  const DriveInertia drive = m->drive_inertia();
+  ASSERT_GT(drive.value, 0.0);
+  const double m_m = fraction() * drive.value;
+  const MachinePtr body = m->without_drive_inertia(fraction());
+  EXPECT_NEAR(body->drive_inertia().value, drive.value - m_m, 1e-12 * drive.value);
+  // The rigid body without the motor side, plus the motor side on each joint, is the whole
+  // machine: at home and at the trajectory's points.
+  const auto traj = m->default_trajectory();
+  for (const double t : {0.0, 0.3, 0.9, 1.7}) {
+    const Vec3 p = traj->sample(t).p;
+    const Mat3 diff = joint_inertia(*m, p) - joint_inertia(*body, p);
+    EXPECT_LT((diff - m_m * Mat3::Identity()).norm(), 1e-9 * m_m) << "t = " << t << "\n" << diff;
+  }
+  // A fraction that leaves no valid rigid body is refused (the 3-PRC's slider keeps a mass).
+  if (GetParam() == "prc3") {
+    EXPECT_THROW((void)m->without_drive_inertia(1.0), ParameterError);
+  }
+  EXPECT_THROW((void)m->without_drive_inertia(1.5), ParameterError);
+}
+
+TEST_P(DriveModel, StiffLimitConvergesToTheRigidPlantAtTheRateOfTheDeflection) {
+  const MachinePtr m = default_machine(GetParam());
+  const auto traj = m->default_trajectory();
+  const InverseDynamicsController c(m);  // the exact model, continuous control
+  SimulationOptions o;
+  o.t_end = 0.5;
+  o.record_forces = false;
+  o.integrator.rtol = 1e-10;
+  o.integrator.atol = 1e-13;
+  ClosedLoopSimulator sim;
+  const SimulationResult rigid = sim.run(*make_plant("rigid", m), c, *traj, o);
+  ASSERT_TRUE(rigid.ok) << rigid.failure_message;
+  std::vector<double> dev;
+  const double base_hz = GetParam() == "prc3" ? 100.0 : 37.3;  // the realistic machines' modes
+  for (const double k : {1.0, 2.0, 4.0, 8.0}) {
+    effects::PlantEffects e;
+    e.mode.frequency_hz = k * base_hz;
+    e.mode.damping_ratio = 0.2;
+    e.mode.motor_fraction = fraction();
+    const auto plant = make_effects_plant("rigid", m, e);
+    const SimulationResult r = sim.run(*plant, c, *traj, o);
+    ASSERT_TRUE(r.ok) << r.failure_message;
+    ASSERT_EQ(r.samples.size(), rigid.samples.size());
+    double d = 0.0;
+    for (std::size_t i = 0; i < r.samples.size(); ++i)
+      d = std::max(d, (r.samples[i].x - rigid.samples[i].x).cwiseAbs().maxCoeff());
+    dev.push_back(d);
+    RecordProperty("deviation_m_at_" + std::to_string(static_cast<int>(k)) + "x", testing::sci(d));
+  }
+  // Each doubling of the frequency divides the deviation by at least about 4 (the deflection
+  // f_a / k with k = m_m (2 pi f)^2); the first doubling by 4 (order 2 +- 0.3). Measured: 1.96,
+  // 1.98, 2.6 on the 3-PRC and 2.00 at each doubling on the Delta.
+  for (std::size_t i = 1; i < dev.size(); ++i) {
+    const double order = std::log2(dev[i - 1] / dev[i]);
+    EXPECT_GT(order, 1.7) << "doubling " << i << ": " << dev[i - 1] << " -> " << dev[i];
+    if (i == 1) {
+      EXPECT_LT(order, 2.3) << dev[0] << " -> " << dev[1];
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Machines, DriveModel, ::testing::ValuesIn(testing::machine_names()),
+                         testing::MachineParamName());
+
+}  // namespace
+}  // namespace pkmlab
