@@ -23,6 +23,8 @@ make -f Makefile.plots PKMLAB="$pkmlab" RESULTS=results figures
 "$pkmlab" optimise-w-control --config experiments/configs/optimise_w_control.toml --results results
 # Adaptive control, identification and w across the workspace (docs/MODEL.md section 8).
 "$pkmlab" adaptive --config experiments/configs/adaptive.toml --results results
+"$pkmlab" adaptive --config experiments/configs/adaptive_exciting.toml \
+  --results results/adaptive_exciting   # theta^ converging (gain normalised by the regressor)
 "$pkmlab" identify --config experiments/configs/identify.toml --results results
 "$pkmlab" workspace-w --config experiments/configs/workspace_w.toml --results results
 for controller in idc ridc pbrc; do

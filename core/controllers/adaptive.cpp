@@ -24,8 +24,8 @@ void AdaptiveParams::validate() const {
     throw ParameterError("adaptive.box_upper", box_upper,
                          "the box [box_lower, box_upper] x theta_0 must contain theta_0 "
                          "(box_lower <= 1 <= box_upper, box_lower < box_upper)");
-  if (gamma_scaling != "theta0" && gamma_scaling != "identity")
-    throw Error("adaptive.gamma_scaling: must be \"theta0\" or \"identity\"");
+  if (gamma_scaling != "theta0" && gamma_scaling != "identity" && gamma_scaling != "regressor")
+    throw Error("adaptive.gamma_scaling: must be \"theta0\", \"identity\" or \"regressor\"");
   if (projection != "box" && projection != "none")
     throw Error("adaptive.projection: must be \"box\" or \"none\"");
   if (modification != "none" && modification != "sigma" && modification != "e")
@@ -44,17 +44,43 @@ PbrcParams frozen_params(const AdaptiveParams& p) {
 
 }  // namespace
 
-AdaptiveController::AdaptiveController(MachinePtr model, const AdaptiveParams& params)
+AdaptiveController::AdaptiveController(MachinePtr model, const AdaptiveParams& params,
+                                       const Trajectory* trajectory, double t_end)
     : Controller(model, "adaptive"), params_(params), frozen_(model, frozen_params(params)) {
   params_.validate();
   theta0_ = this->model().theta();
   const Eigen::Index n = theta0_.size();
+  // "regressor": R_jj, the mean of ||Y_j||^2 along the desired motion.
+  ParamVector R = ParamVector::Ones(n);
+  if (params_.gamma_scaling == "regressor") {
+    if (trajectory == nullptr || !(t_end > 0.0))
+      throw ParameterError("adaptive.gamma_scaling", 0.0,
+                           "\"regressor\" needs the desired motion (a controller built from its "
+                           "context)");
+    R.setZero();
+    const auto s = this->model().create_state();
+    Regressor Y;
+    constexpr int kSamples = 201;
+    for (int k = 0; k < kSamples; ++k) {
+      const TrajectoryPoint pt = trajectory->sample(t_end * k / (kSamples - 1));
+      this->model().kinematics(pt.p, *s);
+      this->model().regressor(*s, pt.v, pt.a, pt.v, Y);
+      for (Eigen::Index j = 0; j < n; ++j) R(j) += Y.col(j).squaredNorm() / kSamples;
+    }
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (!(R(j) > 0.0))
+        throw ParameterError("adaptive.gamma_scaling", R(j),
+                             "the desired motion does not excite theta component " +
+                                 std::to_string(j) + ": no regressor scale for it");
+  }
   gamma_ = ParamVector::Zero(n);
   lo_ = ParamVector::Zero(n);
   hi_ = ParamVector::Zero(n);
   for (Eigen::Index j = 0; j < n; ++j) {
     const double t0 = theta0_(j);
-    gamma_(j) = params_.gamma * (params_.gamma_scaling == "theta0" ? t0 * t0 : 1.0);
+    gamma_(j) = params_.gamma_scaling == "theta0"      ? params_.gamma * t0 * t0
+                : params_.gamma_scaling == "regressor" ? params_.gamma * params_.K / R(j)
+                                                       : params_.gamma;
     if (projects() && !(t0 != 0.0 && std::isfinite(t0)))
       throw ParameterError("adaptive.projection", t0,
                            "the model's theta component " + std::to_string(j) +

@@ -27,7 +27,10 @@ struct AdaptiveParams {
   double K = 150;       // gain on r (N s/m), > 0 (PBRC's)
   double Lambda = 200;  // 1/s, > 0
   double gamma = 0.02;  // adaptation gain, >= 0 (0: no adaptation, PBRC with d = 0)
-  // "theta0": Gamma = gamma diag(theta_0,j^2), gamma in 1/J; "identity": Gamma = gamma I.
+  // "theta0": Gamma = gamma diag(theta_0,j^2), gamma in 1/J; "identity": Gamma = gamma I;
+  // "regressor": Gamma = gamma K diag(R)^-1 with R_jj the mean of ||Y_j||^2 along the desired
+  // motion (Y at x_d, a = x_ddot_d, v = x_dot_d; 201 points of [0, t_end]), gamma in 1/s: each
+  // parameter then converges at about gamma where it is excited alone (docs/MODEL.md 8.1).
   std::string gamma_scaling = "theta0";
   // The projection's box, in multiples of theta_0 ("box"), or none ("none").
   std::string projection = "box";
@@ -45,7 +48,7 @@ struct AdaptiveParams {
     v.number("K", K, Bound::positive(1e7));
     v.number("Lambda", Lambda, Bound::positive(1e5));
     v.number("gamma", gamma, Bound::non_negative(1e6));
-    v.choice("gamma_scaling", gamma_scaling, {"theta0", "identity"});
+    v.choice("gamma_scaling", gamma_scaling, {"theta0", "identity", "regressor"});
     v.choice("projection", projection, {"box", "none"});
     v.number("box_lower", box_lower, Bound::positive(1.0));
     v.number("box_upper", box_upper, Bound{1.0, 1e3, false});
@@ -58,10 +61,12 @@ struct AdaptiveParams {
 class AdaptiveController final : public Controller {
  public:
   using Params = AdaptiveParams;
-  // Throws on bad parameters (and a zero component of theta_0 with the box projection).
-  AdaptiveController(MachinePtr model, const AdaptiveParams& params = {});
+  // Throws on bad parameters (and a zero component of theta_0 with the box projection). The
+  // "regressor" scaling needs the desired motion: the context's constructor.
+  AdaptiveController(MachinePtr model, const AdaptiveParams& params = {})
+      : AdaptiveController(std::move(model), params, nullptr, 0.0) {}
   AdaptiveController(const ControllerContext& ctx, const AdaptiveParams& p)
-      : AdaptiveController(ctx.model, p) {}
+      : AdaptiveController(ctx.model, p, ctx.trajectory, ctx.t_end) {}
   // in.z: theta^ (theta_0 when null); in.zdot (when not null): theta^'. diagnostics:
   // robust_term = theta^ - theta_0 (first three), robust_norm_arg = ||Y^T r||.
   Vec3 joint_forces(const ControlInput& in, ControllerData& data) const override;
@@ -87,6 +92,8 @@ class AdaptiveController final : public Controller {
   bool projects() const { return params_.projection == "box"; }
 
  private:
+  AdaptiveController(MachinePtr model, const AdaptiveParams& params, const Trajectory* trajectory,
+                     double t_end);
   AdaptiveParams params_;
   ParamVector theta0_, gamma_, lo_, hi_;
   PassivityBasedRobustController frozen_;  // the same gains, d = 0: the bandwidth rules

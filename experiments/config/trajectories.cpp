@@ -105,8 +105,18 @@ std::unique_ptr<Trajectory> read_trajectory(const TomlTable& sec, const Machine&
   try {
     require_inside_workspace(*t, machine, window, "the trajectory");
   } catch (const Error& e) {
-    if (sec.present()) throw sec.error("type", e.what());
-    throw;
+    if (!sec.present()) throw;
+    // A Fourier motion leaves the workspace through its coefficients: name the largest.
+    if (sec.string("type", "default") == "fourier") {
+      const char* largest = "a_x";
+      double big = -1.0;
+      for (const char* k : {"a_x", "a_y", "a_z", "b_x", "b_y", "b_z"})
+        for (const double v : sec.number_list(k))
+          if (std::abs(v) > big) big = std::abs(v), largest = k;
+      throw sec.error(largest, std::string(e.what()) + " (" + largest +
+                                   " holds the largest coefficient)");
+    }
+    throw sec.error("type", e.what());
   }
   return t;
 }

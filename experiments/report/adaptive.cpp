@@ -2,6 +2,8 @@
 // table2/ (its rows beside PBRC) under the results folder and under results/delta/.
 #include <fmt/core.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "experiments/report/report.hpp"
@@ -23,6 +25,8 @@ void table2_beside(std::ostream& md, const fs::path& t2) {
   bool any = false;
   for (const auto& r : *runs) any = any || r.value("key", "") == "adaptive";
   if (!any) return;
+  md << "Table 2 (`table2/table2.json`), PBRC and the adaptive controller on the rigid-body "
+        "prototype:\n\n";
   md << "| controller | masses x | t_s (s) | e_max (mm), t >= t_s | max abs(e) (mm), whole run | "
         "e_tol (mm) | e_dot_max (mm/s) | e_dot_tol (mm/s) | loop |\n"
         "|---|---|---|---|---|---|---|---|---|\n";
@@ -79,8 +83,6 @@ void one_machine(std::ostream& md, const fs::path& root, const std::string& link
     md << fmt::format(
         "`{}` (configuration `{}`), along {}.\n\n", run->at("command").get<std::string>(),
         run->at("config").at("file").get<std::string>(), a->at("trajectory").get<std::string>());
-  md << "Table 2 (`table2/table2.json`), PBRC and the adaptive controller on the rigid-body "
-        "prototype:\n\n";
   table2_beside(md, root / "table2");
   md << "theta^ at the end of each run against the true lumped values (the true masses at the "
         "model's w); the metrics of the run with its forced response, theta^ held at theta^(0) "
@@ -115,10 +117,26 @@ void one_machine(std::ostream& md, const fs::path& root, const std::string& link
       if (fs::exists(root / "figures" / (std::string(f) + stem + ".png")))
         md << fmt::format("![{0}{1}]({2}figures/{0}{1}.png)\n", f, stem, link);
   }
-  md << "\nOn the simplified plant the model's structure is the plant's, and theta^ moves "
-        "towards the true theta as far as the motion excites it in 2 s; on the prototype no "
-        "theta reproduces the plant exactly, and theta^ seeks the lumped values that cancel the "
-        "tracking error along this motion, not the true ones.\n\n";
+  md << "\n";
+  // Where theta^ ended, from the numbers: on the simplified plant against its own theta; on the
+  // prototype the "true" column is the lumped model's, which no theta reproduces exactly.
+  for (const auto& r : a->at("runs")) {
+    double worst = 0.0;
+    for (const auto& th : r.at("theta"))
+      worst = std::max(worst, std::abs(th.at("final_over_true").get<double>() - 1.0));
+    const bool simplified = r.at("plant") == "simplified";
+    md << fmt::format(
+        "- {} plant, masses x {}: after {:.3g} s theta^ is within {:.2f} % of {}{}.\n",
+        r.at("plant").get<std::string>(), r.at("uncertainty_factor").get<double>(),
+        r.value("t_final", 0.0), 100.0 * worst,
+        simplified ? "the plant's own theta" : "the lumped model's theta at the model's w",
+        simplified ? (worst < 0.02 ? " (converged)"
+                                   : " (not converged: the motion does not "
+                                     "excite it enough in this time)")
+                   : " (the prototype is not the lumped model: theta^ seeks the values that "
+                     "cancel the tracking error along this motion)");
+  }
+  md << "\n";
 }
 
 }  // namespace
@@ -129,9 +147,13 @@ void adaptive(std::ostream& md, const fs::path& results) {
     return;
   md << "## Adaptive control (Slotine-Li) on the regressor\n\n";
   md << "f_x = Y theta^ + K r, theta^' = Gamma Y^T r with theta^ as the simulator's controller "
-        "states, Gamma = gamma diag(theta_0^2), projection onto [0.2, 5] x theta_0 "
+        "states, Gamma = gamma diag(theta_0^2) (`gamma_scaling = \"theta0\"`, Eq. 21 and D1) or "
+        "gamma K diag(R)^-1 with R_jj the mean squared norm of the regressor's column j along "
+        "the motion (`\"regressor\"`, the exciting motion), projection onto [0.2, 5] x theta_0 "
         "(docs/MODEL.md section 8.1).\n\n";
   one_machine(md, results, "", "### 3-PRC, Eq. 21");
+  one_machine(md, results / "adaptive_exciting", "adaptive_exciting/",
+              "### 3-PRC, an exciting motion for 20 s, the gain normalised by the regressor");
   one_machine(md, results / "delta", "delta/", "### Delta, D1");
 }
 

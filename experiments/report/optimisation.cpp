@@ -162,15 +162,17 @@ GainsSummary gains_tables(std::ostream& md, const fs::path& results, const std::
                       o.at("algorithm").get<std::string>(), o.at("evaluations").get<int>(),
                       o.at("stopping_reason").get<std::string>());
     md << "| gains | parameters | J | feasible | bandwidth (Hz) | peak force (N) | t_s (s) | "
-          "e_max (mm) | e_tol (mm) | e_dot_max (mm/s) | e_dot_tol (mm/s) |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|\n";
+          "e_max (mm) | e_tol (mm) | e_dot_max (mm/s) | e_dot_tol (mm/s) | loop |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto* e : {&pa, &op}) {
-      md << fmt::format("| {} | {} | {:.4f} | {} | {:.3f} | {:.2f} | {} |\n",
+      md << fmt::format("| {} | {} | {:.4f} | {} | {:.3f} | {:.2f} | {} | {} |\n",
                         e == &pa ? "the " + j.value("reference_label", std::string("paper's gains"))
                                  : std::string("NLopt's optimum"),
                         params_text(e->at("parameters")), num(*e, "objective"),
                         e->at("feasible").get<bool>() ? "yes" : "no", num(*e, "bandwidth_hz"),
-                        num(*e, "peak_force_N"), t2_cells(e->at("table2")));
+                        num(*e, "peak_force_N"),
+                        e->contains("table2") ? t2_cells(e->at("table2")) : "- | - | - | - | -",
+                        verdict_cell(*e));
     }
     md << "\n" << fmt::format("Verdict: {}.\n\n", j.at("verdict").get<std::string>());
     const std::string fig = "convergence_" + p.stem().string();

@@ -257,9 +257,11 @@ void realistic(std::ostream& md, const fs::path& results) {
   md << "What the paper left out (docs/MODEL.md section 7), switched on together at values "
         "typical of the hardware (section 7.6), on the plant only: the controllers keep their "
         "models. Each effect is then switched on alone (`pkmlab effects`), on the same axes as "
-        "the ideal loop. A loop that chatters (the quantised velocity through a high gain) is "
-        "not converged in the integrator's tolerance: its t_s and edot figures are one "
-        "realisation (docs/MODEL.md section 7.6 compares rtol 1e-8, 1e-9 and 1e-10).\n\n";
+        "the ideal loop. Every row carries its loop's stability verdict (docs/MODEL.md section "
+        "5.11): a limit cycle's e_max, e_tol and t_s are an oscillation's, and Monte Carlo keeps "
+        "them out of its statistics. A stable loop that chatters (the quantised velocity "
+        "through a high gain) is not converged in the integrator's tolerance: its t_s and edot "
+        "figures are one realisation (docs/MODEL.md section 7.6).\n\n";
   md << body.str();
 }
 

@@ -110,6 +110,41 @@ TEST_P(LyapunovOnMachine, PersistentExcitationDrivesEstimateToTheta) {
   }
 }
 
+// Issue 20: the adaptation gain normalised by the regressor's column scales along the motion
+// (gamma_scaling = "regressor", gamma in 1/s): the same three-harmonic motion drives theta^ from
+// 0.8 theta to within 2 % of theta in 20 s at gamma = 20 1/s for both machines with one gamma
+// (measured: 1.0029 / 0.9986 / 0.9908 on the 3-PRC, 1 to 1e-6 on the Delta), where the theta_0
+// scaling needs a gamma of its own per machine (2000 and 20 1/J above).
+TEST_P(LyapunovOnMachine, RegressorNormalisedGainConvergesWithOneGammaForEveryMachine) {
+  const MachinePtr truth = default_machine(GetParam());
+  const SimplifiedPlant plant(truth);
+  AdaptiveParams p;
+  p.K = pbrc_design(GetParam()).K;
+  p.Lambda = pbrc_design(GetParam()).Lambda;
+  p.gamma = 20.0;
+  p.gamma_scaling = "regressor";
+  p.projection = "none";
+  const double amp = GetParam() == "delta" ? 0.03 : 0.012;
+  FourierTrajectory::Coefficients A(3, 3), B(3, 3);
+  A << 1.0, 0.4, 0.2, 0.3, 0.8, 0.3, 0.6, -0.3, 0.5;
+  B << 0.0, 0.5, -0.3, 0.7, 0.0, 0.2, -0.4, 0.3, 0.0;
+  const FourierTrajectory traj(truth->home(), 1.0, amp * A, amp * B, 20.0);
+  EXPECT_THROW(AdaptiveController(truth->with_masses_scaled(0.8), p), ParameterError)
+      << "the regressor scaling needs the desired motion";
+  const AdaptiveController c(ControllerContext{truth->with_masses_scaled(0.8), truth, &traj, 20.0},
+                             p);
+  ClosedLoopSimulator sim;
+  const SimulationResult run = sim.run(plant, c, traj, testing::exact_options(20.0));
+  ASSERT_TRUE(run.ok) << run.failure_message;
+  const ParamVector theta = truth->theta();
+  const std::size_t last = (run.samples.size() - 1) * static_cast<std::size_t>(c.state_size());
+  for (int j = 0; j < c.state_size(); ++j) {
+    const double est = run.states[last + static_cast<std::size_t>(j)];
+    RecordProperty("theta_" + std::to_string(j), std::to_string(est / theta(j)));
+    EXPECT_NEAR(est / theta(j), 1.0, 0.02) << "theta_" << j << " = " << est << " true " << theta(j);
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Machines, LyapunovOnMachine, ::testing::ValuesIn(testing::machine_names()),
                          testing::MachineParamName());
 
