@@ -49,6 +49,11 @@ struct Biquad {
     a1 = -2.0 * c / a0;
     a2 = (1.0 - alpha) / a0;
   }
+  // The state of a steady input x0 (a high-pass's output is then 0): no start-up transient.
+  void prime(double x0) {
+    s1 = -b0 * x0;
+    s2 = b2 * x0;
+  }
   double step(double x) {
     const double y = b0 * x + s1;
     s1 = b1 * x - a1 * y + s2;
@@ -141,6 +146,7 @@ Oscillation oscillation(std::span<const double> t, std::span<const Vec3> x, std:
         s3(fc, fs, 1.9318516525781366);
     std::vector<double>& h = out.h[static_cast<std::size_t>(a)];
     h.reserve(nw);
+    s1.prime(R(0, a));  // the first section sees the residual; the others a zero steady state
     for (std::size_t i = 0; i < m; ++i) {
       const double y = s3.step(s2.step(s1.step(R(static_cast<Eigen::Index>(i), a))));
       if (p0 + i >= i0) {
@@ -219,7 +225,11 @@ StabilityVerdict classify_stability(const VerdictInput& in, const VerdictOptions
   }
   v.window_start_s = in.t[i0];
   v.window_end_s = in.t[i_end - 1];
-  const std::size_t p0 = index_at(in.t[i0] - o.pad_s, true);
+  // The pad starts no earlier than the end of the last event before the window.
+  double pad_from = in.t[i0] - o.pad_s;
+  for (const TimeInterval& e : in.events)
+    if (e.t1 <= in.t[i0]) pad_from = std::max(pad_from, e.t1);
+  const std::size_t p0 = index_at(pad_from, true);
   const Oscillation err = oscillation(in.t, in.e, p0, i0, i_end, fs, o.band_low_hz);
   v.axis = err.axis;
   v.amplitude_m = err.last;
@@ -242,11 +252,13 @@ StabilityVerdict classify_stability(const VerdictInput& in, const VerdictOptions
     v.command_level = cmd.level;
     v.command_ratio = cmd.level > 0.0 ? cmd.last / cmd.level : 0.0;
   }
+  const bool saturating =
+      static_cast<double>(sat) >= o.saturated_share * static_cast<double>(i_end - i0);
   const bool oscillating =
       commands ? v.command_ratio > o.command_fraction ||
-                     (sat > 0 && v.command_ratio > o.saturation_fraction)
+                     (saturating && v.command_ratio > o.saturation_fraction)
                : v.amplitude_m > v.threshold_m ||
-                     (sat > 0 && v.amplitude_m > std::max(in.count_m, o.saturation_floor_m));
+                     (saturating && v.amplitude_m > std::max(in.count_m, o.saturation_floor_m));
   char buf[320];
   if (oscillating) {
     v.verdict = Verdict::LimitCycle;

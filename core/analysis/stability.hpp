@@ -1,8 +1,8 @@
 // The stability verdict of a closed loop from its sampled run (docs/MODEL.md section 5.11):
 // stable, limit cycle (a sustained oscillation after the transient), or diverged (the run left
-// the machine). A limit cycle's e_max is the amplitude of an oscillation, not a tracking error:
-// the studies report the verdict beside the metrics and keep such loops out of the statistics
-// of stable ones.
+// the machine). A limit cycle's e_max is an oscillating loop's, not a stable loop's tracking
+// error: the studies report the verdict beside the metrics and keep such loops out of the
+// statistics of stable ones.
 //
 // Definitions, on the run sampled at the output rate:
 //   window      the last window_fraction of the run, less [t_ev, t_ev_end + event_guard_s] for
@@ -21,14 +21,16 @@
 //               count = the encoder's resolution in task space (0 for exact positions);
 //   saturated   the time within the window with an actuator's command beyond its limit.
 // Verdict: limit cycle when the commands' ratio exceeds command_fraction (an oscillation larger
-// than quantisation chatter through any of the loops' gains: stable loops stay below 3 %, the
-// realistic machines' limit cycles above 17 %; docs/MODEL.md 5.11), or exceeds
-// saturation_fraction while the actuator saturates inside the window (an oscillation that
-// saturates always is one); without commands, the same on the error's amplitude. Stable
-// otherwise. Undetermined when the window holds fewer than min_samples or the output rate is
-// below 4 band_low_hz (an oscillation above it would alias). frequency_hz: the peak of h's
-// Hann-windowed spectrum over the window (the commands', else the error's, on the largest axis;
-// parabolic interpolation between bins), computed only for a limit cycle.
+// than quantisation chatter through any of the loops' gains: the realistic machines' stable
+// loops stay below 6 %, their limit cycles above 17 %; docs/MODEL.md 5.11), or exceeds
+// saturation_fraction while an actuator saturates for saturated_share of the window (an
+// oscillation that saturates always is one); without commands, the same on the error's
+// amplitude. Stable otherwise: "stable" means no sustained oscillation above band_low_hz (a
+// slower limit cycle, e.g. friction's hunting, is not detected). Undetermined when the window holds
+// fewer than min_samples or the output rate is below 4 band_low_hz (an oscillation above it would
+// alias). frequency_hz: the peak of h's Hann-windowed spectrum over the window (the commands', else
+// the error's, on the largest axis; parabolic interpolation between bins), computed only for a
+// limit cycle.
 //
 // Pure computation: Eigen and the standard library, no I/O. Bad input throws pkmlab::Error.
 #pragma once
@@ -52,8 +54,9 @@ struct VerdictOptions {
   double threshold_counts = 5.0;
   double threshold_floor_m = 1e-6;
   double saturation_floor_m = 1e-7;   // a saturating oscillation: above max(count, this)
-  double command_fraction = 0.08;     // the commands' oscillation over their level
-  double saturation_fraction = 0.02;  // the same while saturated
+  double command_fraction = 0.10;     // the commands' oscillation over their level
+  double saturation_fraction = 0.05;  // the same while saturated for saturated_share of it
+  double saturated_share = 0.05;      // of the window
   int min_samples = 64;
 };
 

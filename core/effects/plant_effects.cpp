@@ -230,7 +230,10 @@ void EffectsPlant::initial_state(const KinematicState& s, const Vec3& xdot, cons
   }
   const double lim = e_.actuator.force_limit;
   for (int i = 0; i < 3; ++i) {
-    const double fi = lim > 0.0 ? clamp_abs(need(i), lim) : need(i);
+    // With a mode, the spring carries what the joint needs and the actuator also holds the motor
+    // side's weight: f_a = need - m_m g_q, the motor side at rest under both.
+    const double fa = layout_.mode >= 0 ? need(i) - e_.mode.motor_gravity(i) : need(i);
+    const double fi = lim > 0.0 ? clamp_abs(fa, lim) : fa;
     if (layout_.rate >= 0) ze[layout_.rate + i] = fi;
     if (layout_.lag >= 0) ze[layout_.lag + i] = fi;
     if (layout_.mode >= 0) {

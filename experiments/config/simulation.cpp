@@ -81,7 +81,7 @@ SimulationConfig read_simulation_config(const TomlTable& root) {
   v.threshold_counts = m.number_in("stability_threshold_counts", 0.0, 1e6, v.threshold_counts);
   v.threshold_floor_m = m.number_in("stability_floor_m", 1e-12, 1.0, v.threshold_floor_m);
   v.command_fraction =
-      m.number_in("stability_command_percent", 0.01, 100.0, 100.0 * v.command_fraction) / 100.0;
+      m.number_in("stability_command_percent", 0.01, 1000.0, 100.0 * v.command_fraction) / 100.0;
   cfg.effects = read_effects_config(root, cfg.machine, o);
   o.sensor.sampled = cfg.effects.sensing;
   return cfg;

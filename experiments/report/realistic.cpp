@@ -70,8 +70,9 @@ void side_by_side(std::ostream& md, const nlohmann::json& ideal, const nlohmann:
       list.append(lc[k]);
     }
     md << fmt::format(
-        "{} of the {} {} rows are not stable loops: {}. Their e_max, e_tol and t_s measure a "
-        "sustained oscillation (docs/MODEL.md section 5.11), not a tracking error.\n\n",
+        "{} of the {} {} rows are not stable loops: {}. Their e_max, e_tol and t_s are those "
+        "of a loop in a sustained oscillation (docs/MODEL.md section 5.11), not a stable loop's "
+        "tracking error.\n\n",
         lc.size(), real.size(), what, list);
   }
 }
@@ -105,7 +106,8 @@ void per_effect(std::ostream& md, const nlohmann::json& e, const std::string& li
     cell[c][r.at("case").get<std::string>()] = &r;
   }
   md << "e_max (mm), each case alone on the ideal loop (`failed`: the loop left the workspace or "
-        "the integrator gave up; a limit cycle's e_max is its oscillation's):\n\n| controller |";
+        "the integrator gave up; a limit cycle's e_max is an oscillating loop's):\n\n"
+        "| controller |";
   for (const auto& c : cases) md << " " << c.at("key").get<std::string>() << " |";
   md << "\n|---|";
   for (std::size_t k = 0; k < cases.size(); ++k) md << "---|";
@@ -158,8 +160,7 @@ void montecarlo_side_by_side(std::ostream& md, const nlohmann::json& ideal,
                       c.value("stable", c.at("ok").get<int>()), c.value("limit_cycles", 0),
                       c.at("trials").get<int>(), num(rm, "p50"), num(rm, "p95"), num(rm, "max"));
   }
-  md << "\n(e_max over the stable trials only: a limit cycle's is its oscillation's "
-        "amplitude.)\n\n";
+  md << "\n(e_max over the stable trials only: a limit cycle's is an oscillating loop's.)\n\n";
 }
 
 // How the optimum moves: each controller's optimum on the ideal machine (under the bandwidth

@@ -48,7 +48,7 @@ StabilityVerdict classify(const Signal& s, double count_m = 1e-6,
 TEST(StabilityVerdict, SmoothTrackingErrorIsStable) {
   const StabilityVerdict v = classify(make([](double) { return 0.0; }));
   EXPECT_EQ(v.verdict, Verdict::Stable) << v.reason;
-  // The 4th-order high-pass at 20 Hz leaves a 0.5 Hz and a 3 Hz signal of millimetres at well
+  // The 6th-order high-pass at 20 Hz leaves a 0.5 Hz and a 3 Hz signal of millimetres at well
   // below a micrometre (the filter's gain (f / f_c)^4 and the cubic's detrending).
   EXPECT_LT(v.amplitude_m, 1e-7) << v.reason;
   EXPECT_DOUBLE_EQ(v.window_start_s, 1.0);
@@ -134,10 +134,10 @@ TEST(StabilityVerdict, SaturatedOscillationIsALimitCycleEvenBelowTheThreshold) {
 }
 
 TEST(StabilityVerdict, RecordedCommandsDecideByTheirOscillationOverTheirLevel) {
-  // Commands of 40 N level (a smooth 0.5 Hz signal) with a 90 Hz oscillation of 10 % (4 N) and
-  // of 3 % (1.2 N): above and below the 8 % limit, whatever the error shows (here nothing).
+  // Commands of 40 N level (a smooth 0.5 Hz signal) with a 90 Hz oscillation of 15 % (6 N) and
+  // of 5 % (2 N): above and below the 10 % limit, whatever the error shows (here nothing).
   Signal s = make([](double) { return 0.0; });
-  for (const double frac : {0.10, 0.03}) {
+  for (const double frac : {0.15, 0.05}) {
     std::vector<Vec3> f;
     for (const double t : s.t) {
       const double smooth = 40.0 * std::cos(2 * kPi * 0.5 * t);
@@ -145,14 +145,30 @@ TEST(StabilityVerdict, RecordedCommandsDecideByTheirOscillationOverTheirLevel) {
     }
     VerdictInput in{s.t, s.e, {}, {}, 1e-6, f};
     const StabilityVerdict v = classify_stability(in);
-    EXPECT_EQ(v.verdict, frac > 0.08 ? Verdict::LimitCycle : Verdict::Stable) << v.reason;
+    EXPECT_EQ(v.verdict, frac > 0.10 ? Verdict::LimitCycle : Verdict::Stable) << v.reason;
     // The level is the smooth part's largest value over the window [1, 2] s (40 N at t = 2 s).
     EXPECT_NEAR(v.command_level, 40.0, 0.5);
     EXPECT_NEAR(v.command_amplitude, frac * 40.0, 0.03 * frac * 40.0) << v.reason;
-    if (frac > 0.08) {
+    if (frac > 0.10) {
       EXPECT_NEAR(v.frequency_hz, 90.0, 0.5) << v.reason;
     }
   }
+}
+
+TEST(StabilityVerdict, SaturationDecidesOnlyWhenSustained) {
+  // 7 % of command oscillation: below the 10 % limit; a limit cycle when an actuator saturates
+  // for 10 % of the window, not for one sample.
+  Signal s = make([](double) { return 0.0; });
+  std::vector<Vec3> f;
+  for (const double t : s.t)
+    f.push_back(Vec3(40.0 + 2.8 * std::sin(2 * kPi * 90.0 * t), 40.0, 40.0));
+  s.sat.assign(s.t.size(), 0);
+  s.sat[1500] = 1;
+  VerdictInput once{s.t, s.e, s.sat, {}, 1e-6, f};
+  EXPECT_EQ(classify_stability(once).verdict, Verdict::Stable) << classify_stability(once).reason;
+  for (std::size_t i = 1000; i < s.t.size(); i += 9) s.sat[i] = 1;
+  VerdictInput sustained{s.t, s.e, s.sat, {}, 1e-6, f};
+  EXPECT_EQ(classify_stability(sustained).verdict, Verdict::LimitCycle);
 }
 
 TEST(StabilityVerdict, TooFewSamplesOrTooLowARateIsUndetermined) {

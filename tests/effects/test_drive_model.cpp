@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "core/controllers/idc.hpp"
 #include "core/machines/registry.hpp"
@@ -54,6 +55,37 @@ TEST_P(DriveModel, TheMotorSideIsMovedOutOfTheRigidBodyNotAdded) {
     EXPECT_THROW((void)m->without_drive_inertia(1.0), ParameterError);
   }
   EXPECT_THROW((void)m->without_drive_inertia(1.5), ParameterError);
+}
+
+TEST_P(DriveModel, StartsInEquilibriumUnderTheWholeMachinesHoldingForce) {
+  // At rest at home, the plant's initial state under the whole machine's holding force (what
+  // the controllers' exact model commands): the motor side does not accelerate, nor does the
+  // platform. The motor side's weight (the 3-PRC's slides are inclined) is held by the actuator.
+  const MachinePtr m = default_machine(GetParam());
+  effects::PlantEffects e;
+  e.mode.frequency_hz = 100.0;
+  e.mode.damping_ratio = 0.05;
+  e.mode.motor_fraction = fraction();
+  const auto plant = make_effects_plant("rigid", m, e);
+  const auto* ep = dynamic_cast<const effects::EffectsPlant*>(plant.get());
+  ASSERT_NE(ep, nullptr);
+  if (GetParam() == "prc3") {
+    EXPECT_GT(ep->effects().mode.motor_gravity.norm(), 1.0) << "the slides carry a weight";
+  }
+  const auto s = m->create_state();
+  m->kinematics(m->home(), *s);
+  const Vec3 f_body = plant->machine().prototype_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero());
+  const Vec3 f_whole = m->prototype_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero());
+  std::vector<double> z(static_cast<std::size_t>(plant->state_size())), zdot(z.size());
+  plant->initial_state(*s, Vec3::Zero(), f_body, z.data());
+  const Vec3 xddot = plant->dynamics(0.0, *s, Vec3::Zero(), f_whole, z.data(), zdot.data());
+  const double scale = f_whole.cwiseAbs().maxCoeff() / ep->effects().mode.motor_mass;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(zdot[static_cast<std::size_t>(ep->base_states() + ep->layout().mode + 3 + i)], 0.0,
+                1e-9 * scale)
+        << "motor side " << i;
+  }
+  EXPECT_LT(xddot.norm(), 1e-9) << xddot.transpose();
 }
 
 TEST_P(DriveModel, StiffLimitConvergesToTheRigidPlantAtTheRateOfTheDeflection) {

@@ -1,10 +1,12 @@
 // The stability verdict (docs/MODEL.md section 5.11) on the realistic 3-PRC's closed loops
 // (experiments/configs/realistic.toml with one value changed at a time), each checked against an
 // indicator computed here independently of the classifier: the peak of the recorded commands'
-// plain Hann-windowed DFT above 20 Hz over the same window (linear trend removed, no filter),
-// which is at most 0.7 N on every stable loop of these cases and at least 8 N on every limit
-// cycle. The cases (PBRC at masses x 0.8 unless said; the drive model of MODEL.md 7.3, half the
-// slider on the motor side):
+// plain Hann-windowed DFT above 20 Hz over the same window (linear trend removed, no filter) and
+// its frequency. Measured: at most 0.7 N on every stable loop of these cases, at least 8 N on
+// every limit cycle; asserted: below 2 N and above 5 N, and the classifier's frequency within two
+// of the DFT's 2.5 Hz bins of the peak's. The expected verdicts below were read off these runs
+// and checked against that indicator. The cases (PBRC at masses x 0.8 unless said; the drive model
+// of MODEL.md 7.3, half the slider on the motor side):
 //
 //   delay 0                      limit cycle near the mode (about 94 Hz), saturated
 //   delay 1 (realistic.toml)     limit cycle (about 81 Hz), saturated
@@ -43,9 +45,12 @@ struct Case {
 };
 
 // The largest amplitude (N) of the commands' Hann-windowed DFT at or above 20 Hz over the
-// samples with t in [a, b), each axis with its mean and linear trend removed.
-double command_peak(const SimulationResult& r, double a, double b) {
-  double best = 0.0;
+// samples with t in [a, b), each axis with its mean and linear trend removed, and its frequency.
+struct Peak {
+  double amplitude = 0.0, frequency_hz = 0.0, bin_hz = 0.0;
+};
+Peak command_peak(const SimulationResult& r, double a, double b) {
+  Peak best;
   for (int ax = 0; ax < 3; ++ax) {
     std::vector<double> t, f;
     for (const Sample& s : r.samples)
@@ -75,7 +80,8 @@ double command_peak(const SimulationResult& r, double a, double b) {
         re += y[i] * std::cos(ph);
         im -= y[i] * std::sin(ph);
       }
-      best = std::max(best, 2.0 * std::hypot(re, im) / wsum);
+      const double amp = 2.0 * std::hypot(re, im) / wsum;
+      if (amp > best.amplitude) best = {amp, static_cast<double>(k) / (nd * dt), 1.0 / (nd * dt)};
     }
   }
   return best;
@@ -110,15 +116,16 @@ TEST_P(RealisticVerdict, MatchesTheCase) {
   ASSERT_TRUE(o.run.ok) << o.run.failure_message;
   const StabilityVerdict& v = o.stability;
   EXPECT_EQ(verdict_name(v.verdict), std::string(verdict_name(c.expected))) << v.reason;
-  const double peak = command_peak(o.run, v.window_start_s, v.window_end_s + 1e-3);
-  RecordProperty("command_peak_N", testing::sci(peak));
+  const Peak peak = command_peak(o.run, v.window_start_s, v.window_end_s + 1e-3);
+  RecordProperty("command_peak_N", testing::sci(peak.amplitude));
   if (c.expected == Verdict::LimitCycle) {
     EXPECT_GE(v.frequency_hz, c.f_lo) << v.reason;
     EXPECT_LE(v.frequency_hz, c.f_hi) << v.reason;
     EXPECT_EQ(v.saturated_s > 0.0, c.saturated) << v.reason;
-    EXPECT_GT(peak, 5.0) << "the independent indicator sees no oscillation; " << v.reason;
+    EXPECT_GT(peak.amplitude, 5.0) << "the independent indicator sees no oscillation; " << v.reason;
+    EXPECT_NEAR(v.frequency_hz, peak.frequency_hz, 2.0 * peak.bin_hz) << v.reason;
   } else {
-    EXPECT_LT(peak, 2.0) << "the independent indicator sees an oscillation; " << v.reason;
+    EXPECT_LT(peak.amplitude, 2.0) << "the independent indicator sees an oscillation; " << v.reason;
     EXPECT_EQ(v.saturated_s, 0.0) << v.reason;
     // Chatter at the encoder's level: the error's oscillation below the 5-count threshold.
     EXPECT_LT(v.amplitude_m, v.threshold_m) << v.reason;

@@ -189,8 +189,9 @@ Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
       "as Table 2 (MODEL.md section 5; forced response started {:g} s before t = 0), over the "
       "trials that did not fail and whose loop is not a limit cycle; t_s over the settled ones. "
       "A failed trial is counted under its reason, and a limit cycle (a sustained oscillation "
-      "after the transient, MODEL.md section 5.11: its e_max is the oscillation's amplitude, not "
-      "a tracking error) as one; neither enters a statistic.\n\n",
+      "after the transient, MODEL.md section 5.11: its e_max is an oscillating loop's, not a "
+      "stable loop's tracking error) as one; neither enters a statistic. A trial whose run is "
+      "a limit cycle but whose forced response failed is counted under the failure.\n\n",
       cfg.sim.forced_lead_s);
   md << "| controller | trials | stable | limit cycles (rate, median frequency) | failed | "
         "failures by reason | not settled |\n"
