@@ -21,7 +21,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <regex>
 #include <string>
 
 #include "experiments/config/toml.hpp"
@@ -90,15 +89,23 @@ Peak command_peak(const SimulationResult& r, double a, double b) {
 // realistic.toml with the case's delay, mode damping and frequency, and PBRC's Lambda.
 std::string case_config(const Case& c) {
   std::string t = testing::slurp(testing::source_dir() + "/experiments/configs/realistic.toml");
+  // The first line "key = old_value" (followed by a space or the line's end) gets `v`.
   const auto set = [&](const std::string& key, const std::string& old_value, const std::string& v) {
-    const std::regex re("\\n" + key + " = " + old_value + "(?=\\s)");
-    ASSERT_TRUE(std::regex_search(t, re)) << key;
-    t = std::regex_replace(t, re, "\n" + key + " = " + v, std::regex_constants::format_first_only);
+    const std::string from = "\n" + key + " = " + old_value;
+    std::size_t at = 0;
+    for (;;) {
+      at = t.find(from, at);
+      ASSERT_NE(at, std::string::npos) << key;
+      const char next = t[at + from.size()];
+      if (next == ' ' || next == '\n') break;
+      at += from.size();
+    }
+    t.replace(at, from.size(), "\n" + key + " = " + v);
   };
   set("delay_periods", "1", std::to_string(c.delay));
-  set("damping_ratio", "0\\.05", std::to_string(c.damping));
-  set("frequency_hz", "100\\.0", std::to_string(c.frequency_hz));
-  set("Lambda", "200\\.0", std::to_string(c.lambda));  // the first: [controllers.pbrc]
+  set("damping_ratio", "0.05", std::to_string(c.damping));
+  set("frequency_hz", "100.0", std::to_string(c.frequency_hz));
+  set("Lambda", "200.0", std::to_string(c.lambda));  // the first: [controllers.pbrc]
   return t;
 }
 
