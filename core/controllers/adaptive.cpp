@@ -78,7 +78,7 @@ AdaptiveController::AdaptiveController(MachinePtr model, const AdaptiveParams& p
   hi_ = ParamVector::Zero(n);
   for (Eigen::Index j = 0; j < n; ++j) {
     const double t0 = theta0_(j);
-    gamma_(j) = params_.gamma_scaling == "theta0"      ? params_.gamma * t0 * t0
+    gamma_(j) = params_.gamma_scaling == "theta0"      ? params_.gamma * (t0 * t0)
                 : params_.gamma_scaling == "regressor" ? params_.gamma * params_.K / R(j)
                                                        : params_.gamma;
     if (projects() && !(t0 != 0.0 && std::isfinite(t0)))
