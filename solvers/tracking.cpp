@@ -130,9 +130,14 @@ std::optional<double> saturated_time(const Plant& plant, const SimulationResult&
   return static_cast<double>(count) / output_rate_hz;
 }
 
-StabilityVerdict run_stability(const Plant& plant, const SimulationResult& run,
-                               const SimulationOptions& options, const VerdictOptions& verdict) {
-  if (!run.ok) return verdict_of_failure(run.failure_kind, run.failure_t);
+namespace {
+
+// The verdict of a successful run from what run_tracking already holds: its error series, its
+// saturation flags (empty without a force limit) and whether it recorded the commands.
+StabilityVerdict stability_of(const Plant& plant, const SimulationResult& run,
+                              const ErrorSeries& series, std::span<const char> saturation,
+                              bool commands, const SimulationOptions& options,
+                              const VerdictOptions& verdict) {
   std::vector<TimeInterval> events;
   if (const auto* e = dynamic_cast<const effects::EffectsPlant*>(&plant)) {
     const effects::Disturbances& d = e->effects().disturbances;
@@ -149,19 +154,26 @@ StabilityVerdict run_stability(const Plant& plant, const SimulationResult& run,
     plant.machine().kinematics(run.samples.front().xd, *s);
     count_m = joint * Eigen::JacobiSVD<Mat3>(s->J_inv).singularValues()(0);
   }
-  std::vector<double> t(run.samples.size());
-  std::vector<Vec3> e(run.samples.size()), f;
-  const bool commands = options.record_forces || options.mode == ControlMode::Sampled;
-  if (commands) f.resize(run.samples.size());
-  for (std::size_t i = 0; i < run.samples.size(); ++i) {
-    t[i] = run.samples[i].t;
-    e[i] = run.samples[i].e;
-    if (commands) f[i] = run.samples[i].f;
+  std::vector<Vec3> f;
+  if (commands) {
+    f.reserve(run.samples.size());
+    for (const Sample& x : run.samples) f.push_back(x.f);
   }
+  return classify_stability(VerdictInput{series.t, series.e, saturation, events, count_m, f},
+                            verdict);
+}
+
+}  // namespace
+
+StabilityVerdict run_stability(const Plant& plant, const SimulationResult& run,
+                               const SimulationOptions& options, const VerdictOptions& verdict) {
+  if (!run.ok) return verdict_of_failure(run.failure_kind, run.failure_t);
   std::vector<char> sat;
   if (saturating_plant(plant) != nullptr && options.record_states && options.record_forces)
     sat = saturation_flags(plant, run);
-  return classify_stability(VerdictInput{t, e, sat, events, count_m, f}, verdict);
+  return stability_of(plant, run, error_series(run), sat,
+                      options.record_forces || options.mode == ControlMode::Sampled, options,
+                      verdict);
 }
 
 void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller& controller,
@@ -181,12 +193,23 @@ void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller
   } else {
     sim.run(plant, controller, trajectory, options, out.run);
   }
-  if (saturates && out.run.ok)
-    out.saturated_s = saturated_time(plant, out.run, options.output_rate_hz);
-  SimulationOptions as_run = options;  // what the run recorded (saturation_flags reads it)
-  as_run.record_states = options.record_states || saturates;
-  as_run.record_forces = options.record_forces || saturates;
-  out.stability = run_stability(plant, out.run, as_run, metrics.stability);
+  // The run's error series and saturation flags, once: for saturated_s, the verdict and the
+  // metrics.
+  ErrorSeries series;
+  if (out.run.ok) {
+    series = error_series(out.run);
+    std::vector<char> sat;
+    if (saturates) {
+      sat = saturation_flags(plant, out.run);
+      out.saturated_s =
+          static_cast<double>(std::count(sat.begin(), sat.end(), 1)) / options.output_rate_hz;
+    }
+    const bool commands =
+        options.record_forces || saturates || options.mode == ControlMode::Sampled;
+    out.stability = stability_of(plant, out.run, series, sat, commands, options, metrics.stability);
+  } else {
+    out.stability = verdict_of_failure(out.run.failure_kind, out.run.failure_t);
+  }
   if (!out.run.ok || forced_lead_s <= 0) {
     out.forced.reset();
     return;
@@ -207,7 +230,7 @@ void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller
   }
   if (!out.forced->ok) return;
   try {
-    out.metrics = table2_metrics(error_series(out.run), error_series(*out.forced), metrics);
+    out.metrics = table2_metrics(series, error_series(*out.forced), metrics);
   } catch (const Error& e) {
     out.metrics_error = e.what();
   }

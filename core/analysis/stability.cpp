@@ -266,14 +266,15 @@ StabilityVerdict classify_stability(const VerdictInput& in, const VerdictOptions
                                     : err.h[static_cast<std::size_t>(err.axis)]);
     if (hw.size() > 4096) hw.erase(hw.begin(), hw.end() - 4096);
     v.frequency_hz = peak_frequency(hw, fs, o.band_low_hz);
-    std::snprintf(buf, sizeof buf,
-                  "a sustained oscillation at %.1f Hz over [%.3f, %.3f] s: the commands' part "
-                  "above %g Hz is %.3g %% of their level (limit %g %%), the error's %s; "
-                  "saturated %.3f s of it",
-                  v.frequency_hz, v.window_start_s, v.window_end_s, o.band_low_hz,
-                  100.0 * v.command_ratio, 100.0 * o.command_fraction,
-                  fmt_len(v.amplitude_m).c_str(), v.saturated_s);
-    if (!commands)
+    if (commands)
+      std::snprintf(buf, sizeof buf,
+                    "a sustained oscillation at %.1f Hz over [%.3f, %.3f] s: the commands' part "
+                    "above %g Hz is %.3g %% of their level (limit %g %%), the error's %s; "
+                    "saturated %.3f s of it",
+                    v.frequency_hz, v.window_start_s, v.window_end_s, o.band_low_hz,
+                    100.0 * v.command_ratio, 100.0 * o.command_fraction,
+                    fmt_len(v.amplitude_m).c_str(), v.saturated_s);
+    else
       std::snprintf(buf, sizeof buf,
                     "a sustained oscillation of %s at %.1f Hz on axis %d over [%.3f, %.3f] s "
                     "(threshold %s; no commands recorded), saturated %.3f s of it",

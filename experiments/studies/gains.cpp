@@ -121,18 +121,18 @@ GainEvaluation GainStudy::evaluate(const std::optional<std::vector<double>>& x) 
   ev.peak_force_N = peak_force(o.run);
   ev.ok = o.ok();
   ev.stability = o.stability;
-  if (ev.ok && !ev.stable()) {  // the metrics measure an oscillation: penalised like a failure
+  if (ev.ok) {
     ev.metrics = o.metrics;
     ev.t_s_used = o.metrics->t_s.value_or(scenario_.options().t_end);
-    ev.failure_kind = verdict_name(o.stability.verdict);
-    ev.failure_message = o.stability.reason;
-    ev.objective = objective_.failure_penalty;
-  } else if (ev.ok) {
-    ev.metrics = o.metrics;
-    ev.t_s_used = o.metrics->t_s.value_or(scenario_.options().t_end);
-    ev.objective = ref_metric_ > 0.0 ? metric_value(*o.metrics, objective_.metric) / ref_metric_ +
-                                           objective_.ts_weight * ev.t_s_used / ref_ts_
-                                     : 0.0;  // the reference itself (normalised afterwards)
+    if (!ev.stable()) {  // the metrics measure an oscillation: penalised like a failure
+      ev.failure_kind = verdict_name(o.stability.verdict);
+      ev.failure_message = o.stability.reason;
+      ev.objective = objective_.failure_penalty;
+    } else {
+      ev.objective = ref_metric_ > 0.0 ? metric_value(*o.metrics, objective_.metric) / ref_metric_ +
+                                             objective_.ts_weight * ev.t_s_used / ref_ts_
+                                       : 0.0;  // the reference itself (normalised afterwards)
+    }
   } else {
     ev.failure_kind = o.failure_kind();
     ev.failure_message = o.failure_message();

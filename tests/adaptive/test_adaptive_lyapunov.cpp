@@ -51,6 +51,15 @@ Lyapunov lyapunov_along(const SimulationResult& run, const Machine& truth,
 
 class LyapunovOnMachine : public ::testing::TestWithParam<std::string> {};
 
+// Three harmonics per axis about home at 1 Hz (rich in accelerations and velocities), 20 s.
+FourierTrajectory exciting_motion(const Machine& truth, const std::string& type) {
+  const double amp = type == "delta" ? 0.03 : 0.012;
+  FourierTrajectory::Coefficients A(3, 3), B(3, 3);
+  A << 1.0, 0.4, 0.2, 0.3, 0.8, 0.3, 0.6, -0.3, 0.5;
+  B << 0.0, 0.5, -0.3, 0.7, 0.0, 0.2, -0.4, 0.3, 0.0;
+  return FourierTrajectory(truth.home(), 1.0, amp * A, amp * B, 20.0);
+}
+
 TEST_P(LyapunovOnMachine, NonIncreasingAndBalanced) {
   const MachinePtr truth = default_machine(GetParam());
   const SimplifiedPlant plant(truth);
@@ -90,12 +99,7 @@ TEST_P(LyapunovOnMachine, PersistentExcitationDrivesEstimateToTheta) {
   p.gamma = GetParam() == "delta" ? 20.0 : 2000.0;
   p.projection = "none";
   const AdaptiveController c(truth->with_masses_scaled(0.8), p);
-  // Three harmonics per axis about home at 1 Hz (rich in accelerations and velocities).
-  const double amp = GetParam() == "delta" ? 0.03 : 0.012;
-  FourierTrajectory::Coefficients A(3, 3), B(3, 3);
-  A << 1.0, 0.4, 0.2, 0.3, 0.8, 0.3, 0.6, -0.3, 0.5;
-  B << 0.0, 0.5, -0.3, 0.7, 0.0, 0.2, -0.4, 0.3, 0.0;
-  const FourierTrajectory traj(truth->home(), 1.0, amp * A, amp * B, 20.0);
+  const FourierTrajectory traj = exciting_motion(*truth, GetParam());
   ClosedLoopSimulator sim;
   const SimulationResult run = sim.run(plant, c, traj, testing::exact_options(20.0));
   ASSERT_TRUE(run.ok) << run.failure_message;
@@ -124,11 +128,7 @@ TEST_P(LyapunovOnMachine, RegressorNormalisedGainConvergesWithOneGammaForEveryMa
   p.gamma = 20.0;
   p.gamma_scaling = "regressor";
   p.projection = "none";
-  const double amp = GetParam() == "delta" ? 0.03 : 0.012;
-  FourierTrajectory::Coefficients A(3, 3), B(3, 3);
-  A << 1.0, 0.4, 0.2, 0.3, 0.8, 0.3, 0.6, -0.3, 0.5;
-  B << 0.0, 0.5, -0.3, 0.7, 0.0, 0.2, -0.4, 0.3, 0.0;
-  const FourierTrajectory traj(truth->home(), 1.0, amp * A, amp * B, 20.0);
+  const FourierTrajectory traj = exciting_motion(*truth, GetParam());
   EXPECT_THROW(AdaptiveController(truth->with_masses_scaled(0.8), p), ParameterError)
       << "the regressor scaling needs the desired motion";
   const AdaptiveController c(ControllerContext{truth->with_masses_scaled(0.8), truth, &traj, 20.0},
