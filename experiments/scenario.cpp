@@ -5,11 +5,13 @@ namespace pkmlab {
 Scenario::Scenario(SimulationConfig cfg)
     : cfg_(std::move(cfg)),
       plant_(make_effects_plant(cfg_.plant, cfg_.machine.machine, cfg_.effects.plant)),
+      ideal_(make_ideal_plant(cfg_.plant, cfg_.machine.machine)),
       trajectory_(cfg_.machine.machine->default_trajectory()) {}
 
 Scenario::Scenario(SimulationConfig cfg, std::unique_ptr<Trajectory> trajectory)
     : cfg_(std::move(cfg)),
       plant_(make_effects_plant(cfg_.plant, cfg_.machine.machine, cfg_.effects.plant)),
+      ideal_(make_ideal_plant(cfg_.plant, cfg_.machine.machine)),
       trajectory_(std::move(trajectory)) {
   if (!trajectory_) trajectory_ = cfg_.machine.machine->default_trajectory();
 }
@@ -39,8 +41,10 @@ TrackingOutcome Scenario::track(ClosedLoopSimulator& sim, const Controller& cont
 TrackingOutcome Scenario::track(ClosedLoopSimulator& sim, const Plant& plant,
                                 const Controller& controller,
                                 const SimulationOptions& options) const {
+  // The margin's operating point from the ideal loop of the scenario's machine (another plant's
+  // machine is not known here: its margin is about the desired motion).
   return run_tracking(sim, plant, controller, *trajectory_, options, cfg_.forced_lead_s, metrics(),
-                      cfg_.lead_decay);
+                      cfg_.lead_decay, &plant == plant_.get() ? ideal_.get() : nullptr);
 }
 
 }  // namespace pkmlab

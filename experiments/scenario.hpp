@@ -51,6 +51,7 @@ class Scenario {
  private:
   SimulationConfig cfg_;
   std::unique_ptr<Plant> plant_;
+  std::unique_ptr<Plant> ideal_;  // the margin's operating point (make_ideal_plant)
   std::unique_ptr<Trajectory> trajectory_;
 };
 

@@ -4,6 +4,7 @@ add_library(pkm_solvers STATIC
   small_vector_ops.cpp
   closed_loop.cpp
   tracking.cpp
+  sampled_margin.cpp
   optimise.cpp
 )
 # CVODE is linked statically: Debian's libSimTKmath.so exports its own old copy of ~60 SUNDIALS

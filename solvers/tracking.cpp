@@ -3,6 +3,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "core/effects/plant_effects.hpp"
 #include "core/errors.hpp"
@@ -176,14 +177,68 @@ StabilityVerdict run_stability(const Plant& plant, const SimulationResult& run,
                       verdict);
 }
 
+SampledMargin tracking_margin(const Plant& plant, const Controller& controller,
+                              const Trajectory& trajectory, const SimulationOptions& options,
+                              const Plant* ideal, double window_fraction) {
+  if (options.mode != ControlMode::Sampled)
+    return sampled_margin(plant, controller, trajectory, options);
+  MarginOptions mo;
+  mo.points = kMarginPoints;
+  mo.t_from = std::max(0.0, (1.0 - window_fraction) * options.t_end);
+  SimulationResult ir;
+  if (ideal != nullptr) {
+    SimulationOptions io;
+    io.t_start = options.t_start;
+    io.t_end = options.t_end;
+    io.output_rate_hz = options.output_rate_hz;
+    io.integrator = options.integrator;
+    io.auto_method = options.auto_method;
+    io.stiff_pole_rad_s = options.stiff_pole_rad_s;
+    io.sensor.exact_state = true;
+    io.initial_position_offset = options.initial_position_offset;
+    io.initial_velocity_offset = options.initial_velocity_offset;
+    io.record_forces = false;
+    io.record_states = controller.state_size() > 0;  // an adaptive law's estimates
+    io.joint_limits = options.joint_limits;
+    ClosedLoopSimulator isim;
+    isim.run(*ideal, controller, trajectory, io, ir);
+    if (ir.ok && !ir.samples.empty()) {
+      const int nc = controller.state_size(), per = ir.states_per_sample;
+      mo.operating_point = [&ir, nc, per, rate = io.output_rate_hz](double t) {
+        const double k = std::round((t - ir.samples.front().t) * rate);
+        const auto i = static_cast<std::size_t>(
+            std::clamp(k, 0.0, static_cast<double>(ir.samples.size() - 1)));
+        MarginOptions::OperatingPoint op{ir.samples[i].e, ir.samples[i].edot, {}};
+        if (nc > 0 && per >= nc) {  // the controller's states follow the plant's
+          const auto at =
+              ir.states.begin() + static_cast<std::ptrdiff_t>(i * static_cast<std::size_t>(per) +
+                                                              static_cast<std::size_t>(per - nc));
+          op.z.assign(at, at + nc);
+        }
+        return op;
+      };
+    }
+  }
+  SampledMargin m = sampled_margin(plant, controller, trajectory, options, mo);
+  if (ideal != nullptr && !mo.operating_point) {
+    std::string why = "about the desired motion: the ideal loop failed (";
+    why += ir.failure_message;
+    why += ")";
+    m.note = m.note.empty() ? why : m.note + "; " + why;
+  }
+  return m;
+}
+
 void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller& controller,
                   const Trajectory& trajectory, const SimulationOptions& options,
                   double forced_lead_s, const MetricsOptions& metrics, TrackingOutcome& out,
-                  double lead_decay) {
+                  double lead_decay, const Plant* ideal) {
   out.metrics.reset();
   out.metrics_error.clear();
   out.forced_lead_s = 0;
   out.saturated_s.reset();
+  out.margin = tracking_margin(plant, controller, trajectory, options, ideal,
+                               metrics.stability.window_fraction);
   const bool saturates = saturating_plant(plant) != nullptr;
   if (saturates && !(options.record_states && options.record_forces)) {
     SimulationOptions recorded = options;  // the commands and the states saturated_time reads
@@ -239,10 +294,10 @@ void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller
 TrackingOutcome run_tracking(ClosedLoopSimulator& sim, const Plant& plant,
                              const Controller& controller, const Trajectory& trajectory,
                              const SimulationOptions& options, double forced_lead_s,
-                             const MetricsOptions& metrics, double lead_decay) {
+                             const MetricsOptions& metrics, double lead_decay, const Plant* ideal) {
   TrackingOutcome out;
-  run_tracking(sim, plant, controller, trajectory, options, forced_lead_s, metrics, out,
-               lead_decay);
+  run_tracking(sim, plant, controller, trajectory, options, forced_lead_s, metrics, out, lead_decay,
+               ideal);
   return out;
 }
 

@@ -8,6 +8,7 @@
 
 #include "core/analysis/metrics.hpp"
 #include "solvers/closed_loop.hpp"
+#include "solvers/sampled_margin.hpp"
 
 namespace pkmlab {
 
@@ -25,6 +26,10 @@ struct TrackingOutcome {
   // The run's stability verdict (analysis/stability.hpp): stable, limit cycle, diverged (the run
   // left the machine) or undetermined; computed for every run, failed or not.
   StabilityVerdict stability;
+  // The sampled-data loop's margin, computed before the run (solvers/sampled_margin.hpp): about
+  // the operating point of the ideal loop (run_tracking's `ideal` plant) when one is given, else
+  // about the desired motion. Not computed for continuous control.
+  SampledMargin margin;
   bool stable() const { return stability.verdict == Verdict::Stable; }
   bool ok() const { return run.ok && forced && forced->ok && metrics.has_value(); }
   // The one failure vocabulary: where the first failure happened ("run", "forced_response",
@@ -75,13 +80,26 @@ StabilityVerdict run_stability(const Plant& plant, const SimulationResult& run,
 // lead is adaptive (forced_response_lead). A controller with states that asks for it
 // (Controller::hold_states_in_forced_lead: an adaptive law) keeps them at initial_state()
 // throughout the lead and lets them evolve from options.t_start on, as in the run.
+// Sampled-data control: before the run, the loop's margin (sampled_margin) at
+// kMarginPoints points, linearised about the operating point of the same controller on `ideal`
+// (the machine's ideal plant: continuous control, exact sensing, no effects), whose tracking
+// error puts a robust term in the regime it works in; nullptr: about the desired motion.
+inline constexpr int kMarginPoints = 20;
 void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller& controller,
                   const Trajectory& trajectory, const SimulationOptions& options,
                   double forced_lead_s, const MetricsOptions& metrics, TrackingOutcome& out,
-                  double lead_decay = 0.0);
+                  double lead_decay = 0.0, const Plant* ideal = nullptr);
 TrackingOutcome run_tracking(ClosedLoopSimulator& sim, const Plant& plant,
                              const Controller& controller, const Trajectory& trajectory,
                              const SimulationOptions& options, double forced_lead_s,
-                             const MetricsOptions& metrics = {}, double lead_decay = 0.0);
+                             const MetricsOptions& metrics = {}, double lead_decay = 0.0,
+                             const Plant* ideal = nullptr);
+
+// The margin of run_tracking: sampled_margin at kMarginPoints points about the ideal loop's
+// operating point (ideal: nullptr, about the desired motion).
+// The points lie in the part of the run the verdict judges: t >= (1 - window_fraction) t_end.
+SampledMargin tracking_margin(const Plant& plant, const Controller& controller,
+                              const Trajectory& trajectory, const SimulationOptions& options,
+                              const Plant* ideal, double window_fraction);
 
 }  // namespace pkmlab

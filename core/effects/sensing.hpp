@@ -70,20 +70,18 @@ inline void sampled_readings(const SampledSensing& o, SensingHistory& h, const V
   }
   const int d = o.delay_periods;
   q_out = h.q_ago(d);
-  switch (o.velocity) {
-    case SampledSensing::Velocity::Exact:
-      qdot_out = h.qdot_ago(d);
-      break;
-    case SampledSensing::Velocity::Difference:
-      qdot_out = (h.q_ago(d) - h.q_ago(d + 1)) / dt;
-      break;
-    case SampledSensing::Velocity::Filter: {
-      const double a = std::exp(-2.0 * 3.14159265358979323846 * o.filter_hz * dt);
-      h.filtered = a * h.filtered + (1.0 - a) * ((h.q_ago(d) - h.q_ago(d + 1)) / dt);
-      qdot_out = h.filtered;
-      break;
-    }
+  if (o.velocity == SampledSensing::Velocity::Exact) {
+    qdot_out = h.qdot_ago(d);
+    return;
   }
+  const Vec3 difference = (h.q_ago(d) - h.q_ago(d + 1)) / dt;
+  if (o.velocity == SampledSensing::Velocity::Difference) {
+    qdot_out = difference;
+    return;
+  }
+  const double a = std::exp(-2.0 * 3.14159265358979323846 * o.filter_hz * dt);
+  h.filtered = a * h.filtered + (1.0 - a) * difference;
+  qdot_out = h.filtered;
 }
 
 }  // namespace pkmlab::effects

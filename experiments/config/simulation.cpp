@@ -144,6 +144,10 @@ void set_plant(SimulationConfig& cfg, const std::string& plant, const std::strin
   throw Error(what + " " + plant + ": must be " + quoted_list(plant_names(), " or "));
 }
 
+std::unique_ptr<Plant> make_ideal_plant(const std::string& name, const MachinePtr& machine) {
+  return make_plant(name == "simplified" ? "simplified" : "rigid", machine);
+}
+
 std::unique_ptr<Plant> make_plant(const std::string& name, const MachinePtr& machine) {
   for (const auto& [n, factory] : plant_registry())
     if (n == name) return factory(machine);

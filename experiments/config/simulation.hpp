@@ -40,5 +40,9 @@ std::vector<std::string> plant_names();
 void set_plant(SimulationConfig& cfg, const std::string& plant, const std::string& what);
 // The plant `name` of `machine` (its true parameters). Throws Error for an unknown name.
 std::unique_ptr<Plant> make_plant(const std::string& name, const MachinePtr& machine);
+// The ideal plant whose continuous loop gives the sampled-data margin its operating point
+// (solvers/tracking.hpp run_tracking): the simplified model for plant "simplified", else the
+// rigid-body prototype (Simbody's is the same machine).
+std::unique_ptr<Plant> make_ideal_plant(const std::string& name, const MachinePtr& machine);
 
 }  // namespace pkmlab

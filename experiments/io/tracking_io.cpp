@@ -66,6 +66,32 @@ std::string stability_csv_cells(const StabilityVerdict& v, bool run_ok) {
          (run_ok ? format_double(100.0 * v.command_ratio) : "");
 }
 
+nlohmann::json margin_json(const SampledMargin& m) {
+  if (!m.computed) return nullptr;
+  return {{"predicted", m.stable() ? "stable" : "unstable"},
+          {"spectral_radius", m.spectral_radius},
+          {"frequency_hz", m.frequency_hz},
+          {"damping_ratio", m.damping_ratio},
+          {"t_s", m.t_s},
+          {"points_from_s", m.t_from_s},
+          {"radius_limit", m.radius_limit},
+          {"dimension", m.dimension},
+          {"note", m.note}};
+}
+
+std::string margin_csv_cells(const SampledMargin& m) {
+  if (!m.computed) return ",";
+  return format_double(m.spectral_radius) + ',' + format_double(m.frequency_hz);
+}
+
+std::string margin_cell(const nlohmann::json& run) {
+  if (!run.contains("margin") || !run.at("margin").is_object()) return "-";
+  const nlohmann::json& m = run.at("margin");
+  const double r = m.value("spectral_radius", 0.0);
+  if (m.value("predicted", "") == "stable") return fmt::format("{:.3f}", r);
+  return fmt::format("**{:.3f}** ({:.1f} Hz)", r, m.value("frequency_hz", 0.0));
+}
+
 std::string verdict_cell(const nlohmann::json& run) {
   if (!run.contains("stability") || !run.at("stability").is_object()) return "-";
   const nlohmann::json& s = run.at("stability");
@@ -130,6 +156,7 @@ nlohmann::json outcome_json(const TrackingOutcome& o) {
     j["e_max_run_mm"] = 1e3 * m.e_max_run;
   }
   j["stability"] = stability_json(o.stability);
+  j["margin"] = margin_json(o.margin);
   j["peak_force_N"] = peak_force(o.run);
   if (o.saturated_s) j["saturated_time_s"] = *o.saturated_s;
   j["solver"] = solver_json(o.run.stats);

@@ -41,6 +41,17 @@ inline constexpr const char* kStabilityCsvColumns =
     "verdict,osc_frequency_hz,osc_amplitude_mm,osc_command_percent";
 std::string stability_csv_cells(const StabilityVerdict& v, bool run_ok);
 
+// The sampled-data margin computed before the run (solvers/sampled_margin.hpp): {"predicted":
+// "stable" | "unstable", "spectral_radius", "frequency_hz", "damping_ratio", "t_s", "dimension",
+// "note"}, or null when none was computed (continuous control).
+nlohmann::json margin_json(const SampledMargin& m);
+// Its two CSV cells, "margin_radius,margin_frequency_hz" (empty when none was computed).
+inline constexpr const char* kMarginCsvColumns = "margin_radius,margin_frequency_hz";
+std::string margin_csv_cells(const SampledMargin& m);
+// A run's margin (its "margin" object) as a table cell: "0.974", "**1.059** (80.3 Hz)" above 1,
+// "-" without one.
+std::string margin_cell(const nlohmann::json& run);
+
 // A run's verdict (its "stability" object, as outcome_json writes it) as a table cell:
 // "stable", "**limit cycle** 95.1 Hz", "**diverged**", "undetermined"; "-" without one.
 std::string verdict_cell(const nlohmann::json& run);

@@ -62,7 +62,7 @@ std::vector<std::pair<const char*, double>> trial_effect_cells(const EffectDraws
 
 std::vector<std::string> trial_csv_columns(const ParameterSpecs& specs,
                                            const std::vector<std::string>& effect_columns,
-                                           bool saturation) {
+                                           bool saturation, bool sampled) {
   std::vector<std::string> cols = {"trial",  "controller", "status",
                                    "reason", "failed_in",  "failure_t_s"};
   for (const ParameterSpec& s : specs)
@@ -93,6 +93,7 @@ std::vector<std::string> trial_csv_columns(const ParameterSpecs& specs,
                            "forced_steps",
                            "forced_rhs_evals"});
   if (saturation) cols.push_back("saturated_s");
+  if (sampled) cols.insert(cols.end(), {"margin_radius", "margin_frequency_hz"});
   return cols;
 }
 
@@ -130,6 +131,10 @@ std::string trial_csv_row(const TrialDraw& d, const std::string& key, const Tria
   if (d.effects.plant.actuator.force_limit > 0.0) {
     s += ',';
     if (o.saturated_s) s += num(*o.saturated_s);
+  }
+  if (o.sampled) {
+    s += ',';
+    s += margin_csv_cells(o.margin);
   }
   return s;
 }

@@ -19,10 +19,11 @@ namespace pkmlab {
 // parameters, the initial errors, the metrics and the solver statistics.
 // With effects on (config/effects.hpp), the drawn effects' values follow the initial errors
 // (trial_effect_columns) and saturated_s (the time an actuator spent saturated) ends the row when
-// the plant limits its force: columns that exist only when their effect is on.
+// the plant limits its force, then (sampled-data control) the margin's margin_radius,
+// margin_frequency_hz: columns that exist only when their effect is on.
 std::vector<std::string> trial_csv_columns(const ParameterSpecs& specs,
                                            const std::vector<std::string>& effect_columns = {},
-                                           bool saturation = false);
+                                           bool saturation = false, bool sampled = false);
 // The drawn effects' cells of one trial (column name, value), in this order: friction_coulomb,
 // passive_friction_coulomb, actuator_bandwidth_hz, mode_frequency_hz, mode_damping_ratio,
 // encoder_resolution (joint units per count), delay_periods; each only when it is drawn. The

@@ -121,7 +121,7 @@ EffectsStudyResult EffectsStudy::run(const std::string& out_dir,
   std::ostringstream csv;
   csv << "case,controller,uncertainty_factor,t_s,e_max_mm,e_tol_mm,edot_max_mm_s,edot_tol_mm_s,"
          "e_max_run_mm,"
-      << kStabilityCsvColumns << ",peak_force_N,saturated_s\n";
+      << kStabilityCsvColumns << ",peak_force_N,saturated_s," << kMarginCsvColumns << "\n";
   nlohmann::json all = nlohmann::json::array();
   for (std::size_t i = 0; i < cases.size(); ++i) {
     fmt::print("-- {}: {}\n", cases[i].key, cases[i].label);
@@ -139,12 +139,14 @@ EffectsStudyResult EffectsStudy::run(const std::string& out_dir,
       csv << table2_csv_cells(o.ok() ? o.metrics : std::nullopt) << ','
           << stability_csv_cells(o.stability, o.run.ok) << ',';
       r["stability"] = stability_json(o.stability);
+      r["margin"] = margin_json(o.margin);
       if (o.ok())
         r.update(table2_json(*o.metrics));
       else
         r["failure"] = {{"kind", o.failure_kind()}, {"message", o.failure_message()}};
       const double peak = peak_force(o.run);
-      csv << format_double(peak) << ',' << format_double(o.saturated_s) << '\n';
+      csv << format_double(peak) << ',' << format_double(o.saturated_s) << ','
+          << margin_csv_cells(o.margin) << '\n';
       r["peak_force_N"] = peak;
       if (o.saturated_s) r["saturated_time_s"] = *o.saturated_s;
       all.push_back(r);

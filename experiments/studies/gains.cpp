@@ -33,8 +33,12 @@ double metric_value(const Table2Metrics& m, const std::string& metric) {
 }
 
 std::vector<std::string> GainStudy::constraint_names() const {
-  if (limits_.bandwidth_enforced) return {"bandwidth", "peak_force", "closed_loop_failed"};
-  return {"peak_force", "closed_loop_failed"};
+  std::vector<std::string> names;
+  if (limits_.bandwidth_enforced) names.push_back("bandwidth");
+  names.push_back("peak_force");
+  names.push_back("closed_loop_failed");
+  if (limits_.margin_enforced) names.push_back("margin");
+  return names;
 }
 
 GainStudy::GainStudy(const SimulationConfig& cfg, const TomlTable& section,
@@ -121,6 +125,7 @@ GainEvaluation GainStudy::evaluate(const std::optional<std::vector<double>>& x) 
   ev.peak_force_N = peak_force(o.run);
   ev.ok = o.ok();
   ev.stability = o.stability;
+  ev.margin = o.margin;
   if (ev.ok) {
     ev.metrics = o.metrics;
     ev.t_s_used = o.metrics->t_s.value_or(scenario_.options().t_end);
@@ -143,6 +148,12 @@ GainEvaluation GainStudy::evaluate(const std::optional<std::vector<double>>& x) 
     ev.constraints.push_back(ev.bandwidth_hz / limits_.bandwidth_limit_hz() - 1.0);
   ev.constraints.push_back(ev.peak_force_N / limits_.force_limit_N - 1.0);
   ev.constraints.push_back(ev.ok && ev.stable() ? -1.0 : 1.0);
+  if (limits_.margin_enforced)  // no margin computed counts as violated
+    ev.constraints.push_back(ev.margin.computed
+                                 ? ev.margin.spectral_radius /
+                                           (ev.margin.radius_limit * (1.0 - limits_.margin_min)) -
+                                       1.0
+                                 : 1.0);
   return ev;
 }
 
@@ -184,6 +195,10 @@ std::string GainStudy::verdict(const GainEvaluation& best) const {
         "{}its loop is a {} ({})", why_paper.empty() ? "" : " and ",
         paper.stability.verdict == Verdict::LimitCycle ? "limit cycle" : "diverging loop",
         paper.stability.reason);
+  if (lim.margin_enforced && paper.constraints.back() > lim.constraint_tol)
+    why_paper += fmt::format("{}its sampled-data margin's spectral radius {:.4f} exceeds {:.4f}",
+                             why_paper.empty() ? "" : " and ", paper.margin.spectral_radius,
+                             paper.margin.radius_limit * (1.0 - lim.margin_min));
   const double pm = 1e3 * metric_value(*paper.metrics, metric);
   if (!best_feasible) return "no feasible point was found: every evaluation violated a constraint";
   const double bm = 1e3 * metric_value(*best.metrics, metric);

@@ -50,6 +50,10 @@ struct MachineLimits {
   double force_limit_N = 60.0;
   int bandwidth_samples = 201;  // points of Eq. 21 over which PBRC's / PD's maxima are taken
   bool bandwidth_enforced = true;
+  // The sampled-data margin as a constraint (solvers/sampled_margin.hpp): the spectral radius of
+  // the loop's one-period map at most radius_limit (1 - margin_min) (sampled-data control only).
+  bool margin_enforced = false;
+  double margin_min = 0.0;
   double constraint_tol = 1e-9;  // c <= tol counts as met (a limit hit exactly, up to rounding)
   double bandwidth_limit_hz() const { return bandwidth_fraction * structural_resonance_hz; }
 };
@@ -73,6 +77,7 @@ struct GainEvaluation {
   // The loop's stability verdict (analysis/stability.hpp): a limit cycle or a divergence is never
   // feasible (constraint closed_loop_failed), whatever its metrics.
   StabilityVerdict stability;
+  SampledMargin margin;
   bool stable() const {
     return stability.verdict != Verdict::LimitCycle && stability.verdict != Verdict::Diverged;
   }

@@ -28,6 +28,8 @@ struct GainProblemConfig {
   std::vector<GainParameter> parameters;
   std::vector<OptStage> stages;
   bool bandwidth_enforced = true;
+  bool margin_enforced = false;
+  double margin_min = 0.0;
 };
 
 GainProblemConfig read_gain_problem(const TomlTable& og, const TomlTable& controllers,
@@ -38,6 +40,8 @@ GainProblemConfig read_gain_problem(const TomlTable& og, const TomlTable& contro
   if (!sec.present()) throw ConfigError::missing(og.file(), og.field(name));
   g.base = sec.string("base", name);
   g.bandwidth_enforced = sec.boolean("bandwidth_limit", true);
+  g.margin_enforced = sec.boolean("margin_limit", false);
+  g.margin_min = sec.number_in("margin_min", 0.0, 0.5, 0.0);
   if (!controllers.sub(g.base).present())
     throw sec.error("base", "names no table [" + controllers.field(g.base) + "]");
   for (const std::string& key : sec.string_list("parameters")) {
@@ -76,7 +80,8 @@ nlohmann::json evaluation_json(const GainStudy& study, const GainEvaluation& e,
                       {"bandwidth_hz", e.bandwidth_hz},
                       {"peak_force_N", e.peak_force_N},
                       {"status", e.ok ? "ok" : "failed"},
-                      {"stability", stability_json(e.stability)}};
+                      {"stability", stability_json(e.stability)},
+                      {"margin", margin_json(e.margin)}};
   if (e.metrics) j["table2"] = table2_json(*e.metrics);
   if (!e.ok || !e.stable())
     j["failure"] = {{"kind", e.failure_kind}, {"message", e.failure_message}};
@@ -126,6 +131,11 @@ GainsStudyResult run_gains_study(const TomlTable& root, const std::string& confi
   root.finish();
 
   lim.bandwidth_enforced = chosen->bandwidth_enforced;
+  lim.margin_enforced = chosen->margin_enforced;
+  lim.margin_min = chosen->margin_min;
+  if (lim.margin_enforced && cfg.sim.mode != ControlMode::Sampled)
+    throw og.sub(chosen->name)
+        .error("margin_limit", "needs sampled-data control (simulation.control = \"sampled\")");
   std::optional<GainStudy> maybe_study;
   try {
     maybe_study.emplace(cfg, controllers.sub(chosen->base), factor, chosen->parameters, obj, lim);
@@ -183,6 +193,8 @@ GainsStudyResult run_gains_study(const TomlTable& root, const std::string& confi
         {"bandwidth_fraction", lim.bandwidth_fraction},
         {"bandwidth_limit_hz", lim.bandwidth_limit_hz()},
         {"bandwidth_enforced", lim.bandwidth_enforced},
+        {"margin_enforced", lim.margin_enforced},
+        {"margin_min", lim.margin_min},
         {"constraint_tol", lim.constraint_tol},
         {"force_limit_N", lim.force_limit_N},
         {"bandwidth_rule", study.bandwidth_rule_text()},

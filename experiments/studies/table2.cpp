@@ -50,9 +50,11 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info,
   ClosedLoopSimulator sim;
   std::ostringstream csv;
   const bool saturation = plant_saturates(plant);
+  const bool sampled = scenario_.options().mode == ControlMode::Sampled;
   csv << "controller,uncertainty_factor,t_s,e_max_mm,e_tol_mm,edot_max_mm_s,edot_tol_mm_s,"
          "e_max_run_mm,"
-      << kStabilityCsvColumns << (saturation ? ",saturated_s\n" : "\n");
+      << kStabilityCsvColumns << (saturation ? ",saturated_s" : "")
+      << (sampled ? std::string(",") + kMarginCsvColumns : std::string()) << '\n';
   nlohmann::json all = nlohmann::json::array();
   int failures = 0;
   for (const Job& job : jobs_) {
@@ -75,6 +77,7 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info,
         << table2_csv_cells(o.ok() ? o.metrics : std::nullopt) << ','
         << stability_csv_cells(o.stability, o.run.ok);
     if (saturation) csv << ',' << format_double(o.saturated_s);  // empty for a failed run
+    if (sampled) csv << ',' << margin_csv_cells(o.margin);
     csv << '\n';
     if (o.ok()) {
       const Table2Metrics& m = *o.metrics;

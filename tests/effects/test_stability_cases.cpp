@@ -17,6 +17,11 @@
 //   Lambda = 60, delay 0         limit cycle (about 100 Hz), not saturated; delay 1 and 2 stable
 //   RIDC(2) x1.2 and IDC x0.8    limit cycle (about 81 Hz, saturated); stable
 //
+// The margin computed before each run (solvers/sampled_margin.hpp, about the ideal loop's operating
+// point, as Scenario::track) must predict the verdict: stable below its radius limit, a limit
+// cycle above (measured spectral radii 1.005-1.093 on the limit cycles, 0.975-0.995 on the stable
+// loops).
+//
 // Only the runs: the verdict does not use the forced response.
 #include <gtest/gtest.h>
 
@@ -118,13 +123,22 @@ TEST_P(RealisticVerdict, MatchesTheCase) {
   const Scenario sc(cfg);
   const auto ctrl = sc.controller(root.sub("controllers").sub(c.controller), c.factor);
   ClosedLoopSimulator sim;
-  const TrackingOutcome o =
-      run_tracking(sim, sc.plant(), *ctrl, sc.trajectory(), sc.options(), 0.0, sc.metrics());
+  // As Scenario::track (the margin about the ideal loop's operating point), without the forced
+  // response.
+  const auto ideal = make_ideal_plant(cfg.plant, cfg.machine.machine);
+  const TrackingOutcome o = run_tracking(sim, sc.plant(), *ctrl, sc.trajectory(), sc.options(), 0.0,
+                                         sc.metrics(), 0.0, ideal.get());
   ASSERT_TRUE(o.run.ok) << o.run.failure_message;
   const StabilityVerdict& v = o.stability;
   EXPECT_EQ(verdict_name(v.verdict), std::string(verdict_name(c.expected))) << v.reason;
   const Peak peak = command_peak(o.run, v.window_start_s, v.window_end_s + 1e-3);
   RecordProperty("command_peak_N", testing::sci(peak.amplitude));
+  // The margin computed before the run predicts the verdict.
+  const SampledMargin& m = o.margin;
+  ASSERT_TRUE(m.computed) << m.note;
+  RecordProperty("spectral_radius", testing::sci(m.spectral_radius));
+  EXPECT_EQ(m.stable(), c.expected == Verdict::Stable)
+      << "spectral radius " << m.spectral_radius << " at " << m.frequency_hz << " Hz";
   if (c.expected == Verdict::LimitCycle) {
     EXPECT_GE(v.frequency_hz, c.f_lo) << v.reason;
     EXPECT_LE(v.frequency_hz, c.f_hi) << v.reason;

@@ -5,5 +5,6 @@ pkmlab_add_test(test_energy SOURCES test_energy.cpp LIBS pkm_solvers)
 pkmlab_add_test(test_closed_loop
                 SOURCES test_closed_loop.cpp test_closed_loop_pbrc.cpp
                         test_closed_loop_sampled.cpp test_closed_loop_failures.cpp
+                        test_sampled_margin.cpp
                 LIBS pkm_solvers)
 pkmlab_add_test(test_optimise SOURCES test_optimise.cpp LIBS pkm_solvers)

@@ -34,7 +34,8 @@ Study::Study(const TomlTable& root, StudyConfig config, int workers)
       scenario_(cfg_.sim),
       model_(scenario_.controller_model(cfg_.controller_mass_factor)),
       columns_(trial_csv_columns(scenario_.machine()->parameters().specs(), effect_columns(cfg_),
-                                 cfg_.sim.effects.plant.actuator.force_limit > 0.0)) {
+                                 cfg_.sim.effects.plant.actuator.force_limit > 0.0,
+                                 cfg_.sim.sim.mode == ControlMode::Sampled)) {
   if (workers < 1) throw Error("Study: need at least one worker");
   for (const StudyController& c : cfg_.controllers)
     specs_.push_back(read_controller(root_.sub("controllers").sub(c.key)));
@@ -123,11 +124,15 @@ TrialDraw Study::draw(std::uint64_t seed, std::int64_t k) const {
   return d;
 }
 
-std::unique_ptr<Plant> Study::true_plant(const TrialDraw& d) const {
+MachinePtr Study::true_machine(const TrialDraw& d) const {
   ParameterSet p = d.parameters;
   const std::size_t i = p.index(machine().platform_mass_parameter());
   p.set(i, p.at(i) + d.payload_kg);
-  return make_effects_plant(cfg_.sim.plant, machine().with_parameters(p), d.effects.plant);
+  return machine().with_parameters(p);
+}
+
+std::unique_ptr<Plant> Study::true_plant(const TrialDraw& d) const {
+  return make_effects_plant(cfg_.sim.plant, true_machine(d), d.effects.plant);
 }
 
 SimulationOptions Study::options(const TrialDraw& d) const {
@@ -141,9 +146,12 @@ SimulationOptions Study::options(const TrialDraw& d) const {
 
 TrialOutcome Study::run(int w, std::size_t c, const TrialDraw& d, TrackingOutcome* keep) {
   TrialOutcome o;
-  std::unique_ptr<Plant> plant;
+  o.sampled = cfg_.sim.sim.mode == ControlMode::Sampled;
+  std::unique_ptr<Plant> plant, ideal;
   try {
-    plant = true_plant(d);
+    const MachinePtr m = true_machine(d);
+    plant = make_effects_plant(cfg_.sim.plant, m, d.effects.plant);
+    ideal = make_ideal_plant(cfg_.sim.plant, m);  // the margin's operating point
   } catch (const ParameterError& e) {
     o.reason = "invalid_parameters";
     o.failed_in = "machine";
@@ -153,7 +161,7 @@ TrialOutcome Study::run(int w, std::size_t c, const TrialDraw& d, TrackingOutcom
   Worker& wk = *workers_.at(static_cast<std::size_t>(w));
   TrackingOutcome& t = wk.outcome;
   run_tracking(wk.sim, *plant, *controllers_.at(c), scenario_.trajectory(), options(d),
-               cfg_.sim.forced_lead_s, scenario_.metrics(), t, cfg_.sim.lead_decay);
+               cfg_.sim.forced_lead_s, scenario_.metrics(), t, cfg_.sim.lead_decay, ideal.get());
   o.ok = t.ok();
   o.run = t.run.stats;
   if (t.forced) o.forced = t.forced->stats;
@@ -168,6 +176,7 @@ TrialOutcome Study::run(int w, std::size_t c, const TrialDraw& d, TrackingOutcom
   o.peak_force_N = peak_force(t.run);
   o.saturated_s = t.saturated_s;
   o.stability = t.stability;
+  o.margin = t.margin;
   if (keep) *keep = t;
   return o;
 }

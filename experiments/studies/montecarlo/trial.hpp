@@ -11,6 +11,7 @@
 #include "core/types.hpp"
 #include "experiments/config/effects.hpp"
 #include "solvers/closed_loop.hpp"
+#include "solvers/sampled_margin.hpp"
 
 namespace pkmlab {
 
@@ -42,6 +43,8 @@ struct TrialOutcome {
   double peak_force_N = 0;
   std::optional<double> saturated_s;  // with a force limit in the plant (TrackingOutcome's)
   StabilityVerdict stability;         // TrackingOutcome's (undetermined for a machine failure)
+  bool sampled = false;               // sampled-data control: the margin's columns exist
+  SampledMargin margin;               // TrackingOutcome's (not computed for a machine failure)
   SimulationStats run, forced;
 };
 

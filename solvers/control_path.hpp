@@ -1,0 +1,69 @@
+// The sampled or continuous control path of a closed loop: sensing, then control, at the true
+// state, on one set of per-loop data (the sensor's warm start and history, the controller's
+// scratch). Internal to solvers/: the simulator (closed_loop.cpp) and the sampled-data margin
+// (sampled_margin.cpp) share it.
+#pragma once
+
+#include <memory>
+
+#include "core/control.hpp"
+#include "core/plant.hpp"
+#include "core/sensor.hpp"
+#include "core/trajectory.hpp"
+
+namespace pkmlab {
+
+// Sensing then control at the true state, on one set of per-loop data. The loop has one; the
+// recording observer has its own, so that recording never moves the loop's sensor warm start or
+// controller data.
+struct ControlPath {
+  const Plant* plant = nullptr;
+  const Controller* controller = nullptr;
+  const Trajectory* trajectory = nullptr;
+  const JointSensor* sensor = nullptr;
+  std::unique_ptr<KinematicState> s_true;
+  std::unique_ptr<SensorData> sensor_data;
+  std::unique_ptr<ControllerData> controller_data;
+  bool joint_limits = true;
+  int np = 0;  // the plant's internal states (they follow x, x_dot in y)
+
+  ControlPath(const Plant& p, const Controller& c, const Trajectory& traj, const JointSensor& sens)
+      : plant(&p),
+        controller(&c),
+        trajectory(&traj),
+        sensor(&sens),
+        s_true(p.machine().create_state()),
+        sensor_data(sens.create_data()),
+        controller_data(c.create_data()),
+        np(p.state_size()) {}
+
+  void true_kinematics(const Vec3& x) {
+    plant->kinematics(x, *s_true);
+    if (joint_limits) plant->machine().check_joint_limits(*s_true);
+  }
+
+  // The controller's forces at the state y (size 6 + np + nc); its states' rates into zdot
+  // (nullptr: not wanted).
+  Vec3 forces(double t, const double* y, double* zdot, const TrajectoryPoint* desired = nullptr) {
+    const Vec3 x(y[0], y[1], y[2]), xdot(y[3], y[4], y[5]);
+    true_kinematics(x);
+    ControlInput in;
+    in.t = t;
+    if (sensor->options().exact_state) {
+      in.kin = &sensor->measure(t, *s_true, xdot, *sensor_data, in.x, in.xdot);
+    } else {
+      Vec3 q, qdot;
+      plant->joint_readings(*s_true, xdot, y + 6, q, qdot);
+      if (sensor->options().fk_start == FkStart::TruePosition) sensor_data->guess = x;
+      in.kin = sensor->options().sampled.on
+                   ? &sensor->measure_sampled(t, q, qdot, *sensor_data, in.x, in.xdot)
+                   : &sensor->measure_joints(t, q, qdot, *sensor_data, in.x, in.xdot);
+    }
+    in.desired = desired != nullptr ? *desired : trajectory->sample(t);
+    in.z = y + 6 + np;
+    in.zdot = zdot;
+    return controller->joint_forces(in, *controller_data);
+  }
+};
+
+}  // namespace pkmlab

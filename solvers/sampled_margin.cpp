@@ -1,0 +1,285 @@
+#include "solvers/sampled_margin.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "core/errors.hpp"
+#include "solvers/control_path.hpp"
+
+namespace pkmlab {
+
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+// The loop linearised at one point: the sensing-and-control path at the instant and the plant's
+// right-hand side under a held command.
+class Linearisation {
+ public:
+  Linearisation(const Plant& plant, const Controller& controller, const Trajectory& trajectory,
+                const SimulationOptions& opt, const MarginOptions& mo)
+      : plant_(plant),
+        sensor_(plant.machine(), sensing(opt)),
+        path_(plant, controller, trajectory, sensor_),
+        period_(1.0 / opt.control_rate_hz),
+        step_(mo.relative_step),
+        operating_point_(mo.operating_point),
+        np_(plant.state_size()),
+        nc_(controller.state_size()),
+        n_(6 + np_) {
+    path_.joint_limits = false;  // a linearisation, not a run
+    const effects::SampledSensing& s = sensor_.options().sampled;
+    // What the sensing reads of its past (core/effects/sensing.hpp): the positions up to
+    // delay + 1 instants back, the exact rates (Exact) or the filter's state (Filter). What it
+    // never reads is left out: the unused filter state would be an eigenvalue 1 of the map.
+    memory_ = s.on ? s.delay_periods + 1 : 0;
+    rates_ = s.on && s.velocity == effects::SampledSensing::Velocity::Exact;
+    filter_ = s.on && s.velocity == effects::SampledSensing::Velocity::Filter;
+    h_ = 3 * memory_ * (rates_ ? 2 : 1) + (filter_ ? 3 : 0);
+    z_ = VectorXd::Zero(std::max(nc_, 1));
+    zdot_ = VectorXd::Zero(std::max(nc_, 1));
+    controller_ = &controller;
+  }
+
+  int dimension() const { return n_ + h_; }
+
+  // The one-period map at t.
+  MatrixXd map(double t) {
+    SensingHistory h0;
+    if (h_ > 0) {
+      // The memory the loop has at t: the straight line through the reading one period
+      // before, as the sensing primes it (core/effects/sensing.hpp).
+      path_.sensor_data->history.primed = false;
+      (void)control(t - period_, nominal_state(t - period_), nullptr);
+      h0 = path_.sensor_data->history;
+    }
+    const VectorXd y = nominal_state(t);  // after the memory's: the controller's states at t
+    const VectorXd m0 = pack(h0);
+    // The sensing-and-control path: u = f (3), and the memory after the instant.
+    MatrixXd Fy(3, n_), Fm(3, h_), My(h_, n_), Mm(h_, h_);
+    VectorXd yp = y, mp = m0;
+    for (int j = 0; j < n_ + h_; ++j) {
+      const bool in_y = j < n_;
+      double& v = in_y ? yp(j) : mp(j - n_);
+      const double base = v, d = step_ * std::max(1.0, std::abs(base));
+      v = base + d;
+      const Vec3 fp = control(t, yp, memory(h0, mp));
+      const VectorXd mpl = pack(path_.sensor_data->history);
+      v = base - d;
+      const Vec3 fm = control(t, yp, memory(h0, mp));
+      const VectorXd mmi = pack(path_.sensor_data->history);
+      v = base;
+      const Vec3 df = (fp - fm) / (2.0 * d);
+      if (in_y) {
+        Fy.col(j) = df;
+        if (h_ > 0) My.col(j) = (mpl - mmi) / (2.0 * d);
+      } else {
+        Fm.col(j - n_) = df;
+        Mm.col(j - n_) = (mpl - mmi) / (2.0 * d);
+      }
+    }
+    const Vec3 f0 = control(t, y, memory(h0, m0));
+    // The plant under the held command: y_dot = a(y, f), linearised; then over one period
+    // exp([A B; 0 0] T) = [Ad Bd; 0 I].
+    MatrixXd aug = MatrixXd::Zero(n_ + 3, n_ + 3);
+    VectorXd u = y;
+    Vec3 fu = f0;
+    for (int j = 0; j < n_ + 3; ++j) {
+      const bool in_y = j < n_;
+      double& v = in_y ? u(j) : fu(j - n_);
+      const double base = v, d = step_ * std::max(1.0, std::abs(base));
+      v = base + d;
+      const VectorXd ap = rate(t, u, fu);
+      v = base - d;
+      const VectorXd am = rate(t, u, fu);
+      v = base;
+      aug.col(j).head(n_) = (ap - am) / (2.0 * d);
+    }
+    const MatrixXd E = (aug * period_).exp();
+    const MatrixXd Ad = E.topLeftCorner(n_, n_), Bd = E.topRightCorner(n_, 3);
+    MatrixXd Phi(n_ + h_, n_ + h_);
+    Phi.topLeftCorner(n_, n_) = Ad + Bd * Fy;
+    if (h_ > 0) {
+      Phi.topRightCorner(n_, h_) = Bd * Fm;
+      Phi.bottomLeftCorner(h_, n_) = My;
+      Phi.bottomRightCorner(h_, h_) = Mm;
+    }
+    return Phi;
+  }
+
+ private:
+  using SensingHistory = effects::SensingHistory;
+
+  static SensorOptions sensing(const SimulationOptions& opt) {
+    SensorOptions s = opt.sensor;
+    s.sampled.period_s = 1.0 / opt.control_rate_hz;
+    s.sampled.resolution = 0.0;  // not differentiable: the margin is the loop's without it
+    s.noise.sigma = 0.0;
+    return s;
+  }
+
+  // On the desired motion at t, the plant's states in equilibrium with the true machine's
+  // inverse dynamics there (as a run starts).
+  VectorXd nominal_state(double t) {
+    const TrajectoryPoint d = path_.trajectory->sample(t);
+    VectorXd y = VectorXd::Zero(n_);
+    y.head<3>() = d.p;
+    y.segment<3>(3) = d.v;
+    if (nc_ > 0) controller_->initial_state(z_.data());
+    if (operating_point_) {
+      const MarginOptions::OperatingPoint op = operating_point_(t);
+      y.head<3>() -= op.e;
+      y.segment<3>(3) -= op.edot;
+      if (nc_ > 0 && static_cast<int>(op.z.size()) == nc_)
+        for (int k = 0; k < nc_; ++k) z_(k) = op.z[static_cast<std::size_t>(k)];
+    }
+    if (np_ > 0) {
+      path_.true_kinematics(y.head<3>());
+      const Vec3 f0 =
+          plant_.machine().prototype_inverse_dynamics(*path_.s_true, y.segment<3>(3), d.a);
+      plant_.initial_state(*path_.s_true, d.v, f0, y.data() + 6);
+    }
+    return y;
+  }
+
+  // The command at the instant t from the plant's state y and the sensing memory `h` (nullptr:
+  // keep the path's own); the memory after the instant is left in the path's sensor data.
+  Vec3 control(double t, const VectorXd& y, const SensingHistory* h) {
+    if (h != nullptr) path_.sensor_data->history = *h;
+    full_.resize(n_ + std::max(nc_, 1));
+    full_.head(n_) = y;
+    if (nc_ > 0) full_.segment(n_, nc_) = z_.head(nc_);
+    return path_.forces(t, full_.data(), nc_ > 0 ? zdot_.data() : nullptr);
+  }
+
+  // The plant's rates (x_dot, x_ddot, internal) under the held command f.
+  VectorXd rate(double t, const VectorXd& y, const Vec3& f) {
+    path_.true_kinematics(y.head<3>());
+    VectorXd r = VectorXd::Zero(n_);
+    const Vec3 xdot = y.segment<3>(3);
+    const Vec3 xddot = plant_.dynamics(t, *path_.s_true, xdot, f, y.data() + 6, r.data() + 6);
+    r.head<3>() = xdot;
+    r.segment<3>(3) = xddot;
+    return r;
+  }
+
+  // The sensing memory as a vector: the positions of the last delay + 1 readings (newest
+  // first), then their exact rates (Exact) or the velocity filter's state (Filter).
+  VectorXd pack(const SensingHistory& h) const {
+    VectorXd m(h_);
+    for (int k = 0; k < memory_; ++k) {
+      m.segment<3>(3 * k) = h.q_ago(k);
+      if (rates_) m.segment<3>(3 * memory_ + 3 * k) = h.qdot_ago(k);
+    }
+    if (filter_) m.tail<3>() = h.filtered;
+    return m;
+  }
+  // `base` with the memory m in place (nullptr without sampled sensing: no memory).
+  const SensingHistory* memory(const SensingHistory& base, const VectorXd& m) {
+    if (h_ == 0) return nullptr;
+    SensingHistory& out = scratch_;
+    out = base;
+    constexpr int kSize = SensingHistory::kSize;
+    for (int k = 0; k < memory_; ++k) {
+      const auto at = static_cast<std::size_t>((out.head - k + kSize) % kSize);
+      out.q[at] = m.segment<3>(3 * k);
+      if (rates_) out.qdot[at] = m.segment<3>(3 * memory_ + 3 * k);
+    }
+    if (filter_) out.filtered = m.tail<3>();
+    return &out;
+  }
+
+  const Plant& plant_;
+  JointSensor sensor_;
+  ControlPath path_;
+  double period_, step_;
+  std::function<MarginOptions::OperatingPoint(double)> operating_point_;
+  const Controller* controller_ = nullptr;
+  int np_, nc_, n_, memory_ = 0, h_ = 0;
+  bool rates_ = false, filter_ = false;
+  VectorXd z_, zdot_, full_;
+  SensingHistory scratch_;
+};
+
+}  // namespace
+
+MatrixXd one_period_map(const Plant& plant, const Controller& controller,
+                        const Trajectory& trajectory, const SimulationOptions& options, double t,
+                        const MarginOptions& margin) {
+  if (options.mode != ControlMode::Sampled || !(options.control_rate_hz > 0))
+    throw Error("margin: the one-period map needs sampled-data control at a positive rate");
+  if (!(margin.relative_step > 0.0 && margin.relative_step < 1e-2))
+    throw Error("margin: relative_step must lie in (0, 0.01)");
+  if (options.sensor.sampled.on &&
+      (options.sensor.sampled.delay_periods < 0 ||
+       options.sensor.sampled.delay_periods > effects::kMaxDelayPeriods))
+    throw Error("margin: a measurement delay outside [0, " +
+                std::to_string(effects::kMaxDelayPeriods) + "] periods");
+  Linearisation lin(plant, controller, trajectory, options, margin);
+  return lin.map(t);
+}
+
+SampledMargin sampled_margin(const Plant& plant, const Controller& controller,
+                             const Trajectory& trajectory, const SimulationOptions& options,
+                             const MarginOptions& margin) {
+  SampledMargin out;
+  if (options.mode != ControlMode::Sampled) {
+    out.note = "continuous control: no sampled-data margin";
+    return out;
+  }
+  if (margin.points <= 0) {
+    out.note = "no points";
+    return out;
+  }
+  const double T = 1.0 / options.control_rate_hz;
+  if (!(margin.t_from >= 0.0 && margin.t_from < options.t_end))
+    throw Error("margin: t_from must lie in [0, t_end)");
+  out.t_from_s = margin.t_from;
+  out.radius_limit = std::pow(10.0, T / std::max(options.t_end - options.t_start, T));
+  std::string skipped;
+  const auto skip = [&](double t, const std::string& why) {
+    if (!skipped.empty()) skipped += "; ";
+    skipped += "t = ";
+    skipped += ParameterError::format_value(t);
+    skipped += " s: ";
+    skipped += why;
+  };
+  for (int k = 0; k < margin.points; ++k) {
+    const double t = margin.t_from + (options.t_end - margin.t_from) * (k + 0.5) / margin.points;
+    MatrixXd Phi;
+    try {
+      Phi = one_period_map(plant, controller, trajectory, options, t, margin);
+    } catch (const KinematicsError& e) {
+      skip(t, e.what());
+      continue;
+    }
+    if (!Phi.allFinite()) {
+      skip(t, "a non-finite linearisation");
+      continue;
+    }
+    const Eigen::EigenSolver<MatrixXd> es(Phi, false);
+    const auto& ev = es.eigenvalues();
+    Eigen::Index at = 0;
+    const double r = ev.cwiseAbs().maxCoeff(&at);
+    out.radius_at.push_back(r);
+    if (!out.computed || r > out.spectral_radius) {
+      const std::complex<double> lam = ev(at);
+      const std::complex<double> ln = std::log(lam);
+      out.spectral_radius = r;
+      out.frequency_hz = std::abs(ln.imag()) / (2.0 * kPi * T);
+      out.damping_ratio = std::abs(ln) > 0.0 ? -ln.real() / std::abs(ln) : 0.0;
+      out.t_s = t;
+      out.dimension = static_cast<int>(Phi.rows());
+    }
+    out.computed = true;
+  }
+  out.note = skipped;
+  if (!out.computed && out.note.empty()) out.note = "no point could be linearised";
+  return out;
+}
+
+}  // namespace pkmlab
