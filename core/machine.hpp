@@ -11,8 +11,9 @@
 // A machine is three things: its kinematics (IK, FK with warm start, J = dq/dx, J_dot x_dot,
 // singularity measures, home, joints, gravity, passive joint rates), its task-space simplified
 // model (M_x, C_x, G_x, the regressor Y and its parameter vector theta, of any length up to
-// kMaxModelParameters) and its rigid-body virtual prototype (M, h, energies). Task space is the
-// platform centre x (3 translations); there are three actuated joints.
+// kMaxModelParameters) and its rigid-body virtual prototype (M, h, energies, its base parameters
+// and their regressor). Task space is the platform centre x (3 translations); there are three
+// actuated joints.
 //
 // Adding a machine: one folder core/machines/<name>/ implementing Machine, and one line in
 // core/machines/registry.cpp.
@@ -151,6 +152,21 @@ struct DriveInertia {
   Vec3 gravity = Vec3::Zero();
 };
 
+// What a machine implies for its prototype's base parameters (docs/MODEL.md section 8.2), with
+// its distal link's catalogue mass m and length L known: the link's centre-of-mass fraction
+// c = fraction_gradient . theta_b + fraction_offset must lie in [0, 1], and a body lying between
+// its joints has -c (1 - c) m L^2 <= theta_b[inertia_excess] <= 0 (its centroidal inertia is at
+// least 0 and at most that of its mass split between its ends).
+struct BaseParameterBounds {
+  std::vector<int> positive;  // the base parameters that are masses, inertias or moments (> 0)
+  ParamVector fraction_gradient;
+  double fraction_offset = 0;
+  std::string fraction_name;  // "leg_com_fraction", "forearm_com_fraction"
+  int inertia_excess = 0;     // the index of Delta I = I - c (1 - c) m L^2
+  double link_mass = 0;       // m (kg): a leg, a forearm pair
+  double link_length = 0;     // L (m)
+};
+
 class Machine {
  public:
   virtual ~Machine() = default;
@@ -238,6 +254,16 @@ class Machine {
   // Energies computed body by body from their velocities and heights (not from M).
   virtual double kinetic_energy(const KinematicState& s, const Vec3& xdot) const = 0;
   virtual double potential_energy(const KinematicState& s) const = 0;
+  // Its base parameters: the combinations of masses and inertias in which its dynamics is
+  // linear, Y_b(x, x_dot, x_ddot) theta_b = M x_ddot + h (task space; docs/MODEL.md section 8.2).
+  virtual std::vector<std::string> prototype_base_names() const = 0;
+  virtual ParamVector prototype_base_theta() const = 0;  // of this machine's prototype
+  virtual void prototype_regressor(const KinematicState& s, const Vec3& xdot, const Vec3& xddot,
+                                   Regressor& Y) const = 0;
+  // The simplified model's theta (at this machine's w) in the base parameters: the prototype
+  // whose distal links are two point masses, c = w and Delta I = 0.
+  virtual ParamVector lumped_in_base(const ParamVector& theta) const = 0;
+  virtual BaseParameterBounds prototype_base_bounds() const = 0;
   // f = J^-T (M x_ddot + h) and x_ddot = M^-1 (J^T f - h).
   Vec3 prototype_inverse_dynamics(const KinematicState& s, const Vec3& xdot,
                                   const Vec3& xddot) const;

@@ -303,4 +303,36 @@ double DeltaMachine::potential_energy(const KinematicState& s) const {
   return delta::potential_energy(geom_, proto_, state(s));
 }
 
+std::vector<std::string> DeltaMachine::prototype_base_names() const {
+  return {"m_platform + 3 c m_f", "I_a(c)", "K_a(c)", "Delta I_f"};
+}
+
+ParamVector DeltaMachine::prototype_base_theta() const {
+  return base_parameters(geom_.params(), proto_);
+}
+
+void DeltaMachine::prototype_regressor(const KinematicState& s, const Vec3& xdot, const Vec3& xddot,
+                                       Regressor& Y) const {
+  Y = base_regressor(geom_, state(s), xdot, xddot);
+}
+
+ParamVector DeltaMachine::lumped_in_base(const ParamVector& theta) const {
+  if (theta.size() != 3) throw Error("delta: the simplified model has 3 parameters");
+  return Eigen::Vector4d(theta(0), theta(1), theta(2), 0.0);
+}
+
+// c from the platform's share, c = (theta_b[0] - m_platform) / (3 m_f), the masses known.
+BaseParameterBounds DeltaMachine::prototype_base_bounds() const {
+  BaseParameterBounds b;
+  b.positive = {0, 1, 2};
+  const Masses& m = geom_.params().masses;
+  b.fraction_gradient = Eigen::Vector4d(1.0 / (3.0 * m.m_pair()), 0.0, 0.0, 0.0);
+  b.fraction_offset = -m.m_platform / (3.0 * m.m_pair());
+  b.fraction_name = "forearm_com_fraction";
+  b.inertia_excess = 3;
+  b.link_mass = m.m_pair();
+  b.link_length = geom_.l2();
+  return b;
+}
+
 }  // namespace pkmlab::delta

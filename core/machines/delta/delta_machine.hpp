@@ -79,6 +79,13 @@ class DeltaMachine final : public Machine {
   double kinetic_energy(const KinematicState& s, const Vec3& xdot) const override;
   double potential_energy(const KinematicState& s) const override;
 
+  std::vector<std::string> prototype_base_names() const override;
+  ParamVector prototype_base_theta() const override;
+  void prototype_regressor(const KinematicState& s, const Vec3& xdot, const Vec3& xddot,
+                           Regressor& Y) const override;
+  ParamVector lumped_in_base(const ParamVector& theta) const override;
+  BaseParameterBounds prototype_base_bounds() const override;
+
  private:
   Geometry geom_;
   RigidBodyModel proto_;

@@ -82,6 +82,40 @@ void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model, cons
   }
 }
 
+Eigen::Vector4d base_parameters(const MachineParams& params, const RigidBodyModel& model) {
+  const Masses& m = params.masses;
+  const ArmParams& arm = params.arm;
+  const double c = model.forearm_com_fraction, m_f = m.m_pair();
+  const double m_elbow_end = m.m_elbow + (1.0 - c) * m_f;
+  return Eigen::Vector4d(m.m_platform + 3.0 * c * m_f,
+                         arm.arm_inertia_about_axis(m.m_arm) + arm.reflected_inertia() +
+                             m_elbow_end * params.l1 * params.l1,
+                         params.g * (m.m_arm * arm.com_distance + m_elbow_end * params.l1),
+                         2.0 * model.bar_inertia - c * (1.0 - c) * m_f * params.l2 * params.l2);
+}
+
+BaseRegressor base_regressor(const Geometry& geom, const State& s, const Vec3& xdot,
+                             const Vec3& xddot) {
+  const MachineParams& mp = geom.params();
+  const Vec3 jdx = jdot_times_xdot(geom, s, xdot);
+  const Vec3 qdot = s.J * xdot;
+  BaseRegressor Y;
+  Y.col(0) = xddot + Vec3(0.0, 0.0, mp.g);
+  Y.col(1) = s.J.transpose() * (s.J * xddot + jdx);
+  Y.col(2) = -(s.J.transpose() * s.cos_q);
+  Y.col(3).setZero();
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 b = mp.l1 * s.t[i];
+    const Mat3 JB = b * s.J.row(i);
+    const Vec3 a0B = jdx(i) * b - (qdot(i) * qdot(i) * mp.l1) * s.r[i];
+    const Mat3 Su = skew(s.u[i]);
+    const Mat3 Jw = Su * (Mat3::Identity() - JB) / mp.l2;
+    const Vec3 w0 = -(Su * a0B) / mp.l2;
+    Y.col(3).noalias() += Jw.transpose() * (Jw * xddot + w0);
+  }
+  return Y;
+}
+
 double kinetic_energy(const Geometry& geom, const RigidBodyModel& model, const State& s,
                       const Vec3& xdot) {
   const MachineParams& mp = geom.params();

@@ -29,6 +29,18 @@ struct RigidBodyModel {
 void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model, const State& s,
                          const Vec3& xdot, RigidBodyDynamics& out);
 
+// The base parameters (docs/MODEL.md section 8.2): with |v_C - v_B| = l2 |w_f| the forearm pair's
+// kinetic energy splits exactly, and theta_b = [m_platform + 3 c m_f, I_a(c), K_a(c),
+// Delta I_f = I_f - c (1 - c) m_f l2^2] with m_f = 2 m_bar, I_f = 2 bar_inertia,
+// I_a(c) = I_arm + k^2 (J_g + J_m) + m_arm d1^2 + (m_elbow + (1 - c) m_f) l1^2 and
+// K_a(c) = g (m_arm d1 + (m_elbow + (1 - c) m_f) l1): the simplified model's theta at w = c, and
+// Delta I_f. Y_b theta_b = M x_ddot + h: the simplified regressor's columns and
+// sum_i J_w,i^T (J_w,i x_ddot + w0_i) for Delta I_f.
+using BaseRegressor = Eigen::Matrix<double, 3, 4>;
+Eigen::Vector4d base_parameters(const MachineParams& params, const RigidBodyModel& model);
+BaseRegressor base_regressor(const Geometry& geom, const State& s, const Vec3& xdot,
+                             const Vec3& xddot);
+
 // Energies computed body by body from their velocities and heights (not from M); V = 0 at z = 0.
 double kinetic_energy(const Geometry& geom, const RigidBodyModel& model, const State& s,
                       const Vec3& xdot);

@@ -325,4 +325,34 @@ double Prc3Machine::potential_energy(const KinematicState& s) const {
   return prc3::potential_energy(geom_, proto_, state(s));
 }
 
+std::vector<std::string> Prc3Machine::prototype_base_names() const {
+  return {"m_s + (1 - c) m_l", "m_p + 3 c m_l", "c m_l", "Delta I"};
+}
+
+ParamVector Prc3Machine::prototype_base_theta() const { return base_parameters(proto_, geom_.l()); }
+
+void Prc3Machine::prototype_regressor(const KinematicState& s, const Vec3& xdot, const Vec3& xddot,
+                                      Regressor& Y) const {
+  Y = base_regressor(geom_, state(s), xdot, xddot);
+}
+
+// The consistent reading's column -w s_0^T s_0 a carries m_l: its base parameter is w m_l. The
+// printed reading's 1/2 is the base model's only at w = 1/2.
+ParamVector Prc3Machine::lumped_in_base(const ParamVector& theta) const {
+  if (theta.size() != 3) throw Error("prc3: the simplified model has 3 parameters");
+  return Eigen::Vector4d(theta(0), theta(1), model_.ml_coefficient() * theta(2), 0.0);
+}
+
+BaseParameterBounds Prc3Machine::prototype_base_bounds() const {
+  BaseParameterBounds b;
+  b.positive = {0, 1, 2};
+  const double m_l = geom_.params().masses.m_l;
+  b.fraction_gradient = Eigen::Vector4d(0.0, 0.0, 1.0 / m_l, 0.0);
+  b.fraction_name = "leg_com_fraction";
+  b.inertia_excess = 3;
+  b.link_mass = m_l;
+  b.link_length = geom_.l();
+  return b;
+}
+
 }  // namespace pkmlab::prc3

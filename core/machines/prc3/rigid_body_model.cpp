@@ -57,6 +57,33 @@ void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model, cons
   }
 }
 
+Eigen::Vector4d base_parameters(const RigidBodyModel& model, double leg_length) {
+  const Masses& m = model.masses;
+  const double c = model.leg_com_fraction;
+  return Eigen::Vector4d(m.m_s + (1.0 - c) * m.m_l, m.m_p + 3.0 * c * m.m_l, c * m.m_l,
+                         model.leg_inertia - c * (1.0 - c) * m.m_l * leg_length * leg_length);
+}
+
+BaseRegressor base_regressor(const Geometry& geom, const State& s, const Vec3& xdot,
+                             const Vec3& xddot) {
+  const double g = geom.params().g;
+  const Mat3& s0 = geom.s0_matrix();
+  const Vec3 jdx = jdot_times_xdot(geom, s, xdot);
+  BaseRegressor Y;
+  Y.col(0) = s.J.transpose() * (s.J * xddot + jdx - g * geom.sin_alpha() * Vec3::Ones());
+  Y.col(1) = xddot + Vec3(0.0, g, 0.0);
+  Y.col(2) = -(s0.transpose() * (s0 * xddot));
+  Y.col(3).setZero();
+  for (int i = 0; i < 3; ++i) {
+    const Vec3& d0 = geom.d0(i);
+    const Mat3 JC = d0 * s.J.row(i);
+    const Eigen::RowVector3d Jth = s.n[i].transpose() * (geom.P(i) - JC) / geom.l();
+    const double th0 = -s.n[i].dot(jdx(i) * d0) / geom.l();
+    Y.col(3) += (Jth.dot(xddot) + th0) * Jth.transpose();
+  }
+  return Y;
+}
+
 double kinetic_energy(const Geometry& geom, const RigidBodyModel& model, const State& s,
                       const Vec3& xdot) {
   const Masses& m = model.masses;

@@ -28,6 +28,16 @@ struct RigidBodyModel {
 void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model, const State& s,
                          const Vec3& xdot, RigidBodyDynamics& out);
 
+// The base parameters (docs/MODEL.md section 8.2): with |v_B - v_C| = l |theta_dot| the kinetic
+// energy splits exactly into theta_b = [m_s + (1 - c) m_l, m_p + 3 c m_l, c m_l,
+// Delta I = I_l - c (1 - c) m_l l^2], and so does the potential energy. Y_b theta_b = M x_ddot + h:
+// the simplified regressor's slider and platform columns, -s_0^T s_0 x_ddot for c m_l and
+// sum_i J_th,i^T (J_th,i x_ddot + th0_i) for Delta I.
+using BaseRegressor = Eigen::Matrix<double, 3, 4>;
+Eigen::Vector4d base_parameters(const RigidBodyModel& model, double leg_length);
+BaseRegressor base_regressor(const Geometry& geom, const State& s, const Vec3& xdot,
+                             const Vec3& xddot);
+
 // Energies computed body by body from their velocities and heights (not from M).
 double kinetic_energy(const Geometry& geom, const RigidBodyModel& model, const State& s,
                       const Vec3& xdot);
