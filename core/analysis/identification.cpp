@@ -4,6 +4,7 @@
 #include <Eigen/SVD>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "core/counter_rng.hpp"
 #include "core/errors.hpp"
@@ -11,8 +12,9 @@
 namespace pkmlab {
 
 void stacked_regressor(const Machine& model, const std::vector<IdentificationSample>& data,
-                       Eigen::MatrixXd& Phi, Eigen::VectorXd& y) {
-  const Eigen::Index p = model.theta().size();
+                       Eigen::MatrixXd& Phi, Eigen::VectorXd& y, RegressorKind kind) {
+  const bool lumped = kind == RegressorKind::Lumped;
+  const Eigen::Index p = lumped ? model.theta().size() : model.prototype_base_theta().size();
   const Eigen::Index n = static_cast<Eigen::Index>(data.size());
   Phi.resize(3 * n, p);
   y.resize(3 * n);
@@ -21,7 +23,10 @@ void stacked_regressor(const Machine& model, const std::vector<IdentificationSam
   for (Eigen::Index k = 0; k < n; ++k) {
     const IdentificationSample& d = data[static_cast<std::size_t>(k)];
     model.kinematics(d.x, *s);
-    model.regressor(*s, d.xdot, d.xddot, d.xdot, Y);
+    if (lumped)
+      model.regressor(*s, d.xdot, d.xddot, d.xdot, Y);
+    else
+      model.prototype_regressor(*s, d.xdot, d.xddot, Y);
     Phi.middleRows(3 * k, 3) = s->J_inv.transpose() * Y;
     y.segment<3>(3 * k) = d.f;
   }
@@ -102,6 +107,75 @@ LeastSquaresResult weighted_least_squares(const Eigen::MatrixXd& Phi, const Eige
   }
   r.condition_scaled = condition_number(An);
   return r;
+}
+
+Eigen::MatrixXd correlated_covariance(const Eigen::MatrixXd& Phi, const Eigen::VectorXd& residual,
+                                      const Eigen::VectorXd& w, int max_lag, int rows_per_sample) {
+  const Eigen::Index m = Phi.rows(), p = Phi.cols(), r = rows_per_sample;
+  if (residual.size() != m || (w.size() != 0 && w.size() != m) || r < 1 || m % r != 0 ||
+      max_lag < 0)
+    throw Error("correlated covariance: the regressor, residuals and weights differ in length");
+  const Eigen::VectorXd sw =
+      w.size() == 0 ? Eigen::VectorXd(Eigen::VectorXd::Ones(m)) : Eigen::VectorXd(w.cwiseSqrt());
+  const Eigen::MatrixXd A = sw.asDiagonal() * Phi;
+  const Eigen::VectorXd e = sw.cwiseProduct(residual);
+  const Eigen::Index n = m / r;
+  Eigen::MatrixXd G(n, p);  // the scores g_k^T
+  for (Eigen::Index k = 0; k < n; ++k)
+    G.row(k) = (A.middleRows(k * r, r).transpose() * e.segment(k * r, r)).transpose();
+  Eigen::MatrixXd S = G.transpose() * G;
+  for (Eigen::Index lag = 1; lag <= max_lag && lag < n; ++lag) {
+    const double x = static_cast<double>(lag) / static_cast<double>(max_lag + 1);
+    const double k = x <= 0.5 ? 1.0 - 6.0 * x * x + 6.0 * x * x * x : 2.0 * std::pow(1.0 - x, 3);
+    const Eigen::MatrixXd C = G.topRows(n - lag).transpose() * G.bottomRows(n - lag);
+    S += k * (C + C.transpose());
+  }
+  const Eigen::MatrixXd Binv = (A.transpose() * A).ldlt().solve(Eigen::MatrixXd::Identity(p, p));
+  return Binv * S * Binv;
+}
+
+std::vector<ConsistencyCheck> base_consistency(const BaseParameterBounds& bounds,
+                                               const std::vector<std::string>& names,
+                                               const Eigen::VectorXd& theta,
+                                               const Eigen::MatrixXd& covariance) {
+  const Eigen::Index p = theta.size();
+  if (bounds.fraction_gradient.size() != p || covariance.rows() != p || covariance.cols() != p ||
+      static_cast<Eigen::Index>(names.size()) != p || bounds.inertia_excess < 0 ||
+      bounds.inertia_excess >= p)
+    throw Error("consistency checks: the parameters, names, bounds and covariance differ in size");
+  std::vector<ConsistencyCheck> out;
+  // A linear function a^T theta + a0 >= 0: its value, margin and margin in standard deviations.
+  const auto check = [&](std::string name, double value, double bound,
+                         const Eigen::VectorXd& gradient, bool upper) {
+    ConsistencyCheck c;
+    c.name = std::move(name);
+    c.value = value;
+    c.bound = bound;
+    c.margin = upper ? bound - value : value - bound;
+    const double sd = std::sqrt(std::max(0.0, gradient.dot(covariance * gradient)));
+    c.margin_sd = sd > 0 ? c.margin / sd
+                         : (c.margin >= 0 ? std::numeric_limits<double>::infinity()
+                                          : -std::numeric_limits<double>::infinity());
+    c.pass = c.margin >= 0;
+    out.push_back(std::move(c));
+  };
+  for (int k : bounds.positive) {
+    const Eigen::VectorXd e = Eigen::VectorXd::Unit(p, k);
+    check(names[static_cast<std::size_t>(k)] + " > 0", theta(k), 0.0, e, false);
+  }
+  const Eigen::VectorXd gc = bounds.fraction_gradient.head(p);
+  const double c = gc.dot(theta) + bounds.fraction_offset;
+  check(bounds.fraction_name + " >= 0", c, 0.0, gc, false);
+  check(bounds.fraction_name + " <= 1", c, 1.0, gc, true);
+  const int k = bounds.inertia_excess;
+  const Eigen::VectorXd ek = Eigen::VectorXd::Unit(p, k);
+  const std::string& dn = names[static_cast<std::size_t>(k)];
+  check(dn + " <= 0", theta(k), 0.0, ek, true);
+  // Delta I + c (1 - c) m L^2 >= 0, linearised in theta through c.
+  const double mL2 = bounds.link_mass * bounds.link_length * bounds.link_length;
+  check(dn + " >= -c (1 - c) m L^2", theta(k), -c * (1.0 - c) * mL2,
+        Eigen::VectorXd(ek + (1.0 - 2.0 * c) * mL2 * gc), false);
+  return out;
 }
 
 Eigen::VectorXd savitzky_golay_coefficients(int half, int order, int deriv) {

@@ -26,11 +26,16 @@ struct IdentificationSample {
   Vec3 f = Vec3::Zero();  // joint forces (N or N m)
 };
 
+// Which regressor: the simplified (lumped) model's Y (Machine::regressor, theta) or the rigid-body
+// prototype's base-parameter regressor Y_b (Machine::prototype_regressor, prototype_base_theta).
+enum class RegressorKind { Lumped, Prototype };
+
 // The stacked joint-space regressor (3 rows per sample: J^-T Y at the sample) and the stacked
 // forces, of `model` (its geometry and w; the regressor does not depend on the masses). Throws
 // KinematicsError where a sample is unreachable or singular.
 void stacked_regressor(const Machine& model, const std::vector<IdentificationSample>& data,
-                       Eigen::MatrixXd& Phi, Eigen::VectorXd& y);
+                       Eigen::MatrixXd& Phi, Eigen::VectorXd& y,
+                       RegressorKind kind = RegressorKind::Lumped);
 
 // 2-norm condition number sigma_max / sigma_min (infinity for a rank-deficient matrix).
 double condition_number(const Eigen::MatrixXd& A);
@@ -61,6 +66,30 @@ struct LeastSquaresResult {
 // weight, fewer rows than parameters, or a zero rank.
 LeastSquaresResult weighted_least_squares(const Eigen::MatrixXd& Phi, const Eigen::VectorXd& y,
                                           const Eigen::VectorXd& w = {}, double rank_tol = 1e-8);
+
+// The covariance of the (weighted) least-squares estimate theta = (A^T A)^-1 A^T b (A = diag(sqrt
+// w) Phi, b = diag(sqrt w) y, w empty: all 1) when the residuals are correlated across samples (a
+// zero-phase filter of 2 h + 1 taps correlates them up to 2 h apart): the sandwich
+// (A^T A)^-1 S (A^T A)^-1 with S = sum over sample pairs of k(|i - j| / (max_lag + 1)) g_i g_j^T,
+// g_i = A_i^T e_i the sample's (`rows_per_sample` rows) score from the weighted residuals e, and
+// k the Parzen kernel (a long-run covariance that is positive semi-definite; Andrews 1991).
+// max_lag = 0 is the heteroscedasticity-robust (White) covariance. Needs full column rank.
+Eigen::MatrixXd correlated_covariance(const Eigen::MatrixXd& Phi, const Eigen::VectorXd& residual,
+                                      const Eigen::VectorXd& w, int max_lag,
+                                      int rows_per_sample = 3);
+
+// The physical-consistency checks of identified base parameters (docs/MODEL.md section 8.2): each
+// value, its bound, the margin (value - bound, positive when it holds) and the margin in standard
+// deviations of the estimate (linearised through the covariance; infinite for a zero one).
+struct ConsistencyCheck {
+  std::string name;  // "theta_b[0] > 0", "c >= 0", "c <= 1", "Delta I <= 0", ...
+  double value = 0, bound = 0, margin = 0, margin_sd = 0;
+  bool pass = false;
+};
+std::vector<ConsistencyCheck> base_consistency(const BaseParameterBounds& bounds,
+                                               const std::vector<std::string>& names,
+                                               const Eigen::VectorXd& theta,
+                                               const Eigen::MatrixXd& covariance);
 
 // Savitzky-Golay coefficients of the derivative `deriv` (0, 1, 2) at the centre of a window of
 // 2 half + 1 samples, polynomial order `order` (deriv <= order < 2 half + 1), unit spacing:
