@@ -36,6 +36,7 @@ add_library(pkm_experiments STATIC
   studies/adaptive.cpp
   studies/excitation.cpp
   studies/identify.cpp
+  studies/identify_base.cpp
   studies/workspace_w.cpp
   studies/montecarlo/study.cpp
   studies/montecarlo/summary.cpp

@@ -1,8 +1,13 @@
-// REPORT.md: identification on the regressor and the optimised excitation (docs/MODEL.md
-// section 8.2), from identification/ under the results folder and under results/delta/.
+// REPORT.md: identification of the prototype's base parameters, the lumped model as a model
+// reduction and the optimised excitation (docs/MODEL.md section 8.2), from identification/ under
+// the results folder and under results/delta/. Every sentence that states a finding is written
+// from the computed values.
 #include <fmt/core.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include "experiments/report/report.hpp"
 
@@ -11,6 +16,207 @@ namespace pkmlab::report {
 namespace fs = std::filesystem;
 
 namespace {
+
+using Json = nlohmann::json;
+
+double num(const Json& j) { return j.get<double>(); }
+
+const char* kKeys[] = {"default", "excitation"};
+
+// The base estimates against the truth: bias and variance apart.
+void base_table(std::ostream& md, const Json& j) {
+  const auto& names = j.at("base_names");
+  md << "| motion | parameter | true | exact-derivative error | filter bias (noise-free) | "
+        "WLS estimate (seed) | bias of the mean | bias / SD of the mean | empirical SD | "
+        "predicted SD, filter-correlated | predicted SD, white |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const char* key : kKeys) {
+    if (!j.at("cases").contains(key)) continue;
+    const auto& c = j.at("cases").at(key);
+    const auto& b = c.at("base");
+    const auto& w = b.at("wls");
+    for (std::size_t q = 0; q < names.size(); ++q)
+      md << fmt::format(
+          "| {} | {} | {:.6g} | {:.2g} | {:+.3g} | {:.6g} | {:+.3g} | {:+.2f} | {:.3g} | {:.3g} | "
+          "{:.3g} |\n",
+          q == 0 ? c.at("label").get<std::string>() : "", names.at(q).get<std::string>(),
+          num(b.at("true").at(q)), num(b.at("exact").at("error").at(q)),
+          num(b.at("filtered").at("bias").at(q)), num(w.at("trial0").at("theta").at(q)),
+          num(w.at("bias").at(q)), num(w.at("bias_over_sd_of_mean").at(q)),
+          num(w.at("empirical_std_dev").at(q)),
+          num(w.at("predicted_std_dev_filter_correlated").at(q)),
+          num(w.at("predicted_std_dev_white").at(q)));
+  }
+  md << "\n";
+}
+
+// The findings on the base estimates, one motion: each from its values.
+void base_findings(std::ostream& md, const Json& j, const Json& c) {
+  const auto& names = j.at("base_names");
+  const auto& b = c.at("base");
+  const std::string label = c.at("label").get<std::string>();
+  double exact_rel = 0;
+  std::size_t worst_filter = 0;
+  double worst_filter_rel = -1;
+  double lo_f = std::numeric_limits<double>::infinity(), hi_f = 0, lo_w = lo_f, hi_w = 0;
+  std::vector<std::string> biased;
+  const auto& w = b.at("wls");
+  for (std::size_t q = 0; q < names.size(); ++q) {
+    const double sd = num(w.at("empirical_std_dev").at(q));
+    const double scale = std::max(std::abs(num(b.at("true").at(q))), sd);
+    exact_rel = std::max(exact_rel, std::abs(num(b.at("exact").at("error").at(q))) / scale);
+    const double fb = sd > 0 ? std::abs(num(b.at("filtered").at("bias").at(q))) / sd : 0.0;
+    if (fb > worst_filter_rel) worst_filter_rel = fb, worst_filter = q;
+    if (sd > 0) {
+      const double rf = num(w.at("predicted_std_dev_filter_correlated").at(q)) / sd;
+      const double rw = num(w.at("predicted_std_dev_white").at(q)) / sd;
+      lo_f = std::min(lo_f, rf), hi_f = std::max(hi_f, rf);
+      lo_w = std::min(lo_w, rw), hi_w = std::max(hi_w, rw);
+    }
+    if (std::abs(num(w.at("bias_over_sd_of_mean").at(q))) > 3.0)
+      biased.push_back(names.at(q).get<std::string>());
+  }
+  const int trials = b.at("trials").get<int>();
+  md << fmt::format(
+      "- {}: with exact derivatives and no noise the estimate recovers theta_b to a relative "
+      "error of {:.1e} (round-off). The derivative filter alone biases {} by {:+.3g}, {:.2f} of "
+      "its empirical SD. Over {} noisy trials the filter-correlated prediction is {:.2f} to "
+      "{:.2f} times the empirical SD, the white-noise one {:.2f} to {:.2f} times. ",
+      label, exact_rel, names.at(worst_filter).get<std::string>(),
+      num(b.at("filtered").at("bias").at(worst_filter)), worst_filter_rel, trials, lo_f, hi_f, lo_w,
+      hi_w);
+  if (biased.empty()) {
+    md << "No parameter's mean differs from its true value by more than 3 SD of the mean.\n";
+  } else {
+    std::string list;
+    for (const std::string& n : biased) {
+      if (!list.empty()) list += ", ";
+      list += n;
+    }
+    md << fmt::format(
+        "The mean differs from the true value by more than 3 SD of the mean for {}.\n", list);
+  }
+  int failed = 0;
+  std::string fails;
+  for (const auto& k : b.at("consistency"))
+    if (!k.at("pass").get<bool>()) {
+      ++failed;
+      if (!fails.empty()) fails += ", ";
+      fails += k.at("name").get<std::string>();
+    }
+  md << fmt::format("  The identified {} is {:.4f} +- {:.2g} (true {:.4f}); {}.\n",
+                    b.at("fraction_name").get<std::string>(), num(b.at("implied_w")),
+                    num(b.at("implied_w_std_dev")), num(b.at("true_fraction")),
+                    failed == 0
+                        ? std::string("every physical-consistency check passes")
+                        : fmt::format("{} physical-consistency check(s) fail: {}", failed, fails));
+}
+
+void consistency_table(std::ostream& md, const Json& j) {
+  md << "| motion | check (WLS, seed) | value | bound | margin | margin / SD | pass |\n"
+        "|---|---|---|---|---|---|---|\n";
+  for (const char* key : kKeys) {
+    if (!j.at("cases").contains(key)) continue;
+    const auto& c = j.at("cases").at(key);
+    bool first = true;
+    for (const auto& k : c.at("base").at("consistency")) {
+      const auto& sd = k.at("margin_sd");
+      md << fmt::format("| {} | {} | {:.5g} | {:.5g} | {:.3g} | {} | {} |\n",
+                        first ? c.at("label").get<std::string>() : "",
+                        k.at("name").get<std::string>(), num(k.at("value")), num(k.at("bound")),
+                        num(k.at("margin")), sd.is_null() ? "inf" : fmt::format("{:.1f}", num(sd)),
+                        k.at("pass").get<bool>() ? "pass" : "FAIL");
+      first = false;
+    }
+  }
+  md << "\n";
+}
+
+// The lumped model as a model reduction: its projection, estimate, residual and prediction.
+void lumped_section(std::ostream& md, const Json& j) {
+  const auto& names = j.at("theta_names");
+  md << "| motion | parameter | projection (noise-free, exact) | WLS estimate (seed) | estimate / "
+        "projection | std dev (white) |\n|---|---|---|---|---|---|\n";
+  for (const char* key : kKeys) {
+    if (!j.at("cases").contains(key)) continue;
+    const auto& c = j.at("cases").at(key);
+    for (std::size_t q = 0; q < names.size(); ++q)
+      md << fmt::format(
+          "| {} | {} | {:.6g} | {:.6g} | {:.4f} | {:.2g} |\n",
+          q == 0 ? c.at("label").get<std::string>() : "", names.at(q).get<std::string>(),
+          num(c.at("noise_free_exact").at("theta").at(q)), num(c.at("wls").at("theta").at(q)),
+          num(c.at("wls").at("theta_over_reference").at(q)), num(c.at("wls").at("std_dev").at(q)));
+  }
+  md << "\n";
+  for (const char* key : kKeys) {
+    if (!j.at("cases").contains(key)) continue;
+    const auto& c = j.at("cases").at(key);
+    md << fmt::format(
+        "- {}: the lumped projection leaves a relative RMS residual of {:.3g} of the prototype's "
+        "joint forces",
+        c.at("label").get<std::string>(), num(c.at("lumped_residual_relative_rms")));
+    if (c.contains("prediction")) {
+      const auto& p = c.at("prediction");
+      const double l = num(p.at("lumped_relative_rms")), b = num(p.at("base_relative_rms"));
+      const std::string other =
+          j.at("cases").at(p.at("on").get<std::string>()).at("label").get<std::string>();
+      md << fmt::format(
+          "; fitted here, it predicts the {}'s forces with a relative RMS error of {:.3g}, the "
+          "base model fitted here with {:.2g} ({})",
+          other, l, b,
+          b < 1e-9 ? std::string("the base model predicts to round-off")
+          : l > b  ? fmt::format("the lumped model's error is {:.3g} times the base model's", l / b)
+                   : std::string("the lumped model predicts at least as well"));
+    }
+    md << fmt::format(". Best lumped w in closed form (true masses): {:.4f} (absolute residuals)",
+                      num(c.at("best_fit_w_absolute")));
+    if (c.contains("best_fit_w_validation_rms"))
+      md << fmt::format(", {:.4f} with the model validation's RMS weighting ({})",
+                        num(c.at("best_fit_w_validation_rms")),
+                        c.at("deviation_scale").get<std::string>());
+    md << ".\n";
+  }
+  if (j.contains("validation_w")) {
+    const auto& v = j.at("validation_w").at("value");
+    if (v.contains("criteria") && v.at("criteria").contains("rms"))
+      md << fmt::format(
+          "- The model validation's NLopt w* (`{}`): RMS criterion {:.4f}, minimax {:.4f}.\n",
+          j.at("validation_w").at("file").get<std::string>(),
+          num(v.at("criteria").at("rms").at("w")), num(v.at("criteria").at("minimax").at("w")));
+  }
+  md << "\n";
+}
+
+void excitation_section(std::ostream& md, const Json& e) {
+  md << fmt::format(
+      "Excitation: {} harmonics at {} Hz about the centre, the condition number ({}) of the "
+      "base-parameter regressor taken from {:.4g} to {:.4g}; peak force {:.3g} (limit {}); {} of "
+      "{} coefficients at their box bound (+-{} m).\n\n",
+      e.at("harmonics").get<int>(), num(e.at("base_frequency_hz")),
+      e.at("criterion").get<std::string>(), num(e.at("condition_start")),
+      num(e.at("condition_optimum")), num(e.at("peak_force")), num(e.at("force_limit")),
+      e.at("coefficients_at_bound").get<int>(), e.at("coefficient_count").get<int>(),
+      num(e.at("amplitude_m")));
+  md << "| constraint (<= 0 feasible) | value at the optimum | active (within 1e-3) |\n"
+        "|---|---|---|\n";
+  std::string active, largest;
+  double top = -std::numeric_limits<double>::infinity();
+  for (const auto& [name, v] : e.at("constraints").items()) {
+    const bool a = std::abs(num(v)) <= 1e-3;
+    md << fmt::format("| {} | {:+.4f} | {} |\n", name, num(v), a ? "yes" : "no");
+    if (a) {
+      if (!active.empty()) active += ", ";
+      active += name;
+    }
+    if (num(v) > top) top = num(v), largest = name;
+  }
+  md << "\n";
+  if (!active.empty())
+    md << fmt::format("At the optimum the active constraint(s): {}.\n\n", active);
+  else
+    md << fmt::format("At the optimum no constraint is active; the closest is {} at {:+.4f}.\n\n",
+                      largest, top);
+}
 
 void one_machine(std::ostream& md, const fs::path& root, const std::string& link,
                  const std::string& heading) {
@@ -26,74 +232,25 @@ void one_machine(std::ostream& md, const fs::path& root, const std::string& link
   md << fmt::format(
       "Data: the rigid-body prototype's joint forces along each motion, joint positions sampled "
       "at {} Hz with noise {} and quantum {} (joint units), force noise {}; velocities and "
-      "accelerations by a zero-phase Savitzky-Golay filter (window {} samples, order {}); "
-      "weighted least squares with per-joint weights from a first fit's residuals. True lumped "
-      "values: the true masses at the model's w = {}.\n\n",
-      m.at("rate_hz").get<double>(), m.at("q_noise").get<double>(), m.at("q_quantum").get<double>(),
-      m.at("f_noise").get<double>(), 2 * m.at("sg_half").get<int>() + 1,
-      m.at("sg_order").get<int>(), j.at("model_w").get<double>());
-  const auto& names = j.at("theta_names");
-  md << "| motion | cond | cond (unit columns) | rank | parameter | true | WLS estimate | std dev "
-        "| estimate / true | noise-free fit / true | implied w |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const char* key : {"default", "excitation"}) {
-    if (!j.at("cases").contains(key)) continue;
-    const auto& c = j.at("cases").at(key);
-    const auto& w = c.at("wls");
-    for (std::size_t q = 0; q < names.size(); ++q) {
-      const auto& iw = c.at("implied_w").at(q);
-      md << fmt::format(
-          "| {} | {} | {} | {} | {} | {:.5g} | {:.5g} | {:.2g} | {:.4f} | {:.4f} | {} |\n",
-          q == 0 ? c.at("label").get<std::string>() : "",
-          q == 0 ? fmt::format("{:.4g}", w.at("condition").get<double>()) : "",
-          q == 0 ? fmt::format("{:.4g}", w.at("condition_scaled").get<double>()) : "",
-          q == 0 ? fmt::format("{}", w.at("rank").get<int>()) : "", names.at(q).get<std::string>(),
-          j.at("theta_true").at(q).get<double>(), w.at("theta").at(q).get<double>(),
-          w.at("std_dev").at(q).get<double>(), w.at("theta_over_true").at(q).get<double>(),
-          c.at("noise_free_exact").at("theta_over_true").at(q).get<double>(),
-          iw.is_null() ? "-" : fmt::format("{:.4f}", iw.get<double>()));
-    }
-  }
+      "accelerations by a zero-phase Savitzky-Golay filter (window {} samples, order {}). The "
+      "truth is the prototype's own base parameters theta_b (docs/MODEL.md section 8.2), "
+      "identified by OLS and two-step WLS on their regressor; the spread over {} noise seeds "
+      "beside each estimate's predicted SD, with the correlation the filter puts into the "
+      "residuals "
+      "(up to {} samples apart; a Parzen window of {} lags) and without.\n\n",
+      num(m.at("rate_hz")), num(m.at("q_noise")), num(m.at("q_quantum")), num(m.at("f_noise")),
+      2 * m.at("sg_half").get<int>() + 1, m.at("sg_order").get<int>(),
+      m.at("noise_trials").get<int>(), 2 * m.at("sg_half").get<int>(),
+      j.at("cases").begin()->at("base").at("covariance_lag_samples").get<int>());
+  base_table(md, j);
+  for (const char* key : kKeys)
+    if (j.at("cases").contains(key)) base_findings(md, j, j.at("cases").at(key));
   md << "\n";
-  for (const char* key : {"default", "excitation"}) {
-    if (!j.at("cases").contains(key)) continue;
-    const auto& c = j.at("cases").at(key);
-    md << fmt::format(
-        "- {}: best lumped w (the simplified model with the true masses fitted in "
-        "closed form, absolute residuals) {:.4f}",
-        c.at("label").get<std::string>(), c.at("best_fit_w_absolute").get<double>());
-    if (c.contains("best_fit_w_validation_rms"))
-      md << fmt::format("; with the model validation's RMS weighting ({}) {:.4f}",
-                        c.at("deviation_scale").get<std::string>(),
-                        c.at("best_fit_w_validation_rms").get<double>());
-    md << ".\n";
-  }
-  if (j.contains("validation_w")) {
-    const auto& v = j.at("validation_w").at("value");
-    if (v.contains("criteria") && v.at("criteria").contains("rms"))
-      md << fmt::format(
-          "- The model validation's NLopt w* (`{}`): RMS criterion {:.4f}, minimax "
-          "{:.4f}.\n",
-          j.at("validation_w").at("file").get<std::string>(),
-          v.at("criteria").at("rms").at("w").get<double>(),
-          v.at("criteria").at("minimax").at("w").get<double>());
-  }
-  if (j.contains("excitation")) {
-    const auto& e = j.at("excitation");
-    md << fmt::format(
-        "- Excitation: {} harmonics at {} Hz within {} m of the centre, peak force {:.3g} "
-        "(limit {}); NLopt took the condition number ({}) from {:.4g} to {:.4g}.\n",
-        e.at("harmonics").get<int>(), e.at("base_frequency_hz").get<double>(),
-        e.at("amplitude_m").get<double>(), e.at("peak_force").get<double>(),
-        e.at("force_limit").get<double>(), e.at("criterion").get<std::string>(),
-        e.at("condition_start").get<double>(), e.at("condition_optimum").get<double>());
-  }
-  md << "\nEvery parameter is identifiable (rank 3: no combination is rejected). The estimate is "
-        "a lumped fit: the prototype's legs are not two point masses, so the fit differs from "
-        "the true lumped values at the model's w, and the w each component implies differs from "
-        "component to component; the regressor itself is built at the model's w (for the "
-        "3-PRC its third column carries kappa = w), so what is identified is the set of "
-        "coefficients of that regressor.\n\n";
+  consistency_table(md, j);
+  md << "The lumped 3-parameter model as a model reduction of the prototype: its reference is "
+        "its least-squares projection on noise-free exact data of the prototype.\n\n";
+  lumped_section(md, j);
+  if (j.contains("excitation")) excitation_section(md, j.at("excitation"));
   for (const char* f : {"excitation_trajectory", "convergence_excitation"})
     if (fs::exists(root / "figures" / (std::string(f) + ".png")))
       md << fmt::format("![{0}]({1}figures/{0}.png)\n", f, link);
@@ -106,7 +263,7 @@ void identification(std::ostream& md, const fs::path& results) {
   if (!fs::exists(results / "identification" / "identification.json") &&
       !fs::exists(results / "delta" / "identification" / "identification.json"))
     return;
-  md << "## Identification on the regressor\n\n";
+  md << "## Identification of the prototype's base parameters\n\n";
   one_machine(md, results, "", "### 3-PRC");
   one_machine(md, results / "delta", "delta/", "### Delta");
 }

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <utility>
 
 #include "core/analysis/identification.hpp"
 #include "experiments/config/optimisation.hpp"
@@ -14,6 +15,7 @@
 #include "experiments/plots/plot.hpp"
 #include "experiments/plots/validation.hpp"
 #include "experiments/studies/excitation.hpp"
+#include "experiments/studies/identify_base.hpp"
 #include "experiments/studies/stopwatch.hpp"
 
 namespace pkmlab {
@@ -21,49 +23,6 @@ namespace pkmlab {
 namespace fs = std::filesystem;
 
 namespace {
-
-nlohmann::json vec_json(const Eigen::VectorXd& v) {
-  nlohmann::json a = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));
-  return a;
-}
-
-// Per-joint weights 1 / sigma_i^2 from the residuals of a first, unweighted fit (the textbook
-// two-step weighted least squares).
-Eigen::VectorXd joint_variance_weights(const Eigen::MatrixXd& Phi, const Eigen::VectorXd& y,
-                                       const Eigen::VectorXd& theta) {
-  const Eigen::VectorXd res = y - Phi * theta;
-  const Eigen::Index n = y.size() / 3;
-  Vec3 var = Vec3::Zero();
-  for (Eigen::Index k = 0; k < n; ++k)
-    for (int i = 0; i < 3; ++i) var(i) += res(3 * k + i) * res(3 * k + i);
-  var /= static_cast<double>(n);
-  Eigen::VectorXd w(y.size());
-  for (Eigen::Index k = 0; k < n; ++k)
-    for (int i = 0; i < 3; ++i) w(3 * k + i) = 1.0 / std::max(var(i), 1e-300);
-  return w;
-}
-
-nlohmann::json ls_json(const LeastSquaresResult& r, const std::vector<std::string>& names,
-                       const ParamVector& truth) {
-  nlohmann::json j;
-  j["theta"] = vec_json(r.theta);
-  j["std_dev"] = vec_json(r.std_dev);
-  nlohmann::json rel = nlohmann::json::array();
-  for (Eigen::Index q = 0; q < r.theta.size(); ++q) rel.push_back(r.theta(q) / truth(q));
-  j["theta_over_true"] = rel;
-  j["condition"] = r.condition;
-  j["condition_scaled"] = r.condition_scaled;
-  j["residual_rms"] = r.residual_rms;
-  j["sigma"] = std::sqrt(r.sigma2);
-  j["rank"] = r.base.rank;
-  nlohmann::json ind = nlohmann::json::array(), dep = nlohmann::json::array();
-  for (int k : r.base.independent) ind.push_back(names[static_cast<std::size_t>(k)]);
-  for (int k : r.base.dependent) dep.push_back(names[static_cast<std::size_t>(k)]);
-  j["base_parameters"] = ind;
-  j["unidentifiable"] = dep;
-  return j;
-}
 
 struct Case {
   std::string key, label;
@@ -90,6 +49,7 @@ std::string run_identify_study(const TomlTable& root, const std::string& config_
   if (mo.sg_order >= 2 * mo.sg_half + 1)
     throw id.error("sg_order", "must be below the window 2 sg_half + 1");
   const double duration = id.number_in("duration_s", 0.1, 1e3, cfg.sim.t_end);
+  const int trials = static_cast<int>(id.integer_in("noise_trials", 2, 1000, 20));
   // The model validation's deviation scale, for its RMS criterion as weights (1 / f_proto^2 at
   // each instant, or 1 / (the leg's peak |f|)^2 for torques that cross zero).
   const bool leg_peak =
@@ -134,21 +94,45 @@ std::string run_identify_study(const TomlTable& root, const std::string& config_
         {"excitation", "optimised excitation", er->trajectory.get(), 1.0 / eo.base_frequency_hz});
 
   const std::vector<std::string> names = truth->theta_names();
-  const ParamVector th_true = truth->theta();
   const double w_model = truth->parameters()["model.mass_factor_w"];
   nlohmann::json out = nlohmann::json::object();
   out["machine"] = truth->type();
   out["theta_names"] = names;
-  out["theta_true"] = vec_json(th_true);
+  out["theta_lumped_at_model_w"] = vec_json(truth->theta());
+  out["base_names"] = truth->prototype_base_names();
+  out["base_true"] = vec_json(truth->prototype_base_theta());
   out["model_w"] = w_model;
   out["measurement"] = {
       {"rate_hz", mo.rate_hz}, {"q_noise", mo.q_noise},   {"q_quantum", mo.q_quantum},
       {"f_noise", mo.f_noise}, {"seed", mo.seed},         {"filter", "Savitzky-Golay, zero phase"},
-      {"sg_half", mo.sg_half}, {"sg_order", mo.sg_order}, {"forces", "rigid-body prototype"}};
+      {"sg_half", mo.sg_half}, {"sg_order", mo.sg_order}, {"forces", "rigid-body prototype"},
+      {"noise_trials", trials}};
   std::string text;
+  // Each case's noise-free exact data and fits, for the prediction on the other case.
+  struct Exact {
+    Eigen::MatrixXd Phi_lumped, Phi_base;
+    Eigen::VectorXd y, theta_lumped, theta_base;
+  };
+  std::vector<Exact> exacts;
   for (const Case& c : cases) {
     MeasurementOptions m = mo;
     m.t_to = c.duration;
+    // Noise-free data with exact derivatives: the lumped model's projection and the base truth.
+    MeasurementOptions clean;
+    clean.rate_hz = mo.rate_hz;
+    clean.t_to = c.duration;
+    clean.exact_derivatives = true;
+    const std::vector<IdentificationSample> exact = measure_motion(*truth, *c.trajectory, clean);
+    Exact e;
+    nlohmann::json cj;
+    cj["label"] = c.label;
+    cj["duration_s"] = c.duration;
+    cj["base"] = identify_base_parameters(*truth, *c.trajectory, m, trials, exact, e.theta_base);
+    stacked_regressor(*truth, exact, e.Phi_base, e.y, RegressorKind::Prototype);
+    stacked_regressor(*truth, exact, e.Phi_lumped, e.y);
+    const LeastSquaresResult proj = weighted_least_squares(e.Phi_lumped, e.y);
+    e.theta_lumped = proj.theta;
+    // The lumped estimate from the configured (trial 0) data, against the projection.
     const std::vector<IdentificationSample> data = measure_motion(*truth, *c.trajectory, m);
     Eigen::MatrixXd Phi;
     Eigen::VectorXd y;
@@ -156,59 +140,64 @@ std::string run_identify_study(const TomlTable& root, const std::string& config_
     const LeastSquaresResult ols = weighted_least_squares(Phi, y);
     const LeastSquaresResult wls =
         weighted_least_squares(Phi, y, joint_variance_weights(Phi, y, ols.theta));
-    // Noise-free data with exact derivatives: the best lumped fit the prototype allows.
-    MeasurementOptions clean;
-    clean.rate_hz = mo.rate_hz;
-    clean.t_to = c.duration;
-    clean.exact_derivatives = true;
-    const std::vector<IdentificationSample> exact = measure_motion(*truth, *c.trajectory, clean);
-    Eigen::MatrixXd Phe;
-    Eigen::VectorXd ye;
-    stacked_regressor(*truth, exact, Phe, ye);
-    const LeastSquaresResult best = weighted_least_squares(Phe, ye);
-    // What the estimate implies for w, per component, given the true masses.
-    const WFamily fam = w_family(*truth, *truth, exact);
-    nlohmann::json implied = nlohmann::json::array();
-    for (Eigen::Index q = 0; q < th_true.size(); ++q) {
-      const double slope = fam.theta_at_1(q) - fam.theta_at_0(q);
-      if (std::abs(slope) > 1e-9 * std::abs(th_true(q)))
-        implied.push_back((wls.theta(q) - fam.theta_at_0(q)) / slope);
-      else
-        implied.push_back(nullptr);
-    }
     // The validation's RMS criterion (relative to the prototype's force) as weights.
-    const Eigen::Index ns = ye.size() / 3;
+    const Eigen::Index ns = e.y.size() / 3;
     Vec3 peak = Vec3::Zero();
-    for (Eigen::Index k = 0; k < ns; ++k) peak = peak.cwiseMax(ye.segment<3>(3 * k).cwiseAbs());
-    Eigen::VectorXd wr(ye.size());
+    for (Eigen::Index k = 0; k < ns; ++k) peak = peak.cwiseMax(e.y.segment<3>(3 * k).cwiseAbs());
+    Eigen::VectorXd wr(e.y.size());
     bool rel_ok = true;
-    for (Eigen::Index k = 0; k < ye.size(); ++k) {
-      const double sc = leg_peak ? peak(k % 3) : ye(k);
+    for (Eigen::Index k = 0; k < e.y.size(); ++k) {
+      const double sc = leg_peak ? peak(k % 3) : e.y(k);
       rel_ok = rel_ok && std::abs(sc) > 0;
       wr(k) = rel_ok ? 1.0 / (sc * sc) : 1.0;
     }
     const double w_abs = best_fit_w(*truth, exact);
     const double w_rel = rel_ok ? best_fit_w(*truth, exact, wr) : 0.0;
-    nlohmann::json cj;
-    cj["label"] = c.label;
-    cj["duration_s"] = c.duration;
     cj["samples"] = data.size();
-    cj["ols"] = ls_json(ols, names, th_true);
-    cj["wls"] = ls_json(wls, names, th_true);
-    cj["noise_free_exact"] = ls_json(best, names, th_true);
-    cj["implied_w"] = implied;
-    cj["w_family_affinity_error"] = fam.affinity_error;
+    cj["noise_free_exact"] = ls_json(proj, names, proj.theta);
+    cj["lumped_residual_relative_rms"] = (e.y - e.Phi_lumped * proj.theta).norm() / e.y.norm();
+    cj["ols"] = ls_json(ols, names, proj.theta);
+    cj["wls"] = ls_json(wls, names, proj.theta);
     cj["best_fit_w_absolute"] = w_abs;
     if (rel_ok) cj["best_fit_w_validation_rms"] = w_rel;
     cj["deviation_scale"] = leg_peak ? "leg_peak" : "instantaneous";
     out["cases"][c.key] = cj;
-    text += fmt::format("{}: cond {:.4g} (scaled {:.4g}); WLS theta / true =", c.label,
-                        wls.condition, wls.condition_scaled);
-    for (Eigen::Index q = 0; q < th_true.size(); ++q)
-      text += fmt::format(" {} {:.4f} +- {:.2g}", names[static_cast<std::size_t>(q)],
-                          wls.theta(q) / th_true(q), wls.std_dev(q) / th_true(q));
-    text += fmt::format("; best lumped w {:.4f}\n", rel_ok ? w_rel : w_abs);
+    const nlohmann::json& bw = cj["base"]["wls"];
+    text += fmt::format(
+        "{}: base cond {:.4g} (scaled {:.4g}); WLS theta_b (true) mean bias, SD "
+        "empirical / predicted (filter) / (white):\n",
+        c.label, cj["base"]["condition"].get<double>(),
+        cj["base"]["condition_scaled"].get<double>());
+    const auto bn = truth->prototype_base_names();
+    for (std::size_t q = 0; q < bn.size(); ++q)
+      text += fmt::format(
+          "  {:<22} {:.6g} ({:.6g}) bias {:+.3g}, SD {:.3g} / {:.3g} / {:.3g}; filter bias "
+          "{:+.3g}\n",
+          bn[q], bw["trial0"]["theta"][q].get<double>(), cj["base"]["true"][q].get<double>(),
+          bw["bias"][q].get<double>(), bw["empirical_std_dev"][q].get<double>(),
+          bw["predicted_std_dev_filter_correlated"][q].get<double>(),
+          bw["predicted_std_dev_white"][q].get<double>(),
+          cj["base"]["filtered"]["bias"][q].get<double>());
+    text += fmt::format(
+        "  implied {} {:.4f} +- {:.2g} (true {:.4f}); lumped residual {:.3g}\n",
+        cj["base"]["fraction_name"].get<std::string>(), cj["base"]["implied_w"].get<double>(),
+        cj["base"]["implied_w_std_dev"].get<double>(), cj["base"]["true_fraction"].get<double>(),
+        cj["lumped_residual_relative_rms"].get<double>());
+    exacts.push_back(std::move(e));
   }
+  // Fit on one motion, predict the other's joint forces (noise-free, exact).
+  if (cases.size() == 2)
+    for (std::size_t a = 0; a < 2; ++a) {
+      const Exact& fit = exacts[a];
+      const Exact& other = exacts[1 - a];
+      const double ny = other.y.norm();
+      const double lumped = (other.y - other.Phi_lumped * fit.theta_lumped).norm() / ny;
+      const double base = (other.y - other.Phi_base * fit.theta_base).norm() / ny;
+      out["cases"][cases[a].key]["prediction"] = {
+          {"on", cases[1 - a].key}, {"lumped_relative_rms", lumped}, {"base_relative_rms", base}};
+      text += fmt::format("fit on {}, predict {}: lumped {:.3g}, base {:.3g} (relative RMS)\n",
+                          cases[a].key, cases[1 - a].key, lumped, base);
+    }
   // The validation's NLopt w*, when its result is there.
   const fs::path res(results), dir = res / folder;
   const fs::path wfile = res / "optimisation" / "w.json";
@@ -233,6 +222,13 @@ std::string run_identify_study(const TomlTable& root, const std::string& config_
     e["condition_start"] = er->start_condition;
     e["condition_optimum"] = er->condition;
     e["peak_force"] = er->peak_force;
+    nlohmann::json cons = nlohmann::json::object();
+    for (std::size_t k = 0; k < er->constraints.size(); ++k)
+      cons[excitation_constraint_names()[k]] = er->constraints[k];
+    e["constraints"] = cons;
+    e["coefficients_at_bound"] = er->coefficients_at_bound;
+    e["coefficient_count"] = er->opt.x.size();
+    e["objective_regressor"] = "prototype base parameters";
     e["coefficients"] = er->opt.x;
     e["optimisation"] = optimisation_json(OptProblem{}, eo.stages, er->opt);
     out["excitation"] = e;
@@ -262,8 +258,13 @@ std::string run_identify_study(const TomlTable& root, const std::string& config_
     plot_convergence({{"log10 cond", &er->opt}}, "log10 of the condition number",
                      "NLopt: the excitation minimising the regressor's condition number",
                      (res / "figures" / "convergence_excitation").string());
-    text += fmt::format("excitation: cond {:.4g} -> {:.4g} in {} evaluations ({:.2f} s)\n",
-                        er->start_condition, er->condition, er->opt.evaluations, opt_s);
+    text +=
+        fmt::format("excitation: cond {:.4g} -> {:.4g} in {} evaluations ({:.2f} s); constraints",
+                    er->start_condition, er->condition, er->opt.evaluations, opt_s);
+    for (std::size_t k = 0; k < er->constraints.size(); ++k)
+      text += fmt::format(" {} {:.3g}", excitation_constraint_names()[k], er->constraints[k]);
+    text += fmt::format("; {} of {} coefficients at the box bound\n", er->coefficients_at_bound,
+                        er->opt.x.size());
   }
   write_json_atomic((dir / "identification.json").string(), out);
   RunInfo info{command_line, config_file, std::string(root.source_text()), mo.seed};
