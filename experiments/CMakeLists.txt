@@ -37,6 +37,9 @@ add_library(pkm_experiments STATIC
   studies/excitation.cpp
   studies/identify.cpp
   studies/workspace_w.cpp
+  studies/workspace_w_analysis.cpp
+  studies/workspace_w_config.cpp
+  studies/workspace_w_output.cpp
   studies/montecarlo/study.cpp
   studies/montecarlo/summary.cpp
   studies/montecarlo/robust_design.cpp

@@ -1,38 +1,81 @@
-// Fig. 15 over a set of trajectories, w* per trajectory and the robust w.
+// Fig. 15 over a set of trajectories and controller models: w* per case and trajectory, its
+// static and dynamic parts, and the robust w (workspace_w.hpp).
 #include "experiments/studies/workspace_w.hpp"
 
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
-#include <numeric>
-#include <sstream>
+#include <fstream>
+#include <limits>
 
 #include "core/trajectories/circle.hpp"
-#include "experiments/config/optimisation.hpp"
-#include "experiments/config/trajectories.hpp"
-#include "experiments/io/files.hpp"
-#include "experiments/plots/plot.hpp"
-#include "experiments/scenario.hpp"
+#include "core/trajectories/hold.hpp"
+#include "experiments/io/guard.hpp"
 #include "experiments/studies/stopwatch.hpp"
+#include "experiments/studies/workspace_w_internal.hpp"
 
 namespace pkmlab {
 
 namespace fs = std::filesystem;
+using workspace_w::Circle;
+using workspace_w::Member;
 
 namespace {
 
-struct Member {
-  Vec3 centre;
-  double speed = 0;
-  std::unique_ptr<Scenario> scenario;
-  std::vector<double> sweep_mm;  // e_max on the grid
-  double w_star = 0, e_star_mm = 0;
-  int evaluations = 0;
-};
+// w* this close to 0 or 1 is on the bound: the resolution of the local search (LN_COBYLA from a
+// grid point, xtol 1e-3 of the box, which stops within a few of its steps of a bound).
+constexpr double kBoundTolerance = 0.01;
 
-std::vector<double> list_or(const TomlTable& t, const char* key, std::vector<double> def) {
-  return t.contains(key) ? t.number_list(key) : def;
+// The peaks of what the circle asks of the true prototype (workspace_w::Circle), sampled at
+// 1 ms over [0, t_end].
+void motion_demand(const Machine& m, const Trajectory& traj, double t_end, Circle& c) {
+  auto s = m.create_state();
+  RigidBodyDynamics rb, rb0;
+  const int n = static_cast<int>(std::lround(t_end / 1e-3));
+  for (int k = 0; k <= n; ++k) {
+    const TrajectoryPoint p = traj.sample(1e-3 * k);
+    m.kinematics(p.p, *s);
+    m.prototype_dynamics(*s, p.v, rb);
+    m.prototype_dynamics(*s, Vec3::Zero(), rb0);
+    c.peak_speed = std::max(c.peak_speed, p.v.norm());
+    c.peak_acceleration = std::max(c.peak_acceleration, p.a.norm());
+    c.peak_inertial = std::max(c.peak_inertial,
+                               joint_forces(*s, rb.M * p.a + rb.h - rb0.h).cwiseAbs().maxCoeff());
+    c.peak_gravity = std::max(c.peak_gravity, joint_forces(*s, rb0.h).cwiseAbs().maxCoeff());
+  }
+}
+
+// `pkmlab identify`'s result beside w*, when it is there (an optional input).
+nlohmann::json read_identification(const fs::path& results) {
+  const fs::path rel = fs::path("identification") / "identification.json";
+  const fs::path file = results / rel;
+  nlohmann::json out = {{"file", rel.string()}, {"present", false}};
+  std::ifstream in(file);
+  if (!in) return out;
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    throw Error(file.string() + ": not valid JSON");
+  }
+  register_input(file.string());
+  out["present"] = true;
+  nlohmann::json cases = nlohmann::json::object();
+  if (j.contains("cases") && j.at("cases").is_object())
+    for (const auto& [key, c] : j.at("cases").items()) {
+      nlohmann::json e = nlohmann::json::object();
+      if (c.contains("label")) e["label"] = c.at("label");
+      for (const char* k : {"best_fit_w_absolute", "best_fit_w_validation_rms"})
+        if (c.contains(k) && c.at(k).is_number()) e[k] = c.at(k);
+      if (c.contains("base") && c.at("base").is_object() && c.at("base").contains("implied_w") &&
+          c.at("base").at("implied_w").is_number())
+        e["base_implied_w"] = c.at("base").at("implied_w");
+      cases[key] = e;
+    }
+  out["cases"] = cases;
+  return out;
 }
 
 }  // namespace
@@ -40,146 +83,167 @@ std::vector<double> list_or(const TomlTable& t, const char* key, std::vector<dou
 std::string run_workspace_w_study(const TomlTable& root, const std::string& config_file,
                                   const std::string& results, const std::string& command_line) {
   const auto t0 = Clock::now();
-  const SimulationConfig cfg = read_simulation_config(root);
-  const MachinePtr machine = cfg.machine.machine;
-  const double factor = read_uncertainty_factor(root);
-  const TomlTable sec = root.sub("controller");
-  if (!sec.present()) throw ConfigError::missing(root.file(), "controller");
-  const ControllerSpec spec = read_controller(sec);
-  const TomlTable ws = root.sub("workspace");
-  const std::string kind = ws.choice("trajectory", {"circle", "helix"}, "circle");
-  const double radius = ws.number_in("radius_m", 1e-4, 1.0, 0.02);
-  const double travel = kind == "helix" ? ws.number_in("travel_m", -1.0, 1.0, -0.02) : 0.0;
-  const std::vector<double> speeds = ws.number_list("speeds_m_s");
-  const std::vector<double> ox = list_or(ws, "offsets_x", {0.0});
-  const std::vector<double> oy = list_or(ws, "offsets_y", {0.0});
-  const std::vector<double> oz = list_or(ws, "offsets_z", {0.0});
-  const std::string folder = ws.string("folder", "workspace_w");
-  if (!is_file_name(folder)) throw ws.error("folder", kFileNameRule);
-  for (double v : speeds)
-    if (!(v > 0.0) || v > 10.0) throw ws.error("speeds_m_s", "speeds must lie in (0, 10] m/s");
-  const TomlTable f15 = root.sub("fig15");
-  const int points = static_cast<int>(f15.integer_in("points", 2, 1001, 11));
-  const TomlTable os = root.sub("optimise");
-  const std::uint64_t seed = read_seed(os, 2009);
-  const std::vector<OptStage> per =
-      read_global_local(os, make_stage("none", 1), make_stage("LN_COBYLA", 12, 1e-4, 0.05), false);
-  const TomlTable rs = root.sub("robust");
-  const std::vector<OptStage> worst_stages =
-      read_global_local(rs, make_stage("none", 1), make_stage("LN_COBYLA", 12, 1e-4, 0.05), false);
-  const double tol = rs.number_in("robust_tolerance", 0.0, 1.0, 0.01);
-  const int mean_evals = static_cast<int>(rs.integer_in("mean_max_evaluations", 0, 1000, 10));
-
-  // The set: every centre of the grid (home + offsets) at every speed, each checked against the
-  // workspace over the runs' window (refused with the time and the point).
-  const Vec3 up = -machine->gravity().normalized();
-  std::vector<Member> set;
-  for (double x : ox)
-    for (double y : oy)
-      for (double z : oz)
-        for (double v : speeds) {
-          Member m;
-          m.centre = machine->home() + Vec3(x, y, z);
-          m.speed = v;
-          auto traj =
-              std::make_unique<CircleTrajectory>(m.centre, radius, v, up, cfg.sim.t_end, travel);
-          try {
-            require_inside_workspace(*traj, *machine, run_window(cfg),
-                                     fmt::format("the {} at offset ({}, {}, {}) m", kind, x, y, z));
-          } catch (const Error& e) {
-            throw ws.error("offsets_x", e.what());
-          }
-          m.scenario = std::make_unique<Scenario>(cfg, std::move(traj));
-          set.push_back(std::move(m));
-        }
-  const double paper_w = machine->parameters()["model.mass_factor_w"];
-  auto controller_at = [&](const Scenario& sc, double w) {
-    ControllerContext c = sc.context(factor);
-    c.model = c.model->with_parameter("model.mass_factor_w", w);
-    return build_controller(sec, spec, c);
-  };
-  (void)controller_at(*set.front().scenario, paper_w);  // refuses a bad section first
-  root.finish();
+  const WorkspaceWConfig c = read_workspace_w_config(root);
+  workspace_w::Study st;
+  st.config = &c;
+  st.machine = c.cfg.machine.machine;
+  const Machine& truth = *st.machine;
+  st.cases = make_model_cases(truth, c.factors, c.draws, c.spread, c.case_seed);
+  const MassDistributionInfo md = truth.mass_distribution();
+  st.prototype_c_parameter = md.parameter;
+  st.prototype_c = truth.parameters()[md.parameter];
+  const Vec3 up = -truth.gravity().normalized();
+  for (const WorkspaceCircle& at : c.circles) {
+    Circle k;
+    k.at = at;
+    k.circle = std::make_unique<Scenario>(
+        c.cfg, std::make_unique<CircleTrajectory>(at.centre, c.radius, at.speed, up,
+                                                  c.cfg.sim.t_end, c.travel));
+    k.hold = std::make_unique<Scenario>(
+        c.cfg, std::make_unique<HoldTrajectory>(at.centre, c.cfg.sim.t_end));
+    motion_demand(truth, k.circle->trajectory(), c.cfg.sim.t_end, k);
+    st.circles.push_back(std::move(k));
+  }
+  std::vector<MachinePtr> models;
+  for (const ModelCase& mc : st.cases) models.push_back(case_model(truth, mc));
 
   ClosedLoopSimulator sim;
-  long runs = 0;
-  auto e_max_mm = [&](const Member& m, double w) {
-    const auto c = controller_at(*m.scenario, w);
-    const TrackingOutcome o = m.scenario->track(sim, *c);
-    ++runs;
+  auto track = [&](const Scenario& sc, std::size_t ci, double w) {
+    ControllerContext ctx = sc.context(1.0);
+    ctx.model = models[ci]->with_parameter("model.mass_factor_w", w);
+    const auto ctl = build_controller(*c.controller, *c.spec, ctx);
+    TrackingOutcome o = sc.track(sim, *ctl);
+    ++st.runs;
     if (!o.ok())
-      throw Error(fmt::format("{} at the controller's w = {} failed ({}): {}",
-                              m.scenario->trajectory().label(), w, o.failure_kind(),
+      throw Error(fmt::format("{} ({}) at the controller's w = {} failed ({}): {}",
+                              sc.trajectory().label(), st.cases[ci].label, w, o.failure_kind(),
                               o.failure_message()));
-    return 1e3 * o.metrics->e_max;
+    return o;
+  };
+  // The circle's e_max and its dynamic part at w (mm).
+  auto circle_at = [&](const Member& m, double w) {
+    const TrackingOutcome o = track(*st.circles[m.circle_index].circle, m.case_index, w);
+    const Vec3 es = m.a_mm + m.b_mm * w;
+    const double from = o.metrics->t_s.value_or(-std::numeric_limits<double>::infinity());
+    double dyn = 0;
+    for (const Sample& s : o.run.samples)
+      if (s.t >= from) dyn = std::max(dyn, (1e3 * s.e - es).cwiseAbs().maxCoeff());
+    return std::pair<double, double>{1e3 * o.metrics->e_max, dyn};
   };
 
-  // Fig. 15 for each trajectory, then w* from its best grid point.
-  std::vector<double> grid;
-  for (int j = 0; j < points; ++j) grid.push_back(static_cast<double>(j) / (points - 1));
+  for (int j = 0; j < c.points; ++j)
+    st.grid.push_back(static_cast<double>(j) / static_cast<double>(c.points - 1));
+  // The static part: the holds at w = 0, 1/2, 1 (their forced responses' last error: the loop's
+  // equilibrium).
   const auto t_sweep = Clock::now();
-  for (Member& m : set)
-    for (double w : grid) m.sweep_mm.push_back(e_max_mm(m, w));
+  for (std::size_t ci = 0; ci < st.cases.size(); ++ci)
+    for (std::size_t k = 0; k < st.circles.size(); ++k) {
+      Member m;
+      m.case_index = ci;
+      m.circle_index = k;
+      std::array<Vec3, 3> e;
+      const std::array<double, 3> ws = {0.0, 0.5, 1.0};
+      for (std::size_t i = 0; i < 3; ++i) {
+        const TrackingOutcome o = track(*st.circles[k].hold, ci, ws[i]);
+        e[i] = 1e3 * o.forced->samples.back().e;
+        m.hold_e_max_mm[i] = 1e3 * o.metrics->e_max;
+      }
+      m.a_mm = e[0];
+      m.b_mm = e[2] - e[0];
+      m.affinity_mm = (e[1] - 0.5 * (e[0] + e[2])).cwiseAbs().maxCoeff();
+      m.static_min = minimise_affine_max_abs(m.a_mm, m.b_mm);
+      for (double w : st.grid) {
+        const auto [em, dyn] = circle_at(m, w);
+        m.e_mm.push_back(em);
+        m.dynamic_mm.push_back(dyn);
+        m.static_mm.push_back((m.a_mm + m.b_mm * w).cwiseAbs().maxCoeff());
+      }
+      st.members.push_back(std::move(m));
+    }
   const double sweep_s = seconds_since(t_sweep);
+
+  // w* from each member's best grid point.
   const auto t_opt = Clock::now();
-  for (Member& m : set) {
-    const auto best = std::min_element(m.sweep_mm.begin(), m.sweep_mm.end()) - m.sweep_mm.begin();
+  for (Member& m : st.members) {
+    const std::size_t best =
+        static_cast<std::size_t>(std::min_element(m.e_mm.begin(), m.e_mm.end()) - m.e_mm.begin());
+    std::vector<std::array<double, 3>> hist;  // w, e_max, dynamic
     OptProblem p;
     p.parameters = {{"w", 0.0, 1.0}};
-    p.evaluate = [&](const std::vector<double>& x) { return OptValues{e_max_mm(m, x[0]), {}}; };
-    std::vector<OptStage> st = per;
-    for (OptStage& s : st)
-      if (!s.x0) s.x0 = std::vector<double>{grid[static_cast<std::size_t>(best)]};
-    const OptResult r = optimise(p, st, seed);
-    const bool grid_better = m.sweep_mm[static_cast<std::size_t>(best)] < r.objective;
-    m.w_star = grid_better ? grid[static_cast<std::size_t>(best)] : r.x[0];
-    m.e_star_mm = grid_better ? m.sweep_mm[static_cast<std::size_t>(best)] : r.objective;
+    p.evaluate = [&](const std::vector<double>& x) {
+      const auto [em, dyn] = circle_at(m, x[0]);
+      hist.push_back({x[0], em, dyn});
+      return OptValues{em, {}};
+    };
+    std::vector<OptStage> stages = c.per;
+    for (OptStage& s : stages)
+      if (!s.x0) s.x0 = std::vector<double>{st.grid[best]};
+    const OptResult r = optimise(p, stages, c.seed);
+    const auto& h = hist[static_cast<std::size_t>(r.best_index - 1)];
+    if (m.e_mm[best] <= h[1]) {
+      m.w_star = st.grid[best];
+      m.e_star_mm = m.e_mm[best];
+      m.dynamic_star_mm = m.dynamic_mm[best];
+    } else {
+      m.w_star = h[0];
+      m.e_star_mm = h[1];
+      m.dynamic_star_mm = h[2];
+    }
+    m.static_star_mm = (m.a_mm + m.b_mm * m.w_star).cwiseAbs().maxCoeff();
     m.evaluations = r.evaluations;
+    m.place = classify_optimum(st.grid, m.e_mm, m.w_star, kBoundTolerance);
+    m.reason = optimum_reason(m.place, m.w_star, m.static_min.w);
   }
   const double wstar_s = seconds_since(t_opt);
 
-  // The robust w: the worst e_max over the set, then the mean within tol of the best worst.
+  // The robust w over every case and trajectory: the worst e_max, then the mean within the
+  // tolerance of the best worst.
   const auto t_rob = Clock::now();
+  const double n_members = static_cast<double>(st.members.size());
   auto over_set = [&](double w, double& worst, double& mean) {
     worst = 0;
     mean = 0;
-    for (const Member& m : set) {
-      const double e = e_max_mm(m, w);
+    for (const Member& m : st.members) {
+      const double e = circle_at(m, w).first;
       worst = std::max(worst, e);
-      mean += e / static_cast<double>(set.size());
+      mean += e / n_members;
     }
   };
-  std::vector<double> grid_worst(grid.size(), 0.0), grid_mean(grid.size(), 0.0);
-  for (std::size_t j = 0; j < grid.size(); ++j)
-    for (const Member& m : set) {
-      grid_worst[j] = std::max(grid_worst[j], m.sweep_mm[j]);
-      grid_mean[j] += m.sweep_mm[j] / static_cast<double>(set.size());
+  std::vector<double> grid_worst(st.grid.size(), 0.0), grid_mean(st.grid.size(), 0.0);
+  for (std::size_t j = 0; j < st.grid.size(); ++j)
+    for (const Member& m : st.members) {
+      grid_worst[j] = std::max(grid_worst[j], m.e_mm[j]);
+      grid_mean[j] += m.e_mm[j] / n_members;
     }
   const std::size_t jb = static_cast<std::size_t>(
       std::min_element(grid_worst.begin(), grid_worst.end()) - grid_worst.begin());
+  workspace_w::Robust& rb = st.robust;
   OptProblem pw;
   pw.parameters = {{"w", 0.0, 1.0}};
-  std::vector<std::pair<double, double>> worst_mean;  // per evaluation
+  std::vector<std::pair<double, double>> worst_mean;
   pw.evaluate = [&](const std::vector<double>& x) {
     double wo = 0, me = 0;
     over_set(x[0], wo, me);
     worst_mean.emplace_back(wo, me);
     return OptValues{wo, {}};
   };
-  std::vector<OptStage> st = worst_stages;
-  for (OptStage& s : st)
-    if (!s.x0) s.x0 = std::vector<double>{grid[jb]};
-  const OptResult rw = optimise(pw, st, seed);
-  double w_worst = rw.x[0], worst_min = rw.objective,
-         mean_at = worst_mean[static_cast<std::size_t>(rw.best_index - 1)].second;
-  if (grid_worst[jb] < worst_min) {
-    w_worst = grid[jb];
-    worst_min = grid_worst[jb];
+  std::vector<OptStage> stw = c.worst;
+  for (OptStage& s : stw)
+    if (!s.x0) s.x0 = std::vector<double>{st.grid[jb]};
+  const OptResult rw = optimise(pw, stw, c.seed);
+  rb.worst_evaluations = rw.evaluations;
+  rb.w_worst = rw.x[0];
+  rb.worst_min = rw.objective;
+  double mean_at = worst_mean[static_cast<std::size_t>(rw.best_index - 1)].second;
+  if (grid_worst[jb] <= rb.worst_min) {
+    rb.w_worst = st.grid[jb];
+    rb.worst_min = grid_worst[jb];
     mean_at = grid_mean[jb];
   }
-  double w_robust = w_worst, robust_worst = worst_min, robust_mean = mean_at;
-  std::optional<OptResult> rm;
-  if (mean_evals > 0) {
+  rb.w = rb.w_worst;
+  rb.worst = rb.worst_min;
+  rb.mean = mean_at;
+  if (c.mean_evaluations > 0) {
     OptProblem pm;
     pm.parameters = {{"w", 0.0, 1.0}};
     pm.constraint_names = {"worst_over_best_worst_minus_1_minus_tol"};
@@ -188,144 +252,42 @@ std::string run_workspace_w_study(const TomlTable& root, const std::string& conf
       double wo = 0, me = 0;
       over_set(x[0], wo, me);
       wm.emplace_back(wo, me);
-      return OptValues{me, {wo / worst_min - 1.0 - tol}};
+      return OptValues{me, {wo / rb.worst_min - 1.0 - c.tolerance}};
     };
-    OptStage s = make_stage("LN_COBYLA", mean_evals, 1e-4, 0.05);
-    s.x0 = std::vector<double>{w_worst};
-    rm = optimise(pm, {s}, seed);
-    if (rm->feasible && rm->objective < robust_mean) {
-      w_robust = rm->x[0];
-      robust_mean = rm->objective;
-      robust_worst = wm[static_cast<std::size_t>(rm->best_index - 1)].first;
+    OptStage s = make_stage("LN_COBYLA", c.mean_evaluations, 1e-4, 0.05);
+    s.x0 = std::vector<double>{rb.w_worst};
+    const OptResult rm = optimise(pm, {s}, c.seed);
+    rb.mean_evaluations = rm.evaluations;
+    if (rm.feasible && rm.objective < rb.mean) {
+      rb.w = rm.x[0];
+      rb.mean = rm.objective;
+      rb.worst = wm[static_cast<std::size_t>(rm.best_index - 1)].first;
     }
   }
+  rb.paper_w = truth.parameters()["model.mass_factor_w"];
+  over_set(rb.paper_w, rb.paper_worst, rb.paper_mean);
   const double robust_s = seconds_since(t_rob);
-  // The paper's w over the set, for comparison.
-  double paper_worst = 0, paper_mean = 0;
-  over_set(paper_w, paper_worst, paper_mean);
 
-  // Files.
-  const fs::path res(results), dir = res / folder;
-  {
-    AtomicFile file((dir / "fig15_set.csv").string());
-    CsvWriter csv(file);
-    std::vector<std::string> h = {"w"};
-    for (std::size_t k = 0; k < set.size(); ++k) h.push_back(fmt::format("e_max_mm_{}", k));
-    h.push_back("e_max_mm_worst");
-    h.push_back("e_max_mm_mean");
-    csv.header(h);
-    for (std::size_t j = 0; j < grid.size(); ++j) {
-      std::vector<double> row = {grid[j]};
-      for (const Member& m : set) row.push_back(m.sweep_mm[j]);
-      row.push_back(grid_worst[j]);
-      row.push_back(grid_mean[j]);
-      csv.row(row);
-    }
-    file.commit();
-  }
-  {
-    AtomicFile file((dir / "trajectories.csv").string());
-    CsvWriter csv(file);
-    csv.header({"index", "centre_x", "centre_y", "centre_z", "speed_m_s", "w_star",
-                "e_max_mm_at_w_star", "e_max_mm_at_robust_w_grid_nearest", "evaluations"});
-    for (std::size_t k = 0; k < set.size(); ++k) {
-      const Member& m = set[k];
-      std::size_t jn = 0;
-      for (std::size_t j = 0; j < grid.size(); ++j)
-        if (std::abs(grid[j] - w_robust) < std::abs(grid[jn] - w_robust)) jn = j;
-      csv.row({static_cast<double>(k), m.centre(0), m.centre(1), m.centre(2), m.speed, m.w_star,
-               m.e_star_mm, m.sweep_mm[jn], static_cast<double>(m.evaluations)});
-    }
-    file.commit();
-  }
-  nlohmann::json j;
-  j["machine"] = machine->type();
-  j["controller"] = sec.string("type");
-  j["uncertainty_factor"] = factor;
-  j["plant"] = set.front().scenario->plant().name();
-  j["trajectory"] = kind;
-  j["radius_m"] = radius;
-  j["travel_m"] = travel;
-  j["speeds_m_s"] = speeds;
-  j["trajectories"] = set.size();
-  j["grid_points"] = points;
-  j["forced_response_lead"] = cfg.lead_decay > 0 ? "adaptive" : "fixed";
-  j["robust"] = {{"w", w_robust},
-                 {"worst_e_max_mm", robust_worst},
-                 {"mean_e_max_mm", robust_mean},
-                 {"w_minimising_worst", w_worst},
-                 {"min_worst_e_max_mm", worst_min},
-                 {"tolerance", tol},
-                 {"worst_evaluations", rw.evaluations},
-                 {"mean_evaluations", rm ? rm->evaluations : 0}};
-  j["paper_w"] = {{"w", paper_w}, {"worst_e_max_mm", paper_worst}, {"mean_e_max_mm", paper_mean}};
-  const auto [wmin, wmax] = std::minmax_element(
-      set.begin(), set.end(), [](const Member& a, const Member& b) { return a.w_star < b.w_star; });
-  j["w_star_range"] = {wmin->w_star, wmax->w_star};
-  j["closed_loop_runs"] = runs;
-  j["files"] = {(fs::path(folder) / "fig15_set.csv").string(),
-                (fs::path(folder) / "trajectories.csv").string()};
-  write_json_atomic((dir / "workspace_w.json").string(), j);
-  RunInfo info{command_line, config_file, std::string(root.source_text()), seed};
-  write_run_info(dir.string(), info, {{"outputs", {(dir / "workspace_w.json").string()}}});
+  st.identification = read_identification(fs::path(results));
+  workspace_w::write_outputs(st, results, root, config_file, command_line);
 
-  // Figures: Fig. 15 for the set (worst and mean bold), and the map of w*.
-  std::vector<Series> s;
-  for (std::size_t k = 0; k < set.size(); ++k)
-    s.push_back({fmt::format("#{} v {} m/s", k, set[k].speed), grid, set[k].sweep_mm});
-  s.push_back({"worst over the set", grid, grid_worst});
-  s.push_back({"mean over the set", grid, grid_mean});
-  LinesOptions lo;
-  lo.points = true;
-  plot_lines(s, "controller's w", "e_max (mm)",
-             fmt::format("Fig. 15 over {} trajectories; robust w = {:.3f} (worst {:.4f} mm)",
-                         set.size(), w_robust, robust_worst),
-             (res / "figures" / "fig15_workspace").string(), lo);
-  // Map: the two horizontal coordinates (the world axes least aligned with up), one panel per
-  // speed side by side through point labels.
-  int h1 = 0, h2 = 1;
-  {
-    int k_up = 0;
-    for (int i = 1; i < 3; ++i)
-      if (std::abs(up(i)) > std::abs(up(k_up))) k_up = i;
-    h1 = k_up == 0 ? 1 : 0;
-    h2 = k_up == 2 ? 1 : 2;
-  }
-  const char* axn = "xyz";
-  std::ostringstream g;
-  g << "set xlabel " << gnuplot_quote(fmt::format("centre {} (mm)", axn[h1])) << "\n";
-  g << "set ylabel " << gnuplot_quote(fmt::format("centre {} (mm)", axn[h2])) << "\n";
-  g << "set cblabel 'w*'\nset palette rgb 33,13,10\nset key outside bottom\n";
-  g << "set title "
-    << gnuplot_quote(fmt::format("w* of the controller over the workspace "
-                                 "(labels: w*; one marker per speed)"))
-    << "\n";
-  g << "set offsets 5, 5, 5, 5\n";
-  g << "plot ";
-  for (std::size_t v = 0; v < speeds.size(); ++v)
-    g << (v ? ", " : "") << "'-' using 1:2:3 with points pt " << (5 + 2 * static_cast<int>(v))
-      << " ps 3 lc palette title " << gnuplot_quote(fmt::format("v = {} m/s", speeds[v]))
-      << ", '-' using 1:2:4 with labels offset 0," << (v == 0 ? "1.6" : "-1.6") << " notitle";
-  g << "\n";
-  for (std::size_t v = 0; v < speeds.size(); ++v)
-    for (int rep = 0; rep < 2; ++rep) {
-      for (const Member& m : set)
-        if (m.speed == speeds[v])
-          g << format_double(1e3 * m.centre(h1)) << ' ' << format_double(1e3 * m.centre(h2)) << ' '
-            << format_double(m.w_star) << " \"" << fmt::format("{:.2f}", m.w_star) << "\"\n";
-      g << "e\n";
-    }
-  render_gnuplot_figure((res / "figures" / "w_star_map").string(), "w* map", g.str(),
-                        FigureOptions{"", 900, 700});
-
+  const auto [wmin, wmax] =
+      std::minmax_element(st.members.begin(), st.members.end(),
+                          [](const Member& a, const Member& b) { return a.w_star < b.w_star; });
+  const auto interior = std::count_if(st.members.begin(), st.members.end(), [](const Member& m) {
+    return m.place.place == OptimumPlace::Interior;
+  });
   return fmt::format(
-      "{} {}s (radius {} m) x {} speeds = {} trajectories; Fig. 15 on {} points ({:.1f} s), w* "
-      "in [{:.3f}, {:.3f}] ({:.1f} s); robust w = {:.4f}: worst e_max {:.4f} mm, mean {:.4f} mm "
-      "(paper's w = {}: worst {:.4f} mm) ({:.1f} s); {} closed-loop runs, {:.1f} s in all\n"
-      "wrote {}/ and figures fig15_workspace, w_star_map\n",
-      set.size() / speeds.size(), kind, radius, speeds.size(), set.size(), points, sweep_s,
-      wmin->w_star, wmax->w_star, wstar_s, w_robust, robust_worst, robust_mean, paper_w,
-      paper_worst, robust_s, runs, seconds_since(t0), dir.string());
+      "{} cases x {} {}s (radius {} m; {} centres x {} speeds) = {} pairs; Fig. 15 on {} points "
+      "with the holds ({:.1f} s), w* in [{:.3f}, {:.3f}], {} interior ({:.1f} s); robust w = "
+      "{:.4f}: worst e_max {:.4f} mm, mean {:.4f} mm (the model's w = {}: worst {:.4f} mm) "
+      "({:.1f} s); identification {}; {} closed-loop runs, {:.1f} s in all\n"
+      "wrote {}/ and figures fig15_workspace, w_static_dynamic, w_star_map\n",
+      st.cases.size(), st.circles.size(), c.kind, c.radius, st.circles.size() / c.speeds.size(),
+      c.speeds.size(), st.members.size(), c.points, sweep_s, wmin->w_star, wmax->w_star, interior,
+      wstar_s, rb.w, rb.worst, rb.mean, rb.paper_w, rb.paper_worst, robust_s,
+      st.identification.at("present").get<bool>() ? "read" : "absent", st.runs, seconds_since(t0),
+      (fs::path(results) / c.folder).string());
 }
 
 }  // namespace pkmlab

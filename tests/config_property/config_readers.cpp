@@ -15,6 +15,7 @@
 #include "experiments/studies/montecarlo/study.hpp"
 #include "experiments/studies/table2.hpp"
 #include "experiments/studies/validation_study.hpp"
+#include "experiments/studies/workspace_w.hpp"
 #include "solvers/optimise.hpp"
 
 namespace pkmlab::config_property {
@@ -42,6 +43,8 @@ Reader reader_of(const std::string& stem) {
       {"adaptive", Reader::Adaptive},
       {"delta_adaptive", Reader::Adaptive},
       {"optimise_w_control", Reader::WControl},
+      {"workspace_w", Reader::WorkspaceW},
+      {"delta_workspace_w", Reader::WorkspaceW},
   };
   const auto it = m.find(stem);
   return it == m.end() ? Reader::Common : it->second;
@@ -161,6 +164,9 @@ void validate(Reader reader, const std::string& text, const std::string& name) {
       root.finish();
       break;
     }
+    case Reader::WorkspaceW:  // the reading phase of studies/workspace_w.cpp
+      (void)read_workspace_w_config(root);
+      break;
     case Reader::Common: {  // the shared sections of identify, workspace-w, optimise-gains
       const SimulationConfig cfg = read_simulation_config(root);
       const double factor = read_uncertainty_factor(root);

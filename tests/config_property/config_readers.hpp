@@ -17,7 +17,8 @@ enum class Reader {
   Validation,  // validate-model
   Adaptive,    // adaptive (its reading phase, as studies/adaptive.cpp)
   WControl,    // optimise-w-control (its reading phase, as studies/w_control.cpp)
-  Common,      // identify, workspace-w, optimise-gains: the shared sections only
+  WorkspaceW,  // workspace-w (its reading phase, read_workspace_w_config)
+  Common,      // identify, optimise-gains: the shared sections only
 };
 
 // The sections the Common reader covers (the study-specific ones are read inside the studies'
