@@ -239,10 +239,16 @@ void one_machine(std::ostream& md, const fs::path& root, const std::string& link
   md << fmt::format("| the model's configured w | {} | {:.4f} | {:.4f} |\n\n", num(p, "w"),
                     num(p, "worst_e_max_mm"), num(p, "mean_e_max_mm"));
   const double gain = num(p, "worst_e_max_mm") - num(r, "worst_e_max_mm");
-  md << fmt::format(
-      "The robust w = {:.3f} {} the worst e_max over the set by {:.4f} mm against the model's "
-      "configured w = {}.\n\n",
-      num(r, "w"), gain > 0 ? "lowers" : "does not lower", std::abs(gain), num(p, "w"));
+  if (gain > 0)
+    md << fmt::format(
+        "The robust w = {:.3f} lowers the worst e_max over the set by {:.4f} mm against the "
+        "model's configured w = {}.\n\n",
+        num(r, "w"), gain, num(p, "w"));
+  else
+    md << fmt::format(
+        "The robust w = {:.3f} does not lower the worst e_max over the set below that of the "
+        "model's configured w = {}.\n\n",
+        num(r, "w"), num(p, "w"));
   identification(md, j);
   for (const char* f : {"fig15_workspace", "w_static_dynamic", "w_star_map"})
     if (fs::exists(root / "figures" / (std::string(f) + ".png")))
