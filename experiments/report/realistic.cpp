@@ -35,26 +35,61 @@ std::string t_s(const nlohmann::json& r) {
   return fmt::format("{:.3f}", r.at("t_s").get<double>());
 }
 
+// The margin computed before each run against the run's verdict, from the rows' values.
+void margin_agreement(std::ostream& md, const nlohmann::json& rows, const std::string& what) {
+  int with = 0, agree = 0;
+  std::string disagree;
+  for (const auto& r : rows) {
+    if (!r.contains("margin") || !r.at("margin").is_object() || !r.contains("stability")) continue;
+    const std::string v = r.at("stability").value("verdict", "");
+    if (v != "stable" && v != "limit_cycle") continue;
+    ++with;
+    const bool predicted_stable = r.at("margin").value("predicted", "") == "stable";
+    if (predicted_stable == (v == "stable")) {
+      ++agree;
+    } else {
+      if (!disagree.empty()) disagree += ", ";
+      disagree += fmt::format("{} x{} ({}, rho {:.4f})", r.at("controller").get<std::string>(),
+                              r.at("uncertainty_factor").get<double>(), v,
+                              r.at("margin").value("spectral_radius", 0.0));
+    }
+  }
+  if (with == 0) return;
+  std::string tail;
+  if (!disagree.empty()) {
+    tail = "; not on ";
+    tail += disagree;
+  }
+  md << fmt::format(
+      "The margin computed before each run (the spectral radius rho of the loop's one-period "
+      "map, linearised about the ideal loop's operating point; docs/MODEL.md section 5.12; bold: "
+      "predicted unstable) agrees with the run's verdict on {} of the {} {} rows with a "
+      "stable or limit-cycle verdict{}.\n\n",
+      agree, with, what, tail);
+}
+
 void side_by_side(std::ostream& md, const nlohmann::json& ideal, const nlohmann::json& real,
                   const std::string& what = "realistic") {
   md << fmt::format(
       "| controller | factor | ideal t_s (s) | ideal e_max (mm) | ideal e_tol (mm) | {0} t_s "
-      "(s) | {0} e_max (mm) | {0} e_tol (mm) | peak command | saturated (s) | {0} loop |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|\n",
+      "(s) | {0} e_max (mm) | {0} e_tol (mm) | peak command | saturated (s) | {0} loop | "
+      "margin (rho) |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n",
       what);
   for (const auto& r : real) {
     const nlohmann::json none = nlohmann::json::object();
     const nlohmann::json* found =
         find_row(ideal, r.at("key").get<std::string>(), r.at("uncertainty_factor").get<double>());
     const nlohmann::json& i = found ? *found : none;
-    md << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+    md << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
                       r.at("controller").get<std::string>(),
                       r.at("uncertainty_factor").get<double>(), i.empty() ? "-" : t_s(i),
                       num(i, "e_max_mm"), num(i, "e_tol_mm"), t_s(r), num(r, "e_max_mm"),
                       num(r, "e_tol_mm"), num(r, "peak_force_N", "{:.1f}"),
-                      num(r, "saturated_time_s", "{:.3f}"), verdict_cell(r));
+                      num(r, "saturated_time_s", "{:.3f}"), verdict_cell(r), margin_cell(r));
   }
   md << "\n";
+  margin_agreement(md, real, what);
   // The finding, from the verdicts: which rows are oscillations, not tracking errors.
   std::vector<std::string> lc;
   for (const auto& r : real)

@@ -160,6 +160,15 @@ Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
                     c_settled = t.col("settled"), c_mass = t.col("moving_mass_error_percent"),
                     c_payload = t.col("payload_kg"), c_emax = t.col("e_max_mm"),
                     c_verdict = t.col("verdict"), c_freq = t.col("osc_frequency_hz");
+  // The margin computed before each trial (sampled-data control), against its verdict: the
+  // radius limit of solvers/sampled_margin.hpp, 10^(T / run length).
+  const bool has_margin =
+      std::find(t.columns.begin(), t.columns.end(), "margin_radius") != t.columns.end();
+  const std::size_t c_margin = has_margin ? t.col("margin_radius") : 0;
+  const double radius_limit =
+      std::pow(10.0, 1.0 / (cfg.sim.sim.control_rate_hz *
+                            std::max(cfg.sim.sim.t_end - cfg.sim.sim.t_start, 1e-9)));
+  std::string margin_line;
   Summary s;
   nlohmann::json& j = s.json;
   j["study"] = cfg.name;
@@ -204,6 +213,7 @@ Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
     const StudyController& sc = cfg.controllers[c];
     std::map<std::string, std::int64_t> reasons;
     std::int64_t ok = 0, settled = 0, limit_cycles = 0, undetermined = 0;
+    std::int64_t judged = 0, predicted = 0;  // trials with a margin and a verdict; agreeing
     std::vector<double> lc_freq;
     std::map<std::string, std::vector<double>> values;
     ControllerSample em{sc.label, {}, {}}, vm{sc.label, {}, {}}, vp{sc.label, {}, {}};
@@ -214,6 +224,11 @@ Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
         continue;
       }
       ++ok;
+      if (has_margin && !row[c_margin].empty() &&
+          (row[c_verdict] == "limit_cycle" || row[c_verdict] == "stable")) {
+        ++judged;
+        predicted += (t.number(r, c_margin) < radius_limit) == (row[c_verdict] == "stable");
+      }
       if (row[c_verdict] == "limit_cycle") {
         ++limit_cycles;
         lc_freq.push_back(t.number(r, c_freq));
@@ -244,6 +259,10 @@ Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
     cj["limit_cycles"] = limit_cycles;
     cj["limit_cycle_rate"] = static_cast<double>(limit_cycles) / static_cast<double>(trials);
     cj["undetermined"] = undetermined;
+    if (has_margin) cj["margin_predicts_verdict"] = {{"trials", judged}, {"agree", predicted}};
+    if (has_margin && judged > 0)
+      margin_line += fmt::format("{}{} {} of {}", margin_line.empty() ? "" : ", ", sc.label,
+                                 predicted, judged);
     const SampleStats fs_ = sample_stats(lc_freq);
     cj["limit_cycle_frequency_hz"] = stats_json(fs_);
     cj["failures_by_reason"] = nlohmann::json::object();
@@ -282,7 +301,14 @@ Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
       s.vs_payload.push_back(std::move(vp));
     }
   }
-  md << "\n" << table.str() << "\n";
+  md << "\n";
+  if (!margin_line.empty())
+    md << fmt::format(
+        "The margin computed before each trial (docs/MODEL.md section 5.12: predicted unstable "
+        "above the radius {:.5f}) agrees with the trial's verdict on: {} (trials with a stable "
+        "or limit-cycle verdict).\n\n",
+        radius_limit, margin_line);
+  md << table.str() << "\n";
   if (std::find(t.columns.begin(), t.columns.end(), "delay_periods") != t.columns.end())
     md << by_delay(t, cfg, j);
   s.markdown = md.str();
