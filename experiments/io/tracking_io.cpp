@@ -88,8 +88,8 @@ std::string margin_cell(const nlohmann::json& run) {
   if (!run.contains("margin") || !run.at("margin").is_object()) return "-";
   const nlohmann::json& m = run.at("margin");
   const double r = m.value("spectral_radius", 0.0);
-  if (m.value("predicted", "") == "stable") return fmt::format("{:.3f}", r);
-  return fmt::format("**{:.3f}** ({:.1f} Hz)", r, m.value("frequency_hz", 0.0));
+  if (m.value("predicted", "") == "stable") return fmt::format("{:.4f}", r);
+  return fmt::format("**{:.4f}** ({:.1f} Hz)", r, m.value("frequency_hz", 0.0));
 }
 
 std::string verdict_cell(const nlohmann::json& run) {

@@ -48,8 +48,8 @@ nlohmann::json margin_json(const SampledMargin& m);
 // Its two CSV cells, "margin_radius,margin_frequency_hz" (empty when none was computed).
 inline constexpr const char* kMarginCsvColumns = "margin_radius,margin_frequency_hz";
 std::string margin_csv_cells(const SampledMargin& m);
-// A run's margin (its "margin" object) as a table cell: "0.974", "**1.059** (80.3 Hz)" above 1,
-// "-" without one.
+// A run's margin (its "margin" object) as a table cell: "0.9740", "**1.0590** (80.3 Hz)" when
+// predicted unstable, "-" without one.
 std::string margin_cell(const nlohmann::json& run);
 
 // A run's verdict (its "stability" object, as outcome_json writes it) as a table cell:
