@@ -85,27 +85,36 @@ void one_machine(std::ostream& md, const fs::path& root, const std::string& link
         run->at("config").at("file").get<std::string>(), a->at("trajectory").get<std::string>());
   table2_beside(md, root / "table2");
   md << "theta^ at the end of each run against the true lumped values (the true masses at the "
-        "model's w); the metrics of the run with its forced response, theta^ held at theta^(0) "
-        "during the lead:\n\n";
+        "model's w) and against what it can converge to on that plant: the lumped model's "
+        "least-squares projection on the plant's own noise-free joint forces along the motion "
+        "(on the simplified plant the true values; on the prototype the model reduction of "
+        "docs/MODEL.md section 8.2); the metrics of the run with its forced response, theta^ "
+        "held at theta^(0) during the lead:\n\n";
   md << "| plant | masses x | t_s (s) | e_max (mm), t >= t_s | max abs(e) (mm), whole run | "
-        "parameter | true | theta^(0) | theta^(end) | theta^(end) / true |\n"
-        "|---|---|---|---|---|---|---|---|---|---|\n";
+        "parameter | true | theta^(0) | theta^(end) | theta^(end) / true | projection | "
+        "theta^(end) / projection |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : a->at("runs")) {
     bool first = true;
     for (const auto& th : r.at("theta")) {
-      md << fmt::format("| {} | {} | {} | {} | {} | {} | {:.5g} | {:.5g} | {:.5g} | {:.4f} |\n",
-                        first ? r.at("plant").get<std::string>() : "",
-                        first ? fmt::format("{}", r.at("uncertainty_factor").get<double>()) : "",
-                        first && r.at("status") == "ok" ? ts_text(r) : "",
-                        first && r.at("status") == "ok"
-                            ? fmt::format("{:.4f}", r.at("e_max_mm").get<double>())
-                            : "",
-                        first && r.contains("e_max_run_mm")
-                            ? fmt::format("{:.4f}", r.at("e_max_run_mm").get<double>())
-                            : "",
-                        th.at("name").get<std::string>(), th.at("true").get<double>(),
-                        th.at("initial").get<double>(), th.at("final").get<double>(),
-                        th.at("final_over_true").get<double>());
+      md << fmt::format(
+          "| {} | {} | {} | {} | {} | {} | {:.5g} | {:.5g} | {:.5g} | {:.4f} | {} | {} |\n",
+          first ? r.at("plant").get<std::string>() : "",
+          first ? fmt::format("{}", r.at("uncertainty_factor").get<double>()) : "",
+          first && r.at("status") == "ok" ? ts_text(r) : "",
+          first && r.at("status") == "ok" ? fmt::format("{:.4f}", r.at("e_max_mm").get<double>())
+                                          : "",
+          first && r.contains("e_max_run_mm")
+              ? fmt::format("{:.4f}", r.at("e_max_run_mm").get<double>())
+              : "",
+          th.at("name").get<std::string>(), th.at("true").get<double>(),
+          th.at("initial").get<double>(), th.at("final").get<double>(),
+          th.at("final_over_true").get<double>(),
+          th.contains("projection") ? fmt::format("{:.5g}", th.at("projection").get<double>())
+                                    : "-",
+          th.contains("final_over_projection")
+              ? fmt::format("{:.4f}", th.at("final_over_projection").get<double>())
+              : "-");
       first = false;
     }
   }
@@ -118,23 +127,32 @@ void one_machine(std::ostream& md, const fs::path& root, const std::string& link
         md << fmt::format("![{0}{1}]({2}figures/{0}{1}.png)\n", f, stem, link);
   }
   md << "\n";
-  // Where theta^ ended, from the numbers: on the simplified plant against its own theta; on the
-  // prototype the "true" column is the lumped model's, which no theta reproduces exactly.
+  // Where theta^ ended, from the numbers: against the lumped model's projection on the plant's
+  // own data along the motion (what it can converge to; on the simplified plant its own theta),
+  // or, in an older adaptive.json without it, against the lumped theta at the model's w.
   for (const auto& r : a->at("runs")) {
     double worst = 0.0;
-    for (const auto& th : r.at("theta"))
-      worst = std::max(worst, std::abs(th.at("final_over_true").get<double>() - 1.0));
+    bool projected = true;
+    for (const auto& th : r.at("theta")) {
+      projected = projected && th.contains("final_over_projection");
+      const double ratio = th.contains("final_over_projection")
+                               ? th.at("final_over_projection").get<double>()
+                               : th.at("final_over_true").get<double>();
+      worst = std::max(worst, std::abs(ratio - 1.0));
+    }
     const bool simplified = r.at("plant") == "simplified";
+    std::string what = "the lumped model's theta at the model's w";
+    if (projected)
+      what = simplified ? "the plant's own theta (its projection)"
+                        : "the lumped model's least-squares projection on the prototype's data";
     md << fmt::format(
         "- {} plant, masses x {}: after {:.3g} s theta^ is within {:.2f} % of {}{}.\n",
         r.at("plant").get<std::string>(), r.at("uncertainty_factor").get<double>(),
-        r.value("t_final", 0.0), 100.0 * worst,
-        simplified ? "the plant's own theta" : "the lumped model's theta at the model's w",
-        simplified ? (worst < 0.02 ? " (converged)"
-                                   : " (not converged: the motion does not "
-                                     "excite it enough in this time)")
-                   : " (the prototype is not the lumped model: theta^ seeks the values that "
-                     "cancel the tracking error along this motion)");
+        r.value("t_final", 0.0), 100.0 * worst, what,
+        worst < 0.02 ? " (converged, within 2 %)"
+                     : " (not converged within 2 %: the motion does not excite it "
+                       "enough in this time, or theta^ seeks the values that cancel "
+                       "the tracking error along this motion)");
   }
   md << "\n";
 }

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 
+#include "core/analysis/identification.hpp"
 #include "core/controllers/adaptive.hpp"
 #include "experiments/config/trajectories.hpp"
 #include "experiments/io/files.hpp"
@@ -24,7 +25,26 @@ struct AdaptiveRun {
   double factor = 1;
   TrackingOutcome outcome;
   ParamVector theta0, theta_true;
+  Eigen::VectorXd projection;  // the lumped model's least-squares projection on the plant's data
 };
+
+// What theta^ can converge to on `plant`'s machine along the motion: the lumped regressor's
+// least-squares fit to the plant's own joint forces along it (noise-free, exact derivatives, at
+// the output rate; docs/MODEL.md section 8.2). On the simplified plant it is the true theta; on
+// the prototype, the model reduction identification reports.
+Eigen::VectorXd lumped_projection(const Scenario& sc, const std::string& plant) {
+  MeasurementOptions m;
+  m.rate_hz = sc.options().output_rate_hz;
+  m.t_from = std::max(sc.options().t_start, 0.0);
+  m.t_to = sc.options().t_end;
+  m.exact_derivatives = true;
+  m.forces = plant == "simplified" ? ForceSource::Simplified : ForceSource::Prototype;
+  const std::vector<IdentificationSample> data = measure_motion(*sc.machine(), sc.trajectory(), m);
+  Eigen::MatrixXd Phi;
+  Eigen::VectorXd y;
+  stacked_regressor(*sc.machine(), data, Phi, y);
+  return weighted_least_squares(Phi, y).theta;
+}
 
 std::string stem(const AdaptiveRun& r) {
   return fmt::format("{}_{}", r.plant, format_double(r.factor));
@@ -70,10 +90,11 @@ std::string run_adaptive_study(const TomlTable& root, const std::string& config_
   std::vector<AdaptiveRun> runs;
   std::vector<std::string> names;
   for (auto& [plant, sc] : scenarios) {
+    const Eigen::VectorXd projection = lumped_projection(sc, plant);
     for (double f : factors) {
       const auto c = sc.controller(sec, spec, f);
       const auto& a = dynamic_cast<const AdaptiveController&>(*c);
-      AdaptiveRun r{plant, f, sc.track(sim, *c), a.theta0(), sc.machine()->theta()};
+      AdaptiveRun r{plant, f, sc.track(sim, *c), a.theta0(), sc.machine()->theta(), projection};
       if (!r.outcome.ok())
         throw Error(fmt::format("adaptive on the {} plant, masses x {}: the loop failed ({}): {}",
                                 plant, f, r.outcome.failure_kind(), r.outcome.failure_message()));
@@ -122,7 +143,9 @@ std::string run_adaptive_study(const TomlTable& root, const std::string& config_
                              {"true", r.theta_true(q)},
                              {"initial", r.theta0(q)},
                              {"final", fin},
-                             {"final_over_true", fin / r.theta_true(q)}});
+                             {"final_over_true", fin / r.theta_true(q)},
+                             {"projection", r.projection(q)},
+                             {"final_over_projection", fin / r.projection(q)}});
     }
     j["runs"].push_back(rj);
     // Figures: e(t), and theta^(t) / theta with the true values (1) marked.
