@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <string>
 
 #include "experiments/report/report.hpp"
 
@@ -14,8 +15,24 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// theta^ within this relative error of the plant's own theta is "converged".
+constexpr double kConverged = 0.02;
+
 std::string ts_text(const nlohmann::json& r) {
   return r.at("t_s").is_null() ? "not settled" : fmt::format("{:.3f}", r.at("t_s").get<double>());
+}
+
+// Whether the adaptive row `a` settles later than the PBRC row `p` (an unsettled row: never).
+bool longer_transient(const nlohmann::json& a, const nlohmann::json& p) {
+  return !a.at("t_s").is_null() && !p.at("t_s").is_null() &&
+         a.at("t_s").get<double>() > p.at("t_s").get<double>();
+}
+
+std::string rank_text(bool below_after_ts, bool below_whole_run, bool longer) {
+  if (below_after_ts == below_whole_run) return "";
+  std::string s = " The two measures rank the controllers differently";
+  s += longer ? ": the post-settling window leaves out the adaptive law's longer transient." : ".";
+  return s;
 }
 
 // Table 2's PBRC and adaptive rows side by side, per factor.
@@ -66,10 +83,7 @@ void table2_beside(std::ostream& md, const fs::path& t2) {
         "but its t_s is {} against PBRC's {}; over the whole run its max abs(e) is {:.4f} mm, {} "
         "PBRC's {:.4f} mm.{}\n\n",
         f, ea, cmp(ea, ep), ep, ts_text(a), ts_text(*p), ra, cmp(ra, rp), rp,
-        (ea < ep) != (ra < rp) ? " The two measures rank the controllers differently: the "
-                                 "post-settling window leaves out the adaptive law's longer "
-                                 "transient."
-                               : "");
+        rank_text(ea < ep, ra < rp, longer_transient(a, *p)));
   }
 }
 
@@ -130,11 +144,13 @@ void one_machine(std::ostream& md, const fs::path& root, const std::string& link
         r.at("plant").get<std::string>(), r.at("uncertainty_factor").get<double>(),
         r.value("t_final", 0.0), 100.0 * worst,
         simplified ? "the plant's own theta" : "the lumped model's theta at the model's w",
-        simplified ? (worst < 0.02 ? " (converged)"
-                                   : " (not converged: the motion does not "
-                                     "excite it enough in this time)")
-                   : " (the prototype is not the lumped model: theta^ seeks the values that "
-                     "cancel the tracking error along this motion)");
+        simplified
+            ? (worst < kConverged ? fmt::format(" (converged: within {:g} %)", 100.0 * kConverged)
+                                  : fmt::format(" (not converged: not within {:g} % "
+                                                "in this time)",
+                                                100.0 * kConverged))
+            : " (the prototype is not the lumped model: theta^ seeks the values that "
+              "cancel the tracking error along this motion)");
   }
   md << "\n";
 }
@@ -146,14 +162,35 @@ void adaptive(std::ostream& md, const fs::path& results) {
       !fs::exists(results / "delta" / "adaptive" / "adaptive.json"))
     return;
   md << "## Adaptive control (Slotine-Li) on the regressor\n\n";
-  md << "f_x = Y theta^ + K r, theta^' = Gamma Y^T r with theta^ as the simulator's controller "
-        "states, Gamma = gamma diag(theta_0^2) (`gamma_scaling = \"theta0\"`, Eq. 21 and D1) or "
-        "gamma K diag(R)^-1 with R_jj the mean squared norm of the regressor's column j along "
-        "the motion (`\"regressor\"`, the exciting motion), projection onto [0.2, 5] x theta_0 "
-        "(docs/MODEL.md section 8.1).\n\n";
+  // The projection's box, as the 3-PRC's configuration states it.
+  std::string box = "a box around theta_0";
+  for (const fs::path& root : {results, results / "delta"}) {
+    const auto run = read_json(root / "adaptive" / "run.json");
+    if (!run) continue;
+    const auto lo = config_number(*run, "controllers.adaptive.box_lower");
+    const auto hi = config_number(*run, "controllers.adaptive.box_upper");
+    if (lo && hi) {
+      box = fmt::format("[{}, {}] x theta_0", *lo, *hi);
+      break;
+    }
+  }
+  md << fmt::format(
+      "f_x = Y theta^ + K r, theta^' = Gamma Y^T r with theta^ as the simulator's controller "
+      "states, Gamma = gamma diag(theta_0^2) (`gamma_scaling = \"theta0\"`, Eq. 21 and D1) or "
+      "gamma K diag(R)^-1 with R_jj the mean squared norm of the regressor's column j along "
+      "the motion (`\"regressor\"`, the exciting motion), projection onto {} (docs/MODEL.md "
+      "section 8.1).\n\n",
+      box);
   one_machine(md, results, "", "### 3-PRC, Eq. 21");
-  one_machine(md, results / "adaptive_exciting", "adaptive_exciting/",
-              "### 3-PRC, an exciting motion for 20 s, the gain normalised by the regressor");
+  // The exciting motion's duration, from its runs.
+  std::string duration;
+  const auto ex = read_json(results / "adaptive_exciting" / "adaptive" / "adaptive.json");
+  if (ex && ex->contains("runs") && !ex->at("runs").empty())
+    duration = fmt::format(" for {:.3g} s", ex->at("runs").at(0).value("t_final", 0.0));
+  std::string heading = "### 3-PRC, an exciting motion";
+  heading += duration;
+  heading += ", the gain normalised by the regressor";
+  one_machine(md, results / "adaptive_exciting", "adaptive_exciting/", heading);
   one_machine(md, results / "delta", "delta/", "### Delta, D1");
 }
 

@@ -14,6 +14,10 @@ namespace fs = std::filesystem;
 namespace {
 // One IDC right-hand side on the machine the speed targets were set on (0.50 us).
 constexpr double kTargetRhsNs = 500.0;
+// The speed targets (wall clock on that machine): one Table-2 run of IDC, PBRC and RIDC(1), and
+// Monte-Carlo closed loops per second per core.
+constexpr double kTargetIdcMs = 0.3, kTargetPbrcMs = 0.8, kTargetRidcMs = 0.5;
+constexpr double kTargetLoopsPerS = 1000.0;
 }  // namespace
 
 void bench(std::ostream& md, const fs::path& results) {
@@ -24,11 +28,12 @@ void bench(std::ostream& md, const fs::path& results) {
   md << fmt::format(
       "`pkmlab bench --out results/bench` on {} ({} CPU(s) at {} MHz, load average {}), {}. "
       "Medians over repetitions where there are some; the machine may be shared, so compare "
-      "ratios within one run. Targets: an IDC Table-2 run in 0.3 ms, PBRC 0.8 ms, RIDC(1) 0.5 "
-      "ms; 1,000 Monte-Carlo closed loops per second per core.\n\n",
+      "ratios within one run. Targets: an IDC Table-2 run in {} ms, PBRC {} ms, RIDC(1) {} "
+      "ms; {:.0f} Monte-Carlo closed loops per second per core.\n\n",
       ctx.value("host_name", std::string("?")), ctx.value("num_cpus", 0),
       ctx.value("mhz_per_cpu", 0), ctx.contains("load_avg") ? ctx.at("load_avg").dump() : "?",
-      ctx.value("date", std::string("?")));
+      ctx.value("date", std::string("?")), kTargetIdcMs, kTargetPbrcMs, kTargetRidcMs,
+      kTargetLoopsPerS);
   // The targets are wall-clock times of the machine they were set on, where one IDC right-hand
   // side took kTargetRhsNs: scaled by this machine's own, they can be read against its figures.
   double rhs_ns = 0.0;
@@ -42,9 +47,12 @@ void bench(std::ostream& md, const fs::path& results) {
         "The targets were set on a machine where one IDC right-hand side (`BM_RightHandSide/0`) "
         "took {:.0f} ns; here it takes {:.0f} ns. Scaled by that ratio ({:.2f}) they are: IDC "
         "{:.2f} ms, PBRC {:.2f} ms, RIDC(1) {:.2f} ms, {:.0f} closed loops per second per "
-        "core. The right-hand side has itself become faster since the targets were set, so "
-        "these scaled figures are stricter than the originals.\n\n",
-        kTargetRhsNs, rhs_ns, s, 0.3 * s, 0.8 * s, 0.5 * s, 1000.0 / s);
+        "core: {} than the originals on this machine.\n\n",
+        kTargetRhsNs, rhs_ns, s, kTargetIdcMs * s, kTargetPbrcMs * s, kTargetRidcMs * s,
+        kTargetLoopsPerS / s,
+        s > 1.0   ? "looser"
+        : s < 1.0 ? "stricter"
+                  : "the same");
   }
   md << "| benchmark | what | time | RHS evaluations | CVODE steps | closed loops/s per core |\n"
         "|---|---|---|---|---|---|\n";

@@ -18,6 +18,23 @@ namespace {
 
 double num(const nlohmann::json& j, const char* key) { return j.at(key).get<double>(); }
 
+// A relative difference below this is round-off (double precision through a few hundred
+// operations).
+constexpr double kRoundOff = 1e-12;
+// 1e-08 as 1e-8.
+std::string short_number(double x) {
+  std::string s = fmt::format("{:g}", x);
+  for (const char* z : {"e-0", "e+0"}) {
+    const auto k = s.find(z);
+    if (k != std::string::npos) s.erase(k + 2, 1);
+  }
+  return s;
+}
+
+// The largest relative difference between the plants that tests/simbody/test_simbody_table2.cpp
+// accepts.
+constexpr double kTestTolerance = 0.01;
+
 void crosscheck_section(std::ostream& md, const fs::path& results) {
   const auto cc = read_json(results / "crosscheck" / "crosscheck.json");
   if (!cc) return;
@@ -74,17 +91,23 @@ void crosscheck_section(std::ostream& md, const fs::path& results) {
   for (const char* fig : {"forces_difference", "forward_difference"})
     if (fs::exists(results / "crosscheck" / (std::string(fig) + ".png")))
       md << fmt::format("![{0}](crosscheck/{0}.png)\n", fig);
+  // The sentences follow the numbers: round-off is a relative force difference below
+  // kRoundOff; the integrator's own error is the open loop's drift from Eq. 21.
+  const double rel_f = num(id, "max_rel_diff_prescribed");
+  const double same = num(fw, "same_integrator_max_position_diff_m");
+  const double drift = num(fw, "max_drift_from_eq21_m");
   md << fmt::format(
-      "\nThe two prototypes are the same mechanism to round-off: their forces differ by "
-      "{:.0e} of the force. Through one integrator their motions differ by {:.0e} m, below "
-      "that integrator's own error (tiny differences in the right-hand side change CVODE's "
-      "step sequence); on two integrators by {:.0e} m. For scale, our own run departs from "
-      "Eq. 21 by {:.0e} m under forces that should keep it there exactly: the integration "
-      "error of an open loop that nothing corrects. This checks the equations of "
-      "motion of our prototype, not its choice of leg: the paper's ADAMS legs are not "
-      "described, and both prototypes share uniform rods.\n\n",
-      num(id, "max_rel_diff_prescribed"), num(fw, "same_integrator_max_position_diff_m"),
-      num(fw, "own_integrator_max_position_diff_m"), num(fw, "max_drift_from_eq21_m"));
+      "\nThe two prototypes {}: their forces differ by {:.0e} of the force. Through one "
+      "integrator their motions differ by {:.0e} m, {} that integrator's own error (tiny "
+      "differences in the right-hand side change CVODE's step sequence); on two integrators by "
+      "{:.0e} m. For scale, our own run departs from Eq. 21 by {:.0e} m under forces that "
+      "should keep it there exactly: the integration error of an open loop that nothing "
+      "corrects. This checks the equations of motion of our prototype, not its choice of leg: "
+      "the paper's ADAMS legs are not described, and both prototypes share uniform rods.\n\n",
+      rel_f < kRoundOff ? "are the same mechanism to round-off"
+                        : fmt::format("differ by more than round-off ({:.0e})", kRoundOff),
+      rel_f, same, same < drift ? "below" : "not below",
+      num(fw, "own_integrator_max_position_diff_m"), drift);
 }
 
 void table2_both_plants(std::ostream& md, const fs::path& results) {
@@ -139,14 +162,28 @@ void table2_both_plants(std::ostream& md, const fs::path& results) {
     }
     md << "\n";
   }
+  std::string tol = "the integrators' tolerance";
+  if (run) {
+    const auto rtol = config_number(*run, "simulation.rtol");
+    if (rtol)
+      tol = fmt::format("{:.0f} times the integrators' relative tolerance (rtol {})", worst / *rtol,
+                        short_number(*rtol));
+  }
+  const bool inside = worst < kTestTolerance;
   md << fmt::format(
       "The largest relative difference between the two plants over every row and metric is "
-      "{:.1e} ({}): at the level of the integrator's tolerance (CVODE Adams, rtol 1e-8), far "
-      "inside the 1 % the tests require. On a model that agrees to round-off, the controllers "
-      "see the same machine; the differences from the paper's Table 2 are therefore not an "
-      "artefact of our prototype's equations. Speed: `build/release/solvers/simbody/"
-      "pkmlab_bench_plants` times one Table-2 IDC run on each plant and prints the ratio.\n\n",
-      worst, worst_where.empty() ? "-" : worst_where);
+      "{:.1e} ({}): {}, {} the {:g} % the tests require.{} Speed: `build/release/solvers/"
+      "simbody/pkmlab_bench_plants` times one Table-2 IDC run on each plant and prints the "
+      "ratio.\n\n",
+      worst, worst_where.empty() ? "-" : worst_where, tol,
+      worst < 0.1 * kTestTolerance ? "far inside"
+      : inside                     ? "inside"
+                                   : "outside",
+      100.0 * kTestTolerance,
+      inside ? " Within that tolerance the controllers see the same machine on both; the "
+               "differences from the paper's Table 2 are therefore not an artefact of our "
+               "prototype's equations."
+             : "");
 }
 
 }  // namespace

@@ -22,6 +22,12 @@ namespace {
 
 double num(const nlohmann::json& j, const char* k) { return j.at(k).get<double>(); }
 
+// A torque that changes sign with less than this share of its range on one side crosses zero
+// "barely".
+constexpr double kBarely = 0.1;
+// The factor of the Delta's figures and of the gains' rule shown (delta_table2.toml's first).
+constexpr double kDiscussedFactor = 0.8;
+
 std::string vec3(const nlohmann::json& v, const char* f) {
   return fmt::format(fmt::runtime(std::string("[{:") + f + "}, {:" + f + "}, {:" + f + "}]"),
                      v.at(0).get<double>(), v.at(1).get<double>(), v.at(2).get<double>());
@@ -56,9 +62,33 @@ void delta_inverse_dynamics(std::ostream& md, const fs::path& d) {
     md << fmt::format("| prototype tau{} range along D1 (N m) | [{:.3f}, {:.3f}] |\n", i + 1,
                       r.at("prototype_force_min_N").at(i).get<double>(),
                       r.at("prototype_force_max_N").at(i).get<double>());
-  md << "\nThe torques cross zero along D1 (arm 1 barely, arms 2 and 3 widely), so the deviation "
-        "in percent of the instantaneous torque that the 3-PRC's validation uses is meaningless "
-        "here; the Delta's validation divides by each leg's peak |tau| instead.\n\n";
+  // Which torques change sign along D1, and by how much (the smaller sign's share of the
+  // range; "barely" below kBarely).
+  std::string crossing, shares;
+  int crossing_arms = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double lo = r.at("prototype_force_min_N").at(i).get<double>();
+    const double hi = r.at("prototype_force_max_N").at(i).get<double>();
+    if (!(lo < 0.0 && hi > 0.0)) continue;
+    const double share = std::min(-lo, hi) / (hi - lo);
+    crossing += fmt::format("{}arm {} {}", crossing.empty() ? "" : ", ", i + 1,
+                            share < kBarely ? "barely" : "widely");
+    shares += fmt::format("{}{:.0f} %", shares.empty() ? "" : ", ", 100.0 * share);
+    ++crossing_arms;
+  }
+  if (crossing_arms > 0) {
+    crossing += "; the smaller sign's share of the range: ";
+    crossing += shares;
+  }
+  if (crossing_arms > 0)
+    md << fmt::format(
+        "\nThe torques cross zero along D1 ({}), so the deviation in percent of the "
+        "instantaneous torque that the 3-PRC's validation uses is meaningless there; the Delta's "
+        "validation divides by each leg's peak |tau| instead.\n\n",
+        crossing);
+  else
+    md << "\nNo torque crosses zero along D1; the Delta's validation divides by each leg's peak "
+          "|tau| all the same.\n\n";
 }
 
 void delta_validation(std::ostream& md, const fs::path& d) {
@@ -105,22 +135,32 @@ void delta_validation(std::ostream& md, const fs::path& d) {
   const double i_bar = num(p, "bar_inertia_kg_m2");
   const double ml2 = num(p, "bar_inertia_of_two_point_masses_at_c_kg_m2") / (c * (1.0 - c));
   const double ratio = i_bar / ml2;
+  const double w_inertia = 0.5 * (1.0 - std::sqrt(1.0 - 4 * ratio));
+  // Where w* lies against the two: the trade between inertia and gravity along D1.
+  std::string between;
+  for (const char* k : {"minimax", "rms"}) {
+    if (!cr.contains(k)) continue;
+    const double ws = num(cr.at(k), "w");
+    if (!between.empty()) between += "; ";
+    between += fmt::format("w* ({}) = {:.4f} lies {}", k, ws,
+                           (ws - w_inertia) * (ws - c) < 0.0 ? "between the two" : "outside them");
+  }
+  if (!between.empty()) between += ".";
   md << fmt::format(
       "\n**Why w* is what it is.** A lumping puts w m at C_i and (1 - w) m at B_i: these two point "
       "masses have the bar's centre of mass at c = w and its centroidal inertia w (1 - w) m "
       "l2^2. The prototype's bars have c = {} (statics wants w = {}) but a centroidal inertia "
       "of {} kg m^2, {:.3f} of m l2^2 = {:.4f} kg m^2, where the even split would carry "
-      "{:.4f} kg m^2: the inertia wants w (1 - w) = {:.4f}, w = {:.3f}. Along D1 the inertial "
-      "torques are as large as gravity's, so w* falls between the two.",
-      c, c, i_bar, ratio, ml2, c * (1.0 - c) * ml2, ratio,
-      0.5 * (1.0 - std::sqrt(1.0 - 4 * ratio)));
+      "{:.4f} kg m^2: the inertia wants w (1 - w) = {:.4f}, w = {:.3f}. {}",
+      c, c, i_bar, ratio, ml2, c * (1.0 - c) * ml2, ratio, w_inertia, between);
   if (j.contains("forearm_com_fraction_for_target")) {
     const auto& t = j.at("forearm_com_fraction_for_target");
+    const double ct = num(t.at("minimax"), "c");
     md << fmt::format(
-        " Codourey's w = 1/3 would be the best split (minimax) for bars whose centre of mass "
+        " Codourey's w = {:.4g} would be the best split (minimax) for bars whose centre of mass "
         "sits at c = {:.3f} of their length from the elbow (RMS: {:.3f}), their inertia kept: "
-        "a forearm heavier at its platform end.",
-        num(t.at("minimax"), "c"), num(t.at("rms"), "c"));
+        "a forearm {} at its platform end than the prototype's (c = {}).",
+        num(t, "target_w"), ct, num(t.at("rms"), "c"), ct > c ? "heavier" : "lighter", c);
   }
   md << "\n\n";
   for (const char* fig : {"fig4", "fig5", "fig6", "convergence_w"})
@@ -140,7 +180,7 @@ void delta_table2(std::ostream& md, const fs::path& d) {
                       run->at("config").at("file").get<std::string>());
   // The gains' rule, from the parameters the runs used.
   for (const auto& r : *runs) {
-    if (r.at("uncertainty_factor").get<double>() != 0.8) continue;
+    if (r.at("uncertainty_factor").get<double>() != kDiscussedFactor) continue;
     const auto& p = r.at("parameters");
     if (r.at("key") == "idc")
       md << fmt::format(
@@ -154,9 +194,19 @@ void delta_table2(std::ostream& md, const fs::path& d) {
           num(p, "Lambda"), num(p, "K"), num(p, "K") / num(p, "Lambda"), num(p, "d"),
           num(p, "eps"));
   }
-  md << "The bandwidth is kept at half an assumed first structural mode of 10 Hz (none is "
-        "published for this Delta). The controllers' model is the simplified one at w = 0.5 with "
-        "every mass scaled by the factor; the plant is the rigid-body prototype.\n\n";
+  // The rule's bandwidth (IDC's omega_n) against the structural mode the gains' limits assume.
+  const auto gl = read_json(d / "optimisation" / "gains_idc.json");
+  const nlohmann::json* idc_row = find_row(*runs, "idc", kDiscussedFactor);
+  if (gl && idc_row && idc_row->contains("parameters") &&
+      gl->at("limits").value("structural_resonance_hz", 0.0) > 0.0) {
+    const double res = num(gl->at("limits"), "structural_resonance_hz");
+    md << fmt::format(
+        "The rule's bandwidth is {:.3g} x an assumed first structural mode of {} Hz (none is "
+        "published for this Delta; the mode of `delta/optimisation/`'s limits). ",
+        num(idc_row->at("parameters"), "omega_n") / (2 * std::numbers::pi) / res, res);
+  }
+  md << "The controllers' model is the simplified one at w = 0.5 with every mass scaled by the "
+        "factor; the plant is the rigid-body prototype.\n\n";
   md << *table;
   const auto sb = read_json(d / "table2_simbody" / "table2.json");
   if (sb) {
@@ -180,7 +230,9 @@ void delta_table2(std::ostream& md, const fs::path& d) {
   for (const char* fig : {"delta_idc", "delta_ridc", "delta_pbrc", "delta_pd"})
     if (fs::exists(d / "figures" / (std::string(fig) + ".png")))
       md << fmt::format("![{0}](delta/figures/{0}.png)\n", fig);
-  md << "\nPosition error, velocity error and joint torques against time (masses x 0.8).\n\n";
+  md << fmt::format(
+      "\nPosition error, velocity error and joint torques against time (masses x {}).\n\n",
+      kDiscussedFactor);
 }
 
 void delta_crosscheck(std::ostream& md, const fs::path& d) {
@@ -228,15 +280,29 @@ void delta(std::ostream& md, const fs::path& results) {
   delta_crosscheck(body, d);
   const GainsSummary g =
       gains_tables(body, d, "### Gains tuned by NLopt under the Delta's limits", "delta/", "D1");
-  if (!g.reference_bandwidths.empty())
+  if (!g.reference_bandwidths.empty()) {
+    // What the optimiser did to PBRC's robust term, from its file.
+    std::string pbrc;
+    const auto gp = read_json(d / "optimisation" / "gains_pbrc.json");
+    if (gp && gp->at("optimum").at("feasible").get<bool>()) {
+      const auto& a = gp->at("paper").at("parameters");
+      const auto& b = gp->at("optimum").at("parameters");
+      if (a.contains("d") && b.contains("d") && a.contains("K") && b.contains("K"))
+        pbrc = fmt::format(
+            " Under the limit the optimiser takes PBRC's d from {} to {:.3g} and "
+            "its K from {} to {:.4g}.",
+            num(a, "d"), num(b, "d"), num(a, "K"), num(b, "K"));
+    }
     body << fmt::format(
         "**What the limits do.** The feasible optima reach e_max of {}; the rule's gains have "
-        "loop bandwidths {}. As on the 3-PRC, the robust terms in their boundary layers are high "
-        "gains (PBRC's K_eff = K I + (d / eps) Y Y^T, with Y of the size of D1's accelerations), "
-        "so PBRC's small error in the Delta's Table 2 is bought with a bandwidth far above the "
-        "assumed 10 Hz mode; under the limit the optimiser drives d to almost zero and K down to "
-        "what the lightest direction of M_x allows.\n\n",
-        g.optima, g.reference_bandwidths);
+        "loop bandwidths {}{} (PBRC's K_eff = K I + (d / eps) Y Y^T, with Y of the size of D1's "
+        "accelerations).{}\n\n",
+        g.optima, g.reference_bandwidths,
+        over_limit_text(g,
+                        "as on the 3-PRC, PBRC's small error in the Delta's Table 2 is bought "
+                        "with"),
+        pbrc);
+  }
   std::vector<fs::path> studies;
   if (fs::is_directory(d / "montecarlo", ec))
     for (const auto& e : fs::directory_iterator(d / "montecarlo", ec))

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "experiments/report/report.hpp"
@@ -27,14 +29,19 @@ void montecarlo_study(std::ostream& md, const fs::path& dir, const std::string& 
       md << fmt::format("![{0}]({1}{0}.png)\n", fig, link);
   md << "\n";
   const auto timing = read_json(dir / "timing.json");
-  if (timing)
+  if (timing) {
+    // The run's duration, as its configuration states it.
+    const std::optional<double> t_end =
+        run ? config_number(*run, "simulation.t_end") : std::optional<double>();
     md << fmt::format(
         "Throughput of this run (wall clock, not reproducible): {:.1f} trials/s on {} rank(s) "
-        "x {} thread(s), {:.1f} closed loops/s per core (a closed loop = the 2 s run plus its "
+        "x {} thread(s), {:.1f} closed loops/s per core (a closed loop = the {} run plus its "
         "forced response).\n\n",
         timing->at("trials_per_s").get<double>(), timing->at("ranks").get<int>(),
         timing->at("threads_per_rank").get<int>(),
-        timing->at("closed_loops_per_s_per_core").get<double>());
+        timing->at("closed_loops_per_s_per_core").get<double>(),
+        t_end ? fmt::format("{} s", *t_end) : std::string("whole"));
+  }
 }
 
 void montecarlo(std::ostream& md, const fs::path& results) {

@@ -3,7 +3,9 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,20 +66,43 @@ void w_control(std::ostream& md, const fs::path& results) {
   for (const char* fig : {"fig15", "convergence_w_control"})
     if (fs::exists(results / "figures" / (std::string(fig) + ".png")))
       md << fmt::format("![{0}](figures/{0}.png)\n", fig);
-  md << "\ne_max is a maximum over time and components, non-smooth in w: DIRECT-L over [0, 1] "
-        "then COBYLA, as for the validation's minimax. Each evaluation is a full closed-loop "
-        "run with its forced response.\n\n";
-  for (const auto& c : f.at("compare_factors"))
-    md << fmt::format(
-        "The best w for control is not the best w for the model. With every mass scaled by "
-        "{}, a larger w moves leg mass onto the platform (m_p + 3 w m_l), which offsets part of "
-        "the weight the controller's model misses: hence the optimum w = {:.4f}. The same sweep "
-        "with the masses scaled by {} (in `fig15.csv`, not optimised) runs "
-        "the other way, e_max in [{:.4f}, {:.4f}] mm with its smallest value on the grid at "
-        "w = {}: the controller's w compensates the parameter error, not the lumping.\n\n",
-        num(j, "uncertainty_factor"), num(j, "w"), num(c, "uncertainty_factor"),
-        c.at("e_max_mm_range").at(0).get<double>(), c.at("e_max_mm_range").at(1).get<double>(),
-        num(c, "grid_w_of_smallest_e_max"));
+  const nlohmann::json wb = j.contains("bounds") && j.at("bounds").contains("w")
+                                ? j.at("bounds").at("w")
+                                : nlohmann::json{{"lower", 0.0}, {"upper", 1.0}};
+  md << fmt::format(
+      "\ne_max is a maximum over time and components, non-smooth in w: DIRECT-L over [{}, {}] "
+      "then COBYLA, as for the validation's minimax. Each evaluation is a full closed-loop "
+      "run with its forced response.\n\n",
+      num(wb, "lower"), num(wb, "upper"));
+  // The w of the model (the validation's minimax w*), when its file is there.
+  const auto wm = read_json(results / "optimisation" / "w.json");
+  const double w_ctrl = num(j, "w"), fac = num(j, "uncertainty_factor");
+  std::optional<double> w_model;
+  if (wm && wm->contains("criteria")) w_model = num(wm->at("criteria").at("minimax"), "w");
+  for (const auto& c : f.at("compare_factors")) {
+    const double w_other = num(c, "grid_w_of_smallest_e_max");
+    std::string s;
+    if (w_model)
+      s += fmt::format(
+          "The best w for control ({:.4f}) is {} the best w for the model (the "
+          "validation's w* = {:.4f}). ",
+          w_ctrl, std::abs(w_ctrl - *w_model) < 1e-3 ? "close to" : "not", *w_model);
+    s += fmt::format(
+        "With every mass scaled by {}, a larger w moves leg mass onto the platform "
+        "(m_p + 3 w m_l), which {} the weight the controller's model {}: the optimum is w = "
+        "{:.4f}. The same sweep with the masses scaled by {} (in `fig15.csv`, not optimised) "
+        "has e_max in [{:.4f}, {:.4f}] mm with its smallest value on the grid at w = {}",
+        fac, fac < 1.0 ? "offsets part of" : "adds to", fac < 1.0 ? "misses" : "overestimates",
+        w_ctrl, num(c, "uncertainty_factor"), c.at("e_max_mm_range").at(0).get<double>(),
+        c.at("e_max_mm_range").at(1).get<double>(), w_other);
+    // The two factors' best w on opposite sides of the model's: w compensates the mass error.
+    if (w_model && (w_ctrl - *w_model) * (w_other - *w_model) < 0.0)
+      s += fmt::format(
+          ", on the other side of the model's w* from the optimum at x {}: the "
+          "controller's w compensates the parameter error, not the lumping",
+          fac);
+    md << s << ".\n\n";
+  }
 }
 
 }  // namespace
@@ -125,7 +150,28 @@ GainsSummary gains_tables(std::ostream& md, const fs::path& results, const std::
                     j.at("controller").get<std::string>(), num(j.at("paper"), "bandwidth_hz"));
     const auto& lim = j.at("limits");
     const auto& od = j.at("objective_definition");
+    const std::string name = j.at("controller").get<std::string>();
+    auto add = [](std::string& list, const std::string& x) {
+      if (!list.empty()) list += ", ";
+      list += x;
+    };
+    if (lim.value("bandwidth_enforced", true) &&
+        num(j.at("paper"), "bandwidth_hz") > num(lim, "bandwidth_limit_hz"))
+      add(out.over_limit, name);
+    const auto& opt = j.at("optimum");
+    const auto& ref = j.at("paper");
+    if (opt.at("feasible").get<bool>() && opt.contains("table2") && ref.contains("table2") &&
+        !opt.at("table2").at("t_s").is_null() && !ref.at("table2").at("t_s").is_null()) {
+      const auto rel = [&](const char* k) {
+        return std::abs(num(opt.at("table2"), k) / num(ref.at("table2"), k) - 1.0);
+      };
+      add(rel("t_s") > rel("e_max_mm") ? out.t_s_moved_more : out.e_max_moved_more, name);
+    }
     if (first) {
+      out.uncertainty_factor = num(j, "uncertainty_factor");
+      out.bandwidth_enforced = lim.value("bandwidth_enforced", true);
+      out.bandwidth_limit_hz = lim.value("bandwidth_limit_hz", 0.0);
+      out.structural_resonance_hz = lim.value("structural_resonance_hz", 0.0);
       md << fmt::format(
           "`pkmlab optimise-gains --controller NAME` (configuration `{}`). Objective: {} with "
           "metric {} and ts_weight {}. Constraints: {}; peak actuator force at most {} N; the "
@@ -184,21 +230,71 @@ GainsSummary gains_tables(std::ostream& md, const fs::path& results, const std::
 
 namespace {
 
+// The sentences of "What the limits do" that follow the numbers of a GainsSummary.
+std::string gravity_text(const GainsSummary& g) {
+  if (g.uncertainty_factor == 1.0) return "";
+  std::string s = fmt::format(
+      "Their error includes the offset left by the {} gravity load (controller masses x {}; "
+      "see Table 2), held by the loop's stiffness",
+      g.uncertainty_factor < 1.0 ? "underestimated" : "overestimated", g.uncertainty_factor);
+  if (g.bandwidth_enforced)
+    s += fmt::format(
+        ", and the bandwidth limit caps that stiffness alike for every controller "
+        "(at IDC's m (2 pi {:.3g} Hz)^2 for a critically damped loop)",
+        g.bandwidth_limit_hz);
+  s += ".";
+  return s;
+}
+
+std::string trade_text(const GainsSummary& g) {
+  std::string s;
+  if (!g.t_s_moved_more.empty())
+    s += fmt::format(
+        " Against the reference gains, the optima of {} change t_s more than e_max "
+        "(relative changes)",
+        g.t_s_moved_more);
+  if (!g.e_max_moved_more.empty())
+    s += fmt::format("{} {} e_max more than t_s",
+                     s.empty() ? " Against the reference gains, the "
+                                 "optima of"
+                               : "; those of",
+                     g.e_max_moved_more);
+  if (!s.empty()) s += ".";
+  return s;
+}
+
+}  // namespace
+
+std::string over_limit_text(const GainsSummary& g, const std::string& pbrc_claim) {
+  if (!g.bandwidth_enforced) return "";
+  std::string s = fmt::format(
+      "; the limit is {:.3f} Hz ({} x the {} Hz structural resonance)", g.bandwidth_limit_hz,
+      g.structural_resonance_hz > 0.0 ? g.bandwidth_limit_hz / g.structural_resonance_hz : 0.0,
+      g.structural_resonance_hz);
+  if (g.over_limit.empty()) {
+    s += ", which none of them exceeds";
+    return s;
+  }
+  s += fmt::format(", which the reference gains of {} exceed", g.over_limit);
+  if (g.over_limit.find("pbrc") != std::string::npos) {
+    s += ": the robust terms in their boundary layers are high gains, and ";
+    s += pbrc_claim;
+    s += " a bandwidth the structural mode would not allow on the machine";
+  }
+  return s;
+}
+
+namespace {
+
 void gains(std::ostream& md, const fs::path& results) {
   const GainsSummary g =
       gains_tables(md, results, "## Gains tuned by NLopt under the machine's limits", "", "Eq. 21");
   if (g.reference_bandwidths.empty()) return;
   md << fmt::format(
-      "**What the limits do.** The feasible optima reach e_max of {}. Their error is mostly the "
-      "offset left by the underestimated gravity load (controller masses x 0.8; see Table 2), "
-      "held by the loop's stiffness, and the bandwidth limit caps that stiffness alike for every "
-      "controller (at IDC's m (2 pi 3 Hz)^2 for a critically damped loop): so the optimisers "
-      "trade mainly t_s, not e_max. The paper's gains have loop bandwidths {}: the robust terms "
-      "in their boundary layers are high gains (RIDC's adds damping to the PD loop; PBRC's Lambda "
-      "is a "
-      "pole of its own), and PBRC's small error in Table 2 is bought with that bandwidth, which "
-      "the 6 Hz structural resonance would not allow on the machine.\n\n",
-      g.optima, g.reference_bandwidths);
+      "**What the limits do.** The feasible optima reach e_max of {}. {}{} The "
+      "paper's gains have loop bandwidths {}{}.\n\n",
+      g.optima, gravity_text(g), trade_text(g), g.reference_bandwidths,
+      over_limit_text(g, "PBRC's small error in Table 2 is bought with"));
 }
 
 }  // namespace

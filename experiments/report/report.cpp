@@ -3,9 +3,11 @@
 #include "experiments/report/report.hpp"
 
 #include <fmt/core.h>
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -46,6 +48,27 @@ const nlohmann::json* find_row(const nlohmann::json& runs, const std::string& ke
   return nullptr;
 }
 
+std::optional<double> config_number(const nlohmann::json& run, const std::string& dotted_path) {
+  if (!run.contains("config") || !run.at("config").contains("text")) return std::nullopt;
+  const std::string text = run.at("config").at("text").get<std::string>();
+#if TOML_EXCEPTIONS
+  try {
+    const toml::table t = toml::parse(text);
+    return t.at_path(dotted_path).value<double>();
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+#else
+  const toml::parse_result res = toml::parse(text);
+  if (!res) return std::nullopt;
+  return res.table().at_path(dotted_path).value<double>();
+#endif
+}
+
+const char* compare_word(double a, double b, const char* lower, const char* higher) {
+  return a < b ? lower : a > b ? higher : "equal";
+}
+
 void model_validation(std::ostream& md, const fs::path& dir) {
   const auto run = read_json(dir / "model_validation" / "run.json");
   if (!run) return;
@@ -71,10 +94,22 @@ void model_validation(std::ostream& md, const fs::path& dir) {
       "| model deviation 100 (f_model - f_prototype) / f_prototype (%) | "
       "[{:.3f}, {:.3f}] |\n\n",
       r.at("deviation_percent_min").get<double>(), r.at("deviation_percent_max").get<double>());
+  // The paper's own readings (its Fig. 4 and Section 3.3), then our prototype's, from the
+  // validation's result file when it is there.
   md << "The paper reads -25 N at home in its Fig. 4 and finds deviations within 1.25 % at "
-        "w = 0.58 against ADAMS; with legs whose centre of mass is at mid-length, statics "
-        "splits each leg 50/50, so our prototype's own best w is near 1/2 (MODEL.md, section "
-        "3).\n\n";
+        "w = 0.58 against ADAMS";
+  const auto w = read_json(dir / "optimisation" / "w.json");
+  if (w && w->contains("prototype") && w->contains("criteria")) {
+    const double c = w->at("prototype").at("leg_com_fraction").get<double>();
+    md << fmt::format(
+        "; with legs whose centre of mass is at c = {} of their length, statics splits each "
+        "leg's weight between its ends in proportion to where its centre of mass lies, so the "
+        "lumped gravity term is exact at w = c = {}, and our prototype's own best w (below) is "
+        "w* = {:.4f} for the largest deviation (MODEL.md, section 3).\n\n",
+        c, c, w->at("criteria").at("minimax").at("w").get<double>());
+  } else {
+    md << " (MODEL.md, section 3).\n\n";
+  }
 }
 
 }  // namespace report

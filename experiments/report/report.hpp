@@ -26,6 +26,13 @@ std::optional<std::string> read_text(const std::filesystem::path& p);
 // The row of a table2.json (an array of runs) with this controller key and uncertainty factor,
 // or null.
 const nlohmann::json* find_row(const nlohmann::json& runs, const std::string& key, double f);
+// A number of the configuration a run.json echoes (run["config"]["text"], TOML), by its dotted
+// path ("metrics.settle_fraction"); nullopt when absent, not a number or not parseable (a value
+// left at its default is not in the text).
+std::optional<double> config_number(const nlohmann::json& run, const std::string& dotted_path);
+// "lower" / "higher" / "equal": a against b, for sentences generated from the values.
+const char* compare_word(double a, double b, const char* lower = "lower",
+                         const char* higher = "higher");
 
 void model_validation(std::ostream& md, const std::filesystem::path& results);
 void table2(std::ostream& md, const std::filesystem::path& results);
@@ -45,9 +52,21 @@ void model_validation_w(std::ostream& md, const std::filesystem::path& results);
 // feasible optima's e_max and the reference gains' bandwidths as text (empty: no file).
 struct GainsSummary {
   std::string optima, reference_bandwidths;
+  // From the same files, for the sentences that discuss them (the first file's limits).
+  double uncertainty_factor = 1.0, bandwidth_limit_hz = 0.0, structural_resonance_hz = 0.0;
+  bool bandwidth_enforced = false;
+  // The controllers whose reference gains' bandwidth exceeds the limit ("ridc, pbrc").
+  std::string over_limit;
+  // The feasible optima whose relative change of t_s against the reference gains exceeds that
+  // of e_max, and the others ("idc", ...).
+  std::string t_s_moved_more, e_max_moved_more;
 };
 // The gains_*.json under results/optimisation, in the paper's order (IDC, RIDC, PBRC, others).
 std::vector<std::filesystem::path> gains_files(const std::filesystem::path& results);
+// "; the limit is L Hz (f x the R Hz structural resonance), which the reference gains of <names>
+// exceed[: ... <pbrc_claim>
+// a bandwidth the structural mode would not allow on the machine]", from the summary.
+std::string over_limit_text(const GainsSummary& g, const std::string& pbrc_claim);
 GainsSummary gains_tables(std::ostream& md, const std::filesystem::path& results,
                           const std::string& heading, const std::string& link,
                           const std::string& trajectory);

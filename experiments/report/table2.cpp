@@ -1,9 +1,11 @@
 // REPORT.md: Table 2 and the tracking figures.
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <numbers>
 
 #include "experiments/report/report.hpp"
 #include "experiments/studies/table2_paper.hpp"
@@ -24,6 +26,20 @@ const nlohmann::json* find_run(const nlohmann::json& runs, const std::string& la
 
 double val(const nlohmann::json& r, const char* k) { return r.at(k).get<double>(); }
 
+// The factor the figures and the discussion below show (the figures' own, experiments/plots).
+constexpr double kDiscussedFactor = 0.8;
+// omega_n t_s of a critically damped second-order loop at 2 % (a definition, not a result).
+constexpr double kSettle2PercentCriticalTimesOmega = 5.8;
+
+std::string factors_text(const std::map<double, std::pair<double, int>>& dist) {
+  std::string s;
+  for (const auto& [f, sn] : dist) {
+    if (!s.empty()) s += " and ";
+    s += fmt::format("x {}", f);
+  }
+  return s;
+}
+
 }  // namespace
 
 void table2(std::ostream& md, const fs::path& results) {
@@ -36,13 +52,19 @@ void table2(std::ostream& md, const fs::path& results) {
     md << fmt::format("Produced by `{}` (configuration `{}`, recorded in `table2/run.json`).\n\n",
                       run->at("command").get<std::string>(),
                       run->at("config").at("file").get<std::string>());
-  md << "The plant is the rigid-body prototype with the true parameters; each controller uses the "
-        "simplified model at w = 0.58 with every mass scaled by the factor. The controller sees "
-        "the joints only and recovers the platform state by Newton-Raphson forward kinematics. "
-        "Metrics (MODEL.md section 5): t_s is when the run's error minus the loop's forced "
-        "response (the same loop started 10 s earlier) stays below 2 % of the forced response's "
-        "peak; e_max and e_tol (range pooled over x, y, z) are taken over t >= t_s, or over the "
-        "whole run when the loop has not settled.\n\n";
+  // The metrics' constants, as the run's configuration states them (the defaults otherwise).
+  const double settle = run ? config_number(*run, "metrics.settle_fraction").value_or(0.02) : 0.02;
+  const double lead =
+      run ? config_number(*run, "metrics.forced_response_lead_s").value_or(10.0) : 10.0;
+  md << fmt::format(
+      "The plant is the rigid-body prototype with the true parameters; each controller uses the "
+      "simplified model at w = 0.58 with every mass scaled by the factor. The controller sees "
+      "the joints only and recovers the platform state by Newton-Raphson forward kinematics. "
+      "Metrics (MODEL.md section 5): t_s is when the run's error minus the loop's forced "
+      "response (the same loop started {} s earlier) stays below {} % of the forced response's "
+      "peak; e_max and e_tol (range pooled over x, y, z) are taken over t >= t_s, or over the "
+      "whole run when the loop has not settled.\n\n",
+      lead, 100.0 * settle);
   md << *table;
 
   // Which direction of the 20 % error is closer to the paper: mean |log(ours / paper)| over the
@@ -72,64 +94,122 @@ void table2(std::ostream& md, const fs::path& results) {
   for (const char* fig : {"fig9", "fig11", "fig12", "fig14"})
     if (fs::exists(results / "figures" / (std::string(fig) + ".png")))
       md << fmt::format("![{0}](figures/{0}.png)\n", fig);
-  md << "\nFigs. 9, 11, 12 and 14 (masses x 0.8): position error, velocity error and actuator "
-        "forces against time, as the paper draws them; PDFs beside the PNGs.\n\n";
+  md << fmt::format(
+      "\nFigs. 9, 11, 12 and 14 (masses x {}): position error, velocity error and actuator "
+      "forces against time, as the paper draws them; PDFs beside the PNGs.\n\n",
+      kDiscussedFactor);
 
-  // Discussion, with the numbers of this run.
-  const nlohmann::json* idc = find_run(*runs, "IDC", 0.8);
-  const nlohmann::json* r1 = find_run(*runs, "RIDC(1)", 0.8);
-  const nlohmann::json* r2 = find_run(*runs, "RIDC(2)", 0.8);
-  const nlohmann::json* pb = find_run(*runs, "PBRC", 0.8);
-  const nlohmann::json* rb = find_run(*runs, "RIDC(bounds)", 0.8);
-  const nlohmann::json* pd = find_run(*runs, "PD+G", 0.8);
+  // Discussion, with the numbers of this run at the discussed factor and the paper's Table 2.
+  const double f = kDiscussedFactor;
+  const nlohmann::json* idc = find_run(*runs, "IDC", f);
+  const nlohmann::json* r1 = find_run(*runs, "RIDC(1)", f);
+  const nlohmann::json* r2 = find_run(*runs, "RIDC(2)", f);
+  const nlohmann::json* pb = find_run(*runs, "PBRC", f);
+  const nlohmann::json* rb = find_run(*runs, "RIDC(bounds)", f);
+  const nlohmann::json* pd = find_run(*runs, "PD+G", f);
   auto param = [](const nlohmann::json* r, const char* k) -> std::optional<double> {
     if (!r || !r->contains("parameters") || !r->at("parameters").contains(k)) return std::nullopt;
     return r->at("parameters").at(k).get<double>();
   };
+  // The share of the weight the controller's model leaves to the loop's stiffness.
+  const std::string gravity =
+      f < 1.0 ? fmt::format(
+                    "underestimated gravity load: with the masses x {} the controller "
+                    "compensates {:.0f} % of the weight and the remaining {:.0f} % is",
+                    f, 100.0 * f, 100.0 * (1.0 - f))
+              : fmt::format(
+                    "overestimated gravity load: with the masses x {} the controller "
+                    "compensates {:.0f} % of the weight and the excess {:.0f} % is",
+                    f, 100.0 * f, 100.0 * (f - 1.0));
   md << "### Where and why our numbers differ from the paper's\n\n";
-  if (idc)
+  const auto p_idc = paper_row("IDC"), p_r1 = paper_row("RIDC(1)"), p_r2 = paper_row("RIDC(2)"),
+             p_pb = paper_row("PBRC");
+  if (idc && p_idc && param(idc, "omega_n")) {
+    const double wn = *param(idc, "omega_n");
+    const double ts_pred = kSettle2PercentCriticalTimesOmega / wn;
+    std::string ts_cmp = "not settled, unlike";
+    if (!idc->at("t_s").is_null()) {
+      const double rel = (val(*idc, "t_s") - ts_pred) / ts_pred;
+      ts_cmp =
+          fmt::format("{:.0f} % {} than", 100.0 * std::abs(rel), rel < 0.0 ? "shorter" : "longer");
+    }
     md << fmt::format(
-        "- **IDC** (e_max {:.2f} mm against 4.8 mm; t_s {} against 0.3 s). Its error is mostly the "
-        "vertical offset left by the underestimated gravity load: with the masses x 0.8 the "
-        "controller compensates 80 % of the weight and the remaining 20 % is held by the "
-        "stiffness M^_x K_P. Its settling time follows from omega_n = 2 pi 3 Hz alone "
-        "(about 5.8 / omega_n = 0.31 s for a critically damped loop).\n",
-        val(*idc, "e_max_mm"),
-        idc->at("t_s").is_null() ? "not settled" : fmt::format("{:.3f} s", val(*idc, "t_s")));
-  if (r1 && r2)
+        "- **IDC** (e_max {:.2f} mm against {} mm; t_s {} against {} s). Its error includes the "
+        "vertical offset left by the {} held by the stiffness M^_x K_P. A critically damped "
+        "loop at omega_n = 2 pi {:.3g} Hz settles to 2 % in about {} / omega_n = {:.2f} s; "
+        "this t_s is {} that.\n",
+        val(*idc, "e_max_mm"), p_idc->e_max_mm,
+        idc->at("t_s").is_null() ? "not settled" : fmt::format("{:.3f} s", val(*idc, "t_s")),
+        p_idc->t_s, gravity, wn / (2.0 * std::numbers::pi), kSettle2PercentCriticalTimesOmega,
+        ts_pred, ts_cmp);
+  }
+  if (r1 && r2 && p_r1 && p_r2 && param(r1, "M_M") && param(r2, "M_M")) {
+    // RIDC(2) differs from RIDC(1) by its M_M only: its t_s against RIDC(1)'s.
+    const bool s1 = !r1->at("t_s").is_null(), s2 = !r2->at("t_s").is_null();
+    const bool slower = s1 && (!s2 || val(*r2, "t_s") > val(*r1, "t_s"));
+    std::string p_text = "P";
+    if (param(r1, "P_scale")) p_text = fmt::format("P = {} I", *param(r1, "P_scale"));
     md << fmt::format(
-        "- **RIDC** with the paper's constants: RIDC(1) e_max {:.2f} mm (paper 4.5), RIDC(2) "
-        "{:.2f} mm (paper 3.9), RIDC(2) t_s {} (paper 1.6 s). In the boundary layer the robust "
-        "term r = rho mu / eps acts as a large extra gain on mu = B^T Q E, which for P = 10 I "
-        "weighs e_dot about ten times more than e: a strong extra damping that leaves a slow "
-        "mode, so the larger M_M of RIDC(2) settles slowly.\n",
-        val(*r1, "e_max_mm"), val(*r2, "e_max_mm"),
-        r2->at("t_s").is_null() ? "not settled within 2 s"
-                                : fmt::format("{:.2f} s", val(*r2, "t_s")));
-  if (rb && param(rb, "alpha") && param(r1, "alpha"))
+        "- **RIDC** with the paper's constants: RIDC(1) e_max {:.2f} mm (paper {}), RIDC(2) "
+        "{:.2f} mm (paper {}), RIDC(2) t_s {} (paper {} s), RIDC(1) t_s {}. In the boundary "
+        "layer the robust term r = rho mu / eps acts as a large extra gain on mu = B^T Q E, "
+        "which for {} weighs e_dot more than e: an extra damping that can leave a slow mode. "
+        "{}\n",
+        val(*r1, "e_max_mm"), p_r1->e_max_mm, val(*r2, "e_max_mm"), p_r2->e_max_mm,
+        s2 ? fmt::format("{:.2f} s", val(*r2, "t_s")) : std::string("not settled within the run"),
+        p_r2->t_s, s1 ? fmt::format("{:.3f} s", val(*r1, "t_s")) : std::string("not settled"),
+        p_text,
+        slower ? fmt::format("RIDC(2), with the larger M_M ({} against {}), settles later here.",
+                             *param(r2, "M_M"), *param(r1, "M_M"))
+               : fmt::format("Here RIDC(2) (M_M {} against {}) does not settle later than "
+                             "RIDC(1).",
+                             *param(r2, "M_M"), *param(r1, "M_M")));
+  }
+  if (rb && param(rb, "alpha") && param(r1, "alpha")) {
+    // "Less conservative": every computed bound below the paper's.
+    int below = 0;
+    for (const char* k : {"X_M", "alpha", "M_M", "Phi"}) below += *param(rb, k) < *param(r1, k);
     md << fmt::format(
         "- **RIDC(bounds)**, not in the paper: the bounds of Eq. 42 computed along Eq. 21 for our "
         "prototype and this model error are X_M = {:.3f} m/s^2, alpha = {:.3f}, M_M = {:.3f} "
-        "1/kg, Phi = {:.2f} N, against the paper's {:.2f}, {:.2f}, {:.2f}, {:.2f}: a far less "
-        "conservative design, with e_max {:.2f} mm and t_s {}.\n",
+        "1/kg, Phi = {:.2f} N, against the paper's {:.2f}, {:.2f}, {:.2f}, {:.2f}: {} of the "
+        "four below the paper's, with e_max {:.2f} mm and t_s {}.\n",
         *param(rb, "X_M"), *param(rb, "alpha"), *param(rb, "M_M"), *param(rb, "Phi"),
-        *param(r1, "X_M"), *param(r1, "alpha"), *param(r1, "M_M"), *param(r1, "Phi"),
+        *param(r1, "X_M"), *param(r1, "alpha"), *param(r1, "M_M"), *param(r1, "Phi"), below,
         val(*rb, "e_max_mm"),
         rb->at("t_s").is_null() ? "not settled" : fmt::format("{:.3f} s", val(*rb, "t_s")));
-  if (pb && param(pb, "K") && param(pb, "Lambda") && param(pd, "kp"))
+  }
+  if (pb && p_pb && param(pb, "K") && param(pb, "Lambda") && param(pd, "kp")) {
+    const double ratio = p_pb->e_max_mm / val(*pb, "e_max_mm");
     md << fmt::format(
-        "- **PBRC** e_max {:.3f} mm against the paper's 1.4 mm: an order of magnitude below, as "
-        "MODEL.md anticipates. With K = {} and Lambda = {} its position stiffness Lambda K = "
-        "{:.0f} N/m is {:.1f} times the K_P M^_x = {:.0f} N/m of IDC at home (the PD+G row's "
-        "gain), so the same 20 % gravity error leaves that much less offset. The paper's ADAMS "
-        "plant, its leg shapes, its co-simulation interface (sampling, delays) and which of 150 "
-        "and 200 is K are unknown; we do not tune to its numbers.\n",
-        val(*pb, "e_max_mm"), *param(pb, "K"), *param(pb, "Lambda"),
-        *param(pb, "K") * *param(pb, "Lambda"),
-        *param(pb, "K") * *param(pb, "Lambda") / *param(pd, "kp"), *param(pd, "kp"));
-  md << "- **Direction of the error.** The paper does not say whether its nominal masses are 20 % "
-        "low or high; both are reported above (the distance line says which is closer).\n"
-        "- **Plant.** Our prototype's legs are uniform rods; the paper's ADAMS legs are not "
+        "- **PBRC** e_max {:.3f} mm against the paper's {} mm: {} (the paper's / ours = "
+        "{:.1f}). With K = {} and Lambda = {} its position stiffness Lambda K = {:.0f} N/m is "
+        "{:.1f} times the K_P M^_x = {:.0f} N/m of IDC at home (the PD+G row's gain), so the "
+        "same {:.0f} % gravity error leaves that much less offset. The paper's ADAMS plant, its "
+        "leg shapes, its co-simulation interface (sampling, delays) and which of {} and {} is "
+        "K are unknown; we do not tune to its numbers.\n",
+        val(*pb, "e_max_mm"), p_pb->e_max_mm,
+        ratio >= 10.0  ? "an order of magnitude or more below"
+        : ratio > 1.0  ? "below"
+        : ratio == 1.0 ? "equal"
+                       : "above",
+        ratio, *param(pb, "K"), *param(pb, "Lambda"), *param(pb, "K") * *param(pb, "Lambda"),
+        *param(pb, "K") * *param(pb, "Lambda") / *param(pd, "kp"), *param(pd, "kp"),
+        100.0 * std::abs(1.0 - f), *param(pb, "K"), *param(pb, "Lambda"));
+  }
+  // Which direction of the error is closer to the paper, from the distance line.
+  std::string closer;
+  if (dist.size() > 1) {
+    const auto best = std::min_element(dist.begin(), dist.end(), [](const auto& a, const auto& b) {
+      return a.second.first / a.second.second < b.second.first / b.second.second;
+    });
+    closer = fmt::format(" (by the distance line, masses x {} is the closer)", best->first);
+  }
+  md << fmt::format(
+      "- **Direction of the error.** The paper does not say whether its nominal masses are low "
+      "or high; the factors {} are reported above{}.\n",
+      factors_text(dist), closer);
+  md << "- **Plant.** Our prototype's legs are uniform rods; the paper's ADAMS legs are not "
         "described. A different leg mass distribution changes the true gravity and inertia "
         "terms the controllers must overcome.\n\n";
 }

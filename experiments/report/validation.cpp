@@ -2,6 +2,7 @@
 // optimisation/w.json and optimisation/w_per_leg.json (pkmlab validate-model).
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 
@@ -25,6 +26,17 @@ std::string w_text(const nlohmann::json& w) {
     return fmt::format("[{:.4f}, {:.4f}, {:.4f}]", w.at(0).get<double>(), w.at(1).get<double>(),
                        w.at(2).get<double>());
   return fmt::format("{:.4f}", w.get<double>());
+}
+
+// max - min of a per-leg w (0 for a common w).
+double w_span(const nlohmann::json& w) {
+  if (!w.is_array()) return 0.0;
+  double lo = w.at(0).get<double>(), hi = lo;
+  for (const auto& x : w) {
+    lo = std::min(lo, x.get<double>());
+    hi = std::max(hi, x.get<double>());
+  }
+  return hi - lo;
 }
 
 void row(std::ostream& md, const std::string& what, const nlohmann::json& j,
@@ -82,23 +94,34 @@ void model_validation_w(std::ostream& md, const fs::path& results) {
         "over legs and time on an even grid of w (the optima marked are NLopt's, not the "
         "grid's); Fig. 6: the deviations at the minimax w*; then NLopt's convergence.\n\n";
 
-  md << "**Why our w* is not the paper's 0.58.** Statics splits a leg's weight between its two "
-        "ends in proportion to where its centre of mass lies, so the lumped model's gravity term "
-        "is exact at w = c whatever the leg's inertia (tested: at w = c = 0.5 the static "
-        "deviation vanishes at every point of the path). What remains is dynamic: two point "
-        "masses at the ends have the centroidal inertia w (1 - w) m_l l^2 ";
-  md << fmt::format("({:.5f} kg m^2 at w = c), our uniform rod {:.5f} kg m^2",
-                    num(proto, "leg_inertia_of_two_point_masses_at_c_kg_m2"),
-                    num(proto, "leg_inertia_kg_m2"));
+  const double c = num(proto, "leg_com_fraction");
+  const double w_paper = num(j.at("paper_w"), "w");
+  const double i_points = num(proto, "leg_inertia_of_two_point_masses_at_c_kg_m2");
+  const double i_rod = num(proto, "leg_inertia_kg_m2");
   md << fmt::format(
-      ". The model therefore overestimates the legs' rotational inertia, and the best w moves "
-      "away from c = {} only as far as the inertial error can be traded against a gravity "
-      "error: w* = {:.4f} (largest deviation) and {:.4f} (RMS), with deviations within {} % and "
-      "{} % against the paper's 1.25 % at 0.58. The paper's ADAMS legs are not described; its "
-      "0.58 says that their centre of mass lies nearer the platform end.",
-      num(proto, "leg_com_fraction"), num(mm, "w"), num(rms, "w"), range(mm), range(rms));
+      "**Why our w* is not the paper's {}.** Statics splits a leg's weight between its two "
+      "ends in proportion to where its centre of mass lies, so the lumped model's gravity term "
+      "is exact at w = c whatever the leg's inertia (tested: at w = c the static deviation "
+      "vanishes at every point of the path; here c = {}). What remains is dynamic: two point "
+      "masses at the ends have the centroidal inertia w (1 - w) m_l l^2 ",
+      w_paper, c);
+  md << fmt::format("({:.5f} kg m^2 at w = c), our prototype's leg {:.5f} kg m^2", i_points, i_rod);
+  md << fmt::format(
+      ". The model therefore {} the legs' rotational inertia, and the best w moves away from "
+      "c = {} only as far as the inertial error can be traded against a gravity error: "
+      "w* = {:.4f} (largest deviation) and {:.4f} (RMS), with deviations within {} % and {} % "
+      "(the paper: within 1.25 % at {}, against ADAMS). The paper's ADAMS legs are not "
+      "described; if its lumping is exact in statics as ours is, its {} says that their centre "
+      "of mass lies {} ours.",
+      i_points > i_rod   ? "overestimates"
+      : i_points < i_rod ? "underestimates"
+                         : "matches",
+      c, num(mm, "w"), num(rms, "w"), range(mm), range(rms), w_paper, w_paper,
+      w_paper > c   ? "nearer the platform end than"
+      : w_paper < c ? "farther from the platform end than"
+                    : "where it lies in");
   if (j.contains("leg_com_fraction_for_target")) {
-    const auto& c = j.at("leg_com_fraction_for_target");
+    const auto& ct = j.at("leg_com_fraction_for_target");
     auto c_text = [](const nlohmann::json& r) {
       return r.at("c").is_null() ? std::string("none in [0, 1]")
                                  : fmt::format("c = {:.4f} (w* = {:.4f})", r.at("c").get<double>(),
@@ -107,19 +130,21 @@ void model_validation_w(std::ostream& md, const fs::path& results) {
     md << fmt::format(
         " Which leg centre-of-mass fraction would give w* = {}: {} for the largest deviation and "
         "{} for the RMS ({}; {} and {} NLopt evaluations of the criterion).",
-        num(c, "target_w"), c_text(c.at("minimax")), c_text(c.at("rms")),
-        c.at("method").get<std::string>(), c.at("minimax").at("evaluations").get<long>(),
-        c.at("rms").at("evaluations").get<long>());
+        num(ct, "target_w"), c_text(ct.at("minimax")), c_text(ct.at("rms")),
+        ct.at("method").get<std::string>(), ct.at("minimax").at("evaluations").get<long>(),
+        ct.at("rms").at("evaluations").get<long>());
   }
   md << "\n\n";
   if (wl) {
     const auto& p = wl->at("criteria").at("minimax");
     md << fmt::format(
-        "**One w per leg** (the paper's future work): the largest deviation falls from {:.4f} % "
+        "**One w per leg** (the paper's future work): the largest deviation {} from {:.4f} % "
         "(common w) to {:.4f} % with w = {}; the RMS criterion gives w = {}. The legs follow "
-        "different motions along the helix, so their best lumping differs slightly.\n\n",
+        "different motions along the helix, so their best lumping may differ: the per-leg w "
+        "span {:.4f} (largest deviation).\n\n",
+        num(p, "objective") < num(p, "common_w_objective") ? "falls" : "goes",
         num(p, "common_w_objective"), num(p, "objective"), w_text(p.at("w")),
-        w_text(wl->at("criteria").at("rms").at("w")));
+        w_text(wl->at("criteria").at("rms").at("w")), w_span(p.at("w")));
   }
   md << "**Algorithms.** The largest deviation is a minimax, non-smooth in w (a maximum of "
         "|affine| pieces): a bounded global search, NLopt's DIRECT-L (deterministic, needs only "
