@@ -207,6 +207,11 @@ class Linearisation {
 
 }  // namespace
 
+double margin_radius_limit(double control_rate_hz, double duration_s) {
+  const double T = 1.0 / control_rate_hz;
+  return std::pow(10.0, T / std::max(duration_s, T));
+}
+
 MatrixXd one_period_map(const Plant& plant, const Controller& controller,
                         const Trajectory& trajectory, const SimulationOptions& options, double t,
                         const MarginOptions& margin) {
@@ -239,7 +244,7 @@ SampledMargin sampled_margin(const Plant& plant, const Controller& controller,
   if (!(margin.t_from >= 0.0 && margin.t_from < options.t_end))
     throw Error("margin: t_from must lie in [0, t_end)");
   out.t_from_s = margin.t_from;
-  out.radius_limit = std::pow(10.0, T / std::max(options.t_end - options.t_start, T));
+  out.radius_limit = margin_radius_limit(options.control_rate_hz, options.t_end - options.t_start);
   std::string skipped;
   const auto skip = [&](double t, const std::string& why) {
     if (!skipped.empty()) skipped += "; ";

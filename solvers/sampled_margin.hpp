@@ -58,6 +58,10 @@ struct SampledMargin {
   double margin() const { return 1.0 - spectral_radius; }  // > 0: every mode decays
 };
 
+// SampledMargin::radius_limit of a run of `duration_s` seconds at `control_rate_hz`:
+// 10^(T / duration), T = 1 / control_rate_hz (a duration below T counts as T).
+double margin_radius_limit(double control_rate_hz, double duration_s);
+
 // The margin of the loop (plant, controller, trajectory) under `options` (its sensing, its
 // control rate, its t_end). Continuous control has no sampled-data margin (computed = false,
 // with the reason). Never throws for a numerical failure at a point (a point where the machine

@@ -10,6 +10,7 @@
 
 #include "core/errors.hpp"
 #include "experiments/io/trials_csv.hpp"
+#include "solvers/sampled_margin.hpp"
 
 namespace pkmlab {
 
@@ -160,14 +161,13 @@ Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
                     c_settled = t.col("settled"), c_mass = t.col("moving_mass_error_percent"),
                     c_payload = t.col("payload_kg"), c_emax = t.col("e_max_mm"),
                     c_verdict = t.col("verdict"), c_freq = t.col("osc_frequency_hz");
-  // The margin computed before each trial (sampled-data control), against its verdict: the
-  // radius limit of solvers/sampled_margin.hpp, 10^(T / run length).
+  // The margin computed before each trial (sampled-data control), against its verdict, at the
+  // radius limit the margin itself uses.
   const bool has_margin =
       std::find(t.columns.begin(), t.columns.end(), "margin_radius") != t.columns.end();
   const std::size_t c_margin = has_margin ? t.col("margin_radius") : 0;
   const double radius_limit =
-      std::pow(10.0, 1.0 / (cfg.sim.sim.control_rate_hz *
-                            std::max(cfg.sim.sim.t_end - cfg.sim.sim.t_start, 1e-9)));
+      margin_radius_limit(cfg.sim.sim.control_rate_hz, cfg.sim.sim.t_end - cfg.sim.sim.t_start);
   std::string margin_line;
   Summary s;
   nlohmann::json& j = s.json;
