@@ -59,6 +59,7 @@ add_library(pkm_experiments STATIC
   report/workspace.cpp
   report/realistic.cpp
   report/machines.cpp
+  report/timings.cpp
   report/report.cpp
   cli/cmd_kinematics.cpp
   cli/cmd_inverse_dynamics.cpp

@@ -1,80 +1,110 @@
 #!/usr/bin/env bash
 # The main job: installs missing Debian packages, builds (preset "release"), and writes the whole
 # reproduction into results/, ending with results/REPORT.md. Incremental on a second run.
+#
+# Each step prints its number, its share of the expected total and the time left, from the last
+# run's times (results/timings.csv) or, on a first run, from experiments/setup/reference_timings.csv
+# (a run on 2 cores). Each step's output also goes to results/logs/<NN>_<step>.log; a failed step
+# names itself and its log and stops the run. The times of this run are written to
+# results/timings.csv (after every step: REPORT.md's line reads the steps before the report).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-experiments/setup/ensure-deps.sh
-cmake --preset release >/dev/null
-cmake --build --preset release --target pkmlab   # the program only (tests/run.sh builds the rest)
 pkmlab=build/release/experiments/pkmlab
+config=experiments/configs/paper.toml
+delta=experiments/configs/delta.toml
 # A study whose closed loops may fail by design (the realistic machine's effects alone, the
 # paper's 6 Hz mode) exits 3 and marks each failed loop in its outputs: that is its finding.
 loops_may_fail() { "$@" || [ $? -eq 3 ]; }
-config=experiments/configs/paper.toml
-"$pkmlab" kinematics --config "$config" --trajectory --out results/kinematics/trajectory.csv
-"$pkmlab" draw --config "$config" --trajectory --out results/draw/prc3   # pictures (REPORT.md)
-"$pkmlab" inverse-dynamics --config "$config" --w 0.58 --out results/model_validation/forces.csv
-"$pkmlab" table2 --config experiments/configs/table2.toml --out results/table2
-"$pkmlab" crosscheck --config "$config" --out results/crosscheck
-"$pkmlab" table2 --config experiments/configs/table2.toml --plant simbody --out results/table2_simbody
-make -f Makefile.plots PKMLAB="$pkmlab" RESULTS=results figures
-"$pkmlab" montecarlo --config experiments/configs/montecarlo_default.toml --out results/montecarlo/default
-"$pkmlab" validate-model --config experiments/configs/model_validation.toml --results results
-"$pkmlab" optimise-w-control --config experiments/configs/optimise_w_control.toml --results results
-# Adaptive control, identification and w across the workspace (docs/MODEL.md section 8).
-"$pkmlab" adaptive --config experiments/configs/adaptive.toml --results results
-"$pkmlab" adaptive --config experiments/configs/adaptive_exciting.toml \
-  --results results/adaptive_exciting   # theta^ converging (gain normalised by the regressor)
-"$pkmlab" identify --config experiments/configs/identify.toml --results results
-"$pkmlab" workspace-w --config experiments/configs/workspace_w.toml --results results
-for controller in idc ridc pbrc; do
-  "$pkmlab" optimise-gains --controller "$controller" \
-    --config experiments/configs/optimise_gains.toml --results results
-done
-# The Delta robot (docs/MODEL.md section 6): the same methodology, every result under results/delta.
-delta=experiments/configs/delta.toml
-"$pkmlab" kinematics --config "$delta" --trajectory --out results/delta/kinematics/trajectory.csv
-"$pkmlab" draw --config "$delta" --trajectory --out results/draw/delta
-"$pkmlab" inverse-dynamics --config "$delta" --w 0.5 --out results/delta/model_validation/forces.csv
-"$pkmlab" validate-model --config experiments/configs/delta_validation.toml --results results/delta
-"$pkmlab" table2 --config experiments/configs/delta_table2.toml --out results/delta/table2
-"$pkmlab" table2 --config experiments/configs/delta_table2.toml --plant simbody \
-  --out results/delta/table2_simbody
-"$pkmlab" crosscheck --config "$delta" --out results/delta/crosscheck
-make -f Makefile.plots PKMLAB="$pkmlab" RESULTS=results delta-figures
-"$pkmlab" adaptive --config experiments/configs/delta_adaptive.toml --results results/delta
-"$pkmlab" identify --config experiments/configs/delta_identify.toml --results results/delta
-"$pkmlab" workspace-w --config experiments/configs/delta_workspace_w.toml --results results/delta
-for controller in idc ridc pbrc; do
-  "$pkmlab" optimise-gains --controller "$controller" \
-    --config experiments/configs/delta_gains.toml --results results/delta
-done
-"$pkmlab" montecarlo --config experiments/configs/delta_montecarlo.toml --out results/delta/montecarlo/delta
-# The realistic machine (docs/MODEL.md section 7): Table 2 beside the ideal one, each effect alone,
-# Monte Carlo with the effects drawn, the gains with the structural mode in the plant, the
-# paper's 6 Hz as a drive mode; then the Delta's.
-loops_may_fail "$pkmlab" table2 --config experiments/configs/realistic.toml \
-  --out results/realistic/table2
-loops_may_fail "$pkmlab" effects --config experiments/configs/realistic.toml \
-  --out results/realistic/effects
-loops_may_fail "$pkmlab" table2 --config experiments/configs/mode_6hz.toml \
-  --out results/realistic/mode_6hz
-"$pkmlab" montecarlo --config experiments/configs/montecarlo_realistic.toml \
-  --out results/realistic/montecarlo
-for controller in idc pbrc; do
-  "$pkmlab" optimise-gains --controller "$controller" \
-    --config experiments/configs/optimise_gains_realistic.toml --results results/realistic
-done
-loops_may_fail "$pkmlab" table2 --config experiments/configs/delta_realistic.toml \
-  --out results/delta/realistic/table2
-loops_may_fail "$pkmlab" effects --config experiments/configs/delta_realistic.toml \
-  --out results/delta/realistic/effects
-for controller in idc pbrc; do
-  "$pkmlab" optimise-gains --controller "$controller" \
-    --config experiments/configs/delta_gains_realistic.toml --results results/delta/realistic
-done
-"$pkmlab" montecarlo --config experiments/configs/delta_montecarlo_realistic.toml \
-  --out results/delta/realistic/montecarlo
-# Speed (wall clock of this machine: reported, not reproducible).
-"$pkmlab" bench --out results/bench
-"$pkmlab" report --results results --out results/REPORT.md
+
+# The steps, in order: step KEY COMMAND... (KEY names the step in the times and the logs).
+steps() {
+  step deps experiments/setup/ensure-deps.sh
+  step configure cmake --preset release
+  step build cmake --build --preset release --target pkmlab  # tests/run.sh builds the rest
+  step kinematics "$pkmlab" kinematics --config "$config" --trajectory \
+    --out results/kinematics/trajectory.csv
+  step draw "$pkmlab" draw --config "$config" --trajectory --out results/draw/prc3
+  step inverse_dynamics "$pkmlab" inverse-dynamics --config "$config" --w 0.58 \
+    --out results/model_validation/forces.csv
+  step table2 "$pkmlab" table2 --config experiments/configs/table2.toml --out results/table2
+  step crosscheck "$pkmlab" crosscheck --config "$config" --out results/crosscheck
+  step table2_simbody "$pkmlab" table2 --config experiments/configs/table2.toml --plant simbody \
+    --out results/table2_simbody
+  step figures make -f Makefile.plots PKMLAB="$pkmlab" RESULTS=results figures
+  step montecarlo "$pkmlab" montecarlo --config experiments/configs/montecarlo_default.toml \
+    --out results/montecarlo/default
+  step validate_model "$pkmlab" validate-model --config experiments/configs/model_validation.toml \
+    --results results
+  step optimise_w_control "$pkmlab" optimise-w-control \
+    --config experiments/configs/optimise_w_control.toml --results results
+  # Adaptive control, identification and w across the workspace (docs/MODEL.md section 8).
+  step adaptive "$pkmlab" adaptive --config experiments/configs/adaptive.toml --results results
+  step adaptive_exciting "$pkmlab" adaptive --config experiments/configs/adaptive_exciting.toml \
+    --results results/adaptive_exciting  # theta^ converging (gain normalised by the regressor)
+  step identify "$pkmlab" identify --config experiments/configs/identify.toml --results results
+  step workspace_w "$pkmlab" workspace-w --config experiments/configs/workspace_w.toml \
+    --results results
+  for controller in idc ridc pbrc; do
+    step "gains_$controller" "$pkmlab" optimise-gains --controller "$controller" \
+      --config experiments/configs/optimise_gains.toml --results results
+  done
+  # The Delta robot (docs/MODEL.md section 6): the same methodology, every result under
+  # results/delta.
+  step delta_kinematics "$pkmlab" kinematics --config "$delta" --trajectory \
+    --out results/delta/kinematics/trajectory.csv
+  step delta_draw "$pkmlab" draw --config "$delta" --trajectory --out results/draw/delta
+  step delta_inverse_dynamics "$pkmlab" inverse-dynamics --config "$delta" --w 0.5 \
+    --out results/delta/model_validation/forces.csv
+  step delta_validate_model "$pkmlab" validate-model \
+    --config experiments/configs/delta_validation.toml --results results/delta
+  step delta_table2 "$pkmlab" table2 --config experiments/configs/delta_table2.toml \
+    --out results/delta/table2
+  step delta_table2_simbody "$pkmlab" table2 --config experiments/configs/delta_table2.toml \
+    --plant simbody --out results/delta/table2_simbody
+  step delta_crosscheck "$pkmlab" crosscheck --config "$delta" --out results/delta/crosscheck
+  step delta_figures make -f Makefile.plots PKMLAB="$pkmlab" RESULTS=results delta-figures
+  step delta_adaptive "$pkmlab" adaptive --config experiments/configs/delta_adaptive.toml \
+    --results results/delta
+  step delta_identify "$pkmlab" identify --config experiments/configs/delta_identify.toml \
+    --results results/delta
+  step delta_workspace_w "$pkmlab" workspace-w --config experiments/configs/delta_workspace_w.toml \
+    --results results/delta
+  for controller in idc ridc pbrc; do
+    step "delta_gains_$controller" "$pkmlab" optimise-gains --controller "$controller" \
+      --config experiments/configs/delta_gains.toml --results results/delta
+  done
+  step delta_montecarlo "$pkmlab" montecarlo --config experiments/configs/delta_montecarlo.toml \
+    --out results/delta/montecarlo/delta
+  # The realistic machine (docs/MODEL.md section 7): Table 2 beside the ideal one, each effect
+  # alone, Monte Carlo with the effects drawn, the gains with the structural mode in the plant,
+  # the paper's 6 Hz as a drive mode; then the Delta's.
+  step realistic_table2 loops_may_fail "$pkmlab" table2 --config experiments/configs/realistic.toml \
+    --out results/realistic/table2
+  step realistic_effects loops_may_fail "$pkmlab" effects \
+    --config experiments/configs/realistic.toml --out results/realistic/effects
+  step mode_6hz loops_may_fail "$pkmlab" table2 --config experiments/configs/mode_6hz.toml \
+    --out results/realistic/mode_6hz
+  step realistic_montecarlo "$pkmlab" montecarlo \
+    --config experiments/configs/montecarlo_realistic.toml --out results/realistic/montecarlo
+  for controller in idc pbrc; do
+    step "realistic_gains_$controller" "$pkmlab" optimise-gains --controller "$controller" \
+      --config experiments/configs/optimise_gains_realistic.toml --results results/realistic
+  done
+  step delta_realistic_table2 loops_may_fail "$pkmlab" table2 \
+    --config experiments/configs/delta_realistic.toml --out results/delta/realistic/table2
+  step delta_realistic_effects loops_may_fail "$pkmlab" effects \
+    --config experiments/configs/delta_realistic.toml --out results/delta/realistic/effects
+  for controller in idc pbrc; do
+    step "delta_realistic_gains_$controller" "$pkmlab" optimise-gains --controller "$controller" \
+      --config experiments/configs/delta_gains_realistic.toml --results results/delta/realistic
+  done
+  step delta_realistic_montecarlo "$pkmlab" montecarlo \
+    --config experiments/configs/delta_montecarlo_realistic.toml \
+    --out results/delta/realistic/montecarlo
+  # Speed (wall clock of this machine: reported, not reproducible).
+  step bench "$pkmlab" bench --out results/bench
+  step report "$pkmlab" report --results results --out results/REPORT.md
+}
+
+source experiments/setup/progress.sh
+progress_run steps

@@ -1,0 +1,130 @@
+# Numbered steps with their share of the expected total, the time left, a log per step and a
+# file of times; sourced by experiments/reproduce.sh, which defines the steps:
+#   steps() { step KEY COMMAND...; ...; }   then   progress_run steps
+# The expected times are the last run's (results/timings.json), and for the steps it lacks those
+# of experiments/setup/reference_timings.json (a whole run on 2 cores). results/timings.json is
+# rewritten after every step, so a report written by the last step reads the steps before it.
+progress_times=results/timings.json
+progress_reference=experiments/setup/reference_timings.json
+progress_logs=results/logs
+
+_progress_mode=count
+_progress_keys=()
+_progress_done=()  # '{"step": N, "key": "...", "seconds": S, "status": "..."}' per finished step
+declare -A _progress_expected=()
+
+step() {
+  local key=$1
+  shift
+  if [ "$_progress_mode" = count ]; then
+    _progress_keys+=("$key")
+    return 0
+  fi
+  _progress_step "$key" "$@"
+}
+
+# Reads the seconds of each step of a timings file (one step per line, as written below).
+_progress_read() {
+  local line re='"key": "([A-Za-z0-9_]+)", "seconds": ([0-9]+)'
+  while IFS= read -r line; do
+    if [[ $line =~ $re ]]; then _progress_expected[${BASH_REMATCH[1]}]=${BASH_REMATCH[2]}; fi
+  done <"$1"
+}
+
+_progress_min() { printf '%d min %02d s' $(($1 / 60)) $(($1 % 60)); }
+
+_progress_write() {
+  local tmp="$progress_times.tmp" total=0 i entry
+  for entry in "${_progress_done[@]}"; do
+    [[ $entry =~ \"seconds\":\ ([0-9]+) ]] && total=$((total + BASH_REMATCH[1]))
+  done
+  {
+    printf '{\n  "what": "wall-clock seconds of each step of experiments/reproduce.sh on this machine (not reproducible)",\n'
+    printf '  "expected_from": "%s",\n  "steps_total": %d,\n  "seconds_total": %d,\n  "steps": [\n' \
+      "$_progress_source" "${#_progress_keys[@]}" "$total"
+    for i in "${!_progress_done[@]}"; do
+      printf '    %s%s\n' "${_progress_done[$i]}" "$([ "$i" -lt $((${#_progress_done[@]} - 1)) ] && echo ,)"
+    done
+    printf '  ]\n}\n'
+  } >"$tmp"
+  mv -f "$tmp" "$progress_times"
+}
+
+_progress_step() {
+  local key=$1
+  shift
+  _progress_i=$((_progress_i + 1))
+  local n=${#_progress_keys[@]} i=$_progress_i
+  local log
+  log=$(printf '%s/%02d_%s.log' "$progress_logs" "$i" "$key")
+  # The expected time of this step and of the steps left (this one included), scaled by how this
+  # run compares with the expectation so far.
+  local expected=${_progress_expected[$key]:-} left=0 j k
+  for ((j = i - 1; j < n; ++j)); do
+    k=${_progress_keys[$j]}
+    left=$((left + ${_progress_expected[$k]:-0}))
+  done
+  local elapsed=$((SECONDS - _progress_start)) text
+  if [ "$_progress_total" -gt 0 ] && [ -n "$expected" ]; then
+    if [ "$_progress_expected_done" -ge 60 ]; then
+      left=$((left * elapsed / _progress_expected_done))
+    fi
+    text=$(printf '%d %% of the expected total; %d %% done, about %s left' \
+      $((100 * expected / _progress_total)) $((100 * _progress_expected_done / _progress_total)) \
+      "$(_progress_min "$left")")
+  else
+    text="no expected time for this step; $(_progress_min "$elapsed") so far"
+  fi
+  echo "== [$i/$n] $key ($text)"
+  local t0=$SECONDS rc
+  set +e
+  "$@" 2>&1 | tee "$log"
+  rc=${PIPESTATUS[0]}
+  set -e
+  local took=$((SECONDS - t0)) status=ok
+  [ "$rc" -eq 0 ] || status="failed (exit $rc)"
+  _progress_done+=("{\"step\": $i, \"key\": \"$key\", \"seconds\": $took, \"status\": \"$status\"}")
+  _progress_expected_done=$((_progress_expected_done + ${expected:-$took}))
+  _progress_write
+  if [ "$rc" -ne 0 ]; then
+    echo "pkmlab reproduce: step $i/$n '$key' failed (exit $rc) after $(_progress_min "$took");" \
+      "its output: $log; the times so far: $progress_times" >&2
+    exit "$rc"
+  fi
+}
+
+# progress_run FUNCTION: counts FUNCTION's steps, then runs them; at the end prints the slowest
+# steps and the total.
+progress_run() {
+  "$1"
+  # The reference first, the last run over it (a step the last run did not reach keeps the
+  # reference's time).
+  _progress_source=none
+  if [ -f "$progress_reference" ]; then
+    _progress_read "$progress_reference"
+    _progress_source=$progress_reference
+  fi
+  if [ -f "$progress_times" ]; then
+    _progress_read "$progress_times"
+    _progress_source=$progress_times
+  fi
+  _progress_total=0
+  local k
+  for k in "${_progress_keys[@]}"; do
+    _progress_total=$((_progress_total + ${_progress_expected[$k]:-0}))
+  done
+  mkdir -p "$progress_logs"
+  _progress_mode=run
+  _progress_i=0
+  _progress_expected_done=0
+  _progress_start=$SECONDS
+  "$1"
+  local total=$((SECONDS - _progress_start))
+  echo "== pkmlab reproduce: ${#_progress_keys[@]} steps in $(_progress_min "$total") (expected" \
+    "$(_progress_min "$_progress_total") from $_progress_source); the slowest:"
+  local e re='"key": "([A-Za-z0-9_]+)", "seconds": ([0-9]+)'
+  for e in "${_progress_done[@]}"; do
+    [[ $e =~ $re ]] && printf '%6d s  %s\n' "${BASH_REMATCH[2]}" "${BASH_REMATCH[1]}"
+  done | sort -rn | head -8
+  echo "   each step's time: $progress_times; its output: $progress_logs/"
+}
