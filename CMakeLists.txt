@@ -13,6 +13,30 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# ccache when it is installed (experiments/setup/debian-packages.txt lists it): a second build, in
+# this clone or another one (base_dir: paths below the source tree do not enter the hash), compiles
+# only what changed. Depend mode: no preprocessor run on a miss, so a first build pays nothing.
+find_program(PKMLAB_CCACHE_PROGRAM ccache)
+option(PKMLAB_CCACHE "Compile through ccache when it is installed" ON)
+if(PKMLAB_CCACHE AND PKMLAB_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(_ccache ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} CCACHE_NOHASHDIR=1
+              CCACHE_DEPEND=1 ${PKMLAB_CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${_ccache})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${_ccache})
+endif()
+
+# Unity builds: each target's sources compiled in batches of 8 (CMake's UNITY_BUILD), so that the
+# heavy headers (Eigen, GoogleTest, nlohmann-json, toml++) are parsed and their templates
+# instantiated once per batch, not once per file: about half the compile time of a build from
+# scratch (docs/ARCHITECTURE.md, "Build and test times"). Every source therefore compiles inside
+# a batch: no two files of a target share a name in an anonymous namespace. OFF for the
+# one-file edit loop, if a batch's recompilation is too slow.
+option(PKMLAB_UNITY "Unity builds of pkmlab's targets (batches of 8 sources)" ON)
+if(PKMLAB_UNITY)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
+
 option(PKMLAB_WERROR "Treat warnings in pkmlab's own code as errors" ON)
 option(PKMLAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PKMLAB_BUILD_TESTS "Build the GoogleTest suite" ON)

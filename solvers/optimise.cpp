@@ -44,7 +44,7 @@ const AlgorithmInfo* find_algorithm(const std::string& name) {
   return nullptr;
 }
 
-std::string num(double v) {
+std::string shortest(double v) {
   if (std::isnan(v)) return "nan";
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
   char buf[64];
@@ -54,7 +54,7 @@ std::string num(double v) {
 
 std::string vec_text(const std::vector<double>& x) {
   std::string s = "[";
-  for (std::size_t i = 0; i < x.size(); ++i) s += (i ? ", " : "") + num(x[i]);
+  for (std::size_t i = 0; i < x.size(); ++i) s += (i ? ", " : "") + shortest(x[i]);
   return s + "]";
 }
 
@@ -87,17 +87,19 @@ void validate_problem(const OptProblem& p) {
     if (q.name.empty()) throw Error("optimise: a parameter has no name");
     if (!names.insert(q.name).second) throw Error(who + " appears twice");
     if (!std::isfinite(q.lower) || !std::isfinite(q.upper))
-      throw Error(who + ": bounds [" + num(q.lower) + ", " + num(q.upper) + "] must be finite");
+      throw Error(who + ": bounds [" + shortest(q.lower) + ", " + shortest(q.upper) +
+                  "] must be finite");
     if (!(q.lower < q.upper))
-      throw Error(who + ": lower bound " + num(q.lower) + " must be below the upper bound " +
-                  num(q.upper));
+      throw Error(who + ": lower bound " + shortest(q.lower) + " must be below the upper bound " +
+                  shortest(q.upper));
     if (q.log_scale && !(q.lower > 0.0))
-      throw Error(who + ": a log scale needs a positive lower bound, got " + num(q.lower));
+      throw Error(who + ": a log scale needs a positive lower bound, got " + shortest(q.lower));
   }
   for (const std::string& c : p.constraint_names)
     if (c.empty()) throw Error("optimise: a constraint has no name");
   if (!(std::isfinite(p.constraint_tol) && p.constraint_tol >= 0.0))
-    throw Error("optimise: constraint_tol = " + num(p.constraint_tol) + " must be finite and >= 0");
+    throw Error("optimise: constraint_tol = " + shortest(p.constraint_tol) +
+                " must be finite and >= 0");
 }
 
 void validate_stage(const OptProblem& p, const OptStage& s, std::size_t k) {
@@ -113,9 +115,9 @@ void validate_stage(const OptProblem& p, const OptStage& s, std::size_t k) {
                                                  {"ftol_rel", s.ftol_rel}};
   for (const auto& [name, v] : tols)
     if (!(std::isfinite(v) && v >= 0.0))
-      throw Error(who + ": " + name + " = " + num(v) + " must be finite and >= 0");
+      throw Error(who + ": " + name + " = " + shortest(v) + " must be finite and >= 0");
   if (!(s.initial_step >= 0.0 && s.initial_step <= 1.0))
-    throw Error(who + ": initial_step = " + num(s.initial_step) +
+    throw Error(who + ": initial_step = " + shortest(s.initial_step) +
                 " must lie in [0, 1] (a fraction of each parameter's range)");
   if (s.x0) {
     if (s.x0->size() != p.parameters.size())
@@ -125,8 +127,8 @@ void validate_stage(const OptProblem& p, const OptStage& s, std::size_t k) {
       const OptParameter& q = p.parameters[i];
       const double v = (*s.x0)[i];
       if (!(v >= q.lower && v <= q.upper))
-        throw Error(who + ": x0 " + q.name + " = " + num(v) + " lies outside [" + num(q.lower) +
-                    ", " + num(q.upper) + "]");
+        throw Error(who + ": x0 " + q.name + " = " + shortest(v) + " lies outside [" +
+                    shortest(q.lower) + ", " + shortest(q.upper) + "]");
     }
   }
 }
@@ -174,14 +176,14 @@ const OptValues& values_at(StageRun& r, unsigned n, const double* u) {
     throw nlopt::forced_stop();
   }
   std::string bad;
-  if (!std::isfinite(v.objective)) bad = "the objective is " + num(v.objective);
+  if (!std::isfinite(v.objective)) bad = "the objective is " + shortest(v.objective);
   if (v.constraints.size() != r.problem->constraint_names.size())
     bad = "it returned " + std::to_string(v.constraints.size()) + " constraint values for " +
           std::to_string(r.problem->constraint_names.size()) + " constraints (" +
           list_text(r.problem->constraint_names) + ")";
   for (std::size_t j = 0; bad.empty() && j < v.constraints.size(); ++j)
     if (!std::isfinite(v.constraints[j]))
-      bad = "constraint '" + r.problem->constraint_names[j] + "' is " + num(v.constraints[j]);
+      bad = "constraint '" + r.problem->constraint_names[j] + "' is " + shortest(v.constraints[j]);
   if (!bad.empty()) {
     r.error_text = where + bad;
     r.error = std::make_exception_ptr(Error(r.error_text));

@@ -11,7 +11,10 @@
 
 namespace pkmlab {
 
-namespace {
+// The readers and the key visitor: a named namespace, not an anonymous one, because
+// ControllerSpec::Ops refers to KeyVisitor (a unity build includes this file into another:
+// -Wsubobject-linkage).
+namespace controller_fields {
 
 // Reads every field of a parameter struct from its section.
 struct TomlReader {
@@ -111,7 +114,11 @@ std::optional<double> effective_value(const Controller& built, std::string_view 
   }
 }
 
-}  // namespace
+}  // namespace controller_fields
+
+using controller_fields::effective_value;
+using controller_fields::KeyVisitor;
+using controller_fields::TomlReader;
 
 struct ControllerSpec::Ops {
   std::string type;

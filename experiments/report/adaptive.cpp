@@ -18,10 +18,6 @@ namespace {
 // theta^ within this relative error of the plant's own theta is "converged".
 constexpr double kConverged = 0.02;
 
-std::string ts_text(const nlohmann::json& r) {
-  return r.at("t_s").is_null() ? "not settled" : fmt::format("{:.3f}", r.at("t_s").get<double>());
-}
-
 // Whether the adaptive row `a` settles later than the PBRC row `p` (an unsettled row: never).
 bool longer_transient(const nlohmann::json& a, const nlohmann::json& p) {
   return !a.at("t_s").is_null() && !p.at("t_s").is_null() &&
@@ -87,8 +83,8 @@ void table2_beside(std::ostream& md, const fs::path& t2) {
   }
 }
 
-void one_machine(std::ostream& md, const fs::path& root, const std::string& link,
-                 const std::string& heading) {
+void adaptive_machine(std::ostream& md, const fs::path& root, const std::string& link,
+                      const std::string& heading) {
   const auto a = read_json(root / "adaptive" / "adaptive.json");
   if (!a) return;
   const auto run = read_json(root / "adaptive" / "run.json");
@@ -199,7 +195,7 @@ void adaptive(std::ostream& md, const fs::path& results) {
       "the motion (`\"regressor\"`, the exciting motion), projection onto {} (docs/MODEL.md "
       "section 8.1).\n\n",
       box);
-  one_machine(md, results, "", "### 3-PRC, Eq. 21");
+  adaptive_machine(md, results, "", "### 3-PRC, Eq. 21");
   // The exciting motion's duration, from its runs.
   std::string duration;
   const auto ex = read_json(results / "adaptive_exciting" / "adaptive" / "adaptive.json");
@@ -208,8 +204,8 @@ void adaptive(std::ostream& md, const fs::path& results) {
   std::string heading = "### 3-PRC, an exciting motion";
   heading += duration;
   heading += ", the gain normalised by the regressor";
-  one_machine(md, results / "adaptive_exciting", "adaptive_exciting/", heading);
-  one_machine(md, results / "delta", "delta/", "### Delta, D1");
+  adaptive_machine(md, results / "adaptive_exciting", "adaptive_exciting/", heading);
+  adaptive_machine(md, results / "delta", "delta/", "### Delta, D1");
 }
 
 }  // namespace pkmlab::report

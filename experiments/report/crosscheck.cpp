@@ -16,8 +16,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-double num(const nlohmann::json& j, const char* key) { return j.at(key).get<double>(); }
-
 // A relative difference below this is round-off (double precision through a few hundred
 // operations).
 constexpr double kRoundOff = 1e-12;

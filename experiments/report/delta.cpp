@@ -20,13 +20,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-double num(const nlohmann::json& j, const char* k) { return j.at(k).get<double>(); }
-
 // A torque that changes sign with less than this share of its range on one side crosses zero
 // "barely".
 constexpr double kBarely = 0.1;
 // The factor of the Delta's figures and of the gains' rule shown (delta_table2.toml's first).
-constexpr double kDiscussedFactor = 0.8;
+constexpr double kDeltaDiscussedFactor = 0.8;
 
 std::string vec3(const nlohmann::json& v, const char* f) {
   return fmt::format(fmt::runtime(std::string("[{:") + f + "}, {:" + f + "}, {:" + f + "}]"),
@@ -180,7 +178,7 @@ void delta_table2(std::ostream& md, const fs::path& d) {
                       run->at("config").at("file").get<std::string>());
   // The gains' rule, from the parameters the runs used.
   for (const auto& r : *runs) {
-    if (r.at("uncertainty_factor").get<double>() != kDiscussedFactor) continue;
+    if (r.at("uncertainty_factor").get<double>() != kDeltaDiscussedFactor) continue;
     const auto& p = r.at("parameters");
     if (r.at("key") == "idc")
       md << fmt::format(
@@ -196,7 +194,7 @@ void delta_table2(std::ostream& md, const fs::path& d) {
   }
   // The rule's bandwidth (IDC's omega_n) against the structural mode the gains' limits assume.
   const auto gl = read_json(d / "optimisation" / "gains_idc.json");
-  const nlohmann::json* idc_row = find_row(*runs, "idc", kDiscussedFactor);
+  const nlohmann::json* idc_row = find_row(*runs, "idc", kDeltaDiscussedFactor);
   if (gl && idc_row && idc_row->contains("parameters") &&
       gl->at("limits").value("structural_resonance_hz", 0.0) > 0.0) {
     const double res = num(gl->at("limits"), "structural_resonance_hz");
@@ -232,7 +230,7 @@ void delta_table2(std::ostream& md, const fs::path& d) {
       md << fmt::format("![{0}](delta/figures/{0}.png)\n", fig);
   md << fmt::format(
       "\nPosition error, velocity error and joint torques against time (masses x {}).\n\n",
-      kDiscussedFactor);
+      kDeltaDiscussedFactor);
 }
 
 void delta_crosscheck(std::ostream& md, const fs::path& d) {

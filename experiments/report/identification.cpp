@@ -19,7 +19,7 @@ namespace {
 
 using Json = nlohmann::json;
 
-double num(const Json& j) { return j.get<double>(); }
+double number(const Json& j) { return j.get<double>(); }
 
 const char* kKeys[] = {"default", "excitation"};
 
@@ -40,12 +40,12 @@ void base_table(std::ostream& md, const Json& j) {
           "| {} | {} | {:.6g} | {:.2g} | {:+.3g} | {:.6g} | {:+.3g} | {:+.2f} | {:.3g} | {:.3g} | "
           "{:.3g} |\n",
           q == 0 ? c.at("label").get<std::string>() : "", names.at(q).get<std::string>(),
-          num(b.at("true").at(q)), num(b.at("exact").at("error").at(q)),
-          num(b.at("filtered").at("bias").at(q)), num(w.at("trial0").at("theta").at(q)),
-          num(w.at("bias").at(q)), num(w.at("bias_over_sd_of_mean").at(q)),
-          num(w.at("empirical_std_dev").at(q)),
-          num(w.at("predicted_std_dev_filter_correlated").at(q)),
-          num(w.at("predicted_std_dev_white").at(q)));
+          number(b.at("true").at(q)), number(b.at("exact").at("error").at(q)),
+          number(b.at("filtered").at("bias").at(q)), number(w.at("trial0").at("theta").at(q)),
+          number(w.at("bias").at(q)), number(w.at("bias_over_sd_of_mean").at(q)),
+          number(w.at("empirical_std_dev").at(q)),
+          number(w.at("predicted_std_dev_filter_correlated").at(q)),
+          number(w.at("predicted_std_dev_white").at(q)));
   }
   md << "\n";
 }
@@ -62,18 +62,18 @@ void base_findings(std::ostream& md, const Json& j, const Json& c) {
   std::vector<std::string> biased;
   const auto& w = b.at("wls");
   for (std::size_t q = 0; q < names.size(); ++q) {
-    const double sd = num(w.at("empirical_std_dev").at(q));
-    const double scale = std::max(std::abs(num(b.at("true").at(q))), sd);
-    exact_rel = std::max(exact_rel, std::abs(num(b.at("exact").at("error").at(q))) / scale);
-    const double fb = sd > 0 ? std::abs(num(b.at("filtered").at("bias").at(q))) / sd : 0.0;
+    const double sd = number(w.at("empirical_std_dev").at(q));
+    const double scale = std::max(std::abs(number(b.at("true").at(q))), sd);
+    exact_rel = std::max(exact_rel, std::abs(number(b.at("exact").at("error").at(q))) / scale);
+    const double fb = sd > 0 ? std::abs(number(b.at("filtered").at("bias").at(q))) / sd : 0.0;
     if (fb > worst_filter_rel) worst_filter_rel = fb, worst_filter = q;
     if (sd > 0) {
-      const double rf = num(w.at("predicted_std_dev_filter_correlated").at(q)) / sd;
-      const double rw = num(w.at("predicted_std_dev_white").at(q)) / sd;
+      const double rf = number(w.at("predicted_std_dev_filter_correlated").at(q)) / sd;
+      const double rw = number(w.at("predicted_std_dev_white").at(q)) / sd;
       lo_f = std::min(lo_f, rf), hi_f = std::max(hi_f, rf);
       lo_w = std::min(lo_w, rw), hi_w = std::max(hi_w, rw);
     }
-    if (std::abs(num(w.at("bias_over_sd_of_mean").at(q))) > 3.0)
+    if (std::abs(number(w.at("bias_over_sd_of_mean").at(q))) > 3.0)
       biased.push_back(names.at(q).get<std::string>());
   }
   const int trials = b.at("trials").get<int>();
@@ -83,8 +83,8 @@ void base_findings(std::ostream& md, const Json& j, const Json& c) {
       "its empirical SD. Over {} noisy trials the filter-correlated prediction is {:.2f} to "
       "{:.2f} times the empirical SD, the white-noise one {:.2f} to {:.2f} times. ",
       label, exact_rel, names.at(worst_filter).get<std::string>(),
-      num(b.at("filtered").at("bias").at(worst_filter)), worst_filter_rel, trials, lo_f, hi_f, lo_w,
-      hi_w);
+      number(b.at("filtered").at("bias").at(worst_filter)), worst_filter_rel, trials, lo_f, hi_f,
+      lo_w, hi_w);
   if (biased.empty()) {
     md << "No parameter's mean differs from its true value by more than 3 SD of the mean.\n";
   } else {
@@ -105,8 +105,8 @@ void base_findings(std::ostream& md, const Json& j, const Json& c) {
       fails += k.at("name").get<std::string>();
     }
   md << fmt::format("  The identified {} is {:.4f} +- {:.2g} (true {:.4f}); {}.\n",
-                    b.at("fraction_name").get<std::string>(), num(b.at("implied_w")),
-                    num(b.at("implied_w_std_dev")), num(b.at("true_fraction")),
+                    b.at("fraction_name").get<std::string>(), number(b.at("implied_w")),
+                    number(b.at("implied_w_std_dev")), number(b.at("true_fraction")),
                     failed == 0
                         ? std::string("every physical-consistency check passes")
                         : fmt::format("{} physical-consistency check(s) fail: {}", failed, fails));
@@ -123,8 +123,9 @@ void consistency_table(std::ostream& md, const Json& j) {
       const auto& sd = k.at("margin_sd");
       md << fmt::format("| {} | {} | {:.5g} | {:.5g} | {:.3g} | {} | {} |\n",
                         first ? c.at("label").get<std::string>() : "",
-                        k.at("name").get<std::string>(), num(k.at("value")), num(k.at("bound")),
-                        num(k.at("margin")), sd.is_null() ? "inf" : fmt::format("{:.1f}", num(sd)),
+                        k.at("name").get<std::string>(), number(k.at("value")),
+                        number(k.at("bound")), number(k.at("margin")),
+                        sd.is_null() ? "inf" : fmt::format("{:.1f}", number(sd)),
                         k.at("pass").get<bool>() ? "pass" : "FAIL");
       first = false;
     }
@@ -144,8 +145,9 @@ void lumped_section(std::ostream& md, const Json& j) {
       md << fmt::format(
           "| {} | {} | {:.6g} | {:.6g} | {:.4f} | {:.2g} |\n",
           q == 0 ? c.at("label").get<std::string>() : "", names.at(q).get<std::string>(),
-          num(c.at("noise_free_exact").at("theta").at(q)), num(c.at("wls").at("theta").at(q)),
-          num(c.at("wls").at("theta_over_reference").at(q)), num(c.at("wls").at("std_dev").at(q)));
+          number(c.at("noise_free_exact").at("theta").at(q)), number(c.at("wls").at("theta").at(q)),
+          number(c.at("wls").at("theta_over_reference").at(q)),
+          number(c.at("wls").at("std_dev").at(q)));
   }
   md << "\n";
   for (const char* key : kKeys) {
@@ -154,10 +156,10 @@ void lumped_section(std::ostream& md, const Json& j) {
     md << fmt::format(
         "- {}: the lumped projection leaves a relative RMS residual of {:.3g} of the prototype's "
         "joint forces",
-        c.at("label").get<std::string>(), num(c.at("lumped_residual_relative_rms")));
+        c.at("label").get<std::string>(), number(c.at("lumped_residual_relative_rms")));
     if (c.contains("prediction")) {
       const auto& p = c.at("prediction");
-      const double l = num(p.at("lumped_relative_rms")), b = num(p.at("base_relative_rms"));
+      const double l = number(p.at("lumped_relative_rms")), b = number(p.at("base_relative_rms"));
       const std::string other =
           j.at("cases").at(p.at("on").get<std::string>()).at("label").get<std::string>();
       md << fmt::format(
@@ -169,10 +171,10 @@ void lumped_section(std::ostream& md, const Json& j) {
                    : std::string("the lumped model predicts at least as well"));
     }
     md << fmt::format(". Best lumped w in closed form (true masses): {:.4f} (absolute residuals)",
-                      num(c.at("best_fit_w_absolute")));
+                      number(c.at("best_fit_w_absolute")));
     if (c.contains("best_fit_w_validation_rms"))
       md << fmt::format(", {:.4f} with the model validation's RMS weighting ({})",
-                        num(c.at("best_fit_w_validation_rms")),
+                        number(c.at("best_fit_w_validation_rms")),
                         c.at("deviation_scale").get<std::string>());
     md << ".\n";
   }
@@ -182,7 +184,8 @@ void lumped_section(std::ostream& md, const Json& j) {
       md << fmt::format(
           "- The model validation's NLopt w* (`{}`): RMS criterion {:.4f}, minimax {:.4f}.\n",
           j.at("validation_w").at("file").get<std::string>(),
-          num(v.at("criteria").at("rms").at("w")), num(v.at("criteria").at("minimax").at("w")));
+          number(v.at("criteria").at("rms").at("w")),
+          number(v.at("criteria").at("minimax").at("w")));
   }
   md << "\n";
 }
@@ -192,23 +195,23 @@ void excitation_section(std::ostream& md, const Json& e) {
       "Excitation: {} harmonics at {} Hz about the centre, the condition number ({}) of the "
       "base-parameter regressor taken from {:.4g} to {:.4g}; peak force {:.3g} (limit {}); {} of "
       "{} coefficients at their box bound (+-{} m).\n\n",
-      e.at("harmonics").get<int>(), num(e.at("base_frequency_hz")),
-      e.at("criterion").get<std::string>(), num(e.at("condition_start")),
-      num(e.at("condition_optimum")), num(e.at("peak_force")), num(e.at("force_limit")),
+      e.at("harmonics").get<int>(), number(e.at("base_frequency_hz")),
+      e.at("criterion").get<std::string>(), number(e.at("condition_start")),
+      number(e.at("condition_optimum")), number(e.at("peak_force")), number(e.at("force_limit")),
       e.at("coefficients_at_bound").get<int>(), e.at("coefficient_count").get<int>(),
-      num(e.at("amplitude_m")));
+      number(e.at("amplitude_m")));
   md << "| constraint (<= 0 feasible) | value at the optimum | active (within 1e-3) |\n"
         "|---|---|---|\n";
   std::string active, largest;
   double top = -std::numeric_limits<double>::infinity();
   for (const auto& [name, v] : e.at("constraints").items()) {
-    const bool a = std::abs(num(v)) <= 1e-3;
-    md << fmt::format("| {} | {:+.4f} | {} |\n", name, num(v), a ? "yes" : "no");
+    const bool a = std::abs(number(v)) <= 1e-3;
+    md << fmt::format("| {} | {:+.4f} | {} |\n", name, number(v), a ? "yes" : "no");
     if (a) {
       if (!active.empty()) active += ", ";
       active += name;
     }
-    if (num(v) > top) top = num(v), largest = name;
+    if (number(v) > top) top = number(v), largest = name;
   }
   md << "\n";
   if (!active.empty())
@@ -218,8 +221,8 @@ void excitation_section(std::ostream& md, const Json& e) {
                       largest, top);
 }
 
-void one_machine(std::ostream& md, const fs::path& root, const std::string& link,
-                 const std::string& heading) {
+void identification_machine(std::ostream& md, const fs::path& root, const std::string& link,
+                            const std::string& heading) {
   const auto id = read_json(root / "identification" / "identification.json");
   if (!id) return;
   const auto run = read_json(root / "identification" / "run.json");
@@ -238,8 +241,8 @@ void one_machine(std::ostream& md, const fs::path& root, const std::string& link
       "beside each estimate's predicted SD, with the correlation the filter puts into the "
       "residuals "
       "(up to {} samples apart; a Parzen window of {} lags) and without.\n\n",
-      num(m.at("rate_hz")), num(m.at("q_noise")), num(m.at("q_quantum")), num(m.at("f_noise")),
-      2 * m.at("sg_half").get<int>() + 1, m.at("sg_order").get<int>(),
+      number(m.at("rate_hz")), number(m.at("q_noise")), number(m.at("q_quantum")),
+      number(m.at("f_noise")), 2 * m.at("sg_half").get<int>() + 1, m.at("sg_order").get<int>(),
       m.at("noise_trials").get<int>(), 2 * m.at("sg_half").get<int>(),
       j.at("cases").begin()->at("base").at("covariance_lag_samples").get<int>());
   base_table(md, j);
@@ -264,8 +267,8 @@ void identification(std::ostream& md, const fs::path& results) {
       !fs::exists(results / "delta" / "identification" / "identification.json"))
     return;
   md << "## Identification of the prototype's base parameters\n\n";
-  one_machine(md, results, "", "### 3-PRC");
-  one_machine(md, results / "delta", "delta/", "### Delta");
+  identification_machine(md, results, "", "### 3-PRC");
+  identification_machine(md, results / "delta", "delta/", "### Delta");
 }
 
 }  // namespace pkmlab::report

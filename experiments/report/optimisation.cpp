@@ -17,12 +17,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-double num(const nlohmann::json& j, const char* k) { return j.at(k).get<double>(); }
-
-std::string ts_text(const nlohmann::json& t2) {
-  return t2.at("t_s").is_null() ? "not settled" : fmt::format("{:.3f}", num(t2, "t_s"));
-}
-
 std::string t2_cells(const nlohmann::json& t2) {
   return fmt::format("{} | {:.4f} | {:.4f} | {:.4f} | {:.4f}", ts_text(t2), num(t2, "e_max_mm"),
                      num(t2, "e_tol_mm"), num(t2, "edot_max_mm_s"), num(t2, "edot_tol_mm_s"));

@@ -24,7 +24,7 @@ struct MachineDirs {
   std::string link;  // the realistic folder, relative to REPORT.md
 };
 
-std::string num(const nlohmann::json& j, const char* key, const char* fmt_spec = "{:.4f}") {
+std::string value_cell(const nlohmann::json& j, const char* key, const char* fmt_spec = "{:.4f}") {
   if (!j.contains(key) || j.at(key).is_null()) return "-";
   return fmt::format(fmt::runtime(fmt_spec), j.at(key).get<double>());
 }
@@ -84,9 +84,10 @@ void side_by_side(std::ostream& md, const nlohmann::json& ideal, const nlohmann:
     md << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
                       r.at("controller").get<std::string>(),
                       r.at("uncertainty_factor").get<double>(), i.empty() ? "-" : t_s(i),
-                      num(i, "e_max_mm"), num(i, "e_tol_mm"), t_s(r), num(r, "e_max_mm"),
-                      num(r, "e_tol_mm"), num(r, "peak_force_N", "{:.1f}"),
-                      num(r, "saturated_time_s", "{:.3f}"), verdict_cell(r), margin_cell(r));
+                      value_cell(i, "e_max_mm"), value_cell(i, "e_tol_mm"), t_s(r),
+                      value_cell(r, "e_max_mm"), value_cell(r, "e_tol_mm"),
+                      value_cell(r, "peak_force_N", "{:.1f}"),
+                      value_cell(r, "saturated_time_s", "{:.3f}"), verdict_cell(r), margin_cell(r));
   }
   md << "\n";
   margin_agreement(md, real, what);
@@ -155,7 +156,7 @@ void per_effect(std::ostream& md, const nlohmann::json& e, const std::string& li
         md << " - |";
       } else {
         const nlohmann::json& r = *it->second;
-        md << " " << (r.value("status", "") == "ok" ? num(r, "e_max_mm") : "failed");
+        md << " " << (r.value("status", "") == "ok" ? value_cell(r, "e_max_mm") : "failed");
         if (unstable(r)) md << " " << verdict_cell(r);
         md << " |";
       }
@@ -188,12 +189,13 @@ void montecarlo_side_by_side(std::ostream& md, const nlohmann::json& ideal,
       const auto& im = it->second->at("metrics").at("e_max_mm");
       ideal_cells = fmt::format(
           "{} / {} | {} | {}", it->second->value("stable", it->second->at("ok").get<int>()),
-          it->second->at("trials").get<int>(), num(im, "p50"), num(im, "p95"));
+          it->second->at("trials").get<int>(), value_cell(im, "p50"), value_cell(im, "p95"));
     }
     md << fmt::format("| {} | {} | {} / {} / {} | {} | {} | {} |\n",
                       c.at("label").get<std::string>(), ideal_cells,
                       c.value("stable", c.at("ok").get<int>()), c.value("limit_cycles", 0),
-                      c.at("trials").get<int>(), num(rm, "p50"), num(rm, "p95"), num(rm, "max"));
+                      c.at("trials").get<int>(), value_cell(rm, "p50"), value_cell(rm, "p95"),
+                      value_cell(rm, "max"));
   }
   md << "\n(e_max over the stable trials only: a limit cycle's is an oscillating loop's.)\n\n";
 }

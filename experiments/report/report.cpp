@@ -65,6 +65,12 @@ std::optional<double> config_number(const nlohmann::json& run, const std::string
 #endif
 }
 
+double num(const nlohmann::json& j, const char* key) { return j.at(key).get<double>(); }
+
+std::string ts_text(const nlohmann::json& row) {
+  return row.at("t_s").is_null() ? "not settled" : fmt::format("{:.3f}", num(row, "t_s"));
+}
+
 const char* compare_word(double a, double b, const char* lower, const char* higher) {
   return a < b ? lower : a > b ? higher : "equal";
 }
@@ -160,6 +166,7 @@ std::string report::assemble(const std::string& results, const std::string& comm
        "delta/realistic/",
        &report::realistic},
       {"benchmarks", "bench/bench.json", &report::bench},
+      {"reproduction times", "timings.json", &report::timings},
   };
   std::error_code ec;
   if (!fs::is_directory(dir, ec))

@@ -30,6 +30,10 @@ const nlohmann::json* find_row(const nlohmann::json& runs, const std::string& ke
 // path ("metrics.settle_fraction"); nullopt when absent, not a number or not parseable (a value
 // left at its default is not in the text).
 std::optional<double> config_number(const nlohmann::json& run, const std::string& dotted_path);
+// A number of a JSON result by key (nlohmann's exception when absent or not a number).
+double num(const nlohmann::json& j, const char* key);
+// A row's settling time: "not settled" when t_s is null, else seconds to 3 decimals.
+std::string ts_text(const nlohmann::json& row);
 // "lower" / "higher" / "equal": a against b, for sentences generated from the values.
 const char* compare_word(double a, double b, const char* lower = "lower",
                          const char* higher = "higher");
@@ -75,6 +79,8 @@ GainsSummary gains_tables(std::ostream& md, const std::filesystem::path& results
 void montecarlo_study(std::ostream& md, const std::filesystem::path& dir, const std::string& link);
 // `pkmlab bench --out results/bench` (report/bench.cpp).
 void bench(std::ostream& md, const std::filesystem::path& results);
+// How long experiments/reproduce.sh took, from results/timings.json (report/timings.cpp).
+void timings(std::ostream& md, const std::filesystem::path& results);
 // The Delta robot's section, from results/delta/ (report/delta.cpp).
 void delta(std::ostream& md, const std::filesystem::path& results);
 // The machines' pictures beside their parameters, from results/draw/*/run.json

@@ -14,8 +14,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-double num(const nlohmann::json& j, const char* k) { return j.at(k).get<double>(); }
-
 std::string range(const nlohmann::json& j) {
   return fmt::format("[{:.3f}, {:.3f}]", num(j, "deviation_min_percent"),
                      num(j, "deviation_max_percent"));

@@ -34,8 +34,6 @@ struct Range {
   bool inside(double v) const { return n > 0 && v >= lo && v <= hi; }
 };
 
-double num(const json& j, const char* k) { return j.at(k).get<double>(); }
-
 std::string centre_mm(const json& c) {
   const auto& p = c.at("centre_m");
   return fmt::format("({:.0f}, {:.0f}, {:.0f})", 1e3 * p[0].get<double>(), 1e3 * p[1].get<double>(),
@@ -201,8 +199,8 @@ void identification(std::ostream& md, const json& j) {
   md << "\n";
 }
 
-void one_machine(std::ostream& md, const fs::path& root, const std::string& link,
-                 const std::string& heading) {
+void workspace_machine(std::ostream& md, const fs::path& root, const std::string& link,
+                       const std::string& heading) {
   const auto w = read_json(root / "workspace_w" / "workspace_w.json");
   if (!w) return;
   const auto run = read_json(root / "workspace_w" / "run.json");
@@ -263,8 +261,8 @@ void workspace(std::ostream& md, const fs::path& results) {
       !fs::exists(results / "delta" / "workspace_w" / "workspace_w.json"))
     return;
   md << "## w for control across the workspace (Fig. 15 over trajectories and models)\n\n";
-  one_machine(md, results, "", "### 3-PRC");
-  one_machine(md, results / "delta", "delta/", "### Delta");
+  workspace_machine(md, results, "", "### 3-PRC");
+  workspace_machine(md, results / "delta", "delta/", "### Delta");
 }
 
 }  // namespace pkmlab::report

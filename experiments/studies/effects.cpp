@@ -13,14 +13,19 @@
 
 namespace pkmlab {
 
-namespace {
-
-namespace fs = std::filesystem;
-
+// A case of the study: a named namespace, not an anonymous one, because EffectsStudy::Impl holds
+// them (a unity build includes this file into another: -Wsubobject-linkage).
+namespace effects_study {
 struct Case {
   std::string key, label;
   SimulationConfig cfg;
 };
+}  // namespace effects_study
+
+namespace {
+
+namespace fs = std::filesystem;
+using effects_study::Case;
 
 // `base` with the effects `e` and the control mode `mode` (sampled sensing rides on the mode).
 SimulationConfig with_effects(const SimulationConfig& base, const EffectsConfig& e,

@@ -34,6 +34,12 @@ pkmlab_warnings(pkm_simbody)
 add_library(pkm_bench_plants OBJECT bench_plants.cpp)
 target_link_libraries(pkm_bench_plants PUBLIC pkm_simbody benchmark::benchmark)
 pkmlab_warnings(pkm_bench_plants)
-add_executable(pkmlab_bench_plants bench_plants_main.cpp)
+# Not built by default under the sanitizers (a timing under ASan means nothing; `pkmlab bench`
+# links the same object library).
+if(PKMLAB_SANITIZE)
+  add_executable(pkmlab_bench_plants EXCLUDE_FROM_ALL bench_plants_main.cpp)
+else()
+  add_executable(pkmlab_bench_plants bench_plants_main.cpp)
+endif()
 target_link_libraries(pkmlab_bench_plants PRIVATE pkm_bench_plants)
 pkmlab_warnings(pkmlab_bench_plants)

@@ -9,6 +9,7 @@ foreach(case help unreachable_point kinematics_point malformed_toml unknown_key 
   add_test(NAME cli.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_case.sh $<TARGET_FILE:pkmlab> ${case}
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  pkmlab_label(cli cli.${case})
 endforeach()
 
 # Faults and hostile input (issue 10, items 1-13): nothing destroyed, nothing unbounded, nothing
@@ -20,4 +21,5 @@ foreach(case output_is_input size_limits output_lock key_as_path crosscheck_heav
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault_case.sh $<TARGET_FILE:pkmlab> ${case}
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli.fault.${case} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+  pkmlab_label(cli cli.fault.${case})
 endforeach()

@@ -16,7 +16,7 @@
 namespace pkmlab {
 namespace {
 
-struct Signal {
+struct Samples {
   std::vector<double> t;
   std::vector<Vec3> e;
   std::vector<char> sat;
@@ -24,8 +24,8 @@ struct Signal {
 
 // 2 s at 1 kHz: a helix-like tracking error of 2 mm at 0.5 Hz and a 3 Hz loop's decaying
 // transient of 5 mm, plus `extra(t)` on axis 1.
-Signal make(const std::function<double(double)>& extra, double rate = 1000.0) {
-  Signal s;
+Samples make(const std::function<double(double)>& extra, double rate = 1000.0) {
+  Samples s;
   const int n = static_cast<int>(2.0 * rate) + 1;
   for (int k = 0; k < n; ++k) {
     const double t = k / rate;
@@ -38,7 +38,7 @@ Signal make(const std::function<double(double)>& extra, double rate = 1000.0) {
   return s;
 }
 
-StabilityVerdict classify(const Signal& s, double count_m = 1e-6,
+StabilityVerdict classify(const Samples& s, double count_m = 1e-6,
                           std::vector<TimeInterval> events = {}, bool with_sat = false) {
   return classify_stability(
       VerdictInput{s.t, s.e, with_sat ? std::span<const char>(s.sat) : std::span<const char>(),
@@ -121,14 +121,14 @@ TEST(StabilityVerdict, ScheduledEventsAreOutsideTheWindow) {
 TEST(StabilityVerdict, SaturatedOscillationIsALimitCycleEvenBelowTheThreshold) {
   // 3 um at 90 Hz (below 5 counts of 1 um) while the actuator saturates: an oscillation that
   // saturates always is one. Without saturation it is stable.
-  Signal s = make([](double t) { return 3e-6 * std::sin(2 * kPi * 90 * t); });
+  Samples s = make([](double t) { return 3e-6 * std::sin(2 * kPi * 90 * t); });
   EXPECT_EQ(classify(s, 1e-6, {}, true).verdict, Verdict::Stable);
   for (std::size_t i = 0; i < s.t.size(); i += 11) s.sat[i] = 1;
   const StabilityVerdict v = classify(s, 1e-6, {}, true);
   EXPECT_EQ(v.verdict, Verdict::LimitCycle) << v.reason;
   EXPECT_GT(v.saturated_s, 0.0);
   // A saturated loop that does not oscillate (a feedforward beyond the limit) is not one.
-  Signal q = make([](double) { return 0.0; });
+  Samples q = make([](double) { return 0.0; });
   q.sat.assign(q.t.size(), 1);
   EXPECT_EQ(classify(q, 1e-6, {}, true).verdict, Verdict::Stable);
 }
@@ -136,7 +136,7 @@ TEST(StabilityVerdict, SaturatedOscillationIsALimitCycleEvenBelowTheThreshold) {
 TEST(StabilityVerdict, RecordedCommandsDecideByTheirOscillationOverTheirLevel) {
   // Commands of 40 N level (a smooth 0.5 Hz signal) with a 90 Hz oscillation of 15 % (6 N) and
   // of 5 % (2 N): above and below the 10 % limit, whatever the error shows (here nothing).
-  Signal s = make([](double) { return 0.0; });
+  Samples s = make([](double) { return 0.0; });
   for (const double frac : {0.15, 0.05}) {
     std::vector<Vec3> f;
     for (const double t : s.t) {
@@ -158,7 +158,7 @@ TEST(StabilityVerdict, RecordedCommandsDecideByTheirOscillationOverTheirLevel) {
 TEST(StabilityVerdict, SaturationDecidesOnlyWhenSustained) {
   // 7 % of command oscillation: below the 10 % limit; a limit cycle when an actuator saturates
   // for 10 % of the window, not for one sample.
-  Signal s = make([](double) { return 0.0; });
+  Samples s = make([](double) { return 0.0; });
   std::vector<Vec3> f;
   for (const double t : s.t)
     f.push_back(Vec3(40.0 + 2.8 * std::sin(2 * kPi * 90.0 * t), 40.0, 40.0));
@@ -173,7 +173,7 @@ TEST(StabilityVerdict, SaturationDecidesOnlyWhenSustained) {
 
 TEST(StabilityVerdict, TooFewSamplesOrTooLowARateIsUndetermined) {
   EXPECT_EQ(classify(make([](double) { return 0.0; }, 50.0)).verdict, Verdict::Undetermined);
-  Signal s = make([](double) { return 0.0; });
+  Samples s = make([](double) { return 0.0; });
   s.t.resize(80);
   s.e.resize(80);
   EXPECT_EQ(classify(s).verdict, Verdict::Undetermined);
@@ -183,7 +183,7 @@ TEST(StabilityVerdict, FailuresAndBadInput) {
   EXPECT_EQ(verdict_of_failure("unreachable", 0.5).verdict, Verdict::Diverged);
   EXPECT_EQ(verdict_of_failure("joint_limit", 0.5).verdict, Verdict::Diverged);
   EXPECT_EQ(verdict_of_failure("cvode", 0.5).verdict, Verdict::Undetermined);
-  Signal s = make([](double) { return 0.0; });
+  Samples s = make([](double) { return 0.0; });
   s.e.pop_back();
   EXPECT_THROW(classify(s), Error);
   EXPECT_STREQ(verdict_name(Verdict::LimitCycle), "limit_cycle");

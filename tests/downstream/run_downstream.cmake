@@ -1,6 +1,6 @@
 # cmake -P run_downstream.cmake: the installed tree as a user gets it.
 #   -DBUILD=<pkmlab build dir> -DSOURCE=<pkmlab source dir> -DWORK=<scratch dir>
-#   -DGENERATOR=<generator> [-DSANITIZE_FLAGS=<flags>] [-DBUILD_TYPE=<type>]
+#   -DGENERATOR=<generator> [-DBUILD_TYPE=<type>]
 # 1. cmake --install BUILD --prefix WORK/prefix, and the tree's folders checked;
 # 2. the downstream project (project/) configured against WORK/prefix alone, built and run;
 # 3. the installed program run with an installed configuration.
@@ -19,12 +19,8 @@ foreach(f bin/pkmlab include/pkmlab/core/machine.hpp include/pkmlab/solvers/clos
   endif()
 endforeach()
 
-set(flags)
-if(SANITIZE_FLAGS)
-  set(flags "-DCMAKE_CXX_FLAGS=${SANITIZE_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${SANITIZE_FLAGS}")
-endif()
 step(${CMAKE_COMMAND} -S ${SOURCE}/tests/downstream/project -B ${WORK}/build -G ${GENERATOR}
-     -DCMAKE_BUILD_TYPE=${BUILD_TYPE} -DCMAKE_PREFIX_PATH=${P} ${flags})
+     -DCMAKE_BUILD_TYPE=${BUILD_TYPE} -DCMAKE_PREFIX_PATH=${P})
 step(${CMAKE_COMMAND} --build ${WORK}/build)
 step(${WORK}/build/closed_loop)
 message(STATUS "${step_output}")

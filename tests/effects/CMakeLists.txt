@@ -9,4 +9,4 @@ pkmlab_add_test(test_effects
 # realistic 3-PRC's cases (issue 20, docs/MODEL.md section 5.11).
 pkmlab_add_test(test_effects_config
                 SOURCES test_effects_config.cpp test_drive_model.cpp test_stability_cases.cpp
-                LIBS pkm_experiments PREFIX effects.)
+                LIBS pkm_experiments PREFIX effects. COST 10)

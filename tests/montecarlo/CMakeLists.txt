@@ -7,6 +7,8 @@ foreach(case jobs resume failures robust)
   add_test(NAME montecarlo.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mc_case.sh $<TARGET_FILE:pkmlab> ${case}
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  pkmlab_label(cli montecarlo.${case})
+  set_tests_properties(montecarlo.${case} PROPERTIES COST 6)
 endforeach()
 
 # Two MPI ranks against one process: only when pkmlab is built with MPI.
@@ -19,6 +21,7 @@ if(PKMLAB_WITH_MPI)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mc_case.sh $<TARGET_FILE:pkmlab> mpi
                    ${MPIEXEC_EXECUTABLE}
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  pkmlab_label(cli montecarlo.mpi)
   if(PKMLAB_SANITIZE)
     set_tests_properties(montecarlo.mpi PROPERTIES
                          ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:halt_on_error=1")

@@ -12,3 +12,4 @@ target_compile_options(test_simbody_sign PRIVATE -UNDEBUG)
 add_test(NAME cli.crosscheck
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/crosscheck_cli.sh $<TARGET_FILE:pkmlab>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+pkmlab_label(cli cli.crosscheck)
