@@ -27,10 +27,10 @@ endif()
 
 # Unity builds: each target's sources compiled in batches of 8 (CMake's UNITY_BUILD), so that the
 # heavy headers (Eigen, GoogleTest, nlohmann-json, toml++) are parsed and their templates
-# instantiated once per batch, not once per file: about half the compile time of a build from
-# scratch (docs/ARCHITECTURE.md, "Build and test times"). Every source therefore compiles inside
-# a batch: no two files of a target share a name in an anonymous namespace. OFF for the
-# one-file edit loop, if a batch's recompilation is too slow.
+# instantiated once per batch, not once per file: a third less compile time from scratch
+# (docs/ARCHITECTURE.md, "Build and test times"). Every source therefore compiles inside a batch:
+# no two files of a target may share a name in an anonymous namespace. OFF for a one-file edit
+# loop if a batch's recompilation is too slow.
 option(PKMLAB_UNITY "Unity builds of pkmlab's targets (batches of 8 sources)" ON)
 if(PKMLAB_UNITY)
   set(CMAKE_UNITY_BUILD ON)

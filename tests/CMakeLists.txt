@@ -1,27 +1,43 @@
 # Test levels (ctest labels; tests/run.sh --quick and the README's "Tests"):
-#   unit        the GoogleTest suites of the libraries (the default of pkmlab_add_test)
-#   regression  the golden file (tests/regression)
-#   cli         the pkmlab command end to end (tests/cli, the montecarlo and crosscheck scripts)
-#   python      the Python module (pytest)
-#   install     the installed tree and the Debian packages (tests/downstream)
-#   sanitize    also on every test of the ASan + UBSan pass: unit, regression and cli. Python and
-#               install are not in it: the module cannot be loaded by an uninstrumented python3,
-#               and the installed tree is the release one (the sanitize build does not register
-#               them).
-# `cmake --build --target pkmlab_unit_tests`: the executables of the unit level (tests/run.sh
-# --quick).
-add_custom_target(pkmlab_unit_tests)
-
+#   unit         the GoogleTest suites of the libraries (the default of pkmlab_add_test)
+#   integration  whole closed-loop studies through the configuration: Table 2 on both plants,
+#                the realistic machine's stability verdicts (seconds each optimised, tens under
+#                the sanitizers)
+#   regression   the golden file (tests/regression)
+#   cli          the pkmlab command end to end (tests/cli, the montecarlo and crosscheck scripts)
+#   fault        the pkmlab command under faults and hostile input (tests/cli, cli.fault.*)
+#   python       the Python module (pytest)
+#   install      the installed tree and the Debian packages (tests/downstream)
+#   sanitize     also on every test of the ASan + UBSan pass: unit and fault, which run the
+#                libraries, the configuration property test and the command's fault paths
+#                instrumented. The release pass runs every level; the sanitize build registers
+#                only these (the others run the same library code as the unit tests, end to end).
 function(pkmlab_level_labels out level)
-  if(NOT level MATCHES "^(unit|regression|cli|python|install)$")
-    message(FATAL_ERROR "pkmlab test level '${level}': one of unit regression cli python install")
+  if(NOT level MATCHES "^(unit|integration|regression|cli|fault|python|install)$")
+    message(FATAL_ERROR "pkmlab test level '${level}': one of unit integration regression cli "
+                        "fault python install")
   endif()
   set(labels ${level})
-  if(level MATCHES "^(unit|regression|cli)$")
+  if(level MATCHES "^(unit|fault)$")
     list(APPEND labels sanitize)
   endif()
   set(${out} "${labels}" PARENT_SCOPE)
 endfunction()
+
+# pkmlab_registered(LEVEL OUT): whether this build registers tests of LEVEL (the sanitize build
+# only those of the sanitize pass).
+function(pkmlab_registered level out)
+  pkmlab_level_labels(labels ${level})
+  if(PKMLAB_SANITIZE AND NOT "sanitize" IN_LIST labels)
+    set(${out} FALSE PARENT_SCOPE)
+  else()
+    set(${out} TRUE PARENT_SCOPE)
+  endif()
+endfunction()
+
+# `cmake --build --target pkmlab_unit_tests`: the executables of the unit level (tests/run.sh
+# --quick).
+add_custom_target(pkmlab_unit_tests)
 
 # pkmlab_label(LEVEL TEST...): the labels of LEVEL on tests added with add_test.
 function(pkmlab_label level)
@@ -43,6 +59,10 @@ function(pkmlab_add_test name)
   endif()
   if(NOT T_LEVEL)
     set(T_LEVEL unit)
+  endif()
+  pkmlab_registered(${T_LEVEL} registered)
+  if(NOT registered)
+    return()
   endif()
   pkmlab_level_labels(labels ${T_LEVEL})
   add_executable(${name} ${T_SOURCES})

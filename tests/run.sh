@@ -60,9 +60,29 @@ if [ $quick -eq 1 ]; then
     "release build and the whole ASan + UBSan pass; tests/run.sh runs them all"
   exit 0
 fi
-for preset in release sanitize; do
-  phase "configure ($preset)" quiet cmake --preset "$preset"
-  phase "build ($preset)" cmake --build --preset "$preset"
-  phase "test ($preset)" ctest --preset "$preset"
-done
+# The release tests run while the sanitize build compiles (both take the 2 cores; the release
+# tests' serial parts, such as packaging, would otherwise leave one idle): their output goes to
+# build/release/ctest.log, printed when they end.
+release_tests() {
+  local rc=0
+  ctest --preset release >build/release/ctest.log 2>&1 || rc=$?
+  if [ $rc -eq 0 ]; then
+    echo "== pkmlab tests: release: $(grep -m1 'tests passed' build/release/ctest.log)"
+  else
+    cat build/release/ctest.log  # with the failed tests' output (outputOnFailure)
+  fi
+  return $rc
+}
+phase "configure (release)" quiet cmake --preset release
+phase "build (release)" cmake --build --preset release
+release_tests &
+release_pid=$!
+trap 'kill $release_pid 2>/dev/null || true' EXIT  # a failed sanitize build stops them too
+release_t0=$SECONDS
+phase "configure (sanitize)" quiet cmake --preset sanitize
+phase "build (sanitize)" cmake --build --preset sanitize
+phase "test (release, beside the build)" wait $release_pid
+phases[${#phases[@]} - 1]="$(printf '%-34s %5d s (from its start)' "test (release, beside the build)" \
+  $((SECONDS - release_t0)))"
+phase "test (sanitize)" ctest --preset sanitize
 summary

@@ -1,4 +1,7 @@
-# Command-line behaviour: bad input gives a clear message, a non-zero exit and no output file.
+# Command-line behaviour: bad input gives a clear message, a non-zero exit and no output file
+# (level cli: the release pass).
+pkmlab_registered(cli cli_registered)
+if(cli_registered)
 foreach(case help unreachable_point kinematics_point malformed_toml unknown_key wrong_type out_of_range
              leg_too_short bad_w missing_config good_run simulate_ok simulate_blowup
              unknown_controller bad_gain bad_plant table2_unknown_row
@@ -11,9 +14,10 @@ foreach(case help unreachable_point kinematics_point malformed_toml unknown_key 
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   pkmlab_label(cli cli.${case})
 endforeach()
+endif()
 
 # Faults and hostile input (issue 10, items 1-13): nothing destroyed, nothing unbounded, nothing
-# half-written. 77 = skipped (disk_full where neither a tmpfs nor a file-size limit is possible).
+# half-written (level fault: both passes). 77 = skipped (disk_full where neither a tmpfs nor a file-size limit is possible).
 foreach(case output_is_input size_limits output_lock key_as_path crosscheck_heavy_mass
              gains_infeasible disk_full out_of_range_numbers stroke_limit null_statistics
              report_no_results reproducible_pdf unknown_command mc_rerun_interrupted)
@@ -21,5 +25,5 @@ foreach(case output_is_input size_limits output_lock key_as_path crosscheck_heav
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault_case.sh $<TARGET_FILE:pkmlab> ${case}
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli.fault.${case} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
-  pkmlab_label(cli cli.fault.${case})
+  pkmlab_label(fault cli.fault.${case})
 endforeach()

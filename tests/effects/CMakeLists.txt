@@ -7,6 +7,7 @@ pkmlab_add_test(test_effects
 # With the configuration's plant factory: effects off are the plain plant; one drive model (issue
 # 20: the motor side moved out of the rigid body, the stiff limit); the stability verdict on the
 # realistic 3-PRC's cases (issue 20, docs/MODEL.md section 5.11).
-pkmlab_add_test(test_effects_config
-                SOURCES test_effects_config.cpp test_drive_model.cpp test_stability_cases.cpp
-                LIBS pkm_experiments PREFIX effects. COST 10)
+pkmlab_add_test(test_effects_config SOURCES test_effects_config.cpp test_drive_model.cpp
+                LIBS pkm_experiments PREFIX effects.)
+pkmlab_add_test(test_stability_cases SOURCES test_stability_cases.cpp
+                LIBS pkm_experiments PREFIX effects. LEVEL integration COST 10)

@@ -3,6 +3,11 @@
 # failed trials counted by reason.
 pkmlab_add_test(test_montecarlo SOURCES test_montecarlo.cpp LIBS pkm_experiments)
 
+# The shell cases: level cli (the release pass).
+pkmlab_registered(cli cli_registered)
+if(NOT cli_registered)
+  return()
+endif()
 foreach(case jobs resume failures robust)
   add_test(NAME montecarlo.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mc_case.sh $<TARGET_FILE:pkmlab> ${case}
