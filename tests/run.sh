@@ -56,8 +56,8 @@ if [ $quick -eq 1 ]; then
   phase "build (release, unit tests)" cmake --build --preset release --target pkmlab_unit_tests
   phase "test (release, -L unit)" ctest --preset release -L '^unit$'
   summary
-  echo "pkmlab tests --quick: skipped the regression, cli, python and install levels of the" \
-    "release build and the whole ASan + UBSan pass; tests/run.sh runs them all"
+  echo "pkmlab tests --quick: skipped the integration, regression, cli, fault, python and install" \
+    "levels of the release build and the whole ASan + UBSan pass; tests/run.sh runs them all"
   exit 0
 fi
 # The release tests run while the sanitize build compiles (both take the 2 cores; the release
