@@ -13,9 +13,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-# ccache when it is installed (experiments/setup/debian-packages.txt lists it): a second build, in
-# this clone or another one (base_dir: paths below the source tree do not enter the hash), compiles
-# only what changed. Depend mode: no preprocessor run on a miss, so a first build pays nothing.
+# ccache when it is installed (experiments/setup/debian-packages.txt lists it): a rebuild in this
+# clone (after removing build/, switching branches) compiles only what changed. Another clone
+# misses: the unity sources include the clone's absolute paths (base_dir cannot rewrite a
+# file's contents). Depend mode: no preprocessor run on a miss.
 find_program(PKMLAB_CCACHE_PROGRAM ccache)
 option(PKMLAB_CCACHE "Compile through ccache when it is installed" ON)
 if(PKMLAB_CCACHE AND PKMLAB_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
