@@ -7,6 +7,7 @@
 progress_times=results/timings.json
 progress_reference=experiments/setup/reference_timings.json
 progress_logs=results/logs
+progress_setup_steps="deps configure build"  # not counted in the run's speed (see below)
 
 _progress_mode=count
 _progress_keys=()
@@ -66,8 +67,10 @@ _progress_step() {
   done
   local elapsed=$((SECONDS - _progress_start)) text
   if [ "$_progress_total" -gt 0 ] && [ -n "$expected" ]; then
-    if [ "$_progress_expected_done" -ge 60 ]; then
-      left=$((left * elapsed / _progress_expected_done))
+    # The speed of this run against the expectation, over the steps that are not set-up (a first
+    # build takes minutes, an incremental one seconds).
+    if [ "$_progress_scale_expected" -ge 60 ]; then
+      left=$((left * _progress_scale_actual / _progress_scale_expected))
     fi
     text=$(printf '%d %% of the expected total; %d %% done, about %s left' \
       $((100 * expected / _progress_total)) $((100 * _progress_expected_done / _progress_total)) \
@@ -85,6 +88,10 @@ _progress_step() {
   [ "$rc" -eq 0 ] || status="failed (exit $rc)"
   _progress_done+=("{\"step\": $i, \"key\": \"$key\", \"seconds\": $took, \"status\": \"$status\"}")
   _progress_expected_done=$((_progress_expected_done + ${expected:-$took}))
+  if [ -n "$expected" ] && [[ ! " $progress_setup_steps " =~ " $key " ]]; then
+    _progress_scale_expected=$((_progress_scale_expected + expected))
+    _progress_scale_actual=$((_progress_scale_actual + took))
+  fi
   _progress_write
   if [ "$rc" -ne 0 ]; then
     echo "pkmlab reproduce: step $i/$n '$key' failed (exit $rc) after $(_progress_min "$took");" \
@@ -117,6 +124,8 @@ progress_run() {
   _progress_mode=run
   _progress_i=0
   _progress_expected_done=0
+  _progress_scale_expected=0
+  _progress_scale_actual=0
   _progress_start=$SECONDS
   "$1"
   local total=$((SECONDS - _progress_start))
