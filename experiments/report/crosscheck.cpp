@@ -139,10 +139,6 @@ void table2_both_plants(std::ostream& md, const fs::path& results) {
                           b ? "failed on one plant" : "not run on Simbody");
         continue;
       }
-      auto ts = [](const nlohmann::json& r) {
-        return r.at("t_s").is_null() ? std::string("not settled")
-                                     : fmt::format("{:.3f}", r.at("t_s").get<double>());
-      };
       double row_worst = 0;
       std::string cells;
       for (const char* k : {"e_max_mm", "e_tol_mm", "edot_max_mm_s", "edot_tol_mm_s"}) {
@@ -156,7 +152,8 @@ void table2_both_plants(std::ostream& md, const fs::path& results) {
         worst = row_worst;
         worst_where = fmt::format("{} at masses x {}", label, f);
       }
-      md << fmt::format("| {} | {} / {} |{} {:.1e} |\n", label, ts(a), ts(*b), cells, row_worst);
+      md << fmt::format("| {} | {} / {} |{} {:.1e} |\n", label, ts_text(a), ts_text(*b), cells,
+                        row_worst);
     }
     md << "\n";
   }

@@ -24,8 +24,6 @@ const nlohmann::json* find_run(const nlohmann::json& runs, const std::string& la
   return nullptr;
 }
 
-double val(const nlohmann::json& r, const char* k) { return r.at(k).get<double>(); }
-
 // The factor the figures and the discussion below show (the figures' own, experiments/plots).
 constexpr double kDiscussedFactor = 0.8;
 // omega_n t_s of a critically damped second-order loop at 2 % (a definition, not a result).
@@ -75,8 +73,8 @@ void table2(std::ostream& md, const fs::path& results) {
     const auto p = paper_row(r.at("controller").get<std::string>());
     if (!p) continue;
     auto& [sum, n] = dist[r.at("uncertainty_factor").get<double>()];
-    const double ours[] = {val(r, "e_max_mm"), val(r, "e_tol_mm"), val(r, "edot_max_mm_s"),
-                           val(r, "edot_tol_mm_s")};
+    const double ours[] = {num(r, "e_max_mm"), num(r, "e_tol_mm"), num(r, "edot_max_mm_s"),
+                           num(r, "edot_tol_mm_s")};
     const double paper[] = {p->e_max_mm, p->e_tol_mm, p->edot_max_mm_s, p->edot_tol_mm_s};
     for (int k = 0; k < 4; ++k) {
       sum += std::abs(std::log(ours[k] / paper[k]));
@@ -129,7 +127,7 @@ void table2(std::ostream& md, const fs::path& results) {
     const double ts_pred = kSettle2PercentCriticalTimesOmega / wn;
     std::string ts_cmp = "not settled, unlike";
     if (!idc->at("t_s").is_null()) {
-      const double rel = (val(*idc, "t_s") - ts_pred) / ts_pred;
+      const double rel = (num(*idc, "t_s") - ts_pred) / ts_pred;
       ts_cmp =
           fmt::format("{:.0f} % {} than", 100.0 * std::abs(rel), rel < 0.0 ? "shorter" : "longer");
     }
@@ -138,15 +136,15 @@ void table2(std::ostream& md, const fs::path& results) {
         "vertical offset left by the {} held by the stiffness M^_x K_P. A critically damped "
         "loop at omega_n = 2 pi {:.3g} Hz settles to 2 % in about {} / omega_n = {:.2f} s; "
         "this t_s is {} that.\n",
-        val(*idc, "e_max_mm"), p_idc->e_max_mm,
-        idc->at("t_s").is_null() ? "not settled" : fmt::format("{:.3f} s", val(*idc, "t_s")),
+        num(*idc, "e_max_mm"), p_idc->e_max_mm,
+        idc->at("t_s").is_null() ? "not settled" : fmt::format("{:.3f} s", num(*idc, "t_s")),
         p_idc->t_s, gravity, wn / (2.0 * std::numbers::pi), kSettle2PercentCriticalTimesOmega,
         ts_pred, ts_cmp);
   }
   if (r1 && r2 && p_r1 && p_r2 && param(r1, "M_M") && param(r2, "M_M")) {
     // RIDC(2) differs from RIDC(1) by its M_M only: its t_s against RIDC(1)'s.
     const bool s1 = !r1->at("t_s").is_null(), s2 = !r2->at("t_s").is_null();
-    const bool slower = s1 && (!s2 || val(*r2, "t_s") > val(*r1, "t_s"));
+    const bool slower = s1 && (!s2 || num(*r2, "t_s") > num(*r1, "t_s"));
     std::string p_text = "P";
     if (param(r1, "P_scale")) p_text = fmt::format("P = {} I", *param(r1, "P_scale"));
     md << fmt::format(
@@ -155,9 +153,9 @@ void table2(std::ostream& md, const fs::path& results) {
         "layer the robust term r = rho mu / eps acts as a large extra gain on mu = B^T Q E, "
         "which for {} weighs e_dot more than e: an extra damping that can leave a slow mode. "
         "{}\n",
-        val(*r1, "e_max_mm"), p_r1->e_max_mm, val(*r2, "e_max_mm"), p_r2->e_max_mm,
-        s2 ? fmt::format("{:.2f} s", val(*r2, "t_s")) : std::string("not settled within the run"),
-        p_r2->t_s, s1 ? fmt::format("{:.3f} s", val(*r1, "t_s")) : std::string("not settled"),
+        num(*r1, "e_max_mm"), p_r1->e_max_mm, num(*r2, "e_max_mm"), p_r2->e_max_mm,
+        s2 ? fmt::format("{:.2f} s", num(*r2, "t_s")) : std::string("not settled within the run"),
+        p_r2->t_s, s1 ? fmt::format("{:.3f} s", num(*r1, "t_s")) : std::string("not settled"),
         p_text,
         slower ? fmt::format("RIDC(2), with the larger M_M ({} against {}), settles later here.",
                              *param(r2, "M_M"), *param(r1, "M_M"))
@@ -176,11 +174,11 @@ void table2(std::ostream& md, const fs::path& results) {
         "four below the paper's, with e_max {:.2f} mm and t_s {}.\n",
         *param(rb, "X_M"), *param(rb, "alpha"), *param(rb, "M_M"), *param(rb, "Phi"),
         *param(r1, "X_M"), *param(r1, "alpha"), *param(r1, "M_M"), *param(r1, "Phi"), below,
-        val(*rb, "e_max_mm"),
-        rb->at("t_s").is_null() ? "not settled" : fmt::format("{:.3f} s", val(*rb, "t_s")));
+        num(*rb, "e_max_mm"),
+        rb->at("t_s").is_null() ? "not settled" : fmt::format("{:.3f} s", num(*rb, "t_s")));
   }
   if (pb && p_pb && param(pb, "K") && param(pb, "Lambda") && param(pd, "kp")) {
-    const double ratio = p_pb->e_max_mm / val(*pb, "e_max_mm");
+    const double ratio = p_pb->e_max_mm / num(*pb, "e_max_mm");
     md << fmt::format(
         "- **PBRC** e_max {:.3f} mm against the paper's {} mm: {} (the paper's / ours = "
         "{:.1f}). With K = {} and Lambda = {} its position stiffness Lambda K = {:.0f} N/m is "
@@ -188,7 +186,7 @@ void table2(std::ostream& md, const fs::path& results) {
         "same {:.0f} % gravity error leaves that much less offset. The paper's ADAMS plant, its "
         "leg shapes, its co-simulation interface (sampling, delays) and which of {} and {} is "
         "K are unknown; we do not tune to its numbers.\n",
-        val(*pb, "e_max_mm"), p_pb->e_max_mm,
+        num(*pb, "e_max_mm"), p_pb->e_max_mm,
         ratio >= 10.0  ? "an order of magnitude or more below"
         : ratio > 1.0  ? "below"
         : ratio == 1.0 ? "equal"
