@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The test command: installs missing Debian packages, builds, and runs the suite twice: every
 # test optimised (preset "release"), then under AddressSanitizer + UndefinedBehaviorSanitizer
-# (preset "sanitize") the tests labelled "sanitize" (unit, regression, cli: the libraries, the
-# configuration property test and the pkmlab command; tests/CMakeLists.txt). Incremental on a
-# second run (and through ccache when it is installed). Exits non-zero on any failure or
-# sanitizer report. Prints the time of each phase at its end.
+# (preset "sanitize") the tests labelled "sanitize" (the levels unit and fault: the libraries,
+# the configuration property test and the command's fault paths; tests/CMakeLists.txt).
+# Incremental on a second run. Exits non-zero on any failure or sanitizer report. Prints the time
+# of each phase at its end.
 #
 #   tests/run.sh           everything (the README's test command; CI runs it)
 #   tests/run.sh --quick   the release build's unit tests only (ctest -L unit), for the
@@ -33,9 +33,10 @@ summary() {
   for p in "${phases[@]}"; do echo "  $p"; done
   printf '  %-34s %5d s\n' "total" $((SECONDS - start))
 }
-# phase NAME COMMAND...: runs it, records its time; on failure names the phase and stops.
+# phase NAME COMMAND...: runs it, records its time (since PHASE_T0 when set); on failure names the
+# phase and stops.
 phase() {
-  local name=$1 t0=$SECONDS rc=0
+  local name=$1 t0=${PHASE_T0:-$SECONDS} rc=0
   shift
   echo "== pkmlab tests: $name"
   "$@" || rc=$?
@@ -81,8 +82,6 @@ trap 'kill $release_pid 2>/dev/null || true' EXIT  # a failed sanitize build sto
 release_t0=$SECONDS
 phase "configure (sanitize)" quiet cmake --preset sanitize
 phase "build (sanitize)" cmake --build --preset sanitize
-phase "test (release, beside the build)" wait $release_pid
-phases[${#phases[@]} - 1]="$(printf '%-34s %5d s (from its start)' "test (release, beside the build)" \
-  $((SECONDS - release_t0)))"
+PHASE_T0=$release_t0 phase "test (release, beside the build)" wait $release_pid
 phase "test (sanitize)" ctest --preset sanitize
 summary

@@ -11,7 +11,8 @@ progress_setup_steps="deps configure build"  # not counted in the run's speed (s
 
 _progress_mode=count
 _progress_keys=()
-_progress_done=()  # '{"step": N, "key": "...", "seconds": S, "status": "..."}' per finished step
+_progress_took=()    # seconds of each finished step, in order (its key: _progress_keys[i])
+_progress_status=()  # "ok" or "failed (exit N)", likewise
 declare -A _progress_expected=()
 
 step() {
@@ -35,16 +36,18 @@ _progress_read() {
 _progress_min() { printf '%d min %02d s' $(($1 / 60)) $(($1 % 60)); }
 
 _progress_write() {
-  local tmp="$progress_times.tmp" total=0 i entry
-  for entry in "${_progress_done[@]}"; do
-    [[ $entry =~ \"seconds\":\ ([0-9]+) ]] && total=$((total + BASH_REMATCH[1]))
-  done
+  local tmp="$progress_times.tmp" total=0 i n=${#_progress_took[@]}
+  for i in "${!_progress_took[@]}"; do total=$((total + _progress_took[i])); done
   {
-    printf '{\n  "what": "wall-clock seconds of each step of experiments/reproduce.sh on this machine (not reproducible)",\n'
-    printf '  "expected_from": "%s",\n  "steps_total": %d,\n  "seconds_total": %d,\n  "steps": [\n' \
-      "$_progress_source" "${#_progress_keys[@]}" "$total"
-    for i in "${!_progress_done[@]}"; do
-      printf '    %s%s\n' "${_progress_done[$i]}" "$([ "$i" -lt $((${#_progress_done[@]} - 1)) ] && echo ,)"
+    printf '{\n  "what": "%s",\n' "wall-clock seconds of each step of experiments/reproduce.sh on \
+this machine (not reproducible)"
+    printf '  "expected_from": "%s",\n  "steps_total": %d,\n' "$_progress_source" \
+      "${#_progress_keys[@]}"
+    printf '  "seconds_total": %d,\n  "steps": [\n' "$total"
+    for i in "${!_progress_took[@]}"; do
+      printf '    {"step": %d, "key": "%s", "seconds": %d, "status": "%s"}%s\n' $((i + 1)) \
+        "${_progress_keys[$i]}" "${_progress_took[$i]}" "${_progress_status[$i]}" \
+        "$([ "$i" -lt $((n - 1)) ] && echo ,)"
     done
     printf '  ]\n}\n'
   } >"$tmp"
@@ -86,7 +89,8 @@ _progress_step() {
   set -e
   local took=$((SECONDS - t0)) status=ok
   [ "$rc" -eq 0 ] || status="failed (exit $rc)"
-  _progress_done+=("{\"step\": $i, \"key\": \"$key\", \"seconds\": $took, \"status\": \"$status\"}")
+  _progress_took+=("$took")
+  _progress_status+=("$status")
   _progress_expected_done=$((_progress_expected_done + ${expected:-$took}))
   if [ -n "$expected" ] && [[ ! " $progress_setup_steps " =~ " $key " ]]; then
     _progress_scale_expected=$((_progress_scale_expected + expected))
@@ -131,9 +135,9 @@ progress_run() {
   local total=$((SECONDS - _progress_start))
   echo "== pkmlab reproduce: ${#_progress_keys[@]} steps in $(_progress_min "$total") (expected" \
     "$(_progress_min "$_progress_total") from $_progress_source); the slowest:"
-  local e re='"key": "([A-Za-z0-9_]+)", "seconds": ([0-9]+)'
-  for e in "${_progress_done[@]}"; do
-    [[ $e =~ $re ]] && printf '%6d s  %s\n' "${BASH_REMATCH[2]}" "${BASH_REMATCH[1]}"
+  local i
+  for i in "${!_progress_took[@]}"; do
+    printf '%6d s  %s\n' "${_progress_took[$i]}" "${_progress_keys[$i]}"
   done | sort -rn | head -8
   echo "   each step's time: $progress_times; its output: $progress_logs/"
 }
