@@ -33,6 +33,7 @@ add_library(pkm_core STATIC
   controllers/ridc.cpp
   controllers/pbrc.cpp
   controllers/pd_gravity.cpp
+  effects/actuator_chain.cpp
   effects/plant_effects.cpp
   controllers/adaptive.cpp
 )

@@ -3,6 +3,7 @@
 // the plant registry (experiments/config/registries.cpp).
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -40,6 +41,32 @@ class Plant {
   // A rate (1/s) the plant's internal states can be as fast as (a stiff actuator lag, a
   // structural mode): the simulator's automatic choice of the integrator counts it; 0 for none.
   virtual double fastest_rate_rad_s() const { return 0.0; }
+  // ---- sampled-data loops: states driven only by the held command (an actuator's rate limit,
+  // saturation and lag), which the plant solves in closed form within a control period instead
+  // of the integrator integrating them (docs/MODEL.md section 7.2). Their range in z, [first,
+  // first + count); count 0: none. With such states the force reaching the machine is continuous
+  // across a change of command, so the integrator need not restart at a control instant.
+  struct HeldRange {
+    int first = 0, count = 0;
+  };
+  virtual HeldRange held_states() const { return {}; }
+  // A plant's data for one held command; create_hold() once per run, hold() at each control
+  // instant t0 from the states z there, held_at() the held states at t >= t0 into z (only those).
+  class Hold {
+   public:
+    virtual ~Hold() = default;
+  };
+  virtual std::unique_ptr<Hold> create_hold() const { return nullptr; }
+  virtual void hold(double t0, const Vec3& f, const double* z, Hold& h) const {
+    (void)t0, (void)f, (void)z, (void)h;
+  }
+  virtual void held_at(const Hold& h, double t, double* z) const { (void)h, (void)t, (void)z; }
+  // The first instant after t at which dynamics() jumps in time (a payload taken on, a force
+  // pulse's start and end); infinity for none. The integrator restarts there.
+  virtual double next_event(double t) const {
+    (void)t;
+    return std::numeric_limits<double>::infinity();
+  }
   // What the joint encoders read: the joints q = IK(x) and q_dot = J x_dot by default (a plant
   // with a motor-side mass may report the motor side instead).
   virtual void joint_readings(const KinematicState& s, const Vec3& xdot, const double* z, Vec3& q,

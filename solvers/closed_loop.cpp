@@ -43,6 +43,16 @@ struct ClosedLoopSimulator::Loop {
   Vec6 last_y = Vec6::Zero();
   long control_updates = 0;
 
+  // Sampled mode: the integrator carries (x, x_dot) and the plant's states less those the plant
+  // solves in closed form under the held command (Plant::held_states, when `held` is set); the
+  // controller's states advance at their held rates from the last control instant t_k. m is the
+  // integrator's size; with no held states the integrator restarts at every control instant.
+  Plant::HeldRange held;
+  std::unique_ptr<Plant::Hold> hold;
+  int m = 6;
+  LoopState zc_k, scratch, scratch_dot;
+  double t_k = 0;
+
   Loop(const Plant& p, const Controller& c, const Trajectory& traj, const SensorOptions& so)
       : plant(&p),
         sensor(p.machine(), so),
@@ -51,6 +61,30 @@ struct ClosedLoopSimulator::Loop {
         np(p.state_size()),
         nc(c.state_size()) {
     zdot_hold = LoopState::Zero(nc);
+    zc_k = LoopState::Zero(nc);
+    scratch = LoopState::Zero(n);
+    scratch_dot = LoopState::Zero(n);
+  }
+
+  void set_sampled(bool closed_form) {
+    if (closed_form) hold = plant->create_hold();
+    held = hold ? plant->held_states() : Plant::HeldRange{};
+    m = 6 + np - held.count;
+  }
+  // The integrator's part of a whole state y, and back (the plant's held states at t from the
+  // hold, the controller's at their held rates).
+  void compress(const double* y, double* ode) const {
+    std::copy_n(y, 6 + held.first, ode);
+    std::copy_n(y + 6 + held.first + held.count, np - held.first - held.count,
+                ode + 6 + held.first);
+  }
+  void expand(double t, const double* ode, double* y, bool controller_states) const {
+    std::copy_n(ode, 6 + held.first, y);
+    std::copy_n(ode + 6 + held.first, np - held.first - held.count,
+                y + 6 + held.first + held.count);
+    if (hold) plant->held_at(*hold, t, y + 6);
+    if (controller_states)
+      for (int k = 0; k < nc; ++k) y[6 + np + k] = zc_k(k) + zdot_hold(k) * (t - t_k);
   }
 
   // The controller's forces at the state y: sensing, then control.
@@ -89,16 +123,18 @@ void ClosedLoopSimulator::rhs(void* ctx, double t, const double* y, double* ydot
   L.last_t = t;
   L.last_y = Eigen::Map<const Vec6>(y);
   const Vec3 xdot(y[3], y[4], y[5]);
-  double* zdot_c = ydot + 6 + L.np;
-  Vec3 f;
+  Vec3 xddot;
   if (L.continuous) {
-    f = L.control(t, y, zdot_c);
+    const Vec3 f = L.control(t, y, ydot + 6 + L.np);
+    xddot = L.plant->dynamics(t, *L.path.s_true, xdot, f, y + 6, ydot + 6);
   } else {
+    // The plant under the held force, its held states from their closed form.
     L.path.true_kinematics(Vec3(y[0], y[1], y[2]));
-    f = L.f_hold;
-    for (int k = 0; k < L.nc; ++k) zdot_c[k] = L.zdot_hold(k);
+    L.expand(t, y, L.scratch.data(), false);
+    xddot = L.plant->dynamics(t, *L.path.s_true, xdot, L.f_hold, L.scratch.data() + 6,
+                              L.scratch_dot.data() + 6);
+    L.compress(L.scratch_dot.data(), ydot);
   }
-  const Vec3 xddot = L.plant->dynamics(t, *L.path.s_true, xdot, f, y + 6, ydot + 6);
   for (int k = 0; k < 3; ++k) {
     ydot[k] = xdot(k);
     ydot[3 + k] = xddot(k);
@@ -144,23 +180,29 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
                 std::to_string(L.np) + ", the controller's " + std::to_string(L.nc) +
                 ") exceed the simulator's " + std::to_string(kMaxLoopStates));
   L.continuous = opt.mode == ControlMode::Continuous;
+  if (!L.continuous) L.set_sampled(opt.sampled_integration == SampledIntegration::Hold);
+  const int m = L.continuous ? L.n : L.m;
   L.path.joint_limits = opt.joint_limits;
   // The recording observer: its own sensing and control data, started where the loop starts.
   std::optional<ControlPath> recorder;
   if (L.continuous && opt.record_forces) recorder.emplace(plant, controller, trajectory, L.sensor);
 
   IntegratorOptions iopt = opt.integrator;
-  if (opt.auto_method) {
+  if (opt.auto_method && L.hold) {
+    // A sampled loop whose actuator chain the plant holds in closed form: Adams (SimulationOptions
+    // and docs/SPEED.md; the controller is not in the integrator, whose stiffest states went).
+    iopt.method = OdeMethod::Adams;
+  } else if (opt.auto_method) {
     // The fastest pole from a few points of the trajectory (cheap: no closed loop).
     const std::optional<double> hz =
         controller.bandwidth_hz(BandwidthContext{&trajectory, std::max(opt.t_end, 0.0), 3});
     const double fastest = std::max(hz ? 2.0 * kPi * *hz : 0.0, plant.fastest_rate_rad_s());
     iopt.method = fastest > opt.stiff_pole_rad_s ? OdeMethod::Bdf : OdeMethod::Adams;
   }
-  if (!integrator_ || integrator_size_ != L.n || !same_options(integrator_options_, iopt)) {
-    integrator_ = std::make_unique<CvodeIntegrator>(L.n, &ClosedLoopSimulator::rhs, &L, iopt);
+  if (!integrator_ || integrator_size_ != m || !same_options(integrator_options_, iopt)) {
+    integrator_ = std::make_unique<CvodeIntegrator>(m, &ClosedLoopSimulator::rhs, &L, iopt);
     integrator_options_ = iopt;
-    integrator_size_ = L.n;
+    integrator_size_ = m;
   } else {
     integrator_->set_rhs(&ClosedLoopSimulator::rhs, &L);
   }
@@ -225,9 +267,33 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
                            std::to_string(opt.max_steps_per_second) + "); the loop is too stiff",
                        -1, L.last_t);
   };
-  // Sampled mode: the held force (and controller-state rates) at a sample instant.
+  // Sampled mode: the integrator's state, and the next instant at which the plant jumps.
+  LoopState y_ode = LoopState::Zero(m);
+  constexpr double kEventTol = 1e-9;  // an event this close to a control instant happens there
+  double t_event = INFINITY;
+  // The held force (and controller-state rates) at a control instant, from the whole state y.
   auto sample_control = [&](double ts) {
     L.f_hold = L.control(ts, y.data(), L.nc > 0 ? L.zdot_hold.data() : nullptr);
+    L.zc_k = y.segment(6 + L.np, L.nc);
+    L.t_k = ts;
+    if (L.hold) plant.hold(ts, L.f_hold, y.data() + 6, *L.hold);
+  };
+  // The integrator's stop: the next control instant, the run's end or a plant's event before it.
+  auto set_stop = [&] {
+    const double ts = std::min(t_sample_next, opt.t_end);
+    cv.set_stop_time(t_event < ts - kEventTol ? t_event : ts);
+  };
+  // Integrates the sampled loop to `target` (at most the next control instant), restarting at
+  // each event on the way, and sets the whole state y there.
+  auto advance_sampled = [&](double target) {
+    while (t_event < target - kEventTol) {
+      if (t_event > t) t = cv.advance(t_event, y_ode.data());
+      cv.reset(t, y_ode.data());
+      t_event = plant.next_event(t + kEventTol);
+      set_stop();
+    }
+    if (target > t) t = cv.advance(target, y_ode.data());
+    L.expand(t, y_ode.data(), y.data(), true);
   };
   const std::vector<TrajectoryPoint>* desired = nullptr;  // x_d on the output grid
   try {
@@ -240,12 +306,16 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
       plant.initial_state(*L.path.s_true, y.segment<3>(3), f0, y.data() + 6);
     }
     if (L.nc > 0) controller.initial_state(y.data() + 6 + L.np);
-    cv.reset(t, y.data());
-    if (!L.continuous) {
+    if (L.continuous) {
+      cv.reset(t, y.data());
+    } else {
+      L.compress(y.data(), y_ode.data());
+      cv.reset(t, y_ode.data());
       sample_control(t);
+      t_event = plant.next_event(t + kEventTol);
       j_next = static_cast<long>(std::floor(t * opt.control_rate_hz + 1e-9)) + 1;
       t_sample_next = sample_time(j_next);
-      cv.set_stop_time(std::min(t_sample_next, opt.t_end));
+      set_stop();
     }
     // Continuous mode: CVODE takes its own steps (one-step mode) and the outputs are read from
     // its interpolant within each step, with no restart and no CVode call per output.
@@ -317,17 +387,22 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
         }
         t = t_out;
       } else {
-        // Sampled mode: stop at every sample instant before t_out, update the held force there
-        // and restart the integrator (the right-hand side is discontinuous at a sample instant).
+        // Sampled mode: stop at every sample instant before t_out and update the held force
+        // there. The integrator restarts where the right-hand side jumps: at every instant when
+        // the command reaches the machine directly, else (the plant holds its actuator chain in
+        // closed form, so the force is continuous) only at the plant's events.
         while (t_sample_next <= t_out + 1e-12) {
-          if (t_sample_next > t) t = cv.advance(t_sample_next, y.data());
+          advance_sampled(t_sample_next);
           sample_control(t);
-          cv.reset(t, y.data());
+          if (!L.hold || std::abs(t_event - t) <= kEventTol) {
+            cv.reset(t, y_ode.data());
+            t_event = plant.next_event(t + kEventTol);
+          }
           ++j_next;
           t_sample_next = sample_time(j_next);
-          cv.set_stop_time(std::min(t_sample_next, opt.t_end));
+          set_stop();
         }
-        if (t_out > t) t = cv.advance(t_out, y.data());
+        advance_sampled(t_out);
       }
       Sample s;
       s.t = t_out;

@@ -21,12 +21,25 @@ enum class ControlMode {
   Sampled,     // sampled-data control with zero-order hold at control_rate_hz
 };
 
+// How a sampled-data loop is integrated between control instants (docs/MODEL.md section 7.7):
+//  - Hold (the default): the plant solves the states driven only by the held command (the
+//    actuator chain) in closed form (Plant::held_states), so the force reaching the machine is
+//    continuous across a control instant and CVODE continues through it, restarting only at the
+//    plant's events (Plant::next_event). With method "auto" such a loop takes Adams: what is
+//    left in the integrator (the structural mode, friction) costs fewer right-hand sides without
+//    BDF's Newton iteration and difference-quotient Jacobian (docs/SPEED.md). A plant with no
+//    held states is integrated as with Restart.
+//  - Restart: every state integrated, CVODE restarted at every control instant (the method of
+//    pkmlab 0.1 to issue 21; for comparison).
+enum class SampledIntegration { Hold, Restart };
+
 struct SimulationOptions {
   double t_start = 0.0;  // the loop starts here on the desired state (< 0: forced response)
   double t_end = 2.0;
   double output_rate_hz = 1000.0;  // samples written on t = k / rate within [max(t_start,0), t_end]
   ControlMode mode = ControlMode::Continuous;
-  double control_rate_hz = 1000.0;  // Sampled mode only
+  double control_rate_hz = 1000.0;                                    // Sampled mode only
+  SampledIntegration sampled_integration = SampledIntegration::Hold;  // Sampled mode only
   IntegratorOptions integrator{OdeMethod::Adams, 1e-8, 1e-10, 100000, 0.0, 0.0, 0, true};
   // Choose the method per loop (integrator.method is then ignored): BDF (Newton with a dense
   // Jacobian) when the loop's fastest pole (Controller::bandwidth_hz, Plant::fastest_rate_rad_s)

@@ -277,6 +277,66 @@ void EffectsPlant::joint_readings(const KinematicState& s, const Vec3& xdot, con
   base_->joint_readings(s, xdot, z, q, qdot);
 }
 
+Plant::HeldRange EffectsPlant::held_states() const {
+  // The rate state and the lag are consecutive in the layout (rate, then lag).
+  const int first = layout_.rate >= 0 ? layout_.rate : layout_.lag;
+  if (first < 0) return {};
+  return {base_states() + first, (layout_.rate >= 0 ? 3 : 0) + (layout_.lag >= 0 ? 3 : 0)};
+}
+
+namespace {
+
+struct ChainHold final : Plant::Hold {
+  double t0 = 0;
+  std::array<HeldChain, 3> axis;
+};
+
+}  // namespace
+
+std::unique_ptr<Plant::Hold> EffectsPlant::create_hold() const {
+  if (held_states().count == 0) return nullptr;
+  return std::make_unique<ChainHold>();
+}
+
+void EffectsPlant::hold(double t0, const Vec3& f, const double* z, Hold& h) const {
+  auto& c = static_cast<ChainHold&>(h);
+  const ActuatorDynamics& a = e_.actuator;
+  const ChainParameters p{a.rate_limit, a.rate_time_constant_s, a.force_limit,
+                          layout_.lag >= 0 ? 2.0 * kPi * a.bandwidth_hz : 0.0};
+  const double* ze = z + base_states();
+  c.t0 = t0;
+  for (int i = 0; i < 3; ++i) {
+    const double r0 = layout_.rate >= 0 ? ze[layout_.rate + i] : f(i);
+    const double a0 = layout_.lag >= 0 ? ze[layout_.lag + i] : 0.0;
+    c.axis[static_cast<std::size_t>(i)] = HeldChain(p, f(i), r0, a0);
+  }
+}
+
+void EffectsPlant::held_at(const Hold& h, double t, double* z) const {
+  const auto& c = static_cast<const ChainHold&>(h);
+  double* ze = z + base_states();
+  for (int i = 0; i < 3; ++i) {
+    double r = 0, fa = 0;
+    c.axis[static_cast<std::size_t>(i)].at(t - c.t0, r, fa);
+    if (layout_.rate >= 0) ze[layout_.rate + i] = r;
+    if (layout_.lag >= 0) ze[layout_.lag + i] = fa;
+  }
+}
+
+double EffectsPlant::next_event(double t) const {
+  double e = base_->next_event(t);
+  const Disturbances& d = e_.disturbances;
+  const auto consider = [&](double te) {
+    if (te > t) e = std::min(e, te);
+  };
+  if (d.payload()) consider(d.payload_time_s);
+  if (d.pulse()) {
+    consider(d.pulse_start_s);
+    consider(d.pulse_start_s + d.pulse_duration_s);
+  }
+  return e;
+}
+
 FrictionPower EffectsPlant::friction_power(const KinematicState& s, const Vec3& xdot,
                                            const double* z) const {
   FrictionPower p;

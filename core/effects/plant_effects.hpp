@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 
+#include "core/effects/actuator_chain.hpp"
 #include "core/effects/friction.hpp"
 #include "core/plant.hpp"
 
@@ -109,6 +110,12 @@ class EffectsPlant final : public Plant {
   double fastest_rate_rad_s() const override;
   void joint_readings(const KinematicState& s, const Vec3& xdot, const double* z, Vec3& q,
                       Vec3& qdot) const override;
+  // The actuator chain's states (rate limit, lag) in closed form under a held command.
+  HeldRange held_states() const override;
+  std::unique_ptr<Hold> create_hold() const override;
+  void hold(double t0, const Vec3& f, const double* z, Hold& h) const override;
+  void held_at(const Hold& h, double t, double* z) const override;
+  double next_event(double t) const override;
 
   const PlantEffects& effects() const { return e_; }
   const Plant& base() const { return *base_; }

@@ -38,6 +38,9 @@ SimulationConfig read_simulation_config(const TomlTable& root) {
   o.control_rate_hz = s.positive("control_rate_hz", 1000.0);
   if (o.control_rate_hz > kMaxControlRate_hz)
     throw s.error("control_rate_hz", fmt::format("at most {:g} Hz", kMaxControlRate_hz));
+  o.sampled_integration = s.choice("sampled_integration", {"hold", "restart"}, "hold") == "hold"
+                              ? SampledIntegration::Hold
+                              : SampledIntegration::Restart;
   const std::string method = s.choice("method", {"auto", "adams", "bdf"}, "auto");
   o.auto_method = method == "auto";
   o.integrator.method = method == "bdf" ? OdeMethod::Bdf : OdeMethod::Adams;

@@ -2,7 +2,7 @@
 # `ctest -R effects\\.` selects them.
 pkmlab_add_test(test_effects
                 SOURCES test_effects_off.cpp test_friction.cpp test_actuator.cpp
-                        test_structural_mode.cpp test_sensing.cpp
+                        test_structural_mode.cpp test_sensing.cpp test_held_chain.cpp
                 LIBS pkm_solvers PREFIX effects.)
 # With the configuration's plant factory: effects off are the plain plant; one drive model (issue
 # 20: the motor side moved out of the rigid body, the stiff limit); the stability verdict on the
