@@ -27,6 +27,7 @@ add_library(pkm_experiments STATIC
   plots/draw.cpp
   studies/table2_paper.cpp
   studies/table2.cpp
+  studies/convergence.cpp
   studies/crosscheck.cpp
   studies/validation.cpp
   studies/validation_study.cpp

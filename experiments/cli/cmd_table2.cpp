@@ -16,9 +16,11 @@ int run_table2(const Table2Options& opt, const std::string& command_line) {
   root.finish();
   const RunInfo info{command_line, opt.config, std::string(root.source_text()), std::nullopt};
   OutputSession session(opt.out_dir, "table2", command_line);
-  const int failures = study.run(opt.out_dir, info);
+  const ConvergenceLimits limits;
+  const int failures = study.run(opt.out_dir, info, nullptr, opt.convergence ? &limits : nullptr);
   session.commit();
-  fmt::print("wrote {}/table2.csv, table2.md, table2.json, timeseries/, metrics/\n", opt.out_dir);
+  fmt::print("wrote {}/table2.csv, table2.md, table2.json, timeseries/, metrics/{}\n", opt.out_dir,
+             opt.convergence ? ", convergence.md, convergence.json" : "");
   if (failures > 0) {
     fmt::print(stderr, "pkmlab: {} of {} closed loops failed (marked failed in the outputs)\n",
                failures, study.jobs().size());

@@ -67,6 +67,7 @@ struct Table2Options {
   std::string config = "experiments/configs/table2.toml";
   std::string out_dir = "results/table2";
   std::optional<std::string> plant;
+  bool convergence = false;  // --convergence (experiments/studies/convergence.hpp)
 };
 int run_table2(const Table2Options& opt, const std::string& command_line);
 

@@ -70,6 +70,9 @@ int main(int argc, char** argv) {
   t2_cmd->add_option("--config", t2.config, "Experiment file (TOML)")->capture_default_str();
   t2_cmd->add_option("--out", t2.out_dir, "Output directory")->capture_default_str();
   auto* t2_plant_opt = t2_cmd->add_option("--plant", t2_plant, "rigid | simplified | simbody");
+  t2_cmd->add_flag("--convergence", t2.convergence,
+                   "Run every row again at rtol and atol / 10 and report each metric's change "
+                   "(convergence.md, convergence.json)");
 
   PlotOptions plo;
   auto* plot_cmd = app.add_subcommand("plot", "Render a figure of the paper from the results");
@@ -98,7 +101,7 @@ int main(int argc, char** argv) {
   MonteCarloOptions mco;
   // Integers are read as text and parsed here: a number that does not fit is refused, never
   // clamped.
-  std::string mc_trials, mc_seed, mc_replay, mc_stop, mc_jobs;
+  std::string mc_trials, mc_seed, mc_replay, mc_stop, mc_jobs, mc_conv;
   auto* mc_cmd = app.add_subcommand(
       "montecarlo",
       "Monte-Carlo study of the closed loops (uncertain masses, payload, ...): trials.csv, "
@@ -116,6 +119,10 @@ int main(int argc, char** argv) {
                                            "Run trial K alone: print it, write its time series");
   mc_cmd->add_flag("--no-robust-design", mco.no_robust_design, "Skip [robust_design]");
   mc_cmd->add_flag("--no-figures", mco.no_figures, "Write no figures");
+  auto* mc_conv_opt = mc_cmd->add_option(
+      "--convergence", mc_conv,
+      "Run the first N trials' loops again at rtol and atol / 10 and report each metric's change "
+      "(convergence.md, convergence.json)");
   auto* mc_stop_opt = mc_cmd->add_option("--stop-after-trials", mc_stop, "")->group("");  // tests
 
   ValidateModelOptions vmo;
@@ -243,6 +250,8 @@ int main(int argc, char** argv) {
       if (*mc_jobs_opt) mco.jobs = static_cast<int>(int_of("--jobs", mc_jobs, 1, 4096));
       if (*mc_replay_opt) mco.replay = int_of("--replay", mc_replay, 0, kMax);
       if (*mc_stop_opt) mco.stop_after_trials = int_of("--stop-after-trials", mc_stop, 1, kMax);
+      if (*mc_conv_opt)
+        mco.convergence_trials = int_of("--convergence", mc_conv, 1, limits::kMaxTrials);
       return run_montecarlo(mco, cmdline);
     }
     if (*plot_cmd) return run_plot(plo, cmdline);

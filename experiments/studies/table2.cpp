@@ -43,7 +43,8 @@ void Table2Study::add_rows(const TomlTable& root, const std::vector<std::string>
 }
 
 int Table2Study::run(const std::string& out_dir, const RunInfo& info,
-                     std::vector<TrackingOutcome>* outcomes) const {
+                     std::vector<TrackingOutcome>* outcomes,
+                     const ConvergenceLimits* convergence) const {
   namespace fs = std::filesystem;
   const Plant& plant = scenario_.plant();
   const fs::path dir(out_dir);
@@ -56,9 +57,18 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info,
       << kStabilityCsvColumns << (saturation ? ",saturated_s" : "")
       << (sampled ? std::string(",") + kMarginCsvColumns : std::string()) << '\n';
   nlohmann::json all = nlohmann::json::array();
+  std::vector<ConvergenceRow> checked;
   int failures = 0;
   for (const Job& job : jobs_) {
     const TrackingOutcome o = scenario_.track(sim, *job.controller);
+    std::optional<ConvergenceResult> conv;
+    if (convergence) {
+      const TrackingOutcome tight = scenario_.track(sim, plant, *job.controller,
+                                                    tightened(scenario_.options(), *convergence));
+      conv = compare_convergence(o, tight, scenario_.options().output_rate_hz, *convergence);
+      checked.push_back({job.label, format_double(job.factor),
+                         nlohmann::json{{"uncertainty_factor", job.factor}}, *conv});
+    }
     const std::string stem = job.key + "_" + format_double(job.factor);
     const fs::path ts = dir / "timeseries" / (stem + (o.ok() ? ".csv" : ".failed.csv"));
     std::error_code ec;
@@ -70,6 +80,7 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info,
     j["uncertainty_factor"] = job.factor;
     j["plant"] = plant.name();
     for (const auto& [name, value] : job.controller->parameters()) j["parameters"][name] = value;
+    if (conv) j["convergence"] = convergence_json(*conv);
     write_json_atomic((dir / "metrics" / (stem + ".json")).string(), j);
     all.push_back(j);
     if (outcomes) outcomes->push_back(o);
@@ -90,6 +101,7 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info,
               ? fmt::format("LIMIT CYCLE {:.1f} Hz", o.stability.frequency_hz)
               : verdict_name(o.stability.verdict),
           1e3 * o.run.stats.wall_time_s);
+      if (conv) fmt::print("           convergence: {}\n", conv->summary);
     } else {
       ++failures;
       fmt::print(stderr, "{} x{}: FAILED ({}): {}\n", job.label, job.factor, o.failure_kind(),
@@ -100,6 +112,11 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info,
   write_json_atomic((dir / "table2.json").string(), all);
   write_text_atomic((dir / "table2.md").string(),
                     table2_markdown(all, plant.name(), plant.machine().type() == "prc3"));
+  if (convergence) {
+    write_json_atomic((dir / "convergence.json").string(), convergence_rows_json(checked));
+    write_text_atomic((dir / "convergence.md").string(),
+                      convergence_markdown(checked, "factor", scenario_.options(), *convergence));
+  }
   write_run_info(dir.string(), info, {{"plant", plant.name()}, {"failed_runs", failures}});
   return failures;
 }

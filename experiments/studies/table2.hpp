@@ -11,6 +11,7 @@
 #include "experiments/config/toml.hpp"
 #include "experiments/io/files.hpp"
 #include "experiments/scenario.hpp"
+#include "experiments/studies/convergence.hpp"
 
 namespace pkmlab {
 
@@ -36,8 +37,12 @@ class Table2Study {
   // Returns the number of failed closed loops (marked failed in the outputs). With `outcomes`,
   // also every job's outcome, in the order of jobs(). With the plant's actuator force limit on,
   // table2.csv has a column saturated_s (the time the run spent saturated).
+  // With `convergence`, every job is run again at the tighter tolerance
+  // (experiments/studies/convergence.hpp): each metrics/*.json and table2.json row gains its
+  // "convergence", and convergence.json and convergence.md list them.
   int run(const std::string& dir, const RunInfo& info,
-          std::vector<TrackingOutcome>* outcomes = nullptr) const;
+          std::vector<TrackingOutcome>* outcomes = nullptr,
+          const ConvergenceLimits* convergence = nullptr) const;
 
  private:
   void add_rows(const TomlTable& root, const std::vector<std::string>& rows,

@@ -8,7 +8,7 @@ foreach(case help unreachable_point kinematics_point malformed_toml unknown_key 
              mc_negative_sigma mc_unknown_controller mc_zero_trials
              validate_bad_algorithm validate_empty_box validate_good_run
              gains_unknown_controller gains_unconstrained_algorithm gains_bad_bounds
-             gains_unknown_parameter w_control_bad_points effects_cases)
+             gains_unknown_parameter w_control_bad_points effects_cases table2_convergence)
   add_test(NAME cli.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_case.sh $<TARGET_FILE:pkmlab> ${case}
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

@@ -211,6 +211,33 @@ TOML
     printf '[controller]\ntype = "pbrc"\n[fig15]\npoints = 1\n' | write bad.toml
     expect_error "fig15.points" "1" "[2, 1001]" -- \
       optimise-w-control --config "$tmp/bad.toml" --results "$tmp/out" ;;
+  table2_convergence)
+    # Issue 22: --convergence runs every row again at rtol and atol / 10. On the realistic 3-PRC
+    # (realistic.toml, its IDC and PBRC rows at x0.8) the stable IDC loop's metrics move by less
+    # than their limits, and PBRC's limit cycle is reported as such, with its spread.
+    awk 'BEGIN { keep = 1 }
+         /^\[controllers\./ { keep = ($0 ~ /^\[controllers\.(idc|pbrc)\]/) }
+         /^\[/ && !/^\[controllers\./ { keep = 1 }
+         /^rows = / { print "rows = [\"idc\", \"pbrc\"]"; next }
+         /^uncertainty_factors = / { print "uncertainty_factors = [0.8]"; next }
+         keep' experiments/configs/realistic.toml | write conv.toml
+    out=$("$pkmlab" table2 --config "$tmp/conv.toml" --out "$tmp/c" --convergence) \
+      || fail "table2 --convergence failed: $out"
+    python3 - "$tmp/c" <<'PY' || fail "convergence.json does not say what it should"
+import json, sys
+rows = {r["controller"]: r for r in json.load(open(sys.argv[1] + "/convergence.json"))}
+idc, pbrc = rows["IDC"], rows["PBRC"]
+assert idc["status"] == "converged", idc
+for name, m in idc["metrics"].items():
+    assert m["within"] and m["change"] <= m["limit"], (name, m)
+assert pbrc["status"] == "limit_cycle" and not pbrc["converged"], pbrc
+t2 = {r["controller"]: r for r in json.load(open(sys.argv[1] + "/table2.json"))}
+assert t2["IDC"]["convergence"]["status"] == "converged"
+print("ok: IDC", idc["summary"], "| PBRC", pbrc["summary"])
+PY
+    grep -q "^| PBRC | 0.8 | limit_cycle |" "$tmp/c/convergence.md" \
+      || fail "convergence.md does not name PBRC's limit cycle: $(cat "$tmp/c/convergence.md")"
+    echo "ok [$case_name]" ;;
   effects_cases)
     # pkmlab effects assembles each case from the configuration: its ideal case must be the
     # Table 2 of the same file without the [effects.*] sections, and each effect's case the Table

@@ -217,9 +217,10 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
       }
       // What this run will write anew: an earlier run's summary must not outlive its trials.
       // The manifest first: a reader who finds no run.json knows the set is not complete.
-      for (const char* f : {"run.json", "summary.json", "summary.md", "robust_design.json",
-                            "timing.json", "emax_distribution.png", "emax_distribution.pdf",
-                            "emax_vs_mass_error.png", "emax_vs_mass_error.pdf"}) {
+      for (const char* f :
+           {"run.json", "summary.json", "summary.md", "robust_design.json", "timing.json",
+            "convergence.json", "convergence.md", "emax_distribution.png", "emax_distribution.pdf",
+            "emax_vs_mass_error.png", "emax_vs_mass_error.pdf"}) {
         std::error_code ec;
         fs::remove(dir / f, ec);
       }
@@ -299,6 +300,20 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
     figures = {"emax_distribution", "emax_vs_mass_error"};
   }
   if (end > first) write_json_atomic((dir / "timing.json").string(), timing_json(timing));
+  if (opt.convergence_trials) {
+    // The first trials' loops again at the tighter tolerance, on this process's first worker.
+    const ConvergenceLimits limits;
+    std::vector<ConvergenceRow> rows;
+    for (std::int64_t k = 0; k < std::min(N, *opt.convergence_trials); ++k) {
+      const TrialDraw d = study.draw(seed, k);
+      for (std::size_t c = 0; c < cfg.controllers.size(); ++c)
+        rows.push_back({cfg.controllers[c].key, std::to_string(k), nlohmann::json{{"trial", k}},
+                        study.check_convergence(0, c, d, limits)});
+    }
+    write_json_atomic((dir / "convergence.json").string(), convergence_rows_json(rows));
+    write_text_atomic((dir / "convergence.md").string(),
+                      convergence_markdown(rows, "trial", cfg.sim.sim, limits));
+  }
   RunInfo info{command_line, opt.config, std::string(root.source_text()), seed};
   write_run_info(dir.string(), info,
                  {{"study", cfg.name},
@@ -306,8 +321,9 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
                   {"figures", figures},
                   {"seed_note", "trial k draws from counter streams keyed by (seed, k) alone"}});
   staged.commit_all();
-  fmt::print("wrote {}/: trials.csv, summary.json, summary.md{}{}, run.json\n", dir.string(),
+  fmt::print("wrote {}/: trials.csv, summary.json, summary.md{}{}{}, run.json\n", dir.string(),
              robust ? ", robust_design.json" : "",
+             opt.convergence_trials ? ", convergence.json, convergence.md" : "",
              figures.empty() ? "" : ", emax_distribution.{png,pdf}, emax_vs_mass_error.{png,pdf}");
   return 0;
 }

@@ -20,6 +20,9 @@ struct MonteCarloOptions {
   std::optional<std::int64_t> stop_after_trials;  // hidden: stop as a killed run would (exit 4)
   bool no_robust_design = false;
   bool no_figures = false;
+  // Run the first N trials' loops again at the tighter tolerance (studies/convergence.hpp):
+  // convergence.json, convergence.md.
+  std::optional<std::int64_t> convergence_trials;
 };
 
 // How far the trials are, on the root (e.g. a progress bar on a terminal).

@@ -181,6 +181,21 @@ TrialOutcome Study::run(int w, std::size_t c, const TrialDraw& d, TrackingOutcom
   return o;
 }
 
+ConvergenceResult Study::check_convergence(int w, std::size_t c, const TrialDraw& d,
+                                           const ConvergenceLimits& limits) {
+  const MachinePtr m = true_machine(d);
+  const std::unique_ptr<Plant> plant = make_effects_plant(cfg_.sim.plant, m, d.effects.plant);
+  const std::unique_ptr<Plant> ideal = make_ideal_plant(cfg_.sim.plant, m);
+  Worker& wk = *workers_.at(static_cast<std::size_t>(w));
+  TrackingOutcome base, tight;
+  const SimulationOptions o = options(d);
+  for (TrackingOutcome* t : {&base, &tight})
+    run_tracking(wk.sim, *plant, *controllers_.at(c), scenario_.trajectory(),
+                 t == &base ? o : tightened(o, limits), cfg_.sim.forced_lead_s, scenario_.metrics(),
+                 *t, cfg_.sim.lead_decay, ideal.get());
+  return compare_convergence(base, tight, o.output_rate_hz, limits);
+}
+
 std::string Study::csv_rows(int w, std::uint64_t seed, std::int64_t k) {
   const TrialDraw d = draw(seed, k);
   std::string out;

@@ -14,6 +14,7 @@
 #include "experiments/config/study.hpp"
 #include "experiments/config/toml.hpp"
 #include "experiments/scenario.hpp"
+#include "experiments/studies/convergence.hpp"
 #include "experiments/studies/montecarlo/trial.hpp"
 #include "solvers/closed_loop.hpp"
 #include "solvers/tracking.hpp"
@@ -45,6 +46,9 @@ class Study {
   // Controller c (index into config().controllers) on worker w. `keep` receives the whole
   // tracking outcome (time series) when not null.
   TrialOutcome run(int w, std::size_t c, const TrialDraw& d, TrackingOutcome* keep = nullptr);
+  // Controller c on draw d at the configured tolerance and at the tighter one.
+  ConvergenceResult check_convergence(int w, std::size_t c, const TrialDraw& d,
+                                      const ConvergenceLimits& limits);
   // The CSV rows of trial k (one per controller, in the study's order), "\n"-terminated.
   std::string csv_rows(int w, std::uint64_t seed, std::int64_t k);
 
