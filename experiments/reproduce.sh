@@ -79,19 +79,21 @@ steps() {
   # alone, Monte Carlo with the effects drawn, the gains with the structural mode in the plant,
   # the paper's 6 Hz as a drive mode; then the Delta's.
   step realistic_table2 loops_may_fail "$pkmlab" table2 --config experiments/configs/realistic.toml \
-    --out results/realistic/table2
+    --out results/realistic/table2 --convergence
   step realistic_effects loops_may_fail "$pkmlab" effects \
     --config experiments/configs/realistic.toml --out results/realistic/effects
   step mode_6hz loops_may_fail "$pkmlab" table2 --config experiments/configs/mode_6hz.toml \
     --out results/realistic/mode_6hz
   step realistic_montecarlo "$pkmlab" montecarlo \
-    --config experiments/configs/montecarlo_realistic.toml --out results/realistic/montecarlo
+    --config experiments/configs/montecarlo_realistic.toml --out results/realistic/montecarlo \
+    --convergence 16
   for controller in idc pbrc; do
     step "realistic_gains_$controller" "$pkmlab" optimise-gains --controller "$controller" \
       --config experiments/configs/optimise_gains_realistic.toml --results results/realistic
   done
   step delta_realistic_table2 loops_may_fail "$pkmlab" table2 \
-    --config experiments/configs/delta_realistic.toml --out results/delta/realistic/table2
+    --config experiments/configs/delta_realistic.toml --out results/delta/realistic/table2 \
+    --convergence
   step delta_realistic_effects loops_may_fail "$pkmlab" effects \
     --config experiments/configs/delta_realistic.toml --out results/delta/realistic/effects
   for controller in idc pbrc; do
@@ -100,7 +102,7 @@ steps() {
   done
   step delta_realistic_montecarlo "$pkmlab" montecarlo \
     --config experiments/configs/delta_montecarlo_realistic.toml \
-    --out results/delta/realistic/montecarlo
+    --out results/delta/realistic/montecarlo --convergence 16
   # Speed (wall clock of this machine: reported, not reproducible).
   step bench "$pkmlab" bench --out results/bench
   step report "$pkmlab" report --results results --out results/REPORT.md

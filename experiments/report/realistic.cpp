@@ -113,6 +113,66 @@ void side_by_side(std::ostream& md, const nlohmann::json& ideal, const nlohmann:
   }
 }
 
+// The convergence check's verdicts (pkmlab table2 / montecarlo --convergence), from the rows'
+// "convergence" objects: how many converged, and each other loop with the spread of its e_max
+// (a limit cycle's, a chattering loop's) or of the metric that moved most.
+void convergence_note(std::ostream& md, const nlohmann::json& rows, const std::string& what,
+                      const std::string& link) {
+  int checked = 0, converged = 0, stable = 0;
+  double worst_e_um = 0, worst_edot = 0;  // over the loops stable at both tolerances
+  std::vector<std::string> others;
+  for (const auto& r : rows) {
+    if (!r.contains("convergence") && !r.contains("status")) continue;
+    const nlohmann::json& c = r.contains("convergence") ? r.at("convergence") : r;
+    if (!c.contains("metrics")) continue;
+    ++checked;
+    const std::string status = c.value("status", "");
+    const auto& m = c.at("metrics");
+    if (status == "converged" || status == "metrics_moved") {
+      ++stable;
+      for (const char* k : {"e_max_mm", "e_tol_mm"})
+        if (m.contains(k) && m.at(k).at("change").is_number())
+          worst_e_um = std::max(worst_e_um, 1e3 * m.at(k).at("change").get<double>());
+      for (const char* k : {"edot_max_mm_s", "edot_tol_mm_s"})
+        if (m.contains(k) && m.at(k).at("change").is_number() && m.at(k).at("value").is_number())
+          worst_edot = std::max(worst_edot, 100.0 * m.at(k).at("change").get<double>() /
+                                                std::max(1e-12, m.at(k).at("value").get<double>()));
+    }
+    if (c.value("converged", false)) {
+      ++converged;
+      continue;
+    }
+    std::string id = r.contains("uncertainty_factor")
+                         ? fmt::format("x{}", r.at("uncertainty_factor").get<double>())
+                         : fmt::format("trial {}", r.value("trial", 0));
+    std::string spread;
+    if (m.contains("e_max_mm") && m.at("e_max_mm").at("value").is_number())
+      spread = fmt::format("e_max {:.4f} to {:.4f} mm",
+                           std::min(m.at("e_max_mm").at("value").get<double>(),
+                                    m.at("e_max_mm").at("tight").get<double>()),
+                           std::max(m.at("e_max_mm").at("value").get<double>(),
+                                    m.at("e_max_mm").at("tight").get<double>()));
+    if (status == "metrics_moved") spread = c.value("summary", spread);
+    others.push_back(fmt::format("{} {} ({}{}{})", r.value("controller", "?"), id, status,
+                                 spread.empty() ? "" : ": ", spread));
+  }
+  if (checked == 0) return;
+  std::string list;
+  for (std::size_t k = 0; k < others.size(); ++k)
+    list += (k == 0 ? "" : k + 1 == others.size() ? " and " : ", ") + others[k];
+  md << fmt::format(
+      "Convergence in the integrator's tolerance ([convergence.md]({}convergence.md): every "
+      "{} loop again at rtol and atol / 10; limits 1 um in e_max and e_tol, 1 % or 0.01 mm/s "
+      "in edot, one output sample in t_s): {} of {} converged",
+      link, what, converged, checked);
+  if (stable > 0)
+    md << fmt::format(
+        "; over the {} loops stable at both tolerances the largest change is {:.3g} um in "
+        "e_max or e_tol and {:.3g} % in edot",
+        stable, worst_e_um, worst_edot);
+  md << (others.empty() ? std::string(".") : ". Not converged: " + list + ".") << "\n\n";
+}
+
 void effect_values(std::ostream& md, const nlohmann::json& effects) {
   md << "| effect | value |\n|---|---|\n";
   for (const auto& [group, values] : effects.items()) {
@@ -244,6 +304,7 @@ void machine_section(std::ostream& md, const MachineDirs& m) {
           "commanded force or torque; the actuators apply at most their limit.\n\n",
           run->at("command").get<std::string>(), (m.ideal_table2 / "table2.json").string());
     side_by_side(md, ideal ? *ideal : nlohmann::json::array(), *real_t2);
+    convergence_note(md, *real_t2, "row's", m.link + "table2/");
   }
   if (effects) {
     for (const auto& c : effects->at("cases"))
@@ -262,6 +323,8 @@ void machine_section(std::ostream& md, const MachineDirs& m) {
     montecarlo_side_by_side(md, mc_ideal ? *mc_ideal : nlohmann::json{{"controllers", {}}},
                             *mc_real);
     montecarlo_study(md, m.realistic / "montecarlo", m.link + "montecarlo/");
+    if (const auto conv = read_json(m.realistic / "montecarlo" / "convergence.json"))
+      convergence_note(md, *conv, "checked trial's", m.link + "montecarlo/");
   }
   if (fs::exists(m.realistic / "optimisation")) {
     gains_moves(md, m.ideal_results, m.realistic);
@@ -297,9 +360,10 @@ void realistic(std::ostream& md, const fs::path& results) {
         "models. Each effect is then switched on alone (`pkmlab effects`), on the same axes as "
         "the ideal loop. Every row carries its loop's stability verdict (docs/MODEL.md section "
         "5.11): a limit cycle's e_max, e_tol and t_s are an oscillation's, and Monte Carlo keeps "
-        "them out of its statistics. A stable loop that chatters (the quantised velocity "
-        "through a high gain) is not converged in the integrator's tolerance: its t_s and edot "
-        "figures are one realisation (docs/MODEL.md section 7.6).\n\n";
+        "them out of its statistics. Each study is also checked for convergence in the "
+        "integrator's tolerance (`--convergence`, docs/MODEL.md section 7.7): a loop that is "
+        "not converged (a limit cycle, or a stable loop that chatters on the quantised velocity) "
+        "is named with the spread of its figures, which are then one realisation.\n\n";
   md << body.str();
 }
 
