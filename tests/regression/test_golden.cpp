@@ -17,6 +17,14 @@
 // the run-to-run noise of a deterministic program (zero on one machine; the last bits of libm
 // and of the compiler's contractions elsewhere).
 //
+// The rule for speed work (issue 22): a change may move these results within the integrator's
+// accuracy. The file also holds Table 2 computed at rtol 1e-12, atol 1e-14 (`reference`), and
+// every row of the configured run must lie within the reference tolerances of it: t_s one output
+// sample, positions 1e-4 mm (0.1 um), velocities 1e-3 mm/s, about 50 and 20 times the largest
+// distances of the configured run (rtol 1e-8) from the reference when they were set (1.9e-6 mm,
+// 4.4e-5 mm/s; the test prints them). A speed change regenerates the golden values, says per file
+// what moved and by how much, and keeps every row within these of the reference.
+//
 // To regenerate after an intended change: PKMLAB_REGENERATE_GOLDEN=1 ctest --test-dir <build>
 // -R regression writes table2_w.candidate.json into the test's working directory (the build's
 // tests/regression/) and prints its path; review the differences the test reports, then copy
@@ -54,6 +62,10 @@ const json kTolerances = {{"t_s_s", 1e-3},
                           {"w", 1e-6},
                           {"objective_relative", 1e-6}};
 
+// The reference run's integrator tolerances and the distances allowed from it.
+constexpr double kReferenceRtol = 1e-12, kReferenceAtol = 1e-14;
+const json kReferenceTolerances = {{"t_s_s", 1e-3}, {"position_mm", 1e-4}, {"velocity_mm_s", 1e-3}};
+
 constexpr const char* kExpected = "tests/regression/expected/table2_w.json";
 constexpr const char* kTable2Config = "experiments/configs/table2.toml";
 constexpr const char* kValidationConfig = "experiments/configs/model_validation.toml";
@@ -69,10 +81,15 @@ std::string utc_date() {
 
 // Table 2 as `pkmlab table2` computes and writes it: Table2Study::run into a fresh directory,
 // table2.json read back. One row per (controller, factor), in the study's order.
-json table2_rows() {
+json table2_rows(bool reference = false) {
   const std::string file = testing::source_dir() + "/" + kTable2Config;
   const TomlTable root = TomlTable::load(file);
-  const SimulationConfig cfg = read_simulation_config(root);
+  SimulationConfig cfg = read_simulation_config(root);
+  if (reference) {
+    cfg.sim.integrator.rtol = kReferenceRtol;
+    cfg.sim.integrator.atol = kReferenceAtol;
+    cfg.sim.max_steps_per_second *= 100.0;
+  }
   const Table2Study study(root, cfg);
   root.finish();
   const testing::TempDir dir("golden_table2");
@@ -110,7 +127,7 @@ json w_optimisation() {
   return out;
 }
 
-json candidate(const json& rows, const json& w) {
+json candidate(const json& rows, const json& w, const json& reference) {
   const std::string date = utc_date();
   const std::string version = pkmlab_version();
 #ifdef NDEBUG
@@ -137,6 +154,14 @@ json candidate(const json& rows, const json& w) {
             {"build", build}}},
           {"tolerances", kTolerances},
           {"table2", {{"config", kTable2Config}, {"units", "s, mm, mm/s"}, {"rows", rows}}},
+          {"reference",
+           {{"what",
+             "table2 at a tight tolerance: the configured run's rows must lie within "
+             "reference_tolerances of these"},
+            {"rtol", kReferenceRtol},
+            {"atol", kReferenceAtol},
+            {"rows", reference}}},
+          {"reference_tolerances", kReferenceTolerances},
           {"w_optimisation",
            {{"config", kValidationConfig},
             {"what", "common w for the three legs; objective in percent"},
@@ -157,7 +182,8 @@ void expect_close(const json& got, const json& want, double tol, const std::stri
 TEST(Golden, Table2AndWOptimisationMatchTheExpectedFile) {
   const json rows = table2_rows();
   const json w = w_optimisation();
-  const json now = candidate(rows, w);
+  const json reference_now = table2_rows(true);
+  const json now = candidate(rows, w, reference_now);
   if (const char* env = std::getenv("PKMLAB_REGENERATE_GOLDEN"); env && std::string(env) == "1") {
     const std::filesystem::path out = std::filesystem::current_path() / "table2_w.candidate.json";
     std::ofstream(out) << now.dump(2) << "\n";
@@ -196,6 +222,42 @@ TEST(Golden, Table2AndWOptimisationMatchTheExpectedFile) {
     expect_close(g.at("edot_max_mm_s"), e.at("edot_max_mm_s"), tol_v, what + " edot_max (mm/s)");
     expect_close(g.at("edot_tol_mm_s"), e.at("edot_tol_mm_s"), tol_v, what + " edot_tol (mm/s)");
   }
+
+  // The rule for speed work: every row within the reference tolerances of the tight run.
+  ASSERT_TRUE(expected.contains("reference")) << "the file has no reference run";
+  ASSERT_EQ(expected.at("reference_tolerances"), kReferenceTolerances)
+      << "the file's reference tolerances differ from the test's";
+  const json& ref = expected.at("reference").at("rows");
+  ASSERT_EQ(ref.size(), rows.size());
+  double far_p = 0, far_v = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const json &g = rows[i], &r = ref[i];
+    ASSERT_EQ(g.at("key"), r.at("key"));
+    const std::string what = r.at("key").get<std::string>() + " x" +
+                             std::to_string(r.at("uncertainty_factor").get<double>()) +
+                             " against the reference";
+    expect_close(g.at("t_s"), r.at("t_s"), double(kReferenceTolerances["t_s_s"]) * (1 + 1e-9),
+                 what + " t_s (s)");
+    for (const char* k : {"e_max_mm", "e_tol_mm"}) {
+      expect_close(g.at(k), r.at(k), kReferenceTolerances["position_mm"], what + " " + k);
+      if (g.at(k).is_number() && r.at(k).is_number())
+        far_p = std::max(far_p, std::abs(g.at(k).get<double>() - r.at(k).get<double>()));
+    }
+    for (const char* k : {"edot_max_mm_s", "edot_tol_mm_s"}) {
+      expect_close(g.at(k), r.at(k), kReferenceTolerances["velocity_mm_s"], what + " " + k);
+      if (g.at(k).is_number() && r.at(k).is_number())
+        far_v = std::max(far_v, std::abs(g.at(k).get<double>() - r.at(k).get<double>()));
+    }
+    // The stored reference is what the tight run computes now (to the golden tolerances).
+    const json& rn = reference_now[i];
+    expect_close(rn.at("e_max_mm"), r.at("e_max_mm"), tol_p, what + " (recomputed) e_max");
+    expect_close(rn.at("edot_max_mm_s"), r.at("edot_max_mm_s"), tol_v,
+                 what + " (recomputed) edot_max");
+  }
+  std::cout << "largest distance from the rtol 1e-12 reference: " << far_p << " mm, " << far_v
+            << " mm/s\n";
+  RecordProperty("reference_distance_mm", std::to_string(far_p));
+  RecordProperty("reference_distance_mm_s", std::to_string(far_v));
 
   // w*: both criteria.
   const json& want_w = expected.at("w_optimisation").at("criteria");
