@@ -89,7 +89,8 @@ set_source_files_properties(io/files.cpp PROPERTIES COMPILE_DEFINITIONS
                             PKMLAB_GIT_HASH="${PKMLAB_GIT_HASH}")
 pkmlab_warnings(pkm_experiments)
 
-add_executable(pkmlab cli/main.cpp bench/bench_main.cpp bench/bench_closed_loop.cpp bench/bench_montecarlo.cpp)
+add_executable(pkmlab cli/main.cpp bench/bench_main.cpp bench/bench_closed_loop.cpp bench/bench_montecarlo.cpp
+                      bench/bench_realistic.cpp)
 target_link_libraries(pkmlab PRIVATE pkm_experiments CLI11::CLI11 benchmark::benchmark
                              pkm_bench_plants)  # BM_Table2IdcRun: our plant vs Simbody
 pkmlab_warnings(pkmlab)

@@ -54,8 +54,9 @@ void bench(std::ostream& md, const fs::path& results) {
         : s < 1.0 ? "stricter"
                   : "the same");
   }
-  md << "| benchmark | what | time | RHS evaluations | CVODE steps | closed loops/s per core |\n"
-        "|---|---|---|---|---|---|\n";
+  md << "| benchmark | what | time | RHS evaluations | CVODE steps | failed error tests | RHS per "
+        "control period | closed loops/s per core |\n"
+        "|---|---|---|---|---|---|---|---|\n";
   for (const auto& e : b->at("benchmarks")) {
     const std::string type = e.value("run_type", std::string("iteration"));
     if (type == "aggregate" && e.value("aggregate_name", std::string()) != "median") continue;
@@ -64,11 +65,13 @@ void bench(std::ostream& md, const fs::path& results) {
     auto counter = [&](const char* k, const char* f) {
       return e.contains(k) ? fmt::format(fmt::runtime(f), e.at(k).get<double>()) : std::string();
     };
-    md << fmt::format("| `{}` | {} | {:.4g} {} | {} | {} | {} |\n",
+    md << fmt::format("| `{}` | {} | {:.4g} {} | {} | {} | {} | {} | {} |\n",
                       e.value("run_name", e.value("name", std::string())),
                       e.value("label", std::string()), e.value("real_time", 0.0),
                       e.value("time_unit", std::string()), counter("rhs_evals", "{:.0f}"),
-                      counter("steps", "{:.0f}"), counter("closed_loops_per_s_per_core", "{:.0f}"));
+                      counter("steps", "{:.0f}"), counter("error_test_fails", "{:.0f}"),
+                      counter("rhs_per_period", "{:.1f}"),
+                      counter("closed_loops_per_s_per_core", "{:.1f}"));
   }
   md << "\n";
 }
