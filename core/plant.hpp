@@ -75,6 +75,9 @@ class Plant {
     q = s.q;
     qdot = s.J * xdot;
   }
+  // Whether joint_readings() are the joints' own q = IK(x), q_dot = J x_dot at every state (the
+  // default); false for a plant that reads something else (a motor-side encoder).
+  virtual bool reads_joints() const { return true; }
 };
 
 // The rigid-body virtual prototype of a machine with its (true) parameters.

@@ -230,6 +230,11 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
   if (recorder) {
     L.sensor.reset(*recorder->sensor_data, y.head<3>());
     recorder->joint_limits = opt.joint_limits;
+    // Exact joint readings through FK from the true position give the true state back (to FK's
+    // tolerance): the observer skips the FK and the sensed state's kinematics.
+    const SensorOptions& so = L.sensor.options();
+    recorder->true_state_readings = !so.exact_state && !so.noise.enabled() && !so.sampled.on &&
+                                    so.fk_start == FkStart::TruePosition && plant.reads_joints();
   }
 
   // Output grid k / rate on [max(t_start, 0), t_end]; sample instants j / control_rate.

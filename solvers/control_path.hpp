@@ -25,6 +25,11 @@ struct ControlPath {
   std::unique_ptr<SensorData> sensor_data;
   std::unique_ptr<ControllerData> controller_data;
   bool joint_limits = true;
+  // The readings are the true joints and FK would return the true position to its tolerance
+  // (exact joint readings, no noise, FK started at the true position): the controller is given
+  // the true state at once. Set for the recording observer only (closed_loop.cpp), whose forces
+  // then differ from the FK path's by the round-off of one Newton step.
+  bool true_state_readings = false;
   int np = 0;  // the plant's internal states (they follow x, x_dot in y)
 
   ControlPath(const Plant& p, const Controller& c, const Trajectory& traj, const JointSensor& sens)
@@ -49,7 +54,11 @@ struct ControlPath {
     true_kinematics(x);
     ControlInput in;
     in.t = t;
-    if (sensor->options().exact_state) {
+    if (true_state_readings) {
+      in.kin = s_true.get();
+      in.x = x;
+      in.xdot = xdot;
+    } else if (sensor->options().exact_state) {
       in.kin = &sensor->measure(t, *s_true, xdot, *sensor_data, in.x, in.xdot);
     } else {
       Vec3 q, qdot;

@@ -110,6 +110,9 @@ class EffectsPlant final : public Plant {
   double fastest_rate_rad_s() const override;
   void joint_readings(const KinematicState& s, const Vec3& xdot, const double* z, Vec3& q,
                       Vec3& qdot) const override;
+  bool reads_joints() const override {
+    return !(layout_.mode >= 0 && e_.mode.encoder_on_motor) && base_->reads_joints();
+  }
   // The actuator chain's states (rate limit, lag) in closed form under a held command.
   HeldRange held_states() const override;
   std::unique_ptr<Hold> create_hold() const override;
