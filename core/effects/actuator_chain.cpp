@@ -98,45 +98,60 @@ HeldChain::HeldChain(const ChainParameters& p, double u, double r0, double a0) :
 }
 
 double HeldChain::r_of(const Piece& p, double dt) const {
-  switch (p.r_kind) {
-    case Kind::Const:
-      return p.r0;
-    case Kind::Ramp:
-      return p.r0 + sigma_ * p_.rate_limit * dt;
-    case Kind::Exp:
-      return u_ - (u_ - p.r0) * std::exp(-dt / p_.rate_tau);
-  }
-  return p.r0;
+  double r = 0, a = 0;
+  eval(p, dt, r, a, false);
+  return r;
 }
 
 double HeldChain::a_of(const Piece& p, double dt) const {
+  double r = 0, a = 0;
+  eval(p, dt, r, a, true);
+  return a;
+}
+
+void HeldChain::eval(const Piece& p, double dt, double& r, double& a, bool lag) const {
+  const double alpha = 1.0 / p_.rate_tau;
+  const double ea = p.r_kind == Kind::Exp ? std::exp(-alpha * dt) : 1.0;  // e^{-dt/tau}
+  switch (p.r_kind) {
+    case Kind::Const:
+      r = p.r0;
+      break;
+    case Kind::Ramp:
+      r = p.r0 + sigma_ * p_.rate_limit * dt;
+      break;
+    case Kind::Exp:
+      r = u_ - (u_ - p.r0) * ea;
+      break;
+  }
+  if (!lag) return;
   const double w = p_.lag_rad_s;
-  if (!(w > 0.0)) {
-    const double r = r_of(p, dt);
-    return p.clipped ? p.clip : r;
+  if (!(w > 0.0)) {  // no lag: the saturated rate-limited command
+    a = p.clipped ? p.clip : r;
+    return;
   }
   const double E = std::exp(-w * dt);
   if (p.clipped || p.r_kind == Kind::Const) {
     const double c = p.clipped ? p.clip : p.r0;
-    return c + (p.a0 - c) * E;
-  }
-  if (p.r_kind == Kind::Ramp) {
+    a = c + (p.a0 - c) * E;
+  } else if (p.r_kind == Kind::Ramp) {
     // s = r0 + b dt: a = r0 + (a0 - r0) E + b (dt - (1 - E) / w).
     const double b = sigma_ * p_.rate_limit;
-    return p.r0 + (p.a0 - p.r0) * E + b * (dt + std::expm1(-w * dt) / w);
+    a = p.r0 + (p.a0 - p.r0) * E + b * (dt + std::expm1(-w * dt) / w);
+  } else {
+    // s = u - D e^{-alpha dt}: a = u + (a0 - u) E - D w g with
+    // g = int_0^dt e^{-w (dt - s) - alpha s} ds = (e^{-alpha dt} - E) / (w - alpha), or
+    // dt E phi((w - alpha) dt) where the difference would cancel.
+    const double D = u_ - p.r0, delta = w - alpha;
+    const double g = std::abs(delta * dt) > 1e-2 ? (ea - E) / delta : dt * E * phi(delta * dt);
+    a = u_ + (p.a0 - u_) * E - D * w * g;
   }
-  // s = u - D exp(-alpha dt): a = u + (a0 - u) E - D w int_0^dt exp(-w (dt - s) - alpha s) ds.
-  const double alpha = 1.0 / p_.rate_tau, D = u_ - p.r0;
-  return u_ + (p.a0 - u_) * E - D * w * dt * E * phi((w - alpha) * dt);
 }
 
 void HeldChain::at(double tau, double& r, double& a) const {
   int i = n_ - 1;
   while (i > 0 && pieces_[static_cast<std::size_t>(i)].t0 > tau) --i;
   const Piece& p = pieces_[static_cast<std::size_t>(i)];
-  const double dt = std::max(0.0, tau - p.t0);
-  r = r_of(p, dt);
-  a = a_of(p, dt);
+  eval(p, std::max(0.0, tau - p.t0), r, a, true);
 }
 
 }  // namespace pkmlab::effects

@@ -40,6 +40,8 @@ class HeldChain {
   };
   double r_of(const Piece& p, double dt) const;
   double a_of(const Piece& p, double dt) const;
+  // r and (with `lag`) a on piece p, dt after its start.
+  void eval(const Piece& p, double dt, double& r, double& a, bool lag) const;
   ChainParameters p_;
   double u_ = 0, sigma_ = 0;  // the command, and the ramp's sign
   std::array<Piece, 6> pieces_{};

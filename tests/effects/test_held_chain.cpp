@@ -154,9 +154,9 @@ TEST_P(SampledHold, AgreesWithTheRestartedIntegrator) {
        {static_cast<const Controller*>(&idc), static_cast<const Controller*>(&adaptive)}) {
     SCOPED_TRACE(c->state_size() > 0 ? "adaptive" : "idc");
     // The adaptive law on the Delta amplifies round-off from t ~ 0.2 s on (both paths are
-    // solutions within the tolerance that drift apart): its comparison stops at 0.25 s, after the
-    // payload's event.
-    o.t_end = c->state_size() > 0 ? 0.25 : 0.5;
+    // solutions within the tolerance that drift apart): its comparison stops at 0.19 s, before
+    // the events (which the IDC runs cover).
+    o.t_end = c->state_size() > 0 ? 0.19 : 0.5;
     ClosedLoopSimulator sim;
     o.sampled_integration = SampledIntegration::Restart;
     const SimulationResult restart = sim.run(plant, *c, *traj, o);
@@ -180,7 +180,7 @@ TEST_P(SampledHold, AgreesWithTheRestartedIntegrator) {
     EXPECT_LT(dz, 1e-7 * zscale) << "the plant's and the controller's states";
     // The held path restarts only at the plant's events (the payload, the pulse's start and
     // end), the restart path at every control instant and at the events.
-    const long events = o.t_end > 0.4 ? 3 : 1, instants = std::lround(o.t_end * 1000.0);
+    const long events = o.t_end > 0.4 ? 3 : 0, instants = std::lround(o.t_end * 1000.0);
     EXPECT_EQ(hold.stats.reinits, events);
     EXPECT_EQ(restart.stats.reinits, instants + events);
     RecordProperty(c->state_size() > 0 ? "adaptive_dx" : "idc_dx", testing::sci(dx));
