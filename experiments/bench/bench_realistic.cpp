@@ -64,6 +64,7 @@ void BM_RealisticLoop(benchmark::State& state) {
 BENCHMARK(BM_RealisticLoop)
     ->ArgsProduct({{0, 1}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
+    ->Iterations(2)
     ->Repetitions(3)
     ->ReportAggregatesOnly(true);
 

@@ -118,59 +118,79 @@ void side_by_side(std::ostream& md, const nlohmann::json& ideal, const nlohmann:
 // (a limit cycle's, a chattering loop's) or of the metric that moved most.
 void convergence_note(std::ostream& md, const nlohmann::json& rows, const std::string& what,
                       const std::string& link) {
-  int checked = 0, converged = 0, stable = 0;
-  double worst_e_um = 0, worst_edot = 0;  // over the loops stable at both tolerances
+  int checked = 0, converged = 0;
+  double worst_e_um = 0, worst_edot = 0;  // over the converged loops
   std::vector<std::string> others;
+  const auto spread = [](const nlohmann::json& m, const char* k, const char* unit) {
+    const auto& e = m.at(k);
+    if (!e.at("value").is_number() || !e.at("tight").is_number())
+      return fmt::format("{} settled at one tolerance only", k);
+    const double a = e.at("value").get<double>(), b = e.at("tight").get<double>();
+    const std::string name(k);
+    return fmt::format("{} {:.4f} to {:.4f} {}", name.substr(0, name.find("_mm")), std::min(a, b),
+                       std::max(a, b), unit);
+  };
   for (const auto& r : rows) {
-    if (!r.contains("convergence") && !r.contains("status")) continue;
     const nlohmann::json& c = r.contains("convergence") ? r.at("convergence") : r;
-    if (!c.contains("metrics")) continue;
+    if (!c.is_object() || !c.contains("metrics") || !c.contains("status")) continue;
     ++checked;
     const std::string status = c.value("status", "");
     const auto& m = c.at("metrics");
-    if (status == "converged" || status == "metrics_moved") {
-      ++stable;
-      for (const char* k : {"e_max_mm", "e_tol_mm"})
-        if (m.contains(k) && m.at(k).at("change").is_number())
-          worst_e_um = std::max(worst_e_um, 1e3 * m.at(k).at("change").get<double>());
-      for (const char* k : {"edot_max_mm_s", "edot_tol_mm_s"})
-        if (m.contains(k) && m.at(k).at("change").is_number() && m.at(k).at("value").is_number())
-          worst_edot = std::max(worst_edot, 100.0 * m.at(k).at("change").get<double>() /
-                                                std::max(1e-12, m.at(k).at("value").get<double>()));
-    }
     if (c.value("converged", false)) {
       ++converged;
+      for (const char* k : {"e_max_mm", "e_tol_mm"})
+        if (m.contains(k)) worst_e_um = std::max(worst_e_um, 1e3 * m.at(k).value("change", 0.0));
+      for (const char* k : {"edot_max_mm_s", "edot_tol_mm_s"})
+        if (m.contains(k) && m.at(k).at("value").is_number())
+          worst_edot = std::max(worst_edot, 100.0 * m.at(k).value("change", 0.0) /
+                                                std::max(1e-12, m.at(k).at("value").get<double>()));
       continue;
     }
-    std::string id = r.contains("uncertainty_factor")
-                         ? fmt::format("x{}", r.at("uncertainty_factor").get<double>())
-                         : fmt::format("trial {}", r.value("trial", 0));
-    std::string spread;
-    if (m.contains("e_max_mm") && m.at("e_max_mm").at("value").is_number())
-      spread = fmt::format("e_max {:.4f} to {:.4f} mm",
-                           std::min(m.at("e_max_mm").at("value").get<double>(),
-                                    m.at("e_max_mm").at("tight").get<double>()),
-                           std::max(m.at("e_max_mm").at("value").get<double>(),
-                                    m.at("e_max_mm").at("tight").get<double>()));
-    if (status == "metrics_moved") spread = c.value("summary", spread);
+    const std::string id = r.contains("uncertainty_factor")
+                               ? fmt::format("x{}", r.at("uncertainty_factor").get<double>())
+                               : fmt::format("trial {}", r.value("trial", 0));
+    std::string text;
+    if (status == "metrics_moved") {
+      // The metric furthest beyond its limit, with its spread.
+      const char* worst = nullptr;
+      double ratio = -1;
+      for (const auto& [k, e] : m.items()) {
+        const double change = e.at("change").is_number() ? e.at("change").get<double>() : 1e300;
+        if (change / e.value("limit", 1.0) > ratio) {
+          ratio = change / e.value("limit", 1.0);
+          worst = k.c_str();
+        }
+      }
+      if (worst != nullptr) text = spread(m, worst, m.at(worst).value("unit", "").c_str());
+    } else if (m.contains("e_max_mm")) {
+      text = spread(m, "e_max_mm", "mm");
+    }
     others.push_back(fmt::format("{} {} ({}{}{})", r.value("controller", "?"), id, status,
-                                 spread.empty() ? "" : ": ", spread));
+                                 text.empty() ? "" : ": ", text));
   }
   if (checked == 0) return;
+  // At most eight named here; convergence.md lists every loop.
+  constexpr std::size_t kNamed = 8;
+  const std::size_t named = std::min(others.size(), kNamed);
   std::string list;
-  for (std::size_t k = 0; k < others.size(); ++k)
-    list += (k == 0 ? "" : k + 1 == others.size() ? " and " : ", ") + others[k];
+  for (std::size_t k = 0; k < named; ++k)
+    list += (k == 0 ? "" : k + 1 == named && named == others.size() ? " and " : ", ") + others[k];
+  if (others.size() > named) list += fmt::format(" and {} more", others.size() - named);
   md << fmt::format(
       "Convergence in the integrator's tolerance ([convergence.md]({}convergence.md): every "
       "{} loop again at rtol and atol / 10; limits 1 um in e_max and e_tol, 1 % or 0.01 mm/s "
       "in edot, one output sample in t_s): {} of {} converged",
       link, what, converged, checked);
-  if (stable > 0)
+  if (converged > 0)
     md << fmt::format(
-        "; over the {} loops stable at both tolerances the largest change is {:.3g} um in "
-        "e_max or e_tol and {:.3g} % in edot",
-        stable, worst_e_um, worst_edot);
-  md << (others.empty() ? std::string(".") : ". Not converged: " + list + ".") << "\n\n";
+        ", the largest change among them {:.3g} um in e_max or e_tol and {:.3g} % in edot",
+        worst_e_um, worst_edot);
+  md << (others.empty() ? std::string(".")
+                        : ". Not converged (`limit_cycle`: an oscillation; `metrics_moved`: a "
+                          "stable loop whose figures moved beyond a limit, shown with their "
+                          "spread): " +
+                              list + ".")
+     << "\n\n";
 }
 
 void effect_values(std::ostream& md, const nlohmann::json& effects) {

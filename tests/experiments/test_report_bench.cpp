@@ -51,7 +51,7 @@ TEST(ReportBench, NoScaledTargetsWithoutTheRightHandSideBenchmark) {
        "closed_loops_per_s_per_core": 180.0})j");
   EXPECT_NE(md.find("## Benchmarks"), std::string::npos);
   EXPECT_EQ(md.find("Scaled"), std::string::npos) << md;
-  EXPECT_NE(md.find("| 180 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 180.0 |"), std::string::npos) << md;
 }
 
 }  // namespace
