@@ -200,23 +200,27 @@ StudyConfig read_study_config(const TomlTable& root) {
 
   // The effects' values (config/effects.hpp), each only when its effect is on.
   const EffectsConfig& ec = cfg.sim.effects;
-  const auto effect_draw = [&](const char* key, bool on, const char* section) {
+  // `needs`: what must be on, as the configuration names it.
+  const auto effect_draw = [&](const char* key, bool on, const char* needs) {
     const TomlTable sec = v.sub(key);
     if (sec.present() && !on)
-      throw v.error(key, fmt::format("draws an effect that is off: needs [effects.{}]", section));
+      throw v.error(key, fmt::format("draws an effect that is off: needs {}", needs));
     return read_relative(sec);
   };
   EffectDraws& ed = p.effects;
-  ed.friction = effect_draw("friction", ec.plant.actuated.enabled(), "friction");
+  ed.friction = effect_draw("friction", ec.plant.actuated.enabled(), "[effects.friction]");
   ed.passive_friction = effect_draw(
       "passive_friction", ec.plant.passive_rotation.enabled() || ec.plant.passive_slide.enabled(),
-      "passive_friction");
+      "[effects.passive_friction]");
   ed.actuator_bandwidth = effect_draw("actuator_bandwidth", ec.plant.actuator.bandwidth_hz > 0.0,
-                                      "actuator] bandwidth_hz, in [effects.actuator");
-  ed.mode_frequency = effect_draw("mode_frequency", ec.plant.mode.enabled(), "structural_mode");
-  ed.mode_damping = effect_draw("mode_damping", ec.plant.mode.enabled(), "structural_mode");
-  ed.encoder_resolution = effect_draw("encoder_resolution", ec.sensing.resolution > 0.0,
-                                      "sensing] counts_per_m (or _rad), in [effects.sensing");
+                                      "effects.actuator.bandwidth_hz");
+  ed.mode_frequency =
+      effect_draw("mode_frequency", ec.plant.mode.enabled(), "[effects.structural_mode]");
+  ed.mode_damping =
+      effect_draw("mode_damping", ec.plant.mode.enabled(), "[effects.structural_mode]");
+  ed.encoder_resolution =
+      effect_draw("encoder_resolution", ec.sensing.resolution > 0.0,
+                  "effects.sensing.counts_per_m or effects.sensing.counts_per_rad");
   if (const TomlTable dl = v.sub("delay_periods"); dl.present()) {
     if (!ec.sensing.on) throw v.error("delay_periods", "needs [effects.sensing]");
     if (dl.choice("distribution", {"fixed", "uniform"}) == "uniform") {
