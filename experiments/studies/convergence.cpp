@@ -7,6 +7,19 @@
 
 namespace pkmlab {
 
+namespace {
+
+// t_s settled at one tolerance only: the value at each, "not settled" for the other.
+std::string settled_once(const MetricChange& c) {
+  const auto text = [](double v) {
+    return std::isfinite(v) ? fmt::format("{:.3f} s", v) : std::string("not settled");
+  };
+  return fmt::format("settled at one tolerance only ({} and {} at the tighter)", text(c.value),
+                     text(c.tight));
+}
+
+}  // namespace
+
 SimulationOptions tightened(const SimulationOptions& options, const ConvergenceLimits& limits) {
   SimulationOptions o = options;
   o.integrator.rtol /= limits.tighten;
@@ -59,10 +72,13 @@ ConvergenceResult compare_convergence(const TrackingOutcome& base, const Trackin
   const MetricChange* worst = nullptr;
   for (const MetricChange& c : r.changes)
     if (!worst || c.change / c.limit > worst->change / worst->limit) worst = &c;
-  r.summary = worst == nullptr
-                  ? r.status
-                  : fmt::format("{}: largest change {} {:.3g} {} (limit {:.3g})", r.status,
-                                worst->name, worst->change, worst->unit, worst->limit);
+  if (worst == nullptr)
+    r.summary = r.status;
+  else if (!std::isfinite(worst->change))  // settled at one tolerance only
+    r.summary = fmt::format("{}: {} {}", r.status, worst->name, settled_once(*worst));
+  else
+    r.summary = fmt::format("{}: largest change {} {:.3g} {} (limit {:.3g})", r.status, worst->name,
+                            worst->change, worst->unit, worst->limit);
   return r;
 }
 
@@ -126,8 +142,11 @@ std::string convergence_markdown(const std::vector<ConvergenceRow>& rows, const 
         md += " - |";
         continue;
       }
-      if (both_stable) worst[k] = std::max(worst[k], it->change / it->limit);
-      if (r.result.converged) {
+      if (both_stable && std::isfinite(it->change))
+        worst[k] = std::max(worst[k], it->change / it->limit);
+      if (!std::isfinite(it->change)) {
+        md += fmt::format(" {} |", settled_once(*it));
+      } else if (r.result.converged) {
         md += fmt::format(" {:.3g} ({:.3g}) |", it->change, it->limit);
       } else {  // the spread across the two tolerances
         md += fmt::format(" {:.3g} ({:.3g}): {:.5g} to {:.5g} |", it->change, it->limit,
