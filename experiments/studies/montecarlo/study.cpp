@@ -144,7 +144,8 @@ SimulationOptions Study::options(const TrialDraw& d) const {
   return o;
 }
 
-TrialOutcome Study::run(int w, std::size_t c, const TrialDraw& d, TrackingOutcome* keep) {
+TrialOutcome Study::run(int w, std::size_t c, const TrialDraw& d, TrackingOutcome* keep,
+                        const SimulationOptions* opt) {
   TrialOutcome o;
   o.sampled = cfg_.sim.sim.mode == ControlMode::Sampled;
   std::unique_ptr<Plant> plant, ideal;
@@ -160,8 +161,9 @@ TrialOutcome Study::run(int w, std::size_t c, const TrialDraw& d, TrackingOutcom
   }
   Worker& wk = *workers_.at(static_cast<std::size_t>(w));
   TrackingOutcome& t = wk.outcome;
-  run_tracking(wk.sim, *plant, *controllers_.at(c), scenario_.trajectory(), options(d),
-               cfg_.sim.forced_lead_s, scenario_.metrics(), t, cfg_.sim.lead_decay, ideal.get());
+  run_tracking(wk.sim, *plant, *controllers_.at(c), scenario_.trajectory(),
+               opt != nullptr ? *opt : options(d), cfg_.sim.forced_lead_s, scenario_.metrics(), t,
+               cfg_.sim.lead_decay, ideal.get());
   o.ok = t.ok();
   o.run = t.run.stats;
   if (t.forced) o.forced = t.forced->stats;
@@ -183,16 +185,13 @@ TrialOutcome Study::run(int w, std::size_t c, const TrialDraw& d, TrackingOutcom
 
 ConvergenceResult Study::check_convergence(int w, std::size_t c, const TrialDraw& d,
                                            const ConvergenceLimits& limits) {
-  const MachinePtr m = true_machine(d);
-  const std::unique_ptr<Plant> plant = make_effects_plant(cfg_.sim.plant, m, d.effects.plant);
-  const std::unique_ptr<Plant> ideal = make_ideal_plant(cfg_.sim.plant, m);
-  Worker& wk = *workers_.at(static_cast<std::size_t>(w));
+  // The trial's loop as run() runs it (a machine that is not physical leaves both outcomes
+  // failed), then again with the tighter tolerance.
+  const SimulationOptions o = options(d), tight_options = tightened(o, limits);
   TrackingOutcome base, tight;
-  const SimulationOptions o = options(d);
-  for (TrackingOutcome* t : {&base, &tight})
-    run_tracking(wk.sim, *plant, *controllers_.at(c), scenario_.trajectory(),
-                 t == &base ? o : tightened(o, limits), cfg_.sim.forced_lead_s, scenario_.metrics(),
-                 *t, cfg_.sim.lead_decay, ideal.get());
+  base.run.ok = tight.run.ok = false;
+  run(w, c, d, &base);
+  run(w, c, d, &tight, &tight_options);
   return compare_convergence(base, tight, o.output_rate_hz, limits);
 }
 

@@ -44,8 +44,10 @@ class Study {
   SimulationOptions options(const TrialDraw& d) const;
 
   // Controller c (index into config().controllers) on worker w. `keep` receives the whole
-  // tracking outcome (time series) when not null.
-  TrialOutcome run(int w, std::size_t c, const TrialDraw& d, TrackingOutcome* keep = nullptr);
+  // tracking outcome (time series) when not null. `options`: the simulation options instead of
+  // options(d) (the convergence check's tighter ones).
+  TrialOutcome run(int w, std::size_t c, const TrialDraw& d, TrackingOutcome* keep = nullptr,
+                   const SimulationOptions* options = nullptr);
   // Controller c on draw d at the configured tolerance and at the tighter one.
   ConvergenceResult check_convergence(int w, std::size_t c, const TrialDraw& d,
                                       const ConvergenceLimits& limits);
