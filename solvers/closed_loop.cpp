@@ -288,13 +288,17 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
     const double ts = std::min(t_sample_next, opt.t_end);
     cv.set_stop_time(t_event < ts - kEventTol ? t_event : ts);
   };
+  // Restarts the integrator at t (the right-hand side jumps there) and finds the next event.
+  auto restart_sampled = [&] {
+    cv.reset(t, y_ode.data());
+    t_event = plant.next_event(t + kEventTol);
+  };
   // Integrates the sampled loop to `target` (at most the next control instant), restarting at
   // each event on the way, and sets the whole state y there.
   auto advance_sampled = [&](double target) {
     while (t_event < target - kEventTol) {
       if (t_event > t) t = cv.advance(t_event, y_ode.data());
-      cv.reset(t, y_ode.data());
-      t_event = plant.next_event(t + kEventTol);
+      restart_sampled();
       set_stop();
     }
     if (target > t) t = cv.advance(target, y_ode.data());
@@ -315,9 +319,8 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
       cv.reset(t, y.data());
     } else {
       L.compress(y.data(), y_ode.data());
-      cv.reset(t, y_ode.data());
+      restart_sampled();
       sample_control(t);
-      t_event = plant.next_event(t + kEventTol);
       j_next = static_cast<long>(std::floor(t * opt.control_rate_hz + 1e-9)) + 1;
       t_sample_next = sample_time(j_next);
       set_stop();
@@ -399,10 +402,7 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
         while (t_sample_next <= t_out + 1e-12) {
           advance_sampled(t_sample_next);
           sample_control(t);
-          if (!L.hold || std::abs(t_event - t) <= kEventTol) {
-            cv.reset(t, y_ode.data());
-            t_event = plant.next_event(t + kEventTol);
-          }
+          if (!L.hold || std::abs(t_event - t) <= kEventTol) restart_sampled();
           ++j_next;
           t_sample_next = sample_time(j_next);
           set_stop();
