@@ -2,23 +2,19 @@
 // row as the studies run it (the IDC x0.8 row of realistic.toml and of delta_realistic.toml: the
 // 2 s run, its forced response and the margin before them, run_tracking), held (the actuator
 // chain in closed form, the default) and restarted (every state integrated, CVODE restarted at
-// every control instant: the path before issue 22), side by side in one run; and the realistic
-// Monte Carlo's trials (montecarlo_realistic.toml) on one thread. Counters: right-hand sides per
-// control period (every call, those of the difference-quotient Jacobians included), steps and
-// failed error tests of the run and the forced response together.
+// every control instant: the path before issue 22), side by side in one run (the realistic Monte
+// Carlo's trials are in bench_montecarlo.cpp). Counters: right-hand sides per control period
+// (every call, those of the difference-quotient Jacobians included), steps and failed error
+// tests of the run and the forced response together.
 #include <benchmark/benchmark.h>
 
-#include <cstdint>
+#include <algorithm>
 #include <filesystem>
 #include <string>
 
 #include "experiments/config/simulation.hpp"
-#include "experiments/config/study.hpp"
 #include "experiments/config/toml.hpp"
 #include "experiments/scenario.hpp"
-#include "experiments/studies/montecarlo/study.hpp"
-#include "solvers/montecarlo.hpp"
-#include "solvers/process_group.hpp"
 
 namespace pkmlab {
 namespace {
@@ -67,36 +63,6 @@ BENCHMARK(BM_RealisticLoop)
     ->Iterations(2)
     ->Repetitions(3)
     ->ReportAggregatesOnly(true);
-
-// The realistic Monte Carlo's trials on one thread (each trial: IDC, RIDC(1) and PBRC).
-void BM_RealisticMonteCarlo(benchmark::State& state) {
-  constexpr const char* kRealisticStudy = "experiments/configs/montecarlo_realistic.toml";
-  constexpr std::int64_t kRealisticTrials = 4;  // per iteration
-  if (!std::filesystem::exists(kRealisticStudy)) {
-    state.SkipWithError("run from the repository's top folder (needs the study file)");
-    return;
-  }
-  const TomlTable root = TomlTable::load(kRealisticStudy);
-  const StudyConfig cfg = read_study_config(root);
-  Study study(root, cfg, 1);
-  static const ProcessGroup group;
-  RunnerOptions ro;
-  ro.jobs = 1;
-  std::int64_t first = 0, loops = 0;
-  for (auto _ : state) {
-    run_trials(
-        group, first, first + kRealisticTrials, ro,
-        [&](int w, std::int64_t k) { return study.csv_rows(w, cfg.seed, k); },
-        [](std::int64_t, std::string&&) {});
-    first += kRealisticTrials;
-    loops += kRealisticTrials * static_cast<std::int64_t>(cfg.controllers.size());
-  }
-  state.counters["closed_loops_per_s_per_core"] =
-      benchmark::Counter(static_cast<double>(loops), benchmark::Counter::kIsRate);
-  state.SetLabel(cfg.name + ", " + std::to_string(cfg.controllers.size()) +
-                 " controllers, 1 thread");
-}
-BENCHMARK(BM_RealisticMonteCarlo)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(4.0);
 
 }  // namespace
 }  // namespace pkmlab
