@@ -64,18 +64,14 @@ HeldChain::HeldChain(const ChainParameters& p, double u, double r0, double a0) :
       for (int k = 0; k < nx; ++k)
         cuts[static_cast<std::size_t>(nc++)] = cross[static_cast<std::size_t>(k)];
     }
+    Piece whole;  // the rate piece unsplit: r at each crossing from its own formula
+    whole.t0 = q.t0;
+    whole.r_kind = q.kind;
+    whole.r0 = q.r0;
     for (int k = 0; k < nc; ++k) {
-      Piece pc;
+      Piece pc = whole;
       pc.t0 = cuts[static_cast<std::size_t>(k)];
-      pc.r_kind = q.kind;
-      pc.r0 = k == 0 ? q.r0 : 0.0;
-      if (k > 0) {  // r at a crossing, from the piece's own formula
-        Piece base;
-        base.t0 = q.t0;
-        base.r_kind = q.kind;
-        base.r0 = q.r0;
-        pc.r0 = r_of(base, pc.t0 - q.t0);
-      }
+      if (k > 0) pc.r0 = r_of(whole, pc.t0 - q.t0);
       const double end = k + 1 < nc ? cuts[static_cast<std::size_t>(k + 1)] : q.t1;
       // Which side of the limits the piece lies on: r at a point inside it.
       const double probe =
