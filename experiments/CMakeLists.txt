@@ -21,6 +21,7 @@ add_library(pkm_experiments STATIC
   io/tracking_io.cpp
   io/trials_csv.cpp
   io/guard.cpp
+  io/output_set.cpp
   plots/plot.cpp
   plots/validation.cpp
   plots/montecarlo.cpp

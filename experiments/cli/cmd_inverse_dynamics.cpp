@@ -27,8 +27,7 @@ int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& c
   const ParameterSet& params = machine.parameters();
   const auto traj = machine.default_trajectory();
   const long n = limits::sample_count("--rate", traj->duration(), opt.rate_hz, 7) - 1;
-  const std::string dir = std::filesystem::path(opt.out).parent_path().string();
-  OutputSession session(dir.empty() ? "." : dir, "inverse-dynamics", command_line);
+  OutputSession session = OutputSession::single_file(opt.out, "inverse-dynamics", command_line);
 
   AtomicFile file(opt.out);
   CsvWriter csv(file);
@@ -69,10 +68,17 @@ int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& c
                               {"static_force_home_model_N", static_m(0)},
                               {"deviation_percent_min", dev_min},
                               {"deviation_percent_max", dev_max}});
-  write_run_info(dir.empty() ? "." : dir, info, extra);
+  write_run_info_file(single_file_run_info_path(opt.out), info, extra);
   session.commit();
-  fmt::print("wrote {} ({} rows, w = {}); prototype forces in [{:.3f}, {:.3f}] N\n", opt.out, n + 1,
-             params["model.mass_factor_w"], f_min.minCoeff(), f_max.maxCoeff());
+  // The joints' own unit: forces in N on the 3-PRC's slides, torques in N m on the Delta's
+  // rotors.
+  std::string unit;
+  for (const JointInfo& j : machine.joints())
+    if (unit.find(j.force_unit) == std::string::npos)
+      unit += (unit.empty() ? "" : "/") + j.force_unit;
+  const std::string what = unit == "N" ? "forces" : unit == "N m" ? "torques" : "efforts";
+  fmt::print("wrote {} ({} rows, w = {}); prototype {} in [{:.3f}, {:.3f}] {}\n", opt.out, n + 1,
+             params["model.mass_factor_w"], what, f_min.minCoeff(), f_max.maxCoeff(), unit);
   return 0;
 }
 

@@ -61,8 +61,7 @@ int run_kinematics(const KinematicsOptions& opt, const std::string& command_line
   }
   const auto traj = machine.default_trajectory();
   const long n = limits::sample_count("--rate", traj->duration(), opt.rate_hz, 12) - 1;
-  const std::string dir = std::filesystem::path(opt.out).parent_path().string();
-  OutputSession session(dir.empty() ? "." : dir, "kinematics", command_line);
+  OutputSession session = OutputSession::single_file(opt.out, "kinematics", command_line);
   AtomicFile file(opt.out);
   CsvWriter csv(file);
   std::vector<std::string> header = {"t", "px", "py", "pz"};
@@ -86,7 +85,8 @@ int run_kinematics(const KinematicsOptions& opt, const std::string& command_line
   info.command = command_line;
   info.config_file = opt.config;
   info.config_text = TomlTable::load(opt.config).source_text();
-  write_run_info(dir.empty() ? "." : dir, info, {{"output", opt.out}, {"rate_hz", opt.rate_hz}});
+  write_run_info_file(single_file_run_info_path(opt.out), info,
+                      {{"output", opt.out}, {"rate_hz", opt.rate_hz}});
   session.commit();
   fmt::print("wrote {} ({} rows)\n", opt.out, n + 1);
   return 0;

@@ -77,7 +77,7 @@ RobustDesignConfig read_robust_design(const TomlTable& sec, const TomlTable& ctr
   const bool known = std::any_of(study.controllers.begin(), study.controllers.end(),
                                  [&](const StudyController& c) { return c.key == rd.controller; });
   if (!known) throw sec.error("controller", "must be one of study.controllers");
-  rd.parameters = sec.string_list("parameters");
+  rd.parameters = sec.string_set("parameters");
   const std::set<std::string> unique(rd.parameters.begin(), rd.parameters.end());
   if (unique.size() != rd.parameters.size()) throw sec.error("parameters", "repeats a parameter");
   for (const std::string& p : rd.parameters)
@@ -156,7 +156,7 @@ StudyConfig read_study_config(const TomlTable& root) {
   // The machine's own trajectory (Eq. 21 for the 3-PRC, D1 for the Delta).
   const std::string path = cfg.sim.machine.machine->default_trajectory()->name();
   st.choice("trajectory", {std::string_view(path)}, path);
-  const std::vector<std::string> keys = st.string_list("controllers");
+  const std::vector<std::string> keys = st.string_set("controllers");
   const TomlTable ctrls = root.sub("controllers");
   std::set<std::string> seen;
   for (const std::string& k : keys) {

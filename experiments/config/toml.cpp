@@ -259,6 +259,17 @@ ConfigError TomlTable::error(std::string_view key, const std::string& reason) co
   return ConfigError(file(), line, col, field(key), describe(*n), reason);
 }
 
+ConfigError TomlTable::element_error(std::string_view key, std::size_t i,
+                                     const std::string& reason) const {
+  const toml::node* n = table_ ? table_->get(key) : nullptr;
+  const toml::array* arr = n ? n->as_array() : nullptr;
+  const std::string name = field(key) + "[" + std::to_string(i) + "]";
+  if (!arr || i >= arr->size()) return ConfigError(file(), 0, 0, name, {}, reason);
+  const toml::node& e = *arr->get(i);
+  const auto [line, col] = position_of(e.source());
+  return ConfigError(file(), line, col, name, describe(e), reason);
+}
+
 ConfigError TomlTable::error_at_path(const std::string& dotted_path, const std::string& value,
                                      const std::string& reason) const {
   const toml::node* n = toml::at_path(doc_->root, dotted_path).node();
@@ -382,8 +393,46 @@ std::vector<double> TomlTable::number_list(std::string_view key,
   if (!arr) throw_type(key, *n, "an array of numbers");
   if (arr->empty()) throw error(key, "must not be empty");
   std::vector<double> out;
-  for (const toml::node& e : *arr) out.push_back(as_number(key, e));
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    const toml::node& e = *arr->get(i);
+    if (const auto* f = e.as_floating_point()) {
+      out.push_back(f->get());
+    } else if (const auto* k = e.as_integer()) {
+      out.push_back(static_cast<double>(k->get()));
+    } else {
+      throw element_error(key, i, std::string("expected a number, got ") + type_name(e));
+    }
+    if (!std::isfinite(out.back())) throw element_error(key, i, "must be a finite number");
+  }
   return out;
+}
+
+namespace {
+
+template <class T>
+void refuse_repeats(const TomlTable& t, std::string_view key, const std::vector<T>& v) {
+  for (std::size_t i = 1; i < v.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (v[i] == v[j])
+        throw t.element_error(key, i,
+                              "given twice (also as " + std::string(key) + "[" + std::to_string(j) +
+                                  "]); each entry must be distinct");
+}
+
+}  // namespace
+
+std::vector<double> TomlTable::number_set(std::string_view key,
+                                          std::optional<std::vector<double>> def) const {
+  std::vector<double> v = number_list(key, std::move(def));
+  refuse_repeats(*this, key, v);
+  return v;
+}
+
+std::vector<std::string> TomlTable::string_set(std::string_view key,
+                                               std::optional<std::vector<std::string>> def) const {
+  std::vector<std::string> v = string_list(key, std::move(def));
+  refuse_repeats(*this, key, v);
+  return v;
 }
 
 std::vector<std::string> TomlTable::string_list(std::string_view key,
@@ -397,9 +446,10 @@ std::vector<std::string> TomlTable::string_list(std::string_view key,
   if (!arr) throw_type(key, *n, "an array of strings");
   if (arr->empty()) throw error(key, "must not be empty");
   std::vector<std::string> out;
-  for (const toml::node& e : *arr) {
-    const auto* str = e.as_string();
-    if (!str) throw_type(key, e, "a string (in the array)");
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    const auto* str = arr->get(i)->as_string();
+    if (!str)
+      throw element_error(key, i, std::string("expected a string, got ") + type_name(*arr->get(i)));
     out.push_back(str->get());
   }
   return out;

@@ -100,6 +100,13 @@ class TomlTable {
                                   std::optional<std::vector<double>> def = std::nullopt) const;
   std::vector<std::string> string_list(
       std::string_view key, std::optional<std::vector<std::string>> def = std::nullopt) const;
+  // The same for a list whose entries name distinct things (rows, factors, plants, parameters):
+  // an entry given twice is refused at its second place, "FILE:LINE:COL: field 'k[i]' = v: given
+  // twice (also as k[j])".
+  std::vector<double> number_set(std::string_view key,
+                                 std::optional<std::vector<double>> def = std::nullopt) const;
+  std::vector<std::string> string_set(
+      std::string_view key, std::optional<std::vector<std::string>> def = std::nullopt) const;
 
   // An optional subtable: absent gives an empty table (present() == false) on which every getter
   // returns its default. A key holding something other than a table is an error.
@@ -111,6 +118,8 @@ class TomlTable {
 
   // A ConfigError at the key's value: "FILE:LINE:COL: field 'path.key' = VALUE: reason".
   ConfigError error(std::string_view key, const std::string& reason) const;
+  // The same at element i of the array at `key`: "field 'path.key[i]' = ELEMENT: reason".
+  ConfigError element_error(std::string_view key, std::size_t i, const std::string& reason) const;
   // The same for any dotted path of the document (e.g. a field named by a ParameterError);
   // `value` is used when the path is absent from the file (a default value).
   ConfigError error_at_path(const std::string& dotted_path, const std::string& value,

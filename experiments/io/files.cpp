@@ -23,12 +23,6 @@ namespace pkmlab {
 
 const char* pkmlab_version() { return PKMLAB_GIT_HASH; }
 
-namespace {
-
-std::string os_reason(int err) { return err != 0 ? std::strerror(err) : "unknown error"; }
-
-}  // namespace
-
 // ---------------------------------------------------------------------------------------------
 // AtomicFile
 
@@ -110,12 +104,9 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
       throw Error("cannot create directory '" + parent.string() + "' for '" + path_ +
                   "': " + ec.message());
   }
-  tmp_path_ = path_ + ".tmp." + std::to_string(static_cast<long long>(::getpid()));
-  const int fd = ::open(tmp_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-  if (fd < 0) {
-    const int err = errno;
-    throw Error("cannot create '" + tmp_path_ + "' (to write '" + path_ + "'): " + os_reason(err));
-  }
+  const CreatedTemporary created = create_temporary_file(path_);
+  tmp_path_ = created.path;
+  const int fd = created.fd;
   registration_ = std::make_unique<TemporaryFile>(tmp_path_);
   buf_ = std::make_unique<Buffer>(fd);
   out_ = std::make_unique<std::ostream>(buf_.get());
@@ -322,12 +313,18 @@ void write_json_atomic(const std::string& path, const nlohmann::json& j) {
 }
 
 void write_run_info(const std::string& dir, const RunInfo& info, const nlohmann::json& extra) {
+  write_run_info_file((std::filesystem::path(dir) / "run.json").string(), info, extra);
+}
+
+std::string single_file_run_info_path(const std::string& output) { return output + ".run.json"; }
+
+void write_run_info_file(const std::string& path, const RunInfo& info,
+                         const nlohmann::json& extra) {
   nlohmann::json j = nlohmann::json::object();
   j["pkmlab_version"] = pkmlab_version();
   j["command"] = info.command;
   j["config"] = {{"file", info.config_file}, {"text", info.config_text}};
   if (info.seed) j["seed"] = *info.seed;
-  const std::string path = (std::filesystem::path(dir) / "run.json").string();
   if (!extra.is_null()) {
     if (!extra.is_object()) throw Error("write_run_info('" + path + "'): extra must be an object");
     for (auto it = extra.begin(); it != extra.end(); ++it) {

@@ -21,7 +21,8 @@ namespace pkmlab {
 // The git hash of the build (compile definition PKMLAB_GIT_HASH), "unknown" without one.
 const char* pkmlab_version();
 
-// A file written under `path + ".tmp.<pid>"` and renamed over `path` by commit(): `path` never
+// A file written under a new temporary name (`path + temporary_suffix()`, created exclusively:
+// io/guard.hpp) and renamed over `path` by commit(): `path` never
 // holds a half-written file. Without commit() (an exception, an early return) the destructor
 // removes the temporary file, and so do the signal handlers (io/guard.hpp). Parent directories
 // are created. A path that is one of the run's inputs is refused. Within a StagedOutputs the
@@ -110,6 +111,12 @@ std::string command_line(int argc, const char* const* argv);
 // `extra` must be null or an object whose keys do not clash with those above.
 void write_run_info(const std::string& dir, const RunInfo& info,
                     const nlohmann::json& extra = nlohmann::json::object());
+// The provenance of a single-file output (kinematics --out F, inverse-dynamics --out F), in its
+// own file `F.run.json`: a folder's run.json (a user's, or another set's manifest) is never
+// replaced by it.
+std::string single_file_run_info_path(const std::string& output);
+void write_run_info_file(const std::string& path, const RunInfo& info,
+                         const nlohmann::json& extra = nlohmann::json::object());
 
 // JSON with indent 2 and a trailing newline, atomically. A non-finite number anywhere in `j`
 // (which nlohmann would write as null) throws pkmlab::Error naming its JSON pointer.

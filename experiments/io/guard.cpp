@@ -20,8 +20,6 @@ namespace pkmlab {
 
 namespace {
 
-std::string os_reason(int err) { return err != 0 ? std::strerror(err) : "unknown error"; }
-
 // ---- inputs
 
 struct Input {
@@ -60,6 +58,8 @@ thread_local StagedOutputs* current_stage = nullptr;
 
 }  // namespace
 
+std::string os_reason(int err) { return err != 0 ? std::strerror(err) : "unknown error"; }
+
 void register_input(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) return;
@@ -77,6 +77,15 @@ void refuse_if_input(const std::string& output) {
     if (in.dev == st.st_dev && in.ino == st.st_ino)
       throw Error("refusing to write '" + output + "': it is an input of this run ('" + in.path +
                   "'); choose another output path");
+}
+
+bool is_input(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return false;
+  const std::lock_guard<std::mutex> lock(inputs_mutex);
+  for (const Input& in : inputs())
+    if (in.dev == st.st_dev && in.ino == st.st_ino) return true;
+  return false;
 }
 
 void clear_inputs() {
@@ -116,16 +125,72 @@ TemporaryFile::~TemporaryFile() {
   slots()[static_cast<std::size_t>(slot_)].used.store(false, std::memory_order_release);
 }
 
+std::string temporary_suffix() {
+  static std::atomic<unsigned long> counter{0};
+  static const std::string host = [] {
+    char name[256] = {0};
+    if (::gethostname(name, sizeof name - 1) != 0 || name[0] == 0) return std::string("host");
+    std::string h(name);
+    for (char& c : h)
+      if (c == '/' || c == '.') c = '_';  // one path component, no dot: the name parses back
+    return h;
+  }();
+  return ".tmp." + host + "." + std::to_string(static_cast<long long>(::getpid())) + "." +
+         std::to_string(counter.fetch_add(1));
+}
+
+CreatedTemporary create_temporary_file(const std::string& path) {
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    std::string tmp = path + temporary_suffix();
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+    if (fd >= 0) return {fd, std::move(tmp)};
+    const int err = errno;
+    if (err != EEXIST)
+      throw Error("cannot create '" + tmp + "' (to write '" + path + "'): " + os_reason(err));
+  }
+  throw Error("cannot create a temporary file beside '" + path +
+              "': 64 names in a row exist already (files planted under this process's names?)");
+}
+
+std::string create_temporary_directory(const std::string& path) {
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    std::string tmp = path + temporary_suffix();
+    if (::mkdir(tmp.c_str(), 0777) == 0) return tmp;
+    const int err = errno;
+    if (err != EEXIST)
+      throw Error("cannot create the folder '" + tmp + "' (for '" + path + "'): " + os_reason(err));
+  }
+  throw Error("cannot create a temporary folder beside '" + path +
+              "': 64 names in a row exist already");
+}
+
 OutputLock::OutputLock(const std::string& dir, const std::string& name,
                        const std::string& command) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw Error("cannot create directory '" + dir + "': " + ec.message());
   path_ = (std::filesystem::path(dir) / (".pkmlab-" + name + ".lock")).string();
-  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+  // Never through a link (O_NOFOLLOW), never blocking on a FIFO (O_NONBLOCK); then only a
+  // regular file of one link: anything else planted there could be a file the lock's record
+  // would overwrite.
+  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0666);
   if (fd_ < 0) {
     const int err = errno;
+    if (err == ELOOP)
+      throw Error("refusing the lock file '" + path_ +
+                  "': it is a symbolic link, which pkmlab never follows; remove it");
     throw Error("cannot open the lock file '" + path_ + "': " + os_reason(err));
+  }
+  struct stat st {};
+  const bool regular = ::fstat(fd_, &st) == 0 && S_ISREG(st.st_mode);
+  if (!regular || st.st_nlink != 1) {
+    ::close(fd_);
+    fd_ = -1;
+    throw Error("refusing the lock file '" + path_ + "': " +
+                (!regular ? std::string("it is not a regular file (a FIFO, a device or a folder)")
+                          : "it has " + std::to_string(st.st_nlink) +
+                                " hard links (another file's contents)") +
+                "; remove it");
   }
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;
@@ -169,9 +234,7 @@ StagedOutputs::~StagedOutputs() {
 
 void StagedOutputs::commit_all() {
   if (committed_) throw Error("StagedOutputs: committed twice");
-  const auto is_manifest = [](const Staged& s) {
-    return std::filesystem::path(s.path).filename() == "run.json";
-  };
+  const auto is_manifest = [](const Staged& s) { return is_manifest_name(s.path); };
   // Every result, then the manifests: a reader who finds run.json finds the whole set.
   for (const bool manifests : {false, true})
     for (Staged& s : staged_) {
@@ -184,6 +247,11 @@ void StagedOutputs::commit_all() {
       s.registration.reset();
     }
   committed_ = true;
+}
+
+bool is_manifest_name(const std::string& path) {
+  const std::string f = std::filesystem::path(path).filename().string();
+  return f == "run.json" || (f.size() > 9 && f.compare(f.size() - 9, 9, ".run.json") == 0);
 }
 
 void commit_file(const std::string& temporary, const std::string& path) {

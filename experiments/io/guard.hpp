@@ -10,6 +10,9 @@
 
 namespace pkmlab {
 
+// The system's text for errno value `err` ("No space left on device"), "unknown error" for 0.
+std::string os_reason(int err);
+
 // ---- inputs
 // Records a file the run reads (a configuration, a result file a report reads), by identity
 // (device and inode), when it exists.
@@ -19,6 +22,8 @@ void register_input(const std::string& path);
 void refuse_if_input(const std::string& output);
 // Forgets every registered input (tests).
 void clear_inputs();
+// True when `path` is one of the registered inputs.
+bool is_input(const std::string& path);
 
 // ---- temporaries
 // Installs handlers for SIGINT, SIGTERM and SIGHUP that remove every live temporary file and
@@ -36,10 +41,32 @@ class TemporaryFile {
   int slot_ = -1;
 };
 
+// ---- temporary files on disk
+// The suffix of this process's next temporary name: ".tmp.<host>.<pid>.<n>" (n counts up).
+std::string temporary_suffix();
+// A new file `path + temporary_suffix()`, created exclusively (O_CREAT | O_EXCL, mode 0666 less
+// the umask): a link, FIFO or file planted under a name is never opened or followed, the next
+// name is tried. The descriptor is write-only and close-on-exec. Throws Error naming `path`.
+struct CreatedTemporary {
+  int fd;
+  std::string path;
+};
+CreatedTemporary create_temporary_file(const std::string& path);
+// The same for a directory (mkdir, which never follows a planted name).
+std::string create_temporary_directory(const std::string& path);
+// Removes what writers on this host left under `dir` when they died (SIGKILL, a crash): files
+// and folders named "<x>.tmp.<host>.<pid>.<n>" of this host, or "<x>.tmp.<pid>" (the names of
+// earlier versions), whose pid is no running process; up to 4 levels deep, links not followed,
+// never a temporary named by an unfinished commit (`.pkmlab-*.commit`, below). Returns how many.
+// With `prefix`, only the files of `dir` itself (not its subfolders) whose name begins with it.
+std::size_t remove_dead_temporaries(const std::string& dir, const std::string& prefix = {});
+
 // ---- one writer per output set
 // An advisory lock (flock) on DIR/.pkmlab-NAME.lock for the lifetime of the object: a second
 // run that writes the same set is refused at once, naming the directory and the running
-// process. The lock file records the holder's pid and command; it is removed on release.
+// process. The lock file records the holder's pid and command; it is removed on release. A lock
+// path that is a link, a FIFO, another non-regular file or a file with other hard links is
+// refused, never opened through.
 class OutputLock {
  public:
   // Creates `dir` if needed. Throws Error when another process holds the lock.
@@ -68,6 +95,16 @@ class StagedOutputs {
   StagedOutputs(const StagedOutputs&) = delete;
   StagedOutputs& operator=(const StagedOutputs&) = delete;
   void commit_all();
+  // commit_all() as one set of `dir` named `name` (OutputSession): a journal
+  // (`dir/.pkmlab-NAME.commit`) listing the renames is made durable first, so that a crash during
+  // the renames is completed by the next run of the set (recover_output_set); then the files of
+  // the set's previous commit (`dir/.pkmlab-NAME.files`) that this one did not write are removed,
+  // and the new list replaces it. `also` names files of the set written outside the stage (Monte
+  // Carlo's trials.csv).
+  // Without `keep_list` (a single-file set, whose files are replaced by name) no list is kept
+  // and nothing else removed.
+  void commit_set(const std::string& dir, const std::string& name,
+                  const std::vector<std::string>& also = {}, bool keep_list = true);
   std::size_t size() const { return staged_.size(); }
 
  private:
@@ -81,18 +118,40 @@ class StagedOutputs {
   bool committed_ = false;
 };
 
-// One run's output set: the lock on it and its staged files. commit() publishes the set; without
-// it (an error) nothing of the set appears and the lock is released.
+// Under the set's lock: completes a commit of the set `name` in `dir` that a crash interrupted
+// (its journal), then removes the temporaries of dead writers under `dir`.
+// `prefix` as for remove_dead_temporaries.
+void recover_output_set(const std::string& dir, const std::string& name,
+                        const std::string& prefix = {});
+
+// One run's output set: the lock on it, the previous run's leftovers recovered, and its staged
+// files. commit() publishes the set (commit_set); without it (an error) nothing of the set
+// appears and the lock is released.
 class OutputSession {
  public:
+  // A set that is the folder's (or the command's files in a shared results tree): what the
+  // previous commit of `name` wrote and this one did not is removed.
   OutputSession(const std::string& dir, const std::string& name, const std::string& command)
-      : lock_(dir, name, command) {}
-  void commit() { staged_.commit_all(); }
+      : OutputSession(dir, name, command, std::string()) {}
+  // A single-file output (`--out F`) and its provenance F.run.json: the set is these two files,
+  // locked and journalled by F's name ("NAME.F"), and nothing else in F's folder is touched.
+  static OutputSession single_file(const std::string& output, const std::string& name,
+                                   const std::string& command);
+  void commit() { staged_.commit_set(dir_, name_, {}, file_prefix_.empty()); }
 
  private:
+  OutputSession(const std::string& dir, const std::string& name, const std::string& command,
+                const std::string& file_prefix)
+      : lock_(dir, name, command), dir_(dir), name_(name), file_prefix_(file_prefix) {
+    recover_output_set(dir_, name_, file_prefix_);
+  }
   OutputLock lock_;
+  std::string dir_, name_, file_prefix_;
   StagedOutputs staged_;
 };
+
+// A manifest, committed after every other file of its set: "run.json" or "<file>.run.json".
+bool is_manifest_name(const std::string& path);
 
 // Moves a complete temporary file into place: at once (rename), or staged when a
 // StagedOutputs is active. Throws Error naming both paths and the system's reason.

@@ -8,7 +8,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +15,7 @@
 
 #include "core/errors.hpp"
 #include "experiments/io/files.hpp"
+#include "experiments/io/guard.hpp"
 #include "experiments/plots/plot.hpp"
 
 namespace pkmlab {
@@ -42,12 +42,11 @@ std::string q(const std::string& s) { return gnuplot_quote(s); }
 class Figure {
  public:
   explicit Figure(std::string out_base) : out_base_(std::move(out_base)) {
-    static std::atomic<unsigned> counter{0};
-    tmp_ = fs::path(out_base_ + ".tmp." + std::to_string(static_cast<long long>(::getpid())) + "." +
-                    std::to_string(counter.fetch_add(1)));
+    const fs::path parent = fs::path(out_base_).parent_path();
     std::error_code ec;
-    fs::create_directories(tmp_, ec);
-    if (ec) throw Error("figure '" + out_base_ + "': cannot create '" + tmp_.string() + "'");
+    if (!parent.empty()) fs::create_directories(parent, ec);
+    if (ec) throw Error("figure '" + out_base_ + "': cannot create '" + parent.string() + "'");
+    tmp_ = create_temporary_directory(out_base_);  // new, never a planted name
   }
   ~Figure() {
     std::error_code ec;

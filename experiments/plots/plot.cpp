@@ -3,7 +3,6 @@
 #include <gnuplot-iostream.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -174,15 +173,26 @@ void render_outputs(const std::string& out_base, const std::string& what, const 
       throw Error(figure + ": cannot create directory '" + parent.string() + "': " + ec.message());
   }
 
-  static std::atomic<unsigned> counter{0};
-  const std::string tag = ".tmp." + std::to_string(static_cast<long long>(::getpid())) + "." +
-                          std::to_string(counter.fetch_add(1));
-  for (const std::string& p : paths) tmps.push_back(p + tag);
-  const std::string log_tmp = out_base + ".gnuplot.log" + tag;
+  // Every temporary is created here, exclusively (a planted link is never written through);
+  // gnuplot and the shell then reopen these regular files of ours by name.
+  std::string log_tmp;
   const auto cleanup = [&] {
     for (const std::string& t : tmps) remove_quietly(t);
-    remove_quietly(log_tmp);
+    if (!log_tmp.empty()) remove_quietly(log_tmp);
   };
+  try {
+    for (const std::string& p : paths) {
+      const CreatedTemporary t = create_temporary_file(p);
+      ::close(t.fd);
+      tmps.push_back(t.path);
+    }
+    const CreatedTemporary log = create_temporary_file(out_base + ".gnuplot.log");
+    ::close(log.fd);
+    log_tmp = log.path;
+  } catch (const Error& e) {
+    cleanup();
+    throw Error(figure + ": " + e.what());
+  }
 
   const std::string exe = opt.gnuplot.empty() ? default_gnuplot_executable() : opt.gnuplot;
   // gnuplot's output goes to the log. If gnuplot stops reading early (not found, crashed), cat

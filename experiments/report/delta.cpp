@@ -32,7 +32,7 @@ std::string vec3(const nlohmann::json& v, const char* f) {
 }
 
 void delta_inverse_dynamics(std::ostream& md, const fs::path& d) {
-  const auto run = read_json(d / "model_validation" / "run.json");
+  const auto run = read_json(d / "model_validation" / "forces.csv.run.json");
   if (!run) return;
   const auto& r = *run;
   md << "### Inverse dynamics along D1\n\n";

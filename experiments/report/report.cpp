@@ -76,7 +76,7 @@ const char* compare_word(double a, double b, const char* lower, const char* high
 }
 
 void model_validation(std::ostream& md, const fs::path& dir) {
-  const auto run = read_json(dir / "model_validation" / "run.json");
+  const auto run = read_json(dir / "model_validation" / "forces.csv.run.json");
   if (!run) return;
   const auto& r = *run;
   md << "## Inverse dynamics along Eq. 21 (prototype and simplified model)\n\n";
@@ -147,7 +147,7 @@ std::string report::assemble(const std::string& results, const std::string& comm
   };
   static const Section sections[] = {
       {"machines", "draw/<machine>/run.json", &report::machines},
-      {"inverse dynamics", "model_validation/run.json", &report::model_validation},
+      {"inverse dynamics", "model_validation/forces.csv.run.json", &report::model_validation},
       {"Table 2", "table2/table2.json, table2/table2.csv", &report::table2},
       {"model validation and optimisation", "optimisation/w.json, w_control.json, gains_*.json",
        &report::validation_and_optimisation},

@@ -96,15 +96,15 @@ EffectsStudy::EffectsStudy(const TomlTable& root, std::string config_file)
   const TomlTable es = root.sub("effects_study");
   const TomlTable& rows_from = es.contains("rows") ? es : t2;
   const std::vector<std::string> rows =
-      rows_from.string_list("rows", std::vector<std::string>{"idc", "pbrc"});
+      rows_from.string_set("rows", std::vector<std::string>{"idc", "pbrc"});
   for (const std::string& key : rows)
     if (!is_file_name(key)) throw rows_from.error("rows", "'" + key + "' " + kFileNameRule);
-  m.factors = es.number_list("uncertainty_factors", std::vector<double>{0.8});
+  m.factors = es.number_set("uncertainty_factors", std::vector<double>{0.8});
   if (m.factors.empty()) throw es.error("uncertainty_factors", "give at least one factor");
   for (double f : m.factors)
     if (!(f > 0.0) || f > 100.0)
       throw es.error("uncertainty_factors", fmt::format("factor {} must lie in (0, 100]", f));
-  t2.number_list("uncertainty_factors", std::vector<double>{});  // table2's, read, not used here
+  t2.number_set("uncertainty_factors", std::vector<double>{});  // table2's, read, not used here
   // Every case's study is built (and its controllers checked) before anything runs.
   m.cases = cases_of(m.cfg);
   m.studies.reserve(m.cases.size());

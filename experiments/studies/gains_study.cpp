@@ -44,7 +44,7 @@ GainProblemConfig read_gain_problem(const TomlTable& og, const TomlTable& contro
   g.margin_min = sec.number_in("margin_min", 0.0, 0.5, 0.0);
   if (!controllers.sub(g.base).present())
     throw sec.error("base", "names no table [" + controllers.field(g.base) + "]");
-  for (const std::string& key : sec.string_list("parameters")) {
+  for (const std::string& key : sec.string_set("parameters")) {
     const TomlTable ps = sec.sub(key);
     if (!ps.present()) throw ConfigError::missing(og.file(), sec.field(key));
     GainParameter p;
@@ -109,7 +109,7 @@ GainsStudyResult run_gains_study(const TomlTable& root, const std::string& confi
   obj.ts_weight = og.non_negative("ts_weight", 0.1);
   obj.failure_penalty = og.positive("failure_penalty", 1e3);
   const std::string ref_label = og.string("reference_label", "paper's gains");
-  const std::vector<std::string> names = og.string_list("controllers");
+  const std::vector<std::string> names = og.string_set("controllers");
   for (const std::string& n : names)
     if (!is_file_name(n)) throw og.error("controllers", "'" + n + "' " + kFileNameRule);
   const TomlTable controllers = root.sub("controllers");

@@ -12,10 +12,10 @@ namespace pkmlab {
 
 Table2Study::Table2Study(const TomlTable& root, const SimulationConfig& cfg) : scenario_(cfg) {
   const TomlTable t2 = root.sub("table2");
-  const std::vector<std::string> rows = t2.string_list(
+  const std::vector<std::string> rows = t2.string_set(
       "rows", std::vector<std::string>{"idc", "ridc1", "ridc2", "pbrc", "ridc_bounds", "pd"});
   const std::vector<double> factors =
-      t2.number_list("uncertainty_factors", std::vector<double>{0.8, 1.2});
+      t2.number_set("uncertainty_factors", std::vector<double>{0.8, 1.2});
   for (double f : factors)
     if (!(f > 0.0) || f > 100.0)
       throw t2.error("uncertainty_factors", fmt::format("factor {} must lie in (0, 100]", f));

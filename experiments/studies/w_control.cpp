@@ -31,7 +31,7 @@ std::string run_w_control_study(const TomlTable& root, const std::string& config
   const TomlTable f15 = root.sub("fig15");
   const int points = static_cast<int>(f15.integer_in("points", 2, 1001, 21));
   const std::vector<double> compare =
-      f15.contains("compare_factors") ? f15.number_list("compare_factors") : std::vector<double>{};
+      f15.contains("compare_factors") ? f15.number_set("compare_factors") : std::vector<double>{};
   for (double f : compare)
     if (!(f >= 0.01 && f <= 100.0))
       throw f15.error("compare_factors", fmt::format("factor {} must lie in [0.01, 100]", f));

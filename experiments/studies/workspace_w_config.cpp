@@ -13,7 +13,7 @@ namespace pkmlab {
 namespace {
 
 std::vector<double> list_or(const TomlTable& t, const char* key, std::vector<double> def) {
-  return t.contains(key) ? t.number_list(key) : def;
+  return t.contains(key) ? t.number_set(key) : def;
 }
 
 }  // namespace
@@ -42,7 +42,7 @@ WorkspaceWConfig read_workspace_w_config(const TomlTable& root) {
   c.kind = ws.choice("trajectory", {"circle", "helix"}, "circle");
   c.radius = ws.number_in("radius_m", 1e-4, 1.0, 0.02);
   c.travel = c.kind == "helix" ? ws.number_in("travel_m", -1.0, 1.0, -0.02) : 0.0;
-  c.speeds = ws.number_list("speeds_m_s");
+  c.speeds = ws.number_set("speeds_m_s");
   const std::vector<double> ox = list_or(ws, "offsets_x", {0.0});
   const std::vector<double> oy = list_or(ws, "offsets_y", {0.0});
   const std::vector<double> oz = list_or(ws, "offsets_z", {0.0});

@@ -27,3 +27,15 @@ foreach(case output_is_input size_limits output_lock key_as_path crosscheck_heav
   set_tests_properties(cli.fault.${case} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
   pkmlab_label(fault cli.fault.${case})
 endforeach()
+
+# Round two (issue 23): links, sets committed whole, foreign rows, labels, events outside the run
+# (release pass only, level cli: it runs while the sanitizer build compiles).
+if(cli_registered)
+foreach(case lock_not_followed set_holds_this_run duplicate_entries dead_temporaries)
+  add_test(NAME cli.fault2.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault2_case.sh $<TARGET_FILE:pkmlab> ${case}
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli.fault2.${case} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+  pkmlab_label(cli cli.fault2.${case})
+endforeach()
+endif()

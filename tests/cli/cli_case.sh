@@ -80,8 +80,9 @@ case "$case_name" in
       || fail "wrong header: $(head -n 1 "$tmp/out/f.csv")"
     rows=$(($(wc -l < "$tmp/out/f.csv") - 1))
     [ "$rows" -eq 2001 ] || fail "expected 2001 rows at 1 kHz over [0, 2] s, got $rows"
-    [ -f "$tmp/out/run.json" ] || fail "no run.json beside the output"
-    grep -q '"pkmlab_version"' "$tmp/out/run.json" || fail "run.json lacks the version"
+    [ -f "$tmp/out/f.csv.run.json" ] || fail "no f.csv.run.json beside the output"
+    grep -q '"pkmlab_version"' "$tmp/out/f.csv.run.json" || fail "f.csv.run.json lacks the version"
+    [ ! -e "$tmp/out/run.json" ] || fail "a folder's run.json written by a single-file command"
     if grep -qiE 'nan|inf' "$tmp/out/f.csv"; then fail "non-finite value in the output"; fi
     ;;
   simulate_ok)

@@ -3,66 +3,11 @@
 # source tree (the shipped configurations are read by relative path). Bad input and faults must
 # destroy nothing, allocate nothing unbounded, leave nothing half-written, and every refusal must
 # say what and why. Exit 0 = pass, 77 = skipped (no way to provoke the fault here), else fail.
-# The helpers follow cli_case.sh (which runs its case on being sourced, so they are copied here),
-# with every run under `timeout`: a hang fails the case instead of blocking the suite.
-set -u
+# The helpers are fault_lib.sh's; round two's cases (issue 23) are fault2_case.sh's.
 pkmlab=$1
 case_name=$2
-tmp=$(mktemp -d)
-mounted=""
-cleanup() {
-  [ -z "$mounted" ] || umount "$mounted" 2>/dev/null
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
-trap 'exit 143' TERM INT  # so that the EXIT trap unmounts and cleans up on ctest's timeout
-fail() { echo "FAIL [$case_name]: $*"; exit 1; }
-limit=30  # seconds any single run may take before it counts as a hang
-
-run() { timeout "$limit" "$pkmlab" "$@"; }
-
-# expect_error MESSAGE_PART... -- ARGS: runs pkmlab ARGS, wants exit != 0 (and no timeout), every
-# MESSAGE_PART in stderr, and nothing written under $tmp/out. The message is left in $err.
-expect_error() {
-  local parts=()
-  while [ "$1" != "--" ]; do parts+=("$1"); shift; done
-  shift
-  local rc
-  err=$(run "$@" 2>&1 >/dev/null); rc=$?
-  [ $rc -ne 124 ] || fail "no answer within $limit s (a hang): $*"
-  [ $rc -ne 0 ] || fail "exit code 0 for: $*"
-  for p in "${parts[@]}"; do
-    grep -qF -- "$p" <<<"$err" || fail "message lacks '$p': $err"
-  done
-  if [ -d "$tmp/out" ] && [ -n "$(find "$tmp/out" -type f)" ]; then
-    fail "output written despite the error: $(find "$tmp/out" -type f)"
-  fi
-  echo "ok [$case_name]: $err"
-}
-
-write() { cat > "$tmp/$1"; }
-
-# no_leftovers DIR: no temporary (*.tmp*) nor lock file under DIR.
-no_leftovers() {
-  local left
-  left=$(find "$1" \( -name '*.tmp*' -o -name '.pkmlab-*.lock' \) 2>/dev/null)
-  [ -z "$left" ] || fail "left behind: $left"
-}
-
-# Every "n" entry of a PDF's cross-reference table points at "<i> 0 obj" (offsets still valid).
-pdf_xref_valid() {
-  local f=$1 start bad
-  start=$(tail -n 2 "$f" | head -n 1 | tr -d '\r')
-  [ "$(tail -c +$((start + 1)) "$f" | head -c 4)" = "xref" ] || fail "$f: startxref $start is not an xref"
-  LC_ALL=C grep -abo '^[0-9][0-9]* 0 obj' "$f" > "$tmp/objects"
-  bad=$(tail -c +$((start + 1)) "$f" | LC_ALL=C awk -v objects="$tmp/objects" '
-    BEGIN { while ((getline l < objects) > 0) { split(l, a, ":"); at[a[1] + 0] = a[2] } }
-    NR == 2 { first = $1; count = $2; next }
-    NR > 2 && NR <= count + 2 { i = first + NR - 3; ++seen
-      if ($3 == "n" && at[$1 + 0] != i " 0 obj") print "entry " i " at offset " $1 + 0 }
-    END { if (seen != count || count == 0) print "xref lists " seen " of " count " entries" }')
-  [ -z "$bad" ] || fail "$f: $bad"
-}
+# shellcheck source=tests/cli/fault_lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/fault_lib.sh"
 
 case "$case_name" in
   output_is_input)
@@ -136,7 +81,9 @@ case "$case_name" in
         strace -f -qq -o "$tmp/trace" -e trace=rename,renameat,renameat2 \
         timeout "$limit" "$pkmlab" "${mc[@]}" --seed 1 --out "$tmp/D2" >/dev/null \
         || fail "the traced run failed"
-      renamed=$(sed -nE '/= 0$/ s/.*"([^"]*)".*/\1/p' "$tmp/trace" | sed 's#.*/##')
+      # The set's own bookkeeping (.pkmlab-NAME.commit, its journal, and .pkmlab-NAME.files) is
+      # not a result.
+      renamed=$(sed -nE '/= 0$/ s/.*"([^"]*)".*/\1/p' "$tmp/trace" | sed 's#.*/##' | grep -v '^\.pkmlab-')
       [ "$(tail -n 1 <<<"$renamed")" = "run.json" ] || fail "run.json is not renamed last: $renamed"
       for f in trials.csv summary.json summary.md; do
         grep -qx "$f" <<<"$renamed" || fail "$f not written by rename: $renamed"
@@ -246,7 +193,7 @@ case "$case_name" in
           [ -s "$T/sim/run.json" ] || fail "$p pages: no run.json"
           ok=$((ok + 1))
         else
-          grep -qE "cannot write '$T/sim/(timeseries.csv|metrics.json|run.json)'.*: No space left on device" \
+          grep -qE "cannot write '$T/sim/(timeseries.csv|metrics.json|run.json|.pkmlab-simulate.commit)'.*: No space left on device" \
             <<<"$err" || fail "$p pages: message lacks the path or the reason: $err"
           grep -qE "(metrics|run)\.json'" <<<"$err" && late=$((late + 1))
           [ -z "$(find "$T" -type f)" ] || fail "$p pages: partial set left: $(find "$T" -type f) ($err)"

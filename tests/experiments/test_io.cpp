@@ -55,7 +55,9 @@ TEST_F(IoTest, AtomicFileCommitWritesExactlyTheContent) {
     f.stream() << content;
     EXPECT_FALSE(fs::exists(p)) << "visible before commit";
     EXPECT_TRUE(fs::exists(f.temp_path()));
-    EXPECT_EQ(f.temp_path(), p + ".tmp." + std::to_string(::getpid()));
+    // "<path>.tmp.<host>.<pid>.<n>": a new name each time, the writer's pid in it.
+    EXPECT_EQ(f.temp_path().rfind(p + ".tmp.", 0), 0u) << f.temp_path();
+    EXPECT_NE(f.temp_path().find("." + std::to_string(::getpid()) + "."), std::string::npos);
     f.commit();
     EXPECT_THROW(f.commit(), Error);
   }

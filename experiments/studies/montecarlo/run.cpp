@@ -186,6 +186,7 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
   if (group.is_root()) {
     try {
       lock.emplace(dir.string(), "montecarlo", command_line);
+      recover_output_set(dir.string(), "montecarlo");
       const std::string fp = study_fingerprint(root, seed, study.csv_columns());
       const fs::path fp_file = dir / "study.json";
       if (opt.resume && fs::exists(csv)) {
@@ -320,7 +321,7 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
                   {"trials", N},
                   {"figures", figures},
                   {"seed_note", "trial k draws from counter streams keyed by (seed, k) alone"}});
-  staged.commit_all();
+  staged.commit_set(dir.string(), "montecarlo", {csv.string(), (dir / "study.json").string()});
   fmt::print("wrote {}/: trials.csv, summary.json, summary.md{}{}{}, run.json\n", dir.string(),
              robust ? ", robust_design.json" : "",
              opt.convergence_trials ? ", convergence.json, convergence.md" : "",

@@ -1,0 +1,113 @@
+#!/usr/bin/env bash
+# One fault-handling test case of round two (issue 23; round one is fault_case.sh):
+# fault2_case.sh PKMLAB CASE, run from the source tree. Exit 0 = pass, 77 = skipped, else fail.
+pkmlab=$1
+case_name=$2
+# shellcheck source=tests/cli/fault_lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/fault_lib.sh"
+
+# A Table 2 of the given rows and factors (TOML arrays' insides), 0.3 s long: a few ms a loop.
+# rows is line 5, uncertainty_factors line 6.
+table2_cfg() {
+  cat <<EOF
+[simulation]
+t_end = 0.3
+[metrics]
+[table2]
+rows = [$1]
+uncertainty_factors = [$2]
+[controllers.idc]
+type = "idc"
+label = "IDC"
+omega_n_hz = 3.0
+zeta = 1.0
+EOF
+  case "$1" in *pbrc*) printf '[controllers.pbrc]\ntype = "pbrc"\nK = 150.0\nLambda = 200.0\nd = 1.17\neps = 0.5\n' ;; esac
+}
+set_files() { (cd "$1" && find . -type f ! -name '.pkmlab-*' | sort | tr '\n' ' '); }
+
+case "$case_name" in
+  lock_not_followed)
+    # Item 1: a lock path that is a link, a FIFO or a hard link of another file is refused and
+    # that file is untouched; no run blocks on it.
+    cp experiments/configs/simulate_pbrc.toml "$tmp/cfg.toml"
+    sed -i 's/^t_end = .*/t_end = 0.2/' "$tmp/cfg.toml"
+    sum=$(sha256sum < "$tmp/cfg.toml")
+    mkdir -p "$tmp/o"
+    ln -s "$tmp/cfg.toml" "$tmp/o/.pkmlab-simulate.lock"
+    err=$(run simulate --config "$tmp/cfg.toml" --out "$tmp/o" 2>&1 >/dev/null) \
+      && fail "a linked lock was accepted"
+    grep -qF "symbolic link" <<<"$err" || fail "unclear message: $err"
+    [ "$(sha256sum < "$tmp/cfg.toml")" = "$sum" ] || fail "the link's target changed"
+    echo "ok [$case_name]: $err"
+    rm "$tmp/o/.pkmlab-simulate.lock"
+    mkfifo "$tmp/o/.pkmlab-simulate.lock"
+    err=$(run simulate --config "$tmp/cfg.toml" --out "$tmp/o" 2>&1 >/dev/null); rc=$?
+    [ $rc -ne 124 ] || fail "blocked on a FIFO"
+    [ $rc -ne 0 ] && grep -qF "not a regular file" <<<"$err" || fail "FIFO lock: rc $rc, $err"
+    echo "ok [$case_name]: $err"
+    rm "$tmp/o/.pkmlab-simulate.lock"
+    ln "$tmp/cfg.toml" "$tmp/o/.pkmlab-simulate.lock"
+    err=$(run simulate --config "$tmp/cfg.toml" --out "$tmp/o" 2>&1 >/dev/null) \
+      && fail "a hard-linked lock was accepted"
+    grep -qF "hard links" <<<"$err" || fail "unclear message: $err"
+    [ "$(sha256sum < "$tmp/cfg.toml")" = "$sum" ] || fail "the hard link's file changed"
+    echo "ok [$case_name]: $err"
+    rm "$tmp/o/.pkmlab-simulate.lock"
+    run simulate --config "$tmp/cfg.toml" --out "$tmp/o" >/dev/null || fail "the clean run failed"
+    no_leftovers "$tmp/o"
+    ;;
+  set_holds_this_run)
+    # Items 3 and 4: a set holds exactly what its last run wrote; plot finds no earlier rows.
+    table2_cfg '"idc", "pbrc"' '0.8' > "$tmp/a.toml"
+    table2_cfg '"idc"' '0.8' > "$tmp/b.toml"
+    R="$tmp/R"
+    run table2 --config "$tmp/a.toml" --out "$R/table2" >/dev/null || fail "the first run failed"
+    [ -e "$R/table2/metrics/pbrc_0.8.json" ] || fail "no pbrc row written: $(set_files "$R/table2")"
+    run table2 --config "$tmp/b.toml" --out "$R/table2" >/dev/null || fail "the second run failed"
+    left=$(cd "$R/table2" && find . -name '*pbrc*')
+    [ -z "$left" ] || fail "the earlier run's files remain: $left"
+    err=$(run plot --figure fig14 --results "$R" 2>&1 >/dev/null) \
+      && fail "fig14 drawn from a set without PBRC"
+    echo "ok [$case_name]: $(set_files "$R/table2") / plot: $err"
+    no_leftovers "$R"
+    ;;
+  duplicate_entries)
+    # Item 3: a list with a repeated entry is refused at validation, with file, line and key;
+    # nothing of an earlier set changes.
+    R="$tmp/R"
+    table2_cfg '"idc"' '0.8' > "$tmp/ok.toml"
+    run table2 --config "$tmp/ok.toml" --out "$R" >/dev/null || fail "the first run failed"
+    before=$(cd "$R" && find . -type f -exec sha256sum {} + | sort)
+    table2_cfg '"idc", "pbrc", "idc"' '0.8' > "$tmp/d.toml"
+    expect_error "d.toml:5" "table2.rows[2]" '"idc"' "twice" -- table2 --config "$tmp/d.toml" --out "$R"
+    table2_cfg '"idc"' '0.8, 0.8' > "$tmp/f.toml"
+    expect_error "f.toml:6" "table2.uncertainty_factors" "twice" -- \
+      table2 --config "$tmp/f.toml" --out "$R"
+    sed 's/^factors = .*/factors = [0.8, 1.2, 0.8]/' experiments/configs/adaptive.toml > "$tmp/ad.toml"
+    expect_error "ad.toml:" "factors" "twice" -- adaptive --config "$tmp/ad.toml" --results "$tmp/out"
+    sed 's/^plants = .*/plants = ["rigid", "rigid"]/' experiments/configs/adaptive.toml > "$tmp/ap.toml"
+    expect_error "ap.toml:" "plants" "twice" -- adaptive --config "$tmp/ap.toml" --results "$tmp/out"
+    [ "$(cd "$R" && find . -type f -exec sha256sum {} + | sort)" = "$before" ] \
+      || fail "the earlier set changed"
+    ;;
+  dead_temporaries)
+    # Item 19: what a killed writer left is removed by the next run of the set; a live process's
+    # temporaries are not.
+    R="$tmp/R"
+    table2_cfg '"idc"' '0.8' > "$tmp/a.toml"
+    run table2 --config "$tmp/a.toml" --out "$R" >/dev/null || fail "the first run failed"
+    sleep 0 & dead=$!
+    wait $dead
+    host=$(hostname | tr './' '__')
+    touch "$R/metrics/idc_0.8.json.tmp.$dead" "$R/timeseries/idc_0.8.csv.tmp.$host.$dead.3"
+    mkdir "$R/x.tmp.$host.$dead.0"
+    touch "$R/metrics/alive.json.tmp.$$"
+    run table2 --config "$tmp/a.toml" --out "$R" >/dev/null || fail "the second run failed"
+    left=$(cd "$R" && find . -name '*.tmp*' | sort | tr '\n' ' ')
+    [ "$left" = "./metrics/alive.json.tmp.$$ " ] || fail "temporaries after the run: $left"
+    echo "ok [$case_name]: removed the dead writer's, kept $left"
+    ;;
+  *) fail "unknown case" ;;
+esac
+exit 0
