@@ -171,25 +171,18 @@ TomlTable TomlTable::parse(std::string_view text, const std::string& file) {
 }
 
 TomlTable TomlTable::load(const std::string& path) {
-  register_input(path);  // a run never writes over its own configuration
-  errno = 0;
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) {
-    const int err = errno;
-    throw ConfigError::general(path, 0, 0,
-                               std::string("cannot open config file: ") + std::strerror(err));
+  // A regular file of at most kMaxConfigBytes (a FIFO or /dev/zero is refused before reading);
+  // registered as an input, so that a run never writes over its own configuration.
+  std::optional<std::string> text;
+  try {
+    text = read_input_file_if_present(path, kMaxConfigBytes, "configuration file");
+  } catch (const Error& e) {
+    throw ConfigError::general(path, 0, 0, e.what());
   }
-  std::string text;
-  char buf[8192];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
-  const int err = errno;
-  const bool failed = std::ferror(f) != 0;
-  std::fclose(f);
-  if (failed)
+  if (!text)
     throw ConfigError::general(path, 0, 0,
-                               std::string("cannot read config file: ") + std::strerror(err));
-  return parse(text, path);
+                               std::string("cannot open config file: ") + std::strerror(ENOENT));
+  return parse(*text, path);
 }
 
 const std::string& TomlTable::file() const { return doc_->file; }

@@ -164,21 +164,10 @@ std::size_t CsvTable::line_of_row(std::size_t row) const {
 }
 
 CsvTable read_csv(const std::string& path, const CsvReadOptions& options) {
-  register_input(path);
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw Error("cannot read CSV '" + path + "': is a directory");
-  errno = 0;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const int err = errno;
-    throw Error("cannot open CSV '" + path +
-                "': " + (err != 0 ? std::strerror(err) : "unknown error"));
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw Error("cannot read CSV '" + path + "'");
-  const std::string text = ss.str();
+  const std::optional<std::string> read =
+      read_input_file_if_present(path, kMaxResultBytes, "CSV file");
+  if (!read) throw Error("cannot open CSV '" + path + "': " + std::strerror(ENOENT));
+  const std::string& text = *read;
   if (text.empty()) throw Error(path + ": empty file (no header)");
 
   std::vector<Record> records = parse_records(text, path);

@@ -79,6 +79,63 @@ void refuse_if_input(const std::string& output) {
                   "'); choose another output path");
 }
 
+std::optional<std::string> read_input_file_if_present(const std::string& path,
+                                                      std::uint64_t max_bytes, const char* what) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    const int err = errno;
+    if (err == ENOENT) return std::nullopt;
+    throw Error("cannot open '" + path + "': " + os_reason(err));
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw Error("cannot read '" + path + "' as a " + what +
+                ": not a regular file (a FIFO, a device or a folder)");
+  }
+  const auto too_large = [&](std::uint64_t n) {
+    return Error("cannot read '" + path + "' as a " + what + ": " + std::to_string(n) +
+                 " bytes or more, above the " + std::to_string(max_bytes) + " a " + what +
+                 " may have");
+  };
+  if (static_cast<std::uint64_t>(st.st_size) > max_bytes) {
+    ::close(fd);
+    throw too_large(static_cast<std::uint64_t>(st.st_size));
+  }
+  register_input(path);
+  std::string text(static_cast<std::size_t>(st.st_size), '\0');
+  std::size_t done = 0;
+  char extra = 0;
+  for (;;) {
+    // Up to the size seen, then one byte more: a file that grows while read is still bounded.
+    char* at = done < text.size() ? text.data() + done : &extra;
+    const std::size_t want = done < text.size() ? text.size() - done : 1;
+    const ssize_t r = ::read(fd, at, want);
+    if (r < 0 && errno == EINTR) continue;
+    if (r < 0) {
+      const int err = errno;
+      ::close(fd);
+      throw Error("cannot read '" + path + "': " + os_reason(err));
+    }
+    if (r == 0) break;
+    if (at == &extra) {
+      ::close(fd);
+      if (text.size() + 1 > max_bytes) throw too_large(text.size() + 1);
+      throw Error("cannot read '" + path + "': it grew while being read");
+    }
+    done += static_cast<std::size_t>(r);
+  }
+  ::close(fd);
+  text.resize(done);
+  return text;
+}
+
+std::string read_input_file(const std::string& path, std::uint64_t max_bytes, const char* what) {
+  std::optional<std::string> text = read_input_file_if_present(path, max_bytes, what);
+  if (!text) throw Error("cannot open '" + path + "': " + os_reason(ENOENT));
+  return std::move(*text);
+}
+
 bool is_input(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) return false;

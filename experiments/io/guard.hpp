@@ -4,7 +4,9 @@
 // file outlives the process, even after SIGINT or SIGTERM.
 #pragma once
 
+#include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +26,18 @@ void refuse_if_input(const std::string& output);
 void clear_inputs();
 // True when `path` is one of the registered inputs.
 bool is_input(const std::string& path);
+
+// Reads the whole of an input file, refusing what is not a regular file (a FIFO, a device, a
+// folder: opened without blocking, checked before a byte is read) or is larger than
+// `max_bytes`: "'PATH': not a regular file" / "'PATH': N bytes, more than the M a WHAT may
+// have". Registers the file as an input. Throws Error naming the path and the system's reason.
+std::string read_input_file(const std::string& path, std::uint64_t max_bytes, const char* what);
+// The same, or nullopt when there is no such file (an optional input).
+std::optional<std::string> read_input_file_if_present(const std::string& path,
+                                                      std::uint64_t max_bytes, const char* what);
+// The limits: a configuration file, a result file read back (JSON, CSV, trials.csv).
+inline constexpr std::uint64_t kMaxConfigBytes = 4ull << 20;  // 4 MiB
+inline constexpr std::uint64_t kMaxResultBytes = 1ull << 30;  // 1 GiB
 
 // ---- temporaries
 // Installs handlers for SIGINT, SIGTERM and SIGHUP that remove every live temporary file and

@@ -9,6 +9,7 @@
 
 #include "core/errors.hpp"
 #include "experiments/io/files.hpp"
+#include "experiments/io/guard.hpp"
 #include "experiments/io/tracking_io.hpp"
 
 namespace pkmlab {
@@ -140,11 +141,7 @@ std::string trial_csv_row(const TrialDraw& d, const std::string& key, const Tria
 }
 
 std::string read_text_file(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw Error("cannot read '" + p.string() + "'");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
+  return read_input_file(p.string(), kMaxResultBytes, "result file");
 }
 
 TrialsCsvPrefix scan_trials_csv(const std::filesystem::path& path,

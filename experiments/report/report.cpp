@@ -23,20 +23,14 @@ namespace fs = std::filesystem;
 namespace report {
 
 std::optional<std::string> read_text(const fs::path& p) {
-  std::ifstream in(p);
-  if (!in) return std::nullopt;
-  register_input(p.string());
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
+  return read_input_file_if_present(p.string(), kMaxResultBytes, "result file");
 }
 
 std::optional<nlohmann::json> read_json(const fs::path& p) {
-  std::ifstream in(p);
-  if (!in) return std::nullopt;
-  register_input(p.string());
+  const std::optional<std::string> text = read_text(p);
+  if (!text) return std::nullopt;
   try {
-    return nlohmann::json::parse(in);
+    return nlohmann::json::parse(*text);
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("{}: not valid JSON: {}", p.string(), e.what()));
   }

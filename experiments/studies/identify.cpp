@@ -12,6 +12,7 @@
 #include "experiments/config/simulation.hpp"
 #include "experiments/config/trajectories.hpp"
 #include "experiments/io/files.hpp"
+#include "experiments/io/guard.hpp"
 #include "experiments/plots/plot.hpp"
 #include "experiments/plots/validation.hpp"
 #include "experiments/studies/excitation.hpp"
@@ -201,12 +202,12 @@ std::string run_identify_study(const TomlTable& root, const std::string& config_
   // The validation's NLopt w*, when its result is there.
   const fs::path res(results), dir = res / folder;
   const fs::path wfile = res / "optimisation" / "w.json";
-  if (std::ifstream in(wfile); in) {
+  if (const auto wtext =
+          read_input_file_if_present(wfile.string(), kMaxResultBytes, "result file")) {
     try {
-      const nlohmann::json w = nlohmann::json::parse(in);
+      const nlohmann::json w = nlohmann::json::parse(*wtext);
       out["validation_w"] = {{"file", (fs::path("optimisation") / "w.json").string()},
                              {"value", w}};
-      register_input(wfile.string());
     } catch (const nlohmann::json::exception&) {
       throw Error(wfile.string() + ": not valid JSON");
     }

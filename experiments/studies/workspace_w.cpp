@@ -52,15 +52,14 @@ nlohmann::json read_identification(const fs::path& results) {
   const fs::path rel = fs::path("identification") / "identification.json";
   const fs::path file = results / rel;
   nlohmann::json out = {{"file", rel.string()}, {"present", false}};
-  std::ifstream in(file);
-  if (!in) return out;
+  const auto text = read_input_file_if_present(file.string(), kMaxResultBytes, "result file");
+  if (!text) return out;
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
+    j = nlohmann::json::parse(*text);
   } catch (const nlohmann::json::exception&) {
     throw Error(file.string() + ": not valid JSON");
   }
-  register_input(file.string());
   out["present"] = true;
   nlohmann::json cases = nlohmann::json::object();
   if (j.contains("cases") && j.at("cases").is_object())

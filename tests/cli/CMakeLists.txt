@@ -31,7 +31,8 @@ endforeach()
 # Round two (issue 23): links, sets committed whole, foreign rows, labels, events outside the run
 # (release pass only, level cli: it runs while the sanitizer build compiles).
 if(cli_registered)
-foreach(case lock_not_followed set_holds_this_run duplicate_entries dead_temporaries)
+foreach(case lock_not_followed set_holds_this_run duplicate_entries dead_temporaries input_files
+             element_index printed_units)
   add_test(NAME cli.fault2.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault2_case.sh $<TARGET_FILE:pkmlab> ${case}
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

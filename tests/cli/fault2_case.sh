@@ -108,6 +108,59 @@ case "$case_name" in
     [ "$left" = "./metrics/alive.json.tmp.$$ " ] || fail "temporaries after the run: $left"
     echo "ok [$case_name]: removed the dead writer's, kept $left"
     ;;
+  input_files)
+    # Item 11: every file read is a regular file of a stated size, checked before reading: no
+    # hang on a FIFO, no unbounded read of /dev/zero, for configurations and for results.
+    mkfifo "$tmp/f.toml"
+    expect_error "f.toml" "not a regular file" -- simulate --config "$tmp/f.toml" --out "$tmp/out"
+    expect_error "/dev/zero" "not a regular file" -- simulate --config /dev/zero --out "$tmp/out"
+    { cat experiments/configs/paper.toml; head -c $((5 << 20)) /dev/zero | tr '\0' '#'; } > "$tmp/big.toml"
+    expect_error "big.toml" "above the 4194304" -- kinematics --config "$tmp/big.toml" --point 0 0.3 0
+    R="$tmp/R"
+    table2_cfg '"idc"' '0.8' > "$tmp/a.toml"
+    run table2 --config "$tmp/a.toml" --out "$R/table2" >/dev/null || fail "the table2 run failed"
+    rm "$R/table2/timeseries/idc_0.8.csv"
+    mkfifo "$R/table2/timeseries/idc_0.8.csv"
+    err=$(run plot --figure fig9 --results "$R" 2>&1 >/dev/null); rc=$?
+    [ $rc -ne 124 ] && [ $rc -ne 0 ] || fail "plot on a FIFO: rc $rc"
+    grep -qF "not a regular file" <<<"$err" || fail "unclear message: $err"
+    echo "ok [$case_name]: $err"
+    rm "$R/table2/timeseries/idc_0.8.csv"
+    rm "$R/table2/run.json"
+    mkfifo "$R/table2/run.json"
+    err=$(run report --results "$R" --out "$tmp/REPORT.md" 2>&1 >/dev/null); rc=$?
+    [ $rc -ne 124 ] && [ $rc -ne 0 ] && grep -qF "not a regular file" <<<"$err" \
+      || fail "report on a FIFO: rc $rc: $err"
+    echo "ok [$case_name]: $err"
+    M="$tmp/M"
+    run montecarlo --trials 2 --seed 1 --jobs 1 --no-robust-design --no-figures --out "$M" \
+      >/dev/null || fail "the Monte-Carlo run failed"
+    rm "$M/trials.csv"
+    mkfifo "$M/trials.csv"
+    err=$(run montecarlo --trials 2 --seed 1 --jobs 1 --no-robust-design --no-figures --out "$M" \
+      --resume 2>&1 >/dev/null); rc=$?
+    [ $rc -ne 124 ] && [ $rc -ne 0 ] && grep -qF "not a regular file" <<<"$err" \
+      || fail "resume from a FIFO: rc $rc: $err"
+    echo "ok [$case_name]: $err"
+    ;;
+  element_index)
+    # Item 14: a bad array element is named by its index.
+    { cat experiments/configs/simulate_pbrc.toml
+      printf '[effects.force_pulse]\nforce_N = [0, nan, 0]\nstart_s = 0.1\nduration_s = 0.01\n'; } > "$tmp/p.toml"
+    expect_error "p.toml:" "force_N[1]" "nan" "finite" -- simulate --config "$tmp/p.toml" --out "$tmp/out"
+    sed 's/^compare_factors = .*/compare_factors = [0.8, inf]/' experiments/configs/optimise_w_control.toml > "$tmp/w.toml"
+    expect_error "w.toml:" "compare_factors[1]" "finite" -- optimise-w-control --config "$tmp/w.toml" --results "$tmp/out"
+    ;;
+  printed_units)
+    # Item 17: printed units are the machine's joints': N on the 3-PRC, N m on the Delta.
+    out=$(run inverse-dynamics --config experiments/configs/delta.toml --out "$tmp/F.csv") \
+      || fail "inverse-dynamics failed"
+    grep -qE "prototype torques in \[.*\] N m$" <<<"$out" || fail "Delta: $out"
+    out=$(run inverse-dynamics --config experiments/configs/paper.toml --out "$tmp/G.csv") \
+      || fail "inverse-dynamics failed"
+    grep -qE "prototype forces in \[.*\] N$" <<<"$out" || fail "3-PRC: $out"
+    echo "ok [$case_name]: $out"
+    ;;
   *) fail "unknown case" ;;
 esac
 exit 0
