@@ -54,8 +54,17 @@ int run_bench(std::vector<std::string> args, const std::string& command) {
   int argc = static_cast<int>(argv.size());
   benchmark::Initialize(&argc, argv.data());
   if (benchmark::ReportUnrecognizedArguments(argc, argv.data())) return 2;
-  benchmark::RunSpecifiedBenchmarks();
+  const std::size_t ran = benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
+  if (ran == 0) {
+    // An empty selection writes nothing and says so, with or without --out.
+    if (!raw.empty()) std::remove(raw.c_str());
+    std::string filter = "(none given)";
+    for (const std::string& a : pass)
+      if (a.rfind("--benchmark_filter=", 0) == 0) filter = a.substr(19);
+    throw Error("bench: no benchmark matches --benchmark_filter=" + filter +
+                "; `pkmlab bench --benchmark_list_tests` lists them");
+  }
   if (out) {
     nlohmann::json j;
     {

@@ -17,9 +17,7 @@ int run_simulate(const SimulateOptions& opt, const std::string& command_line) {
   if (opt.plant) set_plant(cfg, *opt.plant, "--plant");
   double factor = read_uncertainty_factor(root);
   if (opt.factor) {
-    if (!(*opt.factor > 0.0) || *opt.factor > 100.0)
-      throw Error(fmt::format("--factor {}: must lie in (0, 100]", *opt.factor));
-    factor = *opt.factor;
+    factor = check_uncertainty_factor(*opt.factor, "--factor");
   }
   const Scenario scenario(cfg);
   const TomlTable sec = root.sub("controller");

@@ -192,7 +192,7 @@ EffectsConfig only_effect(const EffectsConfig& e, EffectGroup g) {
 }
 
 EffectsConfig read_effects_config(const TomlTable& root, const MachineConfig& mc,
-                                  const SimulationOptions& sim) {
+                                  const SimulationOptions& sim, double forced_lead_s) {
   EffectsConfig cfg;
   const TomlTable ef = root.sub("effects");
   if (!ef.present()) return cfg;
@@ -286,6 +286,12 @@ EffectsConfig read_effects_config(const TomlTable& root, const MachineConfig& mc
   if (const TomlTable s = ef.sub("payload"); s.present()) {
     p.disturbances.payload_kg = s.number_in("mass_kg", 1e-6, 1e3);
     p.disturbances.payload_time_s = s.number_in("time_s", -1e3, 1e3);
+    if (!(p.disturbances.payload_time_s >= -forced_lead_s &&
+          p.disturbances.payload_time_s < sim.t_end))
+      throw s.error("time_s", fmt::format("outside the simulated interval [{:g}, {:g}) s (the "
+                                          "forced response's lead of {:g} s, then t_end): the "
+                                          "payload would never be taken on",
+                                          -forced_lead_s, sim.t_end, forced_lead_s));
   }
   if (const TomlTable s = ef.sub("force_pulse"); s.present()) {
     const std::vector<double> F = s.number_list("force_N");
@@ -297,6 +303,14 @@ EffectsConfig read_effects_config(const TomlTable& root, const MachineConfig& mc
       throw s.error("force_N", "a pulse of zero force: remove the section instead");
     p.disturbances.pulse_start_s = s.number_in("start_s", -1e3, 1e3);
     p.disturbances.pulse_duration_s = s.number_in("duration_s", 1e-9, 1e3);
+    const double start = p.disturbances.pulse_start_s;
+    const double end = start + p.disturbances.pulse_duration_s;
+    if (!(start < sim.t_end && end > -forced_lead_s))
+      throw s.error(start >= sim.t_end ? "start_s" : "duration_s",
+                    fmt::format("the pulse [{:g}, {:g}] s lies outside the simulated interval "
+                                "[{:g}, {:g}) s (the forced response's lead of {:g} s, then "
+                                "t_end): it would never act",
+                                start, end, -forced_lead_s, sim.t_end, forced_lead_s));
   }
   return cfg;
 }

@@ -65,9 +65,12 @@ bool has_effect(const EffectsConfig& e, EffectGroup g);
 EffectsConfig only_effect(const EffectsConfig& e, EffectGroup g);
 
 // Reads [effects.*] for the machine and the simulation options (the control mode, its rate and
-// the sensor, which sensing needs). Throws ConfigError naming the field.
+// the sensor, which sensing needs). The payload's time and the force pulse must fall within the
+// simulated interval [-forced_lead_s, t_end) (the forced response's lead included): an event
+// outside it would change nothing and be reported as an effect. Throws ConfigError naming the
+// field.
 EffectsConfig read_effects_config(const TomlTable& root, const MachineConfig& machine,
-                                  const SimulationOptions& sim);
+                                  const SimulationOptions& sim, double forced_lead_s);
 
 // The plant `name` of `machine`, decorated with the plant-side effects when any is on (else the
 // plain plant, unchanged). With a structural mode of motor_fraction > 0, the base plant is of

@@ -85,13 +85,32 @@ SimulationConfig read_simulation_config(const TomlTable& root) {
   v.threshold_floor_m = m.number_in("stability_floor_m", 1e-12, 1.0, v.threshold_floor_m);
   v.command_fraction =
       m.number_in("stability_command_percent", 0.01, 1000.0, 100.0 * v.command_fraction) / 100.0;
-  cfg.effects = read_effects_config(root, cfg.machine, o);
+  cfg.effects = read_effects_config(root, cfg.machine, o, cfg.forced_lead_s);
   o.sensor.sampled = cfg.effects.sensing;
   return cfg;
 }
 
 double read_uncertainty_factor(const TomlTable& root) {
-  return root.sub("uncertainty").number_in("factor", 0.01, 100.0, 0.8);
+  return root.sub("uncertainty")
+      .number_in("factor", kMinUncertaintyFactor, kMaxUncertaintyFactor, 0.8);
+}
+
+std::vector<double> read_uncertainty_factors(const TomlTable& t, std::string_view key,
+                                             std::optional<std::vector<double>> def) {
+  const std::vector<double> v = t.number_set(key, std::move(def));
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (!(v[i] >= kMinUncertaintyFactor && v[i] <= kMaxUncertaintyFactor))
+      throw t.element_error(key, i,
+                            fmt::format("an uncertainty factor must lie in [{:g}, {:g}]",
+                                        kMinUncertaintyFactor, kMaxUncertaintyFactor));
+  return v;
+}
+
+double check_uncertainty_factor(double f, const std::string& option) {
+  if (!(f >= kMinUncertaintyFactor && f <= kMaxUncertaintyFactor))
+    throw Error(fmt::format("{} {}: an uncertainty factor must lie in [{:g}, {:g}]", option, f,
+                            kMinUncertaintyFactor, kMaxUncertaintyFactor));
+  return f;
 }
 
 // ---------------------------------------------------------------------------------------------

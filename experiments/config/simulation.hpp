@@ -31,8 +31,17 @@ struct SimulationConfig {
 // Reads the machine sections, [simulation] and [metrics] (does not finish()).
 SimulationConfig read_simulation_config(const TomlTable& root);
 
-// [uncertainty] factor: the controllers' masses = the true masses x factor (default 0.8).
+// An uncertainty factor (the controllers' masses = the true masses x factor) lies in
+// [kMinUncertaintyFactor, kMaxUncertaintyFactor] whatever its source: a file, a list, --factor.
+inline constexpr double kMinUncertaintyFactor = 0.01, kMaxUncertaintyFactor = 100.0;
+// [uncertainty] factor (default 0.8).
 double read_uncertainty_factor(const TomlTable& root);
+// A list of distinct factors at `key` of `t` (table2's uncertainty_factors, adaptive's factors),
+// each in the range, a bad one named by its index; `def` when absent.
+std::vector<double> read_uncertainty_factors(const TomlTable& t, std::string_view key,
+                                             std::optional<std::vector<double>> def);
+// A factor given on the command line as `option` ("--factor"): the same range.
+double check_uncertainty_factor(double f, const std::string& option);
 
 // The plants pkmlab knows ("rigid", "simplified", "simbody"), for messages and help.
 std::vector<std::string> plant_names();

@@ -113,8 +113,8 @@ std::unique_ptr<Trajectory> read_trajectory(const TomlTable& sec, const Machine&
       for (const char* k : {"a_x", "a_y", "a_z", "b_x", "b_y", "b_z"})
         for (const double v : sec.number_list(k))
           if (std::abs(v) > big) big = std::abs(v), largest = k;
-      throw sec.error(largest, std::string(e.what()) + " (" + largest +
-                                   " holds the largest coefficient)");
+      throw sec.error(largest,
+                      std::string(e.what()) + " (" + largest + " holds the largest coefficient)");
     }
     throw sec.error("type", e.what());
   }

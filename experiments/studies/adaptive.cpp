@@ -58,10 +58,8 @@ std::string run_adaptive_study(const TomlTable& root, const std::string& config_
   SimulationConfig cfg = read_simulation_config(root);
   const TomlTable ad = root.sub("adaptive");
   const std::string key = ad.string("controller", "adaptive");
-  const std::vector<double> factors = ad.number_set("factors", std::vector<double>{0.8, 1.2});
-  for (double f : factors)
-    if (!(f > 0.0) || f > 100.0)
-      throw ad.error("factors", fmt::format("factor {} must lie in (0, 100]", f));
+  const std::vector<double> factors =
+      read_uncertainty_factors(ad, "factors", std::vector<double>{0.8, 1.2});
   const std::vector<std::string> plants =
       ad.string_set("plants", std::vector<std::string>{cfg.plant});
   const std::string dir_name = ad.string("folder", "adaptive");

@@ -99,12 +99,8 @@ EffectsStudy::EffectsStudy(const TomlTable& root, std::string config_file)
       rows_from.string_set("rows", std::vector<std::string>{"idc", "pbrc"});
   for (const std::string& key : rows)
     if (!is_file_name(key)) throw rows_from.error("rows", "'" + key + "' " + kFileNameRule);
-  m.factors = es.number_set("uncertainty_factors", std::vector<double>{0.8});
-  if (m.factors.empty()) throw es.error("uncertainty_factors", "give at least one factor");
-  for (double f : m.factors)
-    if (!(f > 0.0) || f > 100.0)
-      throw es.error("uncertainty_factors", fmt::format("factor {} must lie in (0, 100]", f));
-  t2.number_set("uncertainty_factors", std::vector<double>{});  // table2's, read, not used here
+  m.factors = read_uncertainty_factors(es, "uncertainty_factors", std::vector<double>{0.8});
+  read_uncertainty_factors(t2, "uncertainty_factors", std::vector<double>{});  // table2's, unused
   // Every case's study is built (and its controllers checked) before anything runs.
   m.cases = cases_of(m.cfg);
   m.studies.reserve(m.cases.size());

@@ -15,10 +15,7 @@ Table2Study::Table2Study(const TomlTable& root, const SimulationConfig& cfg) : s
   const std::vector<std::string> rows = t2.string_set(
       "rows", std::vector<std::string>{"idc", "ridc1", "ridc2", "pbrc", "ridc_bounds", "pd"});
   const std::vector<double> factors =
-      t2.number_set("uncertainty_factors", std::vector<double>{0.8, 1.2});
-  for (double f : factors)
-    if (!(f > 0.0) || f > 100.0)
-      throw t2.error("uncertainty_factors", fmt::format("factor {} must lie in (0, 100]", f));
+      read_uncertainty_factors(t2, "uncertainty_factors", std::vector<double>{0.8, 1.2});
   for (const std::string& key : rows)
     if (!is_file_name(key)) throw t2.error("rows", "'" + key + "' " + kFileNameRule);
   add_rows(root, rows, factors);

@@ -31,10 +31,7 @@ std::string run_w_control_study(const TomlTable& root, const std::string& config
   const TomlTable f15 = root.sub("fig15");
   const int points = static_cast<int>(f15.integer_in("points", 2, 1001, 21));
   const std::vector<double> compare =
-      f15.contains("compare_factors") ? f15.number_set("compare_factors") : std::vector<double>{};
-  for (double f : compare)
-    if (!(f >= 0.01 && f <= 100.0))
-      throw f15.error("compare_factors", fmt::format("factor {} must lie in [0.01, 100]", f));
+      read_uncertainty_factors(f15, "compare_factors", std::vector<double>{});
   const TomlTable os = root.sub("optimise");
   const std::uint64_t seed = read_seed(os, 2009);
   const double lower = os.number_in("lower", 0.0, 1.0, 0.0);

@@ -28,10 +28,7 @@ WorkspaceWConfig read_workspace_w_config(const TomlTable& root) {
   c.spec = read_controller(sec);
 
   const TomlTable cs = root.sub("cases");
-  c.factors = list_or(cs, "factors", {1.0, 0.8, 1.2});
-  for (double f : c.factors)
-    if (!(f >= 0.01 && f <= 100.0))
-      throw cs.error("factors", "every factor must lie in [0.01, 100]");
+  c.factors = read_uncertainty_factors(cs, "factors", std::vector<double>{1.0, 0.8, 1.2});
   c.draws = static_cast<int>(cs.integer_in("draws", 0, 100, 0));
   c.spread = cs.number_in("spread", 0.0, 0.9, 0.2);
   c.case_seed = read_seed(cs, 2009);

@@ -161,6 +161,50 @@ case "$case_name" in
     grep -qE "prototype forces in \[.*\] N$" <<<"$out" || fail "3-PRC: $out"
     echo "ok [$case_name]: $out"
     ;;
+  events_outside_run)
+    # Item 6: a payload or force pulse outside [-lead, t_end) is refused, naming the key.
+    sim=$(sed 's/^\[simulation\]$/[simulation]\nt_end = 0.5/' experiments/configs/simulate_pbrc.toml)
+    printf '%s\n[effects.payload]\nmass_kg = 0.5\ntime_s = 900\n' "$sim" > "$tmp/p.toml"
+    expect_error "p.toml:" "effects.payload.time_s" "outside the simulated interval" -- \
+      simulate --config "$tmp/p.toml" --out "$tmp/out"
+    printf '%s\n[effects.force_pulse]\nforce_N = [10, 0, 0]\nstart_s = 0.6\nduration_s = 0.01\n' \
+      "$sim" > "$tmp/f.toml"
+    expect_error "f.toml:" "effects.force_pulse.start_s" "never act" -- \
+      simulate --config "$tmp/f.toml" --out "$tmp/out"
+    printf '%s\n[effects.force_pulse]\nforce_N = [10, 0, 0]\nstart_s = -30\nduration_s = 1\n' \
+      "$sim" > "$tmp/g.toml"
+    expect_error "g.toml:" "effects.force_pulse.duration_s" "never act" -- \
+      simulate --config "$tmp/g.toml" --out "$tmp/out"
+    printf '%s\n[effects.payload]\nmass_kg = 0.5\ntime_s = 0.25\n' "$sim" > "$tmp/ok.toml"
+    run simulate --config "$tmp/ok.toml" --out "$tmp/ok" >/dev/null || fail "a payload within the run was refused"
+    ;;
+  factor_range)
+    # Item 7: one range for an uncertainty factor, from the command line or a file.
+    expect_error "--factor" "1e-300" "[0.01, 100]" -- \
+      simulate --config experiments/configs/simulate_pbrc.toml --factor 1e-300 --out "$tmp/out"
+    sed 's/^factor = .*/factor = 0.001/' experiments/configs/simulate_pbrc.toml > "$tmp/u.toml"
+    expect_error "u.toml:" "uncertainty.factor" "0.01" "100" -- simulate --config "$tmp/u.toml" --out "$tmp/out"
+    table2_cfg '"idc"' '0.8, 1e-3' > "$tmp/t.toml"
+    expect_error "t.toml:6" "uncertainty_factors[1]" "[0.01, 100]" -- table2 --config "$tmp/t.toml" --out "$tmp/out"
+    ;;
+  bench_empty)
+    # Item 16: an empty benchmark selection is an error that says so, with or without --out.
+    expect_error "no benchmark matches" "NONE" -- bench --benchmark_filter=NONE --out "$tmp/out"
+    expect_error "no benchmark matches" "NONE" -- bench --benchmark_filter=NONE
+    ;;
+  replay_range)
+    # Item 18: --replay names a trial of the study; --bench writes nothing, so not with --replay;
+    # a replay's folder carries its run.json.
+    mc=(montecarlo --trials 6 --seed 1 --jobs 1 --no-robust-design --no-figures)
+    expect_error "--replay 6" "trials 0 to 5" -- "${mc[@]}" --replay 6 --out "$tmp/out"
+    expect_error "--replay 9223372036854775807" -- "${mc[@]}" --replay 9223372036854775807 --out "$tmp/out"
+    expect_error "--bench" "--replay" -- "${mc[@]}" --bench --replay 1 --out "$tmp/out"
+    run "${mc[@]}" --replay 1 --out "$tmp/M" >/dev/null || fail "a replay failed"
+    echo "ok [$case_name]: $(cd "$tmp/M" && find . -type f | sort | tr '\n' ' ')"
+    [ -s "$tmp/M/replay/trial_1/run.json" ] || fail "no run.json in the replay's folder: $(ls -A "$tmp/M/replay/trial_1")"
+    grep -q '"trial": 1' "$tmp/M/replay/trial_1/run.json" || fail "run.json does not name the trial"
+    no_leftovers "$tmp/M"
+    ;;
   *) fail "unknown case" ;;
 esac
 exit 0

@@ -84,8 +84,11 @@ nlohmann::json timing_json(const Timing& t) {
 }
 
 int replay_trial(Study& study, std::uint64_t seed, std::int64_t k, const fs::path& dir,
+                 const MonteCarloOptions& opt, const TomlTable& root,
                  const std::string& command_line) {
-  const OutputLock lock(dir.string(), "montecarlo-replay", command_line);
+  // The replay's own set: dir/replay/trial_K, whole, with its run.json.
+  const fs::path out = dir / "replay" / ("trial_" + std::to_string(k));
+  OutputSession session(out.string(), "montecarlo-replay", command_line);
   const TrialDraw d = study.draw(seed, k);
   std::string drawn;
   const ParameterSpecs& specs = d.parameters.specs();
@@ -98,7 +101,6 @@ int replay_trial(Study& study, std::uint64_t seed, std::int64_t k, const fs::pat
       "[{:.4g}, {:.4g}, {:.4g}] mm\n",
       k, seed, drawn, d.payload_kg, d.moving_mass_error_percent, 1e3 * d.initial_offset_m(0),
       1e3 * d.initial_offset_m(1), 1e3 * d.initial_offset_m(2));
-  const fs::path out = dir / "replay" / ("trial_" + std::to_string(k));
   for (std::size_t c = 0; c < study.config().controllers.size(); ++c) {
     const StudyController& sc = study.config().controllers[c];
     TrackingOutcome keep;
@@ -115,6 +117,13 @@ int replay_trial(Study& study, std::uint64_t seed, std::int64_t k, const fs::pat
       write_timeseries_csv((out / (sc.key + (o.ok ? ".csv" : ".failed.csv"))).string(), keep.run);
     fmt::print("    row: {}\n", trial_csv_row(d, sc.key, o));
   }
+  RunInfo info{command_line, opt.config, std::string(root.source_text()), seed};
+  write_run_info(out.string(), info,
+                 {{"study", study.config().name},
+                  {"trial", k},
+                  {"trials", study.config().trials},
+                  {"seed_note", "trial k draws from counter streams keyed by (seed, k) alone"}});
+  session.commit();
   fmt::print("wrote {}/\n", out.string());
   return 0;
 }
@@ -155,11 +164,18 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
   RunnerOptions ro;
   ro.jobs = jobs;
 
-  communicating = true;
   if (opt.replay) {
-    if (*opt.replay < 0) throw Error("--replay: trial index must be non-negative");
-    return group.is_root() ? replay_trial(study, seed, *opt.replay, dir, command_line) : 0;
+    if (*opt.replay < 0 || *opt.replay >= N)
+      throw Error(fmt::format("--replay {}: the study has trials 0 to {} (--trials {})",
+                              *opt.replay, N - 1, N));
+    if (opt.bench)
+      throw Error("--replay writes the trial's files, --bench writes nothing: give one");
+    if (opt.resume) throw Error("--replay and --resume: give one");
   }
+  communicating = true;
+  if (opt.replay)
+    return group.is_root() ? replay_trial(study, seed, *opt.replay, dir, opt, root, command_line)
+                           : 0;
 
   const bool is_root = group.is_root();
   if (opt.bench) {
