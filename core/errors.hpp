@@ -19,14 +19,26 @@ class ParameterError : public Error {
       : Error("invalid parameter '" + field + "' = " + format_value(value) + ": " + reason),
         field_(std::move(field)),
         value_(value) {}
+  // A rule between two parameters (a ratio of masses): `related` is the other one, which a
+  // configuration names instead when the user wrote it and not `field`.
+  ParameterError(std::string field, double value, const std::string& reason, std::string related,
+                 double related_value)
+      : ParameterError(std::move(field), value, reason) {
+    related_ = std::move(related);
+    related_value_ = related_value;
+  }
   const std::string& field() const { return field_; }
   double value() const { return value_; }
+  const std::string& related_field() const { return related_; }
+  double related_value() const { return related_value_; }
 
   static std::string format_value(double v);
 
  private:
   std::string field_;
   double value_;
+  std::string related_;
+  double related_value_ = 0.0;
 };
 
 // Kinematic failures: an unreachable point, a non-converged forward kinematics, a singularity, a

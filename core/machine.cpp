@@ -1,6 +1,7 @@
 #include "core/machine.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <typeinfo>
 
 #include "core/errors.hpp"
@@ -54,6 +55,28 @@ void check_parameter_ranges(const ParameterSet& p) {
         s.name, v,
         "must lie in " + range + (s.range_reason.empty() ? "" : " (" + s.range_reason + ")"));
   }
+}
+
+void check_mass_ratio(std::initializer_list<NamedMass> bodies) {
+  const NamedMass* lightest = bodies.begin();
+  const NamedMass* heaviest = bodies.begin();
+  for (const NamedMass& b : bodies) {
+    if (b.kg < lightest->kg) lightest = &b;
+    if (b.kg > heaviest->kg) heaviest = &b;
+  }
+  const auto g6 = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return std::string(buf);
+  };
+  if (heaviest->kg > 1e4 * lightest->kg)
+    throw ParameterError(lightest->field, lightest->kg,
+                         std::string(heaviest->field) + " = " + g6(heaviest->kg) +
+                             " kg is more than 1e4 times " + lightest->field + " = " +
+                             g6(lightest->kg) +
+                             " kg (the heaviest and the lightest body): the models are not meant "
+                             "for such ratios",
+                         heaviest->field, heaviest->kg);
 }
 
 std::shared_ptr<const Machine> Machine::with_parameter(std::string_view name, double value) const {

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -87,5 +88,15 @@ inline bool is_derived(double v) { return std::isnan(v); }
 // Throws ParameterError (field = the parameter's name) for the first value outside its spec's
 // range: "must lie in (0, 1000] kg: <range_reason>". Derived (NaN) values and choices are skipped.
 void check_parameter_ranges(const ParameterSet& p);
+
+// Bodies whose masses differ by more than 1e4 make the models' matrices ill-conditioned: throws
+// ParameterError at the lightest body, naming the heaviest as the related field (a
+// configuration reports whichever of the two the user wrote): "masses.m_p = 3.982 kg is more
+// than 1e4 times masses.m_s = 0.0001 kg ...".
+struct NamedMass {
+  const char* field;
+  double kg;
+};
+void check_mass_ratio(std::initializer_list<NamedMass> bodies);
 
 }  // namespace pkmlab

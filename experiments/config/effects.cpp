@@ -36,6 +36,11 @@ FrictionLaw read_law(const TomlTable& s, const Units& u) {
                   fmt::format("the break-away force ({}) must be at least coulomb = {} {}", u.force,
                               f.coulomb, u.force));
   if (f.stiction > f.coulomb) {
+    if (!s.contains("stribeck_velocity"))
+      throw s.error("static", fmt::format("a break-away force above coulomb = {} {} needs "
+                                          "stribeck_velocity beside it (the Stribeck term's "
+                                          "velocity)",
+                                          f.coulomb, u.force));
     f.stribeck_velocity = s.number_in("stribeck_velocity", 1e-9, 10.0);
   } else if (s.contains("stribeck_velocity")) {
     throw s.error("stribeck_velocity", "is used only with static > coulomb (a Stribeck term)");
@@ -285,6 +290,14 @@ EffectsConfig read_effects_config(const TomlTable& root, const MachineConfig& mc
   }
   if (const TomlTable s = ef.sub("payload"); s.present()) {
     p.disturbances.payload_kg = s.number_in("mass_kg", 1e-6, 1e3);
+    try {
+      (void)m.with_payload(p.disturbances.payload_kg);  // the loaded machine must be one
+    } catch (const ParameterError& e) {
+      throw s.error("mass_kg",
+                    fmt::format("the platform with this payload ({} = {} kg) is not a "
+                                "valid machine: {}",
+                                e.field(), ParameterError::format_value(e.value()), e.what()));
+    }
     p.disturbances.payload_time_s = s.number_in("time_s", -1e3, 1e3);
     if (!(p.disturbances.payload_time_s >= -forced_lead_s &&
           p.disturbances.payload_time_s < sim.t_end))

@@ -66,7 +66,12 @@ void build_machine(const TomlTable& root, MachineConfig& cfg, const ParameterSet
   try {
     cfg.machine = machine_type(cfg.type).make(values);
   } catch (const ParameterError& e) {
-    throw root.error_at_path(e.field(), shortest_number(e.value()) + " (default)", reason_of(e));
+    // A rule between two fields is reported at the one the user wrote.
+    const bool other =
+        !e.related_field().empty() && !root.has_path(e.field()) && root.has_path(e.related_field());
+    const std::string& field = other ? e.related_field() : e.field();
+    const double value = other ? e.related_value() : e.value();
+    throw root.error_at_path(field, shortest_number(value) + " (default)", reason_of(e));
   }
 }
 
@@ -94,6 +99,21 @@ MachineConfig load_machine_config(const std::string& path) {
 
 MachineConfig parse_machine_config(std::string_view toml_text, const std::string& name) {
   return read_whole_file(TomlTable::parse(toml_text, name));
+}
+
+std::optional<std::string> machine_type_of_config(std::string_view toml_text) {
+  try {
+    return TomlTable::parse(toml_text, "run.json").sub("machine").string("type", "prc3");
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+std::optional<std::string> machine_type_of_run(const nlohmann::json& run) {
+  if (!run.is_object() || !run.contains("config") || !run.at("config").is_object() ||
+      !run.at("config").contains("text") || !run.at("config").at("text").is_string())
+    return std::nullopt;
+  return machine_type_of_config(run.at("config").at("text").get<std::string>());
 }
 
 }  // namespace pkmlab

@@ -1,6 +1,8 @@
 // The machine of a configuration file: its [machine] type and that machine's parameters.
 #pragma once
 
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -27,5 +29,12 @@ MachineConfig read_machine_config(const TomlTable& root);
 // A whole file that holds only these sections (anything else is an unknown key).
 MachineConfig load_machine_config(const std::string& path);
 MachineConfig parse_machine_config(std::string_view toml_text, const std::string& name);
+
+// The machine type a configuration's text names ([machine] type, "prc3" by default): what a
+// figure or a report section checks a run's data against (run.json's config.text). nullopt when
+// the text does not parse.
+std::optional<std::string> machine_type_of_config(std::string_view toml_text);
+// The same from a run.json's record; nullopt when it has no configuration text.
+std::optional<std::string> machine_type_of_run(const nlohmann::json& run);
 
 }  // namespace pkmlab

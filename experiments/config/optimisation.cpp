@@ -95,8 +95,13 @@ nlohmann::json optimisation_json(const OptProblem& problem, const std::vector<Op
 }
 
 void write_history_csv(const std::string& path, const OptProblem& problem, const OptResult& result,
-                       const std::vector<HistoryColumn>& extra) {
+                       const std::vector<HistoryColumn>& extra,
+                       const std::vector<HistoryText>& text) {
   for (const HistoryColumn& c : extra)
+    if (c.values.size() != result.history.size())
+      throw Error(fmt::format("history '{}': column '{}' has {} values for {} evaluations", path,
+                              c.name, c.values.size(), result.history.size()));
+  for (const HistoryText& c : text)
     if (c.values.size() != result.history.size())
       throw Error(fmt::format("history '{}': column '{}' has {} values for {} evaluations", path,
                               c.name, c.values.size(), result.history.size()));
@@ -109,8 +114,10 @@ void write_history_csv(const std::string& path, const OptProblem& problem, const
   header.push_back("feasible");
   header.push_back("best_feasible_objective");
   for (const HistoryColumn& c : extra) header.push_back(c.name);
+  for (const HistoryText& c : text) header.push_back(c.name);
   csv.header(header);
   std::vector<std::optional<double>> row;
+  std::vector<std::string> cells;
   for (std::size_t k = 0; k < result.history.size(); ++k) {
     const OptEvaluation& e = result.history[k];
     row.clear();
@@ -122,7 +129,9 @@ void write_history_csv(const std::string& path, const OptProblem& problem, const
     row.push_back(e.feasible ? 1.0 : 0.0);
     row.push_back(e.best_feasible);
     for (const HistoryColumn& c : extra) row.push_back(c.values[k]);
-    csv.row(row);
+    cells.clear();
+    for (const HistoryText& c : text) cells.push_back(c.values[k]);
+    csv.row(row, cells);
   }
   file.commit();
 }

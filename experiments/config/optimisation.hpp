@@ -45,11 +45,17 @@ struct HistoryColumn {
   std::string name;
   std::vector<std::optional<double>> values;
 };
+// A text column (a closed loop's status and failure reason), written after the numbers.
+struct HistoryText {
+  std::string name;
+  std::vector<std::string> values;
+};
 
 // evaluation, stage, <parameters>, objective, <constraints>, feasible (1/0),
 // best_feasible_objective (empty before the first feasible point), <extra columns>; atomically.
 void write_history_csv(const std::string& path, const OptProblem& problem, const OptResult& result,
-                       const std::vector<HistoryColumn>& extra = {});
+                       const std::vector<HistoryColumn>& extra = {},
+                       const std::vector<HistoryText>& text = {});
 
 // The provenance members of run.json ({"pkmlab_version", "command", "config", "seed"}), to embed
 // in a result file that shares its directory with other runs' results.

@@ -56,6 +56,17 @@ std::string quoted(std::string_view s) {
   return out;
 }
 
+// Strings of a configuration end up in file names, CSV cells, markdown tables and terminal
+// lines: none may hold a control character (a newline would split a CSV row or a table row).
+constexpr const char* kNoControlCharacters =
+    "must not contain control characters (U+0000 to U+001F, U+007F: a newline, a tab, a NUL)";
+bool has_control_character(const std::string& s) {
+  return std::any_of(s.begin(), s.end(), [](char c) {
+    const auto u = static_cast<unsigned char>(c);
+    return u < 0x20 || u == 0x7f;
+  });
+}
+
 std::string type_name(const toml::node& n) {
   switch (n.type()) {
     case toml::node_type::string:
@@ -263,6 +274,10 @@ ConfigError TomlTable::element_error(std::string_view key, std::size_t i,
   return ConfigError(file(), line, col, name, describe(e), reason);
 }
 
+bool TomlTable::has_path(const std::string& dotted_path) const {
+  return toml::at_path(doc_->root, dotted_path).node() != nullptr;
+}
+
 ConfigError TomlTable::error_at_path(const std::string& dotted_path, const std::string& value,
                                      const std::string& reason) const {
   const toml::node* n = toml::at_path(doc_->root, dotted_path).node();
@@ -372,6 +387,7 @@ std::string TomlTable::string(std::string_view key, std::optional<std::string_vi
   }
   const auto* s = n->as_string();
   if (!s) throw_type(key, *n, "a string");
+  if (has_control_character(s->get())) throw error(key, kNoControlCharacters);
   return s->get();
 }
 
@@ -443,6 +459,7 @@ std::vector<std::string> TomlTable::string_list(std::string_view key,
     const auto* str = arr->get(i)->as_string();
     if (!str)
       throw element_error(key, i, std::string("expected a string, got ") + type_name(*arr->get(i)));
+    if (has_control_character(str->get())) throw element_error(key, i, kNoControlCharacters);
     out.push_back(str->get());
   }
   return out;

@@ -116,6 +116,8 @@ class TomlTable {
   const toml::node* node(std::string_view key) const;
   bool is_string(std::string_view key) const;  // does not count as reading the key
 
+  // Whether the document holds a value at the dotted path (does not count as reading it).
+  bool has_path(const std::string& dotted_path) const;
   // A ConfigError at the key's value: "FILE:LINE:COL: field 'path.key' = VALUE: reason".
   ConfigError error(std::string_view key, const std::string& reason) const;
   // The same at element i of the array at `key`: "field 'path.key[i]' = ELEMENT: reason".

@@ -159,8 +159,6 @@ std::string format_double(double v) {
   return std::string(buf, res.ptr);
 }
 
-namespace {
-
 std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
   std::string out = "\"";
@@ -172,7 +170,14 @@ std::string csv_field(const std::string& s) {
   return out;
 }
 
-}  // namespace
+std::string md_cell(const std::string& s) {
+  std::string out;
+  for (const char ch : s) {
+    if (ch == '|' || ch == '\\') out += '\\';
+    out += ch;
+  }
+  return out;
+}
 
 std::string CsvWriter::column_name(std::size_t i) const {
   if (has_header_ && i < names_.size())
@@ -225,8 +230,11 @@ void CsvWriter::row(std::span<const double> values) {
   ++rows_;
 }
 
-void CsvWriter::row(std::span<const std::optional<double>> values) {
-  check_width(values.size());
+void CsvWriter::row(std::span<const std::optional<double>> values) { row(values, {}); }
+
+void CsvWriter::row(std::span<const std::optional<double>> values,
+                    std::span<const std::string> text) {
+  check_width(values.size() + text.size());
   std::string line;
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (values[i] && !std::isfinite(*values[i]))
@@ -235,6 +243,10 @@ void CsvWriter::row(std::span<const std::optional<double>> values) {
                   " (use std::nullopt for an empty cell)");
     if (i > 0) line += ',';
     if (values[i]) line += format_double(*values[i]);
+  }
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (i > 0 || !values.empty()) line += ',';
+    line += csv_field(text[i]);
   }
   line += '\n';
   emit(line);

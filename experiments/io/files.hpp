@@ -60,6 +60,12 @@ std::string format_double(double v);
 // format_double of the value, or "" (an empty CSV cell) without one.
 std::string format_double(const std::optional<double>& v);
 
+// A CSV field as RFC 4180 quotes it: as is, or in double quotes (a quote doubled) when it holds a
+// comma, a quote or a line break.
+std::string csv_field(const std::string& s);
+// A markdown table cell's text: '|' and '\\' escaped, so that a label cannot split the row.
+std::string md_cell(const std::string& s);
+
 // CSV (RFC 4180 quoting for header names; "\n" line ends) over a stream. Doubles are written as
 // the shortest round-trip representation. A non-finite value throws pkmlab::Error naming the
 // column and the row, and nothing of that row is written; an empty cell is written only for an
@@ -78,6 +84,8 @@ class CsvWriter {
   void row(const std::vector<std::optional<double>>& values) {
     row(std::span<const std::optional<double>>(values));
   }
+  // Numbers, then text cells (RFC 4180-quoted) at the row's end: a status, a reason.
+  void row(std::span<const std::optional<double>> values, std::span<const std::string> text);
 
   std::size_t rows() const { return rows_; }  // data rows written (without the header)
   std::size_t columns() const { return names_.size(); }

@@ -90,8 +90,10 @@ std::optional<std::string> read_input_file_if_present(const std::string& path,
   struct stat st {};
   if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     ::close(fd);
-    throw Error("cannot read '" + path + "' as a " + what +
-                ": not a regular file (a FIFO, a device or a folder)");
+    const char* kind = S_ISDIR(st.st_mode)    ? "is a directory, not a regular file"
+                       : S_ISFIFO(st.st_mode) ? "is a FIFO (a named pipe), not a regular file"
+                                              : "is a device or a socket, not a regular file";
+    throw Error("cannot read '" + path + "' as a " + what + ": it " + kind);
   }
   const auto too_large = [&](std::uint64_t n) {
     return Error("cannot read '" + path + "' as a " + what + ": " + std::to_string(n) +

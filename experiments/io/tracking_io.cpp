@@ -44,6 +44,11 @@ std::string table2_csv_cells(const std::optional<Table2Metrics>& m) {
          format_double(1e3 * m->edot_tol) + ',' + format_double(1e3 * m->e_max_run);
 }
 
+std::string run_status_csv_cells(const TrackingOutcome& o) {
+  if (o.ok()) return "ok,";
+  return "failed," + csv_field(o.failure_kind() + ": " + o.failure_message());
+}
+
 nlohmann::json stability_json(const StabilityVerdict& v) {
   const bool lc = v.verdict == Verdict::LimitCycle;
   return {{"verdict", verdict_name(v.verdict)},
@@ -157,8 +162,10 @@ nlohmann::json outcome_json(const TrackingOutcome& o) {
   }
   j["stability"] = stability_json(o.stability);
   j["margin"] = margin_json(o.margin);
-  j["peak_force_N"] = peak_force(o.run);
-  if (o.saturated_s) j["saturated_time_s"] = *o.saturated_s;
+  if (o.ok()) {  // a failed run's forces and saturation are not results
+    j["peak_force_N"] = peak_force(o.run);
+    if (o.saturated_s) j["saturated_time_s"] = *o.saturated_s;
+  }
   j["solver"] = solver_json(o.run.stats);
   if (o.forced) j["solver_forced_response"] = solver_json(o.forced->stats);
   return j;

@@ -28,6 +28,9 @@ std::optional<double> metric_mm(const std::optional<Table2Metrics>& m,
 // "t_s,e_max_mm,e_tol_mm,edot_max_mm_s,edot_tol_mm_s,e_max_run_mm" (shortest round-trip text;
 // t_s empty when not settled), all six empty without metrics.
 std::string table2_csv_cells(const std::optional<Table2Metrics>& m);
+// The cells "status,failure" of a run's row: "ok," or "failed,<kind: message>" (CSV-quoted), so
+// that a failed run's empty metrics are not read as a run that did not settle.
+std::string run_status_csv_cells(const TrackingOutcome& o);
 
 // The stability verdict (analysis/stability.hpp): {"verdict", "reason", "window_s": [a, b],
 // "amplitude_mm", "amplitude_first_third_mm", "threshold_mm", "frequency_hz" (a limit cycle's,

@@ -104,18 +104,26 @@ std::string trial_csv_header(const std::vector<std::string>& columns) {
   return h + "\n";
 }
 
+std::vector<std::string> trial_csv_draw_cells(const TrialDraw& d) {
+  const auto num = [](double v) { return format_double(v); };
+  std::vector<std::string> c;
+  const ParameterSpecs& specs = d.parameters.specs();
+  for (std::size_t i = 0; i < specs.size(); ++i)
+    if (drawn_mass(specs[i])) c.push_back(num(d.parameters.at(i)));
+  c.push_back(num(d.payload_kg));
+  c.push_back(num(d.moving_mass_error_percent));
+  for (std::size_t i = 0; i < specs.size(); ++i)
+    if (drawn_other(specs[i])) c.push_back(num(d.parameters.at(i)));
+  for (int i = 0; i < 3; ++i) c.push_back(num(1e3 * d.initial_offset_m(i)));
+  for (double v : d.effect_values) c.push_back(num(v));
+  return c;
+}
+
 std::string trial_csv_row(const TrialDraw& d, const std::string& key, const TrialOutcome& o) {
   const auto num = [](double v) { return format_double(v); };
   std::string s = std::to_string(d.trial) + "," + key + "," + (o.ok ? "ok" : "failed") + "," +
                   o.reason + "," + o.failed_in + "," + (o.ok ? "" : num(o.failure_t)) + ",";
-  const ParameterSpecs& specs = d.parameters.specs();
-  for (std::size_t i = 0; i < specs.size(); ++i)
-    if (drawn_mass(specs[i])) s += num(d.parameters.at(i)) + ",";
-  s += num(d.payload_kg) + "," + num(d.moving_mass_error_percent) + ",";
-  for (std::size_t i = 0; i < specs.size(); ++i)
-    if (drawn_other(specs[i])) s += num(d.parameters.at(i)) + ",";
-  for (int i = 0; i < 3; ++i) s += num(1e3 * d.initial_offset_m(i)) + ",";
-  for (double v : d.effect_values) s += num(v) + ",";
+  for (const std::string& c : trial_csv_draw_cells(d)) s += c + ",";
   if (o.metrics) {
     const Table2Metrics& m = *o.metrics;
     s += std::string(m.t_s ? "1" : "0") + "," + (m.t_s ? num(*m.t_s) : "") + "," +
@@ -146,7 +154,7 @@ std::string read_text_file(const std::filesystem::path& p) {
 
 TrialsCsvPrefix scan_trials_csv(const std::filesystem::path& path,
                                 const std::vector<std::string>& columns,
-                                const std::vector<std::string>& keys) {
+                                const std::vector<std::string>& keys, const RowCheck& check) {
   const std::string text = read_text_file(path);
   const std::string header = trial_csv_header(columns);
   TrialsCsvPrefix p;
@@ -182,6 +190,7 @@ TrialsCsvPrefix scan_trials_csv(const std::filesystem::path& path,
             path.string(), line_no, row / C, keys[row % C]));
       break;
     }
+    if (check) check(static_cast<std::int64_t>(row / C), line_no, split(text.substr(at, nl - at)));
     at = nl + 1;
     ++row;
     if (row % C == 0) {

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -30,6 +31,10 @@ std::vector<std::string> trial_csv_columns(const ParameterSpecs& specs,
 // names do not depend on the trial.
 std::vector<std::pair<const char*, double>> trial_effect_cells(const EffectDraws& draws,
                                                                const EffectsConfig& e);
+// The cells of a trial's draw (the drawn masses, payload_kg, moving_mass_error_percent, the other
+// drawn parameters, the initial errors, the drawn effects), as the row writes them from column 7
+// on: a kept row of a resumed study must hold exactly these for its (seed, trial).
+std::vector<std::string> trial_csv_draw_cells(const TrialDraw& d);
 // The header line ("trial,controller,...\n").
 std::string trial_csv_header(const std::vector<std::string>& columns);
 // One row (without the newline): doubles as the shortest round-trip text, empty cells where a
@@ -46,9 +51,14 @@ struct TrialsCsvPrefix {
   std::int64_t trials = 0;
   std::size_t bytes = 0;  // 0: the header itself is missing or partial
 };
+// `check` (when given) sees each complete row of the prefix (trial, line, cells) and throws to
+// refuse it.
+using RowCheck =
+    std::function<void(std::int64_t trial, std::size_t line, const std::vector<std::string>&)>;
 TrialsCsvPrefix scan_trials_csv(const std::filesystem::path& path,
                                 const std::vector<std::string>& columns,
-                                const std::vector<std::string>& controller_keys);
+                                const std::vector<std::string>& controller_keys,
+                                const RowCheck& check = {});
 
 // The rows of a trials.csv as cells, with the column index.
 struct TrialTable {

@@ -8,6 +8,7 @@
 #include <set>
 #include <string>
 
+#include "experiments/io/files.hpp"
 #include "experiments/report/report.hpp"
 
 namespace pkmlab::report {
@@ -135,7 +136,7 @@ void table2_both_plants(std::ostream& md, const fs::path& results) {
       const std::string label = a.at("controller").get<std::string>();
       const nlohmann::json* b = find_row(*simbody, key, f);
       if (!b || a.at("status") != "ok" || b->at("status") != "ok") {
-        md << fmt::format("| {} | {} | | | | | |\n", label,
+        md << fmt::format("| {} | {} | | | | | |\n", md_cell(label),
                           b ? "failed on one plant" : "not run on Simbody");
         continue;
       }
@@ -152,8 +153,8 @@ void table2_both_plants(std::ostream& md, const fs::path& results) {
         worst = row_worst;
         worst_where = fmt::format("{} at masses x {}", label, f);
       }
-      md << fmt::format("| {} | {} / {} |{} {:.1e} |\n", label, ts_text(a), ts_text(*b), cells,
-                        row_worst);
+      md << fmt::format("| {} | {} / {} |{} {:.1e} |\n", md_cell(label), ts_text(a), ts_text(*b),
+                        cells, row_worst);
     }
     md << "\n";
   }

@@ -13,6 +13,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/machines/registry.hpp"
+#include "experiments/config/machine.hpp"
 #include "experiments/io/files.hpp"
 #include "experiments/io/guard.hpp"
 
@@ -26,11 +28,52 @@ std::optional<std::string> read_text(const fs::path& p) {
   return read_input_file_if_present(p.string(), kMaxResultBytes, "result file");
 }
 
+namespace {
+
+// The results folder being reported on (assemble() sets it): provenance below it is checked
+// against the machine its folder is for.
+fs::path& report_root() {
+  static fs::path root;
+  return root;
+}
+
+// The machine a result folder holds, by the layout: the first component of its path below the
+// results folder that names a machine type (draw/delta, delta/table2), else the 3-PRC's (the
+// root's). docs/ARCHITECTURE.md gives the layout.
+std::string machine_of_folder(const fs::path& p) {
+  if (report_root().empty()) return "prc3";
+  const fs::path rel = fs::absolute(p).lexically_normal().lexically_relative(
+      fs::absolute(report_root()).lexically_normal());
+  for (const fs::path& part : rel)
+    for (const MachineType& t : machine_types())
+      if (part == t.name) return t.name;
+  return "prc3";
+}
+
+// A run.json (or F.run.json) whose configuration names another machine than its folder is for
+// is refused: a report section must not describe one machine's data as another's.
+void check_machine(const fs::path& p, const nlohmann::json& j) {
+  if (!is_manifest_name(p.string())) return;
+  const std::optional<std::string> recorded = machine_type_of_run(j);
+  const std::string expected = machine_of_folder(p.parent_path());
+  if (recorded && *recorded != expected)
+    throw Error(
+        fmt::format("{}: holds results of the {} machine, but this folder is read as the "
+                    "{}'s; the {}'s results go under {}",
+                    p.string(), *recorded, expected, *recorded,
+                    *recorded == "prc3" ? std::string("the results folder itself")
+                                        : "<results>/" + *recorded + "/"));
+}
+
+}  // namespace
+
 std::optional<nlohmann::json> read_json(const fs::path& p) {
   const std::optional<std::string> text = read_text(p);
   if (!text) return std::nullopt;
   try {
-    return nlohmann::json::parse(*text);
+    nlohmann::json j = nlohmann::json::parse(*text);
+    check_machine(p, j);
+    return j;
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("{}: not valid JSON: {}", p.string(), e.what()));
   }
@@ -116,6 +159,7 @@ void model_validation(std::ostream& md, const fs::path& dir) {
 
 std::string report::assemble(const std::string& results, const std::string& command_line) {
   const fs::path dir(results);
+  report_root() = dir;
   std::ostringstream md;
   md << "# pkmlab reproduction report\n\n";
   md << fmt::format(

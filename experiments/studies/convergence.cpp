@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "experiments/io/files.hpp"
+
 namespace pkmlab {
 
 namespace {
@@ -133,7 +135,7 @@ std::string convergence_markdown(const std::vector<ConvergenceRow>& rows, const 
   int converged = 0, stable = 0, stable_within = 0;
   double worst[5] = {0, 0, 0, 0, 0};  // per metric: the largest change over its limit
   for (const ConvergenceRow& r : rows) {
-    md += fmt::format("| {} | {} | {} |", r.label, r.which, r.result.status);
+    md += fmt::format("| {} | {} | {} |", md_cell(r.label), r.which, r.result.status);
     const bool both_stable = r.result.status == "converged" || r.result.status == "metrics_moved";
     for (int k = 0; k < 5; ++k) {
       const auto it = std::find_if(r.result.changes.begin(), r.result.changes.end(),

@@ -120,7 +120,8 @@ EffectsStudyResult EffectsStudy::run(const std::string& out_dir,
   EffectsStudyResult res;
   std::vector<std::vector<TrackingOutcome>> outcomes(cases.size());
   std::ostringstream csv;
-  csv << "case,controller,uncertainty_factor,t_s,e_max_mm,e_tol_mm,edot_max_mm_s,edot_tol_mm_s,"
+  csv << "case,controller,uncertainty_factor,status,failure,t_s,e_max_mm,e_tol_mm,edot_max_mm_s,"
+         "edot_tol_mm_s,"
          "e_max_run_mm,"
       << kStabilityCsvColumns << ",peak_force_N,saturated_s," << kMarginCsvColumns << "\n";
   nlohmann::json all = nlohmann::json::array();
@@ -131,7 +132,8 @@ EffectsStudyResult EffectsStudy::run(const std::string& out_dir,
     for (std::size_t j = 0; j < jobs.size(); ++j) {
       const TrackingOutcome& o = outcomes[i][j];
       ++res.runs;
-      csv << cases[i].key << ',' << jobs[j].label << ',' << format_double(jobs[j].factor) << ',';
+      csv << cases[i].key << ',' << csv_field(jobs[j].label) << ',' << format_double(jobs[j].factor)
+          << ',' << run_status_csv_cells(o) << ',';
       nlohmann::json r = {{"case", cases[i].key},
                           {"controller", jobs[j].label},
                           {"key", jobs[j].key},
@@ -145,11 +147,15 @@ EffectsStudyResult EffectsStudy::run(const std::string& out_dir,
         r.update(table2_json(*o.metrics));
       else
         r["failure"] = {{"kind", o.failure_kind()}, {"message", o.failure_message()}};
+      // A failed run's peak force and saturation are not results: empty cells.
       const double peak = peak_force(o.run);
-      csv << format_double(peak) << ',' << format_double(o.saturated_s) << ','
+      csv << (o.ok() ? format_double(peak) : std::string()) << ','
+          << (o.ok() ? format_double(o.saturated_s) : std::string()) << ','
           << margin_csv_cells(o.margin) << '\n';
-      r["peak_force_N"] = peak;
-      if (o.saturated_s) r["saturated_time_s"] = *o.saturated_s;
+      if (o.ok()) {  // not results of a failed run
+        r["peak_force_N"] = peak;
+        if (o.saturated_s) r["saturated_time_s"] = *o.saturated_s;
+      }
       all.push_back(r);
     }
   }

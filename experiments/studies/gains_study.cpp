@@ -160,16 +160,22 @@ GainsStudyResult run_gains_study(const TomlTable& root, const std::string& confi
   std::vector<HistoryColumn> extra = {
       {"bandwidth_hz", {}}, {"peak_force_N", {}},  {"t_s", {}},          {"e_max_mm", {}},
       {"e_tol_mm", {}},     {"edot_max_mm_s", {}}, {"edot_tol_mm_s", {}}};
+  // Each loop's status and reason: a failed or oscillating loop's empty metrics must not read
+  // as a loop that did not settle; a failed loop's peak force is not a result.
+  std::vector<HistoryText> text = {{"status", {}}, {"failure", {}}};
   for (const GainEvaluation& e : evals) {
+    text[0].values.push_back(!e.ok ? "failed" : e.stable() ? "ok" : e.failure_kind);
+    text[1].values.push_back(e.failure_kind.empty() ? ""
+                                                    : e.failure_kind + ": " + e.failure_message);
     extra[0].values.push_back(e.bandwidth_hz);
-    extra[1].values.push_back(e.peak_force_N);
+    extra[1].values.push_back(e.ok ? std::optional<double>(e.peak_force_N) : std::nullopt);
     extra[2].values.push_back(e.metrics ? e.metrics->t_s : std::nullopt);
     extra[3].values.push_back(metric_mm(e.metrics, &Table2Metrics::e_max));
     extra[4].values.push_back(metric_mm(e.metrics, &Table2Metrics::e_tol));
     extra[5].values.push_back(metric_mm(e.metrics, &Table2Metrics::edot_max));
     extra[6].values.push_back(metric_mm(e.metrics, &Table2Metrics::edot_tol));
   }
-  write_history_csv((dir / "history.csv").string(), problem, r, extra);
+  write_history_csv((dir / "history.csv").string(), problem, r, extra, text);
   RunInfo info{command_line, config_file, std::string(root.source_text()), seed};
   std::vector<std::optional<double>> best_x(best.x.begin(), best.x.end());
   const bool improved = r.feasible && best.objective < paper.objective;

@@ -80,6 +80,30 @@ std::string run_identify_study(const TomlTable& root, const std::string& config_
         read_global_local(ex, make_stage("none", 1), make_stage("LN_COBYLA", 400, 1e-6, 0.1), true);
   }
   root.finish();
+  // Checked before anything runs: the encoder must resolve each joint's stroke (a quantum of the
+  // stroke's size measures no motion and leaves the regressor singular), and each case's samples
+  // must hold the filter's window, the covariance's Parzen window and more rows than parameters.
+  double stroke = INFINITY;
+  for (const JointInfo& j : truth->joints()) stroke = std::min(stroke, j.upper - j.lower);
+  if (!(mo.q_quantum <= 1e-3 * stroke))
+    throw id.error("q_quantum",
+                   fmt::format("above 1e-3 of the shortest joint stroke ({:g} {}): the encoder "
+                               "must resolve a stroke into at least 1000 counts",
+                               stroke, truth->joints().front().unit));
+  const auto check_samples = [&](double seconds, const char* what) {
+    const double n = std::floor(seconds * mo.rate_hz + 1e-9) + 1;
+    const double need = 2 * mo.sg_half + 1 +
+                        std::max<double>(kCovarianceLagFactor * mo.sg_half,
+                                         static_cast<double>(truth->theta_names().size()));
+    if (n < need)
+      throw id.error("rate_hz",
+                     fmt::format("gives {:g} samples over {} ({:g} s), fewer than the "
+                                 "{:g} the filter's window (2 sg_half + 1 = {}), its "
+                                 "covariance window ({} sg_half) and the fit need",
+                                 n, what, seconds, need, 2 * mo.sg_half + 1, kCovarianceLagFactor));
+  };
+  check_samples(duration, "identification.duration_s");
+  if (excite) check_samples(1.0 / eo.base_frequency_hz, "the excitation's period");
 
   // The optimised excitation first (its period is its identification's duration).
   std::optional<ExcitationResult> er;

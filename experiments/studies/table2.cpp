@@ -49,7 +49,8 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info,
   std::ostringstream csv;
   const bool saturation = plant_saturates(plant);
   const bool sampled = scenario_.options().mode == ControlMode::Sampled;
-  csv << "controller,uncertainty_factor,t_s,e_max_mm,e_tol_mm,edot_max_mm_s,edot_tol_mm_s,"
+  csv << "controller,uncertainty_factor,status,failure,t_s,e_max_mm,e_tol_mm,edot_max_mm_s,edot_"
+         "tol_mm_s,"
          "e_max_run_mm,"
       << kStabilityCsvColumns << (saturation ? ",saturated_s" : "")
       << (sampled ? std::string(",") + kMarginCsvColumns : std::string()) << '\n';
@@ -67,9 +68,8 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info,
                          nlohmann::json{{"uncertainty_factor", job.factor}}, *conv});
     }
     const std::string stem = job.key + "_" + format_double(job.factor);
+    // (The other name's file of an earlier run goes at the commit: the set's file list.)
     const fs::path ts = dir / "timeseries" / (stem + (o.ok() ? ".csv" : ".failed.csv"));
-    std::error_code ec;
-    fs::remove(dir / "timeseries" / (stem + (o.ok() ? ".failed.csv" : ".csv")), ec);
     write_timeseries_csv(ts.string(), o.run);
     nlohmann::json j = outcome_json(o);
     j["controller"] = job.label;
@@ -81,10 +81,10 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info,
     write_json_atomic((dir / "metrics" / (stem + ".json")).string(), j);
     all.push_back(j);
     if (outcomes) outcomes->push_back(o);
-    csv << job.label << ',' << format_double(job.factor) << ','
-        << table2_csv_cells(o.ok() ? o.metrics : std::nullopt) << ','
-        << stability_csv_cells(o.stability, o.run.ok);
-    if (saturation) csv << ',' << format_double(o.saturated_s);  // empty for a failed run
+    csv << csv_field(job.label) << ',' << format_double(job.factor) << ','
+        << run_status_csv_cells(o) << ',' << table2_csv_cells(o.ok() ? o.metrics : std::nullopt)
+        << ',' << stability_csv_cells(o.stability, o.run.ok);
+    if (saturation) csv << ',' << (o.ok() ? format_double(o.saturated_s) : std::string());
     if (sampled) csv << ',' << margin_csv_cells(o.margin);
     csv << '\n';
     if (o.ok()) {

@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 
+#include "experiments/io/files.hpp"
 #include "experiments/io/tracking_io.hpp"
 
 namespace pkmlab {
@@ -44,13 +45,13 @@ std::string table2_markdown(const nlohmann::json& runs, const std::string& plant
       const std::string label = r.at("controller").get<std::string>();
       const auto p = beside_paper ? paper_row(label) : std::nullopt;
       if (r.at("status") != "ok") {
-        md << fmt::format("| {} | failed: {} | | | | | | {} |\n", label,
+        md << fmt::format("| {} | failed: {} | | | | | | {} |\n", md_cell(label),
                           r.at("failure").at("kind").get<std::string>(), verdict_cell(r));
         continue;
       }
       const std::string ts = r.at("t_s").is_null() ? "not settled" : num(r, "t_s", 3);
       md << fmt::format(
-          "| {} | {} | {} | {} | {} | {} | {} | {} |\n", label,
+          "| {} | {} | {} | {} | {} | {} | {} | {} |\n", md_cell(label),
           pair(ts, p ? std::optional(p->t_s) : std::nullopt, 1),
           pair(num(r, "e_max_mm", 3), p ? std::optional(p->e_max_mm) : std::nullopt, 1),
           pair(num(r, "e_tol_mm", 3), p ? std::optional(p->e_tol_mm) : std::nullopt, 1),

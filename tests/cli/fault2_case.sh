@@ -205,6 +205,99 @@ case "$case_name" in
     grep -q '"trial": 1' "$tmp/M/replay/trial_1/run.json" || fail "run.json does not name the trial"
     no_leftovers "$tmp/M"
     ;;
+  machine_checked)
+    # Item 5: a figure or a report section refuses data of another machine than its own.
+    R="$tmp/R" D="$tmp/D"
+    table2_cfg '"idc"' '0.8' > "$tmp/p.toml"
+    { printf '[machine]\ntype = "delta"\n'; table2_cfg '"idc"' '0.8'; } > "$tmp/d.toml"
+    run table2 --config "$tmp/p.toml" --out "$R/table2" >/dev/null || fail "3-PRC table2 failed"
+    run table2 --config "$tmp/d.toml" --out "$D/table2" >/dev/null || fail "Delta table2 failed"
+    expect_error "delta_idc" "prc3" -- plot --figure delta_idc --results "$R"
+    expect_error "fig9" "delta" -- plot --figure fig9 --results "$D"
+    run plot --figure fig9 --results "$R" >/dev/null || fail "fig9 on the 3-PRC's data failed"
+    run plot --figure delta_idc --results "$D" >/dev/null || fail "delta_idc on the Delta's failed"
+    expect_error "holds results of the delta machine" -- report --results "$D" --out "$tmp/REPORT.md"
+    mkdir -p "$R/delta" && cp -r "$R/table2" "$R/delta/"
+    expect_error "holds results of the prc3 machine" -- report --results "$R" --out "$tmp/REPORT.md"
+    ;;
+  resume_foreign_rows)
+    # Item 8: --resume re-draws each kept row's parameters from (seed, k); a row of another seed
+    # is refused, the study's own prefix resumes.
+    mc=(montecarlo --jobs 1 --no-robust-design --no-figures)
+    run "${mc[@]}" --trials 4 --seed 99 --out "$tmp/A" >/dev/null || fail "the seed-99 run failed"
+    run "${mc[@]}" --trials 6 --seed 1 --stop-after-trials 2 --out "$tmp/B" >/dev/null 2>&1
+    [ $? -eq 4 ] || fail "--stop-after-trials did not stop"
+    cp "$tmp/B/trials.csv" "$tmp/own.csv"
+    cp "$tmp/A/trials.csv" "$tmp/B/trials.csv"
+    sum=$(sha256sum < "$tmp/B/trials.csv")
+    err=$(run "${mc[@]}" --trials 6 --seed 1 --resume --out "$tmp/B" 2>&1 >/dev/null) \
+      && fail "rows of seed 99 were resumed into a seed-1 study"
+    grep -qF "trials.csv:2: trial 0" <<<"$err" && grep -qF "not this study's" <<<"$err" \
+      || fail "unclear message: $err"
+    [ "$(sha256sum < "$tmp/B/trials.csv")" = "$sum" ] || fail "the refused trials.csv changed"
+    echo "ok [$case_name]: $err"
+    cp "$tmp/own.csv" "$tmp/B/trials.csv"
+    run "${mc[@]}" --trials 6 --seed 1 --resume --out "$tmp/B" >/dev/null || fail "own resume failed"
+    run "${mc[@]}" --trials 6 --seed 1 --out "$tmp/C" >/dev/null || fail "the whole run failed"
+    cmp -s "$tmp/B/trials.csv" "$tmp/C/trials.csv" || fail "resumed trials.csv differs from a whole run"
+    ;;
+  labels_escaped)
+    # Item 9: a label with control characters is refused, naming the key; one with a comma,
+    # a quote and a bar is quoted in CSV (RFC 4180) and escaped in markdown tables.
+    { table2_cfg '"idc"' '0.8'; } | sed 's/^label = .*/label = "IDC x\\u0000y\\n"/' > "$tmp/c.toml"
+    expect_error "c.toml:9" "controllers.idc.label" "control characters" -- \
+      table2 --config "$tmp/c.toml" --out "$tmp/out"
+    { table2_cfg '"idc"' '0.8'; } | sed 's/^label = .*/label = "IDC | ,\\"q"/' > "$tmp/l.toml"
+    run table2 --config "$tmp/l.toml" --out "$tmp/T" >/dev/null || fail "a printable label was refused"
+    python3 - "$tmp/T/table2.csv" <<'PY' || fail "table2.csv does not parse as RFC 4180"
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1], newline="")))
+assert len(rows) == 2 and len(rows[1]) == len(rows[0]), rows
+assert rows[1][0] == 'IDC | ,"q', rows[1][0]
+PY
+    row=$(grep -F 'IDC' "$tmp/T/table2.md" | head -n 1)
+    # Every unescaped bar of the row is a cell border: 9 of them for the 8 columns.
+    bars=$(sed 's/\\|//g' <<<"$row" | tr -cd '|' | wc -c)
+    [ "$bars" -eq 9 ] || fail "table2.md row split by the label ($bars bars): $row"
+    echo "ok [$case_name]: $row"
+    ;;
+  failed_rows_marked)
+    # Item 10: a failed run's row says so (status, failure) in every CSV of metrics, and no
+    # metric of it is written as if valid.
+    { table2_cfg '"idc", "blow"' '0.8' | sed 's/^\[simulation\]$/[simulation]\ncontrol = "sampled"/'
+      printf '[controllers.blow]\ntype = "pd_gravity"\nkp = 1e8\nkd = 0\n'; } > "$tmp/b.toml"
+    run table2 --config "$tmp/b.toml" --out "$tmp/T" >/dev/null 2>&1
+    python3 - "$tmp/T/table2.csv" "$tmp/T/table2.json" <<'PY' || fail "the failed row is not marked"
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1], newline="")))
+ok, bad = rows[0], rows[1]
+assert ok["status"] == "ok" and ok["failure"] == "", ok
+assert bad["status"] == "failed" and bad["failure"], bad
+assert all(bad[k] == "" for k in ("t_s", "e_max_mm", "e_tol_mm")), bad
+runs = json.load(open(sys.argv[2]))
+runs = runs["runs"] if isinstance(runs, dict) else runs
+failed = [r for r in runs if r["status"] != "ok"]
+assert failed and all("peak_force_N" not in r for r in failed), failed
+PY
+    echo "ok [$case_name]: $(sed -n 3p "$tmp/T/table2.csv" | cut -c1-160)"
+    ;;
+  messages_name_the_field)
+    # Items 12, 13 and 15: a refusal names the field and line the user wrote (and the other field
+    # of a rule between two), a payload's refusal its own key, identify's settings before the run.
+    printf '[masses]\nm_s = 1e-4\n' > "$tmp/m.toml"
+    expect_error "m.toml:2:" "masses.m_s" "masses.m_p = 3.982 kg" "1e4 times" -- \
+      kinematics --config "$tmp/m.toml" --point 0 0.3 0
+    sim=$(cat experiments/configs/simulate_pbrc.toml)
+    printf '%s\n[effects.payload]\nmass_kg = 1000\ntime_s = 1\n' "$sim" > "$tmp/p.toml"
+    expect_error "p.toml:" "effects.payload.mass_kg" "1000" "masses.m_p" -- \
+      simulate --config "$tmp/p.toml" --out "$tmp/out"
+    sed 's/^q_quantum = .*/q_quantum = 1.0/' experiments/configs/identify.toml > "$tmp/q.toml"
+    expect_error "q.toml:" "identification.q_quantum" "1000 counts" -- \
+      identify --config "$tmp/q.toml" --results "$tmp/out"
+    sed 's/^rate_hz = .*/rate_hz = 1/' experiments/configs/identify.toml > "$tmp/r.toml"
+    expect_error "r.toml:" "identification.rate_hz" "samples" -- \
+      identify --config "$tmp/r.toml" --results "$tmp/out"
+    ;;
   *) fail "unknown case" ;;
 esac
 exit 0

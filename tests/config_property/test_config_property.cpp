@@ -1,7 +1,8 @@
 // A property test of the configuration reader (issue 10): from every shipped configuration in
 // experiments/configs/, seeded random mutations of its TOML table (drop a key, duplicate a key
 // into another table, retype a value, perturb a number to 0, a negative, NaN, +-inf, +-1e300, an
-// integer too large for 64 bits, an empty or a path-like string) each go through the reading,
+// integer too large for 64 bits, an empty or a path-like string, repeat a list's entry, a string
+// with a control character, an event (payload, force pulse) at 999 s) each go through the reading,
 // validation and building of the run that the file's command does (no simulation, nothing
 // written). Property: either the configuration is accepted, or it is refused with pkmlab::Error
 // whose message names the mutated key (its dotted path or its last component); never another
@@ -133,10 +134,50 @@ Mutation mutate(const toml::table& doc, const std::vector<Leaf>& leaves,
   const toml::node& n = *leaf.node;
   Mutation m{"", p, ""};
   const double number = n.is_number() ? n.value<double>().value_or(0.0) : 0.0;
-  enum Kind { Drop, Duplicate, Retype, Perturb, Text };
-  Kind kind = static_cast<Kind>(r.below(5));
+  enum Kind { Drop, Duplicate, Retype, Perturb, Text, RepeatEntry, Control, EventOutside };
+  Kind kind = static_cast<Kind>(r.below(8));
   if (kind == Perturb && !n.is_number() && !n.is_array()) kind = Retype;
+  if (kind == RepeatEntry && !(n.is_array() && !n.as_array()->empty())) kind = Retype;
+  if (kind == EventOutside) {
+    // An event of the run (a payload's time, a pulse's start) moved past any run's end.
+    std::vector<const Leaf*> events;
+    for (const Leaf& l : leaves)
+      if (l.path.back() == "time_s" || l.path.back() == "start_s") events.push_back(&l);
+    if (events.empty()) {
+      kind = Perturb;
+      if (!n.is_number() && !n.is_array()) kind = Retype;
+    } else {
+      const Leaf& e = *events[r.below(events.size())];
+      set_leaf(t, e.path, 999.0);
+      m.key = e.path;
+      m.what = "event at 999 s";
+      m.text = to_text(t);
+      return m;
+    }
+  }
   switch (kind) {
+    case EventOutside:  // handled above
+      break;
+    case RepeatEntry: {
+      toml::array* arr = table_at(t, Path(p.begin(), p.end() - 1))->get(p.back())->as_array();
+      const std::size_t i = r.below(arr->size());
+      const toml::node* e = arr->get(i);
+      if (e->is_number())
+        arr->push_back(e->value<double>().value_or(0.0));
+      else if (e->is_string())
+        arr->push_back(std::string(e->value<std::string>().value_or("")));
+      else
+        arr->push_back(true);
+      m.what = "repeated entry " + std::to_string(i);
+      break;
+    }
+    case Control: {
+      static const char* texts[] = {"IDC\nx", "tab\there", "nul\x01"};
+      const std::size_t c = r.below(3);
+      set_leaf(t, p, std::string(texts[c]));
+      m.what = "= a control character";
+      break;
+    }
     case Drop:
       table_at(t, Path(p.begin(), p.end() - 1))->erase(p.back());
       m.what = "drop";
@@ -385,7 +426,8 @@ TEST(ConfigProperty, MutatedShippedConfigurationsAreAcceptedOrRefusedNamingTheKe
       const Mutation m = mutate(doc, leaves, tables, r);
       const std::string label = name + " #" + std::to_string(i) + ": " + join(m.key) + " " + m.what;
       ++total;
-      const std::string kind = m.what.rfind("duplicate", 0) == 0 ? "duplicate"
+      const std::string kind = m.what.rfind("duplicate", 0) == 0  ? "duplicate"
+                               : m.what.rfind("repeated", 0) == 0 ? "repeated entry"
                                : m.what.rfind("element", 0) == 0
                                    ? "element " + m.what.substr(m.what.find('='))
                                    : m.what;

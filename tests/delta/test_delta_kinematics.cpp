@@ -231,7 +231,8 @@ TEST(DeltaParameters, InvalidValuesAreRefusedNamingTheirConfigurationPath) {
   EXPECT_EQ(field_of("prototype.bar_inertia", -0.01), "prototype.bar_inertia");
   EXPECT_EQ(field_of("prototype.bar_axial_inertia", 0.1), "prototype.bar_axial_inertia");
   EXPECT_EQ(field_of("model.mass_factor_w", -0.1), "model.mass_factor_w");
-  EXPECT_EQ(field_of("masses.m_platform", 1e-4), "masses.m_arm");  // a mass ratio above 1e4
+  // A mass ratio above 1e4: the lightest body is named, the heaviest (m_arm) is its related field.
+  EXPECT_EQ(field_of("masses.m_platform", 1e-4), "masses.m_platform");
   EXPECT_EQ(field_of("machine.q_min_deg", -180.0), "machine.q_min_deg");
   EXPECT_EQ(field_of("drive.gear_ratio", 2000.0), "drive.gear_ratio");
   EXPECT_EQ(field_of("drive.motor_inertia", 0.0), "accepted");

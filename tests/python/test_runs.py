@@ -7,6 +7,7 @@ import json
 import os
 import re
 import threading
+import time
 import tomllib
 
 import numpy as np
@@ -101,16 +102,23 @@ def test_montecarlo_study_writes_the_programs_files(tmp_path):
     assert list(mem["rows"]["e_max_mm"]) == [float(r[header.index("e_max_mm")]) for r in rows]
 
 
-def test_gil_is_released_while_cpp_runs(tmp_path):
-    """The configuration is a named pipe that only this (main) thread writes, after the run has
-    started in another thread: the run can read it only if it let go of the GIL."""
-    fifo = tmp_path / "config.toml"
-    os.mkfifo(fifo)
+def test_gil_is_released_while_cpp_runs():
+    """While a study runs in C++ on another thread, this (main) thread keeps running Python: it
+    could not if the run held the GIL. (A FIFO as the configuration, the earlier probe, is now
+    refused before reading: configurations must be regular files.)"""
     result = {}
-    worker = threading.Thread(target=lambda: result.update(pkmlab.simulate(str(fifo))))
+    worker = threading.Thread(target=lambda: result.update(
+        pkmlab.montecarlo(CONFIGS / "montecarlo_default.toml", trials=60, jobs=1)))
+    start = time.monotonic()
     worker.start()
-    with open(fifo, "w") as f:  # blocks until the worker, inside C++, opens the pipe
-        f.write((CONFIGS / "simulate_pbrc.toml").read_text())
-    worker.join(timeout=120)
-    assert not worker.is_alive()
-    assert result["ok"]
+    ticks = 0
+    while worker.is_alive():
+        ticks += 1
+        time.sleep(0.001)
+    elapsed = time.monotonic() - start
+    worker.join()
+    assert "rows" in result
+    # At one tick per ~1 ms, a run of `elapsed` seconds that let go of the GIL gives about
+    # 1000 elapsed ticks; one that held it, a handful.
+    assert elapsed > 0.05, elapsed
+    assert ticks > 0.2 * 1000 * elapsed, (ticks, elapsed)

@@ -137,18 +137,10 @@ DeltaMachine::DeltaMachine(const ParameterSet& values)
   check_parameter_ranges(parameters());
   // Bodies whose masses differ by more than 1e4 make the models' matrices ill-conditioned.
   const Masses& ms = geom_.params().masses;
-  const std::pair<const char*, double> bodies[] = {{"masses.m_platform", ms.m_platform},
-                                                   {"masses.m_arm", ms.m_arm},
-                                                   {"masses.m_elbow", ms.m_elbow},
-                                                   {"masses.m_bar", ms.m_bar}};
-  const auto [lightest, heaviest] =
-      std::minmax_element(std::begin(bodies), std::end(bodies),
-                          [](const auto& a, const auto& b) { return a.second < b.second; });
-  if (heaviest->second > 1e4 * lightest->second)
-    throw ParameterError(heaviest->first, heaviest->second,
-                         "more than 1e4 times the lightest body's mass (" +
-                             ParameterError::format_value(lightest->second) +
-                             " kg): the models are not meant for such ratios");
+  check_mass_ratio({{"masses.m_platform", ms.m_platform},
+                    {"masses.m_arm", ms.m_arm},
+                    {"masses.m_elbow", ms.m_elbow},
+                    {"masses.m_bar", ms.m_bar}});
   const MachineParams& m = geom_.params();
   for (int i = 0; i < 3; ++i)
     joints_[i] =

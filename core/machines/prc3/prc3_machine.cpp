@@ -144,21 +144,14 @@ Prc3Machine::Prc3Machine(const MachineParams& machine, const RigidBodyModel& pro
       proto_(prototype),
       model_(model),
       joints_() {
+  // The ranges first: a value outside them is named before anything derived from it (a leg
+  // length of 1e300 m before the rod inertia it makes infinite).
+  check_parameter_ranges(parameters());
   proto_.validate();
   model_.validate();
-  check_parameter_ranges(parameters());
   // Bodies whose masses differ by more than 1e4 make the models' matrices ill-conditioned.
   const Masses& m = machine.masses;
-  const double heaviest = std::max({m.m_p, m.m_s, m.m_l}),
-               lightest = std::min({m.m_p, m.m_s, m.m_l});
-  if (heaviest > 1e4 * lightest)
-    throw ParameterError(heaviest == m.m_p   ? "masses.m_p"
-                         : heaviest == m.m_s ? "masses.m_s"
-                                             : "masses.m_l",
-                         heaviest,
-                         "more than 1e4 times the lightest body's mass (" +
-                             ParameterError::format_value(lightest) +
-                             " kg): the models are not meant for such ratios");
+  check_mass_ratio({{"masses.m_p", m.m_p}, {"masses.m_s", m.m_s}, {"masses.m_l", m.m_l}});
   const ParameterSet& p = parameters();
   const double f = p["machine.stroke_home_fraction"], fc = p["machine.c_stroke_home_fraction"];
   for (int i = 0; i < 3; ++i)

@@ -215,7 +215,25 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
                       "version (study.json differs); run without --resume to start afresh");
         std::vector<std::string> keys;
         for (const StudyController& c : cfg.controllers) keys.push_back(c.key);
-        const TrialsCsvPrefix p = scan_trials_csv(csv, study.csv_columns(), keys);
+        // Every kept row must be the draw this study makes for its (seed, trial): a row copied
+        // from a study of another seed or configuration is refused, not resumed.
+        std::int64_t drawn_for = -1;
+        std::vector<std::string> expected;
+        const auto same_draw = [&](std::int64_t k, std::size_t line,
+                                   const std::vector<std::string>& cells) {
+          if (k != drawn_for) {
+            expected = trial_csv_draw_cells(study.draw(seed, k));
+            drawn_for = k;
+          }
+          for (std::size_t i = 0; i < expected.size(); ++i)
+            if (6 + i >= cells.size() || cells[6 + i] != expected[i])
+              throw Error(fmt::format(
+                  "{}:{}: trial {}'s '{}' is {}, but this study (seed {}) draws {} for it: the "
+                  "row is not this study's; run without --resume to start afresh",
+                  csv.string(), line, k, study.csv_columns()[6 + i],
+                  6 + i < cells.size() ? cells[6 + i] : "missing", seed, expected[i]));
+        };
+        const TrialsCsvPrefix p = scan_trials_csv(csv, study.csv_columns(), keys, same_draw);
         if (p.trials > N)
           throw Error(
               fmt::format("{}: holds {} trials, more than the {} asked for: run with "

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/errors.hpp"
+#include "experiments/io/files.hpp"
 #include "experiments/io/trials_csv.hpp"
 #include "solvers/sampled_margin.hpp"
 
@@ -116,7 +117,7 @@ std::string by_delay(const TrialTable& t, const StudyConfig& cfg, nlohmann::json
   for (std::size_t k = 0; k < delays.size(); ++k) md << "---|";
   md << "\n";
   for (std::size_t c = 0; c < C; ++c) {
-    md << "| " << cfg.controllers[c].label << " |";
+    md << "| " << md_cell(cfg.controllers[c].label) << " |";
     nlohmann::json per = nlohmann::json::object();
     for (const long d : delays) {
       std::int64_t stable = 0, lc = 0, failed = 0;
@@ -274,11 +275,11 @@ Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
       const SampleStats st = sample_stats(values[m.column]);
       cj["metrics"][m.column] = stats_json(st);
       if (st.n > 0)
-        table << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", sc.label, m.label,
-                             g4(st.mean), g4(st.std), g4(st.p5), g4(st.p50), g4(st.p95),
+        table << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", md_cell(sc.label),
+                             m.label, g4(st.mean), g4(st.std), g4(st.p5), g4(st.p50), g4(st.p95),
                              g4(st.max));
       else
-        table << fmt::format("| {} | {} | - | - | - | - | - | - |\n", sc.label, m.label);
+        table << fmt::format("| {} | {} | - | - | - | - | - | - |\n", md_cell(sc.label), m.label);
     }
     j["controllers"].push_back(cj);
     std::string by_reason;
@@ -290,7 +291,7 @@ Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
             : fmt::format("{} ({:.1f} %, {} Hz)", limit_cycles,
                           100.0 * static_cast<double>(limit_cycles) / static_cast<double>(trials),
                           g4(fs_.p50));
-    md << fmt::format("| {} | {} | {}{} | {} | {} | {} | {} |\n", sc.label, trials,
+    md << fmt::format("| {} | {} | {}{} | {} | {} | {} | {} |\n", md_cell(sc.label), trials,
                       ok - limit_cycles - undetermined,
                       undetermined > 0 ? fmt::format(" (+{} undetermined)", undetermined) : "", lc,
                       trials - ok, by_reason.empty() ? "-" : by_reason,
