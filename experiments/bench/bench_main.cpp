@@ -4,6 +4,7 @@
 // the figures are wall-clock times on a shared machine, not reproducible.
 #include <benchmark/benchmark.h>
 #include <fmt/core.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -37,12 +38,22 @@ int run_bench(std::vector<std::string> args, const std::string& command) {
   std::optional<OutputSession> session;
   std::optional<TemporaryFile> registration;
   std::string raw;
+  struct RemoveAtExit {  // the raw file goes on every path out, an error's too
+    const std::string& path;
+    ~RemoveAtExit() {
+      if (!path.empty()) std::remove(path.c_str());
+    }
+  } remove_raw{raw};
   if (out) {
     for (const std::string& a : pass)
       if (a.rfind("--benchmark_out", 0) == 0)
         throw Error("bench: --out writes DIR/bench.json; drop " + a);
     session.emplace(*out, "bench", command);
-    raw = (fs::path(*out) / ".bench.json.raw").string();
+    // A new file of ours (created exclusively), which Google Benchmark then reopens by name:
+    // never a name planted beforehand.
+    const CreatedTemporary t = create_temporary_file((fs::path(*out) / ".bench.json.raw").string());
+    ::close(t.fd);
+    raw = t.path;
     registration.emplace(raw);
     pass.push_back("--benchmark_out=" + raw);
     pass.push_back("--benchmark_out_format=json");
@@ -58,7 +69,6 @@ int run_bench(std::vector<std::string> args, const std::string& command) {
   benchmark::Shutdown();
   if (ran == 0) {
     // An empty selection writes nothing and says so, with or without --out.
-    if (!raw.empty()) std::remove(raw.c_str());
     std::string filter = "(none given)";
     for (const std::string& a : pass)
       if (a.rfind("--benchmark_filter=", 0) == 0) filter = a.substr(19);
@@ -72,7 +82,6 @@ int run_bench(std::vector<std::string> args, const std::string& command) {
       if (!in) throw Error("bench: Google Benchmark wrote no " + raw);
       j = nlohmann::json::parse(in, nullptr, false);
     }
-    std::remove(raw.c_str());
     if (j.is_discarded()) throw Error("bench: " + raw + " is not valid JSON");
     const std::string path = (fs::path(*out) / "bench.json").string();
     write_json_atomic(path, j);

@@ -298,6 +298,32 @@ PY
     expect_error "r.toml:" "identification.rate_hz" "samples" -- \
       identify --config "$tmp/r.toml" --results "$tmp/out"
     ;;
+  links_in_sets)
+    # Item 1, the rule on every writer: trials.csv (appended to on --resume) and bench's raw file
+    # (written by Google Benchmark) are never written through a planted link.
+    cp experiments/configs/paper.toml "$tmp/victim.toml"
+    sum=$(sha256sum < "$tmp/victim.toml")
+    mc=(montecarlo --jobs 1 --no-robust-design --no-figures --seed 1)
+    run "${mc[@]}" --trials 4 --stop-after-trials 2 --out "$tmp/M" >/dev/null 2>&1
+    # The link's target is a valid prefix (a user's copy elsewhere): it must not grow.
+    mv "$tmp/M/trials.csv" "$tmp/elsewhere.csv"
+    ln -s "$tmp/elsewhere.csv" "$tmp/M/trials.csv"
+    csum=$(sha256sum < "$tmp/elsewhere.csv")
+    err=$(run "${mc[@]}" --trials 4 --resume --out "$tmp/M" 2>&1 >/dev/null) \
+      && fail "--resume appended through a link"
+    grep -qF "is a symbolic link, which pkmlab never writes through" <<<"$err" \
+      || fail "unclear message: $err"
+    [ "$(sha256sum < "$tmp/elsewhere.csv")" = "$csum" ] || fail "the link's target changed (resume)"
+    echo "ok [$case_name]: $err"
+    mkdir -p "$tmp/B"
+    ln -s "$tmp/victim.toml" "$tmp/B/.bench.json.raw"
+    run bench --benchmark_filter='BM_RightHandSide/0$' --benchmark_min_time=0.01 --out "$tmp/B" \
+      >/dev/null 2>&1 || fail "bench --out failed"
+    [ "$(sha256sum < "$tmp/victim.toml")" = "$sum" ] || fail "the link's target changed (bench)"
+    [ -s "$tmp/B/bench.json" ] || fail "no bench.json"
+    no_leftovers "$tmp/B"
+    echo "ok [$case_name]: bench wrote $(cd "$tmp/B" && ls | tr '\n' ' ')"
+    ;;
   *) fail "unknown case" ;;
 esac
 exit 0

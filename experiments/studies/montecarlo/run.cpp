@@ -4,8 +4,10 @@
 // optional robust design; --bench and --replay.
 #include "experiments/studies/montecarlo/run.hpp"
 
+#include <fcntl.h>
 #include <fmt/core.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -199,6 +201,7 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
   std::string problem;
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> out(nullptr, &std::fclose);
   std::optional<OutputLock> lock;  // the root's, for the whole run: one writer per study folder
+  std::size_t resume_bytes = 0;    // the valid prefix of a resumed trials.csv
   if (group.is_root()) {
     try {
       lock.emplace(dir.string(), "montecarlo", command_line);
@@ -234,17 +237,14 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
                   6 + i < cells.size() ? cells[6 + i] : "missing", seed, expected[i]));
         };
         const TrialsCsvPrefix p = scan_trials_csv(csv, study.csv_columns(), keys, same_draw);
+        resume_bytes = p.bytes;
         if (p.trials > N)
           throw Error(
               fmt::format("{}: holds {} trials, more than the {} asked for: run with "
                           "--trials {} or without --resume",
                           csv.string(), p.trials, N, p.trials));
         first = p.trials;
-        if (p.bytes == 0) {
-          write_text_atomic(csv.string(), trial_csv_header(study.csv_columns()));
-        } else {
-          fs::resize_file(csv, p.bytes);
-        }
+        if (p.bytes == 0) write_text_atomic(csv.string(), trial_csv_header(study.csv_columns()));
         if (first > 0) fmt::print("resuming {}: {} of {} trials done\n", csv.string(), first, N);
       } else {
         write_json_atomic(fp_file.string(), nlohmann::json::parse(fp));
@@ -259,8 +259,31 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
         std::error_code ec;
         fs::remove(dir / f, ec);
       }
-      out.reset(std::fopen(csv.string().c_str(), "ab"));
-      if (!out) throw Error("cannot open '" + csv.string() + "' for appending");
+      // Appended to, never through a link (a trials.csv planted as a link to another file is
+      // refused), and cut back to the valid prefix through the same descriptor.
+      const int fd = ::open(csv.string().c_str(), O_WRONLY | O_NOFOLLOW | O_CLOEXEC);
+      struct stat st {};
+      if (fd < 0 || ::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || st.st_nlink != 1) {
+        const int err = errno;
+        if (fd >= 0) ::close(fd);
+        throw Error("cannot open '" + csv.string() + "' for appending: " +
+                    (fd < 0 ? (err == ELOOP ? std::string("it is a symbolic link, which pkmlab "
+                                                          "never writes through; remove it")
+                                            : os_reason(err))
+                            : std::string("not a regular file of one link (a link or another "
+                                          "file's contents); remove it")));
+      }
+      if (resume_bytes > 0 && ::ftruncate(fd, static_cast<off_t>(resume_bytes)) != 0) {
+        const int err = errno;
+        ::close(fd);
+        throw Error("cannot cut '" + csv.string() + "' to its valid prefix: " + os_reason(err));
+      }
+      std::FILE* f = ::lseek(fd, 0, SEEK_END) < 0 ? nullptr : ::fdopen(fd, "ab");
+      if (f == nullptr) {
+        ::close(fd);
+        throw Error("cannot open '" + csv.string() + "' for appending");
+      }
+      out.reset(f);
     } catch (const std::exception& e) {
       problem = e.what();
       first = -1;
