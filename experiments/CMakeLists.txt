@@ -6,6 +6,7 @@
 #   plots/    gnuplot figures;  report/  REPORT.md sections;  cli/  the commands;  bench/
 add_library(pkm_experiments STATIC
   config/toml.cpp
+  config/toml_lists.cpp
   config/toml_syntax.cpp
   config/limits.cpp
   config/machine.cpp

@@ -13,10 +13,56 @@
 #include <vector>
 
 #include "core/types.hpp"
+#include "experiments/config/toml_detail.hpp"
 #include "experiments/config/toml_syntax.hpp"
 #include "experiments/io/guard.hpp"
 
 namespace pkmlab {
+
+namespace toml_detail {
+
+// Strings of a configuration end up in file names, CSV cells, markdown tables and terminal
+// lines: none may hold a control character (a newline would split a CSV row or a table row).
+const char* const kNoControlCharacters =
+    "must not contain control characters (U+0000 to U+001F, U+007F: a newline, a tab, a NUL)";
+bool has_control_character(const std::string& s) {
+  return std::any_of(s.begin(), s.end(), [](char c) {
+    const auto u = static_cast<unsigned char>(c);
+    return u < 0x20 || u == 0x7f;
+  });
+}
+
+std::string type_name(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a floating-point number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    case toml::node_type::none:
+      break;
+  }
+  return "nothing";
+}
+
+}  // namespace toml_detail
+
+using toml_detail::has_control_character;
+using toml_detail::kNoControlCharacters;
+using toml_detail::type_name;
 
 namespace {
 
@@ -54,43 +100,6 @@ std::string quoted(std::string_view s) {
   }
   out += '"';
   return out;
-}
-
-// Strings of a configuration end up in file names, CSV cells, markdown tables and terminal
-// lines: none may hold a control character (a newline would split a CSV row or a table row).
-constexpr const char* kNoControlCharacters =
-    "must not contain control characters (U+0000 to U+001F, U+007F: a newline, a tab, a NUL)";
-bool has_control_character(const std::string& s) {
-  return std::any_of(s.begin(), s.end(), [](char c) {
-    const auto u = static_cast<unsigned char>(c);
-    return u < 0x20 || u == 0x7f;
-  });
-}
-
-std::string type_name(const toml::node& n) {
-  switch (n.type()) {
-    case toml::node_type::string:
-      return "a string";
-    case toml::node_type::integer:
-      return "an integer";
-    case toml::node_type::floating_point:
-      return "a floating-point number";
-    case toml::node_type::boolean:
-      return "a boolean";
-    case toml::node_type::table:
-      return "a table";
-    case toml::node_type::array:
-      return "an array";
-    case toml::node_type::date:
-      return "a date";
-    case toml::node_type::time:
-      return "a time";
-    case toml::node_type::date_time:
-      return "a date-time";
-    case toml::node_type::none:
-      break;
-  }
-  return "nothing";
 }
 
 std::pair<std::uint32_t, std::uint32_t> position_of(const toml::source_region& r) {
@@ -389,80 +398,6 @@ std::string TomlTable::string(std::string_view key, std::optional<std::string_vi
   if (!s) throw_type(key, *n, "a string");
   if (has_control_character(s->get())) throw error(key, kNoControlCharacters);
   return s->get();
-}
-
-std::vector<double> TomlTable::number_list(std::string_view key,
-                                           std::optional<std::vector<double>> def) const {
-  const toml::node* n = find(key);
-  if (!n) {
-    if (!def) throw_missing(key);
-    return *def;
-  }
-  const auto* arr = n->as_array();
-  if (!arr) throw_type(key, *n, "an array of numbers");
-  if (arr->empty()) throw error(key, "must not be empty");
-  std::vector<double> out;
-  for (std::size_t i = 0; i < arr->size(); ++i) {
-    const toml::node& e = *arr->get(i);
-    if (const auto* f = e.as_floating_point()) {
-      out.push_back(f->get());
-    } else if (const auto* k = e.as_integer()) {
-      out.push_back(static_cast<double>(k->get()));
-    } else {
-      throw element_error(key, i, std::string("expected a number, got ") + type_name(e));
-    }
-    if (!std::isfinite(out.back())) throw element_error(key, i, "must be a finite number");
-  }
-  return out;
-}
-
-namespace {
-
-template <class T>
-void refuse_repeats(const TomlTable& t, std::string_view key, const std::vector<T>& v) {
-  for (std::size_t i = 1; i < v.size(); ++i)
-    for (std::size_t j = 0; j < i; ++j)
-      if (v[i] == v[j])
-        throw t.element_error(key, i,
-                              "given twice (also as " + std::string(key) + "[" + std::to_string(j) +
-                                  "]); each entry must be distinct");
-}
-
-}  // namespace
-
-std::vector<double> TomlTable::number_set(std::string_view key,
-                                          std::optional<std::vector<double>> def) const {
-  std::vector<double> v = number_list(key, std::move(def));
-  refuse_repeats(*this, key, v);
-  return v;
-}
-
-std::vector<std::string> TomlTable::string_set(std::string_view key,
-                                               std::optional<std::vector<std::string>> def) const {
-  std::vector<std::string> v = string_list(key, std::move(def));
-  refuse_repeats(*this, key, v);
-  return v;
-}
-
-std::vector<std::string> TomlTable::string_list(std::string_view key,
-                                                std::optional<std::vector<std::string>> def) const {
-  const toml::node* n = find(key);
-  if (!n) {
-    if (!def) throw_missing(key);
-    return *def;
-  }
-  const auto* arr = n->as_array();
-  if (!arr) throw_type(key, *n, "an array of strings");
-  if (arr->empty()) throw error(key, "must not be empty");
-  std::vector<std::string> out;
-  for (std::size_t i = 0; i < arr->size(); ++i) {
-    const auto* str = arr->get(i)->as_string();
-    if (!str)
-      throw element_error(key, i, std::string("expected a string, got ") + type_name(*arr->get(i)));
-    if (has_control_character(str->get())) throw element_error(key, i, kNoControlCharacters);
-    out.push_back(str->get());
-  }
-  return out;
 }
 
 std::string TomlTable::choice(std::string_view key, std::initializer_list<std::string_view> allowed,

@@ -191,7 +191,14 @@ void StagedOutputs::commit_set(const std::string& dir, const std::string& name,
   write_durably(journal_path(dir, name).string(), journal.dump(1) + "\n");
   // From here the set is committed: a crash is completed by the next run (recover_output_set).
   for (Staged& s : staged_) s.registration.reset();  // a signal must not remove them now
-  carry_out(dir, name, journal);
+  try {
+    carry_out(dir, name, journal);
+  } catch (const Error& e) {
+    // The journal stands and its temporaries stay for the set's next run to complete.
+    for (Staged& s : staged_) s.temporary.clear();
+    throw Error(std::string(e.what()) + " (the set's journal '" + journal_path(dir, name).string() +
+                "' stays: the next run of this set completes it)");
+  }
   for (Staged& s : staged_) s.temporary.clear();
   committed_ = true;
 }
