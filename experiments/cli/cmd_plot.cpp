@@ -7,6 +7,7 @@
 #include "core/machines/registry.hpp"
 #include "experiments/cli/commands.hpp"
 #include "experiments/config/machine.hpp"
+#include "experiments/io/files.hpp"
 #include "experiments/io/guard.hpp"
 #include "experiments/plots/plot.hpp"
 
@@ -35,14 +36,9 @@ constexpr FigureSpec kFigures[] = {
 // The machine the Table 2 under `results` was run on, from its run.json's configuration.
 std::string recorded_machine(const std::filesystem::path& table2_dir) {
   const std::string path = (table2_dir / "run.json").string();
-  const std::string text = read_input_file(path, kMaxResultBytes, "result file");
-  nlohmann::json run;
-  try {
-    run = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path + ": not valid JSON: " + e.what());
-  }
-  const std::optional<std::string> type = machine_type_of_run(run);
+  const std::optional<nlohmann::json> run = read_json_input_if_present(path);
+  if (!run) throw Error("cannot open '" + path + "': " + os_reason(ENOENT));
+  const std::optional<std::string> type = machine_type_of_run(*run);
   if (!type) throw Error(path + ": records no configuration, so no machine to check the figure by");
   return *type;
 }

@@ -25,11 +25,12 @@ namespace toml_detail {
 // lines: none may hold a control character (a newline would split a CSV row or a table row).
 const char* const kNoControlCharacters =
     "must not contain control characters (U+0000 to U+001F, U+007F: a newline, a tab, a NUL)";
+bool is_control_character(char c) {
+  const auto u = static_cast<unsigned char>(c);
+  return u < 0x20 || u == 0x7f;
+}
 bool has_control_character(const std::string& s) {
-  return std::any_of(s.begin(), s.end(), [](char c) {
-    const auto u = static_cast<unsigned char>(c);
-    return u < 0x20 || u == 0x7f;
-  });
+  return std::any_of(s.begin(), s.end(), is_control_character);
 }
 
 std::string type_name(const toml::node& n) {
@@ -90,7 +91,7 @@ std::string quoted(std::string_view s) {
     if (ch == '"' || ch == '\\') {
       out += '\\';
       out += ch;
-    } else if (u < 0x20 || u == 0x7f) {
+    } else if (toml_detail::is_control_character(ch)) {
       char buf[8];
       std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(u));
       out += buf;
@@ -229,6 +230,15 @@ const toml::node* TomlTable::find(std::string_view key) const {
 }
 
 const toml::node* TomlTable::node(std::string_view key) const { return find(key); }
+
+const toml::array* TomlTable::array_at(std::string_view key, const char* expected) const {
+  const toml::node* n = find(key);
+  if (!n) return nullptr;
+  const auto* arr = n->as_array();
+  if (!arr) throw_type(key, *n, expected);
+  if (arr->empty()) throw error(key, "must not be empty");
+  return arr;
+}
 
 std::string TomlTable::describe(const toml::node& n) {
   switch (n.type()) {

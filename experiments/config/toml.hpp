@@ -138,6 +138,9 @@ class TomlTable {
   struct Document;
   TomlTable(std::shared_ptr<Document> doc, const toml::table* table, std::string path);
   const toml::node* find(std::string_view key) const;  // marks as read
+  // The non-empty array at `key` (marked as read), nullptr when absent; another type is refused
+  // as not `expected`.
+  const toml::array* array_at(std::string_view key, const char* expected) const;
   double as_number(std::string_view key, const toml::node& n) const;
   std::int64_t as_integer(std::string_view key, const toml::node& n) const;
   [[noreturn]] void throw_missing(std::string_view key) const;

@@ -15,14 +15,11 @@ using toml_detail::type_name;
 
 std::vector<double> TomlTable::number_list(std::string_view key,
                                            std::optional<std::vector<double>> def) const {
-  const toml::node* n = find(key);
-  if (!n) {
+  const toml::array* arr = array_at(key, "an array of numbers");
+  if (!arr) {
     if (!def) throw_missing(key);
     return *def;
   }
-  const auto* arr = n->as_array();
-  if (!arr) throw_type(key, *n, "an array of numbers");
-  if (arr->empty()) throw error(key, "must not be empty");
   std::vector<double> out;
   for (std::size_t i = 0; i < arr->size(); ++i) {
     const toml::node& e = *arr->get(i);
@@ -68,14 +65,11 @@ std::vector<std::string> TomlTable::string_set(std::string_view key,
 
 std::vector<std::string> TomlTable::string_list(std::string_view key,
                                                 std::optional<std::vector<std::string>> def) const {
-  const toml::node* n = find(key);
-  if (!n) {
+  const toml::array* arr = array_at(key, "an array of strings");
+  if (!arr) {
     if (!def) throw_missing(key);
     return *def;
   }
-  const auto* arr = n->as_array();
-  if (!arr) throw_type(key, *n, "an array of strings");
-  if (arr->empty()) throw error(key, "must not be empty");
   std::vector<std::string> out;
   for (std::size_t i = 0; i < arr->size(); ++i) {
     const auto* str = arr->get(i)->as_string();

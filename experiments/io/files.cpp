@@ -312,6 +312,17 @@ void require_finite(const nlohmann::json& j, const std::string& ptr, const std::
 
 }  // namespace
 
+std::optional<nlohmann::json> read_json_input_if_present(const std::string& path) {
+  const std::optional<std::string> text =
+      read_input_file_if_present(path, kMaxResultBytes, "result file");
+  if (!text) return std::nullopt;
+  try {
+    return nlohmann::json::parse(*text);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path + ": not valid JSON: " + e.what());
+  }
+}
+
 void write_json_atomic(const std::string& path, const nlohmann::json& j) {
   require_finite(j, "", path);
   std::string text;

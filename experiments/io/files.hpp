@@ -126,6 +126,11 @@ std::string single_file_run_info_path(const std::string& output);
 void write_run_info_file(const std::string& path, const RunInfo& info,
                          const nlohmann::json& extra = nlohmann::json::object());
 
+// A JSON result file read back (a run.json, a study's summary): read_input_file_if_present
+// (a regular file of at most kMaxResultBytes, registered as an input), then parsed; nullopt when
+// absent; "PATH: not valid JSON: ..." on a syntax error.
+std::optional<nlohmann::json> read_json_input_if_present(const std::string& path);
+
 // JSON with indent 2 and a trailing newline, atomically. A non-finite number anywhere in `j`
 // (which nlohmann would write as null) throws pkmlab::Error naming its JSON pointer.
 void write_json_atomic(const std::string& path, const nlohmann::json& j);

@@ -69,18 +69,29 @@ void register_input(const std::string& path) {
   inputs().push_back({st.st_dev, st.st_ino, path});
 }
 
-void refuse_if_input(const std::string& output) {
+namespace {
+
+// The registered input that `path` is (by identity), if any; a file that does not exist is
+// nobody's input.
+std::optional<std::string> input_named_by(const std::string& path) {
   struct stat st {};
-  if (::stat(output.c_str(), &st) != 0) return;  // a new file is nobody's input
+  if (::stat(path.c_str(), &st) != 0) return std::nullopt;
   const std::lock_guard<std::mutex> lock(inputs_mutex);
   for (const Input& in : inputs())
-    if (in.dev == st.st_dev && in.ino == st.st_ino)
-      throw Error("refusing to write '" + output + "': it is an input of this run ('" + in.path +
-                  "'); choose another output path");
+    if (in.dev == st.st_dev && in.ino == st.st_ino) return in.path;
+  return std::nullopt;
 }
 
-std::optional<std::string> read_input_file_if_present(const std::string& path,
-                                                      std::uint64_t max_bytes, const char* what) {
+}  // namespace
+
+void refuse_if_input(const std::string& output) {
+  if (const std::optional<std::string> in = input_named_by(output))
+    throw Error("refusing to write '" + output + "': it is an input of this run ('" + *in +
+                "'); choose another output path");
+}
+
+std::optional<std::string> read_regular_file_if_present(const std::string& path,
+                                                        std::uint64_t max_bytes, const char* what) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) {
     const int err = errno;
@@ -104,7 +115,6 @@ std::optional<std::string> read_input_file_if_present(const std::string& path,
     ::close(fd);
     throw too_large(static_cast<std::uint64_t>(st.st_size));
   }
-  register_input(path);
   std::string text(static_cast<std::size_t>(st.st_size), '\0');
   std::size_t done = 0;
   char extra = 0;
@@ -132,20 +142,20 @@ std::optional<std::string> read_input_file_if_present(const std::string& path,
   return text;
 }
 
+std::optional<std::string> read_input_file_if_present(const std::string& path,
+                                                      std::uint64_t max_bytes, const char* what) {
+  std::optional<std::string> text = read_regular_file_if_present(path, max_bytes, what);
+  if (text) register_input(path);
+  return text;
+}
+
 std::string read_input_file(const std::string& path, std::uint64_t max_bytes, const char* what) {
   std::optional<std::string> text = read_input_file_if_present(path, max_bytes, what);
   if (!text) throw Error("cannot open '" + path + "': " + os_reason(ENOENT));
   return std::move(*text);
 }
 
-bool is_input(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) return false;
-  const std::lock_guard<std::mutex> lock(inputs_mutex);
-  for (const Input& in : inputs())
-    if (in.dev == st.st_dev && in.ino == st.st_ino) return true;
-  return false;
-}
+bool is_input(const std::string& path) { return input_named_by(path).has_value(); }
 
 void clear_inputs() {
   const std::lock_guard<std::mutex> lock(inputs_mutex);
@@ -184,8 +194,7 @@ TemporaryFile::~TemporaryFile() {
   slots()[static_cast<std::size_t>(slot_)].used.store(false, std::memory_order_release);
 }
 
-std::string temporary_suffix() {
-  static std::atomic<unsigned long> counter{0};
+const std::string& temporary_host() {
   static const std::string host = [] {
     char name[256] = {0};
     if (::gethostname(name, sizeof name - 1) != 0 || name[0] == 0) return std::string("host");
@@ -194,33 +203,70 @@ std::string temporary_suffix() {
       if (c == '/' || c == '.') c = '_';  // one path component, no dot: the name parses back
     return h;
   }();
-  return ".tmp." + host + "." + std::to_string(static_cast<long long>(::getpid())) + "." +
-         std::to_string(counter.fetch_add(1));
+  return host;
 }
 
-CreatedTemporary create_temporary_file(const std::string& path) {
+std::string temporary_suffix() {
+  static std::atomic<unsigned long> counter{0};
+  return ".tmp." + temporary_host() + "." + std::to_string(static_cast<long long>(::getpid())) +
+         "." + std::to_string(counter.fetch_add(1));
+}
+
+namespace {
+
+// The first of the next 64 names `path + temporary_suffix()` that `create` (O_EXCL or mkdir)
+// makes anew; a name that exists, whatever it is, is skipped. `create` returns -1 with errno.
+template <class Create>
+std::pair<int, std::string> create_new_name(const std::string& path, const char* what,
+                                            Create create) {
   for (int attempt = 0; attempt < 64; ++attempt) {
     std::string tmp = path + temporary_suffix();
-    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
-    if (fd >= 0) return {fd, std::move(tmp)};
+    const int r = create(tmp);
+    if (r >= 0) return {r, std::move(tmp)};
     const int err = errno;
     if (err != EEXIST)
-      throw Error("cannot create '" + tmp + "' (to write '" + path + "'): " + os_reason(err));
+      throw Error("cannot create the temporary " + std::string(what) + " '" + tmp + "' (for '" +
+                  path + "'): " + os_reason(err));
   }
-  throw Error("cannot create a temporary file beside '" + path +
-              "': 64 names in a row exist already (files planted under this process's names?)");
+  throw Error("cannot create a temporary " + std::string(what) + " beside '" + path +
+              "': 64 names in a row exist already (planted under this process's names?)");
+}
+
+}  // namespace
+
+CreatedTemporary create_temporary_file(const std::string& path) {
+  auto [fd, tmp] = create_new_name(path, "file", [](const std::string& t) {
+    return ::open(t.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+  });
+  return {fd, std::move(tmp)};
 }
 
 std::string create_temporary_directory(const std::string& path) {
-  for (int attempt = 0; attempt < 64; ++attempt) {
-    std::string tmp = path + temporary_suffix();
-    if (::mkdir(tmp.c_str(), 0777) == 0) return tmp;
+  return create_new_name(path, "folder",
+                         [](const std::string& t) { return ::mkdir(t.c_str(), 0777); })
+      .second;
+}
+
+int open_own_regular_file(const std::string& path, int flags, const char* what) {
+  const int fd = ::open(path.c_str(), flags | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0666);
+  if (fd < 0) {
     const int err = errno;
-    if (err != EEXIST)
-      throw Error("cannot create the folder '" + tmp + "' (for '" + path + "'): " + os_reason(err));
+    if (err == ELOOP)
+      throw Error("refusing the " + std::string(what) + " '" + path +
+                  "': it is a symbolic link, which pkmlab never follows; remove it");
+    throw Error("cannot open the " + std::string(what) + " '" + path + "': " + os_reason(err));
   }
-  throw Error("cannot create a temporary folder beside '" + path +
-              "': 64 names in a row exist already");
+  struct stat st {};
+  const bool regular = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
+  if (!regular || st.st_nlink != 1) {
+    ::close(fd);
+    throw Error("refusing the " + std::string(what) + " '" + path + "': " +
+                (!regular ? std::string("it is not a regular file (a FIFO, a device or a folder)")
+                          : "it has " + std::to_string(st.st_nlink) +
+                                " hard links (another file's contents)") +
+                "; remove it");
+  }
+  return fd;
 }
 
 OutputLock::OutputLock(const std::string& dir, const std::string& name,
@@ -229,28 +275,8 @@ OutputLock::OutputLock(const std::string& dir, const std::string& name,
   std::filesystem::create_directories(dir, ec);
   if (ec) throw Error("cannot create directory '" + dir + "': " + ec.message());
   path_ = (std::filesystem::path(dir) / (".pkmlab-" + name + ".lock")).string();
-  // Never through a link (O_NOFOLLOW), never blocking on a FIFO (O_NONBLOCK); then only a
-  // regular file of one link: anything else planted there could be a file the lock's record
-  // would overwrite.
-  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0666);
-  if (fd_ < 0) {
-    const int err = errno;
-    if (err == ELOOP)
-      throw Error("refusing the lock file '" + path_ +
-                  "': it is a symbolic link, which pkmlab never follows; remove it");
-    throw Error("cannot open the lock file '" + path_ + "': " + os_reason(err));
-  }
-  struct stat st {};
-  const bool regular = ::fstat(fd_, &st) == 0 && S_ISREG(st.st_mode);
-  if (!regular || st.st_nlink != 1) {
-    ::close(fd_);
-    fd_ = -1;
-    throw Error("refusing the lock file '" + path_ + "': " +
-                (!regular ? std::string("it is not a regular file (a FIFO, a device or a folder)")
-                          : "it has " + std::to_string(st.st_nlink) +
-                                " hard links (another file's contents)") +
-                "; remove it");
-  }
+  // Anything else planted there could be a file the lock's record would overwrite.
+  fd_ = open_own_regular_file(path_, O_RDWR | O_CREAT, "lock file");
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;
     char holder[512] = {0};
@@ -289,23 +315,6 @@ StagedOutputs::~StagedOutputs() {
   current_stage = previous_;
   if (committed_) return;
   for (const Staged& s : staged_) ::unlink(s.temporary.c_str());
-}
-
-void StagedOutputs::commit_all() {
-  if (committed_) throw Error("StagedOutputs: committed twice");
-  const auto is_manifest = [](const Staged& s) { return is_manifest_name(s.path); };
-  // Every result, then the manifests: a reader who finds run.json finds the whole set.
-  for (const bool manifests : {false, true})
-    for (Staged& s : staged_) {
-      if (is_manifest(s) != manifests || s.temporary.empty()) continue;
-      if (std::rename(s.temporary.c_str(), s.path.c_str()) != 0) {
-        const int err = errno;
-        throw Error("cannot rename '" + s.temporary + "' to '" + s.path + "': " + os_reason(err));
-      }
-      s.temporary.clear();
-      s.registration.reset();
-    }
-  committed_ = true;
 }
 
 bool is_manifest_name(const std::string& path) {

@@ -35,6 +35,10 @@ std::string read_input_file(const std::string& path, std::uint64_t max_bytes, co
 // The same, or nullopt when there is no such file (an optional input).
 std::optional<std::string> read_input_file_if_present(const std::string& path,
                                                       std::uint64_t max_bytes, const char* what);
+// The same without registering the file as an input: the program's own bookkeeping (a set's
+// journal and file list).
+std::optional<std::string> read_regular_file_if_present(const std::string& path,
+                                                        std::uint64_t max_bytes, const char* what);
 // The limits: a configuration file, a result file read back (JSON, CSV, trials.csv).
 inline constexpr std::uint64_t kMaxConfigBytes = 4ull << 20;  // 4 MiB
 inline constexpr std::uint64_t kMaxResultBytes = 1ull << 30;  // 1 GiB
@@ -58,6 +62,8 @@ class TemporaryFile {
 // ---- temporary files on disk
 // The suffix of this process's next temporary name: ".tmp.<host>.<pid>.<n>" (n counts up).
 std::string temporary_suffix();
+// The <host> of those names (this host's name, '.' and '/' replaced by '_').
+const std::string& temporary_host();
 // A new file `path + temporary_suffix()`, created exclusively (O_CREAT | O_EXCL, mode 0666 less
 // the umask): a link, FIFO or file planted under a name is never opened or followed, the next
 // name is tried. The descriptor is write-only and close-on-exec. Throws Error naming `path`.
@@ -68,6 +74,11 @@ struct CreatedTemporary {
 CreatedTemporary create_temporary_file(const std::string& path);
 // The same for a directory (mkdir, which never follows a planted name).
 std::string create_temporary_directory(const std::string& path);
+// Opens a file of the program's own (a lock, trials.csv) with `flags` (O_CREAT allowed, mode
+// 0666), never through a link (O_NOFOLLOW) and never blocking on a FIFO (O_NONBLOCK), and
+// refuses it unless it is a regular file of one link: "refusing the WHAT 'PATH': it is a
+// symbolic link ...". Returns the descriptor.
+int open_own_regular_file(const std::string& path, int flags, const char* what);
 // Removes what writers on this host left under `dir` when they died (SIGKILL, a crash): files
 // and folders named "<x>.tmp.<host>.<pid>.<n>" of this host, or "<x>.tmp.<pid>" (the names of
 // earlier versions), whose pid is no running process; up to 4 levels deep, links not followed,
@@ -99,17 +110,15 @@ class OutputLock {
 // ---- a set of outputs, whole or nothing
 // While a StagedOutputs is alive on the calling thread, every file committed through
 // commit_file() (AtomicFile::commit, the figures) is written, synced and kept under its
-// temporary name; commit_all() renames them into place in order, every run.json last. Without
-// commit_all() (an error, an exception) the destructor removes them: nothing of the set
-// appears.
+// temporary name; commit_set() moves them into place, every run.json last. Without it (an
+// error, an exception) the destructor removes them: nothing of the set appears.
 class StagedOutputs {
  public:
   StagedOutputs();
   ~StagedOutputs();
   StagedOutputs(const StagedOutputs&) = delete;
   StagedOutputs& operator=(const StagedOutputs&) = delete;
-  void commit_all();
-  // commit_all() as one set of `dir` named `name` (OutputSession): a journal
+  // Commits the set of `dir` named `name` (OutputSession): a journal
   // (`dir/.pkmlab-NAME.commit`) listing the renames is made durable first, so that a crash during
   // the renames is completed by the next run of the set (recover_output_set); then the files of
   // the set's previous commit (`dir/.pkmlab-NAME.files`) that this one did not write are removed,

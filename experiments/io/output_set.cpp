@@ -73,19 +73,13 @@ void write_durably(const std::string& path, const std::string& text) {
   fsync_directory(fs::path(path).parent_path());
 }
 
+// A journal or a file list (the program's own: read, never registered as an input).
 std::optional<nlohmann::json> read_json_if_present(const fs::path& p) {
-  struct stat st {};
-  if (::lstat(p.c_str(), &st) != 0) return std::nullopt;
-  if (!S_ISREG(st.st_mode) || st.st_size > (16 << 20))
-    throw Error("'" + p.string() + "': not a regular file of at most 16 MiB; remove it");
-  std::FILE* f = std::fopen(p.c_str(), "rb");
-  if (f == nullptr) throw Error("cannot read '" + p.string() + "': " + os_reason(errno));
-  std::string text(static_cast<std::size_t>(st.st_size), '\0');
-  const std::size_t n = std::fread(text.data(), 1, text.size(), f);
-  std::fclose(f);
-  text.resize(n);
+  const std::optional<std::string> text =
+      read_regular_file_if_present(p.string(), 16 << 20, "pkmlab set record");
+  if (!text) return std::nullopt;
   try {
-    return nlohmann::json::parse(text);
+    return nlohmann::json::parse(*text);
   } catch (const nlohmann::json::exception& e) {
     throw Error("'" + p.string() + "' is not valid JSON (" + e.what() + "); remove it");
   }
@@ -150,14 +144,6 @@ long temporary_pid(std::string_view file, const std::string& host) {
   return std::stol(std::string(rest.substr(mid + 1, last - mid - 1)));
 }
 
-std::string this_host() {
-  // The host part of temporary_suffix(): ".tmp.<host>.<pid>.<n>".
-  const std::string s = temporary_suffix();
-  const std::size_t last = s.rfind('.');
-  const std::size_t mid = s.rfind('.', last - 1);
-  return s.substr(5, mid - 5);
-}
-
 }  // namespace
 
 void StagedOutputs::commit_set(const std::string& dir, const std::string& name,
@@ -169,8 +155,9 @@ void StagedOutputs::commit_set(const std::string& dir, const std::string& name,
   for (const bool manifests : {false, true})
     for (const Staged& s : staged_) {
       if (s.temporary.empty() || is_manifest_name(s.path) != manifests) continue;
-      renames.push_back({relative_to(dir, s.temporary), relative_to(dir, s.path)});
-      files.insert(relative_to(dir, s.path));
+      const std::string to = relative_to(dir, s.path);
+      renames.push_back({relative_to(dir, s.temporary), to});
+      files.insert(to);
     }
   for (const std::string& p : also) files.insert(relative_to(dir, p));
   // A destination that cannot take a file (a folder of that name) stops the commit before
@@ -225,7 +212,7 @@ void recover_output_set(const std::string& dir, const std::string& name,
 }
 
 std::size_t remove_dead_temporaries(const std::string& dir, const std::string& prefix) {
-  const std::string host = this_host();
+  const std::string& host = temporary_host();
   std::error_code ec;
   // What unfinished commits still need.
   std::set<std::string> needed;

@@ -68,15 +68,9 @@ void check_machine(const fs::path& p, const nlohmann::json& j) {
 }  // namespace
 
 std::optional<nlohmann::json> read_json(const fs::path& p) {
-  const std::optional<std::string> text = read_text(p);
-  if (!text) return std::nullopt;
-  try {
-    nlohmann::json j = nlohmann::json::parse(*text);
-    check_machine(p, j);
-    return j;
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(fmt::format("{}: not valid JSON: {}", p.string(), e.what()));
-  }
+  std::optional<nlohmann::json> j = read_json_input_if_present(p.string());
+  if (j) check_machine(p, *j);
+  return j;
 }
 
 const nlohmann::json* find_row(const nlohmann::json& runs, const std::string& key, double f) {

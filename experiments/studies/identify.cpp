@@ -226,16 +226,8 @@ std::string run_identify_study(const TomlTable& root, const std::string& config_
   // The validation's NLopt w*, when its result is there.
   const fs::path res(results), dir = res / folder;
   const fs::path wfile = res / "optimisation" / "w.json";
-  if (const auto wtext =
-          read_input_file_if_present(wfile.string(), kMaxResultBytes, "result file")) {
-    try {
-      const nlohmann::json w = nlohmann::json::parse(*wtext);
-      out["validation_w"] = {{"file", (fs::path("optimisation") / "w.json").string()},
-                             {"value", w}};
-    } catch (const nlohmann::json::exception&) {
-      throw Error(wfile.string() + ": not valid JSON");
-    }
-  }
+  if (const auto w = read_json_input_if_present(wfile.string()))
+    out["validation_w"] = {{"file", (fs::path("optimisation") / "w.json").string()}, {"value", *w}};
   if (er) {
     nlohmann::json e;
     e["harmonics"] = eo.harmonics;

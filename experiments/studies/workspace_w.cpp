@@ -12,6 +12,7 @@
 
 #include "core/trajectories/circle.hpp"
 #include "core/trajectories/hold.hpp"
+#include "experiments/io/files.hpp"
 #include "experiments/io/guard.hpp"
 #include "experiments/studies/stopwatch.hpp"
 #include "experiments/studies/workspace_w_internal.hpp"
@@ -52,14 +53,9 @@ nlohmann::json read_identification(const fs::path& results) {
   const fs::path rel = fs::path("identification") / "identification.json";
   const fs::path file = results / rel;
   nlohmann::json out = {{"file", rel.string()}, {"present", false}};
-  const auto text = read_input_file_if_present(file.string(), kMaxResultBytes, "result file");
-  if (!text) return out;
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(*text);
-  } catch (const nlohmann::json::exception&) {
-    throw Error(file.string() + ": not valid JSON");
-  }
+  const std::optional<nlohmann::json> read = read_json_input_if_present(file.string());
+  if (!read) return out;
+  const nlohmann::json& j = *read;
   out["present"] = true;
   nlohmann::json cases = nlohmann::json::object();
   if (j.contains("cases") && j.at("cases").is_object())

@@ -34,26 +34,18 @@ case "$case_name" in
     sed -i 's/^t_end = .*/t_end = 0.2/' "$tmp/cfg.toml"
     sum=$(sha256sum < "$tmp/cfg.toml")
     mkdir -p "$tmp/o"
-    ln -s "$tmp/cfg.toml" "$tmp/o/.pkmlab-simulate.lock"
-    err=$(run simulate --config "$tmp/cfg.toml" --out "$tmp/o" 2>&1 >/dev/null) \
-      && fail "a linked lock was accepted"
-    grep -qF "symbolic link" <<<"$err" || fail "unclear message: $err"
-    [ "$(sha256sum < "$tmp/cfg.toml")" = "$sum" ] || fail "the link's target changed"
-    echo "ok [$case_name]: $err"
-    rm "$tmp/o/.pkmlab-simulate.lock"
-    mkfifo "$tmp/o/.pkmlab-simulate.lock"
-    err=$(run simulate --config "$tmp/cfg.toml" --out "$tmp/o" 2>&1 >/dev/null); rc=$?
-    [ $rc -ne 124 ] || fail "blocked on a FIFO"
-    [ $rc -ne 0 ] && grep -qF "not a regular file" <<<"$err" || fail "FIFO lock: rc $rc, $err"
-    echo "ok [$case_name]: $err"
-    rm "$tmp/o/.pkmlab-simulate.lock"
-    ln "$tmp/cfg.toml" "$tmp/o/.pkmlab-simulate.lock"
-    err=$(run simulate --config "$tmp/cfg.toml" --out "$tmp/o" 2>&1 >/dev/null) \
-      && fail "a hard-linked lock was accepted"
-    grep -qF "hard links" <<<"$err" || fail "unclear message: $err"
-    [ "$(sha256sum < "$tmp/cfg.toml")" = "$sum" ] || fail "the hard link's file changed"
-    echo "ok [$case_name]: $err"
-    rm "$tmp/o/.pkmlab-simulate.lock"
+    lock="$tmp/o/.pkmlab-simulate.lock"
+    for planted in "symbolic link:ln -s" "not a regular file:mkfifo" "hard links:ln"; do
+      message=${planted%%:*} plant=${planted#*:}
+      if [ "$plant" = mkfifo ]; then mkfifo "$lock"; else $plant "$tmp/cfg.toml" "$lock"; fi
+      err=$(run simulate --config "$tmp/cfg.toml" --out "$tmp/o" 2>&1 >/dev/null); rc=$?
+      [ $rc -ne 124 ] || fail "blocked on a lock planted by '$plant'"
+      [ $rc -ne 0 ] || fail "a lock planted by '$plant' was accepted"
+      grep -qF "$message" <<<"$err" || fail "unclear message ($plant): $err"
+      [ "$(sha256sum < "$tmp/cfg.toml")" = "$sum" ] || fail "the configuration changed ($plant)"
+      echo "ok [$case_name]: $err"
+      rm "$lock"
+    done
     run simulate --config "$tmp/cfg.toml" --out "$tmp/o" >/dev/null || fail "the clean run failed"
     no_leftovers "$tmp/o"
     ;;
@@ -311,7 +303,7 @@ PY
     csum=$(sha256sum < "$tmp/elsewhere.csv")
     err=$(run "${mc[@]}" --trials 4 --resume --out "$tmp/M" 2>&1 >/dev/null) \
       && fail "--resume appended through a link"
-    grep -qF "is a symbolic link, which pkmlab never writes through" <<<"$err" \
+    grep -qF "is a symbolic link, which pkmlab never follows" <<<"$err" \
       || fail "unclear message: $err"
     [ "$(sha256sum < "$tmp/elsewhere.csv")" = "$csum" ] || fail "the link's target changed (resume)"
     echo "ok [$case_name]: $err"

@@ -142,8 +142,7 @@ TEST_F(OutputSetTest, ACommitInterruptedAfterItsJournalIsCompletedByTheNextRun) 
 
 TEST_F(OutputSetTest, DeadWritersTemporariesAreSweptLiveOnesKept) {
   const std::string d = tmp_.path().string();
-  const std::string me = temporary_suffix();  // ".tmp.<host>.<pid>.<n>"
-  const std::string host = me.substr(5, me.rfind('.', me.rfind('.') - 1) - 5);
+  const std::string& host = temporary_host();
   const std::string dead = std::to_string(dead_pid());
   const std::string alive = std::to_string(::getppid());
   plant(path("m/x.json.tmp." + dead), "");                     // an older name

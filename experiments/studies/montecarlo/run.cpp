@@ -7,7 +7,6 @@
 #include <fcntl.h>
 #include <fmt/core.h>
 #include <sys/resource.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -261,18 +260,7 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
       }
       // Appended to, never through a link (a trials.csv planted as a link to another file is
       // refused), and cut back to the valid prefix through the same descriptor.
-      const int fd = ::open(csv.string().c_str(), O_WRONLY | O_NOFOLLOW | O_CLOEXEC);
-      struct stat st {};
-      if (fd < 0 || ::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || st.st_nlink != 1) {
-        const int err = errno;
-        if (fd >= 0) ::close(fd);
-        throw Error("cannot open '" + csv.string() + "' for appending: " +
-                    (fd < 0 ? (err == ELOOP ? std::string("it is a symbolic link, which pkmlab "
-                                                          "never writes through; remove it")
-                                            : os_reason(err))
-                            : std::string("not a regular file of one link (a link or another "
-                                          "file's contents); remove it")));
-      }
+      const int fd = open_own_regular_file(csv.string(), O_WRONLY, "trials file");
       if (resume_bytes > 0 && ::ftruncate(fd, static_cast<off_t>(resume_bytes)) != 0) {
         const int err = errno;
         ::close(fd);
