@@ -86,6 +86,7 @@ endfunction()
 # montecarlo, simbody, cli and the golden regression test, one folder per layer.
 add_subdirectory(machines)
 add_subdirectory(core)
+add_subdirectory(controllers)  # the contract of every registered controller
 add_subdirectory(solvers)
 add_subdirectory(experiments)
 add_subdirectory(cli)

@@ -1,20 +1,18 @@
-// Benchmarks of one closed loop (Google Benchmark, run by `pkmlab bench`): one right-hand-side
-// evaluation of each controller on the 3-PRC's rigid plant, and one whole Table-2 run (2 s, FK in
-// the loop, rtol 1e-8) per controller, with and without recording the actuator forces at 1 kHz.
+// Benchmarks of one closed loop (Google Benchmark, run by `pkmlab bench`), the controllers built
+// through the registry: one right-hand-side evaluation of each controller on the 3-PRC's rigid
+// plant, and one whole Table-2 run (2 s, FK in the loop, rtol 1e-8) per controller, with and
+// without recording the actuator forces at 1 kHz.
 #include <benchmark/benchmark.h>
 
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "core/controllers/idc.hpp"
-#include "core/controllers/pbrc.hpp"
-#include "core/controllers/pd_gravity.hpp"
-#include "core/controllers/ridc.hpp"
 #include "core/machines/registry.hpp"
 #include "core/plant.hpp"
 #include "core/sensor.hpp"
 #include "core/trajectory.hpp"
+#include "experiments/config/controllers.hpp"
 #include "solvers/closed_loop.hpp"
 
 namespace pkmlab {
@@ -26,18 +24,13 @@ struct Setup {
   std::unique_ptr<Trajectory> traj_ptr = truth->default_trajectory();
   const Trajectory& traj = *traj_ptr;
   MachinePtr cm = truth->with_masses_scaled(0.8);
+  // Through the controller registry, each with its declared defaults (RIDC's bounds: paper1).
   std::unique_ptr<Controller> make(int which) const {
-    switch (which) {
-      case 0:
-        return std::make_unique<InverseDynamicsController>(cm);
-      case 1:
-        return std::make_unique<RobustInverseDynamicsController>(cm);
-      case 2:
-        return std::make_unique<PassivityBasedRobustController>(cm);
-      default:
-        return std::make_unique<PdGravityController>(cm);
-    }
+    const TomlTable sec =
+        TomlTable::parse(std::string("type = \"") + kTypes[which] + "\"\n", "bench");
+    return make_controller(sec, ControllerContext{cm, truth, &traj, traj.duration()});
   }
+  static constexpr const char* kTypes[] = {"idc", "ridc", "pbrc", "pd_gravity"};
 };
 
 const char* kNames[] = {"IDC", "RIDC(1)", "PBRC", "PD+G"};

@@ -1,6 +1,8 @@
 #include "experiments/config/controllers.hpp"
 
-#include <cmath>
+#include <algorithm>
+#include <deque>
+#include <mutex>
 #include <utility>
 
 #include "core/controllers/adaptive.hpp"
@@ -11,164 +13,58 @@
 
 namespace pkmlab {
 
-// The readers and the key visitor: a named namespace, not an anonymous one, because
-// ControllerSpec::Ops refers to KeyVisitor (a unity build includes this file into another:
-// -Wsubobject-linkage).
-namespace controller_fields {
-
-// Reads every field of a parameter struct from its section.
-struct TomlReader {
-  const TomlTable& sec;
-  void number(std::string_view key, double& f, Bound b) const {
-    const double v = sec.number(key, f);
-    if (!b.contains(v)) throw sec.error(key, bound_text(b));
-    f = v;
-  }
-  void optional_number(std::string_view key, std::optional<double>& f, Bound b) const {
-    if (!sec.contains(key)) return;
-    double v = 0;
-    number(key, v, b);
-    f = v;
-  }
-  void integer(std::string_view key, int& f, int lo, int hi) const {
-    f = static_cast<int>(sec.integer_in(key, lo, hi, f));
-  }
-  void choice(std::string_view key, std::string& f,
-              std::initializer_list<std::string_view> allowed) const {
-    f = sec.choice(key, allowed, f);
-  }
-};
-
-// Lists, reads or sets the numeric fields by key.
-struct KeyVisitor {
-  enum class Mode { List, Get, Set } mode;
-  std::string_view key;
-  double value = 0;  // Set: the new value
-  const std::string* section = nullptr;
-  std::vector<std::string> keys;
-  bool found = false;
-  std::optional<double> got;
-
-  void check(std::string_view k, double v, Bound b) const {
-    if (!std::isfinite(v) || !b.contains(v))
-      throw ParameterError(*section + "." + std::string(k), v, bound_text(b));
-  }
-  void number(std::string_view k, double& f, Bound b) {
-    if (mode == Mode::List) {
-      keys.emplace_back(k);
-      return;
-    }
-    if (k != key) return;
-    found = true;
-    if (mode == Mode::Get) got = f;
-    if (mode == Mode::Set) {
-      check(k, value, b);
-      f = value;
-    }
-  }
-  void optional_number(std::string_view k, std::optional<double>& f, Bound b) {
-    if (mode == Mode::List) {
-      keys.emplace_back(k);
-      return;
-    }
-    if (k != key) return;
-    found = true;
-    if (mode == Mode::Get) got = f;
-    if (mode == Mode::Set) {
-      check(k, value, b);
-      f = value;
-    }
-  }
-  void integer(std::string_view k, int& f, int lo, int hi) {
-    if (mode == Mode::List) {
-      keys.emplace_back(k);
-      return;
-    }
-    if (k != key) return;
-    found = true;
-    if (mode == Mode::Get) got = f;
-    if (mode == Mode::Set) {
-      if (!(value >= lo && value <= hi) || value != std::floor(value))
-        throw ParameterError(
-            *section + "." + std::string(k), value,
-            "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-      f = static_cast<int>(value);
-    }
-  }
-  void choice(std::string_view, std::string&, std::initializer_list<std::string_view>) {}
-};
-
-template <class C, class P = typename C::Params>
-std::optional<double> effective_value(const Controller& built, std::string_view key,
-                                      const std::string& section) {
-  if constexpr (requires(const C& c) { c.effective_params(); }) {
-    P p = static_cast<const C&>(built).effective_params();
-    KeyVisitor v{KeyVisitor::Mode::Get, key, 0.0, &section, {}, false, std::nullopt};
-    p.visit(v);
-    return v.got;
-  } else {
-    (void)built;
-    (void)key;
-    (void)section;
-    return std::nullopt;
-  }
-}
-
-}  // namespace controller_fields
-
-using controller_fields::effective_value;
-using controller_fields::KeyVisitor;
-using controller_fields::TomlReader;
-
-struct ControllerSpec::Ops {
-  std::string type;
-  std::shared_ptr<void> (*read)(const TomlTable&);
-  void (*keys)(void*, KeyVisitor&);
-  std::unique_ptr<Controller> (*build)(const void*, const ControllerContext&);
-  std::optional<double> (*effective)(const Controller&, std::string_view, const std::string&);
-  std::shared_ptr<void> (*copy)(const void*);
-};
-
 namespace {
 
-template <class C>
-ControllerSpec::Ops ops_for(std::string type) {
-  using P = typename C::Params;
-  ControllerSpec::Ops o;
-  o.type = std::move(type);
-  o.read = [](const TomlTable& sec) -> std::shared_ptr<void> {
-    auto p = std::make_shared<P>();
-    p->visit(TomlReader{sec});
-    return p;
+using controller_fields::KeyVisitor;
+
+// The controllers pkmlab knows, then those registered at run time (register_controller). A
+// deque: a ControllerSpec keeps a pointer to its entry, which an addition must not move.
+struct Registry {
+  std::mutex mutex;
+  std::deque<ControllerType> types{
+      controller_type<InverseDynamicsController>("idc"),
+      controller_type<RobustInverseDynamicsController>("ridc"),
+      controller_type<PassivityBasedRobustController>("pbrc"),
+      controller_type<PdGravityController>("pd_gravity"),
+      controller_type<AdaptiveController>("adaptive"),
   };
-  o.keys = [](void* p, KeyVisitor& v) { static_cast<P*>(p)->visit(v); };
-  o.build = [](const void* p, const ControllerContext& ctx) -> std::unique_ptr<Controller> {
-    return std::make_unique<C>(ctx, *static_cast<const P*>(p));
-  };
-  o.effective = &effective_value<C>;
-  o.copy = [](const void* p) -> std::shared_ptr<void> {
-    return std::make_shared<P>(*static_cast<const P*>(p));
-  };
-  return o;
+};
+
+Registry& registry() {
+  static Registry r;
+  return r;
 }
 
-// The controllers pkmlab knows. A new controller: one file in core/controllers/ (a class with
-// `using Params = ...` and a constructor (const ControllerContext&, const Params&)) and one line
-// here.
-const std::vector<ControllerSpec::Ops>& controller_registry() {
-  static const std::vector<ControllerSpec::Ops> r = {
-      ops_for<InverseDynamicsController>("idc"),
-      ops_for<RobustInverseDynamicsController>("ridc"),
-      ops_for<PassivityBasedRobustController>("pbrc"),
-      ops_for<PdGravityController>("pd_gravity"),
-      ops_for<AdaptiveController>("adaptive"),
-  };
-  return r;
+const ControllerType* find_type(const std::string& type) {
+  Registry& r = registry();
+  const std::lock_guard lock(r.mutex);
+  for (const ControllerType& o : r.types)
+    if (o.type == type) return &o;
+  return nullptr;
 }
 
 }  // namespace
 
-ControllerSpec::ControllerSpec(const Ops* ops, std::shared_ptr<void> params, std::string section)
+void register_controller(ControllerType type) {
+  const bool identifier =
+      !type.type.empty() && std::all_of(type.type.begin(), type.type.end(), [](char ch) {
+        return (ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') || ch == '_';
+      });
+  if (!identifier)
+    throw Error("register_controller: the type name '" + type.type +
+                "' must be lower-case letters, digits and '_'");
+  if (!type.read || !type.keys || !type.build || !type.effective || !type.copy)
+    throw Error("register_controller: '" + type.type +
+                "' lacks a function (use controller_type<C>(name))");
+  if (find_type(type.type) != nullptr)
+    throw Error("register_controller: a controller '" + type.type + "' is already registered");
+  Registry& r = registry();
+  const std::lock_guard lock(r.mutex);
+  r.types.push_back(std::move(type));
+}
+
+ControllerSpec::ControllerSpec(const ControllerType* ops, std::shared_ptr<void> params,
+                               std::string section)
     : ops_(ops), params_(std::move(params)), section_(std::move(section)) {}
 
 const std::string& ControllerSpec::type() const { return ops_->type; }
@@ -213,15 +109,17 @@ std::unique_ptr<Controller> ControllerSpec::build(const ControllerContext& ctx) 
 }
 
 std::vector<std::string> controller_types() {
+  Registry& r = registry();
+  const std::lock_guard lock(r.mutex);
   std::vector<std::string> out;
-  for (const auto& o : controller_registry()) out.push_back(o.type);
+  for (const ControllerType& o : r.types) out.push_back(o.type);
   return out;
 }
 
 ControllerSpec read_controller(const TomlTable& section) {
   const std::string type = section.string("type");
-  for (const auto& o : controller_registry())
-    if (o.type == type) return ControllerSpec(&o, o.read(section), section.path());
+  if (const ControllerType* o = find_type(type))
+    return ControllerSpec(o, o->read(section), section.path());
   std::string list;
   for (const auto& n : controller_types()) list += (list.empty() ? "" : ", ") + ("\"" + n + "\"");
   throw section.error("type", "unknown controller; known: " + list);

@@ -10,6 +10,7 @@
 
 #include "core/control.hpp"
 #include "core/controllers/context.hpp"
+#include "experiments/config/controller_registry.hpp"
 #include "experiments/config/toml.hpp"
 
 namespace pkmlab {
@@ -20,8 +21,7 @@ namespace pkmlab {
 // the controller is built from the struct: nothing re-serialises a section.
 class ControllerSpec {
  public:
-  struct Ops;
-  ControllerSpec(const Ops* ops, std::shared_ptr<void> params, std::string section);
+  ControllerSpec(const ControllerType* ops, std::shared_ptr<void> params, std::string section);
 
   const std::string& type() const;
   const std::string& section() const { return section_; }  // "controllers.idc", for messages
@@ -40,7 +40,7 @@ class ControllerSpec {
   std::unique_ptr<Controller> build(const ControllerContext& ctx) const;
 
  private:
-  const Ops* ops_;
+  const ControllerType* ops_;
   std::shared_ptr<void> params_;
   std::string section_;
 };
@@ -55,8 +55,5 @@ std::unique_ptr<Controller> build_controller(const TomlTable& section, const Con
                                              const ControllerContext& ctx);
 // read_controller then build_controller.
 std::unique_ptr<Controller> make_controller(const TomlTable& section, const ControllerContext& ctx);
-
-// The names read_controller() accepts, for messages and help.
-std::vector<std::string> controller_types();
 
 }  // namespace pkmlab

@@ -17,6 +17,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// An evaluation's loop bandwidth: null where the controller declares no rule.
+std::string bandwidth_text(const nlohmann::json& e, const char* unit) {
+  return e.at("bandwidth_hz").is_null() ? "no rule"
+                                        : fmt::format("{:.3f}{}", num(e, "bandwidth_hz"), unit);
+}
+
 std::string t2_cells(const nlohmann::json& t2) {
   return fmt::format("{} | {:.4f} | {:.4f} | {:.4f} | {:.4f}", ts_text(t2), num(t2, "e_max_mm"),
                      num(t2, "e_tol_mm"), num(t2, "edot_max_mm_s"), num(t2, "edot_tol_mm_s"));
@@ -140,8 +146,8 @@ GainsSummary gains_tables(std::ostream& md, const fs::path& results, const std::
                             j.at("controller").get<std::string>(),
                             num(j.at("optimum").at("table2"), "e_max_mm"));
     papers +=
-        fmt::format("{}{} {:.3f} Hz", papers.empty() ? "" : ", ",
-                    j.at("controller").get<std::string>(), num(j.at("paper"), "bandwidth_hz"));
+        fmt::format("{}{} {}", papers.empty() ? "" : ", ", j.at("controller").get<std::string>(),
+                    bandwidth_text(j.at("paper"), " Hz"));
     const auto& lim = j.at("limits");
     const auto& od = j.at("objective_definition");
     const std::string name = j.at("controller").get<std::string>();
@@ -205,11 +211,11 @@ GainsSummary gains_tables(std::ostream& md, const fs::path& results, const std::
           "e_max (mm) | e_tol (mm) | e_dot_max (mm/s) | e_dot_tol (mm/s) | loop |\n"
           "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto* e : {&pa, &op}) {
-      md << fmt::format("| {} | {} | {:.4f} | {} | {:.3f} | {:.2f} | {} | {} |\n",
+      md << fmt::format("| {} | {} | {:.4f} | {} | {} | {:.2f} | {} | {} |\n",
                         e == &pa ? "the " + j.value("reference_label", std::string("paper's gains"))
                                  : std::string("NLopt's optimum"),
                         params_text(e->at("parameters")), num(*e, "objective"),
-                        e->at("feasible").get<bool>() ? "yes" : "no", num(*e, "bandwidth_hz"),
+                        e->at("feasible").get<bool>() ? "yes" : "no", bandwidth_text(*e, ""),
                         num(*e, "peak_force_N"),
                         e->contains("table2") ? t2_cells(e->at("table2")) : "- | - | - | - | -",
                         verdict_cell(*e));

@@ -18,12 +18,6 @@
 
 namespace pkmlab {
 
-double loop_bandwidth_hz(const Controller& c, const BandwidthContext& ctx) {
-  const std::optional<double> hz = c.bandwidth_hz(ctx);
-  if (!hz) throw Error("loop bandwidth: no rule for controller '" + c.name() + "'");
-  return *hz;
-}
-
 double metric_value(const Table2Metrics& m, const std::string& metric) {
   if (metric == "e_max") return m.e_max;
   if (metric == "e_tol") return m.e_tol;
@@ -84,6 +78,14 @@ GainStudy::GainStudy(const SimulationConfig& cfg, const TomlTable& section,
   }
   (void)build(lo);
   rule_ = ref->bandwidth_rule();
+  if (limits_.bandwidth_enforced &&
+      !ref->bandwidth_hz(BandwidthContext{&scenario_.trajectory(), scenario_.options().t_end,
+                                          limits_.bandwidth_samples}))
+    throw Error(fmt::format(
+        "{}: the '{}' controller declares no bandwidth rule, so the bandwidth limit cannot "
+        "constrain it; set optimise_gains.bandwidth_limit = false (and margin_limit = true for a "
+        "sampled-data loop)",
+        name_, type_));
   reference_ = evaluate(std::nullopt);
   if (!reference_.ok)
     throw Error(fmt::format(
@@ -118,9 +120,8 @@ GainEvaluation GainStudy::evaluate(const std::optional<std::vector<double>>& x) 
     for (const auto& v : ref_values_) ev.x.push_back(v.value_or(NAN));
   }
   const auto c = build(x);
-  ev.bandwidth_hz =
-      loop_bandwidth_hz(*c, BandwidthContext{&scenario_.trajectory(), scenario_.options().t_end,
-                                             limits_.bandwidth_samples});
+  ev.bandwidth_hz = c->bandwidth_hz(BandwidthContext{
+      &scenario_.trajectory(), scenario_.options().t_end, limits_.bandwidth_samples});
   const TrackingOutcome o = scenario_.track(sim_, *c);
   ev.peak_force_N = peak_force(o.run);
   ev.ok = o.ok();
@@ -145,7 +146,7 @@ GainEvaluation GainStudy::evaluate(const std::optional<std::vector<double>>& x) 
   }
   ev.constraints.clear();
   if (limits_.bandwidth_enforced)
-    ev.constraints.push_back(ev.bandwidth_hz / limits_.bandwidth_limit_hz() - 1.0);
+    ev.constraints.push_back(ev.bandwidth_hz.value() / limits_.bandwidth_limit_hz() - 1.0);
   ev.constraints.push_back(ev.peak_force_N / limits_.force_limit_N - 1.0);
   ev.constraints.push_back(ev.ok && ev.stable() ? -1.0 : 1.0);
   if (limits_.margin_enforced)  // no margin computed counts as violated
@@ -185,7 +186,7 @@ std::string GainStudy::verdict(const GainEvaluation& best) const {
   std::string why_paper;
   if (lim.bandwidth_enforced && paper.constraints.front() > lim.constraint_tol)
     why_paper += fmt::format("its loop bandwidth {:.3f} Hz exceeds the limit {:.3f} Hz",
-                             paper.bandwidth_hz, lim.bandwidth_limit_hz());
+                             paper.bandwidth_hz.value_or(NAN), lim.bandwidth_limit_hz());
   if (paper.peak_force_N > lim.force_limit_N * (1 + lim.constraint_tol))
     why_paper +=
         fmt::format("{}its peak force {:.2f} N exceeds the limit {:.2f} N",

@@ -58,10 +58,6 @@ struct MachineLimits {
   double bandwidth_limit_hz() const { return bandwidth_fraction * structural_resonance_hz; }
 };
 
-// omega_b / (2 pi) as defined above: the controller's own rule (Controller::bandwidth_hz).
-// Throws Error for a controller type without a rule.
-double loop_bandwidth_hz(const Controller& controller, const BandwidthContext& ctx);
-
 struct GainObjective {
   std::string metric = "e_max";  // "e_max" | "e_tol" | "edot_max" | "edot_tol"
   double ts_weight = 0.1;        // >= 0
@@ -83,7 +79,9 @@ struct GainEvaluation {
   }
   std::optional<Table2Metrics> metrics;
   double peak_force_N = 0;
-  double bandwidth_hz = 0;
+  // omega_b / (2 pi) as defined above, by the controller's own rule (Controller::bandwidth_hz);
+  // none for a controller without a rule (then the bandwidth limit must be off).
+  std::optional<double> bandwidth_hz;
   double t_s_used = 0;  // t_s, or t_end when not settled
   double objective = 0;
   std::vector<double> constraints;  // as constraint_names()

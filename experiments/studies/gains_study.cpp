@@ -73,15 +73,16 @@ nlohmann::json evaluation_json(const GainStudy& study, const GainEvaluation& e,
   const auto names = study.constraint_names();
   for (std::size_t k = 0; k < names.size(); ++k) c[names[k]] = e.constraints[k];
   const bool feasible = study.feasible(e);
-  nlohmann::json j = {{"parameters", params},
-                      {"objective", e.objective},
-                      {"constraints", c},
-                      {"feasible", feasible},
-                      {"bandwidth_hz", e.bandwidth_hz},
-                      {"peak_force_N", e.peak_force_N},
-                      {"status", e.ok ? "ok" : "failed"},
-                      {"stability", stability_json(e.stability)},
-                      {"margin", margin_json(e.margin)}};
+  nlohmann::json j = {
+      {"parameters", params},
+      {"objective", e.objective},
+      {"constraints", c},
+      {"feasible", feasible},
+      {"bandwidth_hz", e.bandwidth_hz ? nlohmann::json(*e.bandwidth_hz) : nlohmann::json(nullptr)},
+      {"peak_force_N", e.peak_force_N},
+      {"status", e.ok ? "ok" : "failed"},
+      {"stability", stability_json(e.stability)},
+      {"margin", margin_json(e.margin)}};
   if (e.metrics) j["table2"] = table2_json(*e.metrics);
   if (!e.ok || !e.stable())
     j["failure"] = {{"kind", e.failure_kind}, {"message", e.failure_message}};
@@ -228,13 +229,14 @@ GainsStudyResult run_gains_study(const TomlTable& root, const std::string& confi
     xs += fmt::format("{}{} = {:.6g}", i ? ", " : "", study.parameters()[i].key, best.x[i]);
   std::string out = fmt::format(
       "{}: {} -> J = {:.4f} ({}: {:.4f}{}), {} = {:.4f} mm, t_s = {}, "
-      "bandwidth {:.3f} Hz, peak force {:.2f} N; {} evaluations ({}), {:.2f} s\n",
+      "bandwidth {}, peak force {:.2f} N; {} evaluations ({}), {:.2f} s\n",
       chosen->name, xs, best.objective, ref_label, paper.objective,
       paper_feasible ? "" : ", infeasible", obj.metric,
       best.metrics ? 1e3 * metric_value(*best.metrics, obj.metric) : NAN,
       best.metrics && best.metrics->t_s ? fmt::format("{:.3f} s", *best.metrics->t_s)
                                         : "not settled",
-      best.bandwidth_hz, best.peak_force_N, r.evaluations, algorithms_text(chosen->stages), opt_s);
+      best.bandwidth_hz ? fmt::format("{:.3f} Hz", *best.bandwidth_hz) : "(no rule)",
+      best.peak_force_N, r.evaluations, algorithms_text(chosen->stages), opt_s);
   out += fmt::format("{}: {}\n", chosen->name, study.verdict(best));
   out += fmt::format(
       "wrote {}, {}/ (history.csv, run.json), figures/convergence_{} ({:.2f} s in all)\n",

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "core/controllers/ridc.hpp"
-#include "core/trajectories/helix.hpp"
+#include "core/machines/prc3/helix.hpp"
 #include "experiments/config/controllers.hpp"
 #include "experiments/config/simulation.hpp"
 #include "experiments/config/toml.hpp"
@@ -55,7 +55,7 @@ TEST(GainOptimisation, IdcOptimumIsFeasibleAndImprovesOnThePaper) {
                   lim);
   EXPECT_TRUE(study.feasible(study.reference()));
   EXPECT_NEAR(study.reference().objective, 1.1, 1e-15);
-  EXPECT_NEAR(study.reference().bandwidth_hz, 3.0, 1e-12);
+  EXPECT_NEAR(study.reference().bandwidth_hz.value(), 3.0, 1e-12);
   OptStage local = make_stage("LN_COBYLA", 25, 1e-4, 0.05);
   local.x0 = std::vector<double>{3.0, 1.0};
   OptProblem problem = study.problem();
@@ -66,7 +66,7 @@ TEST(GainOptimisation, IdcOptimumIsFeasibleAndImprovesOnThePaper) {
   EXPECT_LE(best.peak_force_N, lim.force_limit_N);
   const auto c = study.make(r.x);
   const HelixTrajectory traj(testing::paper_geometry().h0());
-  EXPECT_LE(loop_bandwidth_hz(*c, BandwidthContext{&traj, 2.0, 11}),
+  EXPECT_LE(c->bandwidth_hz(BandwidthContext{&traj, 2.0, 11}).value(),
             3.0 * (1 + lim.constraint_tol));
   EXPECT_LT(best.objective, study.reference().objective);
   EXPECT_NE(study.verdict(best).find("improves on the paper's gains"), std::string::npos)
@@ -83,10 +83,10 @@ TEST(GainOptimisation, PaperPbrcGainsBreakTheBandwidthAndTheVerdictSaysSo) {
                    {"eps", 0.01, 5.0, true}},
                   GainObjective{}, MachineLimits{});
   EXPECT_FALSE(study.feasible(study.reference()));
-  EXPECT_GT(study.reference().bandwidth_hz, 3.0);
+  EXPECT_GT(study.reference().bandwidth_hz.value(), 3.0);
   // Gains near the constrained optimum: Lambda and K / m near 2 pi 3 Hz, a weak robust term.
   GainEvaluation e = study.evaluate(std::vector<double>{60.0, 18.0, 0.5, 1.7});
-  ASSERT_TRUE(study.feasible(e)) << e.bandwidth_hz;
+  ASSERT_TRUE(study.feasible(e)) << e.bandwidth_hz.value_or(NAN);
   const std::string v = study.verdict(e);
   EXPECT_NE(v.find("violate the machine's limits"), std::string::npos) << v;
   EXPECT_NE(v.find("loop bandwidth"), std::string::npos) << v;

@@ -1,0 +1,1 @@
+pkmlab_add_test(test_controller_contract SOURCES test_controller_contract.cpp LIBS pkm_experiments)
