@@ -1,25 +1,20 @@
-// The Simbody models pkmlab knows, one per machine type (solvers/simbody/<name>/).
+// The Simbody models pkmlab knows, one per machine type: each folder solvers/simbody/<name>/
+// registers its own (its CMakeLists.txt; the list is generated into registry_list.inc).
+#include <memory>
+#include <string>
 #include <utility>
 #include <vector>
 
 #include "core/errors.hpp"
-#include "solvers/simbody/delta/simbody_delta.hpp"
-#include "solvers/simbody/prc3/simbody_prc3.hpp"
 #include "solvers/simbody/simbody_model.hpp"
+// The generated list (solvers/simbody/CMakeLists.txt):
+#include "registry_list.inc"
 
 namespace pkmlab {
 
 namespace {
 
-using Factory = std::unique_ptr<SimbodyModel> (*)(const MachinePtr&, const SimbodyModelOptions&);
-
-const std::vector<std::pair<std::string, Factory>>& registry() {
-  static const std::vector<std::pair<std::string, Factory>> r = {
-      {"prc3", &prc3::make_simbody_model},
-      {"delta", &delta::make_simbody_model},
-  };
-  return r;
-}
+const auto& registry() { return simbody_registry::models(); }
 
 }  // namespace
 

@@ -16,6 +16,10 @@
 #include "core/machine.hpp"
 #include "core/types.hpp"
 
+namespace SimTK {
+class State;
+}
+
 namespace pkmlab {
 
 struct SimbodyModelOptions {
@@ -121,6 +125,44 @@ class SimbodyModel {
 
  protected:
   SimbodyModel() = default;
+};
+
+// What every machine's Simbody model shares: the platform on a Translation mobiliser, three
+// actuated one-mobility joints with their actuators, prescribed motions and scheduled forces, the
+// forward/inverse-dynamics states, and every method of SimbodyModel on them. A machine's model
+// derives from it and supplies a System (solvers/simbody/simbody_machine.hpp): its bodies and
+// constraints, its assembly at home and how a kinematic state sets Simbody's coordinates.
+class SimbodyMachineModel : public SimbodyModel {
+ public:
+  struct System;  // solvers/simbody/simbody_machine.hpp (includes Simbody)
+  ~SimbodyMachineModel() override;
+
+  const Machine& machine() const override { return *machine_; }
+  const SimbodyAssemblyReport& assembly() const override;
+  Vec3 forward_dynamics(const KinematicState& s, const Vec3& xdot, const Vec3& f) const override;
+  SimbodyInverseDynamics inverse_dynamics(const KinematicState& s, const Vec3& xdot,
+                                          const Vec3& xddot) const override;
+  Vec3 inverse_dynamics_solved(const KinematicState& s, const Vec3& xdot,
+                               const Vec3& xddot) const override;
+  SimbodyEnergy energy(const KinematicState& s, const Vec3& xdot) const override;
+  ConstraintErrors constraint_errors(const KinematicState& s, const Vec3& xdot) const override;
+  SimbodyRun integrate(const Vec3& x0, const Vec3& xdot0, const SliderForceSchedule& forces,
+                       const std::vector<double>& times,
+                       const SimbodyIntegratorOptions& options = {}) const override;
+
+ protected:
+  // Builds and assembles `system` (System::build()). Throws as that does.
+  SimbodyMachineModel(MachinePtr machine, std::unique_ptr<System> system);
+  // integrate(), calling `observe` with Simbody's state at every sample (realised to Dynamics).
+  SimbodyRun integrate_observed(const Vec3& x0, const Vec3& xdot0,
+                                const SliderForceSchedule& forces, const std::vector<double>& times,
+                                const SimbodyIntegratorOptions& options,
+                                const std::function<void(const SimTK::State&)>& observe) const;
+  System& system() const { return *system_; }
+
+ private:
+  MachinePtr machine_;
+  std::unique_ptr<System> system_;
 };
 
 // The Simbody model of `machine` (its type's entry in solvers/simbody/registry.cpp). Throws Error

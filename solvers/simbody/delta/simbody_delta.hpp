@@ -36,37 +36,18 @@ struct SimbodySpinRun {
   double max_bar_spin = 0;  // max over samples and bars of |w_bar . bar axis| (rad/s)
 };
 
-class SimbodyDelta final : public SimbodyModel {
+class SimbodyDelta final : public SimbodyMachineModel {
  public:
   // Builds, realises and assembles the system at home. Throws ParameterError for bad options
   // and Error when the assembly misses the tolerance or Simbody refuses the model.
   explicit SimbodyDelta(std::shared_ptr<const DeltaMachine> machine,
                         const SimbodyModelOptions& options = {},
                         const SimbodyDeltaOptions& delta_options = {});
-  ~SimbodyDelta() override;
-
-  const Machine& machine() const override;
-  const SimbodyAssemblyReport& assembly() const override;
-  Vec3 forward_dynamics(const KinematicState& s, const Vec3& xdot, const Vec3& f) const override;
-  SimbodyInverseDynamics inverse_dynamics(const KinematicState& s, const Vec3& xdot,
-                                          const Vec3& xddot) const override;
-  Vec3 inverse_dynamics_solved(const KinematicState& s, const Vec3& xdot,
-                               const Vec3& xddot) const override;
-  SimbodyEnergy energy(const KinematicState& s, const Vec3& xdot) const override;
-  ConstraintErrors constraint_errors(const KinematicState& s, const Vec3& xdot) const override;
-  SimbodyRun integrate(const Vec3& x0, const Vec3& xdot0, const SliderForceSchedule& forces,
-                       const std::vector<double>& times,
-                       const SimbodyIntegratorOptions& options = {}) const override;
   // integrate(), also measuring the bars' spin about their own axes at every sample.
   SimbodySpinRun integrate_watching_spin(const Vec3& x0, const Vec3& xdot0,
                                          const SliderForceSchedule& forces,
                                          const std::vector<double>& times,
                                          const SimbodyIntegratorOptions& options = {}) const;
-
- private:
-  struct Impl;
-  std::shared_ptr<const DeltaMachine> machine_;
-  std::unique_ptr<Impl> impl_;
 };
 
 // The registry's factory (a Delta machine, else Error).

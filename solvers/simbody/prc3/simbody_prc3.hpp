@@ -20,31 +20,12 @@
 
 namespace pkmlab::prc3 {
 
-class SimbodyPrc3 final : public SimbodyModel {
+class SimbodyPrc3 final : public SimbodyMachineModel {
  public:
   // Builds, realises and assembles the system at home. Throws ParameterError for bad options
   // and Error when the assembly misses the tolerance or Simbody refuses the model.
   explicit SimbodyPrc3(std::shared_ptr<const Prc3Machine> machine,
                        const SimbodyModelOptions& options = {});
-  ~SimbodyPrc3() override;
-
-  const Machine& machine() const override;
-  const SimbodyAssemblyReport& assembly() const override;
-  Vec3 forward_dynamics(const KinematicState& s, const Vec3& xdot, const Vec3& f) const override;
-  SimbodyInverseDynamics inverse_dynamics(const KinematicState& s, const Vec3& xdot,
-                                          const Vec3& xddot) const override;
-  Vec3 inverse_dynamics_solved(const KinematicState& s, const Vec3& xdot,
-                               const Vec3& xddot) const override;
-  SimbodyEnergy energy(const KinematicState& s, const Vec3& xdot) const override;
-  ConstraintErrors constraint_errors(const KinematicState& s, const Vec3& xdot) const override;
-  SimbodyRun integrate(const Vec3& x0, const Vec3& xdot0, const SliderForceSchedule& forces,
-                       const std::vector<double>& times,
-                       const SimbodyIntegratorOptions& options = {}) const override;
-
- private:
-  struct Impl;
-  std::shared_ptr<const Prc3Machine> machine_;
-  std::unique_ptr<Impl> impl_;
 };
 
 // The registry's factory (a 3-PRC machine, else Error).
