@@ -71,12 +71,9 @@ add_library(pkm_experiments STATIC
   cli/cmd_plot.cpp
   cli/cmd_report.cpp
   cli/cmd_crosscheck.cpp
-  cli/cmd_validate_model.cpp
-  cli/cmd_optimise.cpp
+  cli/cmd_study.cpp
+  cli/cmd_optimise_gains.cpp
   cli/cmd_montecarlo.cpp
-  cli/cmd_adaptive.cpp
-  cli/cmd_identify.cpp
-  cli/cmd_workspace_w.cpp
   cli/cmd_draw.cpp
   cli/cmd_effects.cpp
 )

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "experiments/config/toml.hpp"
 #include "experiments/studies/montecarlo/run.hpp"
 
 namespace pkmlab {
@@ -86,22 +87,34 @@ int run_bench(std::vector<std::string> args, const std::string& command_line);
 }  // namespace pkmlab
 
 namespace pkmlab {
-// Model validation (Figs. 4-6) and NLopt optimisation of w and of the controller gains.
-
-struct ValidateModelOptions {
-  std::string config = "experiments/configs/model_validation.toml";
-  std::string results = "results";  // writes model_validation/deviation/, optimisation/, figures/
+// The studies that read one configuration and write into a results tree (validate-model,
+// optimise-w-control, adaptive, identify, workspace-w): one options struct and one runner, the
+// study a function (configuration, its file, the results tree, the command line) -> summary.
+struct StudyOptions {
+  std::string config;               // the command's default, from its StudyCommand
+  std::string results = "results";  // each study writes its folders under it
 };
-// Deviations, Figs. 4-6, w* for both criteria (optimisation/w.json), one w per leg
-// (optimisation/w_per_leg.json) and the leg centre-of-mass fraction that gives the paper's w*.
-int run_validate_model(const ValidateModelOptions& opt, const std::string& command_line);
-
-struct OptimiseWControlOptions {
-  std::string config = "experiments/configs/optimise_w_control.toml";
-  std::string results = "results";  // writes optimisation/w_control*, figures/fig15
+using StudyFunction = std::string (*)(const TomlTable& root, const std::string& config_file,
+                                      const std::string& results, const std::string& command_line);
+struct StudyCommand {
+  const char* name;         // "adaptive"
+  const char* description;  // for --help
+  const char* config;       // the default configuration
+  const char* config_help;  // "Experiment file (TOML)"
+  StudyFunction study;
 };
-// Fig. 15 (PBRC's e_max and e_tol against its model's w) and the w minimising e_max (NLopt).
-int run_optimise_w_control(const OptimiseWControlOptions& opt, const std::string& command_line);
+// The study commands, in the order of --help.
+const std::vector<StudyCommand>& study_commands();
+// Loads the configuration, runs the study under one output session named after the command,
+// commits it, prints the summary. Exit 0.
+int run_study(const StudyCommand& command, const StudyOptions& opt,
+              const std::string& command_line);
+
+// Model validation (Figs. 4-6): deviations, w* for both criteria (optimisation/w.json), one w
+// per leg (optimisation/w_per_leg.json) and the leg centre-of-mass fraction that gives the
+// paper's w* (a StudyFunction).
+std::string run_validate_model_study(const TomlTable& root, const std::string& config_file,
+                                     const std::string& results, const std::string& command_line);
 
 struct OptimiseGainsOptions {
   std::string config = "experiments/configs/optimise_gains.toml";
@@ -144,25 +157,6 @@ int run_montecarlo(const MonteCarloOptions& opt, const std::string& command_line
 }  // namespace pkmlab
 
 namespace pkmlab {
-// Issue 14: adaptive control, identification, w for control across the workspace.
-struct AdaptiveOptions {
-  std::string config = "experiments/configs/adaptive.toml";
-  std::string results = "results";  // writes adaptive/ and figures/adaptive_*
-};
-int run_adaptive(const AdaptiveOptions& opt, const std::string& command_line);
-
-struct IdentifyOptions {
-  std::string config = "experiments/configs/identify.toml";
-  std::string results = "results";  // writes identification/ and figures/excitation_*
-};
-int run_identify(const IdentifyOptions& opt, const std::string& command_line);
-
-struct WorkspaceWOptions {
-  std::string config = "experiments/configs/workspace_w.toml";
-  std::string results = "results";  // writes workspace_w/ and figures fig15_workspace, w_star_map
-};
-int run_workspace_w(const WorkspaceWOptions& opt, const std::string& command_line);
-
 // Issue 13: the realistic machine, one effect at a time (experiments/studies/effects.hpp).
 struct EffectsOptions {
   std::string config = "experiments/configs/realistic.toml";

@@ -6,12 +6,28 @@
 #include <exception>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "core/errors.hpp"
 #include "experiments/cli/commands.hpp"
 #include "experiments/config/limits.hpp"
 #include "experiments/io/files.hpp"
 #include "experiments/io/guard.hpp"
+
+namespace {
+
+// The options most commands share, declared once: --config FILE (its default shown) and the
+// output, --out or --results.
+CLI::App* with_config(CLI::App* cmd, std::string& config, const char* what) {
+  cmd->add_option("--config", config, what)->capture_default_str();
+  return cmd;
+}
+void with_output(CLI::App* cmd, const char* flag, std::string& out, const char* what) {
+  auto* o = cmd->add_option(flag, out, what);
+  if (!out.empty()) o->capture_default_str();
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace pkmlab;
@@ -25,7 +41,7 @@ int main(int argc, char** argv) {
       "kinematics",
       "Inverse kinematics of a point (--point), forward kinematics of joint values "
       "(--joints), or IK along the paper's trajectory Eq. 21 (--trajectory)");
-  kin_cmd->add_option("--config", kin.config, "Machine file (TOML)")->capture_default_str();
+  with_config(kin_cmd, kin.config, "Machine file (TOML)");
   kin_cmd->add_option("--point", kin.point, "Platform position x y z (m)")->expected(3);
   kin_cmd->add_option("--joints", kin.joints, "Slider displacements d1 d2 d3 (m)")->expected(3);
   kin_cmd->add_option("--guess", kin.guess, "Forward-kinematics start x y z (m); default home")
@@ -33,19 +49,19 @@ int main(int argc, char** argv) {
   kin_cmd->add_flag("--trajectory", kin.trajectory, "IK along Eq. 21, written to --out");
   kin_cmd->add_option("--rate", kin.rate_hz, "Samples per second along the trajectory")
       ->capture_default_str();
-  kin_cmd->add_option("--out", kin.out, "CSV output of --trajectory")->capture_default_str();
+  with_output(kin_cmd, "--out", kin.out, "CSV output of --trajectory");
 
   InverseDynamicsOptions id;
   double w = 0.58;
   auto* id_cmd = app.add_subcommand(
       "inverse-dynamics",
       "Actuator forces along Eq. 21 for the rigid-body prototype and the simplified model");
-  id_cmd->add_option("--config", id.config, "Machine file (TOML)")->capture_default_str();
+  with_config(id_cmd, id.config, "Machine file (TOML)");
   auto* w_opt = id_cmd->add_option("--w", w,
                                    "Mass distribution factor w of the simplified model "
                                    "(default: model.mass_factor_w of the config, 0.58)");
   id_cmd->add_option("--rate", id.rate_hz, "Samples per second")->capture_default_str();
-  id_cmd->add_option("--out", id.out, "CSV output")->capture_default_str();
+  with_output(id_cmd, "--out", id.out, "CSV output");
 
   SimulateOptions simo;
   double sim_factor = 0.8;
@@ -54,8 +70,8 @@ int main(int argc, char** argv) {
       "simulate",
       "One closed loop (plant + sensors + controller) from a TOML file: time series "
       "(CSV) and Table-2 metrics (JSON)");
-  sim_cmd->add_option("--config", simo.config, "Experiment file (TOML)")->capture_default_str();
-  sim_cmd->add_option("--out", simo.out_dir, "Output directory (default results/simulate/<stem>)");
+  with_config(sim_cmd, simo.config, "Experiment file (TOML)");
+  with_output(sim_cmd, "--out", simo.out_dir, "Output directory (default results/simulate/<stem>)");
   auto* sim_factor_opt = sim_cmd->add_option(
       "--factor", sim_factor, "Controller's masses = true masses x factor (overrides the file)");
   auto* sim_plant_opt = sim_cmd->add_option("--plant", sim_plant,
@@ -67,8 +83,8 @@ int main(int argc, char** argv) {
       app.add_subcommand("table2",
                          "The paper's Table 2: IDC, RIDC(1), RIDC(2), PBRC and a PD baseline under "
                          "parameter error, for each uncertainty factor");
-  t2_cmd->add_option("--config", t2.config, "Experiment file (TOML)")->capture_default_str();
-  t2_cmd->add_option("--out", t2.out_dir, "Output directory")->capture_default_str();
+  with_config(t2_cmd, t2.config, "Experiment file (TOML)");
+  with_output(t2_cmd, "--out", t2.out_dir, "Output directory");
   auto* t2_plant_opt = t2_cmd->add_option("--plant", t2_plant, "rigid | simplified | simbody");
   t2_cmd->add_flag("--convergence", t2.convergence,
                    "Run every row again at rtol and atol / 10 and report each metric's change "
@@ -80,15 +96,15 @@ int main(int argc, char** argv) {
       ->add_option("--figure", plo.figure,
                    "fig9 | fig11 | fig12 | fig14 | delta_idc | delta_ridc | delta_pbrc | delta_pd")
       ->required();
-  plot_cmd->add_option("--results", plo.results, "Results directory")->capture_default_str();
+  with_output(plot_cmd, "--results", plo.results, "Results directory");
 
   CrosscheckOptions cc;
   auto* cc_cmd = app.add_subcommand(
       "crosscheck",
       "Our rigid-body prototype against a Simbody multibody model of the machine: forces along "
       "Eq. 21, static forces, open-loop forward dynamics, energy");
-  cc_cmd->add_option("--config", cc.config, "Machine file (TOML)")->capture_default_str();
-  cc_cmd->add_option("--out", cc.out_dir, "Output directory")->capture_default_str();
+  with_config(cc_cmd, cc.config, "Machine file (TOML)");
+  with_output(cc_cmd, "--out", cc.out_dir, "Output directory");
   cc_cmd->add_option("--rate", cc.rate_hz, "Samples per second")->capture_default_str();
   cc_cmd->add_option("--duration", cc.forward_duration_s, "Open-loop forward run (s)")
       ->capture_default_str();
@@ -106,14 +122,15 @@ int main(int argc, char** argv) {
       "montecarlo",
       "Monte-Carlo study of the closed loops (uncertain masses, payload, ...): trials.csv, "
       "summary, figures; threads (--jobs) and MPI ranks (mpirun -np R pkmlab montecarlo ...)");
-  mc_cmd->add_option("--config", mco.config, "Study file (TOML)")->capture_default_str();
+  with_config(mc_cmd, mco.config, "Study file (TOML)");
   auto* mc_trials_opt =
       mc_cmd->add_option("--trials", mc_trials, "Number of trials (overrides study.trials)");
   auto* mc_seed_opt = mc_cmd->add_option("--seed", mc_seed, "Study seed (overrides study.seed)");
   auto* mc_jobs_opt =
       mc_cmd->add_option("--jobs,-j", mc_jobs, "Worker threads per process (default: all cores)");
   mc_cmd->add_flag("--resume", mco.resume, "Skip the trials already complete in trials.csv");
-  mc_cmd->add_option("--out", mco.out_dir, "Output directory (default results/montecarlo/<study>)");
+  with_output(mc_cmd, "--out", mco.out_dir,
+              "Output directory (default results/montecarlo/<study>)");
   mc_cmd->add_flag("--bench", mco.bench, "Time the trials (trials/s per core); write nothing");
   auto* mc_replay_opt = mc_cmd->add_option("--replay", mc_replay,
                                            "Run trial K alone: print it, write its time series");
@@ -125,78 +142,50 @@ int main(int argc, char** argv) {
       "(convergence.md, convergence.json)");
   auto* mc_stop_opt = mc_cmd->add_option("--stop-after-trials", mc_stop, "")->group("");  // tests
 
-  ValidateModelOptions vmo;
-  auto* vm_cmd = app.add_subcommand(
-      "validate-model",
-      "Model validation (Figs. 4-6): the simplified model's force deviation from the prototype "
-      "along Eq. 21, and the mass factor w by NLopt (common and per leg)");
-  vm_cmd->add_option("--config", vmo.config, "Validation file (TOML)")->capture_default_str();
-  vm_cmd->add_option("--results", vmo.results, "Results directory")->capture_default_str();
-
-  OptimiseWControlOptions owc;
-  auto* owc_cmd = app.add_subcommand(
-      "optimise-w-control",
-      "Fig. 15 (PBRC's e_max and e_tol against its model's w) and the w minimising e_max (NLopt)");
-  owc_cmd->add_option("--config", owc.config, "Experiment file (TOML)")->capture_default_str();
-  owc_cmd->add_option("--results", owc.results, "Results directory")->capture_default_str();
-
   OptimiseGainsOptions ogo;
   auto* og_cmd = app.add_subcommand(
       "optimise-gains",
       "A controller's gains by NLopt (closed-loop runs) under the bandwidth and force limits");
   og_cmd->add_option("--controller", ogo.controller, "A problem of optimise_gains.controllers")
       ->required();
-  og_cmd->add_option("--config", ogo.config, "Experiment file (TOML)")->capture_default_str();
-  og_cmd->add_option("--results", ogo.results, "Results directory")->capture_default_str();
+  with_config(og_cmd, ogo.config, "Experiment file (TOML)");
+  with_output(og_cmd, "--results", ogo.results, "Results directory");
 
   DrawOptions dro;
   auto* draw_cmd = app.add_subcommand(
       "draw",
       "The machine in 3-D (guides, actuated links, legs, platform, the path) with gnuplot: PNG "
       "and PDF at a pose (home or --point), an animated GIF along its trajectory (--trajectory)");
-  draw_cmd->add_option("--config", dro.config, "Machine file (TOML)")->capture_default_str();
+  with_config(draw_cmd, dro.config, "Machine file (TOML)");
   draw_cmd->add_option("--point", dro.point, "Platform position x y z (m); default home")
       ->expected(3);
   draw_cmd->add_flag("--trajectory", dro.trajectory,
                      "Also <type>_trajectory.gif along the machine's trajectory");
-  draw_cmd->add_option("--out", dro.out_dir, "Output directory")->capture_default_str();
-
-  AdaptiveOptions ado;
-  auto* ad_cmd = app.add_subcommand(
-      "adaptive",
-      "Slotine-Li adaptive control along the machine's trajectory: metrics, theta^(t) against "
-      "the true lumped values, figures");
-  ad_cmd->add_option("--config", ado.config, "Experiment file (TOML)")->capture_default_str();
-  ad_cmd->add_option("--results", ado.results, "Results directory")->capture_default_str();
-
-  IdentifyOptions ido;
-  auto* idf_cmd = app.add_subcommand(
-      "identify",
-      "Identify the model's parameters theta from joint data of the prototype (least squares on "
-      "the regressor), on the machine's trajectory and on an optimised excitation");
-  idf_cmd->add_option("--config", ido.config, "Identification file (TOML)")->capture_default_str();
-  idf_cmd->add_option("--results", ido.results, "Results directory")->capture_default_str();
-
-  WorkspaceWOptions wwo;
-  auto* ww_cmd = app.add_subcommand(
-      "workspace-w",
-      "Fig. 15 over trajectories spread over the workspace: w* per trajectory and one robust w "
-      "(NLopt), with a map of w*");
-  ww_cmd->add_option("--config", wwo.config, "Experiment file (TOML)")->capture_default_str();
-  ww_cmd->add_option("--results", wwo.results, "Results directory")->capture_default_str();
+  with_output(draw_cmd, "--out", dro.out_dir, "Output directory");
 
   EffectsOptions efo;
   auto* ef_cmd = app.add_subcommand(
       "effects",
       "The Table-2 rows on the ideal loop, with each [effects.*] effect alone and with all of "
       "them (the realistic machine), with one figure per effect");
-  ef_cmd->add_option("--config", efo.config, "Experiment file (TOML)")->capture_default_str();
-  ef_cmd->add_option("--out", efo.out_dir, "Output directory")->capture_default_str();
+  with_config(ef_cmd, efo.config, "Experiment file (TOML)");
+  with_output(ef_cmd, "--out", efo.out_dir, "Output directory");
+
+  // The study commands: --config and --results each (commands.hpp, study_commands()).
+  const std::vector<StudyCommand>& studies = study_commands();
+  std::vector<StudyOptions> study_opts(studies.size());
+  std::vector<CLI::App*> study_cmds;
+  for (std::size_t k = 0; k < studies.size(); ++k) {
+    study_opts[k].config = studies[k].config;
+    study_cmds.push_back(app.add_subcommand(studies[k].name, studies[k].description));
+    with_config(study_cmds.back(), study_opts[k].config, studies[k].config_help);
+    with_output(study_cmds.back(), "--results", study_opts[k].results, "Results directory");
+  }
 
   ReportOptions rep;
   auto* rep_cmd = app.add_subcommand("report", "Write REPORT.md from the result files present");
-  rep_cmd->add_option("--results", rep.results, "Results directory")->capture_default_str();
-  rep_cmd->add_option("--out", rep.out, "Markdown output")->capture_default_str();
+  with_output(rep_cmd, "--results", rep.results, "Results directory");
+  with_output(rep_cmd, "--out", rep.out, "Markdown output");
 
   install_cleanup_on_signals();  // no temporary file outlives SIGINT or SIGTERM
   // A first argument that is neither an option nor a command: say so and list the commands.
@@ -257,12 +246,9 @@ int main(int argc, char** argv) {
     if (*plot_cmd) return run_plot(plo, cmdline);
     if (*draw_cmd) return run_draw(dro, cmdline);
     if (*cc_cmd) return run_crosscheck(cc, cmdline);
-    if (*vm_cmd) return run_validate_model(vmo, cmdline);
-    if (*owc_cmd) return run_optimise_w_control(owc, cmdline);
     if (*og_cmd) return run_optimise_gains(ogo, cmdline);
-    if (*ad_cmd) return run_adaptive(ado, cmdline);
-    if (*idf_cmd) return run_identify(ido, cmdline);
-    if (*ww_cmd) return run_workspace_w(wwo, cmdline);
+    for (std::size_t k = 0; k < studies.size(); ++k)
+      if (*study_cmds[k]) return run_study(studies[k], study_opts[k], cmdline);
     if (*ef_cmd) return run_effects(efo, cmdline);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pkmlab: error: %s\n", e.what());
