@@ -1,25 +1,13 @@
 # core: the machines and their mathematics. Eigen only; no files, no solvers, no printing.
 # Generic interfaces at the top (machine, plant, sensor, control, trajectory); one folder per
-# machine under machines/ (listed in machines/registry.cpp).
+# machine under machines/, each with its CMakeLists.txt adding its sources (every folder there that
+# has one is added) and its line in machines/registry.cpp.
 add_library(pkm_core STATIC
   errors.cpp
   machine.cpp
   control.cpp
   machines/registry.cpp
-  machines/prc3/geometry.cpp
-  machines/prc3/kinematics.cpp
-  machines/prc3/simplified_model.cpp
-  machines/prc3/rigid_body_model.cpp
-  machines/prc3/prc3_machine.cpp
-  machines/prc3/drawing.cpp
-  machines/delta/geometry.cpp
-  machines/delta/kinematics.cpp
-  machines/delta/simplified_model.cpp
-  machines/delta/rigid_body_model.cpp
-  machines/delta/delta_machine.cpp
-  machines/delta/drawing.cpp
-  trajectories/helix.cpp
-  trajectories/delta_d1.cpp
+  machines/leg_kinematics.cpp
   trajectories/point_to_point.cpp
   trajectories/circle.cpp
   trajectories/fourier.cpp
@@ -37,6 +25,11 @@ add_library(pkm_core STATIC
   effects/plant_effects.cpp
   controllers/adaptive.cpp
 )
+file(GLOB _machine_lists CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/machines/*/CMakeLists.txt)
+foreach(_list IN LISTS _machine_lists)
+  get_filename_component(_dir ${_list} DIRECTORY)
+  add_subdirectory(${_dir})
+endforeach()
 # Headers as #include "core/..." from the source tree, and from include/pkmlab once installed.
 target_include_directories(pkm_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
                                            $<INSTALL_INTERFACE:include/pkmlab>)

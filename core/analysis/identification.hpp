@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/machine.hpp"
+#include "core/random_streams.hpp"
 #include "core/trajectory.hpp"
 #include "core/types.hpp"
 
@@ -123,8 +124,8 @@ struct MeasurementOptions {
   // each) are dropped.
   int sg_half = 12, sg_order = 4;
 };
-inline constexpr std::uint64_t kStreamJointNoise = 1401;  // apart from every study's streams
-inline constexpr std::uint64_t kStreamForceNoise = 1402;
+inline constexpr std::uint64_t kStreamJointNoise = random_stream("identification.joint_noise");
+inline constexpr std::uint64_t kStreamForceNoise = random_stream("identification.force_noise");
 
 // The samples. Throws KinematicsError where the trajectory leaves the workspace, Error for bad
 // options.

@@ -30,6 +30,7 @@
 #include "core/effects/plant_effects.hpp"
 #include "core/effects/sensing.hpp"
 #include "core/plant.hpp"
+#include "core/random_streams.hpp"
 #include "experiments/config/toml.hpp"
 #include "solvers/montecarlo.hpp"
 
@@ -96,15 +97,14 @@ struct EffectDraws {
                encoder_resolution = Distribution::fixed(0.0);
   int delay_low = -1, delay_high = -1;  // -1: the configured delay
 };
-enum EffectStream : std::uint64_t {
-  kStreamEffectFriction = 101,
-  kStreamEffectPassiveFriction = 102,
-  kStreamEffectBandwidth = 103,
-  kStreamEffectModeFrequency = 104,
-  kStreamEffectModeDamping = 105,
-  kStreamEffectEncoder = 106,
-  kStreamEffectDelay = 107,
-};
+inline constexpr std::uint64_t kStreamEffectFriction = random_stream("effects.friction"),
+                               kStreamEffectPassiveFriction =
+                                   random_stream("effects.passive_friction"),
+                               kStreamEffectBandwidth = random_stream("effects.actuator_bandwidth"),
+                               kStreamEffectModeFrequency = random_stream("effects.mode_frequency"),
+                               kStreamEffectModeDamping = random_stream("effects.mode_damping"),
+                               kStreamEffectEncoder = random_stream("effects.encoder_resolution"),
+                               kStreamEffectDelay = random_stream("effects.delay_periods");
 // Trial k's effects: `base` with the draws applied (a pure function of (seed, k)).
 EffectsConfig draw_effects(const EffectsConfig& base, const EffectDraws& draws, std::uint64_t seed,
                            std::int64_t k);

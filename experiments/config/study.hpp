@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "core/random_streams.hpp"
 #include "experiments/config/simulation.hpp"
 #include "experiments/config/toml.hpp"
 #include "solvers/montecarlo.hpp"
@@ -90,12 +91,10 @@ struct StudyConfig {
 // make_controller, then calls root.finish()). Throws ConfigError naming the field.
 StudyConfig read_study_config(const TomlTable& root);
 
-// The study's own stream purposes (trial_rng); each machine parameter has its own
-// (ParameterSpec::stream: the 3-PRC's are 1, 2, 3, 5, 6). A new quantity takes a new number.
-enum StreamPurpose : std::uint64_t {
-  kStreamPayload = 4,
-  kStreamInitialPosition = 7,
-  kStreamNoise = 8,
-};
+// The study's own stream purposes (trial_rng): core/random_streams.hpp, with every other.
+inline constexpr std::uint64_t kStreamPayload = random_stream("montecarlo.payload"),
+                               kStreamInitialPosition =
+                                   random_stream("montecarlo.initial_position"),
+                               kStreamNoise = random_stream("montecarlo.joint_noise");
 
 }  // namespace pkmlab

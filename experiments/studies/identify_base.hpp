@@ -16,10 +16,11 @@
 #include <vector>
 
 #include "core/analysis/identification.hpp"
+#include "core/random_streams.hpp"
 
 namespace pkmlab {
 
-inline constexpr std::uint64_t kStreamNoiseTrial = 1403;  // apart from 1401, 1402
+inline constexpr std::uint64_t kStreamNoiseTrial = random_stream("identification.noise_trial");
 // The Parzen window of the filter-correlated covariance, in lags: 8 sg_half, four times the
 // filter's correlation length 2 sg_half (the kernel's weight is still 0.72 at lag 2 sg_half).
 inline constexpr int kCovarianceLagFactor = 8;

@@ -10,12 +10,14 @@
 #include <vector>
 
 #include "core/machine.hpp"
+#include "core/random_streams.hpp"
 
 namespace pkmlab {
 
 // The stream purpose of the per-mass factor draws (trial_rng(seed, draw, purpose)): apart from
 // the machines' (1-15), the studies' (4, 7, 8), the effects' (101-107) and identification's.
-inline constexpr std::uint64_t kStreamWorkspaceMassFactors = 201;
+inline constexpr std::uint64_t kStreamWorkspaceMassFactors =
+    random_stream("workspace_w.mass_factors");
 
 // One controller model: each Mass and Inertia parameter of the true machine times its factor.
 struct ModelCase {

@@ -20,7 +20,7 @@
 #include "core/controllers/pd_gravity.hpp"
 #include "core/controllers/ridc.hpp"
 #include "core/errors.hpp"
-#include "core/trajectories/helix.hpp"
+#include "core/machines/prc3/helix.hpp"
 #include "tests/core/controller_fixtures.hpp"
 
 namespace pkmlab {

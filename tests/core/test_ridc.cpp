@@ -12,8 +12,8 @@
 
 #include "core/controllers/ridc.hpp"
 #include "core/errors.hpp"
+#include "core/machines/prc3/helix.hpp"
 #include "core/machines/prc3/prc3_machine.hpp"
-#include "core/trajectories/helix.hpp"
 #include "tests/core/controller_fixtures.hpp"
 #include "tests/support/fixtures.hpp"
 #include "tests/support/numdiff.hpp"

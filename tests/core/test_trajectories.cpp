@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "core/trajectories/helix.hpp"
+#include "core/machines/prc3/helix.hpp"
 #include "core/trajectories/hold.hpp"
 #include "core/trajectory.hpp"
 #include "tests/support/numdiff.hpp"

@@ -9,8 +9,8 @@
 #include <random>
 #include <string>
 
+#include "core/machines/delta/delta_d1.hpp"
 #include "core/machines/delta/delta_machine.hpp"
-#include "core/trajectories/delta_d1.hpp"
 #include "tests/support/numdiff.hpp"
 
 namespace pkmlab::delta::testing {

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "core/errors.hpp"
+#include "core/machines/prc3/helix.hpp"
 #include "core/machines/prc3/prc3_machine.hpp"
-#include "core/trajectories/helix.hpp"
 #include "experiments/studies/validation.hpp"
 #include "tests/support/fixtures.hpp"
 

@@ -14,6 +14,7 @@
 #include "core/errors.hpp"
 #include "core/machine.hpp"
 #include "core/machines/registry.hpp"
+#include "core/random_streams.hpp"
 #include "tests/support/machines.hpp"
 #include "tests/support/numdiff.hpp"
 
@@ -83,6 +84,11 @@ TEST_P(MachineParameters, SpecsAreConsistent) {
       EXPECT_TRUE(vary_keys.insert(s.vary_key).second) << s.name;
       EXPECT_TRUE(columns.insert(s.column).second) << s.name;
       EXPECT_TRUE(streams.insert(s.stream).second) << s.name << ": stream reused";
+      // Its number is its entry of the one registry (core/random_streams.hpp), so that no two
+      // machines or studies share one.
+      const RandomStream* entry = find_random_stream(m->type() + "." + s.name);
+      ASSERT_NE(entry, nullptr) << m->type() << "." << s.name << " is not in random_streams.hpp";
+      EXPECT_EQ(entry->id, s.stream) << s.name;
       EXPECT_FALSE(s.label.empty()) << s.name;
     }
     if (!s.scales_with.empty()) {

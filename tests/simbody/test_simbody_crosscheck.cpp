@@ -4,8 +4,8 @@
 
 #include <cmath>
 
+#include "core/machines/prc3/helix.hpp"
 #include "core/plant.hpp"
-#include "core/trajectories/helix.hpp"
 #include "solvers/simbody/crosscheck.hpp"
 #include "tests/support/fixtures.hpp"
 #include "tests/support/numdiff.hpp"

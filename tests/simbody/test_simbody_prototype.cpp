@@ -8,9 +8,9 @@
 #include <string>
 
 #include "core/errors.hpp"
+#include "core/machines/prc3/helix.hpp"
 #include "core/machines/prc3/prc3_machine.hpp"
 #include "core/plant.hpp"
-#include "core/trajectories/helix.hpp"
 #include "solvers/simbody/simbody_model.hpp"
 #include "solvers/simbody/simbody_plant.hpp"
 #include "tests/support/fixtures.hpp"

@@ -9,8 +9,8 @@
 #include <string>
 
 #include "core/controllers/idc.hpp"
+#include "core/machines/prc3/helix.hpp"
 #include "core/plant.hpp"
-#include "core/trajectories/helix.hpp"
 #include "core/trajectories/hold.hpp"
 #include "solvers/closed_loop.hpp"
 #include "solvers/tracking.hpp"

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "core/controllers/pbrc.hpp"
+#include "core/machines/prc3/helix.hpp"
 #include "core/plant.hpp"
-#include "core/trajectories/helix.hpp"
 #include "solvers/closed_loop.hpp"
 #include "tests/solvers/closed_loop_fixtures.hpp"
 #include "tests/support/numdiff.hpp"

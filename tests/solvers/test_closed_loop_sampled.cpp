@@ -12,8 +12,8 @@
 
 #include "core/controllers/idc.hpp"
 #include "core/controllers/pbrc.hpp"
+#include "core/machines/prc3/helix.hpp"
 #include "core/plant.hpp"
-#include "core/trajectories/helix.hpp"
 #include "solvers/closed_loop.hpp"
 #include "tests/solvers/closed_loop_fixtures.hpp"
 #include "tests/support/numdiff.hpp"

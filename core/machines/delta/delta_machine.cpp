@@ -6,19 +6,22 @@
 #include <utility>
 
 #include "core/errors.hpp"
+#include "core/machines/delta/delta_d1.hpp"
 #include "core/parameter_ranges.hpp"
-#include "core/trajectories/delta_d1.hpp"
+#include "core/random_streams.hpp"
 
 namespace pkmlab::delta {
 
 namespace {
 
-// Stream purposes of the drawable parameters (Monte Carlo): fixed forever, so that a study's
-// draws never change. 1-8 are taken (the 3-PRC's 1, 2, 3, 5, 6 and the study's own 4, 7, 8:
-// payload, initial error, joint noise); the Delta's start at 9.
-constexpr std::uint64_t kStreamMPlatform = 9, kStreamMArm = 10, kStreamMElbow = 11,
-                        kStreamMBar = 12, kStreamForearmCom = 13, kStreamBarInertia = 14,
-                        kStreamArmInertia = 15;
+// Stream purposes of the drawable parameters (Monte Carlo): core/random_streams.hpp.
+constexpr std::uint64_t kStreamMPlatform = random_stream("delta.masses.m_platform"),
+                        kStreamMArm = random_stream("delta.masses.m_arm"),
+                        kStreamMElbow = random_stream("delta.masses.m_elbow"),
+                        kStreamMBar = random_stream("delta.masses.m_bar"),
+                        kStreamForearmCom = random_stream("delta.prototype.forearm_com_fraction"),
+                        kStreamBarInertia = random_stream("delta.prototype.bar_inertia"),
+                        kStreamArmInertia = random_stream("delta.arm.inertia");
 
 constexpr double kDeg = kPi / 180.0;
 
@@ -130,7 +133,7 @@ std::shared_ptr<const ParameterSpecs> parameter_specs() {
 MachinePtr make(const ParameterSet& values) { return std::make_shared<DeltaMachine>(values); }
 
 DeltaMachine::DeltaMachine(const ParameterSet& values)
-    : Machine(values), geom_(checked_geometry(parts_of(values))), joints_() {
+    : KinematicMachine(values), geom_(checked_geometry(parts_of(values))), joints_() {
   const Parts parts = parts_of(values);
   proto_ = parts.prototype;
   model_ = parts.model;
@@ -145,18 +148,6 @@ DeltaMachine::DeltaMachine(const ParameterSet& values)
   for (int i = 0; i < 3; ++i)
     joints_[i] =
         JointInfo{std::string(1, 'q') + std::to_string(i + 1), "rad", "N m", m.q_min, m.q_max};
-}
-
-const State& DeltaMachine::state(const KinematicState& s) {
-#ifndef NDEBUG
-  if (dynamic_cast<const State*>(&s) == nullptr)
-    throw Error("delta: a kinematic state of another machine type was passed to the Delta");
-#endif
-  return static_cast<const State&>(s);
-}
-
-State& DeltaMachine::state(KinematicState& s) {
-  return const_cast<State&>(state(static_cast<const KinematicState&>(s)));
 }
 
 MachinePtr DeltaMachine::with_parameters(const ParameterSet& p) const {
@@ -178,36 +169,6 @@ MachinePtr DeltaMachine::with_lumped_prototype() const {
 double DeltaMachine::moving_mass(const ParameterSet& p, double payload_kg) const {
   return p["masses.m_platform"] + payload_kg +
          3.0 * (p["masses.m_arm"] + p["masses.m_elbow"] + 2.0 * p["masses.m_bar"]);
-}
-
-std::unique_ptr<KinematicState> DeltaMachine::create_state() const {
-  return std::make_unique<State>();
-}
-
-void DeltaMachine::kinematics(const Vec3& p, KinematicState& s,
-                              const SingularityLimits& limits) const {
-  compute_kinematics(geom_, p, state(s), limits);
-}
-
-Vec3 DeltaMachine::inverse_kinematics(const Vec3& p) const {
-  return delta::inverse_kinematics(geom_, p);
-}
-
-FkResult DeltaMachine::forward_kinematics(const Vec3& q, const Vec3& guess,
-                                          const FkOptions& options) const {
-  return delta::forward_kinematics(geom_, q, guess, options);
-}
-
-Vec3 DeltaMachine::jdot_times_xdot(const KinematicState& s, const Vec3& xdot) const {
-  return delta::jdot_times_xdot(geom_, state(s), xdot);
-}
-
-Mat3 DeltaMachine::jdot(const KinematicState& s, const Vec3& xdot) const {
-  return delta::jdot(geom_, state(s), xdot);
-}
-
-SingularityMeasures DeltaMachine::singularity_measures(const KinematicState& s) const {
-  return delta::singularity_measures(state(s));
 }
 
 const std::vector<PassiveRateInfo>& DeltaMachine::passive_rates() const {

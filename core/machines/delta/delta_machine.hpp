@@ -12,6 +12,7 @@
 #include "core/machines/delta/kinematics.hpp"
 #include "core/machines/delta/rigid_body_model.hpp"
 #include "core/machines/delta/simplified_model.hpp"
+#include "core/machines/kinematic_machine.hpp"
 
 namespace pkmlab::delta {
 
@@ -23,7 +24,7 @@ std::shared_ptr<const ParameterSpecs> parameter_specs();
 // The registry's factory. Throws ParameterError naming the parameter.
 MachinePtr make(const ParameterSet& values);
 
-class DeltaMachine final : public Machine {
+class DeltaMachine final : public KinematicMachine<DeltaMachine, State> {
  public:
   // From a parameter set of parameter_specs(); validates.
   explicit DeltaMachine(const ParameterSet& values);
@@ -31,9 +32,6 @@ class DeltaMachine final : public Machine {
   const Geometry& geometry() const { return geom_; }
   const RigidBodyModel& prototype() const { return proto_; }
   const SimplifiedModel& model() const { return model_; }
-  // The Delta part of a kinematic state (checked in debug builds).
-  static const State& state(const KinematicState& s);
-  static State& state(KinematicState& s);
 
   std::string type() const override { return "delta"; }
   MachinePtr with_parameters(const ParameterSet& p) const override;
@@ -51,14 +49,6 @@ class DeltaMachine final : public Machine {
   Vec3 home() const override { return Geometry::home(); }
   Vec3 gravity() const override { return Vec3(0.0, 0.0, -geom_.params().g); }
   const std::array<JointInfo, 3>& joints() const override { return joints_; }
-  std::unique_ptr<KinematicState> create_state() const override;
-  void kinematics(const Vec3& p, KinematicState& s, const SingularityLimits& limits) const override;
-  Vec3 inverse_kinematics(const Vec3& p) const override;
-  FkResult forward_kinematics(const Vec3& q, const Vec3& guess,
-                              const FkOptions& options) const override;
-  Vec3 jdot_times_xdot(const KinematicState& s, const Vec3& xdot) const override;
-  Mat3 jdot(const KinematicState& s, const Vec3& xdot) const override;
-  SingularityMeasures singularity_measures(const KinematicState& s) const override;
   const std::vector<PassiveRateInfo>& passive_rates() const override;
   void passive_jacobian(const KinematicState& s, PassiveJacobian& Jp) const override;
   std::unique_ptr<Trajectory> default_trajectory() const override;

@@ -1,20 +1,14 @@
 #include "core/machines/delta/kinematics.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 #include "core/errors.hpp"
+#include "core/machines/leg_kinematics.hpp"
 
 namespace pkmlab::delta {
 
 namespace {
-
-std::string vec_str(const Vec3& v) {
-  char buf[128];
-  std::snprintf(buf, sizeof buf, "[%.9g, %.9g, %.9g]", v.x(), v.y(), v.z());
-  return buf;
-}
 
 const Vec3 kEz(0.0, 0.0, 1.0);
 
@@ -38,7 +32,7 @@ void compute_kinematics(const Geometry& geom, const Vec3& p, State& s,
     if (!(radicand >= 0.0) || !(R2 > 0.0)) {
       throw KinematicsError(
           KinematicsError::Kind::Unreachable,
-          "point p = " + vec_str(p) + " m is unreachable: arm " + std::to_string(i + 1) +
+          "point p = " + vec_text(p) + " m is unreachable: arm " + std::to_string(i + 1) +
               " cannot reach it (R^2 - K^2 = " + std::to_string(radicand) + " m^2 < 0)");
     }
     const double rho = std::sqrt(radicand);
@@ -56,22 +50,7 @@ void compute_kinematics(const Geometry& geom, const Vec3& p, State& s,
     s.lambda(i) = s.u[i].dot(s.t[i]);
     s.Jx.row(i) = s.u[i].transpose();
   }
-  const double min_lambda = s.lambda.cwiseAbs().minCoeff();
-  if (min_lambda < limits.min_abs_lambda) {
-    throw KinematicsError(KinematicsError::Kind::Singular,
-                          "singular configuration at p = " + vec_str(p) +
-                              " m: min |u_i^T t_i| = " + std::to_string(min_lambda) + " < " +
-                              std::to_string(limits.min_abs_lambda));
-  }
-  const double det = s.Jx.determinant();
-  if (std::abs(det) < limits.min_abs_det_jx) {
-    throw KinematicsError(KinematicsError::Kind::Singular,
-                          "singular configuration at p = " + vec_str(p) +
-                              " m: |det J_x| = " + std::to_string(std::abs(det)) + " < " +
-                              std::to_string(limits.min_abs_det_jx));
-  }
-  s.J = (s.lambda * m.l1).cwiseInverse().asDiagonal() * s.Jx;
-  s.J_inv = s.J.inverse();
+  finish_leg_jacobian(p, s.lambda, s.Jx, m.l1, limits, "u_i^T t_i", s.J, s.J_inv);
 }
 
 Vec3 inverse_kinematics(const Geometry& geom, const Vec3& p) {
@@ -110,13 +89,7 @@ Mat3 jdot(const Geometry& geom, const State& s, const Vec3& xdot) {
 }
 
 SingularityMeasures singularity_measures(const State& s) {
-  SingularityMeasures m;
-  m.min_abs_lambda = s.lambda.cwiseAbs().minCoeff();
-  m.det_jx = s.Jx.determinant();
-  Eigen::JacobiSVD<Mat3> svd(s.J);
-  const Vec3 sv = svd.singularValues();
-  m.cond_j = sv(2) > 0 ? sv(0) / sv(2) : INFINITY;
-  return m;
+  return leg_singularity_measures(s.lambda, s.Jx, s.J);
 }
 
 std::array<Vec3, 3> elbows(const Geometry& geom, const Vec3& q) {
@@ -141,47 +114,26 @@ FkResult forward_kinematics(const Geometry& geom, const Vec3& q, const Vec3& gue
                             const FkOptions& options) {
   const double l2 = geom.l2();
   const std::array<Vec3, 3> B = elbows(geom, q);
-  Vec3 p = guess;
   // |det DF| at home is of order (2 l2)^3; below 1e-14 of that the forearms' directions degenerate.
   const double det_floor = 1e-14 * 8.0 * l2 * l2 * l2;
-  for (int it = 1; it <= options.max_iter; ++it) {
-    Vec3 F;
-    Mat3 DF;
-    for (int i = 0; i < 3; ++i) {
-      const Vec3 rel = p + geom.r3() * geom.e(i) - B[i];  // C_i - B_i
-      F(i) = rel.squaredNorm() - l2 * l2;
-      DF.row(i) = 2.0 * rel.transpose();
-    }
-    double det = 0;
-    bool invertible = false;
-    Mat3 DF_inv;
-    DF.computeInverseAndDetWithCheck(DF_inv, det, invertible, 0.0);
-    if (!invertible || !std::isfinite(det) || std::abs(det) < det_floor) {
-      throw KinematicsError(KinematicsError::Kind::Singular,
-                            "forward kinematics: singular Newton Jacobian at iteration " +
-                                std::to_string(it) + ", p = " + vec_str(p) +
-                                " m, q = " + vec_str(q) + " rad");
-    }
-    const Vec3 dp = -(DF_inv * F);
-    p += dp;
-    if (!p.allFinite()) break;
-    if (dp.norm() <= options.tol || (dp.norm() <= 1e3 * options.tol && F.norm() <= 1e-15)) {
-      std::array<Vec3, 3> D;
-      for (int i = 0; i < 3; ++i) D[i] = B[i] - geom.r3() * geom.e(i);
-      if (!((p - D[0]).dot(centres_normal(D)) < 0.0)) {
-        throw KinematicsError(
-            KinematicsError::Kind::NotConverged,
-            "forward kinematics converged to the upper assembly mode at p = " + vec_str(p) +
-                " m from guess " + vec_str(guess) + " m, q = " + vec_str(q) + " rad");
-      }
-      return {p, it};
-    }
-  }
-  throw KinematicsError(KinematicsError::Kind::NotConverged,
-                        "forward kinematics did not converge in " +
-                            std::to_string(options.max_iter) + " iterations for q = " + vec_str(q) +
-                            " rad from guess " + vec_str(guess) + " m (last p = " + vec_str(p) +
-                            " m)");
+  return newton_forward_kinematics(
+      q, guess, options, det_floor, "rad",
+      [&](const Vec3& p, Vec3& F, Mat3& DF) {
+        for (int i = 0; i < 3; ++i) {
+          const Vec3 rel = p + geom.r3() * geom.e(i) - B[i];  // C_i - B_i
+          F(i) = rel.squaredNorm() - l2 * l2;
+          DF.row(i) = 2.0 * rel.transpose();
+        }
+      },
+      [&](const Vec3& p) {
+        std::array<Vec3, 3> D;
+        for (int i = 0; i < 3; ++i) D[i] = B[i] - geom.r3() * geom.e(i);
+        if (!((p - D[0]).dot(centres_normal(D)) < 0.0))
+          throw KinematicsError(
+              KinematicsError::Kind::NotConverged,
+              "forward kinematics converged to the upper assembly mode at p = " + vec_text(p) +
+                  " m from guess " + vec_text(guess) + " m, q = " + vec_text(q) + " rad");
+      });
 }
 
 // Trilateration with equal radii: ex along D_2 - D_1, ey in the plane of the centres, ez normal;
@@ -199,7 +151,7 @@ Vec3 forward_kinematics_three_spheres(const Geometry& geom, const Vec3& q) {
   if (!(j > 1e-12 * d))
     throw KinematicsError(
         KinematicsError::Kind::Singular,
-        "three-sphere forward kinematics: collinear centres for q = " + vec_str(q) + " rad");
+        "three-sphere forward kinematics: collinear centres for q = " + vec_text(q) + " rad");
   const Vec3 ey = ey_raw / j;
   const Vec3 ez = ex.cross(ey);
   const double x = 0.5 * d;
@@ -208,7 +160,7 @@ Vec3 forward_kinematics_three_spheres(const Geometry& geom, const Vec3& q) {
   if (!(z2 >= 0.0))
     throw KinematicsError(
         KinematicsError::Kind::Unreachable,
-        "three-sphere forward kinematics: the spheres do not meet for q = " + vec_str(q) + " rad");
+        "three-sphere forward kinematics: the spheres do not meet for q = " + vec_text(q) + " rad");
   const double z = ez.z() > 0.0 ? -std::sqrt(z2) : std::sqrt(z2);
   return D[0] + x * ex + y * ey + z * ez;
 }

@@ -4,17 +4,20 @@
 #include <cmath>
 
 #include "core/errors.hpp"
+#include "core/machines/prc3/helix.hpp"
 #include "core/parameter_ranges.hpp"
-#include "core/trajectories/helix.hpp"
+#include "core/random_streams.hpp"
 
 namespace pkmlab::prc3 {
 
 namespace {
 
-// Stream purposes of the drawable parameters (Monte Carlo): fixed forever, so that a study's
-// draws never change. 4, 7 and 8 are the study's own (payload, initial error, joint noise).
-constexpr std::uint64_t kStreamMp = 1, kStreamMs = 2, kStreamMl = 3, kStreamLegCom = 5,
-                        kStreamLegInertia = 6;
+// Stream purposes of the drawable parameters (Monte Carlo): core/random_streams.hpp.
+constexpr std::uint64_t kStreamMp = random_stream("prc3.masses.m_p"),
+                        kStreamMs = random_stream("prc3.masses.m_s"),
+                        kStreamMl = random_stream("prc3.masses.m_l"),
+                        kStreamLegCom = random_stream("prc3.prototype.leg_com_fraction"),
+                        kStreamLegInertia = random_stream("prc3.prototype.leg_inertia");
 
 }  // namespace
 
@@ -139,7 +142,7 @@ Prc3Machine::Prc3Machine(const Parts& parts, const ParameterSet& values)
 
 Prc3Machine::Prc3Machine(const MachineParams& machine, const RigidBodyModel& prototype,
                          const SimplifiedModel& model, const ParameterSet& values)
-    : Machine(resolved(values, prototype)),
+    : KinematicMachine(resolved(values, prototype)),
       geom_(Geometry::make(machine)),
       proto_(prototype),
       model_(model),
@@ -161,18 +164,6 @@ Prc3Machine::Prc3Machine(const MachineParams& machine, const RigidBodyModel& pro
   c_upper_ = (1.0 - fc) * machine.s_max;
 }
 
-const State& Prc3Machine::state(const KinematicState& s) {
-#ifndef NDEBUG
-  if (dynamic_cast<const State*>(&s) == nullptr)
-    throw Error("prc3: a kinematic state of another machine type was passed to the 3-PRC");
-#endif
-  return static_cast<const State&>(s);
-}
-
-State& Prc3Machine::state(KinematicState& s) {
-  return const_cast<State&>(state(static_cast<const KinematicState&>(s)));
-}
-
 MachinePtr Prc3Machine::with_parameters(const ParameterSet& p) const {
   return std::make_shared<Prc3Machine>(p);
 }
@@ -189,15 +180,6 @@ double Prc3Machine::moving_mass(const ParameterSet& p, double payload_kg) const 
   return p["masses.m_p"] + payload_kg + 3.0 * p["masses.m_s"] + 3.0 * p["masses.m_l"];
 }
 
-std::unique_ptr<KinematicState> Prc3Machine::create_state() const {
-  return std::make_unique<State>();
-}
-
-void Prc3Machine::kinematics(const Vec3& p, KinematicState& s,
-                             const SingularityLimits& limits) const {
-  compute_kinematics(geom_, p, state(s), limits);
-}
-
 // The sliders (joints()), then the C joints' strokes s_i = -s_i0^T p (Eq. 3).
 void Prc3Machine::check_joint_limits(const KinematicState& ks) const {
   Machine::check_joint_limits(ks);
@@ -212,27 +194,6 @@ void Prc3Machine::check_joint_limits(const KinematicState& ks) const {
             ParameterError::format_value(c_upper_) + "] m by " +
             ParameterError::format_value(excess) + " m");
   }
-}
-
-Vec3 Prc3Machine::inverse_kinematics(const Vec3& p) const {
-  return prc3::inverse_kinematics(geom_, p);
-}
-
-FkResult Prc3Machine::forward_kinematics(const Vec3& q, const Vec3& guess,
-                                         const FkOptions& options) const {
-  return prc3::forward_kinematics(geom_, q, guess, options);
-}
-
-Vec3 Prc3Machine::jdot_times_xdot(const KinematicState& s, const Vec3& xdot) const {
-  return prc3::jdot_times_xdot(geom_, state(s), xdot);
-}
-
-Mat3 Prc3Machine::jdot(const KinematicState& s, const Vec3& xdot) const {
-  return prc3::jdot(geom_, state(s), xdot);
-}
-
-SingularityMeasures Prc3Machine::singularity_measures(const KinematicState& s) const {
-  return prc3::singularity_measures(state(s));
 }
 
 const std::vector<PassiveRateInfo>& Prc3Machine::passive_rates() const {

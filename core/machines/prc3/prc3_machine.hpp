@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "core/machine.hpp"
+#include "core/machines/kinematic_machine.hpp"
 #include "core/machines/prc3/geometry.hpp"
 #include "core/machines/prc3/kinematics.hpp"
 #include "core/machines/prc3/rigid_body_model.hpp"
@@ -21,7 +22,7 @@ std::shared_ptr<const ParameterSpecs> parameter_specs();
 // The registry's factory. Throws ParameterError naming the parameter.
 MachinePtr make(const ParameterSet& values);
 
-class Prc3Machine final : public Machine {
+class Prc3Machine final : public KinematicMachine<Prc3Machine, State> {
  public:
   // From typed parts (the prototype's and the model's masses and g are the machine's).
   static std::shared_ptr<const Prc3Machine> make(const MachineParams& machine,
@@ -33,9 +34,6 @@ class Prc3Machine final : public Machine {
   const Geometry& geometry() const { return geom_; }
   const RigidBodyModel& prototype() const { return proto_; }
   const SimplifiedModel& model() const { return model_; }
-  // The 3-PRC part of a kinematic state (checked in debug builds).
-  static const State& state(const KinematicState& s);
-  static State& state(KinematicState& s);
 
   std::string type() const override { return "prc3"; }
   MachinePtr with_parameters(const ParameterSet& p) const override;
@@ -54,15 +52,7 @@ class Prc3Machine final : public Machine {
   Vec3 home() const override { return geom_.home(); }
   Vec3 gravity() const override { return Vec3(0.0, -geom_.params().g, 0.0); }
   const std::array<JointInfo, 3>& joints() const override { return joints_; }
-  std::unique_ptr<KinematicState> create_state() const override;
-  void kinematics(const Vec3& p, KinematicState& s, const SingularityLimits& limits) const override;
-  Vec3 inverse_kinematics(const Vec3& p) const override;
   void check_joint_limits(const KinematicState& s) const override;
-  FkResult forward_kinematics(const Vec3& q, const Vec3& guess,
-                              const FkOptions& options) const override;
-  Vec3 jdot_times_xdot(const KinematicState& s, const Vec3& xdot) const override;
-  Mat3 jdot(const KinematicState& s, const Vec3& xdot) const override;
-  SingularityMeasures singularity_measures(const KinematicState& s) const override;
   const std::vector<PassiveRateInfo>& passive_rates() const override;
   void passive_jacobian(const KinematicState& s, PassiveJacobian& Jp) const override;
   std::unique_ptr<Trajectory> default_trajectory() const override;

@@ -7,9 +7,9 @@
 #include <string>
 
 #include "core/errors.hpp"
+#include "core/machines/prc3/helix.hpp"
 #include "core/machines/prc3/kinematics.hpp"
 #include "core/machines/prc3/prc3_machine.hpp"
-#include "core/trajectories/helix.hpp"
 #include "core/trajectory.hpp"
 #include "tests/support/fixtures.hpp"
 #include "tests/support/numdiff.hpp"

@@ -1,4 +1,4 @@
-#include "core/trajectories/helix.hpp"
+#include "core/machines/prc3/helix.hpp"
 
 #include <cmath>
 

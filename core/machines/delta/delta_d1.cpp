@@ -1,4 +1,4 @@
-#include "core/trajectories/delta_d1.hpp"
+#include "core/machines/delta/delta_d1.hpp"
 
 #include <cmath>
 
