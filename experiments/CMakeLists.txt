@@ -7,6 +7,7 @@
 add_library(pkm_experiments STATIC
   config/toml.cpp
   config/toml_lists.cpp
+  config/toml_compose.cpp
   config/toml_syntax.cpp
   config/limits.cpp
   config/machine.cpp
@@ -72,6 +73,7 @@ add_library(pkm_experiments STATIC
   cli/cmd_report.cpp
   cli/cmd_crosscheck.cpp
   cli/cmd_study.cpp
+  cli/cmd_config.cpp
   cli/cmd_optimise_gains.cpp
   cli/cmd_montecarlo.cpp
   cli/cmd_draw.cpp
@@ -84,6 +86,8 @@ target_link_libraries(pkm_experiments PUBLIC pkm_simbody pkm_solvers pkm_core
                                       PRIVATE Boost::iostreams Boost::filesystem)
 set_source_files_properties(plots/plot.cpp PROPERTIES COMPILE_DEFINITIONS
                             PKMLAB_GNUPLOT="${GNUPLOT_EXECUTABLE}")
+set_source_files_properties(config/toml_compose.cpp PROPERTIES COMPILE_DEFINITIONS
+                            PKMLAB_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/experiments/configs")
 set_source_files_properties(io/files.cpp PROPERTIES COMPILE_DEFINITIONS
                             PKMLAB_GIT_HASH="${PKMLAB_GIT_HASH}")
 pkmlab_warnings(pkm_experiments)

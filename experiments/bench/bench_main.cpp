@@ -85,7 +85,7 @@ int run_bench(std::vector<std::string> args, const std::string& command) {
     if (j.is_discarded()) throw Error("bench: " + raw + " is not valid JSON");
     const std::string path = (fs::path(*out) / "bench.json").string();
     write_json_atomic(path, j);
-    write_run_info(*out, RunInfo{command, "", "", std::nullopt},
+    write_run_info(*out, RunInfo{command, "", "", std::nullopt, {}},
                    {{"outputs", {path}}, {"reproducible", false}});
     session->commit();
     fmt::print("wrote {} and {}\n", path, (fs::path(*out) / "run.json").string());

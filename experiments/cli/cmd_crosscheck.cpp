@@ -19,8 +19,7 @@ int run_crosscheck(const CrosscheckOptions& opt, const std::string& command_line
   if (!(opt.forward_duration_s > 0.0) || !(opt.forward_duration_s <= 10.0))
     throw Error(fmt::format("--duration {}: must lie in (0, 10] s", opt.forward_duration_s));
   const MachineConfig cfg = load_machine_config(opt.config);
-  const RunInfo info{command_line, opt.config,
-                     std::string(TomlTable::load(opt.config).source_text()), std::nullopt};
+  const RunInfo info = run_info(command_line, opt.config, TomlTable::load(opt.config));
   OutputSession session(opt.out_dir, "crosscheck", command_line);
   const CrosscheckSummary s =
       run_crosscheck_study(cfg.machine, opt.rate_hz, opt.forward_duration_s, opt.out_dir, info);

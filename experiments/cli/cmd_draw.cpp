@@ -13,7 +13,9 @@ int run_draw(const DrawOptions& opt, const std::string& command_line) {
   DrawRequest r;
   r.machine = load_machine_config(opt.config);
   r.config_file = opt.config;
-  r.config_text = std::string(TomlTable::load(opt.config).source_text());
+  const RunInfo provenance = run_info({}, opt.config, TomlTable::load(opt.config));
+  r.config_text = provenance.config_text;
+  r.config_files = provenance.config_files;
   if (!opt.point.empty()) {
     if (opt.point.size() != 3)
       throw Error(fmt::format("--point takes three numbers, got {}", opt.point.size()));

@@ -55,10 +55,7 @@ int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& c
   const Vec3 static_p = machine.prototype_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero());
   const Vec3 static_m = machine.simplified_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero());
 
-  RunInfo info;
-  info.command = command_line;
-  info.config_file = opt.config;
-  info.config_text = TomlTable::load(opt.config).source_text();
+  const RunInfo info = run_info(command_line, opt.config, TomlTable::load(opt.config));
   nlohmann::json extra = {{"output", opt.out}, {"mass_factor_w", params["model.mass_factor_w"]}};
   if (params.contains("model.ml_reading")) extra["ml_reading"] = params.choice("model.ml_reading");
   extra.update(nlohmann::json{{"rate_hz", opt.rate_hz},

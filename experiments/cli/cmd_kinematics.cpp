@@ -81,10 +81,7 @@ int run_kinematics(const KinematicsOptions& opt, const std::string& command_line
              m.min_abs_lambda, m.cond_j});
   }
   file.commit();
-  RunInfo info;
-  info.command = command_line;
-  info.config_file = opt.config;
-  info.config_text = TomlTable::load(opt.config).source_text();
+  const RunInfo info = run_info(command_line, opt.config, TomlTable::load(opt.config));
   write_run_info_file(single_file_run_info_path(opt.out), info,
                       {{"output", opt.out}, {"rate_hz", opt.rate_hz}});
   session.commit();

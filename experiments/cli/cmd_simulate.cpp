@@ -47,7 +47,7 @@ int run_simulate(const SimulateOptions& opt, const std::string& command_line) {
   j["plant"] = plant.name();
   for (const auto& [name, value] : controller->parameters()) j["parameters"][name] = value;
   write_json_atomic((fs::path(out_dir) / "metrics.json").string(), j);
-  RunInfo info{command_line, opt.config, std::string(root.source_text()), std::nullopt};
+  RunInfo info = run_info(command_line, opt.config, root, std::nullopt);
   write_run_info(out_dir, info, {{"uncertainty_factor", factor}, {"plant", plant.name()}});
   session.commit();
   if (!o.ok()) {

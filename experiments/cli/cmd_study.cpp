@@ -20,7 +20,7 @@ std::string run_validate_model_study(const TomlTable& root, const std::string& c
   const MachineConfig cfg = read_machine_config(root);
   const ValidationSettings set = read_validation_settings(root);
   root.finish();
-  const RunInfo info{command_line, config_file, std::string(root.source_text()), set.seed};
+  const RunInfo info = run_info(command_line, config_file, root, set.seed);
   return run_validation_study(cfg.machine, set, results, info);
 }
 

@@ -14,7 +14,7 @@ int run_table2(const Table2Options& opt, const std::string& command_line) {
   if (opt.plant) set_plant(cfg, *opt.plant, "--plant");
   const Table2Study study(root, cfg);
   root.finish();
-  const RunInfo info{command_line, opt.config, std::string(root.source_text()), std::nullopt};
+  const RunInfo info = run_info(command_line, opt.config, root, std::nullopt);
   OutputSession session(opt.out_dir, "table2", command_line);
   const ConvergenceLimits limits;
   const int failures = study.run(opt.out_dir, info, nullptr, opt.convergence ? &limits : nullptr);

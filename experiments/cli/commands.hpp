@@ -44,6 +44,13 @@ int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& c
 
 namespace pkmlab {
 
+struct ConfigOptions {
+  std::string config = "experiments/configs/paper.toml";
+  bool files = false;  // list the chain's files instead of the merged document
+};
+// Prints the configuration as a run reads it (the merged document of a composed file). Exit 0.
+int run_config(const ConfigOptions& opt, const std::string& command_line);
+
 struct ReportOptions {
   std::string results = "results";
   std::string out = "results/REPORT.md";

@@ -182,6 +182,14 @@ int main(int argc, char** argv) {
     with_output(study_cmds.back(), "--results", study_opts[k].results, "Results directory");
   }
 
+  ConfigOptions cfo;
+  auto* cfg_cmd = app.add_subcommand(
+      "config",
+      "The configuration as a run reads it: a composed file's merged document (its extends "
+      "resolved), or with --files its chain of files");
+  with_config(cfg_cmd, cfo.config, "Configuration file (TOML)");
+  cfg_cmd->add_flag("--files", cfo.files, "List the chain's files, bases first");
+
   ReportOptions rep;
   auto* rep_cmd = app.add_subcommand("report", "Write REPORT.md from the result files present");
   with_output(rep_cmd, "--results", rep.results, "Results directory");
@@ -213,6 +221,7 @@ int main(int argc, char** argv) {
       return run_inverse_dynamics(id, cmdline);
     }
     if (*rep_cmd) return run_report(rep, cmdline);
+    if (*cfg_cmd) return run_config(cfo, cmdline);
     if (*bench_cmd) return run_bench(bench_cmd->remaining(), cmdline);
     if (*sim_cmd) {
       if (*sim_factor_opt) simo.factor = sim_factor;

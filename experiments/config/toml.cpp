@@ -84,7 +84,7 @@ std::string position_prefix(const std::string& file, std::uint32_t line, std::ui
   return s;
 }
 
-std::string quoted(std::string_view s) {
+std::string toml_quoted(std::string_view s) {
   std::string out = "\"";
   for (const char ch : s) {
     const auto u = static_cast<unsigned char>(ch);
@@ -161,49 +161,34 @@ ConfigError ConfigError::general(std::string file, std::uint32_t line, std::uint
 // ---------------------------------------------------------------------------------------------
 // TomlTable
 
-struct TomlTable::Document {
-  std::string file;
-  std::string text;
-  toml::table root;
-  std::unordered_set<const toml::node*> read;  // keys whose values were asked for
-  std::unordered_set<const toml::node*> subs;  // tables entered through sub()
-};
-
 TomlTable::TomlTable(std::shared_ptr<Document> doc, const toml::table* table, std::string path)
     : doc_(std::move(doc)), table_(table), path_(std::move(path)) {}
+
+namespace toml_detail {
+
+toml::table parse_table(std::string_view text, const std::string& file) {
+#if TOML_EXCEPTIONS
+  try {
+    return toml::parse(text, file);
+  } catch (const toml::parse_error& e) {
+    throw syntax_error(file, text, e.source(), e.description());
+  }
+#else
+  toml::parse_result res = toml::parse(text, file);
+  if (!res) throw syntax_error(file, text, res.error().source(), res.error().description());
+  return std::move(res).table();
+#endif
+}
+
+}  // namespace toml_detail
 
 TomlTable TomlTable::parse(std::string_view text, const std::string& file) {
   auto doc = std::make_shared<Document>();
   doc->file = file;
   doc->text = std::string(text);
-#if TOML_EXCEPTIONS
-  try {
-    doc->root = toml::parse(doc->text, file);
-  } catch (const toml::parse_error& e) {
-    throw syntax_error(file, doc->text, e.source(), e.description());
-  }
-#else
-  toml::parse_result res = toml::parse(doc->text, file);
-  if (!res) throw syntax_error(file, doc->text, res.error().source(), res.error().description());
-  doc->root = std::move(res).table();
-#endif
-  const toml::table* root = &doc->root;
-  return TomlTable(std::move(doc), root, {});
-}
-
-TomlTable TomlTable::load(const std::string& path) {
-  // A regular file of at most kMaxConfigBytes (a FIFO or /dev/zero is refused before reading);
-  // registered as an input, so that a run never writes over its own configuration.
-  std::optional<std::string> text;
-  try {
-    text = read_input_file_if_present(path, kMaxConfigBytes, "configuration file");
-  } catch (const Error& e) {
-    throw ConfigError::general(path, 0, 0, e.what());
-  }
-  if (!text)
-    throw ConfigError::general(path, 0, 0,
-                               std::string("cannot open config file: ") + std::strerror(ENOENT));
-  return parse(*text, path);
+  doc->root = toml_detail::parse_table(doc->text, file);
+  doc->files = {{file, doc->text}};
+  return compose(std::move(doc));
 }
 
 const std::string& TomlTable::file() const { return doc_->file; }
@@ -243,7 +228,7 @@ const toml::array* TomlTable::array_at(std::string_view key, const char* expecte
 std::string TomlTable::describe(const toml::node& n) {
   switch (n.type()) {
     case toml::node_type::string:
-      return quoted(n.as_string()->get());
+      return toml_quoted(n.as_string()->get());
     case toml::node_type::integer:
       return std::to_string(n.as_integer()->get());
     case toml::node_type::floating_point:
@@ -279,7 +264,7 @@ ConfigError TomlTable::error(std::string_view key, const std::string& reason) co
   const toml::node* n = table_ ? table_->get(key) : nullptr;
   if (!n) return ConfigError(file(), 0, 0, field(key), {}, reason);
   const auto [line, col] = position_of(n->source());
-  return ConfigError(file(), line, col, field(key), describe(*n), reason);
+  return ConfigError(file_of(*n), line, col, field(key), describe(*n), reason);
 }
 
 ConfigError TomlTable::element_error(std::string_view key, std::size_t i,
@@ -290,7 +275,7 @@ ConfigError TomlTable::element_error(std::string_view key, std::size_t i,
   if (!arr || i >= arr->size()) return ConfigError(file(), 0, 0, name, {}, reason);
   const toml::node& e = *arr->get(i);
   const auto [line, col] = position_of(e.source());
-  return ConfigError(file(), line, col, name, describe(e), reason);
+  return ConfigError(file_of(e), line, col, name, describe(e), reason);
 }
 
 bool TomlTable::has_path(const std::string& dotted_path) const {
@@ -302,7 +287,7 @@ ConfigError TomlTable::error_at_path(const std::string& dotted_path, const std::
   const toml::node* n = toml::at_path(doc_->root, dotted_path).node();
   if (!n) return ConfigError(file(), 0, 0, dotted_path, value, reason);
   const auto [line, col] = position_of(n->source());
-  return ConfigError(file(), line, col, dotted_path, describe(*n), reason);
+  return ConfigError(file_of(*n), line, col, dotted_path, describe(*n), reason);
 }
 
 void TomlTable::throw_missing(std::string_view key) const {
@@ -422,7 +407,7 @@ std::string TomlTable::choice(std::string_view key, const std::vector<std::strin
   std::string list;
   for (const std::string_view a : allowed) {
     if (!list.empty()) list += ", ";
-    list += quoted(a);
+    list += toml_quoted(a);
   }
   throw error(key, "must be one of " + list);
 }
@@ -451,7 +436,7 @@ void TomlTable::finish() const {
   if (!table_) return;
   struct Unknown {
     std::uint32_t line, column;
-    std::string field;
+    std::string field, file;
   };
   std::vector<Unknown> unknown;
   auto walk = [&](auto&& self, const toml::table& t, const std::string& prefix) -> void {
@@ -459,9 +444,11 @@ void TomlTable::finish() const {
       const std::string f =
           prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
       if (doc_->read.count(&v) == 0) {
+        // A whole section from a file this one extends serves other commands: not unknown here.
+        if (v.is_table() && file_of(v) != doc_->file) continue;
         auto pos = position_of(k.source());
         if (pos.first == 0) pos = position_of(v.source());
-        unknown.push_back({pos.first, pos.second, f});
+        unknown.push_back({pos.first, pos.second, f, file_of(v)});
       } else if (doc_->subs.count(&v) != 0) {
         self(self, *v.as_table(), f);
       }
@@ -473,7 +460,7 @@ void TomlTable::finish() const {
       std::min_element(unknown.begin(), unknown.end(), [](const auto& x, const auto& y) {
         return std::tie(x.line, x.column) < std::tie(y.line, y.column);
       });
-  throw ConfigError::unknown_key(file(), first->line, first->column, first->field);
+  throw ConfigError::unknown_key(first->file, first->line, first->column, first->field);
 }
 
 std::string shortest_number(double v) { return shortest(v); }

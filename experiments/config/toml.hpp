@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "core/errors.hpp"
+#include "experiments/io/files.hpp"
 
 namespace pkmlab {
 
@@ -66,14 +67,36 @@ class ConfigError : public Error {
 // number is wanted; TOML floats are not accepted where an integer is wanted.
 class TomlTable {
  public:
-  // Parses a document; `file` names it in messages. Syntax errors become ConfigError (line:col).
+  // Parses a document; `file` names it in messages (and is where its `extends` are resolved
+  // from, as for load()). Syntax errors become ConfigError (line:col).
   static TomlTable parse(std::string_view text, const std::string& file);
-  // Reads and parses a file. An unreadable file is a ConfigError naming the file and the OS reason.
+  // Reads and parses a file, and the files it extends (toml_compose.cpp):
+  //   extends = "base.toml"   or   extends = ["a.toml", "b.toml"]
+  // at the top level, paths relative to the extending file's folder (failing that, to pkmlab's
+  // own configurations, so that a shipped file copied elsewhere keeps its parts). The bases are
+  // merged in order, each later one over the earlier, and the file's own keys over them all:
+  // tables key by key, any other value (an array too) replaced whole. Every file of the chain
+  // gets the reader's checks (a regular file, its size, its syntax); a cycle or a chain deeper
+  // than kMaxExtendsDepth is refused. Messages name the file a key came from; a whole section a
+  // base supplies that the command does not read is not an unknown key (the base may serve several
+  // commands), a key of an entered section is. An unreadable file is a ConfigError naming the
+  // file and the OS reason. `schema`, at the top level of any file, is the configuration format's
+  // version (kConfigSchema, the default); another is refused.
   static TomlTable load(const std::string& path);
+  static constexpr int kMaxExtendsDepth = 8;
+  static constexpr std::int64_t kConfigSchema = 1;
 
   const std::string& file() const;
-  const std::string& path() const { return path_; }   // dotted path of this table; "" for the root
-  std::string_view source_text() const;               // the whole document as read
+  const std::string& path() const { return path_; }  // dotted path of this table; "" for the root
+  // The whole document as read; for a composed one (extends), the merged document written as
+  // TOML (what the run used: run.json records it, --resume compares it).
+  std::string_view source_text() const;
+  // The files of the document: the bases of a composed one first (in merge order, each after
+  // its own bases), the file itself last; each with its text as read.
+  struct File {
+    std::string path, text;
+  };
+  const std::vector<File>& files() const;
   bool present() const { return table_ != nullptr; }  // false for sub() of an absent section
   bool contains(std::string_view key) const;          // does not count as reading the key
   std::string field(std::string_view key) const;      // "path.key"
@@ -135,8 +158,14 @@ class TomlTable {
   static std::string describe(const toml::node& n);
 
  private:
-  struct Document;
+  struct Document;  // toml_detail.hpp
   TomlTable(std::shared_ptr<Document> doc, const toml::table* table, std::string path);
+  // Merges the files a parsed document extends (toml_compose.cpp), then from_document().
+  static TomlTable compose(std::shared_ptr<Document> doc);
+  // The root view of a parsed document, its schema checked.
+  static TomlTable from_document(std::shared_ptr<Document> doc);
+  // The file a node of the document came from (a composed document's nodes keep theirs).
+  const std::string& file_of(const toml::node& n) const;
   const toml::node* find(std::string_view key) const;  // marks as read
   // The non-empty array at `key` (marked as read), nullptr when absent; another type is refused
   // as not `expected`.
@@ -164,5 +193,10 @@ void check_file_name(const std::string& what, const std::string& name);
 std::string shortest_number(double v);
 // The TOML type of a node in words ("a string", "an integer", ...), for messages.
 std::string toml_type_name(const toml::node& n);
+
+// The provenance of a run from its configuration: the command line, the file as given, the
+// document as read (source_text()) and, for a composed one, every file of its chain.
+RunInfo run_info(const std::string& command, const std::string& config_file, const TomlTable& root,
+                 std::optional<std::uint64_t> seed = std::nullopt);
 
 }  // namespace pkmlab

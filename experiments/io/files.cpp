@@ -345,8 +345,15 @@ void write_run_info_file(const std::string& path, const RunInfo& info,
                          const nlohmann::json& extra) {
   nlohmann::json j = nlohmann::json::object();
   j["pkmlab_version"] = pkmlab_version();
+  j["schema"] = kResultSchema;
   j["command"] = info.command;
   j["config"] = {{"file", info.config_file}, {"text", info.config_text}};
+  if (!info.config_files.empty()) {
+    nlohmann::json files = nlohmann::json::array();
+    for (const auto& [file, text] : info.config_files)
+      files.push_back({{"path", file}, {"text", text}});
+    j["config"]["files"] = std::move(files);
+  }
   if (info.seed) j["seed"] = *info.seed;
   if (!extra.is_null()) {
     if (!extra.is_object()) throw Error("write_run_info('" + path + "'): extra must be an object");

@@ -108,14 +108,23 @@ struct RunInfo {
   std::string config_file;            // as given on the command line; may be empty
   std::string config_text;            // the configuration as read (reproduces the run)
   std::optional<std::uint64_t> seed;  // random seed, for runs that draw random numbers
+  // A composed configuration (extends): every file of the chain with its text, bases first;
+  // config_text is then the merged document. Empty for a single file.
+  std::vector<std::pair<std::string, std::string>> config_files;
 };
+
+// The version of the result sets' layout, recorded in every run.json as "schema" (the README's
+// migration note says what changed between versions).
+inline constexpr int kResultSchema = 1;
 
 // argv joined with spaces, each argument shell-quoted where needed.
 std::string command_line(int argc, const char* const* argv);
 
 // Writes dir/run.json atomically:
-//   {"pkmlab_version": ..., "command": ..., "config": {"file": ..., "text": ...}, "seed": ...,
+//   {"pkmlab_version": ..., "schema": kResultSchema, "command": ...,
+//    "config": {"file": ..., "text": ...}, "seed": ...,
 //    <the members of extra>}
+// with "config": {..., "files": [{"path": ..., "text": ...}, ...]} for a composed configuration.
 // `extra` must be null or an object whose keys do not clash with those above.
 void write_run_info(const std::string& dir, const RunInfo& info,
                     const nlohmann::json& extra = nlohmann::json::object());

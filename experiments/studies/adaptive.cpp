@@ -181,7 +181,7 @@ std::string run_adaptive_study(const TomlTable& root, const std::string& config_
     out += " (theta^(end) / theta)\n";
   }
   write_json_atomic((dir / "adaptive.json").string(), j);
-  RunInfo info{command_line, config_file, std::string(root.source_text()), std::nullopt};
+  RunInfo info = run_info(command_line, config_file, root, std::nullopt);
   write_run_info(dir.string(), info, {{"outputs", {(dir / "adaptive.json").string()}}});
   out +=
       fmt::format("wrote {}/ and figures adaptive_* ({:.1f} s)\n", dir.string(), seconds_since(t0));

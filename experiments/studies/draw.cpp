@@ -103,7 +103,7 @@ std::vector<std::string> draw_machine(const DrawRequest& r, const std::string& c
     files.push_back(gif_base + ".gif");
     figures.push_back(trajectory_figure_name(r));
   }
-  RunInfo info{command_line, r.config_file, r.config_text, std::nullopt};
+  RunInfo info{command_line, r.config_file, r.config_text, std::nullopt, r.config_files};
   nlohmann::json extra = {{"machine", m.type()},
                           {"description", description},
                           {"pose", r.point ? "point" : "home"},

@@ -5,6 +5,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/types.hpp"
@@ -13,9 +14,10 @@
 namespace pkmlab {
 
 struct DrawRequest {
-  MachineConfig machine;      // the machine to draw (validated)
-  std::string config_file;    // for run.json: the file as given (empty for a Python dict)
-  std::string config_text;    // the configuration as read
+  MachineConfig machine;    // the machine to draw (validated)
+  std::string config_file;  // for run.json: the file as given (empty for a Python dict)
+  std::vector<std::pair<std::string, std::string>> config_files;  // a composed file's chain
+  std::string config_text;                                        // the configuration as read
   std::optional<Vec3> point;  // the pose's platform centre (m); default the machine's home
   bool trajectory = false;    // also <type>_trajectory.gif along the machine's trajectory
   std::string out_dir = "results/draw";

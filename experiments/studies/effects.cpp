@@ -72,7 +72,8 @@ Series error_norm(const std::string& label, const SimulationResult& r) {
 }  // namespace
 
 struct EffectsStudy::Impl {
-  std::string config_file, source_text;
+  std::string config_file;
+  RunInfo provenance;  // the configuration (and its chain); the command is set per run
   SimulationConfig cfg;
   std::vector<double> factors;
   std::vector<Case> cases;
@@ -85,7 +86,7 @@ EffectsStudy::EffectsStudy(const TomlTable& root, std::string config_file)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.config_file = std::move(config_file);
-  m.source_text = std::string(root.source_text());
+  m.provenance = run_info({}, m.config_file, root);
   m.cfg = read_simulation_config(root);
   if (!m.cfg.effects.any())
     throw Error(
@@ -115,7 +116,8 @@ EffectsStudyResult EffectsStudy::run(const std::string& out_dir,
   const std::vector<double>& factors = im.factors;
   const std::vector<Case>& cases = im.cases;
   const std::vector<Table2Study>& studies = im.studies;
-  const RunInfo info{command_line, im.config_file, im.source_text, std::nullopt};
+  RunInfo info = im.provenance;
+  info.command = command_line;
   const fs::path dir(out_dir);
   EffectsStudyResult res;
   std::vector<std::vector<TrackingOutcome>> outcomes(cases.size());

@@ -177,7 +177,7 @@ GainsStudyResult run_gains_study(const TomlTable& root, const std::string& confi
     extra[6].values.push_back(metric_mm(e.metrics, &Table2Metrics::edot_tol));
   }
   write_history_csv((dir / "history.csv").string(), problem, r, extra, text);
-  RunInfo info{command_line, config_file, std::string(root.source_text()), seed};
+  RunInfo info = run_info(command_line, config_file, root, seed);
   std::vector<std::optional<double>> best_x(best.x.begin(), best.x.end());
   const bool improved = r.feasible && best.objective < paper.objective;
   nlohmann::json j = {

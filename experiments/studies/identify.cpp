@@ -284,7 +284,7 @@ std::string run_identify_study(const TomlTable& root, const std::string& config_
                         er->opt.x.size());
   }
   write_json_atomic((dir / "identification.json").string(), out);
-  RunInfo info{command_line, config_file, std::string(root.source_text()), mo.seed};
+  RunInfo info = run_info(command_line, config_file, root, mo.seed);
   write_run_info(dir.string(), info, {{"outputs", {(dir / "identification.json").string()}}});
   text += fmt::format("wrote {}/ ({:.1f} s)\n", dir.string(), seconds_since(t0));
   return text;

@@ -134,7 +134,7 @@ std::string run_w_control_study(const TomlTable& root, const std::string& config
     extra[2].values.push_back(1e3 * m.e_tol);
   }
   write_history_csv((dir / "history.csv").string(), p, r, extra);
-  RunInfo info{command_line, config_file, std::string(root.source_text()), seed};
+  RunInfo info = run_info(command_line, config_file, root, seed);
   nlohmann::json j = optimisation_json(p, stages, r);
   j["run"] = provenance_json(info);
   j["w"] = r.x[0];

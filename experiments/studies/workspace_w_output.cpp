@@ -258,7 +258,7 @@ void write_outputs(const Study& s, const std::string& results, const TomlTable& 
   const fs::path res(results), dir = res / s.config->folder;
   write_csvs(s, dir);
   write_json_atomic((dir / "workspace_w.json").string(), study_json(s));
-  RunInfo info{command_line, config_file, std::string(root.source_text()), s.config->seed};
+  RunInfo info = run_info(command_line, config_file, root, s.config->seed);
   write_run_info(dir.string(), info, {{"outputs", {(dir / "workspace_w.json").string()}}});
   figures(s, res);
 }

@@ -34,7 +34,7 @@ if(cli_registered)
 foreach(case lock_not_followed set_holds_this_run duplicate_entries dead_temporaries input_files
              element_index printed_units events_outside_run factor_range bench_empty replay_range
              machine_checked resume_foreign_rows labels_escaped failed_rows_marked
-             messages_name_the_field links_in_sets)
+             messages_name_the_field links_in_sets composed_chain)
   add_test(NAME cli.fault2.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault2_case.sh $<TARGET_FILE:pkmlab> ${case}
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

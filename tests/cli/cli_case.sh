@@ -27,6 +27,8 @@ expect_error() {
 }
 
 write() { cat > "$tmp/$1"; }
+# The first line of a configuration that extends the shipped file $1 (its keys then override).
+extending() { printf 'extends = "%s/experiments/configs/%s"\n' "$PWD" "$1"; }
 
 case "$case_name" in
   help)
@@ -116,19 +118,20 @@ case "$case_name" in
     printf '[table2]\nrows = ["idc", "mpc"]\n[controllers.idc]\ntype = "idc"\n' | write bad.toml
     expect_error "controllers.mpc" -- table2 --config "$tmp/bad.toml" --out "$tmp/out/t2" ;;
   mc_negative_sigma)
-    sed 's/^sigma_mm = 0.2/sigma_mm = -0.2/' experiments/configs/montecarlo_default.toml | write bad.toml
+    { extending montecarlo_default.toml; printf '[vary.initial_position]\nsigma_mm = -0.2\n'; } \
+      | write bad.toml
     expect_error "bad.toml:" "vary.initial_position.sigma_mm" "-0.2" "non-negative" -- \
       montecarlo --config "$tmp/bad.toml" --out "$tmp/out/mc" ;;
   mc_unknown_controller)
-    sed 's/^type = "pbrc"/type = "lqr"/' experiments/configs/montecarlo_default.toml | write bad.toml
+    { extending montecarlo_default.toml; printf '[controllers.pbrc]\ntype = "lqr"\n'; } | write bad.toml
     expect_error "controllers.pbrc.type" "lqr" "idc" -- \
       montecarlo --config "$tmp/bad.toml" --out "$tmp/out/mc"
-    sed 's/^controllers = .*/controllers = ["idc", "mpc"]/' experiments/configs/montecarlo_default.toml \
+    { extending montecarlo_default.toml; printf '[study]\ncontrollers = ["idc", "mpc"]\n'; } \
       | write bad2.toml
     expect_error "study.controllers" "controllers.mpc" -- \
       montecarlo --config "$tmp/bad2.toml" --out "$tmp/out/mc" ;;
   mc_zero_trials)
-    sed 's/^trials = 1000/trials = 0/' experiments/configs/montecarlo_default.toml | write bad.toml
+    { extending montecarlo_default.toml; printf '[study]\ntrials = 0\n'; } | write bad.toml
     expect_error "study.trials" "0" "at least 1" -- \
       montecarlo --config "$tmp/bad.toml" --out "$tmp/out/mc"
     expect_error "--trials 0" "not an integer in [1, " -- montecarlo --trials 0 --out "$tmp/out/mc" ;;
@@ -216,12 +219,8 @@ TOML
     # Issue 22: --convergence runs every row again at rtol and atol / 10. On the realistic 3-PRC
     # (realistic.toml, its IDC and PBRC rows at x0.8) the stable IDC loop's metrics move by less
     # than their limits, and PBRC's limit cycle is reported as such, with its spread.
-    awk 'BEGIN { keep = 1 }
-         /^\[controllers\./ { keep = ($0 ~ /^\[controllers\.(idc|pbrc)\]/) }
-         /^\[/ && !/^\[controllers\./ { keep = 1 }
-         /^rows = / { print "rows = [\"idc\", \"pbrc\"]"; next }
-         /^uncertainty_factors = / { print "uncertainty_factors = [0.8]"; next }
-         keep' experiments/configs/realistic.toml | write conv.toml
+    { extending realistic.toml; printf '[table2]\nrows = ["idc", "pbrc"]\nuncertainty_factors = [0.8]\n'; } \
+      | write conv.toml
     out=$("$pkmlab" table2 --config "$tmp/conv.toml" --out "$tmp/c" --convergence) \
       || fail "table2 --convergence failed: $out"
     python3 - "$tmp/c" <<'PY' || fail "convergence.json does not say what it should"

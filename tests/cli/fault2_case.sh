@@ -316,6 +316,39 @@ PY
     no_leftovers "$tmp/B"
     echo "ok [$case_name]: bench wrote $(cd "$tmp/B" && ls | tr '\n' ' ')"
     ;;
+  composed_chain)
+    # Issue 24: a composed configuration (extends): run.json records the merged document and the
+    # whole chain; --resume refuses a study whose base changed, and resumes the unchanged chain.
+    mkdir -p "$tmp/cfg/parts"
+    printf 'schema = 1\n[simulation]\nt_end = 0.3\n' > "$tmp/cfg/parts/loop.toml"
+    sed -n '/^\[controllers.idc\]/,/^zeta/p' experiments/configs/parts/controllers.toml \
+      > "$tmp/cfg/parts/ctl.toml"
+    printf '%s\n' 'schema = 1' 'extends = ["parts/loop.toml", "parts/ctl.toml"]' '[study]' \
+      'name = "chain"' 'trials = 4' 'seed = 7' 'controllers = ["idc"]' > "$tmp/cfg/mc.toml"
+    mc=(montecarlo --config "$tmp/cfg/mc.toml" --jobs 1 --no-figures)
+    run "${mc[@]}" --out "$tmp/W" >/dev/null || fail "the composed study failed"
+    run "${mc[@]}" --stop-after-trials 2 --out "$tmp/A" >/dev/null 2>&1
+    [ $? -eq 4 ] || fail "--stop-after-trials did not stop"
+    python3 - "$tmp/W/run.json" "$tmp/cfg" <<'PY' || fail "run.json does not record the chain"
+import json, sys
+c = json.load(open(sys.argv[1]))["config"]
+paths = [f["path"] for f in c["files"]]
+assert [p.split("/")[-1] for p in paths] == ["loop.toml", "ctl.toml", "mc.toml"], paths
+assert "t_end = 0.3" in c["text"] and "extends" not in c["text"], c["text"]
+assert c["files"][0]["text"] == open(sys.argv[2] + "/parts/loop.toml").read()
+PY
+    sed -i 's/^t_end = 0.3/t_end = 0.25/' "$tmp/cfg/parts/loop.toml"
+    err=$(run "${mc[@]}" --resume --out "$tmp/A" 2>&1 >/dev/null) \
+      && fail "resumed a study whose base configuration changed"
+    grep -qi "resume" <<<"$err" || fail "unclear message: $err"
+    refused=$err
+    sed -i 's/^t_end = 0.25/t_end = 0.3/' "$tmp/cfg/parts/loop.toml"
+    run "${mc[@]}" --resume --out "$tmp/A" >/dev/null || fail "the unchanged chain did not resume"
+    # A base that is not a regular file is refused at the field that names it.
+    rm "$tmp/cfg/parts/ctl.toml" && mkfifo "$tmp/cfg/parts/ctl.toml"
+    expect_error "mc.toml:2" "extends[1]" -- "${mc[@]}" --out "$tmp/out"
+    echo "ok [$case_name]: $refused; $err"
+    ;;
   *) fail "unknown case" ;;
 esac
 exit 0

@@ -261,8 +261,10 @@ case "$case_name" in
   null_statistics)
     # Item 10: every trial fails: no sample, so every statistic is null in summary.json and "-" in
     # summary.md (never 0.0).
-    sed 's/^sigma_mm = 0.2/sigma_mm = 1000/' experiments/configs/montecarlo_default.toml | write mc.toml
-    grep -q '^sigma_mm = 1000' "$tmp/mc.toml" || fail "the configuration edit did not apply"
+    printf 'extends = "%s"\n[vary.initial_position]\nsigma_mm = 1000\n' \
+      "$PWD/experiments/configs/montecarlo_default.toml" | write mc.toml
+    "$pkmlab" config --config "$tmp/mc.toml" | grep -q '^sigma_mm = 1000' \
+      || fail "the configuration edit did not apply"
     m="$tmp/mc"
     run montecarlo --config "$tmp/mc.toml" --trials 3 --jobs 1 --no-robust-design --no-figures \
       --out "$m" >/dev/null || fail "the study failed"

@@ -304,10 +304,13 @@ bool names_key(const std::string& msg, const Path& key) {
 }
 
 // Keys that select which other keys a file may hold (the machine's schema, the rows of Table 2
-// and the sections they name, the adaptive study's controller section): dropping or changing one
-// may be refused at a key it governs ("unknown key 'arm'" once machine.type falls back to the
-// 3-PRC). The refusal must still be a ConfigError naming a field.
-const std::set<std::string> kSelectors = {"machine.type", "table2.rows", "adaptive.controller"};
+// and the sections they name, the adaptive study's controller section, the trajectory's type,
+// the files a configuration extends): dropping or changing one may be refused at a key it
+// governs ("unknown key 'arm'" once machine.type falls back to the 3-PRC; "missing required
+// field 'controllers.adaptive'" once extends no longer brings it). The refusal must still be a
+// ConfigError naming a field.
+const std::set<std::string> kSelectors = {"machine.type", "table2.rows", "adaptive.controller",
+                                          "trajectory.type", "extends"};
 
 bool names_some_field(const Error& e) {
   const auto* c = dynamic_cast<const ConfigError*>(&e);

@@ -91,27 +91,14 @@ Peak command_peak(const SimulationResult& r, double a, double b) {
   return best;
 }
 
-// realistic.toml with the case's delay, mode damping and frequency, and PBRC's Lambda.
+// realistic.toml with the case's delay, mode damping and frequency, and PBRC's Lambda: a file
+// that extends it and overrides them.
 std::string case_config(const Case& c) {
-  std::string t = testing::slurp(testing::source_dir() + "/experiments/configs/realistic.toml");
-  // The first line "key = old_value" (followed by a space or the line's end) gets `v`.
-  const auto set = [&](const std::string& key, const std::string& old_value, const std::string& v) {
-    const std::string from = "\n" + key + " = " + old_value;
-    std::size_t at = 0;
-    for (;;) {
-      at = t.find(from, at);
-      ASSERT_NE(at, std::string::npos) << key;
-      const char next = t[at + from.size()];
-      if (next == ' ' || next == '\n') break;
-      at += from.size();
-    }
-    t.replace(at, from.size(), "\n" + key + " = " + v);
-  };
-  set("delay_periods", "1", std::to_string(c.delay));
-  set("damping_ratio", "0.05", std::to_string(c.damping));
-  set("frequency_hz", "100.0", std::to_string(c.frequency_hz));
-  set("Lambda", "200.0", std::to_string(c.lambda));  // the first: [controllers.pbrc]
-  return t;
+  return "extends = \"" + testing::source_dir() + "/experiments/configs/realistic.toml\"\n" +
+         "[effects.sensing]\ndelay_periods = " + std::to_string(c.delay) + "\n" +
+         "[effects.structural_mode]\ndamping_ratio = " + std::to_string(c.damping) +
+         "\nfrequency_hz = " + std::to_string(c.frequency_hz) + "\n" +
+         "[controllers.pbrc]\nLambda = " + std::to_string(c.lambda) + "\n";
 }
 
 class RealisticVerdict : public ::testing::TestWithParam<Case> {};

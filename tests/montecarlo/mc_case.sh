@@ -66,7 +66,7 @@ case "$case_name" in
     mc --out "$tmp/trunc" --resume >/dev/null || fail "resume of a complete study failed"
     cmp "$tmp/full/trials.csv" "$tmp/trunc/trials.csv" || fail "resume of a complete study changed it"
     # Another study file is refused, nothing changed.
-    sed 's/seed = 20090630/seed = 1/' "$study" > "$tmp/other.toml"
+    printf 'extends = "%s"\n[study]\nseed = 1\n' "$PWD/$study" > "$tmp/other.toml"
     cp "$tmp/full/trials.csv" "$tmp/before.csv"
     err=$("$pkmlab" montecarlo --config "$tmp/other.toml" --trials 16 --no-robust-design \
           --no-figures --out "$tmp/full" --resume 2>&1 >/dev/null) && fail "resume into another study accepted"
@@ -77,8 +77,10 @@ case "$case_name" in
   failures)
     # Huge initial position errors and absurd leg masses: unreachable, singular and non-physical
     # machines. They are rows with their reason, counted in the summary, never in a statistic.
-    sed -e 's/^sigma_mm = 0.2/sigma_mm = 150.0/' "$study" > "$tmp/bad.toml"
+    printf 'extends = "%s"\n' "$PWD/$study" > "$tmp/bad.toml"
     cat >> "$tmp/bad.toml" <<'TOML'
+[vary.initial_position]
+sigma_mm = 150.0
 [vary.leg_inertia]
 distribution = "normal"
 sigma_percent = 150.0

@@ -93,7 +93,7 @@ json table2_rows(bool reference = false) {
   const Table2Study study(root, cfg);
   root.finish();
   const testing::TempDir dir("golden_table2");
-  const int failures = study.run(dir.path().string(), RunInfo{"test_golden", file, "", {}});
+  const int failures = study.run(dir.path().string(), RunInfo{"test_golden", file, "", {}, {}});
   EXPECT_EQ(failures, 0);
   const json written = json::parse(testing::slurp(dir.file("table2.json")));
   json rows = json::array();

@@ -38,6 +38,11 @@ std::string study_fingerprint(const TomlTable& root, std::uint64_t seed,
   nlohmann::json j;
   j["pkmlab_version"] = pkmlab_version();
   j["config_text"] = std::string(root.source_text());
+  if (root.files().size() > 1) {  // a composed configuration: every file of its chain
+    nlohmann::json files = nlohmann::json::array();
+    for (const TomlTable::File& f : root.files()) files.push_back(f.text);
+    j["config_files"] = std::move(files);
+  }
   j["seed"] = seed;
   j["columns"] = columns;
   return j.dump();
@@ -118,7 +123,7 @@ int replay_trial(Study& study, std::uint64_t seed, std::int64_t k, const fs::pat
       write_timeseries_csv((out / (sc.key + (o.ok ? ".csv" : ".failed.csv"))).string(), keep.run);
     fmt::print("    row: {}\n", trial_csv_row(d, sc.key, o));
   }
-  RunInfo info{command_line, opt.config, std::string(root.source_text()), seed};
+  RunInfo info = run_info(command_line, opt.config, root, seed);
   write_run_info(out.string(), info,
                  {{"study", study.config().name},
                   {"trial", k},
@@ -360,7 +365,7 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
     write_text_atomic((dir / "convergence.md").string(),
                       convergence_markdown(rows, "trial", cfg.sim.sim, limits));
   }
-  RunInfo info{command_line, opt.config, std::string(root.source_text()), seed};
+  RunInfo info = run_info(command_line, opt.config, root, seed);
   write_run_info(dir.string(), info,
                  {{"study", cfg.name},
                   {"trials", N},
