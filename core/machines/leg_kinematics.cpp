@@ -11,25 +11,17 @@ std::string vec_text(const Vec3& v) {
   return buf;
 }
 
-void finish_leg_jacobian(const Vec3& p, const Vec3& lambda, const Mat3& Jx, double scale,
-                         const SingularityLimits& limits, const char* lambda_name, Mat3& J,
-                         Mat3& J_inv) {
-  const double min_lambda = lambda.cwiseAbs().minCoeff();
-  if (min_lambda < limits.min_abs_lambda) {
-    throw KinematicsError(KinematicsError::Kind::Singular,
-                          "singular configuration at p = " + vec_text(p) + " m: min |" +
-                              lambda_name + "| = " + std::to_string(min_lambda) + " < " +
-                              std::to_string(limits.min_abs_lambda));
-  }
-  const double det = Jx.determinant();
-  if (std::abs(det) < limits.min_abs_det_jx) {
-    throw KinematicsError(KinematicsError::Kind::Singular,
-                          "singular configuration at p = " + vec_text(p) +
-                              " m: |det J_x| = " + std::to_string(std::abs(det)) + " < " +
-                              std::to_string(limits.min_abs_det_jx));
-  }
-  J = (lambda * scale).cwiseInverse().asDiagonal() * Jx;
-  J_inv = J.inverse();
+void throw_singular_lambda(const Vec3& p, double min_lambda, double limit,
+                           const char* lambda_name) {
+  throw KinematicsError(KinematicsError::Kind::Singular,
+                        "singular configuration at p = " + vec_text(p) + " m: min |" + lambda_name +
+                            "| = " + std::to_string(min_lambda) + " < " + std::to_string(limit));
+}
+
+void throw_singular_jx(const Vec3& p, double det, double limit) {
+  throw KinematicsError(KinematicsError::Kind::Singular,
+                        "singular configuration at p = " + vec_text(p) + " m: |det J_x| = " +
+                            std::to_string(std::abs(det)) + " < " + std::to_string(limit));
 }
 
 SingularityMeasures leg_singularity_measures(const Vec3& lambda, const Mat3& Jx, const Mat3& J) {

@@ -19,12 +19,25 @@ namespace pkmlab {
 // "[x, y, z]" with 9 significant digits, for messages.
 std::string vec_text(const Vec3& v);
 
+// The refusals of finish_leg_jacobian (out of line: the hot path only compares).
+[[noreturn]] void throw_singular_lambda(const Vec3& p, double min_lambda, double limit,
+                                        const char* lambda_name);
+[[noreturn]] void throw_singular_jx(const Vec3& p, double det, double limit);
+
 // Checks the legs' lambda (named `lambda_name` in the message, e.g. "u_i^T t_i") and det J_x
 // against `limits` (KinematicsError Singular at p), then J = diag(scale lambda)^-1 J_x and
-// J_inv = J^-1.
-void finish_leg_jacobian(const Vec3& p, const Vec3& lambda, const Mat3& Jx, double scale,
-                         const SingularityLimits& limits, const char* lambda_name, Mat3& J,
-                         Mat3& J_inv);
+// J_inv = J^-1. Inline: it runs in every right-hand side.
+inline void finish_leg_jacobian(const Vec3& p, const Vec3& lambda, const Mat3& Jx, double scale,
+                                const SingularityLimits& limits, const char* lambda_name, Mat3& J,
+                                Mat3& J_inv) {
+  const double min_lambda = lambda.cwiseAbs().minCoeff();
+  if (min_lambda < limits.min_abs_lambda)
+    throw_singular_lambda(p, min_lambda, limits.min_abs_lambda, lambda_name);
+  const double det = Jx.determinant();
+  if (std::abs(det) < limits.min_abs_det_jx) throw_singular_jx(p, det, limits.min_abs_det_jx);
+  J = (lambda * scale).cwiseInverse().asDiagonal() * Jx;
+  J_inv = J.inverse();
+}
 
 // min |lambda_i|, det J_x and the condition number of J.
 SingularityMeasures leg_singularity_measures(const Vec3& lambda, const Mat3& Jx, const Mat3& J);
