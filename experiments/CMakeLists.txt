@@ -92,8 +92,15 @@ set_source_files_properties(io/files.cpp PROPERTIES COMPILE_DEFINITIONS
                             PKMLAB_GIT_HASH="${PKMLAB_GIT_HASH}")
 pkmlab_warnings(pkm_experiments)
 
-add_executable(pkmlab cli/main.cpp bench/bench_main.cpp bench/bench_closed_loop.cpp bench/bench_montecarlo.cpp
-                      bench/bench_realistic.cpp)
-target_link_libraries(pkmlab PRIVATE pkm_experiments CLI11::CLI11 benchmark::benchmark
-                             pkm_bench_plants)  # BM_Table2IdcRun: our plant vs Simbody
+# The command line and the benchmarks as an object library (cli/cli.hpp): the pkmlab program, and
+# the tests' program with a test-only machine and controller registered (tests/gantry/).
+add_library(pkm_cli OBJECT cli/cli.cpp bench/bench_main.cpp bench/bench_closed_loop.cpp
+                           bench/bench_montecarlo.cpp bench/bench_realistic.cpp)
+target_link_libraries(pkm_cli PUBLIC pkm_experiments CLI11::CLI11 benchmark::benchmark)
+pkmlab_warnings(pkm_cli)
+# pkm_bench_plants (BM_Table2IdcRun: our plant vs Simbody) registers its benchmarks itself: an
+# object library linked by each program (an object library's objects reach only its direct
+# dependents).
+add_executable(pkmlab cli/main.cpp)
+target_link_libraries(pkmlab PRIVATE pkm_cli pkm_bench_plants)
 pkmlab_warnings(pkmlab)

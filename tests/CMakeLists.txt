@@ -84,6 +84,7 @@ endfunction()
 # Layout (tests/README.md): support/ holds the shared helpers; machines/ the generic tests every
 # registered machine runs, machines/<name>/ each machine's own; then core, solvers, experiments,
 # montecarlo, simbody, cli and the golden regression test, one folder per layer.
+add_subdirectory(gantry)  # a test-only machine, registered by the binaries that test it
 add_subdirectory(machines)
 add_subdirectory(core)
 add_subdirectory(controllers)  # the contract of every registered controller

@@ -1,17 +1,43 @@
 #include "core/machines/registry.hpp"
 
+#include <algorithm>
+#include <utility>
+
 #include "core/errors.hpp"
 #include "core/machines/delta/delta_machine.hpp"
 #include "core/machines/prc3/prc3_machine.hpp"
 
 namespace pkmlab {
 
-const std::vector<MachineType>& machine_types() {
-  static const std::vector<MachineType> types = {
+namespace {
+
+// A deque: machine_type() hands out references that an addition must not move.
+std::deque<MachineType>& registry() {
+  static std::deque<MachineType> types = {
       {"prc3", "3-PRC translational PKM (Li & Xu 2009)", &prc3::parameter_specs, &prc3::make},
       {"delta", "Delta robot (Autonox RL5-1450, CIIRC)", &delta::parameter_specs, &delta::make},
   };
   return types;
+}
+
+}  // namespace
+
+const std::deque<MachineType>& machine_types() { return registry(); }
+
+void register_machine(MachineType type) {
+  const bool identifier =
+      !type.name.empty() && std::all_of(type.name.begin(), type.name.end(), [](char c) {
+        return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
+      });
+  if (!identifier)
+    throw Error("register_machine: the type name '" + type.name +
+                "' must be lower-case letters, digits and '_'");
+  if (!type.parameters || !type.make)
+    throw Error("register_machine: '" + type.name + "' lacks its parameter specs or factory");
+  for (const MachineType& t : registry())
+    if (t.name == type.name)
+      throw Error("register_machine: a machine '" + type.name + "' is already registered");
+  registry().push_back(std::move(type));
 }
 
 const MachineType& machine_type(std::string_view name) {

@@ -1,7 +1,9 @@
 // The machines pkmlab knows: a name, the parameters a configuration gives it, and a factory.
-// A new machine is one folder core/machines/<name>/ and one line in registry.cpp.
+// A new machine of pkmlab is one folder core/machines/<name>/ and one line in registry.cpp (the
+// list in docs/ARCHITECTURE.md); a user's is registered at run time (register_machine).
 #pragma once
 
+#include <deque>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -19,7 +21,13 @@ struct MachineType {
   MachinePtr (*make)(const ParameterSet& values);
 };
 
-const std::vector<MachineType>& machine_types();
+// pkmlab's machines, then those added by register_machine(), in their order.
+const std::deque<MachineType>& machine_types();
+// Adds a machine type (a user's machine, from outside pkmlab): its name (lower-case letters,
+// digits, '_'), description, parameter specs and factory. Throws Error for a malformed or
+// repeated name or a missing function. Call it before reading configurations or making
+// machines; the registry is not meant to change while they are used.
+void register_machine(MachineType type);
 // Throws Error naming the type and listing the known ones.
 const MachineType& machine_type(std::string_view name);
 // The machine of `type` with every parameter at its default.

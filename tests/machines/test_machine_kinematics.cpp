@@ -105,7 +105,10 @@ TEST_P(MachineKinematics, JdotXdotMatchesTheSecondDifferenceOfInverseKinematics)
     const testing::MachineState st = rs.next();
     const Vec3 fd = central_diff2<Vec3>(
         [&](double t) { return m->inverse_kinematics(st.p + t * st.xdot); }, 1e-3);
-    worst = std::max(worst, rel_err(fd, m->jdot_times_xdot(*st.s, st.xdot)));
+    // Relative to the exact value, or to 1e-6 where that vanishes (a linear machine's J_dot x_dot
+    // is zero and the second difference only its round-off).
+    const Vec3 exact = m->jdot_times_xdot(*st.s, st.xdot);
+    worst = std::max(worst, (fd - exact).norm() / std::max(exact.norm(), 1e-6));
   }
   EXPECT_LT(worst, 1e-5) << "largest relative error of J_dot x_dot";
 }
@@ -167,8 +170,7 @@ TEST_P(MachineKinematics, SingularityMeasuresAreConsistentWithJAndTheLimits) {
 // finite, and every rate is named with its unit and joint.
 TEST_P(MachineKinematics, PassiveJacobianMatchesThePassiveRates) {
   const MachinePtr m = machine();
-  const std::vector<PassiveRateInfo>& rates = m->passive_rates();
-  ASSERT_FALSE(rates.empty());
+  const std::vector<PassiveRateInfo>& rates = m->passive_rates();  // none for a gantry
   ASSERT_LE(static_cast<int>(rates.size()), kMaxPassiveRates);
   std::set<std::string> names;
   for (const PassiveRateInfo& r : rates) {
