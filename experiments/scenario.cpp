@@ -34,6 +34,26 @@ std::unique_ptr<Controller> Scenario::controller(const TomlTable& section,
   return build_controller(section, spec, context(factor));
 }
 
+Scenario::Plants Scenario::plants_for(const MachinePtr& machine,
+                                      const effects::PlantEffects& effects) const {
+  Plants p;
+  p.plant = make_effects_plant(cfg_.plant, machine, effects);
+  p.ideal = make_ideal_plant(cfg_.plant, machine);
+  return p;
+}
+
+SimulationOptions Scenario::options_with(const effects::SampledSensing& sensing) const {
+  SimulationOptions o = cfg_.sim;
+  o.sensor.sampled = sensing;
+  return o;
+}
+
+void Scenario::track(ClosedLoopSimulator& sim, const Plants& plants, const Controller& controller,
+                     const SimulationOptions& options, TrackingOutcome& out) const {
+  run_tracking(sim, *plants.plant, controller, *trajectory_, options, cfg_.forced_lead_s, metrics(),
+               out, cfg_.lead_decay, plants.ideal.get());
+}
+
 TrackingOutcome Scenario::track(ClosedLoopSimulator& sim, const Controller& controller) const {
   return track(sim, *plant_, controller, cfg_.sim);
 }

@@ -43,10 +43,24 @@ class Scenario {
                                          double factor) const;
 
   // The tracking run of `controller` on the scenario's plant, or on another plant of the same
-  // machine type (a Monte-Carlo trial's), with the scenario's options or others.
+  // machine type, with the scenario's options or others.
   TrackingOutcome track(ClosedLoopSimulator& sim, const Controller& controller) const;
   TrackingOutcome track(ClosedLoopSimulator& sim, const Plant& plant, const Controller& controller,
                         const SimulationOptions& options) const;
+
+  // Another machine of the scenario's type (a Monte-Carlo trial's true machine) with its own
+  // effects: its configured plant, and its ideal plant (the sampled-data margin's operating
+  // point). Throws ParameterError where the machine with its effects is not physical.
+  struct Plants {
+    std::unique_ptr<Plant> plant, ideal;
+  };
+  Plants plants_for(const MachinePtr& machine, const effects::PlantEffects& effects) const;
+  // The scenario's options with a sensing of its own (a trial's drawn encoder): the one place
+  // where the sampled sensing of the effects reaches the simulator.
+  SimulationOptions options_with(const effects::SampledSensing& sensing) const;
+  // The tracking run on such plants, written into `out` (its buffers reused from run to run).
+  void track(ClosedLoopSimulator& sim, const Plants& plants, const Controller& controller,
+             const SimulationOptions& options, TrackingOutcome& out) const;
 
  private:
   SimulationConfig cfg_;

@@ -103,9 +103,13 @@ SimulationConfig read_simulation_config(const TomlTable& root) {
   v.threshold_floor_m = m.number_in("stability_floor_m", 1e-12, 1.0, v.threshold_floor_m);
   v.command_fraction =
       m.number_in("stability_command_percent", 0.01, 1000.0, 100.0 * v.command_fraction) / 100.0;
-  cfg.effects = read_effects_config(root, cfg.machine, o, cfg.forced_lead_s);
-  o.sensor.sampled = cfg.effects.sensing;
+  set_effects(cfg, read_effects_config(root, cfg.machine, o, cfg.forced_lead_s));
   return cfg;
+}
+
+void set_effects(SimulationConfig& cfg, const EffectsConfig& effects) {
+  cfg.effects = effects;
+  cfg.sim.sensor.sampled = effects.sensing;
 }
 
 double read_uncertainty_factor(const TomlTable& root) {

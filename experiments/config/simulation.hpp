@@ -28,6 +28,10 @@ struct SimulationConfig {
   EffectsConfig effects;          // [effects.*] (config/effects.hpp): all off by default
 };
 
+// Sets a configuration's effects, and with them its sensor's sampled sensing (the one place a
+// configuration's effects reach the simulation options).
+void set_effects(SimulationConfig& cfg, const EffectsConfig& effects);
+
 // Reads the machine sections, [simulation] and [metrics] (does not finish()).
 SimulationConfig read_simulation_config(const TomlTable& root);
 

@@ -31,9 +31,8 @@ using effects_study::Case;
 SimulationConfig with_effects(const SimulationConfig& base, const EffectsConfig& e,
                               ControlMode mode) {
   SimulationConfig c = base;
-  c.effects = e;
+  set_effects(c, e);
   c.sim.mode = mode;
-  c.sim.sensor.sampled = e.sensing;
   return c;
 }
 

@@ -132,13 +132,12 @@ MachinePtr Study::true_machine(const TrialDraw& d) const {
 }
 
 std::unique_ptr<Plant> Study::true_plant(const TrialDraw& d) const {
-  return make_effects_plant(cfg_.sim.plant, true_machine(d), d.effects.plant);
+  return std::move(scenario_.plants_for(true_machine(d), d.effects.plant).plant);
 }
 
 SimulationOptions Study::options(const TrialDraw& d) const {
-  SimulationOptions o = cfg_.sim.sim;
+  SimulationOptions o = scenario_.options_with(d.effects.sensing);
   o.initial_position_offset = d.initial_offset_m;
-  o.sensor.sampled = d.effects.sensing;
   if (cfg_.vary.noise_sigma_m > 0.0)
     o.sensor.noise = JointNoise{cfg_.vary.noise_sigma_m, cfg_.vary.noise_hold_s, d.noise_key};
   return o;
@@ -148,11 +147,9 @@ TrialOutcome Study::run(int w, std::size_t c, const TrialDraw& d, TrackingOutcom
                         const SimulationOptions* opt) {
   TrialOutcome o;
   o.sampled = cfg_.sim.sim.mode == ControlMode::Sampled;
-  std::unique_ptr<Plant> plant, ideal;
+  Scenario::Plants plants;
   try {
-    const MachinePtr m = true_machine(d);
-    plant = make_effects_plant(cfg_.sim.plant, m, d.effects.plant);
-    ideal = make_ideal_plant(cfg_.sim.plant, m);  // the margin's operating point
+    plants = scenario_.plants_for(true_machine(d), d.effects.plant);
   } catch (const ParameterError& e) {
     o.reason = "invalid_parameters";
     o.failed_in = "machine";
@@ -161,9 +158,7 @@ TrialOutcome Study::run(int w, std::size_t c, const TrialDraw& d, TrackingOutcom
   }
   Worker& wk = *workers_.at(static_cast<std::size_t>(w));
   TrackingOutcome& t = wk.outcome;
-  run_tracking(wk.sim, *plant, *controllers_.at(c), scenario_.trajectory(),
-               opt != nullptr ? *opt : options(d), cfg_.sim.forced_lead_s, scenario_.metrics(), t,
-               cfg_.sim.lead_decay, ideal.get());
+  scenario_.track(wk.sim, plants, *controllers_.at(c), opt != nullptr ? *opt : options(d), t);
   o.ok = t.ok();
   o.run = t.run.stats;
   if (t.forced) o.forced = t.forced->stats;
