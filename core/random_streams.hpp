@@ -58,11 +58,12 @@ constexpr const RandomStream* find_random_stream(std::string_view name) {
     if (s.name == name) return &s;
   return nullptr;
 }
-// The number of the stream `name`, at compile time: a name not listed does not compile.
+// The number of the stream `name`, at compile time: a name not listed does not compile. (No
+// pointer comparison here: GCC 12 does not evaluate one in a constant expression under UBSan.)
 consteval std::uint64_t random_stream(std::string_view name) {
-  const RandomStream* s = find_random_stream(name);
-  if (s == nullptr) throw "pkmlab: no such random stream in core/random_streams.hpp";
-  return s->id;
+  for (const RandomStream& s : kRandomStreams)
+    if (s.name == name) return s.id;
+  throw "pkmlab: no such random stream in core/random_streams.hpp";
 }
 
 namespace detail {

@@ -45,14 +45,11 @@ SingularityMeasures singularities(const S& s) {
 template <class Derived, class State>
 class KinematicMachine : public Machine {
  public:
-  // The machine's part of a kinematic state (checked in debug builds).
-  static const State& state(const KinematicState& s) {
-#ifndef NDEBUG
-    if (dynamic_cast<const State*>(&s) == nullptr)
-      throw Error("a kinematic state of another machine type was passed to a machine");
-#endif
-    return static_cast<const State&>(s);
-  }
+  // The machine's part of a kinematic state (one created by this machine: require_same_type
+  // guards the places that mix machines). No NDEBUG-dependent check here: the Simbody models'
+  // translation units are compiled without NDEBUG, and an inline body that differs between
+  // translation units would be two definitions of one function.
+  static const State& state(const KinematicState& s) { return static_cast<const State&>(s); }
   static State& state(KinematicState& s) {
     return const_cast<State&>(state(static_cast<const KinematicState&>(s)));
   }

@@ -108,7 +108,9 @@ template <class C, class P = typename C::Params>
 std::optional<double> effective_value(const Controller& built, std::string_view key,
                                       const std::string& section) {
   if constexpr (requires(const C& c) { c.effective_params(); }) {
-    P p = static_cast<const C&>(built).effective_params();
+    const auto* c = dynamic_cast<const C*>(&built);
+    if (c == nullptr) return std::nullopt;  // a controller of another type
+    P p = c->effective_params();
     KeyVisitor v{KeyVisitor::Mode::Get, key, 0.0, &section, {}, false, std::nullopt};
     p.visit(v);
     return v.got;

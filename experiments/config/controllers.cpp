@@ -56,10 +56,11 @@ void register_controller(ControllerType type) {
   if (!type.read || !type.keys || !type.build || !type.effective || !type.copy)
     throw Error("register_controller: '" + type.type +
                 "' lacks a function (use controller_type<C>(name))");
-  if (find_type(type.type) != nullptr)
-    throw Error("register_controller: a controller '" + type.type + "' is already registered");
   Registry& r = registry();
-  const std::lock_guard lock(r.mutex);
+  const std::lock_guard lock(r.mutex);  // the check and the addition under one lock
+  for (const ControllerType& o : r.types)
+    if (o.type == type.type)
+      throw Error("register_controller: a controller '" + type.type + "' is already registered");
   r.types.push_back(std::move(type));
 }
 

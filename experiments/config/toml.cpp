@@ -444,8 +444,10 @@ void TomlTable::finish() const {
       const std::string f =
           prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
       if (doc_->read.count(&v) == 0) {
-        // A whole section from a file this one extends serves other commands: not unknown here.
-        if (v.is_table() && file_of(v) != doc_->file) continue;
+        // A whole subsection, from a file this one extends, of a section the command reads
+        // ([controllers.ridc2] where it reads [controllers.idc]) serves other commands: not
+        // unknown here. A top-level section nobody reads is unknown wherever it comes from.
+        if (v.is_table() && !prefix.empty() && file_of(v) != doc_->file) continue;
         auto pos = position_of(k.source());
         if (pos.first == 0) pos = position_of(v.source());
         unknown.push_back({pos.first, pos.second, f, file_of(v)});
@@ -457,8 +459,10 @@ void TomlTable::finish() const {
   walk(walk, *table_, path_);
   if (unknown.empty()) return;
   const auto first =
-      std::min_element(unknown.begin(), unknown.end(), [](const auto& x, const auto& y) {
-        return std::tie(x.line, x.column) < std::tie(y.line, y.column);
+      std::min_element(unknown.begin(), unknown.end(), [&](const auto& x, const auto& y) {
+        // The file's own keys first, then each file's in its order.
+        const bool xo = x.file != doc_->file, yo = y.file != doc_->file;
+        return std::tie(xo, x.file, x.line, x.column) < std::tie(yo, y.file, y.line, y.column);
       });
   throw ConfigError::unknown_key(first->file, first->line, first->column, first->field);
 }

@@ -108,6 +108,19 @@ void write_table(std::ostream& os, const toml::table& t, const std::string& pref
     }
 }
 
+// The identity of a file for the cycle check: its canonical path, or (where that cannot be
+// resolved) its absolute, normalised one.
+std::string canonical_key(const fs::path& p) {
+  std::error_code ec;
+  const fs::path c = fs::weakly_canonical(p, ec);
+  if (!ec) return c.string();
+  return fs::absolute(p, ec).lexically_normal().string();
+}
+
+// At most this many files in one configuration's chain, whatever its shape (a list may name a
+// base once; bases shared by several bases are read again, up to this bound).
+constexpr std::size_t kMaxChainFiles = 64;
+
 struct Composer {
   std::vector<TomlTable::File> files;
   std::vector<std::string> chain;  // the files being composed, outermost first (for cycles)
@@ -131,6 +144,10 @@ struct Composer {
             ext->is_string() ? std::string("extends") : "extends[" + std::to_string(i) + "]";
         const toml::node& n = *names[i];
         if (!n.is_string()) throw error_at(n, path, field, "expected a file name (a string)");
+        for (std::size_t j = 0; j < i; ++j)
+          if (names[j]->is_string() && names[j]->as_string()->get() == n.as_string()->get())
+            throw error_at(n, path, field,
+                           "given twice (also as extends[" + std::to_string(j) + "])");
         toml::table base = compose_base(n, field, path, n.as_string()->get());
         merge_under(base, merged);  // a later base over the earlier ones
         merged = std::move(base);
@@ -154,14 +171,17 @@ struct Composer {
         fs::exists(fs::symlink_status(fs::path(shipped_configs_dir()) / name, exists_ec)))
       p = fs::path(shipped_configs_dir()) / name;
     const std::string resolved = p.lexically_normal().string();
-    std::error_code ec;
-    const std::string key = fs::weakly_canonical(p, ec).string();
+    const std::string key = canonical_key(p);
     for (const std::string& c : chain)
       if (c == key) {
         std::string cycle;
         for (const std::string& f : chain) cycle += f + " -> ";
         throw error_at(n, from, field, "a cycle of extends: " + cycle + resolved);
       }
+    if (files.size() + chain.size() > kMaxChainFiles)
+      throw error_at(
+          n, from, field,
+          "the configuration's chain exceeds " + std::to_string(kMaxChainFiles) + " files");
     if (chain.size() > static_cast<std::size_t>(TomlTable::kMaxExtendsDepth))
       throw error_at(
           n, from, field,
@@ -201,8 +221,7 @@ const std::string& shipped_configs_dir() {
 TomlTable TomlTable::compose(std::shared_ptr<Document> doc) {
   if (!doc->root.contains("extends")) return from_document(std::move(doc));
   Composer c;
-  std::error_code ec;
-  c.chain.push_back(fs::weakly_canonical(doc->file, ec).string());
+  c.chain.push_back(canonical_key(doc->file));
   const std::string text = doc->text;
   doc->root = c.compose(doc->file, text);
   doc->files = std::move(c.files);

@@ -89,15 +89,25 @@ TEST(ConfigCompose, LaterBasesOverrideEarlierOnesAndBasesNest) {
 
 TEST(ConfigCompose, MessagesNameTheFileAndLineAKeyCameFrom) {
   TempDir d("compose");
-  write(d.file("base.toml"), "[simulation]\n\nrtol = \"tight\"\n[unused]\nq = 1\n");
+  write(d.file("base.toml"),
+        "[simulation]\n\nrtol = \"tight\"\n[controllers.a]\nk = 1\n[controllers.b]\nk = 2\n");
   write(d.file("run.toml"), "extends = \"base.toml\"\n[simulation]\nt_end = 1.0\n");
   const TomlTable root = TomlTable::load(d.file("run.toml"));
   const std::string m = config_error([&] { (void)root.sub("simulation").number("rtol"); });
   EXPECT_TRUE(has(m, d.file("base.toml") + ":3:")) << m;
   EXPECT_TRUE(has(m, "simulation.rtol")) << m;
-  // A whole section of a base that this command never reads is not unknown...
+  // A whole subsection of a base, of a section this command reads, is not unknown...
   (void)root.sub("simulation").number("t_end");
+  (void)root.sub("controllers").sub("a").integer("k");
   EXPECT_NO_THROW(root.finish());
+  // ... a top-level section nobody reads is (a misspelt header in a base),
+  write(d.file("base3.toml"), "[simulaton]\nt_end = 1.0\n");
+  write(d.file("run3.toml"), "extends = \"base3.toml\"\n[simulation]\nt_end = 1.0\n");
+  const TomlTable r3 = TomlTable::load(d.file("run3.toml"));
+  (void)r3.sub("simulation").number("t_end");
+  const std::string t = config_error([&] { r3.finish(); });
+  EXPECT_TRUE(has(t, d.file("base3.toml") + ":1:")) << t;
+  EXPECT_TRUE(has(t, "unknown key 'simulaton'")) << t;
   // ... but a key of a section it reads is, named in the base's file.
   write(d.file("base2.toml"), "[simulation]\nrtl = 1e-9\n");
   write(d.file("run2.toml"), "extends = \"base2.toml\"\n[simulation]\nt_end = 1.0\n");
@@ -143,6 +153,12 @@ TEST(ConfigCompose, EveryFileOfTheChainGetsTheReadersChecks) {
   write(d.file("run.toml"), "extends = []\n");
   m = config_error([&] { (void)TomlTable::load(d.file("run.toml")); });
   EXPECT_TRUE(has(m, "expected a file name")) << m;
+  // A base named twice in one list.
+  write(d.file("ok.toml"), "x = 1\n");
+  write(d.file("run.toml"), "extends = [\"ok.toml\", \"ok.toml\"]\n");
+  m = config_error([&] { (void)TomlTable::load(d.file("run.toml")); });
+  EXPECT_TRUE(has(m, "field 'extends[1]'")) << m;
+  EXPECT_TRUE(has(m, "given twice")) << m;
 }
 
 TEST(ConfigCompose, CyclesAndDeepChainsAreRefused) {
@@ -164,6 +180,20 @@ TEST(ConfigCompose, CyclesAndDeepChainsAreRefused) {
   write(d.file("end.toml"), "x = 1\n");
   m = config_error([&] { (void)TomlTable::load(d.file("c0.toml")); });
   EXPECT_TRUE(has(m, "nests deeper than")) << m;
+  // A wide chain (each of 8 levels naming two bases that name the next two) reads the shared
+  // bases again, up to 64 files in all: refused, not read 2^8 times.
+  for (int k = 0; k < 8; ++k)
+    for (const char* side : {"a", "b"})
+      write(d.file(std::string("w").append(std::to_string(k)).append(side).append(".toml")),
+            std::string("extends = [\"w")
+                .append(std::to_string(k + 1))
+                .append("a.toml\", \"w")
+                .append(std::to_string(k + 1))
+                .append("b.toml\"]\n"));
+  write(d.file("w8a.toml"), "x = 1\n");
+  write(d.file("w8b.toml"), "y = 1\n");
+  m = config_error([&] { (void)TomlTable::load(d.file("w0a.toml")); });
+  EXPECT_TRUE(has(m, "exceeds 64 files")) << m;
 }
 
 TEST(ConfigCompose, TheSchemaVersionIsCheckedInEveryFile) {

@@ -105,10 +105,10 @@ TEST_P(MachineKinematics, JdotXdotMatchesTheSecondDifferenceOfInverseKinematics)
     const testing::MachineState st = rs.next();
     const Vec3 fd = central_diff2<Vec3>(
         [&](double t) { return m->inverse_kinematics(st.p + t * st.xdot); }, 1e-3);
-    // Relative to the exact value, or to 1e-6 where that vanishes (a linear machine's J_dot x_dot
-    // is zero and the second difference only its round-off).
+    // Relative to the exact value, or to 1e-3 where that vanishes (a linear machine's J_dot x_dot
+    // is zero and the second difference only its round-off, about 1e-10 at h = 1e-3).
     const Vec3 exact = m->jdot_times_xdot(*st.s, st.xdot);
-    worst = std::max(worst, (fd - exact).norm() / std::max(exact.norm(), 1e-6));
+    worst = std::max(worst, (fd - exact).norm() / std::max(exact.norm(), 1e-3));
   }
   EXPECT_LT(worst, 1e-5) << "largest relative error of J_dot x_dot";
 }
