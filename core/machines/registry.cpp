@@ -14,8 +14,10 @@ namespace {
 // A deque: machine_type() hands out references that an addition must not move.
 std::deque<MachineType>& registry() {
   static std::deque<MachineType> types = {
-      {"prc3", "3-PRC translational PKM (Li & Xu 2009)", &prc3::parameter_specs, &prc3::make},
-      {"delta", "Delta robot (Autonox RL5-1450, CIIRC)", &delta::parameter_specs, &delta::make},
+      {"prc3", "3-PRC translational PKM (Li & Xu 2009)", &prc3::parameter_specs, &prc3::make,
+       "3-PRC"},
+      {"delta", "Delta robot (Autonox RL5-1450, CIIRC)", &delta::parameter_specs, &delta::make,
+       "Delta"},
   };
   return types;
 }
@@ -37,6 +39,7 @@ void register_machine(MachineType type) {
   for (const MachineType& t : registry())
     if (t.name == type.name)
       throw Error("register_machine: a machine '" + type.name + "' is already registered");
+  if (type.label.empty()) type.label = type.name;
   registry().push_back(std::move(type));
 }
 

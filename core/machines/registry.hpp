@@ -19,6 +19,7 @@ struct MachineType {
   std::shared_ptr<const ParameterSpecs> (*parameters)();
   // Builds and validates; throws ParameterError naming the parameter.
   MachinePtr (*make)(const ParameterSet& values);
+  std::string label;  // how reports name it ("3-PRC"); empty: the name
 };
 
 // pkmlab's machines, then those added by register_machine(), in their order.

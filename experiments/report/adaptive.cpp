@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <string>
 
+#include "core/machines/registry.hpp"
+#include "core/trajectory.hpp"
 #include "experiments/report/report.hpp"
 
 namespace pkmlab::report {
@@ -172,14 +174,16 @@ void adaptive_machine(std::ostream& md, const fs::path& root, const std::string&
 }  // namespace
 
 void adaptive(std::ostream& md, const fs::path& results) {
-  if (!fs::exists(results / "adaptive" / "adaptive.json") &&
-      !fs::exists(results / "delta" / "adaptive" / "adaptive.json"))
+  const std::vector<MachineResults> machines = machine_results(results);
+  if (std::none_of(machines.begin(), machines.end(), [](const MachineResults& m) {
+        return fs::exists(m.root / "adaptive" / "adaptive.json");
+      }))
     return;
   md << "## Adaptive control (Slotine-Li) on the regressor\n\n";
   // The projection's box, as the 3-PRC's configuration states it.
   std::string box = "a box around theta_0";
-  for (const fs::path& root : {results, results / "delta"}) {
-    const auto run = read_json(root / "adaptive" / "run.json");
+  for (const MachineResults& m : machines) {
+    const auto run = read_json(m.root / "adaptive" / "run.json");
     if (!run) continue;
     const auto lo = config_number(*run, "controllers.adaptive.box_lower");
     const auto hi = config_number(*run, "controllers.adaptive.box_upper");
@@ -195,17 +199,19 @@ void adaptive(std::ostream& md, const fs::path& results) {
       "the motion (`\"regressor\"`, the exciting motion), projection onto {} (docs/MODEL.md "
       "section 8.1).\n\n",
       box);
-  adaptive_machine(md, results, "", "### 3-PRC, Eq. 21");
-  // The exciting motion's duration, from its runs.
-  std::string duration;
-  const auto ex = read_json(results / "adaptive_exciting" / "adaptive" / "adaptive.json");
-  if (ex && ex->contains("runs") && !ex->at("runs").empty())
-    duration = fmt::format(" for {:.3g} s", ex->at("runs").at(0).value("t_final", 0.0));
-  std::string heading = "### 3-PRC, an exciting motion";
-  heading += duration;
-  heading += ", the gain normalised by the regressor";
-  adaptive_machine(md, results / "adaptive_exciting", "adaptive_exciting/", heading);
-  adaptive_machine(md, results / "delta", "delta/", "### Delta, D1");
+  for (const MachineResults& m : machines) {
+    // Along the machine's own trajectory, then (where it was run) an exciting motion.
+    adaptive_machine(
+        md, m.root, m.link,
+        "### " + m.label + ", " + default_machine(m.type)->default_trajectory()->label());
+    std::string duration;  // the exciting motion's, from its runs
+    const auto ex = read_json(m.root / "adaptive_exciting" / "adaptive" / "adaptive.json");
+    if (ex && ex->contains("runs") && !ex->at("runs").empty())
+      duration = fmt::format(" for {:.3g} s", ex->at("runs").at(0).value("t_final", 0.0));
+    adaptive_machine(md, m.root / "adaptive_exciting", m.link + "adaptive_exciting/",
+                     "### " + m.label + ", an exciting motion" + duration +
+                         ", the gain normalised by the regressor");
+  }
 }
 
 }  // namespace pkmlab::report

@@ -263,12 +263,14 @@ void identification_machine(std::ostream& md, const fs::path& root, const std::s
 }  // namespace
 
 void identification(std::ostream& md, const fs::path& results) {
-  if (!fs::exists(results / "identification" / "identification.json") &&
-      !fs::exists(results / "delta" / "identification" / "identification.json"))
+  const std::vector<MachineResults> machines = machine_results(results);
+  if (std::none_of(machines.begin(), machines.end(), [](const MachineResults& m) {
+        return fs::exists(m.root / "identification" / "identification.json");
+      }))
     return;
   md << "## Identification of the prototype's base parameters\n\n";
-  identification_machine(md, results, "", "### 3-PRC");
-  identification_machine(md, results / "delta", "delta/", "### Delta");
+  for (const MachineResults& m : machines)
+    identification_machine(md, m.root, m.link, "### " + m.label);
 }
 
 }  // namespace pkmlab::report

@@ -67,6 +67,16 @@ void check_machine(const fs::path& p, const nlohmann::json& j) {
 
 }  // namespace
 
+std::vector<MachineResults> machine_results(const fs::path& results) {
+  std::vector<MachineResults> out;
+  for (const MachineType& t : machine_types()) {
+    const bool root = t.name == "prc3";  // the paper's machine keeps the results folder itself
+    out.push_back({t.name, t.label.empty() ? t.name : t.label, root ? "" : t.name + "/",
+                   root ? results : results / t.name});
+  }
+  return out;
+}
+
 std::optional<nlohmann::json> read_json(const fs::path& p) {
   std::optional<nlohmann::json> j = read_json_input_if_present(p.string());
   if (j) check_machine(p, *j);

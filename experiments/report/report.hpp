@@ -89,6 +89,15 @@ void machines(std::ostream& md, const std::filesystem::path& results);
 
 // Issue 14 (report/adaptive.cpp, identification.cpp, workspace.cpp): the adaptive controller,
 // the identification and w for control across the workspace, for the 3-PRC and results/delta/.
+// Each registered machine's results folder, in the registry's order: the 3-PRC's the results
+// folder itself, every other machine's <results>/<name>/ (docs/ARCHITECTURE.md); `link` is the
+// folder relative to REPORT.md ("" or "delta/"), `label` the machine's ("3-PRC").
+struct MachineResults {
+  std::string type, label, link;
+  std::filesystem::path root;
+};
+std::vector<MachineResults> machine_results(const std::filesystem::path& results);
+
 void adaptive(std::ostream& md, const std::filesystem::path& results);
 void identification(std::ostream& md, const std::filesystem::path& results);
 void workspace(std::ostream& md, const std::filesystem::path& results);

@@ -257,12 +257,13 @@ void workspace_machine(std::ostream& md, const fs::path& root, const std::string
 }  // namespace
 
 void workspace(std::ostream& md, const fs::path& results) {
-  if (!fs::exists(results / "workspace_w" / "workspace_w.json") &&
-      !fs::exists(results / "delta" / "workspace_w" / "workspace_w.json"))
+  const std::vector<MachineResults> machines = machine_results(results);
+  if (std::none_of(machines.begin(), machines.end(), [](const MachineResults& m) {
+        return fs::exists(m.root / "workspace_w" / "workspace_w.json");
+      }))
     return;
   md << "## w for control across the workspace (Fig. 15 over trajectories and models)\n\n";
-  workspace_machine(md, results, "", "### 3-PRC");
-  workspace_machine(md, results / "delta", "delta/", "### Delta");
+  for (const MachineResults& m : machines) workspace_machine(md, m.root, m.link, "### " + m.label);
 }
 
 }  // namespace pkmlab::report

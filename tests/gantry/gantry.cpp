@@ -156,7 +156,7 @@ BaseParameterBounds GantryMachine::prototype_base_bounds() const {
 
 void register_gantry() {
   static const bool done = [] {
-    register_machine({"gantry", "Cartesian gantry (test-only)", &parameter_specs, &make});
+    register_machine({"gantry", "Cartesian gantry (test-only)", &parameter_specs, &make, "gantry"});
     return true;
   }();
   (void)done;
