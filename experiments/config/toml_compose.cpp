@@ -208,13 +208,22 @@ struct Composer {
 
 }  // namespace
 
-// The folder of pkmlab's shipped configurations (experiments/configs of the source tree).
+// The folder of pkmlab's shipped configurations: an installed program's
+// <prefix>/share/pkmlab/configs (beside its bin/), else the source tree's experiments/configs.
 const std::string& shipped_configs_dir() {
+  static const std::string dir = [] {
+    std::error_code ec;
+    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+      const fs::path installed = exe.parent_path().parent_path() / "share" / "pkmlab" / "configs";
+      if (fs::is_directory(installed, ec)) return installed.string();
+    }
 #ifdef PKMLAB_CONFIGS_DIR
-  static const std::string dir = PKMLAB_CONFIGS_DIR;
+    return std::string(PKMLAB_CONFIGS_DIR);
 #else
-  static const std::string dir;
+    return std::string();
 #endif
+  }();
   return dir;
 }
 

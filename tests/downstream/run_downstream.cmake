@@ -31,4 +31,12 @@ endif()
 step(${P}/bin/pkmlab --help)
 step(${P}/bin/pkmlab kinematics --config ${P}/share/pkmlab/configs/delta.toml --point 0 0 -1)
 message(STATUS "${step_output}")
+# A shipped configuration copied elsewhere keeps its parts: the installed program finds them in
+# its own share/pkmlab/configs (not in the source tree it was built from).
+file(COPY ${P}/share/pkmlab/configs/table2.toml DESTINATION ${WORK}/copied)
+step(${P}/bin/pkmlab config --config ${WORK}/copied/table2.toml --files)
+if(NOT step_output MATCHES "${P}/share/pkmlab/configs/parts/controllers.toml")
+  message(FATAL_ERROR "the copied table2.toml did not take its parts from the installed tree:\n"
+                      "${step_output}")
+endif()
 file(REMOVE_RECURSE ${WORK})

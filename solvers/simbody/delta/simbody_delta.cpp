@@ -34,7 +34,11 @@ struct DeltaSystem final : SimbodyMachineModel::System {
 
   DeltaSystem(const Geometry& g, const RigidBodyModel& m, const SimbodyModelOptions& o,
               const SimbodyDeltaOptions& d)
-      : System("Simbody Delta", o), geom(g), model(m), delta(d) {}
+      : System("Simbody Delta", o), geom(g), model(m), delta(d) {
+    // After the shared options (System's constructor), as the Delta's model always checked them.
+    if (!std::isfinite(delta.half_width) || !(delta.half_width > 0.0))
+      throw ParameterError("simbody.half_width", delta.half_width, "must be positive");
+  }
 
   static double side(int k) { return k == 0 ? 1.0 : -1.0; }
   // A frame in ground with x along `x` and z along a_i made normal to x: the motor's (x = e_i),
@@ -200,8 +204,6 @@ SimbodyDelta::SimbodyDelta(std::shared_ptr<const DeltaMachine> machine,
                            const SimbodyDeltaOptions& delta_options)
     : SimbodyMachineModel(machine, [&] {
         if (!machine) throw Error("Simbody Delta model: no machine (null)");
-        if (!std::isfinite(delta_options.half_width) || !(delta_options.half_width > 0.0))
-          throw ParameterError("simbody.half_width", delta_options.half_width, "must be positive");
         return std::make_unique<DeltaSystem>(machine->geometry(), machine->prototype(), options,
                                              delta_options);
       }()) {}
