@@ -26,12 +26,14 @@ std::deque<MachineType>& registry() {
 
 const std::deque<MachineType>& machine_types() { return registry(); }
 
+bool is_registry_name(std::string_view name) {
+  return !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
+  });
+}
+
 void register_machine(MachineType type) {
-  const bool identifier =
-      !type.name.empty() && std::all_of(type.name.begin(), type.name.end(), [](char c) {
-        return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
-      });
-  if (!identifier)
+  if (!is_registry_name(type.name))
     throw Error("register_machine: the type name '" + type.name +
                 "' must be lower-case letters, digits and '_'");
   if (!type.parameters || !type.make)

@@ -24,6 +24,9 @@ struct MachineType {
 
 // pkmlab's machines, then those added by register_machine(), in their order.
 const std::deque<MachineType>& machine_types();
+// Whether `name` may name a registered machine or controller: lower-case letters, digits, '_'.
+bool is_registry_name(std::string_view name);
+
 // Adds a machine type (a user's machine, from outside pkmlab): its name (lower-case letters,
 // digits, '_'), description, parameter specs and factory. Throws Error for a malformed or
 // repeated name or a missing function. Call it before reading configurations or making

@@ -20,9 +20,8 @@ namespace {
 
 // The options most commands share, declared once: --config FILE (its default shown) and the
 // output, --out or --results.
-CLI::App* with_config(CLI::App* cmd, std::string& config, const char* what) {
+void with_config(CLI::App* cmd, std::string& config, const char* what) {
   cmd->add_option("--config", config, what)->capture_default_str();
-  return cmd;
 }
 void with_output(CLI::App* cmd, const char* flag, std::string& out, const char* what) {
   auto* o = cmd->add_option(flag, out, what);

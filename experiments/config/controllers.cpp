@@ -1,6 +1,5 @@
 #include "experiments/config/controllers.hpp"
 
-#include <algorithm>
 #include <deque>
 #include <mutex>
 #include <utility>
@@ -10,6 +9,7 @@
 #include "core/controllers/pbrc.hpp"
 #include "core/controllers/pd_gravity.hpp"
 #include "core/controllers/ridc.hpp"
+#include "core/machines/registry.hpp"
 
 namespace pkmlab {
 
@@ -46,11 +46,7 @@ const ControllerType* find_type(const std::string& type) {
 }  // namespace
 
 void register_controller(ControllerType type) {
-  const bool identifier =
-      !type.type.empty() && std::all_of(type.type.begin(), type.type.end(), [](char ch) {
-        return (ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') || ch == '_';
-      });
-  if (!identifier)
+  if (!is_registry_name(type.type))
     throw Error("register_controller: the type name '" + type.type +
                 "' must be lower-case letters, digits and '_'");
   if (!type.read || !type.keys || !type.build || !type.effective || !type.copy)

@@ -252,12 +252,7 @@ TomlTable TomlTable::load(const std::string& path) {
   if (!text)
     throw ConfigError::general(path, 0, 0,
                                std::string("cannot open config file: ") + std::strerror(ENOENT));
-  auto doc = std::make_shared<Document>();
-  doc->file = path;
-  doc->text = *text;
-  doc->root = toml_detail::parse_table(doc->text, path);
-  doc->files = {{path, doc->text}};
-  return compose(std::move(doc));
+  return parse(*text, path);
 }
 
 TomlTable TomlTable::from_document(std::shared_ptr<Document> doc) {

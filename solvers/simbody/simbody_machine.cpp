@@ -65,9 +65,7 @@ Vec3 SimbodyMachineModel::forward_dynamics(const KinematicState& s, const Vec3& 
   const std::lock_guard<std::mutex> lock(m.mutex);
   return m.guarded("forward dynamics", s.p, xdot, [&] {
     m.set_state(m.fwd, s, xdot);
-    for (int i = 0; i < 3; ++i) m.actuator[i].setForce(m.fwd, f(i));
-    m.system.realize(m.fwd, SimTK::Stage::Acceleration);
-    return m.platform_udot(m.fwd);
+    return m.forward_acceleration(f);
   });
 }
 
@@ -96,11 +94,7 @@ Vec3 SimbodyMachineModel::inverse_dynamics_solved(const KinematicState& s, const
   const std::lock_guard<std::mutex> lock(m.mutex);
   return m.guarded("inverse dynamics (solved)", s.p, xdot, [&] {
     m.set_state(m.fwd, s, xdot);
-    auto accel = [&](const Vec3& f) {
-      for (int i = 0; i < 3; ++i) m.actuator[i].setForce(m.fwd, f(i));
-      m.system.realize(m.fwd, SimTK::Stage::Acceleration);
-      return m.platform_udot(m.fwd);
-    };
+    const auto accel = [&](const Vec3& f) { return m.forward_acceleration(f); };
     const Vec3 b = accel(Vec3::Zero());
     Mat3 A;
     for (int k = 0; k < 3; ++k) A.col(k) = accel(Vec3::Unit(k)) - b;

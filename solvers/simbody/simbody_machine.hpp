@@ -48,6 +48,12 @@ struct SimbodyMachineModel::System {
     const SimTK::Vector& udot = st.getUDot();
     return Vec3(udot[up], udot[up + 1], udot[up + 2]);
   }
+  // x_ddot in `fwd` (its state already set) under actuator forces f.
+  Vec3 forward_acceleration(const Vec3& f) {
+    for (int i = 0; i < 3; ++i) actuator[i].setForce(fwd, f(i));
+    system.realize(fwd, SimTK::Stage::Acceleration);
+    return platform_udot(fwd);
+  }
   // Runs `fn`, turning Simbody's exceptions into Error with the call and the state.
   template <class F>
   auto guarded(const char* what, const Vec3& p, const Vec3& xdot, F&& fn) const {

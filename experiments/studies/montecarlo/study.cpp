@@ -131,10 +131,6 @@ MachinePtr Study::true_machine(const TrialDraw& d) const {
   return machine().with_parameters(p);
 }
 
-std::unique_ptr<Plant> Study::true_plant(const TrialDraw& d) const {
-  return std::move(scenario_.plants_for(true_machine(d), d.effects.plant).plant);
-}
-
 SimulationOptions Study::options(const TrialDraw& d) const {
   SimulationOptions o = scenario_.options_with(d.effects.sensing);
   o.initial_position_offset = d.initial_offset_m;

@@ -37,8 +37,6 @@ class Study {
 
   // Trial k of the study seeded by `seed`: a pure function of (seed, k) and the study file.
   TrialDraw draw(std::uint64_t seed, std::int64_t k) const;
-  // The true plant of a draw; throws ParameterError for a machine that is not physical.
-  std::unique_ptr<Plant> true_plant(const TrialDraw& d) const;
   MachinePtr true_machine(const TrialDraw& d) const;  // the drawn parameters and payload
   // The simulation options of a draw (initial offset, noise).
   SimulationOptions options(const TrialDraw& d) const;
