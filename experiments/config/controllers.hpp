@@ -16,7 +16,8 @@
 namespace pkmlab {
 
 // A controller section read into its typed parameters (core/controllers/<name>.hpp: the
-// parameter struct and its visit()): type = "idc" | "ridc" | "pbrc" | "pd_gravity". Numeric
+// parameter struct and its visit()): type = one of controller_types() (pkmlab's and the
+// registered ones: controller_registry.hpp). Numeric
 // parameters can be read and set by their keys (the gain optimisation, the robust design), and
 // the controller is built from the struct: nothing re-serialises a section.
 class ControllerSpec {

@@ -78,9 +78,7 @@ GainStudy::GainStudy(const SimulationConfig& cfg, const TomlTable& section,
   }
   (void)build(lo);
   rule_ = ref->bandwidth_rule();
-  if (limits_.bandwidth_enforced &&
-      !ref->bandwidth_hz(BandwidthContext{&scenario_.trajectory(), scenario_.options().t_end,
-                                          limits_.bandwidth_samples}))
+  if (limits_.bandwidth_enforced && !ref->bandwidth_hz(bandwidth_context()))
     throw Error(fmt::format(
         "{}: the '{}' controller declares no bandwidth rule, so the bandwidth limit cannot "
         "constrain it; set optimise_gains.bandwidth_limit = false (and margin_limit = true for a "
@@ -120,8 +118,7 @@ GainEvaluation GainStudy::evaluate(const std::optional<std::vector<double>>& x) 
     for (const auto& v : ref_values_) ev.x.push_back(v.value_or(NAN));
   }
   const auto c = build(x);
-  ev.bandwidth_hz = c->bandwidth_hz(BandwidthContext{
-      &scenario_.trajectory(), scenario_.options().t_end, limits_.bandwidth_samples});
+  ev.bandwidth_hz = c->bandwidth_hz(bandwidth_context());
   const TrackingOutcome o = scenario_.track(sim_, *c);
   ev.peak_force_N = peak_force(o.run);
   ev.ok = o.ok();

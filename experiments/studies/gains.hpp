@@ -148,6 +148,10 @@ class GainStudy {
 
  private:
   std::unique_ptr<Controller> build(const std::optional<std::vector<double>>& x) const;
+  // Where the bandwidth rule is evaluated: the scenario's trajectory and duration.
+  BandwidthContext bandwidth_context() const {
+    return {&scenario_.trajectory(), scenario_.options().t_end, limits_.bandwidth_samples};
+  }
   Scenario scenario_;
   ControllerContext ctx_;
   TomlTable section_;
