@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The main job: installs missing Debian packages, builds (preset "release"), and writes the whole
-# reproduction into results/, ending with results/REPORT.md. Incremental on a second run.
+# reproduction into results/, ending with results/REPORT.md. Incremental on a second run. Each
+# machine's results go under results/<machine>/ (its registry name: prc3, delta); what belongs
+# to no machine (bench/, logs/, timings.json, REPORT.md) at the top.
 #
 # Each step prints its number, its share of the expected total and the time left, from the last
 # run's times (results/timings.csv) or, on a first run, from experiments/setup/reference_timings.csv
@@ -22,37 +24,37 @@ steps() {
   step configure cmake --preset release
   step build cmake --build --preset release --target pkmlab  # tests/run.sh builds the rest
   step kinematics "$pkmlab" kinematics --config "$config" --trajectory \
-    --out results/kinematics/trajectory.csv
-  step draw "$pkmlab" draw --config "$config" --trajectory --out results/draw/prc3
+    --out results/prc3/kinematics/trajectory.csv
+  step draw "$pkmlab" draw --config "$config" --trajectory --out results/prc3/draw
   step inverse_dynamics "$pkmlab" inverse-dynamics --config "$config" --w 0.58 \
-    --out results/model_validation/forces.csv
-  step table2 "$pkmlab" table2 --config experiments/configs/table2.toml --out results/table2
-  step crosscheck "$pkmlab" crosscheck --config "$config" --out results/crosscheck
+    --out results/prc3/model_validation/forces.csv
+  step table2 "$pkmlab" table2 --config experiments/configs/table2.toml --out results/prc3/table2
+  step crosscheck "$pkmlab" crosscheck --config "$config" --out results/prc3/crosscheck
   step table2_simbody "$pkmlab" table2 --config experiments/configs/table2.toml --plant simbody \
-    --out results/table2_simbody
+    --out results/prc3/table2_simbody
   step figures make -f Makefile.plots PKMLAB="$pkmlab" RESULTS=results figures
   step montecarlo "$pkmlab" montecarlo --config experiments/configs/montecarlo_default.toml \
-    --out results/montecarlo/default
+    --out results/prc3/montecarlo/default
   step validate_model "$pkmlab" validate-model --config experiments/configs/model_validation.toml \
-    --results results
+    --results results/prc3
   step optimise_w_control "$pkmlab" optimise-w-control \
-    --config experiments/configs/optimise_w_control.toml --results results
+    --config experiments/configs/optimise_w_control.toml --results results/prc3
   # Adaptive control, identification and w across the workspace (docs/MODEL.md section 8).
-  step adaptive "$pkmlab" adaptive --config experiments/configs/adaptive.toml --results results
+  step adaptive "$pkmlab" adaptive --config experiments/configs/adaptive.toml --results results/prc3
   step adaptive_exciting "$pkmlab" adaptive --config experiments/configs/adaptive_exciting.toml \
-    --results results/adaptive_exciting  # theta^ converging (gain normalised by the regressor)
-  step identify "$pkmlab" identify --config experiments/configs/identify.toml --results results
+    --results results/prc3/adaptive_exciting  # theta^ converging (gain normalised by the regressor)
+  step identify "$pkmlab" identify --config experiments/configs/identify.toml --results results/prc3
   step workspace_w "$pkmlab" workspace-w --config experiments/configs/workspace_w.toml \
-    --results results
+    --results results/prc3
   for controller in idc ridc pbrc; do
     step "gains_$controller" "$pkmlab" optimise-gains --controller "$controller" \
-      --config experiments/configs/optimise_gains.toml --results results
+      --config experiments/configs/optimise_gains.toml --results results/prc3
   done
   # The Delta robot (docs/MODEL.md section 6): the same methodology, every result under
-  # results/delta.
+  # results/delta/.
   step delta_kinematics "$pkmlab" kinematics --config "$delta" --trajectory \
     --out results/delta/kinematics/trajectory.csv
-  step delta_draw "$pkmlab" draw --config "$delta" --trajectory --out results/draw/delta
+  step delta_draw "$pkmlab" draw --config "$delta" --trajectory --out results/delta/draw
   step delta_inverse_dynamics "$pkmlab" inverse-dynamics --config "$delta" --w 0.5 \
     --out results/delta/model_validation/forces.csv
   step delta_validate_model "$pkmlab" validate-model \
@@ -74,22 +76,22 @@ steps() {
       --config experiments/configs/delta_gains.toml --results results/delta
   done
   step delta_montecarlo "$pkmlab" montecarlo --config experiments/configs/delta_montecarlo.toml \
-    --out results/delta/montecarlo/delta
+    --out results/delta/montecarlo/default
   # The realistic machine (docs/MODEL.md section 7): Table 2 beside the ideal one, each effect
   # alone, Monte Carlo with the effects drawn, the gains with the structural mode in the plant,
   # the paper's 6 Hz as a drive mode; then the Delta's.
   step realistic_table2 loops_may_fail "$pkmlab" table2 --config experiments/configs/realistic.toml \
-    --out results/realistic/table2 --convergence
+    --out results/prc3/realistic/table2 --convergence
   step realistic_effects loops_may_fail "$pkmlab" effects \
-    --config experiments/configs/realistic.toml --out results/realistic/effects
+    --config experiments/configs/realistic.toml --out results/prc3/realistic/effects
   step mode_6hz loops_may_fail "$pkmlab" table2 --config experiments/configs/mode_6hz.toml \
-    --out results/realistic/mode_6hz
+    --out results/prc3/realistic/mode_6hz
   step realistic_montecarlo "$pkmlab" montecarlo \
-    --config experiments/configs/montecarlo_realistic.toml --out results/realistic/montecarlo \
+    --config experiments/configs/montecarlo_realistic.toml --out results/prc3/realistic/montecarlo \
     --convergence 16
   for controller in idc pbrc; do
     step "realistic_gains_$controller" "$pkmlab" optimise-gains --controller "$controller" \
-      --config experiments/configs/optimise_gains_realistic.toml --results results/realistic
+      --config experiments/configs/optimise_gains_realistic.toml --results results/prc3/realistic
   done
   step delta_realistic_table2 loops_may_fail "$pkmlab" table2 \
     --config experiments/configs/delta_realistic.toml --out results/delta/realistic/table2 \

@@ -50,7 +50,8 @@ int pkmlab::cli_main(int argc, char** argv) {
   kin_cmd->add_flag("--trajectory", kin.trajectory, "IK along Eq. 21, written to --out");
   kin_cmd->add_option("--rate", kin.rate_hz, "Samples per second along the trajectory")
       ->capture_default_str();
-  with_output(kin_cmd, "--out", kin.out, "CSV output of --trajectory");
+  with_output(kin_cmd, "--out", kin.out,
+              "CSV output of --trajectory (default results/<machine>/kinematics/trajectory.csv)");
 
   InverseDynamicsOptions id;
   double w = 0.58;
@@ -62,7 +63,8 @@ int pkmlab::cli_main(int argc, char** argv) {
                                    "Mass distribution factor w of the simplified model "
                                    "(default: model.mass_factor_w of the config, 0.58)");
   id_cmd->add_option("--rate", id.rate_hz, "Samples per second")->capture_default_str();
-  with_output(id_cmd, "--out", id.out, "CSV output");
+  with_output(id_cmd, "--out", id.out,
+              "CSV output (default results/<machine>/model_validation/forces.csv)");
 
   SimulateOptions simo;
   double sim_factor = 0.8;
@@ -72,7 +74,8 @@ int pkmlab::cli_main(int argc, char** argv) {
       "One closed loop (plant + sensors + controller) from a TOML file: time series "
       "(CSV) and Table-2 metrics (JSON)");
   with_config(sim_cmd, simo.config, "Experiment file (TOML)");
-  with_output(sim_cmd, "--out", simo.out_dir, "Output directory (default results/simulate/<stem>)");
+  with_output(sim_cmd, "--out", simo.out_dir,
+              "Output directory (default results/<machine>/simulate/<stem>)");
   auto* sim_factor_opt = sim_cmd->add_option(
       "--factor", sim_factor, "Controller's masses = true masses x factor (overrides the file)");
   auto* sim_plant_opt = sim_cmd->add_option("--plant", sim_plant,
@@ -85,7 +88,7 @@ int pkmlab::cli_main(int argc, char** argv) {
                          "The paper's Table 2: IDC, RIDC(1), RIDC(2), PBRC and a PD baseline under "
                          "parameter error, for each uncertainty factor");
   with_config(t2_cmd, t2.config, "Experiment file (TOML)");
-  with_output(t2_cmd, "--out", t2.out_dir, "Output directory");
+  with_output(t2_cmd, "--out", t2.out_dir, "Output directory (default results/<machine>/table2)");
   auto* t2_plant_opt = t2_cmd->add_option("--plant", t2_plant, "rigid | simplified | simbody");
   t2_cmd->add_flag("--convergence", t2.convergence,
                    "Run every row again at rtol and atol / 10 and report each metric's change "
@@ -97,7 +100,8 @@ int pkmlab::cli_main(int argc, char** argv) {
       ->add_option("--figure", plo.figure,
                    "fig9 | fig11 | fig12 | fig14 | delta_idc | delta_ridc | delta_pbrc | delta_pd")
       ->required();
-  with_output(plot_cmd, "--results", plo.results, "Results directory");
+  with_output(plot_cmd, "--results", plo.results,
+              "The machine's results directory (default results/<the figure's machine>)");
 
   CrosscheckOptions cc;
   auto* cc_cmd = app.add_subcommand(
@@ -105,7 +109,8 @@ int pkmlab::cli_main(int argc, char** argv) {
       "Our rigid-body prototype against a Simbody multibody model of the machine: forces along "
       "Eq. 21, static forces, open-loop forward dynamics, energy");
   with_config(cc_cmd, cc.config, "Machine file (TOML)");
-  with_output(cc_cmd, "--out", cc.out_dir, "Output directory");
+  with_output(cc_cmd, "--out", cc.out_dir,
+              "Output directory (default results/<machine>/crosscheck)");
   cc_cmd->add_option("--rate", cc.rate_hz, "Samples per second")->capture_default_str();
   cc_cmd->add_option("--duration", cc.forward_duration_s, "Open-loop forward run (s)")
       ->capture_default_str();
@@ -131,7 +136,7 @@ int pkmlab::cli_main(int argc, char** argv) {
       mc_cmd->add_option("--jobs,-j", mc_jobs, "Worker threads per process (default: all cores)");
   mc_cmd->add_flag("--resume", mco.resume, "Skip the trials already complete in trials.csv");
   with_output(mc_cmd, "--out", mco.out_dir,
-              "Output directory (default results/montecarlo/<study>)");
+              "Output directory (default results/<machine>/montecarlo/<study>)");
   mc_cmd->add_flag("--bench", mco.bench, "Time the trials (trials/s per core); write nothing");
   auto* mc_replay_opt = mc_cmd->add_option("--replay", mc_replay,
                                            "Run trial K alone: print it, write its time series");
@@ -150,7 +155,7 @@ int pkmlab::cli_main(int argc, char** argv) {
   og_cmd->add_option("--controller", ogo.controller, "A problem of optimise_gains.controllers")
       ->required();
   with_config(og_cmd, ogo.config, "Experiment file (TOML)");
-  with_output(og_cmd, "--results", ogo.results, "Results directory");
+  with_output(og_cmd, "--results", ogo.results, "Results directory (default results/<machine>)");
 
   DrawOptions dro;
   auto* draw_cmd = app.add_subcommand(
@@ -162,7 +167,7 @@ int pkmlab::cli_main(int argc, char** argv) {
       ->expected(3);
   draw_cmd->add_flag("--trajectory", dro.trajectory,
                      "Also <type>_trajectory.gif along the machine's trajectory");
-  with_output(draw_cmd, "--out", dro.out_dir, "Output directory");
+  with_output(draw_cmd, "--out", dro.out_dir, "Output directory (default results/<machine>/draw)");
 
   EffectsOptions efo;
   auto* ef_cmd = app.add_subcommand(
@@ -170,7 +175,8 @@ int pkmlab::cli_main(int argc, char** argv) {
       "The Table-2 rows on the ideal loop, with each [effects.*] effect alone and with all of "
       "them (the realistic machine), with one figure per effect");
   with_config(ef_cmd, efo.config, "Experiment file (TOML)");
-  with_output(ef_cmd, "--out", efo.out_dir, "Output directory");
+  with_output(ef_cmd, "--out", efo.out_dir,
+              "Output directory (default results/<machine>/realistic/effects)");
 
   // The study commands: --config and --results each (commands.hpp, study_commands()).
   const std::vector<StudyCommand>& studies = study_commands();
@@ -180,7 +186,8 @@ int pkmlab::cli_main(int argc, char** argv) {
     study_opts[k].config = studies[k].config;
     study_cmds.push_back(app.add_subcommand(studies[k].name, studies[k].description));
     with_config(study_cmds.back(), study_opts[k].config, studies[k].config_help);
-    with_output(study_cmds.back(), "--results", study_opts[k].results, "Results directory");
+    with_output(study_cmds.back(), "--results", study_opts[k].results,
+                "Results directory (default results/<machine>)");
   }
 
   ConfigOptions cfo;

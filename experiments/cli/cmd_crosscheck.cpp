@@ -20,9 +20,10 @@ int run_crosscheck(const CrosscheckOptions& opt, const std::string& command_line
     throw Error(fmt::format("--duration {}: must lie in (0, 10] s", opt.forward_duration_s));
   const MachineConfig cfg = load_machine_config(opt.config);
   const RunInfo info = run_info(command_line, opt.config, TomlTable::load(opt.config));
-  OutputSession session(opt.out_dir, "crosscheck", command_line);
+  const std::string out = default_output(opt.out_dir, cfg.type, "crosscheck");
+  OutputSession session(out, "crosscheck", command_line);
   const CrosscheckSummary s =
-      run_crosscheck_study(cfg.machine, opt.rate_hz, opt.forward_duration_s, opt.out_dir, info);
+      run_crosscheck_study(cfg.machine, opt.rate_hz, opt.forward_duration_s, out, info);
   session.commit();
   fmt::print(
       "forces along {}: max relative difference {:.2e} (prescribed motion), {:.2e} (solved); "
@@ -36,7 +37,7 @@ int run_crosscheck(const CrosscheckOptions& opt, const std::string& command_line
   fmt::print(
       "wrote {}/ (forces.csv, forward.csv, energy.csv, crosscheck.json, run.json, "
       "forces_difference.png/.pdf, forward_difference.png/.pdf)\n",
-      opt.out_dir);
+      out);
   return 0;
 }
 

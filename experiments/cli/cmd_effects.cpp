@@ -2,6 +2,7 @@
 #include <fmt/core.h>
 
 #include "experiments/cli/commands.hpp"
+#include "experiments/config/machine.hpp"
 #include "experiments/io/guard.hpp"
 #include "experiments/studies/effects.hpp"
 
@@ -10,11 +11,13 @@ namespace pkmlab {
 int run_effects(const EffectsOptions& opt, const std::string& command_line) {
   const TomlTable root = TomlTable::load(opt.config);
   const EffectsStudy study(root, opt.config);  // everything checked before anything is written
-  OutputSession session(opt.out_dir, "effects", command_line);
-  const EffectsStudyResult r = study.run(opt.out_dir, command_line);
+  const std::string out = default_output(opt.out_dir, machine_type_of(root),
+                                         (std::filesystem::path("realistic") / "effects").string());
+  OutputSession session(out, "effects", command_line);
+  const EffectsStudyResult r = study.run(out, command_line);
   session.commit();
   fmt::print("wrote {}/effects.csv, effects.json, <case>/ and figures/effect_*: {} closed loops\n",
-             opt.out_dir, r.runs);
+             out, r.runs);
   if (r.failures > 0) {
     fmt::print(stderr, "pkmlab: {} of {} closed loops failed (marked failed in the outputs)\n",
                r.failures, r.runs);

@@ -27,9 +27,10 @@ int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& c
   const ParameterSet& params = machine.parameters();
   const auto traj = machine.default_trajectory();
   const long n = limits::sample_count("--rate", traj->duration(), opt.rate_hz, 7) - 1;
-  OutputSession session = OutputSession::single_file(opt.out, "inverse-dynamics", command_line);
+  const std::string out = default_output(opt.out, cfg.type, "model_validation/forces.csv");
+  OutputSession session = OutputSession::single_file(out, "inverse-dynamics", command_line);
 
-  AtomicFile file(opt.out);
+  AtomicFile file(out);
   CsvWriter csv(file);
   csv.header(
       {"t", "f1_prototype", "f2_prototype", "f3_prototype", "f1_model", "f2_model", "f3_model"});
@@ -56,7 +57,7 @@ int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& c
   const Vec3 static_m = machine.simplified_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero());
 
   const RunInfo info = run_info(command_line, opt.config, TomlTable::load(opt.config));
-  nlohmann::json extra = {{"output", opt.out}, {"mass_factor_w", params["model.mass_factor_w"]}};
+  nlohmann::json extra = {{"output", out}, {"mass_factor_w", params["model.mass_factor_w"]}};
   if (params.contains("model.ml_reading")) extra["ml_reading"] = params.choice("model.ml_reading");
   extra.update(nlohmann::json{{"rate_hz", opt.rate_hz},
                               {"prototype_force_min_N", {f_min(0), f_min(1), f_min(2)}},
@@ -65,7 +66,7 @@ int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& c
                               {"static_force_home_model_N", static_m(0)},
                               {"deviation_percent_min", dev_min},
                               {"deviation_percent_max", dev_max}});
-  write_run_info_file(single_file_run_info_path(opt.out), info, extra);
+  write_run_info_file(single_file_run_info_path(out), info, extra);
   session.commit();
   // The joints' own unit: forces in N on the 3-PRC's slides, torques in N m on the Delta's
   // rotors.
@@ -74,7 +75,7 @@ int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& c
     if (unit.find(j.force_unit) == std::string::npos)
       unit += (unit.empty() ? "" : "/") + j.force_unit;
   const std::string what = unit == "N" ? "forces" : unit == "N m" ? "torques" : "efforts";
-  fmt::print("wrote {} ({} rows, w = {}); prototype {} in [{:.3f}, {:.3f}] {}\n", opt.out, n + 1,
+  fmt::print("wrote {} ({} rows, w = {}); prototype {} in [{:.3f}, {:.3f}] {}\n", out, n + 1,
              params["model.mass_factor_w"], what, f_min.minCoeff(), f_max.maxCoeff(), unit);
   return 0;
 }

@@ -61,8 +61,9 @@ int run_kinematics(const KinematicsOptions& opt, const std::string& command_line
   }
   const auto traj = machine.default_trajectory();
   const long n = limits::sample_count("--rate", traj->duration(), opt.rate_hz, 12) - 1;
-  OutputSession session = OutputSession::single_file(opt.out, "kinematics", command_line);
-  AtomicFile file(opt.out);
+  const std::string out = default_output(opt.out, cfg.type, "kinematics/trajectory.csv");
+  OutputSession session = OutputSession::single_file(out, "kinematics", command_line);
+  AtomicFile file(out);
   CsvWriter csv(file);
   std::vector<std::string> header = {"t", "px", "py", "pz"};
   for (const JointInfo& j : machine.joints()) header.push_back(j.name);
@@ -82,10 +83,10 @@ int run_kinematics(const KinematicsOptions& opt, const std::string& command_line
   }
   file.commit();
   const RunInfo info = run_info(command_line, opt.config, TomlTable::load(opt.config));
-  write_run_info_file(single_file_run_info_path(opt.out), info,
-                      {{"output", opt.out}, {"rate_hz", opt.rate_hz}});
+  write_run_info_file(single_file_run_info_path(out), info,
+                      {{"output", out}, {"rate_hz", opt.rate_hz}});
   session.commit();
-  fmt::print("wrote {} ({} rows)\n", opt.out, n + 1);
+  fmt::print("wrote {} ({} rows)\n", out, n + 1);
   return 0;
 }
 

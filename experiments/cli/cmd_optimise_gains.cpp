@@ -2,6 +2,7 @@
 #include <fmt/core.h>
 
 #include "experiments/cli/commands.hpp"
+#include "experiments/config/machine.hpp"
 #include "experiments/io/guard.hpp"
 #include "experiments/studies/gains_study.hpp"
 
@@ -10,9 +11,10 @@ namespace pkmlab {
 int run_optimise_gains(const OptimiseGainsOptions& opt, const std::string& command_line) {
   const TomlTable root = TomlTable::load(opt.config);
   check_file_name("--controller", opt.controller);
-  OutputSession session(opt.results, "optimise-gains-" + opt.controller, command_line);
+  const std::string results = default_output(opt.results, machine_type_of(root), "");
+  OutputSession session(results, "optimise-gains-" + opt.controller, command_line);
   const GainsStudyResult r =
-      run_gains_study(root, opt.config, opt.controller, opt.results, command_line);
+      run_gains_study(root, opt.config, opt.controller, results, command_line);
   session.commit();
   fmt::print("{}", r.summary);
   if (!r.feasible) {

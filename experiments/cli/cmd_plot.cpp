@@ -17,7 +17,7 @@ namespace {
 
 struct FigureSpec {
   const char* name;
-  const char* series;  // table2/timeseries/<series>.csv
+  const char* series;  // <the machine's results>/table2/timeseries/<series>.csv
   const char* title;
   const char* machine;  // the machine type the figure is of: its data must be that machine's
 };
@@ -26,7 +26,7 @@ constexpr FigureSpec kFigures[] = {
     {"fig11", "ridc1_0.8", "Fig. 11: RIDC(1), model masses x 0.8", "prc3"},
     {"fig12", "ridc2_0.8", "Fig. 12: RIDC(2), model masses x 0.8", "prc3"},
     {"fig14", "pbrc_0.8", "Fig. 14: PBRC, model masses x 0.8", "prc3"},
-    // The Delta's (docs/MODEL.md section 6), from its results folder (results/delta).
+    // The Delta's (docs/MODEL.md section 6).
     {"delta_idc", "idc_0.8", "Delta, D1: IDC, model masses x 0.8", "delta"},
     {"delta_ridc", "ridc_bounds_0.8", "Delta, D1: RIDC(bounds), model masses x 0.8", "delta"},
     {"delta_pbrc", "pbrc_0.8", "Delta, D1: PBRC, model masses x 0.8", "delta"},
@@ -49,7 +49,8 @@ int run_plot(const PlotOptions& opt, const std::string& command_line) {
   namespace fs = std::filesystem;
   for (const auto& f : kFigures) {
     if (opt.figure != f.name) continue;
-    const fs::path table2 = fs::path(opt.results) / "table2";
+    const fs::path results = default_output(opt.results, f.machine, "");
+    const fs::path table2 = results / "table2";
     const std::string machine = recorded_machine(table2);
     if (machine != f.machine)
       throw Error(
@@ -59,8 +60,8 @@ int run_plot(const PlotOptions& opt, const std::string& command_line) {
     // The effort's unit from the machine's joints (N on slides, N m on rotors).
     const bool torques = default_machine(machine)->joints().front().force_unit == "N m";
     const fs::path csv = table2 / "timeseries" / (std::string(f.series) + ".csv");
-    const fs::path out = fs::path(opt.results) / "figures" / f.name;
-    OutputSession session(opt.results, std::string("plot-") + f.name, command_line);
+    const fs::path out = results / "figures" / f.name;
+    OutputSession session(results.string(), std::string("plot-") + f.name, command_line);
     plot_tracking_figure(csv.string(), out.string(), f.title, {}, torques);
     session.commit();
     fmt::print("wrote {}.png and {}.pdf\n", out.string(), out.string());

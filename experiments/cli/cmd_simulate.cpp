@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "experiments/cli/commands.hpp"
+#include "experiments/config/machine.hpp"
 #include "experiments/io/files.hpp"
 #include "experiments/io/guard.hpp"
 #include "experiments/io/tracking_io.hpp"
@@ -26,11 +27,9 @@ int run_simulate(const SimulateOptions& opt, const std::string& command_line) {
   root.finish();
   const Plant& plant = scenario.plant();
 
-  const std::string out_dir =
-      opt.out_dir.empty()
-          ? (std::filesystem::path("results/simulate") / std::filesystem::path(opt.config).stem())
-                .string()
-          : opt.out_dir;
+  const std::string out_dir = default_output(
+      opt.out_dir, machine_type_of(root),
+      (std::filesystem::path("simulate") / std::filesystem::path(opt.config).stem()).string());
   OutputSession session(out_dir, "simulate", command_line);
   ClosedLoopSimulator sim;
   const TrackingOutcome o = scenario.track(sim, *controller);

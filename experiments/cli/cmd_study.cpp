@@ -55,8 +55,9 @@ const std::vector<StudyCommand>& study_commands() {
 int run_study(const StudyCommand& command, const StudyOptions& opt,
               const std::string& command_line) {
   const TomlTable root = TomlTable::load(opt.config);
-  OutputSession session(opt.results, command.name, command_line);
-  const std::string summary = command.study(root, opt.config, opt.results, command_line);
+  const std::string results = default_output(opt.results, machine_type_of(root), "");
+  OutputSession session(results, command.name, command_line);
+  const std::string summary = command.study(root, opt.config, results, command_line);
   session.commit();
   fmt::print("{}", summary);
   return 0;

@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include "experiments/cli/commands.hpp"
+#include "experiments/config/machine.hpp"
 #include "experiments/io/guard.hpp"
 #include "experiments/studies/table2.hpp"
 
@@ -15,11 +16,12 @@ int run_table2(const Table2Options& opt, const std::string& command_line) {
   const Table2Study study(root, cfg);
   root.finish();
   const RunInfo info = run_info(command_line, opt.config, root, std::nullopt);
-  OutputSession session(opt.out_dir, "table2", command_line);
+  const std::string out = default_output(opt.out_dir, machine_type_of(root), "table2");
+  OutputSession session(out, "table2", command_line);
   const ConvergenceLimits limits;
-  const int failures = study.run(opt.out_dir, info, nullptr, opt.convergence ? &limits : nullptr);
+  const int failures = study.run(out, info, nullptr, opt.convergence ? &limits : nullptr);
   session.commit();
-  fmt::print("wrote {}/table2.csv, table2.md, table2.json, timeseries/, metrics/{}\n", opt.out_dir,
+  fmt::print("wrote {}/table2.csv, table2.md, table2.json, timeseries/, metrics/{}\n", out,
              opt.convergence ? ", convergence.md, convergence.json" : "");
   if (failures > 0) {
     fmt::print(stderr, "pkmlab: {} of {} closed loops failed (marked failed in the outputs)\n",

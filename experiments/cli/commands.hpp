@@ -28,7 +28,7 @@ struct KinematicsOptions {
   std::vector<double> guess;   // x y z (m): FK start (default: home)
   bool trajectory = false;     // IK along Eq. 21
   double rate_hz = 1000.0;
-  std::string out = "results/kinematics/trajectory.csv";
+  std::string out;  // default results/<machine>/kinematics/trajectory.csv
 };
 int run_kinematics(const KinematicsOptions& opt, const std::string& command_line);
 
@@ -36,7 +36,7 @@ struct InverseDynamicsOptions {
   std::string config = "experiments/configs/paper.toml";
   std::optional<double> w;  // overrides model.mass_factor_w (default 0.58 from the config)
   double rate_hz = 1000.0;
-  std::string out = "results/model_validation/forces.csv";
+  std::string out;  // default results/<machine>/model_validation/forces.csv
 };
 int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& command_line);
 
@@ -64,7 +64,7 @@ namespace pkmlab {
 
 struct SimulateOptions {
   std::string config = "experiments/configs/simulate_pbrc.toml";
-  std::string out_dir;               // default results/simulate/<config file stem>
+  std::string out_dir;               // default results/<machine>/simulate/<config file stem>
   std::optional<double> factor;      // overrides uncertainty.factor
   std::optional<std::string> plant;  // overrides simulation.plant
 };
@@ -73,15 +73,15 @@ int run_simulate(const SimulateOptions& opt, const std::string& command_line);
 
 struct Table2Options {
   std::string config = "experiments/configs/table2.toml";
-  std::string out_dir = "results/table2";
+  std::string out_dir;  // default results/<machine>/table2
   std::optional<std::string> plant;
   bool convergence = false;  // --convergence (experiments/studies/convergence.hpp)
 };
 int run_table2(const Table2Options& opt, const std::string& command_line);
 
 struct PlotOptions {
-  std::string figure;  // fig9, fig11, fig12, fig14
-  std::string results = "results";
+  std::string figure;   // fig9, fig11, fig12, fig14
+  std::string results;  // the machine's results folder; default results/<the figure's machine>
 };
 int run_plot(const PlotOptions& opt, const std::string& command_line);
 
@@ -98,8 +98,8 @@ namespace pkmlab {
 // optimise-w-control, adaptive, identify, workspace-w): one options struct and one runner, the
 // study a function (configuration, its file, the results tree, the command line) -> summary.
 struct StudyOptions {
-  std::string config;               // the command's default, from its StudyCommand
-  std::string results = "results";  // each study writes its folders under it
+  std::string config;   // the command's default, from its StudyCommand
+  std::string results;  // each study writes its folders under it; default results/<machine>
 };
 using StudyFunction = std::string (*)(const TomlTable& root, const std::string& config_file,
                                       const std::string& results, const std::string& command_line);
@@ -125,8 +125,9 @@ std::string run_validate_model_study(const TomlTable& root, const std::string& c
 
 struct OptimiseGainsOptions {
   std::string config = "experiments/configs/optimise_gains.toml";
-  std::string controller;           // a problem of optimise_gains.controllers (idc, ridc, pbrc)
-  std::string results = "results";  // writes optimisation/gains_<controller>*, figures/
+  std::string controller;  // a problem of optimise_gains.controllers (idc, ridc, pbrc)
+  std::string results;     // writes optimisation/gains_<controller>*, figures/; default
+                           // results/<machine>
 };
 // A controller's gains by NLopt under the bandwidth and force constraints. Exit 0.
 int run_optimise_gains(const OptimiseGainsOptions& opt, const std::string& command_line);
@@ -137,7 +138,7 @@ namespace pkmlab {
 // `pkmlab crosscheck` (issue 6): our rigid-body prototype against the Simbody multibody model.
 struct CrosscheckOptions {
   std::string config = "experiments/configs/paper.toml";  // the machine and the prototype
-  std::string out_dir = "results/crosscheck";
+  std::string out_dir;                                    // default results/<machine>/crosscheck
   double rate_hz = 1000.0;          // samples along Eq. 21 and of the forward runs
   double forward_duration_s = 2.0;  // open-loop forward dynamics, s
 };
@@ -151,7 +152,7 @@ struct DrawOptions {
   std::string config = "experiments/configs/paper.toml";  // a machine file
   std::vector<double> point;  // x y z (m): the pose; default the machine's home
   bool trajectory = false;    // also an animated GIF along the machine's trajectory
-  std::string out_dir = "results/draw";
+  std::string out_dir;        // default results/<machine>/draw
 };
 // Writes <type>_home.{png,pdf} (or <type>_pose with --point), <type>_trajectory.gif with
 // --trajectory, and run.json under out_dir. Exit 0.
@@ -167,7 +168,7 @@ namespace pkmlab {
 // Issue 13: the realistic machine, one effect at a time (experiments/studies/effects.hpp).
 struct EffectsOptions {
   std::string config = "experiments/configs/realistic.toml";
-  std::string out_dir = "results/realistic/effects";
+  std::string out_dir;  // default results/<machine>/realistic/effects
 };
 // Exit 0, or 3 when a closed loop failed (marked failed in the outputs).
 int run_effects(const EffectsOptions& opt, const std::string& command_line);

@@ -1,5 +1,7 @@
 #include "experiments/config/machine.hpp"
 
+#include <filesystem>
+
 #include "core/machines/registry.hpp"
 
 namespace pkmlab {
@@ -47,7 +49,7 @@ MachineConfig read_machine_sections(const TomlTable& root, ParameterSet& values)
   MachineConfig cfg;
   cfg.source_file = root.file();
   const TomlTable m = root.sub("machine");
-  cfg.type = m.string("type", "prc3");
+  cfg.type = machine_type_of(root);
   const MachineType* type = nullptr;
   try {
     type = &machine_type(cfg.type);
@@ -101,9 +103,20 @@ MachineConfig parse_machine_config(std::string_view toml_text, const std::string
   return read_whole_file(TomlTable::parse(toml_text, name));
 }
 
+std::string machine_type_of(const TomlTable& root) {
+  return root.sub("machine").string("type", "prc3");
+}
+
+std::string default_output(const std::string& given, const std::string& machine_type,
+                           const std::string& leaf) {
+  if (!given.empty()) return given;
+  const std::filesystem::path folder = std::filesystem::path("results") / machine_type;
+  return (leaf.empty() ? folder : folder / leaf).string();
+}
+
 std::optional<std::string> machine_type_of_config(std::string_view toml_text) {
   try {
-    return TomlTable::parse(toml_text, "run.json").sub("machine").string("type", "prc3");
+    return machine_type_of(TomlTable::parse(toml_text, "run.json"));
   } catch (const std::exception&) {
     return std::nullopt;
   }

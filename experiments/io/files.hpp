@@ -115,7 +115,7 @@ struct RunInfo {
 
 // The version of the result sets' layout, recorded in every run.json as "schema" (the README's
 // migration note says what changed between versions).
-inline constexpr int kResultSchema = 1;
+inline constexpr int kResultSchema = 2;  // 2: each machine's results under results/<machine>/
 
 // argv joined with spaces, each argument shell-quoted where needed.
 std::string command_line(int argc, const char* const* argv);

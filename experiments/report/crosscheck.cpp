@@ -1,5 +1,5 @@
-// REPORT.md: the Simbody cross-check (results/crosscheck/) and Table 2 on both plants
-// (results/table2/ beside results/table2_simbody/), issue 6.
+// REPORT.md: the Simbody cross-check (<machine>/crosscheck/) and Table 2 on both plants
+// (<machine>/table2/ beside <machine>/table2_simbody/), issue 6.
 #include <fmt/core.h>
 
 #include <algorithm>
@@ -34,7 +34,7 @@ std::string short_number(double x) {
 // accepts.
 constexpr double kTestTolerance = 0.01;
 
-void crosscheck_section(std::ostream& md, const fs::path& results) {
+void crosscheck_section(std::ostream& md, const fs::path& results, const std::string& link) {
   const auto cc = read_json(results / "crosscheck" / "crosscheck.json");
   if (!cc) return;
   const auto run = read_json(results / "crosscheck" / "run.json");
@@ -45,8 +45,8 @@ void crosscheck_section(std::ostream& md, const fs::path& results) {
   const auto& en = cc->at("energy");
   md << "## Cross-check: our prototype against a Simbody multibody model\n\n";
   if (run)
-    md << fmt::format("Produced by `{}` (recorded in `crosscheck/run.json`).\n\n",
-                      run->at("command").get<std::string>());
+    md << fmt::format("Produced by `{}` (recorded in `{}crosscheck/run.json`).\n\n",
+                      run->at("command").get<std::string>(), link);
   md << "The paper validates its model on ADAMS; our rigid-body prototype is our own code, so it "
         "is checked here against Simbody 3.7, an engine nobody here wrote, modelled the way a "
         "multibody user would: the platform on a Translation mobilizer, each limb a Slider along "
@@ -89,7 +89,7 @@ void crosscheck_section(std::ostream& md, const fs::path& results) {
       num(en, "duration_s"), num(en, "relative_drift"), num(en, "max_diff_simbody_vs_rigid_J"));
   for (const char* fig : {"forces_difference", "forward_difference"})
     if (fs::exists(results / "crosscheck" / (std::string(fig) + ".png")))
-      md << fmt::format("![{0}](crosscheck/{0}.png)\n", fig);
+      md << fmt::format("![{0}]({1}crosscheck/{0}.png)\n", fig, link);
   // The sentences follow the numbers: round-off is a relative force difference below
   // kRoundOff; the integrator's own error is the open loop's drift from Eq. 21.
   const double rel_f = num(id, "max_rel_diff_prescribed");
@@ -109,7 +109,7 @@ void crosscheck_section(std::ostream& md, const fs::path& results) {
       num(fw, "own_integrator_max_position_diff_m"), drift);
 }
 
-void table2_both_plants(std::ostream& md, const fs::path& results) {
+void table2_both_plants(std::ostream& md, const fs::path& results, const std::string& link) {
   const auto rigid = read_json(results / "table2" / "table2.json");
   const auto simbody = read_json(results / "table2_simbody" / "table2.json");
   if (!rigid || !simbody) return;
@@ -118,10 +118,10 @@ void table2_both_plants(std::ostream& md, const fs::path& results) {
   if (run)
     md << fmt::format(
         "The controllers of Table 2 acting on the Simbody prototype (`{}`, recorded in "
-        "`table2_simbody/run.json`), sensed through the joints as on ours: each cell is ours / "
+        "`{}table2_simbody/run.json`), sensed through the joints as on ours: each cell is ours / "
         "Simbody's. The last column is the largest relative difference over the row's "
         "metrics.\n\n",
-        run->at("command").get<std::string>());
+        run->at("command").get<std::string>(), link);
   std::set<double> factors;
   for (const auto& r : *rigid) factors.insert(r.at("uncertainty_factor").get<double>());
   double worst = 0;
@@ -184,9 +184,9 @@ void table2_both_plants(std::ostream& md, const fs::path& results) {
 
 }  // namespace
 
-void simbody_crosscheck(std::ostream& md, const fs::path& results) {
-  crosscheck_section(md, results);
-  table2_both_plants(md, results);
+void simbody_crosscheck(std::ostream& md, const MachineResults& m) {
+  crosscheck_section(md, m.root, m.link);
+  table2_both_plants(md, m.root, m.link);
 }
 
 }  // namespace pkmlab::report

@@ -1,4 +1,4 @@
-// REPORT.md: the Delta robot (docs/MODEL.md section 6), every number read from results/delta/:
+// REPORT.md: the Delta robot (docs/MODEL.md section 6), every number read from its folder delta/:
 // inverse dynamics along D1, the model validation and w*, Table 2 on the rigid-body and the
 // Simbody plants, the Simbody cross-check, the gains tuned by NLopt and the Monte-Carlo study.
 #include <fmt/core.h>
@@ -267,8 +267,8 @@ void delta_crosscheck(std::ostream& md, const fs::path& d) {
 
 }  // namespace
 
-void delta(std::ostream& md, const fs::path& results) {
-  const fs::path d = results / "delta";
+void delta(std::ostream& md, const MachineResults& m) {
+  const fs::path& d = m.root;
   std::error_code ec;
   if (!fs::is_directory(d, ec)) return;
   std::ostringstream body;

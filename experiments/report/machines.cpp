@@ -1,11 +1,11 @@
-// REPORT.md: the machines as `pkmlab draw` drew them (results/draw/<folder>/run.json): each
+// REPORT.md: the machines as `pkmlab draw` drew them (<machine>/draw/run.json): each
 // machine's picture at home beside its parameters, its animation along its trajectory linked.
 // Every value is read from run.json.
 #include <fmt/core.h>
 
-#include <algorithm>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "experiments/report/report.hpp"
@@ -28,8 +28,7 @@ std::string cell(std::string s) {
   return s;
 }
 
-void machine(std::ostream& md, const std::string& folder, const nlohmann::json& r) {
-  const std::string link = "draw/" + folder + "/";
+void machine(std::ostream& md, const std::string& link, const nlohmann::json& r) {
   const auto& figures = r.at("figures");
   const auto& p = r.at("point_m");
   const auto& q = r.at("joints");
@@ -64,25 +63,19 @@ void machine(std::ostream& md, const std::string& folder, const nlohmann::json& 
 }  // namespace
 
 void machines(std::ostream& md, const fs::path& results) {
-  const fs::path root = results / "draw";
-  std::error_code ec;
-  if (!fs::is_directory(root, ec)) return;
-  std::vector<std::string> folders;
-  for (const auto& e : fs::directory_iterator(root, ec))
-    if (e.is_directory() && fs::exists(e.path() / "run.json"))
-      folders.push_back(e.path().filename().string());
-  if (folders.empty()) return;
-  std::sort(folders.begin(), folders.end());
+  std::vector<std::pair<std::string, nlohmann::json>> drawn;  // link, run.json
+  for (const MachineResults& m : machine_results(results)) {
+    auto run = read_json(m.root / "draw" / "run.json");
+    if (run) drawn.emplace_back(m.link + "draw/", std::move(*run));
+  }
+  if (drawn.empty()) return;
   md << "## The machines\n\n"
         "Each machine drawn by `pkmlab draw` in 3-D (gravity down the picture, equal scales): "
         "its fixed base, the actuators' guides (rails or motor axes), the actuated links "
         "(sliders or upper arms), the distal links (legs or forearms), the platform and, "
         "dashed in pink, the desired path of the platform centre; beside it the parameters the "
         "machine was built from.\n\n";
-  for (const std::string& f : folders) {
-    const auto run = read_json(root / f / "run.json");
-    if (run) machine(md, f, *run);
-  }
+  for (const auto& [link, run] : drawn) machine(md, link, run);
 }
 
 }  // namespace pkmlab::report

@@ -1,4 +1,4 @@
-// REPORT.md: the Monte-Carlo studies under results/montecarlo/ (pkmlab montecarlo).
+// REPORT.md: the Monte-Carlo studies under <machine>/montecarlo/ (pkmlab montecarlo).
 #include <fmt/core.h>
 
 #include <algorithm>
@@ -44,8 +44,8 @@ void montecarlo_study(std::ostream& md, const fs::path& dir, const std::string& 
   }
 }
 
-void montecarlo(std::ostream& md, const fs::path& results) {
-  const fs::path root = results / "montecarlo";
+void montecarlo(std::ostream& md, const MachineResults& m) {
+  const fs::path root = m.root / "montecarlo";
   std::error_code ec;
   if (!fs::is_directory(root, ec)) return;
   std::vector<fs::path> studies;
@@ -60,7 +60,7 @@ void montecarlo(std::ostream& md, const fs::path& results) {
         "k) alone, so the per-trial CSV is the same bytes for any number of threads or MPI "
         "ranks, and any trial can be replayed alone (`--replay K`).\n\n";
   for (const fs::path& dir : studies)
-    montecarlo_study(md, dir, "montecarlo/" + dir.filename().string() + "/");
+    montecarlo_study(md, dir, m.link + "montecarlo/" + dir.filename().string() + "/");
 }
 
 }  // namespace pkmlab::report

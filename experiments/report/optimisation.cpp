@@ -37,7 +37,7 @@ std::string params_text(const nlohmann::json& p) {
   return s;
 }
 
-void w_control(std::ostream& md, const fs::path& results) {
+void w_control(std::ostream& md, const fs::path& results, const std::string& link) {
   const auto w = read_json(results / "optimisation" / "w_control.json");
   if (!w) return;
   const nlohmann::json& j = *w;
@@ -45,7 +45,7 @@ void w_control(std::ostream& md, const fs::path& results) {
   md << "## Fig. 15 and the controller's w (PBRC)\n\n";
   md << fmt::format(
       "Produced by `{}` (configuration `{}`). PBRC on the {} plant, controller masses x {}, with "
-      "its model's w swept over [0, 1] ({} points, `optimisation/w_control/fig15.csv`): e_max "
+      "its model's w swept over [0, 1] ({} points, `{l}optimisation/w_control/fig15.csv`): e_max "
       "lies in [{:.4f}, {:.4f}] mm and e_tol in [{:.4f}, {:.4f}] mm; e_tol exceeds e_max by at "
       "most {:.4f} mm (the paper: within about 0.1 mm of each other).\n\n",
       j.at("run").at("command").get<std::string>(),
@@ -53,7 +53,7 @@ void w_control(std::ostream& md, const fs::path& results) {
       num(j, "uncertainty_factor"), f.at("points").get<int>(),
       f.at("e_max_mm_range").at(0).get<double>(), f.at("e_max_mm_range").at(1).get<double>(),
       f.at("e_tol_mm_range").at(0).get<double>(), f.at("e_tol_mm_range").at(1).get<double>(),
-      num(f, "max_e_tol_minus_e_max_mm"));
+      num(f, "max_e_tol_minus_e_max_mm"), fmt::arg("l", link));
   const auto& at = j.at("table2_at_w");
   const auto& pw = j.at("paper_w");
   md << "| controller's w | t_s (s) | e_max (mm) | e_tol (mm) | e_dot_max (mm/s) | e_dot_tol "
@@ -65,7 +65,7 @@ void w_control(std::ostream& md, const fs::path& results) {
                     j.at("stopping_reason").get<std::string>(), t2_cells(at));
   for (const char* fig : {"fig15", "convergence_w_control"})
     if (fs::exists(results / "figures" / (std::string(fig) + ".png")))
-      md << fmt::format("![{0}](figures/{0}.png)\n", fig);
+      md << fmt::format("![{0}]({1}figures/{0}.png)\n", fig, link);
   const nlohmann::json wb = j.contains("bounds") && j.at("bounds").contains("w")
                                 ? j.at("bounds").at("w")
                                 : nlohmann::json{{"lower", 0.0}, {"upper", 1.0}};
@@ -286,9 +286,9 @@ std::string over_limit_text(const GainsSummary& g, const std::string& pbrc_claim
 
 namespace {
 
-void gains(std::ostream& md, const fs::path& results) {
-  const GainsSummary g =
-      gains_tables(md, results, "## Gains tuned by NLopt under the machine's limits", "", "Eq. 21");
+void gains(std::ostream& md, const fs::path& results, const std::string& link) {
+  const GainsSummary g = gains_tables(
+      md, results, "## Gains tuned by NLopt under the machine's limits", link, "Eq. 21");
   if (g.reference_bandwidths.empty()) return;
   md << fmt::format(
       "**What the limits do.** The feasible optima reach e_max of {}. {}{} The "
@@ -299,10 +299,10 @@ void gains(std::ostream& md, const fs::path& results) {
 
 }  // namespace
 
-void validation_and_optimisation(std::ostream& md, const fs::path& results) {
-  model_validation_w(md, results);
-  w_control(md, results);
-  gains(md, results);
+void validation_and_optimisation(std::ostream& md, const MachineResults& m) {
+  model_validation_w(md, m);
+  w_control(md, m.root, m.link);
+  gains(md, m.root, m.link);
 }
 
 }  // namespace pkmlab::report

@@ -19,7 +19,7 @@ namespace fs = std::filesystem;
 namespace {
 
 struct MachineDirs {
-  const char* name;
+  std::string name;
   fs::path realistic, ideal_table2, ideal_montecarlo, ideal_results;
   std::string link;  // the realistic folder, relative to REPORT.md
 };
@@ -365,14 +365,10 @@ void machine_section(std::ostream& md, const MachineDirs& m) {
 }  // namespace
 
 void realistic(std::ostream& md, const fs::path& results) {
-  const MachineDirs machines[] = {
-      {"3-PRC", results / "realistic", results / "table2", results / "montecarlo" / "default",
-       results, "realistic/"},
-      {"Delta", results / "delta" / "realistic", results / "delta" / "table2",
-       results / "delta" / "montecarlo" / "delta", results / "delta", "delta/realistic/"},
-  };
   std::ostringstream body;
-  for (const MachineDirs& m : machines) machine_section(body, m);
+  for (const MachineResults& r : machine_results(results))
+    machine_section(body, {r.label, r.root / "realistic", r.root / "table2",
+                           r.root / "montecarlo" / "default", r.root, r.link + "realistic/"});
   if (body.str().empty()) return;
   md << "## The realistic machine: friction, actuators, a structural mode, sampled sensing\n\n";
   md << "What the paper left out (docs/MODEL.md section 7), switched on together at values "

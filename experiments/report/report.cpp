@@ -37,17 +37,17 @@ fs::path& report_root() {
   return root;
 }
 
-// The machine a result folder holds, by the layout: the first component of its path below the
-// results folder that names a machine type (draw/delta, delta/table2), else the 3-PRC's (the
-// root's). docs/ARCHITECTURE.md gives the layout.
-std::string machine_of_folder(const fs::path& p) {
-  if (report_root().empty()) return "prc3";
+// The machine a result folder holds, by the layout (docs/ARCHITECTURE.md): the first component
+// of its path below the results folder when it names a machine type (delta/table2); nullopt for
+// the folders of no machine (bench/).
+std::optional<std::string> machine_of_folder(const fs::path& p) {
+  if (report_root().empty()) return std::nullopt;
   const fs::path rel = fs::absolute(p).lexically_normal().lexically_relative(
       fs::absolute(report_root()).lexically_normal());
-  for (const fs::path& part : rel)
-    for (const MachineType& t : machine_types())
-      if (part == t.name) return t.name;
-  return "prc3";
+  if (rel.empty()) return std::nullopt;
+  for (const MachineType& t : machine_types())
+    if (*rel.begin() == t.name) return t.name;
+  return std::nullopt;
 }
 
 // A run.json (or F.run.json) whose configuration names another machine than its folder is for
@@ -55,25 +55,20 @@ std::string machine_of_folder(const fs::path& p) {
 void check_machine(const fs::path& p, const nlohmann::json& j) {
   if (!is_manifest_name(p.string())) return;
   const std::optional<std::string> recorded = machine_type_of_run(j);
-  const std::string expected = machine_of_folder(p.parent_path());
-  if (recorded && *recorded != expected)
-    throw Error(
-        fmt::format("{}: holds results of the {} machine, but this folder is read as the "
-                    "{}'s; the {}'s results go under {}",
-                    p.string(), *recorded, expected, *recorded,
-                    *recorded == "prc3" ? std::string("the results folder itself")
-                                        : "<results>/" + *recorded + "/"));
+  const std::optional<std::string> expected = machine_of_folder(p.parent_path());
+  if (recorded && expected && *recorded != *expected)
+    throw Error(fmt::format(
+        "{}: holds results of the {} machine, but this folder is read as the {}'s; the {}'s "
+        "results go under <results>/{}/",
+        p.string(), *recorded, *expected, *recorded, *recorded));
 }
 
 }  // namespace
 
 std::vector<MachineResults> machine_results(const fs::path& results) {
   std::vector<MachineResults> out;
-  for (const MachineType& t : machine_types()) {
-    const bool root = t.name == "prc3";  // the paper's machine keeps the results folder itself
-    out.push_back({t.name, t.label.empty() ? t.name : t.label, root ? "" : t.name + "/",
-                   root ? results : results / t.name});
-  }
+  for (const MachineType& t : machine_types())
+    out.push_back({t.name, t.label.empty() ? t.name : t.label, t.name + "/", results / t.name});
   return out;
 }
 
@@ -116,17 +111,19 @@ const char* compare_word(double a, double b, const char* lower, const char* high
   return a < b ? lower : a > b ? higher : "equal";
 }
 
-void model_validation(std::ostream& md, const fs::path& dir) {
+void model_validation(std::ostream& md, const MachineResults& m) {
+  const fs::path& dir = m.root;
   const auto run = read_json(dir / "model_validation" / "forces.csv.run.json");
   if (!run) return;
   const auto& r = *run;
   md << "## Inverse dynamics along Eq. 21 (prototype and simplified model)\n\n";
   md << fmt::format(
-      "`{}` wrote `model_validation/forces.csv`: the actuator forces of the rigid-body prototype "
+      "`{}` wrote `{l}model_validation/forces.csv`: the actuator forces of the rigid-body "
+      "prototype "
       "(legs as uniform rods, centre of mass at mid-length) and of the simplified model at "
       "w = {} (M_l reading: {}), at {} Hz for t in [0, 2] s.\n\n",
       r.at("command").get<std::string>(), r.at("mass_factor_w").get<double>(),
-      r.at("ml_reading").get<std::string>(), r.at("rate_hz").get<double>());
+      r.at("ml_reading").get<std::string>(), r.at("rate_hz").get<double>(), fmt::arg("l", m.link));
   md << "| quantity | value |\n|---|---|\n";
   md << fmt::format("| static force at home, prototype (N) | {:.4f} |\n",
                     r.at("static_force_home_prototype_N").get<double>());
@@ -182,50 +179,67 @@ std::string report::assemble(const std::string& results, const std::string& comm
         "- Prototype legs: uniform rods (centre of mass at mid-length, inertia m_l l^2 / 12): "
         "options `prototype.leg_com_fraction`, `prototype.leg_inertia`.\n\n";
   // The sections, in the order of the paper. A new experiment: one function and one line here.
+  // A section of one machine reads that machine's folder <results>/<name>/ (MachineResults);
+  // the paper's sections are the 3-PRC's, the methodology on a second machine the Delta's. The
+  // sections after them loop over every registered machine themselves.
+  using Whole = void (*)(std::ostream&, const fs::path&);
+  using OfMachine = void (*)(std::ostream&, const MachineResults&);
   struct Section {
     const char* name;
-    const char* reads;  // what its function looks for under the results folder
-    void (*write)(std::ostream&, const fs::path&);
+    const char* reads;    // what its function looks for (under the machine's folder)
+    const char* machine;  // the machine type whose folder it reads, or nullptr: all
+    Whole whole;          // a section of the whole results folder, or
+    OfMachine of;         // a section of `machine`'s folder
   };
   static const Section sections[] = {
-      {"machines", "draw/<machine>/run.json", &report::machines},
-      {"inverse dynamics", "model_validation/forces.csv.run.json", &report::model_validation},
-      {"Table 2", "table2/table2.json, table2/table2.csv", &report::table2},
+      {"machines", "<machine>/draw/run.json", nullptr, &report::machines, nullptr},
+      {"inverse dynamics", "model_validation/forces.csv.run.json", "prc3", nullptr,
+       &report::model_validation},
+      {"Table 2", "table2/table2.json, table2/table2.csv", "prc3", nullptr, &report::table2},
       {"model validation and optimisation", "optimisation/w.json, w_control.json, gains_*.json",
-       &report::validation_and_optimisation},
-      {"Simbody cross-check", "crosscheck/crosscheck.json, table2_simbody/",
+       "prc3", nullptr, &report::validation_and_optimisation},
+      {"Simbody cross-check", "crosscheck/crosscheck.json, table2_simbody/", "prc3", nullptr,
        &report::simbody_crosscheck},
-      {"Monte Carlo", "montecarlo/<study>/summary.json", &report::montecarlo},
-      {"Delta robot", "delta/ (model_validation, optimisation, table2, crosscheck, montecarlo)",
-       &report::delta},
-      {"adaptive control", "adaptive/adaptive.json (or delta/adaptive/)", &report::adaptive},
-      {"identification", "identification/identification.json (or delta/identification/)",
-       &report::identification},
-      {"w across the workspace", "workspace_w/workspace_w.json (or delta/workspace_w/)",
-       &report::workspace},
+      {"Monte Carlo", "montecarlo/<study>/summary.json", "prc3", nullptr, &report::montecarlo},
+      {"Delta robot", "model_validation, optimisation, table2, crosscheck, montecarlo", "delta",
+       nullptr, &report::delta},
+      {"adaptive control", "<machine>/adaptive/adaptive.json", nullptr, &report::adaptive, nullptr},
+      {"identification", "<machine>/identification/identification.json", nullptr,
+       &report::identification, nullptr},
+      {"w across the workspace", "<machine>/workspace_w/workspace_w.json", nullptr,
+       &report::workspace, nullptr},
       {"realistic machine",
-       "realistic/ (table2, effects, montecarlo, optimisation, mode_6hz), "
-       "delta/realistic/",
-       &report::realistic},
-      {"benchmarks", "bench/bench.json", &report::bench},
-      {"reproduction times", "timings.json", &report::timings},
+       "<machine>/realistic/ (table2, effects, montecarlo, optimisation, mode_6hz)", nullptr,
+       &report::realistic, nullptr},
+      {"benchmarks", "bench/bench.json", nullptr, &report::bench, nullptr},
+      {"reproduction times", "timings.json", nullptr, &report::timings, nullptr},
   };
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
     throw Error("report --results " + results +
                 ": not a directory (run the studies first, e.g. "
                 "experiments/reproduce.sh)");
+  const std::vector<MachineResults> machines = machine_results(dir);
   int written = 0;
   std::string skipped;
   for (const Section& s : sections) {
     const auto before = md.tellp();
-    s.write(md, dir);
+    std::string reads = s.reads;
+    if (s.whole) {
+      s.whole(md, dir);
+    } else {
+      const auto m = std::find_if(machines.begin(), machines.end(),
+                                  [&](const MachineResults& r) { return r.type == s.machine; });
+      if (m == machines.end()) continue;  // a machine this build does not register
+      s.of(md, *m);
+      reads = m->link + "(" + reads + ")";
+    }
     if (md.tellp() != before) {
       ++written;
     } else {
       std::fprintf(stderr, "pkmlab: report: section '%s' skipped: no %s under %s\n", s.name,
-                   s.reads, results.c_str());
-      skipped += std::string(skipped.empty() ? "" : "; ") + s.reads;
+                   reads.c_str(), results.c_str());
+      skipped += std::string(skipped.empty() ? "" : "; ") + reads;
     }
   }
   if (written == 0)

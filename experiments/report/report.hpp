@@ -38,17 +38,29 @@ std::string ts_text(const nlohmann::json& row);
 const char* compare_word(double a, double b, const char* lower = "lower",
                          const char* higher = "higher");
 
-void model_validation(std::ostream& md, const std::filesystem::path& results);
-void table2(std::ostream& md, const std::filesystem::path& results);
+// Each registered machine's results folder, in the registry's order: <results>/<name>/ for
+// every machine (docs/ARCHITECTURE.md); `link` is that folder relative to REPORT.md ("prc3/"),
+// `label` the machine's ("3-PRC"). The sections below that take a MachineResults read its
+// `root` and link their files as `link` + the file's path under it.
+struct MachineResults {
+  std::string type, label, link;
+  std::filesystem::path root;
+};
+std::vector<MachineResults> machine_results(const std::filesystem::path& results);
+
+// The paper's machine (the 3-PRC): its inverse dynamics, Table 2, model validation and
+// optimisation, Simbody cross-check and Monte Carlo.
+void model_validation(std::ostream& md, const MachineResults& m);
+void table2(std::ostream& md, const MachineResults& m);
 // report_crosscheck.cpp: crosscheck/ (Simbody against our prototype) and Table 2 on both plants
 // (table2/ beside table2_simbody/).
-void simbody_crosscheck(std::ostream& md, const std::filesystem::path& results);
+void simbody_crosscheck(std::ostream& md, const MachineResults& m);
 // report_montecarlo.cpp: every study under montecarlo/ (summary, robust design, figures).
-void montecarlo(std::ostream& md, const std::filesystem::path& results);
+void montecarlo(std::ostream& md, const MachineResults& m);
 // report_validation.cpp, report_optimisation.cpp: the model validation (Figs. 4-6, w by NLopt),
 // Fig. 15 and the gains tuned by NLopt (optimisation/, model_validation/deviation/).
-void validation_and_optimisation(std::ostream& md, const std::filesystem::path& results);
-void model_validation_w(std::ostream& md, const std::filesystem::path& results);
+void validation_and_optimisation(std::ostream& md, const MachineResults& m);
+void model_validation_w(std::ostream& md, const MachineResults& m);
 
 // The tables of optimisation/gains_*.json under `results` (any machine) below `heading` (a
 // markdown heading; one controller per subheading one level down), figures linked as
@@ -81,28 +93,18 @@ void montecarlo_study(std::ostream& md, const std::filesystem::path& dir, const 
 void bench(std::ostream& md, const std::filesystem::path& results);
 // How long experiments/reproduce.sh took, from results/timings.json (report/timings.cpp).
 void timings(std::ostream& md, const std::filesystem::path& results);
-// The Delta robot's section, from results/delta/ (report/delta.cpp).
-void delta(std::ostream& md, const std::filesystem::path& results);
-// The machines' pictures beside their parameters, from results/draw/*/run.json
+// The Delta robot's section, from its results folder (report/delta.cpp).
+void delta(std::ostream& md, const MachineResults& m);
+// The machines' pictures beside their parameters, from each machine's draw/run.json
 // (report/machines.cpp).
 void machines(std::ostream& md, const std::filesystem::path& results);
 
 // Issue 14 (report/adaptive.cpp, identification.cpp, workspace.cpp): the adaptive controller,
-// the identification and w for control across the workspace, for the 3-PRC and results/delta/.
-// Each registered machine's results folder, in the registry's order: the 3-PRC's the results
-// folder itself, every other machine's <results>/<name>/ (docs/ARCHITECTURE.md); `link` is the
-// folder relative to REPORT.md ("" or "delta/"), `label` the machine's ("3-PRC").
-struct MachineResults {
-  std::string type, label, link;
-  std::filesystem::path root;
-};
-std::vector<MachineResults> machine_results(const std::filesystem::path& results);
-
+// the identification and w for control across the workspace, for every machine.
 void adaptive(std::ostream& md, const std::filesystem::path& results);
 void identification(std::ostream& md, const std::filesystem::path& results);
 void workspace(std::ostream& md, const std::filesystem::path& results);
-// Issue 13 (report/realistic.cpp): the realistic machine of each machine (realistic/,
-// delta/realistic/).
+// Issue 13 (report/realistic.cpp): the realistic machine of each machine (<machine>/realistic/).
 void realistic(std::ostream& md, const std::filesystem::path& results);
 
 }  // namespace pkmlab::report

@@ -40,16 +40,17 @@ std::string factors_text(const std::map<double, std::pair<double, int>>& dist) {
 
 }  // namespace
 
-void table2(std::ostream& md, const fs::path& results) {
+void table2(std::ostream& md, const MachineResults& m) {
+  const fs::path& results = m.root;
   const auto runs = read_json(results / "table2" / "table2.json");
   const auto table = read_text(results / "table2" / "table2.md");
   if (!runs || !table) return;
   const auto run = read_json(results / "table2" / "run.json");
   md << "## Table 2: tracking Eq. 21 under parameter error\n\n";
   if (run)
-    md << fmt::format("Produced by `{}` (configuration `{}`, recorded in `table2/run.json`).\n\n",
+    md << fmt::format("Produced by `{}` (configuration `{}`, recorded in `{}table2/run.json`).\n\n",
                       run->at("command").get<std::string>(),
-                      run->at("config").at("file").get<std::string>());
+                      run->at("config").at("file").get<std::string>(), m.link);
   // The metrics' constants, as the run's configuration states them (the defaults otherwise).
   const double settle = run ? config_number(*run, "metrics.settle_fraction").value_or(0.02) : 0.02;
   const double lead =
@@ -91,7 +92,7 @@ void table2(std::ostream& md, const fs::path& results) {
 
   for (const char* fig : {"fig9", "fig11", "fig12", "fig14"})
     if (fs::exists(results / "figures" / (std::string(fig) + ".png")))
-      md << fmt::format("![{0}](figures/{0}.png)\n", fig);
+      md << fmt::format("![{0}]({1}figures/{0}.png)\n", fig, m.link);
   md << fmt::format(
       "\nFigs. 9, 11, 12 and 14 (masses x {}): position error, velocity error and actuator "
       "forces against time, as the paper draws them; PDFs beside the PNGs.\n\n",

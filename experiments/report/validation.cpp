@@ -51,7 +51,8 @@ std::string how(const nlohmann::json& c) {
 
 }  // namespace
 
-void model_validation_w(std::ostream& md, const fs::path& results) {
+void model_validation_w(std::ostream& md, const MachineResults& m) {
+  const fs::path& results = m.root;
   const auto w = read_json(results / "optimisation" / "w.json");
   if (!w) return;
   const auto wl = read_json(results / "optimisation" / "w_per_leg.json");
@@ -66,12 +67,14 @@ void model_validation_w(std::ostream& md, const fs::path& results) {
       "mass at c = {} of their length from the slider, centroidal inertia {:.5f} kg m^2) is "
       "driven along Eq. 21 by inverse dynamics; the simplified model (M_l reading: {}) gives its "
       "forces for the same motion; the deviation is {}, at {} Hz ({} samples). The deviation "
-      "series are in `model_validation/deviation/`, the NLopt records in `optimisation/w.json` "
-      "and `optimisation/w_per_leg.json`, their histories in `optimisation/w/`.\n\n",
+      "series are in `{l}model_validation/deviation/`, the NLopt records in "
+      "`{l}optimisation/w.json` and `{l}optimisation/w_per_leg.json`, their histories in "
+      "`{l}optimisation/w/`.\n\n",
       run.at("command").get<std::string>(), run.at("config").at("file").get<std::string>(),
       run.at("seed").get<std::uint64_t>(), num(proto, "leg_com_fraction"),
       num(proto, "leg_inertia_kg_m2"), j.at("ml_reading").get<std::string>(),
-      j.at("deviation").get<std::string>(), num(j, "rate_hz"), j.at("samples").get<int>());
+      j.at("deviation").get<std::string>(), num(j, "rate_hz"), j.at("samples").get<int>(),
+      fmt::arg("l", m.link));
   md << "| model | w | max abs deviation (%) | RMS deviation (%) | range (%) | how w was found "
         "|\n|---|---|---|---|---|---|\n";
   row(md, "the paper's w", j.at("paper_w"), "the paper's Fig. 5");
@@ -87,7 +90,7 @@ void model_validation_w(std::ostream& md, const fs::path& results) {
   md << "\n";
   for (const char* fig : {"fig4", "fig5", "fig6", "convergence_w"})
     if (fs::exists(results / "figures" / (std::string(fig) + ".png")))
-      md << fmt::format("![{0}](figures/{0}.png)\n", fig);
+      md << fmt::format("![{0}]({1}figures/{0}.png)\n", fig, m.link);
   md << "\nFig. 4: forces of both at the Fig. 4 w; Fig. 5: the range [min, max] of the deviation "
         "over legs and time on an even grid of w (the optima marked are NLopt's, not the "
         "grid's); Fig. 6: the deviations at the minimax w*; then NLopt's convergence.\n\n";

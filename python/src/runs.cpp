@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "experiments/config/limits.hpp"
+#include "experiments/config/machine.hpp"
 #include "experiments/config/study.hpp"
 #include "experiments/io/files.hpp"
 #include "experiments/io/guard.hpp"
@@ -295,7 +296,6 @@ robust design, the figures and run.json under `out`. Returns summary.json as a d
         DrawRequest r;
         if (!point.is_none()) r.point = vec3(point, "point");
         r.trajectory = trajectory;
-        r.out_dir = out;
         r.frames = frames;
         r.config_file = src.path;
         const std::string command =
@@ -310,15 +310,16 @@ robust design, the figures and run.json under `out`. Returns summary.json as a d
           r.config_text = std::string(root.source_text());
           r.machine = src.is_file() ? load_machine_config(src.path)
                                     : parse_machine_config(src.text, src.name());
+          r.out_dir = default_output(out, r.machine.type, "draw");
           files = draw_machine(r, command);
         }
         return files;
       },
       py::arg("config"), py::arg("point") = py::none(), py::arg("trajectory") = false,
-      py::arg("out") = "results/draw", py::arg("frames") = 40, R"doc(
+      py::arg("out") = "", py::arg("frames") = 40, R"doc(
 Pictures of the machine of a configuration (a machine file's path or dict), as `pkmlab draw`:
 <type>_home.png/.pdf (or <type>_pose at `point`), <type>_trajectory.gif with `trajectory`, and
-run.json under `out`. Returns the files written.)doc");
+run.json under `out` (default results/<type>/draw). Returns the files written.)doc");
 }
 
 }  // namespace pkmlab::python

@@ -120,7 +120,8 @@ case "$case_name" in
     rm "$R/table2/timeseries/idc_0.8.csv"
     rm "$R/table2/run.json"
     mkfifo "$R/table2/run.json"
-    err=$(run report --results "$R" --out "$tmp/REPORT.md" 2>&1 >/dev/null); rc=$?
+    mkdir -p "$tmp/whole" && mv "$R" "$tmp/whole/prc3"  # the 3-PRC's folder of a results tree
+    err=$(run report --results "$tmp/whole" --out "$tmp/REPORT.md" 2>&1 >/dev/null); rc=$?
     [ $rc -ne 124 ] && [ $rc -ne 0 ] && grep -qF "not a regular file" <<<"$err" \
       || fail "report on a FIFO: rc $rc: $err"
     echo "ok [$case_name]: $err"
@@ -208,9 +209,14 @@ case "$case_name" in
     expect_error "fig9" "delta" -- plot --figure fig9 --results "$D"
     run plot --figure fig9 --results "$R" >/dev/null || fail "fig9 on the 3-PRC's data failed"
     run plot --figure delta_idc --results "$D" >/dev/null || fail "delta_idc on the Delta's failed"
-    expect_error "holds results of the delta machine" -- report --results "$D" --out "$tmp/REPORT.md"
-    mkdir -p "$R/delta" && cp -r "$R/table2" "$R/delta/"
-    expect_error "holds results of the prc3 machine" -- report --results "$R" --out "$tmp/REPORT.md"
+    # A results tree holds each machine's results in its folder (<results>/prc3/, .../delta/).
+    mkdir -p "$tmp/W/prc3" "$tmp/X/delta" && cp -r "$D/table2" "$tmp/W/prc3/" \
+      && cp -r "$R/table2" "$tmp/X/delta/"
+    expect_error "holds results of the delta machine" -- report --results "$tmp/W" --out "$tmp/REPORT.md"
+    expect_error "holds results of the prc3 machine" -- report --results "$tmp/X" --out "$tmp/REPORT.md"
+    mkdir -p "$tmp/Y/prc3" && cp -r "$R/table2" "$tmp/Y/prc3/"
+    run report --results "$tmp/Y" --out "$tmp/REPORT.md" >/dev/null 2>&1 \
+      || fail "report on the 3-PRC's results in its folder failed"
     ;;
   resume_foreign_rows)
     # Item 8: --resume re-draws each kept row's parameters from (seed, k); a row of another seed

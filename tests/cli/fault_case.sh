@@ -299,7 +299,7 @@ case "$case_name" in
     # With one study's results the report is written, and the other sections are warned about.
     printf '[table2]\nrows = ["idc"]\nuncertainty_factors = [0.8]\n[controllers.idc]\ntype = "idc"\n' \
       | write t2.toml
-    run table2 --config "$tmp/t2.toml" --out "$tmp/res/table2" >/dev/null || fail "table2 failed"
+    run table2 --config "$tmp/t2.toml" --out "$tmp/res/prc3/table2" >/dev/null || fail "table2 failed"
     err=$(run report --results "$tmp/res" --out "$tmp/res/REPORT.md" 2>&1 >/dev/null) \
       || fail "report over table2's results failed: $err"
     grep -qF "section 'Monte Carlo' skipped" <<<"$err" || fail "no warning for a skipped section: $err"

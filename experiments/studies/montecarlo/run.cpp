@@ -17,6 +17,7 @@
 #include <optional>
 
 #include "experiments/config/limits.hpp"
+#include "experiments/config/machine.hpp"
 #include "experiments/io/files.hpp"
 #include "experiments/io/guard.hpp"
 #include "experiments/io/tracking_io.hpp"
@@ -165,8 +166,8 @@ int run(ProcessGroup& group, const MonteCarloOptions& opt, const std::string& co
   root.finish();
   const std::uint64_t seed = cfg.seed;
   const std::int64_t N = cfg.trials;
-  const fs::path dir =
-      opt.out_dir.empty() ? fs::path("results/montecarlo") / cfg.name : fs::path(opt.out_dir);
+  const fs::path dir = default_output(opt.out_dir, machine_type_of(root),
+                                      (fs::path("montecarlo") / cfg.name).string());
   RunnerOptions ro;
   ro.jobs = jobs;
 

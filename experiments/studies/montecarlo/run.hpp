@@ -14,7 +14,7 @@ struct MonteCarloOptions {
   std::optional<std::int64_t> seed;    // overrides study.seed
   std::optional<int> jobs;             // worker threads per process (default: all cores)
   bool resume = false;                 // continue the trials.csv of an interrupted run
-  std::string out_dir;                 // default results/montecarlo/<study.name>
+  std::string out_dir;                 // default results/<machine>/montecarlo/<study.name>
   bool bench = false;                  // time the trials, write nothing
   std::optional<std::int64_t> replay;  // run trial K alone, print it, write its time series
   std::optional<std::int64_t> stop_after_trials;  // hidden: stop as a killed run would (exit 4)
