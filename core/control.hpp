@@ -24,10 +24,10 @@ namespace pkmlab {
 // motion.
 struct ControlInput {
   double t = 0;
-  Vec3 x = Vec3::Zero();                // measured platform position (FK of the sensed joints)
-  Vec3 xdot = Vec3::Zero();             // measured platform velocity (J^-1 q_dot)
-  const KinematicState* kin = nullptr;  // at x
-  TrajectoryPoint desired;              // x_d, x_dot_d, x_ddot_d
+  TaskPose x = TaskPose::Zero();         // measured platform pose (FK of the sensed joints)
+  TaskVector xdot = TaskVector::Zero();  // measured platform velocity (J^-1 q_dot)
+  const KinematicState* kin = nullptr;   // at x
+  TrajectoryPoint desired;               // x_d, x_dot_d, x_ddot_d
   // A controller with states (state_size() > 0): their values, and where to write their rates
   // (nullptr when the caller only wants the forces, e.g. a recording observer).
   const double* z = nullptr;
@@ -36,9 +36,9 @@ struct ControlInput {
 
 // Diagnostics a controller may expose for its last evaluation (for tests and plots).
 struct ControlDiagnostics {
-  Vec3 robust_term = Vec3::Zero();  // RIDC's r; PBRC's dtheta (first three components)
-  double robust_norm_arg = 0;       // ||mu|| (RIDC) or ||xi|| (PBRC)
-  bool saturated = false;           // true: the unit-vector branch; false: the boundary layer
+  TaskVector robust_term = TaskVector::Zero();  // RIDC's r; PBRC's dtheta (first three components)
+  double robust_norm_arg = 0;                   // ||mu|| (RIDC) or ||xi|| (PBRC)
+  bool saturated = false;  // true: the unit-vector branch; false: the boundary layer
 };
 
 // A controller's per-loop data. Controllers with more scratch derive from it.
@@ -61,7 +61,7 @@ class Controller {
     return std::make_unique<ControllerData>();
   }
   // Actuator (joint) forces f for the input. Must not allocate: it runs inside the ODE RHS.
-  virtual Vec3 joint_forces(const ControlInput& in, ControllerData& data) const = 0;
+  virtual JointVector joint_forces(const ControlInput& in, ControllerData& data) const = 0;
   virtual std::string name() const = 0;
   // The effective design parameters (name, value in SI units), for result files; not hot.
   virtual std::vector<std::pair<std::string, double>> parameters() const { return {}; }

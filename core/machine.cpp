@@ -133,29 +133,29 @@ void Machine::check_joint_limits(const KinematicState& s) const {
   }
 }
 
-Vec3 Machine::simplified_inverse_dynamics(const KinematicState& s, const Vec3& xdot,
-                                          const Vec3& xddot) const {
+JointVector Machine::simplified_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
+                                                 const TaskVector& xddot) const {
   TaskSpaceDynamics d;
   task_space_dynamics(s, xdot, d);
   return joint_forces(s, d.M * xddot + d.C * xdot + d.G);
 }
 
-Vec3 Machine::simplified_forward_dynamics(const KinematicState& s, const Vec3& xdot,
-                                          const Vec3& f) const {
+TaskVector Machine::simplified_forward_dynamics(const KinematicState& s, const TaskVector& xdot,
+                                                const JointVector& f) const {
   TaskSpaceDynamics d;
   task_space_dynamics(s, xdot, d);
   return d.M.llt().solve(s.J.transpose() * f - d.C * xdot - d.G);
 }
 
-Vec3 Machine::prototype_inverse_dynamics(const KinematicState& s, const Vec3& xdot,
-                                         const Vec3& xddot) const {
+JointVector Machine::prototype_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
+                                                const TaskVector& xddot) const {
   RigidBodyDynamics d;
   prototype_dynamics(s, xdot, d);
   return s.J_inv.transpose() * (d.M * xddot + d.h);
 }
 
-Vec3 Machine::prototype_forward_dynamics(const KinematicState& s, const Vec3& xdot,
-                                         const Vec3& f) const {
+TaskVector Machine::prototype_forward_dynamics(const KinematicState& s, const TaskVector& xdot,
+                                               const JointVector& f) const {
   RigidBodyDynamics d;
   prototype_dynamics(s, xdot, d);
   return d.M.llt().solve(s.J.transpose() * f - d.h);

@@ -12,8 +12,9 @@
 // singularity measures, home, joints, gravity, passive joint rates), its task-space simplified
 // model (M_x, C_x, G_x, the regressor Y and its parameter vector theta, of any length up to
 // kMaxModelParameters) and its rigid-body virtual prototype (M, h, energies, its base parameters
-// and their regressor). Task space is the platform centre x (3 translations); there are three
-// actuated joints.
+// and their regressor). The quantities' spaces are in their types (core/task_space.hpp): a
+// TaskPose x, TaskVector velocities and task-space forces, JointVector q and f, Jacobian J; today
+// the platform centre (3 translations) and three actuated joints.
 //
 // Adding a machine: one folder core/machines/<name>/ implementing Machine, and one line in
 // core/machines/registry.cpp.
@@ -28,6 +29,7 @@
 #include <vector>
 
 #include "core/parameters.hpp"
+#include "core/task_space.hpp"
 #include "core/types.hpp"
 
 namespace pkmlab {
@@ -90,7 +92,7 @@ struct FkOptions {
 };
 
 struct FkResult {
-  Vec3 p = Vec3::Zero();
+  TaskPose p = TaskPose::Zero();
   int iterations = 0;
 };
 
@@ -115,10 +117,10 @@ struct MechanismDrawing {
 class KinematicState {
  public:
   virtual ~KinematicState() = default;
-  Vec3 p = Vec3::Zero();      // platform centre (task-space position) of this state
-  Vec3 q = Vec3::Zero();      // joint values IK(p)
-  Mat3 J = Mat3::Zero();      // q_dot = J x_dot
-  Mat3 J_inv = Mat3::Zero();  // J^-1
+  TaskPose p = TaskPose::Zero();        // the platform's pose of this state
+  JointVector q = JointVector::Zero();  // joint values IK(p)
+  Jacobian J = Jacobian::Zero();        // q_dot = J x_dot
+  Jacobian J_inv = Jacobian::Zero();    // J^-1
 
  protected:
   KinematicState() = default;
@@ -128,15 +130,15 @@ class KinematicState {
 
 // The simplified (controllers') model in task space: f_x = M_x x_ddot + C_x x_dot + G_x.
 struct TaskSpaceDynamics {
-  Mat3 M = Mat3::Zero();  // M_x
-  Mat3 C = Mat3::Zero();  // C_x
-  Vec3 G = Vec3::Zero();  // G_x
+  TaskMatrix M = TaskMatrix::Zero();  // M_x
+  TaskMatrix C = TaskMatrix::Zero();  // C_x
+  TaskVector G = TaskVector::Zero();  // G_x
 };
 
 // The rigid-body prototype in the generalised coordinates x: M x_ddot + h = J^T f.
 struct RigidBodyDynamics {
-  Mat3 M = Mat3::Zero();
-  Vec3 h = Vec3::Zero();  // velocity-product and gravity terms
+  TaskMatrix M = TaskMatrix::Zero();
+  TaskVector h = TaskVector::Zero();  // velocity-product and gravity terms
 };
 
 // The drive's part of each actuated joint's inertia (kg on a slide, kg m^2 on a turn): the sum of
@@ -149,7 +151,7 @@ struct DriveInertia {
   double value = 0.0;
   // Gravity's generalised force on a unit of drive inertia at each joint (m/s^2 along a slide:
   // g . the joint's axis; 0 for a balanced rotor): the motor side's weight moves with it.
-  Vec3 gravity = Vec3::Zero();
+  JointVector gravity = JointVector::Zero();
 };
 
 // What a machine implies for its prototype's base parameters (docs/MODEL.md section 8.2), with
@@ -202,25 +204,30 @@ class Machine {
   virtual double moving_mass(const ParameterSet& p, double payload_kg) const = 0;
 
   // ---- kinematics
-  virtual Vec3 home() const = 0;
+  virtual TaskPose home() const = 0;
+  // How its poses combine (differences, steps) and the names of its task coordinates.
+  const TaskSpace& task_space() const {
+    static const TaskSpace space;
+    return space;
+  }
   virtual Vec3 gravity() const = 0;  // the gravity vector (m/s^2), e.g. (0, -g, 0)
   virtual const std::array<JointInfo, 3>& joints() const = 0;
   virtual std::unique_ptr<KinematicState> create_state() const = 0;
   // Closed-form inverse kinematics at p with J and J^-1; fills `s` (created by this machine's
   // type). Throws KinematicsError (Unreachable, Singular).
-  virtual void kinematics(const Vec3& p, KinematicState& s,
+  virtual void kinematics(const TaskPose& p, KinematicState& s,
                           const SingularityLimits& limits = {}) const = 0;
   // q = IK(p) without the singularity checks. Throws KinematicsError (Unreachable).
-  virtual Vec3 inverse_kinematics(const Vec3& p) const = 0;
+  virtual JointVector inverse_kinematics(const TaskPose& p) const = 0;
   // Newton-Raphson from `guess`; throws KinematicsError (NotConverged, Singular).
-  virtual FkResult forward_kinematics(const Vec3& q, const Vec3& guess,
+  virtual FkResult forward_kinematics(const JointVector& q, const TaskPose& guess,
                                       const FkOptions& options = {}) const = 0;
   // Throws KinematicsError (JointLimit) naming the first joint (actuated or passive) outside its
   // range, its value, the range and the excess. The default checks joints() against s.q.
   virtual void check_joint_limits(const KinematicState& s) const;
   // q_ddot = J x_ddot + J_dot x_dot: the exact J_dot x_dot, and the whole J_dot.
-  virtual Vec3 jdot_times_xdot(const KinematicState& s, const Vec3& xdot) const = 0;
-  virtual Mat3 jdot(const KinematicState& s, const Vec3& xdot) const = 0;
+  virtual JointVector jdot_times_xdot(const KinematicState& s, const TaskVector& xdot) const = 0;
+  virtual Jacobian jdot(const KinematicState& s, const TaskVector& xdot) const = 0;
   virtual SingularityMeasures singularity_measures(const KinematicState& s) const = 0;
   // Passive joints: rates = Jp x_dot (rows as passive_rates()).
   virtual const std::vector<PassiveRateInfo>& passive_rates() const = 0;
@@ -232,42 +239,44 @@ class Machine {
   virtual MechanismDrawing drawing(const KinematicState& s) const = 0;
 
   // ---- the simplified model (the controllers' model), with this machine's parameters
-  virtual void task_space_dynamics(const KinematicState& s, const Vec3& xdot,
+  virtual void task_space_dynamics(const KinematicState& s, const TaskVector& xdot,
                                    TaskSpaceDynamics& out) const = 0;
   // Y(x, x_dot, a, v) with Y theta = M_x a + C_x v + G_x.
-  virtual void regressor(const KinematicState& s, const Vec3& xdot, const Vec3& a, const Vec3& v,
-                         Regressor& Y) const = 0;
+  virtual void regressor(const KinematicState& s, const TaskVector& xdot, const TaskVector& a,
+                         const TaskVector& v, Regressor& Y) const = 0;
   virtual ParamVector theta() const = 0;
   virtual std::vector<std::string> theta_names() const = 0;
   // The model with one mass-distribution factor per leg (model validation); with w_i = w for
   // every leg it is the model itself.
-  virtual Vec3 per_leg_inverse_dynamics(const KinematicState& s, const Vec3& xdot,
-                                        const Vec3& xddot, const Vec3& w) const = 0;
+  virtual JointVector per_leg_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
+                                               const TaskVector& xddot, const Vec3& w) const = 0;
   // f = J^-T (M_x x_ddot + C_x x_dot + G_x) and x_ddot = M_x^-1 (J^T f - C_x x_dot - G_x).
-  Vec3 simplified_inverse_dynamics(const KinematicState& s, const Vec3& xdot,
-                                   const Vec3& xddot) const;
-  Vec3 simplified_forward_dynamics(const KinematicState& s, const Vec3& xdot, const Vec3& f) const;
+  JointVector simplified_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
+                                          const TaskVector& xddot) const;
+  TaskVector simplified_forward_dynamics(const KinematicState& s, const TaskVector& xdot,
+                                         const JointVector& f) const;
 
   // ---- the rigid-body virtual prototype, with this machine's parameters
-  virtual void prototype_dynamics(const KinematicState& s, const Vec3& xdot,
+  virtual void prototype_dynamics(const KinematicState& s, const TaskVector& xdot,
                                   RigidBodyDynamics& out) const = 0;
   // Energies computed body by body from their velocities and heights (not from M).
-  virtual double kinetic_energy(const KinematicState& s, const Vec3& xdot) const = 0;
+  virtual double kinetic_energy(const KinematicState& s, const TaskVector& xdot) const = 0;
   virtual double potential_energy(const KinematicState& s) const = 0;
   // Its base parameters: the combinations of masses and inertias in which its dynamics is
   // linear, Y_b(x, x_dot, x_ddot) theta_b = M x_ddot + h (task space; docs/MODEL.md section 8.2).
   virtual std::vector<std::string> prototype_base_names() const = 0;
   virtual ParamVector prototype_base_theta() const = 0;  // of this machine's prototype
-  virtual void prototype_regressor(const KinematicState& s, const Vec3& xdot, const Vec3& xddot,
-                                   Regressor& Y) const = 0;
+  virtual void prototype_regressor(const KinematicState& s, const TaskVector& xdot,
+                                   const TaskVector& xddot, Regressor& Y) const = 0;
   // The simplified model's theta (at this machine's w) in the base parameters: the prototype
   // whose distal links are two point masses, c = w and Delta I = 0.
   virtual ParamVector lumped_in_base(const ParamVector& theta) const = 0;
   virtual BaseParameterBounds prototype_base_bounds() const = 0;
   // f = J^-T (M x_ddot + h) and x_ddot = M^-1 (J^T f - h).
-  Vec3 prototype_inverse_dynamics(const KinematicState& s, const Vec3& xdot,
-                                  const Vec3& xddot) const;
-  Vec3 prototype_forward_dynamics(const KinematicState& s, const Vec3& xdot, const Vec3& f) const;
+  JointVector prototype_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
+                                         const TaskVector& xddot) const;
+  TaskVector prototype_forward_dynamics(const KinematicState& s, const TaskVector& xdot,
+                                        const JointVector& f) const;
 
  protected:
   explicit Machine(ParameterSet params) : params_(std::move(params)) {}
@@ -279,7 +288,7 @@ class Machine {
 using MachinePtr = std::shared_ptr<const Machine>;
 
 // Joint forces from task-space forces: f = J^-T f_x.
-inline Vec3 joint_forces(const KinematicState& s, const Vec3& f_x) {
+inline JointVector joint_forces(const KinematicState& s, const TaskVector& f_x) {
   return s.J_inv.transpose() * f_x;
 }
 

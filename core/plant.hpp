@@ -17,9 +17,12 @@ class Plant {
   // The true machine: its kinematics and parameters.
   virtual const Machine& machine() const = 0;
   // Kinematic state at the true position x (IK, J, ...). Throws KinematicsError.
-  virtual void kinematics(const Vec3& x, KinematicState& s) const { machine().kinematics(x, s); }
+  virtual void kinematics(const TaskPose& x, KinematicState& s) const {
+    machine().kinematics(x, s);
+  }
   // Platform acceleration under joint forces f at (s, x_dot).
-  virtual Vec3 acceleration(const KinematicState& s, const Vec3& xdot, const Vec3& f) const = 0;
+  virtual TaskVector acceleration(const KinematicState& s, const TaskVector& xdot,
+                                  const JointVector& f) const = 0;
   virtual std::string name() const = 0;
 
   // ---- plants with internal states beyond (x, x_dot): actuator lags, friction bristles,
@@ -27,14 +30,14 @@ class Plant {
   virtual int state_size() const { return 0; }
   // Their values at the start of a run from (s, x_dot), in equilibrium with the joint forces f0
   // (the true machine's inverse dynamics along the desired motion at the start).
-  virtual void initial_state(const KinematicState& s, const Vec3& xdot, const Vec3& f0,
+  virtual void initial_state(const KinematicState& s, const TaskVector& xdot, const JointVector& f0,
                              double* z) const {
     (void)s, (void)xdot, (void)f0, (void)z;
   }
   // x_ddot and dz/dt at time t under the commanded joint forces f; the default (no states) is
   // acceleration().
-  virtual Vec3 dynamics(double t, const KinematicState& s, const Vec3& xdot, const Vec3& f,
-                        const double* z, double* zdot) const {
+  virtual TaskVector dynamics(double t, const KinematicState& s, const TaskVector& xdot,
+                              const JointVector& f, const double* z, double* zdot) const {
     (void)t, (void)z, (void)zdot;
     return acceleration(s, xdot, f);
   }
@@ -57,7 +60,7 @@ class Plant {
     virtual ~Hold() = default;
   };
   virtual std::unique_ptr<Hold> create_hold() const { return nullptr; }
-  virtual void hold(double t0, const Vec3& f, const double* z, Hold& h) const {
+  virtual void hold(double t0, const JointVector& f, const double* z, Hold& h) const {
     (void)t0, (void)f, (void)z, (void)h;
   }
   virtual void held_at(const Hold& h, double t, double* z) const { (void)h, (void)t, (void)z; }
@@ -69,8 +72,8 @@ class Plant {
   }
   // What the joint encoders read: the joints q = IK(x) and q_dot = J x_dot by default (a plant
   // with a motor-side mass may report the motor side instead).
-  virtual void joint_readings(const KinematicState& s, const Vec3& xdot, const double* z, Vec3& q,
-                              Vec3& qdot) const {
+  virtual void joint_readings(const KinematicState& s, const TaskVector& xdot, const double* z,
+                              JointVector& q, JointVector& qdot) const {
     (void)z;
     q = s.q;
     qdot = s.J * xdot;
@@ -85,7 +88,8 @@ class RigidBodyPlant final : public Plant {
  public:
   explicit RigidBodyPlant(MachinePtr machine) : machine_(std::move(machine)) {}
   const Machine& machine() const override { return *machine_; }
-  Vec3 acceleration(const KinematicState& s, const Vec3& xdot, const Vec3& f) const override {
+  TaskVector acceleration(const KinematicState& s, const TaskVector& xdot,
+                          const JointVector& f) const override {
     return machine_->prototype_forward_dynamics(s, xdot, f);
   }
   std::string name() const override { return "rigid"; }
@@ -99,7 +103,8 @@ class SimplifiedPlant final : public Plant {
  public:
   explicit SimplifiedPlant(MachinePtr machine) : machine_(std::move(machine)) {}
   const Machine& machine() const override { return *machine_; }
-  Vec3 acceleration(const KinematicState& s, const Vec3& xdot, const Vec3& f) const override {
+  TaskVector acceleration(const KinematicState& s, const TaskVector& xdot,
+                          const JointVector& f) const override {
     return machine_->simplified_forward_dynamics(s, xdot, f);
   }
   std::string name() const override { return "simplified"; }

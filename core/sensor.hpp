@@ -34,7 +34,7 @@ struct SensorOptions {
 struct SensorData {
   explicit SensorData(const Machine& m) : kin(m.create_state()) {}
   std::unique_ptr<KinematicState> kin;  // at the measured position
-  Vec3 guess = Vec3::Zero();            // FK start: the last estimate (or the true position)
+  TaskPose guess = TaskPose::Zero();    // FK start: the last estimate (or the true position)
   long fk_iterations = 0, fk_calls = 0;
   effects::SensingHistory history;  // the encoders' past readings (sampled sensing only)
 };
@@ -46,7 +46,7 @@ class JointSensor {
   std::unique_ptr<SensorData> create_data() const {
     return std::make_unique<SensorData>(*machine_);
   }
-  void reset(SensorData& d, const Vec3& x0) const {
+  void reset(SensorData& d, const TaskPose& x0) const {
     d.guess = x0;
     d.fk_iterations = 0;
     d.fk_calls = 0;
@@ -57,8 +57,8 @@ class JointSensor {
   // x_dot_m) and the kinematic state at the measured position (the truth itself for an exact
   // sensor, else d.kin). With noise enabled, q + n(t) is measured instead of q (q_dot = J x_dot
   // stays exact). Throws KinematicsError when FK fails.
-  const KinematicState& measure(double t, const KinematicState& truth, const Vec3& xdot,
-                                SensorData& d, Vec3& x_m, Vec3& xdot_m) const {
+  const KinematicState& measure(double t, const KinematicState& truth, const TaskVector& xdot,
+                                SensorData& d, TaskPose& x_m, TaskVector& xdot_m) const {
     if (opt_.exact_state) {
       x_m = truth.p;
       xdot_m = xdot;
@@ -70,8 +70,8 @@ class JointSensor {
 
   // The joint path from the encoders' readings q, q_dot at time t (q + noise n(t) when enabled),
   // FK started at d.guess (set it to the true position first for FkStart::TruePosition).
-  const KinematicState& measure_joints(double t, const Vec3& q, const Vec3& qdot, SensorData& d,
-                                       Vec3& x_m, Vec3& xdot_m) const {
+  const KinematicState& measure_joints(double t, const JointVector& q, const JointVector& qdot,
+                                       SensorData& d, TaskPose& x_m, TaskVector& xdot_m) const {
     const FkResult r = opt_.noise.enabled()
                            ? machine_->forward_kinematics(q + opt_.noise.at(t), d.guess, opt_.fk)
                            : machine_->forward_kinematics(q, d.guess, opt_.fk);
@@ -81,12 +81,12 @@ class JointSensor {
   // The sampled path (options().sampled.on; once per sample instant t): the readings q (+ noise
   // n(t)) quantised into the history, the controller given those of delay_periods instants ago
   // with their velocity (exact, by backward difference or filtered), then FK as above.
-  const KinematicState& measure_sampled(double t, const Vec3& q, const Vec3& qdot, SensorData& d,
-                                        Vec3& x_m, Vec3& xdot_m) const {
-    Vec3 q_m, qdot_m;
+  const KinematicState& measure_sampled(double t, const JointVector& q, const JointVector& qdot,
+                                        SensorData& d, TaskPose& x_m, TaskVector& xdot_m) const {
+    JointVector q_m, qdot_m;
     effects::sampled_readings(opt_.sampled, d.history,
-                              opt_.noise.enabled() ? Vec3(q + opt_.noise.at(t)) : q, qdot, q_m,
-                              qdot_m);
+                              opt_.noise.enabled() ? JointVector(q + opt_.noise.at(t)) : q, qdot,
+                              q_m, qdot_m);
     return from_fk(machine_->forward_kinematics(q_m, d.guess, opt_.fk), qdot_m, d, x_m, xdot_m);
   }
 
@@ -94,8 +94,8 @@ class JointSensor {
   const Machine& machine() const { return *machine_; }
 
  private:
-  const KinematicState& from_fk(const FkResult& r, const Vec3& qdot, SensorData& d, Vec3& x_m,
-                                Vec3& xdot_m) const {
+  const KinematicState& from_fk(const FkResult& r, const JointVector& qdot, SensorData& d,
+                                TaskPose& x_m, TaskVector& xdot_m) const {
     d.fk_iterations += r.iterations;
     ++d.fk_calls;
     d.guess = r.p;

@@ -6,14 +6,14 @@
 #include <cstdint>
 #include <string>
 
-#include "core/types.hpp"
+#include "core/task_space.hpp"
 
 namespace pkmlab {
 
 struct TrajectoryPoint {
-  Vec3 p = Vec3::Zero();  // position (m)
-  Vec3 v = Vec3::Zero();  // velocity (m/s)
-  Vec3 a = Vec3::Zero();  // acceleration (m/s^2)
+  TaskPose p = TaskPose::Zero();      // pose (m)
+  TaskVector v = TaskVector::Zero();  // velocity (m/s)
+  TaskVector a = TaskVector::Zero();  // acceleration (m/s^2)
 };
 
 // A trajectory is immutable: sample(t) is a function of t alone for the object's life. The

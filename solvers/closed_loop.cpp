@@ -37,7 +37,7 @@ struct ClosedLoopSimulator::Loop {
   ControlPath path;
   int n = 6, np = 0, nc = 0;
   bool continuous = true;
-  Vec3 f_hold = Vec3::Zero();
+  JointVector f_hold = JointVector::Zero();
   LoopState zdot_hold;  // sampled mode: the controller states' rates, held with f
   double last_t = 0;
   Vec6 last_y = Vec6::Zero();
@@ -88,7 +88,7 @@ struct ClosedLoopSimulator::Loop {
   }
 
   // The controller's forces at the state y: sensing, then control.
-  Vec3 control(double t, const double* y, double* zdot) {
+  JointVector control(double t, const double* y, double* zdot) {
     // Where a failure inside sensing or control is reported (also outside the RHS).
     last_t = t;
     last_y = Eigen::Map<const Vec6>(y);
@@ -122,14 +122,14 @@ void ClosedLoopSimulator::rhs(void* ctx, double t, const double* y, double* ydot
   Loop& L = *static_cast<Loop*>(ctx);
   L.last_t = t;
   L.last_y = Eigen::Map<const Vec6>(y);
-  const Vec3 xdot(y[3], y[4], y[5]);
-  Vec3 xddot;
+  const TaskVector xdot(y[3], y[4], y[5]);
+  TaskVector xddot;
   if (L.continuous) {
-    const Vec3 f = L.control(t, y, ydot + 6 + L.np);
+    const JointVector f = L.control(t, y, ydot + 6 + L.np);
     xddot = L.plant->dynamics(t, *L.path.s_true, xdot, f, y + 6, ydot + 6);
   } else {
     // The plant under the held force, its held states from their closed form.
-    L.path.true_kinematics(Vec3(y[0], y[1], y[2]));
+    L.path.true_kinematics(TaskPose(y[0], y[1], y[2]));
     L.expand(t, y, L.scratch.data(), false);
     xddot = L.plant->dynamics(t, *L.path.s_true, xdot, L.f_hold, L.scratch.data() + 6,
                               L.scratch_dot.data() + 6);
@@ -222,7 +222,7 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
   // controller's own initial values.
   const TrajectoryPoint d0 = trajectory.sample(opt.t_start);
   LoopState y = LoopState::Zero(L.n);
-  y.head<3>() = d0.p + opt.initial_position_offset;
+  y.head<3>() = plant.machine().task_space().step(d0.p, opt.initial_position_offset);
   y.segment<3>(3) = d0.v + opt.initial_velocity_offset;
   L.last_t = opt.t_start;
   L.last_y = y.head<6>();
@@ -310,7 +310,7 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
     if (L.np > 0) {
       // In equilibrium with the true machine's inverse dynamics along the desired motion.
       L.path.true_kinematics(y.head<3>());
-      const Vec3 f0 =
+      const JointVector f0 =
           plant.machine().prototype_inverse_dynamics(*L.path.s_true, y.segment<3>(3), d0.a);
       plant.initial_state(*L.path.s_true, y.segment<3>(3), f0, y.data() + 6);
     }
@@ -414,7 +414,7 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
       const TrajectoryPoint& d = (*desired)[static_cast<std::size_t>(k - k0)];
       s.xd = d.p;
       s.x = y.head<3>();
-      s.e = d.p - s.x;
+      s.e = L.plant->machine().task_space().difference(d.p, s.x);
       s.edot = d.v - y.segment<3>(3);
       if (!L.continuous) {
         s.f = L.f_hold;

@@ -48,8 +48,8 @@ struct SimulationOptions {
   bool auto_method = true;
   double stiff_pole_rad_s = 100.0;
   SensorOptions sensor{};
-  Vec3 initial_position_offset = Vec3::Zero();  // x(t_start) = x_d(t_start) + offset
-  Vec3 initial_velocity_offset = Vec3::Zero();
+  TaskVector initial_position_offset = TaskVector::Zero();  // x(t_start) = x_d(t_start) (+) offset
+  TaskVector initial_velocity_offset = TaskVector::Zero();
   // Record the actuator forces at the output times: an observer evaluates the sensing and the
   // controller at each output on its own data (its own FK warm start), so recording never
   // changes the loop. Off: Sample::f is left zero, and only the errors are recorded
@@ -84,7 +84,9 @@ using LoopState = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMax
 
 struct Sample {
   double t = 0;
-  Vec3 xd, x, e, edot, f;  // e = x_d - x and e_dot from the true state; f the actuator forces
+  TaskPose xd, x;      // desired and true pose
+  TaskVector e, edot;  // e = x_d (-) x and e_dot from the true state
+  JointVector f;       // the actuator forces
 };
 
 struct SimulationStats {

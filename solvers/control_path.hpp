@@ -42,15 +42,17 @@ struct ControlPath {
         controller_data(c.create_data()),
         np(p.state_size()) {}
 
-  void true_kinematics(const Vec3& x) {
+  void true_kinematics(const TaskPose& x) {
     plant->kinematics(x, *s_true);
     if (joint_limits) plant->machine().check_joint_limits(*s_true);
   }
 
   // The controller's forces at the state y (size 6 + np + nc); its states' rates into zdot
   // (nullptr: not wanted).
-  Vec3 forces(double t, const double* y, double* zdot, const TrajectoryPoint* desired = nullptr) {
-    const Vec3 x(y[0], y[1], y[2]), xdot(y[3], y[4], y[5]);
+  JointVector forces(double t, const double* y, double* zdot,
+                     const TrajectoryPoint* desired = nullptr) {
+    const TaskPose x(y[0], y[1], y[2]);
+    const TaskVector xdot(y[3], y[4], y[5]);
     true_kinematics(x);
     ControlInput in;
     in.t = t;
@@ -61,7 +63,7 @@ struct ControlPath {
     } else if (sensor->options().exact_state) {
       in.kin = &sensor->measure(t, *s_true, xdot, *sensor_data, in.x, in.xdot);
     } else {
-      Vec3 q, qdot;
+      JointVector q, qdot;
       plant->joint_readings(*s_true, xdot, y + 6, q, qdot);
       if (sensor->options().fk_start == FkStart::TruePosition) sensor_data->guess = x;
       in.kin = sensor->options().sampled.on

@@ -67,13 +67,13 @@ class Linearisation {
       double& v = in_y ? yp(j) : mp(j - n_);
       const double base = v, d = step_ * std::max(1.0, std::abs(base));
       v = base + d;
-      const Vec3 fp = control(t, yp, memory(h0, mp));
+      const JointVector fp = control(t, yp, memory(h0, mp));
       const VectorXd mpl = pack(path_.sensor_data->history);
       v = base - d;
-      const Vec3 fm = control(t, yp, memory(h0, mp));
+      const JointVector fm = control(t, yp, memory(h0, mp));
       const VectorXd mmi = pack(path_.sensor_data->history);
       v = base;
-      const Vec3 df = (fp - fm) / (2.0 * d);
+      const JointVector df = (fp - fm) / (2.0 * d);
       if (in_y) {
         Fy.col(j) = df;
         if (h_ > 0) My.col(j) = (mpl - mmi) / (2.0 * d);
@@ -82,12 +82,12 @@ class Linearisation {
         Mm.col(j - n_) = (mpl - mmi) / (2.0 * d);
       }
     }
-    const Vec3 f0 = control(t, y, memory(h0, m0));
+    const JointVector f0 = control(t, y, memory(h0, m0));
     // The plant under the held command: y_dot = a(y, f), linearised; then over one period
     // exp([A B; 0 0] T) = [Ad Bd; 0 I].
     MatrixXd aug = MatrixXd::Zero(n_ + 3, n_ + 3);
     VectorXd u = y;
-    Vec3 fu = f0;
+    JointVector fu = f0;
     for (int j = 0; j < n_ + 3; ++j) {
       const bool in_y = j < n_;
       double& v = in_y ? u(j) : fu(j - n_);
@@ -139,7 +139,7 @@ class Linearisation {
     }
     if (np_ > 0) {
       path_.true_kinematics(y.head<3>());
-      const Vec3 f0 =
+      const JointVector f0 =
           plant_.machine().prototype_inverse_dynamics(*path_.s_true, y.segment<3>(3), d.a);
       plant_.initial_state(*path_.s_true, d.v, f0, y.data() + 6);
     }
@@ -148,7 +148,7 @@ class Linearisation {
 
   // The command at the instant t from the plant's state y and the sensing memory `h` (nullptr:
   // keep the path's own); the memory after the instant is left in the path's sensor data.
-  Vec3 control(double t, const VectorXd& y, const SensingHistory* h) {
+  JointVector control(double t, const VectorXd& y, const SensingHistory* h) {
     if (h != nullptr) path_.sensor_data->history = *h;
     full_.resize(n_ + std::max(nc_, 1));
     full_.head(n_) = y;
@@ -157,11 +157,11 @@ class Linearisation {
   }
 
   // The plant's rates (x_dot, x_ddot, internal) under the held command f.
-  VectorXd rate(double t, const VectorXd& y, const Vec3& f) {
+  VectorXd rate(double t, const VectorXd& y, const JointVector& f) {
     path_.true_kinematics(y.head<3>());
     VectorXd r = VectorXd::Zero(n_);
-    const Vec3 xdot = y.segment<3>(3);
-    const Vec3 xddot = plant_.dynamics(t, *path_.s_true, xdot, f, y.data() + 6, r.data() + 6);
+    const TaskVector xdot = y.segment<3>(3);
+    const TaskVector xddot = plant_.dynamics(t, *path_.s_true, xdot, f, y.data() + 6, r.data() + 6);
     r.head<3>() = xdot;
     r.segment<3>(3) = xddot;
     return r;

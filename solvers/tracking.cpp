@@ -65,8 +65,8 @@ class StatesHeldBefore final : public Controller {
   StatesHeldBefore(const Controller& inner, double t_release)
       : Controller(inner.model_ptr(), inner.name()), inner_(inner), t_release_(t_release) {}
   std::unique_ptr<ControllerData> create_data() const override { return inner_.create_data(); }
-  Vec3 joint_forces(const ControlInput& in, ControllerData& data) const override {
-    const Vec3 f = inner_.joint_forces(in, data);
+  JointVector joint_forces(const ControlInput& in, ControllerData& data) const override {
+    const JointVector f = inner_.joint_forces(in, data);
     if (in.zdot != nullptr && in.t < t_release_)
       for (int k = 0; k < inner_.state_size(); ++k) in.zdot[k] = 0.0;
     return f;
@@ -155,7 +155,7 @@ StabilityVerdict stability_of(const Plant& plant, const SimulationResult& run,
     plant.machine().kinematics(run.samples.front().xd, *s);
     count_m = joint * Eigen::JacobiSVD<Mat3>(s->J_inv).singularValues()(0);
   }
-  std::vector<Vec3> f;
+  std::vector<JointVector> f;
   if (commands) {
     f.reserve(run.samples.size());
     for (const Sample& x : run.samples) f.push_back(x.f);

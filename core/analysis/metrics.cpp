@@ -73,7 +73,7 @@ struct Extrema {
   double abs_max = 0.0;
   double lo = std::numeric_limits<double>::infinity();
   double hi = -std::numeric_limits<double>::infinity();
-  void add(const Vec3& v) {
+  void add(const TaskVector& v) {
     for (int i = 0; i < 3; ++i) {
       abs_max = std::max(abs_max, std::abs(v[i]));
       lo = std::min(lo, v[i]);
@@ -121,7 +121,7 @@ Table2Metrics table2_metrics(const ErrorSeries& run, const ErrorSeries& forced,
   const std::vector<double> d = transient_deviation(run, forced);  // checks both series
 
   double forced_max = 0.0;
-  for (const Vec3& v : forced.e) forced_max = std::max(forced_max, v.cwiseAbs().maxCoeff());
+  for (const TaskVector& v : forced.e) forced_max = std::max(forced_max, v.cwiseAbs().maxCoeff());
   if (!(forced_max > 0.0))
     throw Error("table2_metrics: the forced response e_inf is identically zero, so the " +
                 num(100.0 * frac) + " % settling threshold is zero and undefined");
@@ -135,7 +135,7 @@ Table2Metrics table2_metrics(const ErrorSeries& run, const ErrorSeries& forced,
     m.t_s = run.t[begin];
   }
 
-  for (const Vec3& v : run.e) m.e_max_run = std::max(m.e_max_run, v.cwiseAbs().maxCoeff());
+  for (const TaskVector& v : run.e) m.e_max_run = std::max(m.e_max_run, v.cwiseAbs().maxCoeff());
   Extrema e, edot;
   for (std::size_t k = begin; k < run.t.size(); ++k) {
     e.add(run.e[k]);

@@ -24,14 +24,14 @@
 #include <vector>
 
 #include "core/analysis/stability.hpp"
-#include "core/types.hpp"
+#include "core/task_space.hpp"
 
 namespace pkmlab {
 
 // Sampled error signals on a common time grid (t strictly increasing), components 0..2.
 struct ErrorSeries {
   std::vector<double> t;
-  std::vector<Vec3> e, edot;
+  std::vector<TaskVector> e, edot;
 };
 
 struct Table2Metrics {

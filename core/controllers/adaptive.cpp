@@ -95,19 +95,19 @@ void AdaptiveController::initial_state(double* z) const {
   for (Eigen::Index j = 0; j < theta0_.size(); ++j) z[j] = theta0_(j);
 }
 
-Vec3 AdaptiveController::joint_forces(const ControlInput& in, ControllerData& data) const {
+JointVector AdaptiveController::joint_forces(const ControlInput& in, ControllerData& data) const {
   if (in.kin == nullptr) throw Error("adaptive: ControlInput::kin is null");
   const double L = params_.Lambda;
-  const Vec3 e = in.desired.p - in.x;
-  const Vec3 e_dot = in.desired.v - in.xdot;
-  const Vec3 v = in.desired.v + L * e;
-  const Vec3 a = in.desired.a + L * e_dot;
-  const Vec3 r = e_dot + L * e;
+  const TaskVector e = model().task_space().difference(in.desired.p, in.x);
+  const TaskVector e_dot = in.desired.v - in.xdot;
+  const TaskVector v = in.desired.v + L * e;
+  const TaskVector a = in.desired.a + L * e_dot;
+  const TaskVector r = e_dot + L * e;
   Regressor Y;
   model().regressor(*in.kin, in.xdot, a, v, Y);
   const Eigen::Index n = theta0_.size();
   // theta^: the states, kept inside the box (the integrator may step a little past a face).
-  Vec3 f_x = params_.K * r;
+  TaskVector f_x = params_.K * r;
   double xi2 = 0;
   ControlDiagnostics& diag = data.diagnostics;
   diag.robust_term.setZero();

@@ -69,7 +69,7 @@ class AdaptiveController final : public Controller {
       : AdaptiveController(ctx.model, p, ctx.trajectory, ctx.t_end) {}
   // in.z: theta^ (theta_0 when null); in.zdot (when not null): theta^'. diagnostics:
   // robust_term = theta^ - theta_0 (first three), robust_norm_arg = ||Y^T r||.
-  Vec3 joint_forces(const ControlInput& in, ControllerData& data) const override;
+  JointVector joint_forces(const ControlInput& in, ControllerData& data) const override;
   std::string name() const override { return "adaptive"; }
   std::vector<std::pair<std::string, double>> parameters() const override;
   // The loop with theta^ frozen: PBRC's with d = 0 (poles -Lambda and those of M^-1 (C + K)).

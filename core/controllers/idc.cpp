@@ -22,14 +22,14 @@ InverseDynamicsController::InverseDynamicsController(MachinePtr model, const Idc
   kd_ = gains_.kd();
 }
 
-Vec3 InverseDynamicsController::joint_forces(const ControlInput& in, ControllerData&) const {
+JointVector InverseDynamicsController::joint_forces(const ControlInput& in, ControllerData&) const {
   if (in.kin == nullptr) throw Error("idc: ControlInput::kin is null");
-  const Vec3 e = in.desired.p - in.x;
-  const Vec3 e_dot = in.desired.v - in.xdot;
-  const Vec3 u = in.desired.a + kd_ * e_dot + kp_ * e;  // Eq. 28
+  const TaskVector e = model().task_space().difference(in.desired.p, in.x);
+  const TaskVector e_dot = in.desired.v - in.xdot;
+  const TaskVector u = in.desired.a + kd_ * e_dot + kp_ * e;  // Eq. 28
   TaskSpaceDynamics d;
   model().task_space_dynamics(*in.kin, in.xdot, d);
-  const Vec3 f_x = d.M * u + d.C * in.xdot + d.G;  // Eq. 23
+  const TaskVector f_x = d.M * u + d.C * in.xdot + d.G;  // Eq. 23
   return pkmlab::joint_forces(*in.kin, f_x);
 }
 

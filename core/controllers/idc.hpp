@@ -44,7 +44,7 @@ class InverseDynamicsController final : public Controller {
   InverseDynamicsController(MachinePtr model, const IdcGains& gains = {});
   InverseDynamicsController(const ControllerContext& ctx, const IdcParams& p)
       : InverseDynamicsController(ctx.model, p.gains()) {}
-  Vec3 joint_forces(const ControlInput& in, ControllerData& data) const override;
+  JointVector joint_forces(const ControlInput& in, ControllerData& data) const override;
   std::string name() const override { return "idc"; }
   std::vector<std::pair<std::string, double>> parameters() const override {
     return {{"omega_n", gains_.omega_n},

@@ -65,19 +65,20 @@ Mat3 k_eff(const YType& Y, const PbrcParams& p) {
 
 }  // namespace
 
-Vec3 PassivityBasedRobustController::joint_forces(const ControlInput& in,
-                                                  ControllerData& data) const {
+JointVector PassivityBasedRobustController::joint_forces(const ControlInput& in,
+                                                         ControllerData& data) const {
   if (in.kin == nullptr) throw Error("pbrc: ControlInput::kin is null");
   const double L = params_.Lambda;
-  const Vec3 e = in.desired.p - in.x;
-  const Vec3 e_dot = in.desired.v - in.xdot;
-  const Vec3 v = in.desired.v + L * e;      // Eq. 48
-  const Vec3 a = in.desired.a + L * e_dot;  // Eq. 49
-  const Vec3 r = e_dot + L * e;             // Eq. 50
+  const TaskVector e = model().task_space().difference(in.desired.p, in.x);
+  const TaskVector e_dot = in.desired.v - in.xdot;
+  const TaskVector v = in.desired.v + L * e;      // Eq. 48
+  const TaskVector a = in.desired.a + L * e_dot;  // Eq. 49
+  const TaskVector r = e_dot + L * e;             // Eq. 50
   Regressor Y;
   model().regressor(*in.kin, in.xdot, a, v, Y);
-  const Vec3 f_x = Y.cols() == 3 ? pbrc_law(Mat3(Y), Vec3(theta0_), r, params_, data.diagnostics)
-                                 : pbrc_law(Y, theta0_, r, params_, data.diagnostics);
+  const TaskVector f_x = Y.cols() == 3
+                             ? pbrc_law(Mat3(Y), Vec3(theta0_), r, params_, data.diagnostics)
+                             : pbrc_law(Y, theta0_, r, params_, data.diagnostics);
   return pkmlab::joint_forces(*in.kin, f_x);
 }
 

@@ -45,7 +45,7 @@ class PassivityBasedRobustController final : public Controller {
       : PassivityBasedRobustController(ctx.model, p) {}
   // diagnostics: robust_term = dtheta (first three), robust_norm_arg = ||xi||,
   // saturated = (||xi|| > eps).
-  Vec3 joint_forces(const ControlInput& in, ControllerData& data) const override;
+  JointVector joint_forces(const ControlInput& in, ControllerData& data) const override;
   std::string name() const override { return "pbrc"; }
   std::vector<std::pair<std::string, double>> parameters() const override {
     return {{"K", params_.K}, {"Lambda", params_.Lambda}, {"d", params_.d}, {"eps", params_.eps}};

@@ -42,13 +42,13 @@ PdGravityController::PdGravityController(MachinePtr model, const PdGravityGains&
   gains_.validate("pd_gravity");
 }
 
-Vec3 PdGravityController::joint_forces(const ControlInput& in, ControllerData&) const {
+JointVector PdGravityController::joint_forces(const ControlInput& in, ControllerData&) const {
   if (in.kin == nullptr) throw Error("pd_gravity: ControlInput::kin is null");
-  const Vec3 e = in.desired.p - in.x;
-  const Vec3 e_dot = in.desired.v - in.xdot;
+  const TaskVector e = model().task_space().difference(in.desired.p, in.x);
+  const TaskVector e_dot = in.desired.v - in.xdot;
   TaskSpaceDynamics d;
   model().task_space_dynamics(*in.kin, in.xdot, d);
-  const Vec3 f_x = gains_.kp * e + gains_.kd * e_dot + d.G;
+  const TaskVector f_x = gains_.kp * e + gains_.kd * e_dot + d.G;
   return pkmlab::joint_forces(*in.kin, f_x);
 }
 

@@ -51,7 +51,7 @@ class PdGravityController final : public Controller {
   PdGravityController(MachinePtr model, const PdGravityGains& gains);
   PdGravityController(const ControllerContext& ctx, const PdGravityConfig& c)
       : PdGravityController(ctx.model, c.resolve(*ctx.model)) {}
-  Vec3 joint_forces(const ControlInput& in, ControllerData& data) const override;
+  JointVector joint_forces(const ControlInput& in, ControllerData& data) const override;
   std::string name() const override { return "pd_gravity"; }
   std::vector<std::pair<std::string, double>> parameters() const override {
     return {{"kp", gains_.kp}, {"kd", gains_.kd}};

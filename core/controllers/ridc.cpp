@@ -108,26 +108,26 @@ double RobustInverseDynamicsController::rho(const Vec6& E) const {
 }
 
 Vec3 RobustInverseDynamicsController::robust_term(const Vec6& E) const {  // Eq. 43
-  const Vec3 mu = BtQ_ * E;
+  const TaskVector mu = BtQ_ * E;
   const double n = mu.norm();
   const double denom = n > params_.eps ? n : params_.eps;
   return (rho(E) / denom) * mu;
 }
 
-Vec3 RobustInverseDynamicsController::joint_forces(const ControlInput& in,
-                                                   ControllerData& data) const {
+JointVector RobustInverseDynamicsController::joint_forces(const ControlInput& in,
+                                                          ControllerData& data) const {
   if (in.kin == nullptr) throw Error("ridc: ControlInput::kin is null");
   Vec6 E;
   E.head<3>() = in.desired.p - in.x;     // e
   E.tail<3>() = in.desired.v - in.xdot;  // e_dot
-  const Vec3 mu = BtQ_ * E;
+  const TaskVector mu = BtQ_ * E;
   const double n = mu.norm();
   const bool saturated = n > params_.eps;
-  const Vec3 r = (rho(E) / (saturated ? n : params_.eps)) * mu;
-  const Vec3 u = in.desired.a + kd_ * E.tail<3>() + kp_ * E.head<3>() + r;  // Eq. 38
+  const TaskVector r = (rho(E) / (saturated ? n : params_.eps)) * mu;
+  const TaskVector u = in.desired.a + kd_ * E.tail<3>() + kp_ * E.head<3>() + r;  // Eq. 38
   TaskSpaceDynamics d;
   model().task_space_dynamics(*in.kin, in.xdot, d);
-  const Vec3 f_x = d.M * u + d.C * in.xdot + d.G;  // Eq. 32
+  const TaskVector f_x = d.M * u + d.C * in.xdot + d.G;  // Eq. 32
   data.diagnostics.robust_term = r;
   data.diagnostics.robust_norm_arg = n;
   data.diagnostics.saturated = saturated;

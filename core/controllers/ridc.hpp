@@ -81,7 +81,7 @@ class RobustInverseDynamicsController final : public Controller {
   RobustInverseDynamicsController(const ControllerContext& ctx, const RidcConfig& c)
       : RobustInverseDynamicsController(ctx.model, c.resolve(ctx)) {}
   // diagnostics: robust_term = r, robust_norm_arg = ||mu||, saturated = (||mu|| > eps).
-  Vec3 joint_forces(const ControlInput& in, ControllerData& data) const override;
+  JointVector joint_forces(const ControlInput& in, ControllerData& data) const override;
   std::string name() const override { return "ridc"; }
   std::vector<std::pair<std::string, double>> parameters() const override {
     const RidcBounds& b = params_.bounds;

@@ -69,13 +69,14 @@ EffectsPlant::EffectsPlant(std::unique_ptr<Plant> base, std::unique_ptr<Plant> l
   joint_mass_ = std::max(1e-12, Mq.diagonal().minCoeff());
 }
 
-Vec3 EffectsPlant::acceleration(const KinematicState& s, const Vec3& xdot, const Vec3& f) const {
+Vec3 EffectsPlant::acceleration(const KinematicState& s, const TaskVector& xdot,
+                                const JointVector& f) const {
   if (layout_.size > 0 || base_->state_size() > 0)
     throw Error("EffectsPlant: acceleration() without states; call dynamics()");
   return dynamics(0.0, s, xdot, f, nullptr, nullptr);
 }
 
-Vec3 EffectsPlant::actuator_force(const Vec3& f_command, const double* z) const {
+Vec3 EffectsPlant::actuator_force(const JointVector& f_command, const double* z) const {
   const double* ze = z + base_states();
   const ActuatorDynamics& a = e_.actuator;
   Vec3 f = f_command;
@@ -89,7 +90,7 @@ Vec3 EffectsPlant::actuator_force(const Vec3& f_command, const double* z) const 
   return f;
 }
 
-bool EffectsPlant::saturated(const Vec3& f_command, const double* z) const {
+bool EffectsPlant::saturated(const JointVector& f_command, const double* z) const {
   if (!(e_.actuator.force_limit > 0.0)) return false;
   const double* ze = z + base_states();
   for (int i = 0; i < 3; ++i) {
@@ -99,7 +100,7 @@ bool EffectsPlant::saturated(const Vec3& f_command, const double* z) const {
   return false;
 }
 
-Vec3 EffectsPlant::passive_force(const KinematicState& s, const Vec3& xdot, const double* zp,
+Vec3 EffectsPlant::passive_force(const KinematicState& s, const TaskVector& xdot, const double* zp,
                                  double* zpdot, double* power) const {
   PassiveJacobian Jp;
   machine().passive_jacobian(s, Jp);
@@ -126,8 +127,8 @@ Vec3 EffectsPlant::passive_force(const KinematicState& s, const Vec3& xdot, cons
   return Q;
 }
 
-Vec3 EffectsPlant::dynamics(double t, const KinematicState& s, const Vec3& xdot, const Vec3& f,
-                            const double* z, double* zdot) const {
+Vec3 EffectsPlant::dynamics(double t, const KinematicState& s, const TaskVector& xdot,
+                            const JointVector& f, const double* z, double* zdot) const {
   const int nb = base_states();
   const double* ze = z ? z + nb : nullptr;
   double* zed = zdot ? zdot + nb : nullptr;
@@ -191,8 +192,8 @@ Vec3 EffectsPlant::dynamics(double t, const KinematicState& s, const Vec3& xdot,
   return p.dynamics(t, s, xdot, f_joint, z, zdot);
 }
 
-void EffectsPlant::initial_state(const KinematicState& s, const Vec3& xdot, const Vec3& f0,
-                                 double* z) const {
+void EffectsPlant::initial_state(const KinematicState& s, const TaskVector& xdot,
+                                 const JointVector& f0, double* z) const {
   base_->initial_state(s, xdot, f0, z);
   double* ze = z + base_states();
   const Vec3 qdot = s.J * xdot;
@@ -264,8 +265,8 @@ double EffectsPlant::fastest_rate_rad_s() const {
   return r;
 }
 
-void EffectsPlant::joint_readings(const KinematicState& s, const Vec3& xdot, const double* z,
-                                  Vec3& q, Vec3& qdot) const {
+void EffectsPlant::joint_readings(const KinematicState& s, const TaskVector& xdot, const double* z,
+                                  JointVector& q, JointVector& qdot) const {
   if (layout_.mode >= 0 && e_.mode.encoder_on_motor) {
     const double* ze = z + base_states();
     for (int i = 0; i < 3; ++i) {
@@ -298,7 +299,7 @@ std::unique_ptr<Plant::Hold> EffectsPlant::create_hold() const {
   return std::make_unique<ChainHold>();
 }
 
-void EffectsPlant::hold(double t0, const Vec3& f, const double* z, Hold& h) const {
+void EffectsPlant::hold(double t0, const JointVector& f, const double* z, Hold& h) const {
   auto& c = static_cast<ChainHold&>(h);
   const ActuatorDynamics& a = e_.actuator;
   const ChainParameters p{a.rate_limit, a.rate_time_constant_s, a.force_limit,
@@ -337,7 +338,7 @@ double EffectsPlant::next_event(double t) const {
   return e;
 }
 
-FrictionPower EffectsPlant::friction_power(const KinematicState& s, const Vec3& xdot,
+FrictionPower EffectsPlant::friction_power(const KinematicState& s, const TaskVector& xdot,
                                            const double* z) const {
   FrictionPower p;
   const double* ze = z + base_states();

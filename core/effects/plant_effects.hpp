@@ -41,7 +41,7 @@ struct StructuralMode {
   double motor_mass = 0.0;
   // Gravity's force on the motor side at each joint (N or N m: m_m g . axis on a slide, the
   // weight the rigid body no longer carries; DriveInertia::gravity x motor_mass).
-  Vec3 motor_gravity = Vec3::Zero();
+  JointVector motor_gravity = JointVector::Zero();
   bool encoder_on_motor = false;  // the encoder reads the motor side (else the joint side)
   bool enabled() const { return frequency_hz > 0.0; }
   double stiffness() const {
@@ -55,7 +55,7 @@ struct StructuralMode {
 struct Disturbances {
   double payload_kg = 0.0;  // 0: none
   double payload_time_s = 0.0;
-  Vec3 pulse_force_N = Vec3::Zero();  // zero: none
+  JointVector pulse_force_N = JointVector::Zero();  // zero: none
   double pulse_start_s = 0.0, pulse_duration_s = 0.0;
   bool payload() const { return payload_kg != 0.0; }
   bool pulse() const { return pulse_force_N.squaredNorm() > 0.0 && pulse_duration_s > 0.0; }
@@ -99,24 +99,25 @@ class EffectsPlant final : public Plant {
   EffectsPlant(std::unique_ptr<Plant> base, std::unique_ptr<Plant> loaded, const PlantEffects& e);
 
   const Machine& machine() const override { return base_->machine(); }
-  void kinematics(const Vec3& x, KinematicState& s) const override { base_->kinematics(x, s); }
-  Vec3 acceleration(const KinematicState& s, const Vec3& xdot, const Vec3& f) const override;
+  void kinematics(const TaskPose& x, KinematicState& s) const override { base_->kinematics(x, s); }
+  TaskVector acceleration(const KinematicState& s, const TaskVector& xdot,
+                          const JointVector& f) const override;
   std::string name() const override { return base_->name() + "+effects"; }
   int state_size() const override { return base_->state_size() + layout_.size; }
-  void initial_state(const KinematicState& s, const Vec3& xdot, const Vec3& f0,
+  void initial_state(const KinematicState& s, const TaskVector& xdot, const JointVector& f0,
                      double* z) const override;
-  Vec3 dynamics(double t, const KinematicState& s, const Vec3& xdot, const Vec3& f, const double* z,
-                double* zdot) const override;
+  TaskVector dynamics(double t, const KinematicState& s, const TaskVector& xdot,
+                      const JointVector& f, const double* z, double* zdot) const override;
   double fastest_rate_rad_s() const override;
-  void joint_readings(const KinematicState& s, const Vec3& xdot, const double* z, Vec3& q,
-                      Vec3& qdot) const override;
+  void joint_readings(const KinematicState& s, const TaskVector& xdot, const double* z,
+                      JointVector& q, JointVector& qdot) const override;
   bool reads_joints() const override {
     return !(layout_.mode >= 0 && e_.mode.encoder_on_motor) && base_->reads_joints();
   }
   // The actuator chain's states (rate limit, lag) in closed form under a held command.
   HeldRange held_states() const override;
   std::unique_ptr<Hold> create_hold() const override;
-  void hold(double t0, const Vec3& f, const double* z, Hold& h) const override;
+  void hold(double t0, const JointVector& f, const double* z, Hold& h) const override;
   void held_at(const Hold& h, double t, double* z) const override;
   double next_event(double t) const override;
 
@@ -127,11 +128,12 @@ class EffectsPlant final : public Plant {
   const EffectsLayout& layout() const { return layout_; }
   // Whether any actuator's command, after the rate limit, exceeds the force limit, given the
   // commanded force and the plant's states (false without a force limit).
-  bool saturated(const Vec3& f_command, const double* z) const;
+  bool saturated(const JointVector& f_command, const double* z) const;
   // The force the actuators apply (after rate limit, saturation, lag) at the states z.
-  Vec3 actuator_force(const Vec3& f_command, const double* z) const;
+  JointVector actuator_force(const JointVector& f_command, const double* z) const;
   // The friction power at a state (s, x_dot, z), for the energy balance.
-  FrictionPower friction_power(const KinematicState& s, const Vec3& xdot, const double* z) const;
+  FrictionPower friction_power(const KinematicState& s, const TaskVector& xdot,
+                               const double* z) const;
 
  private:
   struct Group {
@@ -140,8 +142,8 @@ class EffectsPlant final : public Plant {
     int state = -1;  // its LuGre states in the passive block (-1: Stribeck model)
   };
   // The passive joints' generalised force on x (N) and, for LuGre, the bristles' rates.
-  Vec3 passive_force(const KinematicState& s, const Vec3& xdot, const double* zp, double* zpdot,
-                     double* power) const;
+  Vec3 passive_force(const KinematicState& s, const TaskVector& xdot, const double* zp,
+                     double* zpdot, double* power) const;
 
   std::unique_ptr<Plant> base_, loaded_;
   PlantEffects e_;

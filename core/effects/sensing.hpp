@@ -8,7 +8,7 @@
 #include <array>
 #include <cmath>
 
-#include "core/types.hpp"
+#include "core/task_space.hpp"
 
 namespace pkmlab::effects {
 
@@ -39,7 +39,7 @@ struct SensingHistory {
 };
 
 // q rounded to the nearest count (resolution 0: q itself).
-inline Vec3 quantise(const Vec3& q, double resolution) {
+inline Vec3 quantise(const JointVector& q, double resolution) {
   if (!(resolution > 0.0)) return q;
   Vec3 out;
   for (int i = 0; i < 3; ++i) out(i) = resolution * std::round(q(i) / resolution);
@@ -50,8 +50,8 @@ inline Vec3 quantise(const Vec3& q, double resolution) {
 // controller receives the reading of delay_periods instants ago and its velocity. The history
 // before the first instant is the straight line through the first reading at its velocity (the
 // loop starts on the desired motion), quantised the same way.
-inline void sampled_readings(const SampledSensing& o, SensingHistory& h, const Vec3& q,
-                             const Vec3& qdot, Vec3& q_out, Vec3& qdot_out) {
+inline void sampled_readings(const SampledSensing& o, SensingHistory& h, const JointVector& q,
+                             const JointVector& qdot, JointVector& q_out, JointVector& qdot_out) {
   const double dt = o.period_s;
   if (!h.primed) {
     for (int k = 0; k < SensingHistory::kSize; ++k) {
