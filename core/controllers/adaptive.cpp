@@ -8,28 +8,12 @@
 namespace pkmlab {
 
 void AdaptiveParams::validate() const {
-  const auto positive = [](const char* f, double v) {
-    if (!std::isfinite(v) || !(v > 0.0)) throw ParameterError(f, v, "must be positive");
-  };
-  const auto non_negative = [](const char* f, double v) {
-    if (!std::isfinite(v) || v < 0.0) throw ParameterError(f, v, "must be finite and >= 0");
-  };
-  positive("adaptive.K", K);
-  positive("adaptive.Lambda", Lambda);
-  non_negative("adaptive.gamma", gamma);
-  non_negative("adaptive.sigma", sigma);
-  non_negative("adaptive.nu", nu);
-  positive("adaptive.box_lower", box_lower);
-  if (!std::isfinite(box_upper) || !(box_upper > box_lower) || box_lower > 1.0 || box_upper < 1.0)
+  check_declared(*this, "adaptive");  // each field in its declared range
+  // What one field's range cannot say: the box contains theta_0.
+  if (!(box_upper > box_lower) || box_lower > 1.0 || box_upper < 1.0)
     throw ParameterError("adaptive.box_upper", box_upper,
                          "the box [box_lower, box_upper] x theta_0 must contain theta_0 "
                          "(box_lower <= 1 <= box_upper, box_lower < box_upper)");
-  if (gamma_scaling != "theta0" && gamma_scaling != "identity" && gamma_scaling != "regressor")
-    throw Error("adaptive.gamma_scaling: must be \"theta0\", \"identity\" or \"regressor\"");
-  if (projection != "box" && projection != "none")
-    throw Error("adaptive.projection: must be \"box\" or \"none\"");
-  if (modification != "none" && modification != "sigma" && modification != "e")
-    throw Error("adaptive.modification: must be \"none\", \"sigma\" or \"e\"");
 }
 
 namespace {
@@ -138,13 +122,7 @@ JointVector AdaptiveController::joint_forces(const ControlInput& in, ControllerD
 }
 
 std::vector<std::pair<std::string, double>> AdaptiveController::parameters() const {
-  std::vector<std::pair<std::string, double>> out = {{"K", params_.K},
-                                                     {"Lambda", params_.Lambda},
-                                                     {"gamma", params_.gamma},
-                                                     {"box_lower", params_.box_lower},
-                                                     {"box_upper", params_.box_upper},
-                                                     {"sigma", params_.sigma},
-                                                     {"nu", params_.nu}};
+  std::vector<std::pair<std::string, double>> out = declared_values(params_);
   for (Eigen::Index j = 0; j < theta0_.size(); ++j)
     out.emplace_back("Gamma_" + std::to_string(j + 1), gamma_(j));
   return out;

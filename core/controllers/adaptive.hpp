@@ -45,16 +45,16 @@ struct AdaptiveParams {
   void validate() const;
   template <class V>
   void visit(V&& v) {
-    v.number("K", K, Bound::positive(1e7));
-    v.number("Lambda", Lambda, Bound::positive(1e5));
-    v.number("gamma", gamma, Bound::non_negative(1e6));
+    v.number("K", K, Bound::positive(1e7), "N s/m");
+    v.number("Lambda", Lambda, Bound::positive(1e5), "1/s");
+    v.number("gamma", gamma, Bound::non_negative(1e6), "");
     v.choice("gamma_scaling", gamma_scaling, {"theta0", "identity", "regressor"});
     v.choice("projection", projection, {"box", "none"});
-    v.number("box_lower", box_lower, Bound::positive(1.0));
-    v.number("box_upper", box_upper, Bound{1.0, 1e3, false});
+    v.number("box_lower", box_lower, Bound::positive(1.0), "");
+    v.number("box_upper", box_upper, Bound{1.0, 1e3, false}, "");
     v.choice("modification", modification, {"none", "sigma", "e"});
-    v.number("sigma", sigma, Bound::non_negative(1e4));
-    v.number("nu", nu, Bound::non_negative(1e6));
+    v.number("sigma", sigma, Bound::non_negative(1e4), "1/s");
+    v.number("nu", nu, Bound::non_negative(1e6), "1/m");
   }
 };
 

@@ -1,19 +1,29 @@
 // What a controller is built from besides its own parameters, and the vocabulary of the
 // parameter structs' visit() (docs/ARCHITECTURE.md, "Adding a controller").
 //
-// Every controller's parameter struct lists its fields once, for every reader and writer:
+// Every controller's parameter struct lists its fields once, for every reader and writer: key,
+// range, unit, and the default in the struct's initialiser:
 //   template <class V> void visit(V&& v) {
-//     v.number("K", K, Bound::positive(1e7));                // a double in (0, 1e7]
-//     v.optional_number("X_M", X_M, Bound::non_negative(1e6));  // std::optional<double>
+//     v.number("K", K, Bound::positive(1e7), "N s/m");        // a double in (0, 1e7]
+//     v.optional_number("X_M", X_M, Bound::non_negative(1e6), "kg");  // std::optional<double>
 //     v.integer("bound_samples", bound_samples, 2, 1000000); // an int in [lo, hi]
 //     v.choice("bounds", bounds, {"paper1", "paper2", "computed"});  // a std::string
 //   }
 // The configuration reader, the gain optimisation and the robust design set and read fields by
-// these keys; nothing re-serialises a section.
+// these keys; nothing re-serialises a section. The result files name a controller's parameters
+// by the same keys, in the same units (declared_values(): its effective parameters, e.g. RIDC's
+// bounds as computed), then whatever it derives from them (IDC's K_P, K_D).
 #pragma once
 
+#include <cmath>
+#include <initializer_list>
+#include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
 
+#include "core/errors.hpp"
 #include "core/machine.hpp"
 #include "core/trajectory.hpp"
 
@@ -30,6 +40,75 @@ struct Bound {
 };
 // "must be positive (at most 1e+07)" and the like, for messages.
 std::string bound_text(const Bound& b);
+
+// The numeric fields of a parameter struct in declaration order: (key, value) of every number and
+// every optional number that is set (a result file's "parameters"; integers are settings of how a
+// controller is built, such as RIDC's bound_samples, not its parameters).
+template <class P>
+std::vector<std::pair<std::string, double>> declared_values(P p) {
+  struct Collector {
+    std::vector<std::pair<std::string, double>> out;
+    void number(std::string_view k, double& f, Bound, std::string_view) { out.emplace_back(k, f); }
+    void optional_number(std::string_view k, std::optional<double>& f, Bound, std::string_view) {
+      if (f) out.emplace_back(k, *f);
+    }
+    void integer(std::string_view, int&, int, int) {}
+    void choice(std::string_view, std::string&, std::initializer_list<std::string_view>) {}
+  } c;
+  p.visit(c);
+  return std::move(c.out);
+}
+
+// Throws ParameterError ("<prefix>.<key>", the value, the bound in words) for the first field of
+// `p` outside its declared range (a number not finite or out of its bound, an integer out of
+// [lo, hi], a choice not among its values): a parameter struct built in code is checked by the
+// same declaration as one read from a configuration.
+template <class P>
+void check_declared(P p, const std::string& prefix) {
+  struct Checker {
+    const std::string& prefix;
+    void number(std::string_view k, double& f, Bound b, std::string_view) const {
+      if (!std::isfinite(f) || !b.contains(f))
+        throw ParameterError(prefix + "." + std::string(k), f, bound_text(b));
+    }
+    void optional_number(std::string_view k, std::optional<double>& f, Bound b,
+                         std::string_view u) const {
+      if (f) number(k, *f, b, u);
+    }
+    void integer(std::string_view k, int& f, int lo, int hi) const {
+      if (f < lo || f > hi)
+        throw ParameterError(
+            prefix + "." + std::string(k), f,
+            "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    }
+    void choice(std::string_view k, std::string& f,
+                std::initializer_list<std::string_view> allowed) const {
+      std::string list;
+      for (std::string_view a : allowed) {
+        if (f == a) return;
+        list += (list.empty() ? "\"" : ", \"") + std::string(a) + "\"";
+      }
+      throw Error(prefix + "." + std::string(k) + ": \"" + f + "\" is not one of " + list);
+    }
+  } c{prefix};
+  p.visit(c);
+}
+
+// The declared unit of each numeric field, by key ("" for a dimensionless one).
+template <class P>
+std::vector<std::pair<std::string, std::string>> declared_units(P p) {
+  struct Collector {
+    std::vector<std::pair<std::string, std::string>> out;
+    void number(std::string_view k, double&, Bound, std::string_view u) { out.emplace_back(k, u); }
+    void optional_number(std::string_view k, std::optional<double>&, Bound, std::string_view u) {
+      out.emplace_back(k, u);
+    }
+    void integer(std::string_view k, int&, int, int) { out.emplace_back(k, ""); }
+    void choice(std::string_view, std::string&, std::initializer_list<std::string_view>) {}
+  } c;
+  p.visit(c);
+  return std::move(c.out);
+}
 
 struct ControllerContext {
   MachinePtr model;                        // the controller's model (nominal, perturbed)

@@ -18,6 +18,8 @@ void IdcGains::validate(const std::string& prefix) const {
 InverseDynamicsController::InverseDynamicsController(MachinePtr model, const IdcGains& gains)
     : Controller(std::move(model), "idc"), gains_(gains), kp_(0), kd_(0) {
   gains_.validate("idc");
+  params_.omega_n_hz = gains_.omega_n / (2.0 * kPi);
+  params_.zeta = gains_.zeta;
   kp_ = gains_.kp();
   kd_ = gains_.kd();
 }

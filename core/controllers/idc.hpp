@@ -32,8 +32,8 @@ struct IdcParams {
   IdcGains gains() const { return {2 * kPi * omega_n_hz, zeta}; }
   template <class V>
   void visit(V&& v) {
-    v.number("omega_n_hz", omega_n_hz, Bound::positive(1e3));
-    v.number("zeta", zeta, Bound::positive(1e2));
+    v.number("omega_n_hz", omega_n_hz, Bound::positive(1e3), "Hz");
+    v.number("zeta", zeta, Bound::positive(1e2), "");
   }
 };
 
@@ -43,15 +43,19 @@ class InverseDynamicsController final : public Controller {
   // Throws on bad parameters.
   InverseDynamicsController(MachinePtr model, const IdcGains& gains = {});
   InverseDynamicsController(const ControllerContext& ctx, const IdcParams& p)
-      : InverseDynamicsController(ctx.model, p.gains()) {}
+      : InverseDynamicsController(ctx.model, p.gains()) {
+    params_ = p;
+  }
   JointVector joint_forces(const ControlInput& in, ControllerData& data) const override;
   std::string name() const override { return "idc"; }
+  // The declared fields (omega_n_hz, zeta), then the gains they give (K_P, K_D).
   std::vector<std::pair<std::string, double>> parameters() const override {
-    return {{"omega_n", gains_.omega_n},
-            {"zeta", gains_.zeta},
-            {"K_P", gains_.kp()},
-            {"K_D", gains_.kd()}};
+    std::vector<std::pair<std::string, double>> out = declared_values(params_);
+    out.emplace_back("K_P", gains_.kp());
+    out.emplace_back("K_D", gains_.kd());
+    return out;
   }
+  const IdcParams& effective_params() const { return params_; }
   // The fastest pole of e'' + K_D e' + K_P e = 0: omega_n for zeta <= 1 (the paper's rule).
   std::optional<double> bandwidth_hz(const BandwidthContext& ctx) const override;
   std::string bandwidth_rule() const override;
@@ -61,6 +65,7 @@ class InverseDynamicsController final : public Controller {
 
  private:
   IdcGains gains_;
+  IdcParams params_;  // as declared (omega_n_hz in Hz)
   double kp_, kd_;
 };
 

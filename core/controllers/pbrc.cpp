@@ -9,15 +9,7 @@
 
 namespace pkmlab {
 
-void PbrcParams::validate() const {
-  if (!std::isfinite(K) || !(K > 0.0)) throw ParameterError("pbrc.K", K, "gain must be positive");
-  if (!std::isfinite(Lambda) || !(Lambda > 0.0))
-    throw ParameterError("pbrc.Lambda", Lambda, "gain must be positive");
-  if (!std::isfinite(d) || d < 0.0)
-    throw ParameterError("pbrc.d", d, "uncertainty bound must be finite and >= 0");
-  if (!std::isfinite(eps) || !(eps > 0.0))
-    throw ParameterError("pbrc.eps", eps, "boundary layer width must be positive");
-}
+void PbrcParams::validate() const { check_declared(*this, "pbrc"); }
 
 PassivityBasedRobustController::PassivityBasedRobustController(MachinePtr model,
                                                                const PbrcParams& params)

@@ -29,10 +29,10 @@ struct PbrcParams {
   void validate() const;
   template <class V>
   void visit(V&& v) {
-    v.number("K", K, Bound::positive(1e7));
-    v.number("Lambda", Lambda, Bound::positive(1e5));
-    v.number("d", d, Bound::non_negative(1e4));
-    v.number("eps", eps, Bound::positive(1e6));
+    v.number("K", K, Bound::positive(1e7), "N s/m");
+    v.number("Lambda", Lambda, Bound::positive(1e5), "1/s");
+    v.number("d", d, Bound::non_negative(1e4), "kg");
+    v.number("eps", eps, Bound::positive(1e6), "m^2/s^3");  // ||Y^T r||, theta in kg
   }
 };
 
@@ -48,7 +48,7 @@ class PassivityBasedRobustController final : public Controller {
   JointVector joint_forces(const ControlInput& in, ControllerData& data) const override;
   std::string name() const override { return "pbrc"; }
   std::vector<std::pair<std::string, double>> parameters() const override {
-    return {{"K", params_.K}, {"Lambda", params_.Lambda}, {"d", params_.d}, {"eps", params_.eps}};
+    return declared_values(params_);
   }
   // M r' + (C + K_eff) r = 0 with r = e' + Lambda e: the poles are -Lambda and those of
   // M^-1 (C + K_eff), K_eff = K I + (d / eps) Y Y^T (the robust term in its boundary layer);

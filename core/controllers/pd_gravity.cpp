@@ -35,6 +35,8 @@ PdGravityController::PdGravityController(MachinePtr model, const IdcGains& gains
     : Controller(std::move(model), "pd_gravity"),
       gains_(PdGravityGains::from_idc(this->model(), gains)) {
   gains_.validate("pd_gravity");
+  design_.omega_n_hz = gains.omega_n / (2.0 * kPi);
+  design_.zeta = gains.zeta;
 }
 
 PdGravityController::PdGravityController(MachinePtr model, const PdGravityGains& gains)
@@ -78,7 +80,7 @@ std::string PdGravityController::bandwidth_rule() const {
 }
 
 PdGravityConfig PdGravityController::effective_params() const {
-  PdGravityConfig c;
+  PdGravityConfig c = design_;
   c.kp = gains_.kp;
   c.kd = gains_.kd;
   return c;

@@ -35,10 +35,10 @@ struct PdGravityConfig {
   std::optional<double> kp, kd;
   template <class V>
   void visit(V&& v) {
-    v.number("omega_n_hz", omega_n_hz, Bound::positive(1e3));
-    v.number("zeta", zeta, Bound::positive(1e2));
-    v.optional_number("kp", kp, Bound::non_negative(1e9));
-    v.optional_number("kd", kd, Bound::non_negative(1e7));
+    v.number("omega_n_hz", omega_n_hz, Bound::positive(1e3), "Hz");
+    v.number("zeta", zeta, Bound::positive(1e2), "");
+    v.optional_number("kp", kp, Bound::non_negative(1e9), "N/m");
+    v.optional_number("kd", kd, Bound::non_negative(1e7), "N s/m");
   }
   PdGravityGains resolve(const Machine& model) const;
 };
@@ -50,11 +50,14 @@ class PdGravityController final : public Controller {
   explicit PdGravityController(MachinePtr model, const IdcGains& gains = IdcGains{});
   PdGravityController(MachinePtr model, const PdGravityGains& gains);
   PdGravityController(const ControllerContext& ctx, const PdGravityConfig& c)
-      : PdGravityController(ctx.model, c.resolve(*ctx.model)) {}
+      : PdGravityController(ctx.model, c.resolve(*ctx.model)) {
+    design_ = c;
+  }
   JointVector joint_forces(const ControlInput& in, ControllerData& data) const override;
   std::string name() const override { return "pd_gravity"; }
+  // The declared fields: the IDC design and the gains in effect (effective_params()).
   std::vector<std::pair<std::string, double>> parameters() const override {
-    return {{"kp", gains_.kp}, {"kd", gains_.kd}};
+    return declared_values(effective_params());
   }
   // The fastest pole of M e'' + K_d e' + K_p e = 0 along the trajectory.
   std::optional<double> bandwidth_hz(const BandwidthContext& ctx) const override;
@@ -66,6 +69,7 @@ class PdGravityController final : public Controller {
 
  private:
   PdGravityGains gains_;
+  PdGravityConfig design_;  // the IDC design the gains came from (kp, kd as given, if given)
 };
 
 }  // namespace pkmlab

@@ -57,16 +57,16 @@ struct RidcConfig {
   double P_scale = 10.0;
   template <class V>
   void visit(V&& v) {
-    v.number("omega_n_hz", omega_n_hz, Bound::positive(1e3));
-    v.number("zeta", zeta, Bound::positive(1e2));
+    v.number("omega_n_hz", omega_n_hz, Bound::positive(1e3), "Hz");
+    v.number("zeta", zeta, Bound::positive(1e2), "");
     v.choice("bounds", bounds, {"paper1", "paper2", "computed"});
     v.integer("bound_samples", bound_samples, 2, 1000000);
-    v.optional_number("X_M", X_M, Bound::non_negative(1e6));
-    v.optional_number("alpha", alpha, Bound::non_negative(1.0));
-    v.optional_number("M_M", M_M, Bound::non_negative(1e6));
-    v.optional_number("Phi", Phi, Bound::non_negative(1e9));
-    v.number("eps", eps, Bound::positive(1e6));
-    v.number("P_scale", P_scale, Bound::positive(1e6));
+    v.optional_number("X_M", X_M, Bound::non_negative(1e6), "m/s^2");
+    v.optional_number("alpha", alpha, Bound::non_negative(1.0), "");
+    v.optional_number("M_M", M_M, Bound::non_negative(1e6), "1/kg");
+    v.optional_number("Phi", Phi, Bound::non_negative(1e9), "N");
+    v.number("eps", eps, Bound::positive(1e6), "");  // on ||mu||, mu = B^T Q E (m and m/s)
+    v.number("P_scale", P_scale, Bound::positive(1e6), "");
   }
   // The controller's parameters: bounds resolved (computed ones from ctx.truth, ctx.model and
   // ctx.trajectory over [0, ctx.t_end]), then the overrides.
@@ -83,16 +83,9 @@ class RobustInverseDynamicsController final : public Controller {
   // diagnostics: robust_term = r, robust_norm_arg = ||mu||, saturated = (||mu|| > eps).
   JointVector joint_forces(const ControlInput& in, ControllerData& data) const override;
   std::string name() const override { return "ridc"; }
+  // The declared fields with the bounds as resolved (effective_params()).
   std::vector<std::pair<std::string, double>> parameters() const override {
-    const RidcBounds& b = params_.bounds;
-    return {{"omega_n", params_.pd.omega_n},
-            {"zeta", params_.pd.zeta},
-            {"X_M", b.X_M},
-            {"alpha", b.alpha},
-            {"M_M", b.M_M},
-            {"Phi", b.Phi},
-            {"eps", params_.eps},
-            {"P_scale", params_.P_scale}};
+    return declared_values(effective_params());
   }
 
   // In the boundary layer r = (rho_0 / eps) B^T Q E = g (Q_21 e + Q_22 e'): the fastest pole of

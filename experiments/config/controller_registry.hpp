@@ -34,12 +34,13 @@ namespace controller_fields {
 // Reads every field of a parameter struct from its section.
 struct TomlReader {
   const TomlTable& sec;
-  void number(std::string_view key, double& f, Bound b) const {
+  void number(std::string_view key, double& f, Bound b, std::string_view = {}) const {
     const double v = sec.number(key, f);
     if (!b.contains(v)) throw sec.error(key, bound_text(b));
     f = v;
   }
-  void optional_number(std::string_view key, std::optional<double>& f, Bound b) const {
+  void optional_number(std::string_view key, std::optional<double>& f, Bound b,
+                       std::string_view = {}) const {
     if (!sec.contains(key)) return;
     double v = 0;
     number(key, v, b);
@@ -88,8 +89,10 @@ struct KeyVisitor {
       f = value;
     }
   }
-  void number(std::string_view k, double& f, Bound b) { real(k, f, b); }
-  void optional_number(std::string_view k, std::optional<double>& f, Bound b) { real(k, f, b); }
+  void number(std::string_view k, double& f, Bound b, std::string_view) { real(k, f, b); }
+  void optional_number(std::string_view k, std::optional<double>& f, Bound b, std::string_view) {
+    real(k, f, b);
+  }
   void integer(std::string_view k, int& f, int lo, int hi) {
     if (!at(k)) return;
     if (mode == Mode::Get) got = f;

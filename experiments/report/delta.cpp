@@ -183,7 +183,7 @@ void delta_table2(std::ostream& md, const fs::path& d) {
     if (r.at("key") == "idc")
       md << fmt::format(
           "Gains by rule: IDC, RIDC and PD+G at omega_n = 2 pi {:.3g} Hz, zeta = {}; ",
-          num(p, "omega_n") / (2 * std::numbers::pi), num(p, "zeta"));
+          num(p, "omega_n_hz"), num(p, "zeta"));
     if (r.at("key") == "pbrc")
       md << fmt::format(
           "PBRC with Lambda = {} 1/s and K = {} N s/m = Lambda m_eff (m_eff = {:.2f} "
@@ -201,7 +201,7 @@ void delta_table2(std::ostream& md, const fs::path& d) {
     md << fmt::format(
         "The rule's bandwidth is {:.3g} x an assumed first structural mode of {} Hz (none is "
         "published for this Delta; the mode of `delta/optimisation/`'s limits). ",
-        num(idc_row->at("parameters"), "omega_n") / (2 * std::numbers::pi) / res, res);
+        num(idc_row->at("parameters"), "omega_n_hz") / res, res);
   }
   md << "The controllers' model is the simplified one at w = 0.5 with every mass scaled by the "
         "factor; the plant is the rigid-body prototype.\n\n";

@@ -123,8 +123,8 @@ void table2(std::ostream& md, const MachineResults& m) {
   md << "### Where and why our numbers differ from the paper's\n\n";
   const auto p_idc = paper_row("IDC"), p_r1 = paper_row("RIDC(1)"), p_r2 = paper_row("RIDC(2)"),
              p_pb = paper_row("PBRC");
-  if (idc && p_idc && param(idc, "omega_n")) {
-    const double wn = *param(idc, "omega_n");
+  if (idc && p_idc && param(idc, "omega_n_hz")) {
+    const double wn = 2 * std::numbers::pi * *param(idc, "omega_n_hz");  // rad/s
     const double ts_pred = kSettle2PercentCriticalTimesOmega / wn;
     std::string ts_cmp = "not settled, unlike";
     if (!idc->at("t_s").is_null()) {

@@ -179,6 +179,48 @@ TEST_P(ControllerContract, DeclaredParametersRoundTripAndAreRefusedOutOfBounds) 
   EXPECT_THROW(ControllerSpec(*spec_).set("no_such_key", 1.0), Error);
 }
 
+// The result files name a controller's parameters by its declared keys: every parameter the
+// built controller reports that is a declared key carries the value it uses (its effective
+// value), the declared keys come first and in declaration order, and every declared number the
+// controller holds (set, or derived by it) is reported.
+TEST_P(ControllerContract, ResultParametersAreTheDeclaredKeysWithTheValuesInUse) {
+  const auto c = build(*spec_, truth_->with_masses_scaled(0.8));
+  const std::vector<std::pair<std::string, double>> reported = c->parameters();
+  const std::vector<std::string> keys = spec_->numeric_keys();
+  // An integer key refuses a value half-way between two integers.
+  const auto is_integer_key = [&](const std::string& key) {
+    ControllerSpec spec = *spec_;
+    const std::optional<double> v = spec.get(key);
+    if (!v) return false;
+    try {
+      spec.set(key, std::floor(*v) + 0.5);
+      return false;
+    } catch (const ParameterError& e) {
+      return std::string(e.what()).find("integer") != std::string::npos;
+    }
+  };
+  std::size_t next = 0;  // the declared keys' order in `reported`
+  for (const std::string& key : keys) {
+    SCOPED_TRACE(key);
+    const auto it = std::find_if(reported.begin(), reported.end(),
+                                 [&](const auto& p) { return p.first == key; });
+    // What the controller uses: its effective value where it derives its own, else the spec's.
+    std::optional<double> used = spec_->effective(*c, key);
+    if (!used) used = spec_->get(key);
+    if (it == reported.end()) {
+      // Only an integer setting (how the controller is built, not one of its parameters) or an
+      // optional number that the controller neither was given nor derives.
+      EXPECT_TRUE(!used || is_integer_key(key)) << "declared but not reported";
+      continue;
+    }
+    const auto at = static_cast<std::size_t>(it - reported.begin());
+    EXPECT_GE(at, next) << "out of declaration order";
+    next = at + 1;
+    ASSERT_TRUE(used.has_value());
+    EXPECT_EQ(it->second, *used);
+  }
+}
+
 // The closed loop's right-hand side d(x, x_dot)/dt on the perfect-model plant, holding p.
 Eigen::Matrix<double, 6, 1> loop_rhs(const Plant& plant, const Controller& c, ControllerData& data,
                                      const Trajectory& hold, const Eigen::Matrix<double, 6, 1>& y) {

@@ -20,8 +20,8 @@ struct TestPdParams {
   double kd = 40.0;   // 1/s
   template <class V>
   void visit(V&& v) {
-    v.number("kp", kp, Bound::positive(1e6));
-    v.number("kd", kd, Bound::positive(1e4));
+    v.number("kp", kp, Bound::positive(1e6), "N/m");
+    v.number("kd", kd, Bound::positive(1e4), "N s/m");
   }
 };
 
@@ -43,7 +43,7 @@ class TestPdController final : public Controller {
   }
   std::string name() const override { return kType; }
   std::vector<std::pair<std::string, double>> parameters() const override {
-    return {{"kp", p_.kp}, {"kd", p_.kd}};
+    return declared_values(p_);
   }
 
  private:

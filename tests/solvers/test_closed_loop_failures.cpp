@@ -111,10 +111,10 @@ TEST(Failures, HugeForcesThrowThePlatformOutOfTheWorkspace) {
   RecordProperty("failure_t_s", sci(r.failure_t));
 }
 
-// Absurd gains on a real controller: PBRC with K = 1e9 or 1e5 N s/m, sampled at 1 kHz. The held
-// force K r over one period h changes r by ~K h / M = K x 1e-3 / 10 times r: 1e5 for K = 1e9
-// (the first held force, 2e7 N, throws the platform out within the first period) and 10 for K =
-// 1e5, where the sampled loop is unstable (K h / M > 2) and the error grows by ~10 per sample,
+// Absurd gains on a real controller: PBRC with K = 1e7 (the largest its declaration admits) or
+// 1e5 N s/m, sampled at 1 kHz. The held force K r over one period h changes r by ~K h / M =
+// K x 1e-3 / 10 times r: 1e3 for K = 1e7 (the platform is thrown out within a few periods) and
+// 10 for K = 1e5, where the sampled loop is unstable (K h / M > 2) and the error grows by ~10 per sample,
 // from 0.1 mm to the workspace boundary in a few samples. The continuous loop with K = 1e5 is
 // stable (only stiff: BDF integrates it), so the failure is the sampling, not the simulator.
 class AbsurdPbrcGain : public ::testing::TestWithParam<double> {};
@@ -156,9 +156,9 @@ TEST_P(AbsurdPbrcGain, BlowsUpTheSampledLoopAndIsReported) {
   RecordProperty("failure_t_s", sci(r.failure_t));
 }
 
-INSTANTIATE_TEST_SUITE_P(Failures, AbsurdPbrcGain, ::testing::Values(1e9, 1e5),
+INSTANTIATE_TEST_SUITE_P(Failures, AbsurdPbrcGain, ::testing::Values(1e7, 1e5),
                          [](const ::testing::TestParamInfo<double>& i) {
-                           return std::string(i.param > 1e6 ? "K_1e9" : "K_1e5");
+                           return std::string(i.param > 1e6 ? "K_1e7" : "K_1e5");
                          });
 
 // A non-finite force from t = 0.5 s on: CVODE stops at the first right-hand side evaluated at
