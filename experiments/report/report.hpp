@@ -77,7 +77,7 @@ struct GainsSummary {
   // of e_max, and the others ("idc", ...).
   std::string t_s_moved_more, e_max_moved_more;
 };
-// The gains_*.json under results/optimisation, in the paper's order (IDC, RIDC, PBRC, others).
+// The gains_*.json under <machine>/optimisation, in the paper's order (IDC, RIDC, PBRC, others).
 std::vector<std::filesystem::path> gains_files(const std::filesystem::path& results);
 // "; the limit is L Hz (f x the R Hz structural resonance), which the reference gains of <names>
 // exceed[: ... <pbrc_claim>

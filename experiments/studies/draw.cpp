@@ -51,6 +51,7 @@ std::string trajectory_figure_name(const DrawRequest& r) {
 }
 
 std::vector<std::string> draw_machine(const DrawRequest& r, const std::string& command_line) {
+  if (r.out_dir.empty()) throw Error("draw: no output folder given");
   const Machine& m = *r.machine.machine;
   if (r.frames < 2 || r.frames > 1000)
     throw Error(fmt::format("draw: {} frames; the animation takes 2 to 1000", r.frames));

@@ -20,7 +20,7 @@ struct DrawRequest {
   std::string config_text;                                        // the configuration as read
   std::optional<Vec3> point;  // the pose's platform centre (m); default the machine's home
   bool trajectory = false;    // also <type>_trajectory.gif along the machine's trajectory
-  std::string out_dir = "results/draw";
+  std::string out_dir;  // the caller's (pkmlab draw: results/<machine>/draw)
   int frames = 40;  // of the animation, over the trajectory's duration
 };
 

@@ -6,7 +6,7 @@
 // physical-consistency checks); the lumped model's theta as a model reduction (its projection on
 // noise-free exact data, the noisy estimates against it, its residual, its prediction error on
 // the other motion); the best lumped w in closed form beside the validation's NLopt w* when
-// results/optimisation/w.json exists. Writes <results>/identification/ (identification.json,
+// <results>/optimisation/w.json exists. Writes <results>/identification/ (identification.json,
 // excitation.csv, run.json) and figures excitation_trajectory, convergence_excitation.
 #pragma once
 

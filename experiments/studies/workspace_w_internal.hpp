@@ -62,7 +62,7 @@ struct Study {
   long runs = 0;
 };
 
-// The files and figures of the study under results/<folder>/ and results/figures/.
+// The files and figures of the study under <results>/<folder>/ and <results>/figures/.
 void write_outputs(const Study& s, const std::string& results, const TomlTable& root,
                    const std::string& config_file, const std::string& command_line);
 
