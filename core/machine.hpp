@@ -41,9 +41,13 @@ inline constexpr int kMaxModelParameters = 16;  // length of theta
 inline constexpr int kMaxPassiveRates = 24;     // rows of the passive-joint Jacobian
 using ParamVector =
     Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxModelParameters, 1>;
-using Regressor = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::ColMajor, 3, kMaxModelParameters>;
+// Y: one row per task coordinate (Y theta is a TaskVector), one column per model parameter.
+inline constexpr int kTaskDim = TaskSpace::kDim;
+using Regressor =
+    Eigen::Matrix<double, kTaskDim, Eigen::Dynamic, Eigen::ColMajor, kTaskDim, kMaxModelParameters>;
+// Jp: passive rates = Jp x_dot, one column per task coordinate.
 using PassiveJacobian =
-    Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor, kMaxPassiveRates, 3>;
+    Eigen::Matrix<double, Eigen::Dynamic, kTaskDim, Eigen::RowMajor, kMaxPassiveRates, kTaskDim>;
 
 // How a machine's prototype distributes a leg's mass between its ends, for the model validation
 // (the search of the prototype's centre-of-mass fraction that gives a target w) and its files.
@@ -62,6 +66,9 @@ struct JointInfo {
   std::string force_unit;       // "N" or "N m"
   double lower = 0, upper = 0;  // the joint's range, in `unit`
 };
+
+// The actuated joints, one per JointVector coordinate.
+using JointInfos = std::array<JointInfo, JointVector::RowsAtCompileTime>;
 
 // One passive-joint rate (a row of the passive-joint Jacobian).
 struct PassiveRateInfo {
@@ -211,7 +218,7 @@ class Machine {
     return space;
   }
   virtual Vec3 gravity() const = 0;  // the gravity vector (m/s^2), e.g. (0, -g, 0)
-  virtual const std::array<JointInfo, 3>& joints() const = 0;
+  virtual const JointInfos& joints() const = 0;
   virtual std::unique_ptr<KinematicState> create_state() const = 0;
   // Closed-form inverse kinematics at p with J and J^-1; fills `s` (created by this machine's
   // type). Throws KinematicsError (Unreachable, Singular).
