@@ -65,6 +65,9 @@ class Controller {
   virtual std::string name() const = 0;
   // The effective design parameters (name, value in SI units), for result files; not hot.
   virtual std::vector<std::pair<std::string, double>> parameters() const { return {}; }
+  // The unit of each of parameters() by name, as its declaration states it ("" dimensionless;
+  // a name without an entry has no single unit).
+  virtual std::vector<std::pair<std::string, std::string>> parameter_units() const { return {}; }
   // The fastest pole of the controller's linearised error loop, in Hz (the gain optimisation's
   // bandwidth constraint), and the rule in words; nullopt for a controller without a rule.
   virtual std::optional<double> bandwidth_hz(const BandwidthContext&) const { return std::nullopt; }

@@ -72,6 +72,10 @@ class AdaptiveController final : public Controller {
   JointVector joint_forces(const ControlInput& in, ControllerData& data) const override;
   std::string name() const override { return "adaptive"; }
   std::vector<std::pair<std::string, double>> parameters() const override;
+  // The declared fields' units (Gamma_j's depends on gamma_scaling: none listed).
+  std::vector<std::pair<std::string, std::string>> parameter_units() const override {
+    return declared_units(params_);
+  }
   // The loop with theta^ frozen: PBRC's with d = 0 (poles -Lambda and those of M^-1 (C + K)).
   std::optional<double> bandwidth_hz(const BandwidthContext& ctx) const override {
     return frozen_.bandwidth_hz(ctx);

@@ -55,6 +55,12 @@ class InverseDynamicsController final : public Controller {
     out.emplace_back("K_D", gains_.kd());
     return out;
   }
+  std::vector<std::pair<std::string, std::string>> parameter_units() const override {
+    std::vector<std::pair<std::string, std::string>> out = declared_units(params_);
+    out.emplace_back("K_P", "1/s^2");
+    out.emplace_back("K_D", "1/s");
+    return out;
+  }
   const IdcParams& effective_params() const { return params_; }
   // The fastest pole of e'' + K_D e' + K_P e = 0: omega_n for zeta <= 1 (the paper's rule).
   std::optional<double> bandwidth_hz(const BandwidthContext& ctx) const override;

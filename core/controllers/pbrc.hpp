@@ -50,6 +50,9 @@ class PassivityBasedRobustController final : public Controller {
   std::vector<std::pair<std::string, double>> parameters() const override {
     return declared_values(params_);
   }
+  std::vector<std::pair<std::string, std::string>> parameter_units() const override {
+    return declared_units(params_);
+  }
   // M r' + (C + K_eff) r = 0 with r = e' + Lambda e: the poles are -Lambda and those of
   // M^-1 (C + K_eff), K_eff = K I + (d / eps) Y Y^T (the robust term in its boundary layer);
   // the maximum along the trajectory (M, C, Y of the model at the desired state).

@@ -59,6 +59,9 @@ class PdGravityController final : public Controller {
   std::vector<std::pair<std::string, double>> parameters() const override {
     return declared_values(effective_params());
   }
+  std::vector<std::pair<std::string, std::string>> parameter_units() const override {
+    return declared_units(design_);
+  }
   // The fastest pole of M e'' + K_d e' + K_p e = 0 along the trajectory.
   std::optional<double> bandwidth_hz(const BandwidthContext& ctx) const override;
   std::string bandwidth_rule() const override;

@@ -87,6 +87,9 @@ class RobustInverseDynamicsController final : public Controller {
   std::vector<std::pair<std::string, double>> parameters() const override {
     return declared_values(effective_params());
   }
+  std::vector<std::pair<std::string, std::string>> parameter_units() const override {
+    return declared_units(RidcConfig{});
+  }
 
   // In the boundary layer r = (rho_0 / eps) B^T Q E = g (Q_21 e + Q_22 e'): the fastest pole of
   // e'' + (K_D + g Q_22) e' + (K_P + g Q_21) e = 0.

@@ -44,7 +44,7 @@ int run_simulate(const SimulateOptions& opt, const std::string& command_line) {
   j["controller"] = controller->name();
   j["uncertainty_factor"] = factor;
   j["plant"] = plant.name();
-  for (const auto& [name, value] : controller->parameters()) j["parameters"][name] = value;
+  add_controller_parameters(j, *controller);
   write_json_atomic((fs::path(out_dir) / "metrics.json").string(), j);
   RunInfo info = run_info(command_line, opt.config, root, std::nullopt);
   write_run_info(out_dir, info, {{"uncertainty_factor", factor}, {"plant", plant.name()}});

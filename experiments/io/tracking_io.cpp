@@ -134,6 +134,13 @@ nlohmann::json solver_json(const SimulationStats& s) {
 }
 }  // namespace
 
+void add_controller_parameters(nlohmann::json& j, const Controller& c) {
+  for (const auto& [name, value] : c.parameters()) j["parameters"][name] = value;
+  if (!j.contains("parameters")) return;
+  for (const auto& [name, unit] : c.parameter_units())
+    if (j.at("parameters").contains(name)) j["parameter_units"][name] = unit;
+}
+
 nlohmann::json outcome_json(const TrackingOutcome& o) {
   nlohmann::json j;
   j["status"] = o.ok() ? "ok" : "failed";

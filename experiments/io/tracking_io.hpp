@@ -16,6 +16,9 @@ void write_timeseries_csv(const std::string& path, const SimulationResult& r);
 //  "e_max_mm", "e_tol_mm", "edot_max_mm_s", "edot_tol_mm_s", "peak_force_N", "solver": {...}}.
 // No wall-clock time: the same inputs give the same bytes.
 nlohmann::json outcome_json(const TrackingOutcome& o);
+// A controller's parameters into a run's record: "parameters" {name: value} and
+// "parameter_units" {name: unit} for those whose unit it declares (neither key without any).
+void add_controller_parameters(nlohmann::json& j, const Controller& c);
 
 // The Table-2 metrics in report units: {"settled", "t_s" (s or null), "e_max_mm", "e_tol_mm",
 // "edot_max_mm_s", "edot_tol_mm_s", "e_max_run_mm" (max |e| over the whole run)}.

@@ -76,7 +76,7 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info,
     j["key"] = job.key;
     j["uncertainty_factor"] = job.factor;
     j["plant"] = plant.name();
-    for (const auto& [name, value] : job.controller->parameters()) j["parameters"][name] = value;
+    add_controller_parameters(j, *job.controller);
     if (conv) j["convergence"] = convergence_json(*conv);
     write_json_atomic((dir / "metrics" / (stem + ".json")).string(), j);
     all.push_back(j);

@@ -57,7 +57,7 @@ py::dict timeseries(const SimulationResult& r) {
 nlohmann::json run_json(const TrackingOutcome& o, const Controller& c, const Plant& plant) {
   nlohmann::json j = outcome_json(o);
   j["plant"] = plant.name();
-  for (const auto& [name, value] : c.parameters()) j["parameters"][name] = value;
+  add_controller_parameters(j, c);
   return j;
 }
 

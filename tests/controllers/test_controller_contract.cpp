@@ -181,11 +181,12 @@ TEST_P(ControllerContract, DeclaredParametersRoundTripAndAreRefusedOutOfBounds) 
 
 // The result files name a controller's parameters by its declared keys: every parameter the
 // built controller reports that is a declared key carries the value it uses (its effective
-// value), the declared keys come first and in declaration order, and every declared number the
-// controller holds (set, or derived by it) is reported.
+// value) and its declared unit, the declared keys come in declaration order, and every declared
+// number the controller holds (set, or derived by it) is reported.
 TEST_P(ControllerContract, ResultParametersAreTheDeclaredKeysWithTheValuesInUse) {
   const auto c = build(*spec_, truth_->with_masses_scaled(0.8));
   const std::vector<std::pair<std::string, double>> reported = c->parameters();
+  const std::vector<std::pair<std::string, std::string>> units = c->parameter_units();
   const std::vector<std::string> keys = spec_->numeric_keys();
   // An integer key refuses a value half-way between two integers.
   const auto is_integer_key = [&](const std::string& key) {
@@ -218,6 +219,10 @@ TEST_P(ControllerContract, ResultParametersAreTheDeclaredKeysWithTheValuesInUse)
     next = at + 1;
     ASSERT_TRUE(used.has_value());
     EXPECT_EQ(it->second, *used);
+    // Its unit, as declared, for the result files.
+    EXPECT_EQ(
+        std::count_if(units.begin(), units.end(), [&](const auto& u) { return u.first == key; }), 1)
+        << "no unit (or two) for a reported parameter";
   }
 }
 

@@ -45,6 +45,9 @@ class TestPdController final : public Controller {
   std::vector<std::pair<std::string, double>> parameters() const override {
     return declared_values(p_);
   }
+  std::vector<std::pair<std::string, std::string>> parameter_units() const override {
+    return declared_units(p_);
+  }
 
  private:
   Params p_;
