@@ -13,13 +13,10 @@
 // machine with orientation comes (fixed capacity: the right-hand side never allocates).
 //
 // TaskSpace says how poses combine: the difference of two poses (a TaskVector: a controller's
-// error e = x_d (-) x), a pose moved by a velocity for a time (FK's Newton step, an integrator),
-// and each coordinate's name and unit for files. A vector space (R^3 here) is the one
-// implementation today; R^3 x SO(3) is the next.
+// error e = x_d (-) x) and a pose moved by a TaskVector (an initial offset). A vector space (R^3
+// here) is the one implementation today; R^3 x SO(3), with what its callers need (an integrator's
+// pose rate, the coordinates' names for files), is the next.
 #pragma once
-
-#include <array>
-#include <string>
 
 #include "core/types.hpp"
 
@@ -33,15 +30,9 @@ using JointVector = Vec3;
 using TaskMatrix = Mat3;
 using Jacobian = Mat3;
 
-// One coordinate of the task-space velocity (a column of the error files, an axis of a plot).
-struct TaskCoordinate {
-  std::string name;  // "x"
-  std::string unit;  // "m" (a translation) or "rad" (a rotation)
-};
-
 // The task space of a machine (Machine::task_space()): a vector space (poses add and subtract)
 // of dimension 3, the platform centre in m. Its operations are inline and exact: to - from and
-// x + v dt, the same floating-point operations as the expressions they replace.
+// x + dx, the same floating-point operations as the expressions they replace.
 class TaskSpace {
  public:
   static constexpr int kDim = 3;  // the dimension of TaskVector
@@ -50,21 +41,8 @@ class TaskSpace {
   // e = to (-) from: the velocity that takes `from` to `to` in unit time (a controller's error
   // x_d (-) x).
   TaskVector difference(const TaskPose& to, const TaskPose& from) const { return to - from; }
-  // x (+) v dt: the pose reached from x at velocity v after dt.
-  TaskPose integrate(const TaskPose& x, const TaskVector& v, double dt) const { return x + v * dt; }
-  // x (+) dx: a step of a Newton iteration on the pose.
+  // x (+) dx: the pose displaced from x by dx (the initial offset from the desired pose).
   TaskPose step(const TaskPose& x, const TaskVector& dx) const { return x + dx; }
-  // The rate of the pose coordinates at velocity v (what an integrator of x integrates).
-  TaskVector pose_rate(const TaskPose& x, const TaskVector& v) const {
-    (void)x;
-    return v;
-  }
-  // The coordinates of TaskVector, in order.
-  const std::array<TaskCoordinate, kDim>& coordinates() const {
-    static const std::array<TaskCoordinate, kDim> c = {
-        TaskCoordinate{"x", "m"}, TaskCoordinate{"y", "m"}, TaskCoordinate{"z", "m"}};
-    return c;
-  }
 };
 
 }  // namespace pkmlab

@@ -41,22 +41,58 @@ struct Bound {
 // "must be positive (at most 1e+07)" and the like, for messages.
 std::string bound_text(const Bound& b);
 
-// The numeric fields of a parameter struct in declaration order: (key, value) of every number and
-// every optional number that is set (a result file's "parameters"; integers are settings of how a
-// controller is built, such as RIDC's bound_samples, not its parameters).
+// A declared number's check, for the configuration reader's key access and for a parameter
+// struct built in code alike: ParameterError (field, value, the bound in words) unless v is finite
+// and within b; and an integer's, unless v is a whole number in [lo, hi].
+inline void require_in_bound(const std::string& field, double v, Bound b) {
+  if (!std::isfinite(v) || !b.contains(v)) throw ParameterError(field, v, bound_text(b));
+}
+inline void require_integer_in(const std::string& field, double v, int lo, int hi) {
+  if (!(v >= lo && v <= hi) || v != std::floor(v))
+    throw ParameterError(
+        field, v, "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+// The numeric fields of a parameter struct in declaration order: every number and optional
+// number, its value (none for an optional one left unset) and its unit. Integers are settings of
+// how a controller is built (RIDC's bound_samples), not its parameters: they are not listed.
+struct DeclaredField {
+  std::string key;
+  std::optional<double> value;
+  std::string unit;  // "" dimensionless
+};
 template <class P>
-std::vector<std::pair<std::string, double>> declared_values(P p) {
+std::vector<DeclaredField> declared_fields(P p) {
   struct Collector {
-    std::vector<std::pair<std::string, double>> out;
-    void number(std::string_view k, double& f, Bound, std::string_view) { out.emplace_back(k, f); }
-    void optional_number(std::string_view k, std::optional<double>& f, Bound, std::string_view) {
-      if (f) out.emplace_back(k, *f);
+    std::vector<DeclaredField> out;
+    void number(std::string_view k, double& f, Bound, std::string_view u) {
+      out.push_back({std::string(k), f, std::string(u)});
+    }
+    void optional_number(std::string_view k, std::optional<double>& f, Bound, std::string_view u) {
+      out.push_back({std::string(k), f, std::string(u)});
     }
     void integer(std::string_view, int&, int, int) {}
     void choice(std::string_view, std::string&, std::initializer_list<std::string_view>) {}
   } c;
   p.visit(c);
   return std::move(c.out);
+}
+
+// (key, value) of every declared number that has a value (a result file's "parameters").
+template <class P>
+std::vector<std::pair<std::string, double>> declared_values(const P& p) {
+  std::vector<std::pair<std::string, double>> out;
+  for (DeclaredField& f : declared_fields(p))
+    if (f.value) out.emplace_back(std::move(f.key), *f.value);
+  return out;
+}
+
+// (key, unit) of every declared number (a result file's "parameter_units").
+template <class P>
+std::vector<std::pair<std::string, std::string>> declared_units(const P& p) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (DeclaredField& f : declared_fields(p)) out.emplace_back(std::move(f.key), std::move(f.unit));
+  return out;
 }
 
 // Throws ParameterError ("<prefix>.<key>", the value, the bound in words) for the first field of
@@ -68,18 +104,14 @@ void check_declared(P p, const std::string& prefix) {
   struct Checker {
     const std::string& prefix;
     void number(std::string_view k, double& f, Bound b, std::string_view) const {
-      if (!std::isfinite(f) || !b.contains(f))
-        throw ParameterError(prefix + "." + std::string(k), f, bound_text(b));
+      require_in_bound(prefix + "." + std::string(k), f, b);
     }
     void optional_number(std::string_view k, std::optional<double>& f, Bound b,
                          std::string_view u) const {
       if (f) number(k, *f, b, u);
     }
     void integer(std::string_view k, int& f, int lo, int hi) const {
-      if (f < lo || f > hi)
-        throw ParameterError(
-            prefix + "." + std::string(k), f,
-            "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      require_integer_in(prefix + "." + std::string(k), f, lo, hi);
     }
     void choice(std::string_view k, std::string& f,
                 std::initializer_list<std::string_view> allowed) const {
@@ -92,22 +124,6 @@ void check_declared(P p, const std::string& prefix) {
     }
   } c{prefix};
   p.visit(c);
-}
-
-// The declared unit of each numeric field, by key ("" for a dimensionless one).
-template <class P>
-std::vector<std::pair<std::string, std::string>> declared_units(P p) {
-  struct Collector {
-    std::vector<std::pair<std::string, std::string>> out;
-    void number(std::string_view k, double&, Bound, std::string_view u) { out.emplace_back(k, u); }
-    void optional_number(std::string_view k, std::optional<double>&, Bound, std::string_view u) {
-      out.emplace_back(k, u);
-    }
-    void integer(std::string_view k, int&, int, int) { out.emplace_back(k, ""); }
-    void choice(std::string_view, std::string&, std::initializer_list<std::string_view>) {}
-  } c;
-  p.visit(c);
-  return std::move(c.out);
 }
 
 struct ControllerContext {

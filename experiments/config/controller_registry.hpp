@@ -76,16 +76,12 @@ struct KeyVisitor {
     found = true;
     return true;
   }
-  void check(std::string_view k, double v, Bound b) const {
-    if (!std::isfinite(v) || !b.contains(v))
-      throw ParameterError(*section + "." + std::string(k), v, bound_text(b));
-  }
   template <class F>
   void real(std::string_view k, F& f, Bound b) {
     if (!at(k)) return;
     if (mode == Mode::Get) got = f;
     if (mode == Mode::Set) {
-      check(k, value, b);
+      require_in_bound(*section + "." + std::string(k), value, b);
       f = value;
     }
   }
@@ -97,10 +93,7 @@ struct KeyVisitor {
     if (!at(k)) return;
     if (mode == Mode::Get) got = f;
     if (mode == Mode::Set) {
-      if (!(value >= lo && value <= hi) || value != std::floor(value))
-        throw ParameterError(
-            *section + "." + std::string(k), value,
-            "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      require_integer_in(*section + "." + std::string(k), value, lo, hi);
       f = static_cast<int>(value);
     }
   }

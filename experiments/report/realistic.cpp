@@ -18,12 +18,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct MachineDirs {
-  std::string name;
-  fs::path realistic, ideal_table2, ideal_montecarlo, ideal_results;
-  std::string link;  // the realistic folder, relative to REPORT.md
-};
-
 std::string value_cell(const nlohmann::json& j, const char* key, const char* fmt_spec = "{:.4f}") {
   if (!j.contains(key) || j.at(key).is_null()) return "-";
   return fmt::format(fmt::runtime(fmt_spec), j.at(key).get<double>());
@@ -310,11 +304,18 @@ void gains_moves(std::ostream& md, const fs::path& ideal, const fs::path& real) 
   md << "\n";
 }
 
-void machine_section(std::ostream& md, const MachineDirs& m) {
+// One machine's realistic study (<machine>/realistic/) beside its ideal one (<machine>/table2/,
+// <machine>/montecarlo/default/).
+void machine_section(std::ostream& md, const MachineResults& r) {
+  const struct {
+    fs::path realistic, ideal_table2, ideal_montecarlo;
+    std::string link;  // the realistic folder, relative to REPORT.md
+  } m{r.root / "realistic", r.root / "table2", r.root / "montecarlo" / "default",
+      r.link + "realistic/"};
   const auto real_t2 = read_json(m.realistic / "table2" / "table2.json");
   const auto effects = read_json(m.realistic / "effects" / "effects.json");
   if (!real_t2 && !effects) return;
-  md << fmt::format("### {}\n\n", m.name);
+  md << fmt::format("### {}\n\n", r.label);
   if (real_t2) {
     const auto run = read_json(m.realistic / "table2" / "run.json");
     const auto ideal = read_json(m.ideal_table2 / "table2.json");
@@ -347,7 +348,7 @@ void machine_section(std::ostream& md, const MachineDirs& m) {
       convergence_note(md, *conv, "checked trial's", m.link + "montecarlo/");
   }
   if (fs::exists(m.realistic / "optimisation")) {
-    gains_moves(md, m.ideal_results, m.realistic);
+    gains_moves(md, r.root, m.realistic);
     gains_tables(md, m.realistic,
                  "#### Gains optimised on the realistic machine (the mode in the plant, no "
                  "bandwidth rule; the ideal machine's, under the rule, are above)",
@@ -366,9 +367,7 @@ void machine_section(std::ostream& md, const MachineDirs& m) {
 
 void realistic(std::ostream& md, const fs::path& results) {
   std::ostringstream body;
-  for (const MachineResults& r : machine_results(results))
-    machine_section(body, {r.label, r.root / "realistic", r.root / "table2",
-                           r.root / "montecarlo" / "default", r.root, r.link + "realistic/"});
+  for (const MachineResults& r : machine_results(results)) machine_section(body, r);
   if (body.str().empty()) return;
   md << "## The realistic machine: friction, actuators, a structural mode, sampled sensing\n\n";
   md << "What the paper left out (docs/MODEL.md section 7), switched on together at values "
