@@ -5,6 +5,7 @@
 add_library(pkm_core STATIC
   errors.cpp
   machine.cpp
+  task_space.cpp
   control.cpp
   machines/registry.cpp
   machines/leg_kinematics.cpp

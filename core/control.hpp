@@ -24,8 +24,8 @@ namespace pkmlab {
 // motion.
 struct ControlInput {
   double t = 0;
-  TaskPose x = TaskPose::Zero();         // measured platform pose (FK of the sensed joints)
-  TaskVector xdot = TaskVector::Zero();  // measured platform velocity (J^-1 q_dot)
+  TaskPose x;       // measured platform pose (FK of the sensed joints)
+  TaskVector xdot;  // measured platform velocity (J^-1 q_dot)
   const KinematicState* kin = nullptr;   // at x
   TrajectoryPoint desired;               // x_d, x_dot_d, x_ddot_d
   // A controller with states (state_size() > 0): their values, and where to write their rates
@@ -36,7 +36,7 @@ struct ControlInput {
 
 // Diagnostics a controller may expose for its last evaluation (for tests and plots).
 struct ControlDiagnostics {
-  TaskVector robust_term = TaskVector::Zero();  // RIDC's r; PBRC's dtheta (first three components)
+  TaskVector robust_term;  // RIDC's r; PBRC's dtheta (first nv components); empty: none
   double robust_norm_arg = 0;                   // ||mu|| (RIDC) or ||xi|| (PBRC)
   bool saturated = false;  // true: the unit-vector branch; false: the boundary layer
 };

@@ -19,6 +19,7 @@
 #include <cstdint>
 
 #include "core/counter_rng.hpp"
+#include "core/task_space.hpp"
 #include "core/types.hpp"
 
 namespace pkmlab {
@@ -36,12 +37,12 @@ struct JointNoise {
     return static_cast<std::int64_t>(std::floor(t / hold_s + 1e-9));
   }
 
-  // n(t) (m); zero when disabled.
-  Vec3 at(double t) const {
-    if (!enabled()) return Vec3::Zero();
+  // n(t) of `joints` joints (m); zero when disabled.
+  JointVector at(double t, int joints) const {
+    if (!enabled()) return JointVector::Zero(joints);
     const auto k = static_cast<std::uint64_t>(interval(t));  // two's complement for t < 0
-    Vec3 n;
-    for (int i = 0; i < 3; ++i) {
+    JointVector n(joints);
+    for (int i = 0; i < joints; ++i) {
       rng::CounterRng r(rng::derive_key(key, k, static_cast<std::uint64_t>(i)));
       n(i) = sigma * r.normal();
     }

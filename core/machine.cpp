@@ -117,7 +117,7 @@ std::shared_ptr<const Machine> Machine::without_drive_inertia(double fraction) c
 
 void Machine::check_joint_limits(const KinematicState& s) const {
   const auto& js = joints();
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < nq(); ++i) {
     const JointInfo& j = js[static_cast<std::size_t>(i)];
     const double q = s.q(i);
     if (q >= j.lower && q <= j.upper) continue;
@@ -127,9 +127,7 @@ void Machine::check_joint_limits(const KinematicState& s) const {
         "joint " + j.name + " = " + ParameterError::format_value(q) + " " + j.unit +
             " lies outside its range [" + ParameterError::format_value(j.lower) + ", " +
             ParameterError::format_value(j.upper) + "] " + j.unit + " by " +
-            ParameterError::format_value(excess) + " " + j.unit + " (at p = [" +
-            ParameterError::format_value(s.p.x()) + ", " + ParameterError::format_value(s.p.y()) +
-            ", " + ParameterError::format_value(s.p.z()) + "] m)");
+            ParameterError::format_value(excess) + " " + j.unit + " (at " + pose_text(s.p) + ")");
   }
 }
 
@@ -144,7 +142,7 @@ TaskVector Machine::simplified_forward_dynamics(const KinematicState& s, const T
                                                 const JointVector& f) const {
   TaskSpaceDynamics d;
   task_space_dynamics(s, xdot, d);
-  return d.M.llt().solve(s.J.transpose() * f - d.C * xdot - d.G);
+  return solve_spd(d.M, s.J.transpose() * f - d.C * xdot - d.G);
 }
 
 JointVector Machine::prototype_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
@@ -158,7 +156,22 @@ TaskVector Machine::prototype_forward_dynamics(const KinematicState& s, const Ta
                                                const JointVector& f) const {
   RigidBodyDynamics d;
   prototype_dynamics(s, xdot, d);
-  return d.M.llt().solve(s.J.transpose() * f - d.h);
+  return solve_spd(d.M, s.J.transpose() * f - d.h);
+}
+
+std::string Machine::pose_text(const TaskPose& x) const {
+  const TaskVector c = task_space().to_file(x);
+  const auto& coords = task_space().coordinates();
+  std::string text;
+  for (int i = 0; i < c.size(); ++i) {
+    const bool first = i == 0, new_unit = first || coords[i].unit != coords[i - 1].unit;
+    const bool last_of_unit = i + 1 == c.size() || coords[i + 1].unit != coords[i].unit;
+    text += (first ? "" : new_unit ? " " : ", ");
+    if (new_unit) text += (first ? "p = [" : "angles = [");
+    text += ParameterError::format_value(c(i));
+    if (last_of_unit) text += "] " + coords[i].unit;
+  }
+  return text;
 }
 
 void require_same_type(const Machine& a, const Machine& b, const std::string& what) {

@@ -42,12 +42,11 @@ inline constexpr int kMaxPassiveRates = 24;     // rows of the passive-joint Jac
 using ParamVector =
     Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxModelParameters, 1>;
 // Y: one row per task coordinate (Y theta is a TaskVector), one column per model parameter.
-inline constexpr int kTaskDim = TaskSpace::kDim;
-using Regressor =
-    Eigen::Matrix<double, kTaskDim, Eigen::Dynamic, Eigen::ColMajor, kTaskDim, kMaxModelParameters>;
+using Regressor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxDof,
+                                kMaxModelParameters>;
 // Jp: passive rates = Jp x_dot, one column per task coordinate.
-using PassiveJacobian =
-    Eigen::Matrix<double, Eigen::Dynamic, kTaskDim, Eigen::RowMajor, kMaxPassiveRates, kTaskDim>;
+using PassiveJacobian = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor,
+                                      kMaxPassiveRates, kMaxDof>;
 
 // How a machine's prototype distributes a leg's mass between its ends, for the model validation
 // (the search of the prototype's centre-of-mass fraction that gives a target w) and its files.
@@ -67,8 +66,8 @@ struct JointInfo {
   double lower = 0, upper = 0;  // the joint's range, in `unit`
 };
 
-// The actuated joints, one per JointVector coordinate.
-using JointInfos = std::array<JointInfo, JointVector::RowsAtCompileTime>;
+// The actuated joints, one per JointVector coordinate (nq of them).
+using JointInfos = std::vector<JointInfo>;
 
 // One passive-joint rate (a row of the passive-joint Jacobian).
 struct PassiveRateInfo {
@@ -99,7 +98,7 @@ struct FkOptions {
 };
 
 struct FkResult {
-  TaskPose p = TaskPose::Zero();
+  TaskPose p;  // sized by the machine
   int iterations = 0;
 };
 
@@ -121,13 +120,20 @@ struct MechanismDrawing {
 
 // The per-pose scratch (Pinocchio's Data). Machines derive their own, adding what their
 // algorithms need; only the machine that created a state may read its derived part.
+// create_state() sizes the generic part (zeros of the machine's dimensions).
 class KinematicState {
  public:
   virtual ~KinematicState() = default;
-  TaskPose p = TaskPose::Zero();        // the platform's pose of this state
-  JointVector q = JointVector::Zero();  // joint values IK(p)
-  Jacobian J = Jacobian::Zero();        // q_dot = J x_dot
-  Jacobian J_inv = Jacobian::Zero();    // J^-1
+  TaskPose p;     // the platform's pose of this state
+  JointVector q;  // joint values IK(p)
+  Jacobian J;     // q_dot = J x_dot (nq x nv)
+  Jacobian J_inv; // J^-1 (nv x nq)
+  void resize(int npose, int nq, int nv) {
+    p.setZero(npose);
+    q.setZero(nq);
+    J.setZero(nq, nv);
+    J_inv.setZero(nv, nq);
+  }
 
  protected:
   KinematicState() = default;
@@ -136,16 +142,17 @@ class KinematicState {
 };
 
 // The simplified (controllers') model in task space: f_x = M_x x_ddot + C_x x_dot + G_x.
+// Sized by the machine that fills it.
 struct TaskSpaceDynamics {
-  TaskMatrix M = TaskMatrix::Zero();  // M_x
-  TaskMatrix C = TaskMatrix::Zero();  // C_x
-  TaskVector G = TaskVector::Zero();  // G_x
+  TaskMatrix M;  // M_x
+  TaskMatrix C;  // C_x
+  TaskVector G;  // G_x
 };
 
 // The rigid-body prototype in the generalised coordinates x: M x_ddot + h = J^T f.
 struct RigidBodyDynamics {
-  TaskMatrix M = TaskMatrix::Zero();
-  TaskVector h = TaskVector::Zero();  // velocity-product and gravity terms
+  TaskMatrix M;
+  TaskVector h;  // velocity-product and gravity terms
 };
 
 // The drive's part of each actuated joint's inertia (kg on a slide, kg m^2 on a turn): the sum of
@@ -158,7 +165,7 @@ struct DriveInertia {
   double value = 0.0;
   // Gravity's generalised force on a unit of drive inertia at each joint (m/s^2 along a slide:
   // g . the joint's axis; 0 for a balanced rotor): the motor side's weight moves with it.
-  JointVector gravity = JointVector::Zero();
+  JointVector gravity;  // nq values (empty: the machine declares no drive inertia)
 };
 
 // What a machine implies for its prototype's base parameters (docs/MODEL.md section 8.2), with
@@ -212,11 +219,14 @@ class Machine {
 
   // ---- kinematics
   virtual TaskPose home() const = 0;
-  // How its poses combine (differences, steps) and the names of its task coordinates.
-  const TaskSpace& task_space() const {
-    static const TaskSpace space;
-    return space;
-  }
+  // How its poses combine (differences, steps, rates) and the names of its task coordinates;
+  // R^3 (x, y, z) by default.
+  virtual const TaskSpace& task_space() const { return TaskSpace::translation(); }
+  int nv() const { return task_space().nv(); }  // task-space dimension
+  int npose() const { return task_space().npose(); }
+  int nq() const { return static_cast<int>(joints().size()); }  // actuated joints
+  // "p = [x, y, z] m" (with orientation: then "angles = [roll, pitch, yaw] deg"), for messages.
+  std::string pose_text(const TaskPose& x) const;
   virtual Vec3 gravity() const = 0;  // the gravity vector (m/s^2), e.g. (0, -g, 0)
   virtual const JointInfos& joints() const = 0;
   virtual std::unique_ptr<KinematicState> create_state() const = 0;
@@ -256,7 +266,7 @@ class Machine {
   // The model with one mass-distribution factor per leg (model validation); with w_i = w for
   // every leg it is the model itself.
   virtual JointVector per_leg_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
-                                               const TaskVector& xddot, const Vec3& w) const = 0;
+                                               const TaskVector& xddot, const JointVector& w) const = 0;
   // f = J^-T (M_x x_ddot + C_x x_dot + G_x) and x_ddot = M_x^-1 (J^T f - C_x x_dot - G_x).
   JointVector simplified_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
                                           const TaskVector& xddot) const;

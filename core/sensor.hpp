@@ -34,7 +34,7 @@ struct SensorOptions {
 struct SensorData {
   explicit SensorData(const Machine& m) : kin(m.create_state()) {}
   std::unique_ptr<KinematicState> kin;  // at the measured position
-  TaskPose guess = TaskPose::Zero();    // FK start: the last estimate (or the true position)
+  TaskPose guess;                       // FK start: the last estimate (or the true position)
   long fk_iterations = 0, fk_calls = 0;
   effects::SensingHistory history;  // the encoders' past readings (sampled sensing only)
 };
@@ -73,7 +73,7 @@ class JointSensor {
   const KinematicState& measure_joints(double t, const JointVector& q, const JointVector& qdot,
                                        SensorData& d, TaskPose& x_m, TaskVector& xdot_m) const {
     const FkResult r = opt_.noise.enabled()
-                           ? machine_->forward_kinematics(q + opt_.noise.at(t), d.guess, opt_.fk)
+                           ? machine_->forward_kinematics(q + opt_.noise.at(t, static_cast<int>(q.size())), d.guess, opt_.fk)
                            : machine_->forward_kinematics(q, d.guess, opt_.fk);
     return from_fk(r, qdot, d, x_m, xdot_m);
   }
@@ -85,7 +85,7 @@ class JointSensor {
                                         SensorData& d, TaskPose& x_m, TaskVector& xdot_m) const {
     JointVector q_m, qdot_m;
     effects::sampled_readings(opt_.sampled, d.history,
-                              opt_.noise.enabled() ? JointVector(q + opt_.noise.at(t)) : q, qdot,
+                              opt_.noise.enabled() ? JointVector(q + opt_.noise.at(t, static_cast<int>(q.size()))) : q, qdot,
                               q_m, qdot_m);
     return from_fk(machine_->forward_kinematics(q_m, d.guess, opt_.fk), qdot_m, d, x_m, xdot_m);
   }

@@ -1,48 +1,137 @@
 // The spaces a machine's quantities live in (docs/ARCHITECTURE.md, "Task space and joint space"):
 // the task space of the platform (its pose x, its velocity x_dot, accelerations, task-space forces
 // and errors) and the joint space of the actuators (q, q_dot, joint forces f). Each has a type of
-// its own, so that a quantity's space is in its declaration and a machine of other dimensions
-// changes these types, not the code that uses them:
-//   TaskPose    x        the platform's pose coordinates
-//   TaskVector  nv       x_dot, x_ddot, e = x_d (-) x, task-space forces f_x
+// its own, so that a quantity's space is in its declaration:
+//   TaskPose    npose    the platform's pose coordinates (R^n: n; R^3 x SO(3): p, then the
+//                        unit quaternion (w, x, y, z) of R, 7)
+//   TaskVector  nv       x_dot, x_ddot, e = x_d (-) x, task-space forces f_x (R^3 x SO(3): the
+//                        twist (p_dot, omega), omega in the world frame; the wrench (f, n))
 //   JointVector nq       q, q_dot, f
 //   TaskMatrix  nv x nv  M_x, C_x
 //   Jacobian    nq x nv  J = dq/dx (J^-1: nv x nq)
-// Today every machine is 3-DOF translational (nq = nv = 3, the pose the platform centre): the
-// types are Eigen's fixed 3-vectors and 3x3 matrices. kMaxDof bounds what they will hold when a
-// machine with orientation comes (fixed capacity: the right-hand side never allocates).
+// The types have fixed capacities (kMaxDof, kMaxPoseCoords) and a size set by the machine: the
+// right-hand side never allocates, and a 3-DOF machine's vectors hold 3 numbers.
 //
-// TaskSpace says how poses combine: the difference of two poses (a TaskVector: a controller's
-// error e = x_d (-) x) and a pose moved by a TaskVector (an initial offset). A vector space (R^3
-// here) is the one implementation today; R^3 x SO(3), with what its callers need (an integrator's
-// pose rate, the coordinates' names for files), is the next.
+// TaskSpace says how poses combine (Machine::task_space()): the difference of two poses (a
+// TaskVector: a controller's error e = x_d (-) x), a pose moved by a TaskVector (an initial
+// offset), the pose's rate for a velocity (what the simulator integrates), and the coordinates'
+// names and units for files. Two kinds: a vector space R^n (today's translational machines; the
+// operations are to - from, x + dx, x_dot, the same floating-point operations as the expressions
+// they replace) and R^3 x SO(3) (a platform with orientation; docs/MODEL.md, "Task space").
 #pragma once
+
+#include <string>
+#include <type_traits>
+#include <vector>
 
 #include "core/types.hpp"
 
 namespace pkmlab {
 
-inline constexpr int kMaxDof = 6;
+inline constexpr int kMaxDof = 6;         // nq, nv
+inline constexpr int kMaxPoseCoords = 7;  // npose: R^3 x SO(3) with a unit quaternion
 
-using TaskPose = Vec3;
-using TaskVector = Vec3;
-using JointVector = Vec3;
-using TaskMatrix = Mat3;
-using Jacobian = Mat3;
+using TaskPose = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxPoseCoords, 1>;
+using TaskVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxDof, 1>;
+using JointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxDof, 1>;
+using TaskMatrix =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxDof, kMaxDof>;
+using Jacobian =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxDof, kMaxDof>;
 
-// The task space of a machine (Machine::task_space()): a vector space (poses add and subtract)
-// of dimension 3, the platform centre in m. Its operations are inline and exact: to - from and
-// x + dx, the same floating-point operations as the expressions they replace.
+// One task coordinate, for files and figures: a name ("x", "roll"), the unit of its pose value
+// in files (m, deg), and the unit and scale of its errors in metrics (mm x 1e3, mrad x 1e3).
+struct TaskCoordinate {
+  std::string name;
+  std::string unit;        // of the pose coordinate as files give it: "m" or "deg"
+  double to_file = 1.0;    // pose value in files = to_file x the internal value (rad -> deg)
+  std::string error_unit;  // of an error in metrics: "mm" or "mrad"
+  double to_error = 1e3;   // metric value = to_error x the error in SI
+  bool rotation = false;
+};
+
 class TaskSpace {
  public:
-  static constexpr int kDim = 3;  // the dimension of TaskVector
-  int nv() const { return kDim; }
+  enum class Kind { Vector, R3xSO3 };
+  // R^n, n in [1, kMaxDof], the coordinates named `names` (m).
+  static TaskSpace vector(int n, std::vector<std::string> names);
+  // R^3 x SO(3): p (m), then R; files give R as roll, pitch, yaw (deg) with
+  // R = Rz(yaw) Ry(pitch) Rx(roll).
+  static TaskSpace r3_so3();
+  // R^3 (x, y, z): the space of today's translational machines.
+  static const TaskSpace& translation();
+
+  Kind kind() const { return kind_; }
+  int nv() const { return nv_; }        // the dimension (TaskVector's size)
+  int npose() const { return npose_; }  // the pose's coordinates (TaskPose's size)
+  bool has_orientation() const { return kind_ == Kind::R3xSO3; }
+  // The nv coordinates of a TaskVector, in order (errors, velocities), and their units.
+  const std::vector<TaskCoordinate>& coordinates() const { return coordinates_; }
 
   // e = to (-) from: the velocity that takes `from` to `to` in unit time (a controller's error
-  // x_d (-) x).
-  TaskVector difference(const TaskPose& to, const TaskPose& from) const { return to - from; }
-  // x (+) dx: the pose displaced from x by dx (the initial offset from the desired pose).
-  TaskPose step(const TaskPose& x, const TaskVector& dx) const { return x + dx; }
+  // x_d (-) x). R^3 x SO(3): (p_to - p_from, log(R_to R_from^T)), the rotation in the world frame.
+  TaskVector difference(const TaskPose& to, const TaskPose& from) const {
+    if (kind_ == Kind::Vector) return to - from;
+    return so3_difference(to, from);
+  }
+  // x (+) dx: the pose displaced from x by dx (R^3 x SO(3): p + dp, exp(dphi) R).
+  TaskPose step(const TaskPose& x, const TaskVector& dx) const {
+    if (kind_ == Kind::Vector) return x + dx;
+    return so3_step(x, dx);
+  }
+  // dx/dt of the pose coordinates x[0, npose) at velocity v, into out[0, npose) (R^3 x SO(3):
+  // p_dot = v, q_dot = 1/2 (0, omega) * q).
+  void pose_rate(const double* x, const TaskVector& v, double* out) const {
+    if (kind_ == Kind::Vector) {
+      for (int i = 0; i < nv_; ++i) out[i] = v(i);
+      return;
+    }
+    so3_pose_rate(x, v, out);
+  }
+  // The pose as an integrator leaves it, made a pose (R^3 x SO(3): the quaternion normalised).
+  void normalise(TaskPose& x) const {
+    if (kind_ == Kind::R3xSO3) x.tail<4>().normalize();
+  }
+  // The pose's coordinates as files give them (m; R^3 x SO(3): x, y, z, roll, pitch, yaw in
+  // deg), nv values; and back (throws Error for a wrong count).
+  TaskVector to_file(const TaskPose& x) const;
+  TaskPose from_file(const TaskVector& c) const;
+
+ private:
+  TaskSpace() = default;
+  TaskVector so3_difference(const TaskPose& to, const TaskPose& from) const;
+  TaskPose so3_step(const TaskPose& x, const TaskVector& dx) const;
+  void so3_pose_rate(const double* x, const TaskVector& v, double* out) const;
+
+  Kind kind_ = Kind::Vector;
+  int nv_ = 0, npose_ = 0;
+  std::vector<TaskCoordinate> coordinates_;
 };
+
+// f(M) with the square M as one of Eigen's fixed-size matrices for the dimensions of pkmlab's
+// machines (3, 6; as it is otherwise): decompositions and inverses in fixed-size arithmetic, as
+// fast as before the types had the machine's size and with the same floating-point operations.
+template <class F>
+auto with_fixed_size(const TaskMatrix& M, F&& f) {
+  switch (M.rows()) {
+    case 3:
+      return f(Mat3(M));
+    case 6:
+      return f(Mat6(M));
+    default:
+      return f(M);
+  }
+}
+// M^-1 (3 x 3: by cofactors, as Eigen's fixed-size inverse).
+inline TaskMatrix inverse_of(const TaskMatrix& M) {
+  return with_fixed_size(M, [](const auto& m) -> TaskMatrix { return m.inverse(); });
+}
+// x = M^-1 b for a symmetric positive-definite M (Cholesky).
+inline TaskVector solve_spd(const TaskMatrix& M, const TaskVector& b) {
+  return with_fixed_size(M, [&b](const auto& m) -> TaskVector {
+    using Fixed = std::decay_t<decltype(m)>;
+    return m.llt().solve(Eigen::Matrix<double, Fixed::RowsAtCompileTime, 1>(b));
+  });
+}
 
 }  // namespace pkmlab

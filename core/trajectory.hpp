@@ -11,9 +11,9 @@
 namespace pkmlab {
 
 struct TrajectoryPoint {
-  TaskPose p = TaskPose::Zero();      // pose (m)
-  TaskVector v = TaskVector::Zero();  // velocity (m/s)
-  TaskVector a = TaskVector::Zero();  // acceleration (m/s^2)
+  TaskPose p;    // pose (m; R^3 x SO(3): p, then the unit quaternion)
+  TaskVector v;  // velocity (m/s; the twist)
+  TaskVector a;  // acceleration (m/s^2; the twist's rate)
 };
 
 // A trajectory is immutable: sample(t) is a function of t alone for the object's life. The

@@ -14,12 +14,31 @@ namespace {
 
 using StateMap = Eigen::Map<const LoopState>;
 
-std::string state_str(double t, const Vec6& y) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf,
-                "at t = %.9g s, x = [%.9g, %.9g, %.9g] m, x_dot = [%.9g, %.9g, %.9g] m/s", t, y(0),
-                y(1), y(2), y(3), y(4), y(5));
-  return buf;
+// "at t = ... s, x = [...] m, x_dot = [...] m/s" (the pose's and the velocity's coordinates as
+// integrated: with orientation, the quaternion and the twist).
+std::string state_str(double t, const MechanicalState& y, int npose) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "at t = %.9g s, x = [", t);
+  std::string s = buf;
+  for (Eigen::Index i = 0; i < y.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%.9g", y(i));
+    s += buf;
+    if (i + 1 == npose)
+      s += "] m, x_dot = [";
+    else if (i + 1 < y.size())
+      s += ", ";
+  }
+  return s + "] m/s";
+}
+
+// The offset `o` of a pose or velocity of dimension nv: zero when empty, else nv values.
+TaskVector offset_of(const TaskVector& o, int nv, const char* what) {
+  if (o.size() == 0) return TaskVector::Zero(nv);
+  if (o.size() != nv)
+    throw Error(std::string("simulation: the initial ") + what + " offset has " +
+                std::to_string(o.size()) + " values for a task space of dimension " +
+                std::to_string(nv));
+  return o;
 }
 
 bool same_options(const IntegratorOptions& a, const IntegratorOptions& b) {
@@ -35,12 +54,13 @@ struct ClosedLoopSimulator::Loop {
   const Plant* plant = nullptr;
   JointSensor sensor;
   ControlPath path;
+  int nx = 6;  // (x, x_dot): npose + nv
   int n = 6, np = 0, nc = 0;
   bool continuous = true;
-  JointVector f_hold = JointVector::Zero();
+  JointVector f_hold;
   LoopState zdot_hold;  // sampled mode: the controller states' rates, held with f
   double last_t = 0;
-  Vec6 last_y = Vec6::Zero();
+  MechanicalState last_y;
   long control_updates = 0;
 
   // Sampled mode: the integrator carries (x, x_dot) and the plant's states less those the plant
@@ -57,9 +77,12 @@ struct ClosedLoopSimulator::Loop {
       : plant(&p),
         sensor(p.machine(), so),
         path(p, c, traj, sensor),
-        n(6 + p.state_size() + c.state_size()),
+        nx(path.mechanical_size()),
+        n(nx + p.state_size() + c.state_size()),
         np(p.state_size()),
         nc(c.state_size()) {
+    f_hold = JointVector::Zero(p.machine().nq());
+    last_y = MechanicalState::Zero(nx);
     zdot_hold = LoopState::Zero(nc);
     zc_k = LoopState::Zero(nc);
     scratch = LoopState::Zero(n);
@@ -69,29 +92,29 @@ struct ClosedLoopSimulator::Loop {
   void set_sampled(bool closed_form) {
     if (closed_form) hold = plant->create_hold();
     held = hold ? plant->held_states() : Plant::HeldRange{};
-    m = 6 + np - held.count;
+    m = nx + np - held.count;
   }
   // The integrator's part of a whole state y, and back (the plant's held states at t from the
   // hold, the controller's at their held rates).
   void compress(const double* y, double* ode) const {
-    std::copy_n(y, 6 + held.first, ode);
-    std::copy_n(y + 6 + held.first + held.count, np - held.first - held.count,
-                ode + 6 + held.first);
+    std::copy_n(y, nx + held.first, ode);
+    std::copy_n(y + nx + held.first + held.count, np - held.first - held.count,
+                ode + nx + held.first);
   }
   void expand(double t, const double* ode, double* y, bool controller_states) const {
-    std::copy_n(ode, 6 + held.first, y);
-    std::copy_n(ode + 6 + held.first, np - held.first - held.count,
-                y + 6 + held.first + held.count);
-    if (hold) plant->held_at(*hold, t, y + 6);
+    std::copy_n(ode, nx + held.first, y);
+    std::copy_n(ode + nx + held.first, np - held.first - held.count,
+                y + nx + held.first + held.count);
+    if (hold) plant->held_at(*hold, t, y + nx);
     if (controller_states)
-      for (int k = 0; k < nc; ++k) y[6 + np + k] = zc_k(k) + zdot_hold(k) * (t - t_k);
+      for (int k = 0; k < nc; ++k) y[nx + np + k] = zc_k(k) + zdot_hold(k) * (t - t_k);
   }
 
   // The controller's forces at the state y: sensing, then control.
   JointVector control(double t, const double* y, double* zdot) {
     // Where a failure inside sensing or control is reported (also outside the RHS).
     last_t = t;
-    last_y = Eigen::Map<const Vec6>(y);
+    last_y = Eigen::Map<const Eigen::VectorXd>(y, nx);
     ++control_updates;
     return path.forces(t, y, zdot);
   }
@@ -120,25 +143,24 @@ const ClosedLoopSimulator::DesiredOnGrid& ClosedLoopSimulator::desired_on_grid(
 
 void ClosedLoopSimulator::rhs(void* ctx, double t, const double* y, double* ydot) {
   Loop& L = *static_cast<Loop*>(ctx);
+  const int nx = L.nx, npose = L.path.npose;
   L.last_t = t;
-  L.last_y = Eigen::Map<const Vec6>(y);
-  const TaskVector xdot(y[3], y[4], y[5]);
+  L.last_y = Eigen::Map<const Eigen::VectorXd>(y, nx);
+  const TaskVector xdot = L.path.velocity_of(y);
   TaskVector xddot;
   if (L.continuous) {
-    const JointVector f = L.control(t, y, ydot + 6 + L.np);
-    xddot = L.plant->dynamics(t, *L.path.s_true, xdot, f, y + 6, ydot + 6);
+    const JointVector f = L.control(t, y, ydot + nx + L.np);
+    xddot = L.plant->dynamics(t, *L.path.s_true, xdot, f, y + nx, ydot + nx);
   } else {
     // The plant under the held force, its held states from their closed form.
-    L.path.true_kinematics(TaskPose(y[0], y[1], y[2]));
+    L.path.true_kinematics(L.path.pose_of(y));
     L.expand(t, y, L.scratch.data(), false);
-    xddot = L.plant->dynamics(t, *L.path.s_true, xdot, L.f_hold, L.scratch.data() + 6,
-                              L.scratch_dot.data() + 6);
+    xddot = L.plant->dynamics(t, *L.path.s_true, xdot, L.f_hold, L.scratch.data() + nx,
+                              L.scratch_dot.data() + nx);
     L.compress(L.scratch_dot.data(), ydot);
   }
-  for (int k = 0; k < 3; ++k) {
-    ydot[k] = xdot(k);
-    ydot[3 + k] = xddot(k);
-  }
+  L.plant->machine().task_space().pose_rate(y, xdot, ydot);
+  for (int k = 0; k < L.path.nv; ++k) ydot[npose + k] = xddot(k);
 }
 
 SimulationResult ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
@@ -221,14 +243,16 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
   // The initial state: on the desired motion (plus the offsets), the plant's and the
   // controller's own initial values.
   const TrajectoryPoint d0 = trajectory.sample(opt.t_start);
+  const int npose = L.path.npose, nv = L.path.nv, nx = L.nx;
+  const TaskSpace& space = plant.machine().task_space();
   LoopState y = LoopState::Zero(L.n);
-  y.head<3>() = plant.machine().task_space().step(d0.p, opt.initial_position_offset);
-  y.segment<3>(3) = d0.v + opt.initial_velocity_offset;
+  y.head(npose) = space.step(d0.p, offset_of(opt.initial_position_offset, nv, "position"));
+  y.segment(npose, nv) = d0.v + offset_of(opt.initial_velocity_offset, nv, "velocity");
   L.last_t = opt.t_start;
-  L.last_y = y.head<6>();
-  L.sensor.reset(*L.path.sensor_data, y.head<3>());
+  L.last_y = y.head(nx);
+  L.sensor.reset(*L.path.sensor_data, y.head(npose));
   if (recorder) {
-    L.sensor.reset(*recorder->sensor_data, y.head<3>());
+    L.sensor.reset(*recorder->sensor_data, y.head(npose));
     recorder->joint_limits = opt.joint_limits;
     // Exact joint readings through FK from the true position give the true state back (to FK's
     // tolerance): the observer skips the FK and the sensed state's kinematics.
@@ -279,9 +303,9 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
   // The held force (and controller-state rates) at a control instant, from the whole state y.
   auto sample_control = [&](double ts) {
     L.f_hold = L.control(ts, y.data(), L.nc > 0 ? L.zdot_hold.data() : nullptr);
-    L.zc_k = y.segment(6 + L.np, L.nc);
+    L.zc_k = y.segment(nx + L.np, L.nc);
     L.t_k = ts;
-    if (L.hold) plant.hold(ts, L.f_hold, y.data() + 6, *L.hold);
+    if (L.hold) plant.hold(ts, L.f_hold, y.data() + nx, *L.hold);
   };
   // The integrator's stop: the next control instant, the run's end or a plant's event before it.
   auto set_stop = [&] {
@@ -309,12 +333,12 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
     desired = &desired_on_grid(trajectory, k0, k1, opt.output_rate_hz).points;
     if (L.np > 0) {
       // In equilibrium with the true machine's inverse dynamics along the desired motion.
-      L.path.true_kinematics(y.head<3>());
-      const JointVector f0 =
-          plant.machine().prototype_inverse_dynamics(*L.path.s_true, y.segment<3>(3), d0.a);
-      plant.initial_state(*L.path.s_true, y.segment<3>(3), f0, y.data() + 6);
+      L.path.true_kinematics(L.path.pose_of(y.data()));
+      const TaskVector v0 = L.path.velocity_of(y.data());
+      const JointVector f0 = plant.machine().prototype_inverse_dynamics(*L.path.s_true, v0, d0.a);
+      plant.initial_state(*L.path.s_true, v0, f0, y.data() + nx);
     }
-    if (L.nc > 0) controller.initial_state(y.data() + 6 + L.np);
+    if (L.nc > 0) controller.initial_state(y.data() + nx + L.np);
     if (L.continuous) {
       cv.reset(t, y.data());
     } else {
@@ -339,7 +363,7 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
     yd_b = yd_a;
     // Whether an output needs the whole state (the recorder's forces, the recorded internal
     // states) or only (x, x_dot).
-    const bool full_state = L.n > 6 && (recorder || opt.record_states);
+    const bool full_state = L.n > nx && (recorder || opt.record_states);
     bool have_ydd_b = false;    // y'' at the step's end is known
     bool step_quintic = false;  // the current step has y'' at both ends (order >= 2)
     for (long k = k0; k <= k1; ++k) {
@@ -375,9 +399,12 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
             const double c1 = h1 * h, c2 = h2 * h * h, c4 = h4 * h, c5 = h5 * h * h;
             if (full_state) {
               y = h0 * y_a + c1 * yd_a + c2 * ydd_a + h3 * y_b + c4 * yd_b + c5 * ydd_b;
-            } else {  // (x, x_dot) only, in fixed size: all the errors need
+            } else if (nx == 6) {  // (x, x_dot) only, in fixed size: all the errors need
               y.head<6>() = h0 * y_a.head<6>() + c1 * yd_a.head<6>() + c2 * ydd_a.head<6>() +
                             h3 * y_b.head<6>() + c4 * yd_b.head<6>() + c5 * ydd_b.head<6>();
+            } else {
+              y.head(nx) = h0 * y_a.head(nx) + c1 * yd_a.head(nx) + c2 * ydd_a.head(nx) +
+                           h3 * y_b.head(nx) + c4 * yd_b.head(nx) + c5 * ydd_b.head(nx);
             }
           } else if (h > 0) {
             const double s1 = (t_out - t_a) / h, s2 = s1 * s1, s3 = s2 * s1;
@@ -413,35 +440,35 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
       s.t = t_out;
       const TrajectoryPoint& d = (*desired)[static_cast<std::size_t>(k - k0)];
       s.xd = d.p;
-      s.x = y.head<3>();
-      s.e = L.plant->machine().task_space().difference(d.p, s.x);
-      s.edot = d.v - y.segment<3>(3);
+      s.x = L.path.pose_of(y.data());
+      s.e = space.difference(d.p, s.x);
+      s.edot = d.v - y.segment(npose, nv);
       if (!L.continuous) {
         s.f = L.f_hold;
       } else if (recorder) {
         L.last_t = t_out;
-        L.last_y = y.head<6>();
+        L.last_y = y.head(nx);
         s.f = recorder->forces(t_out, y.data(), nullptr, &d);
       } else {
-        s.f.setZero();
+        s.f.setZero(plant.machine().nq());
       }
-      if (!s.f.allFinite() || !(full_state ? y.allFinite() : y.head<6>().allFinite()))
-        throw Error("non-finite state or actuator force " + state_str(t_out, y.head<6>()));
+      if (!s.f.allFinite() || !(full_state ? y.allFinite() : y.head(nx).allFinite()))
+        throw Error("non-finite state or actuator force " + state_str(t_out, y.head(nx), npose));
       res.samples.push_back(s);
-      if (opt.record_states) res.states.insert(res.states.end(), y.data() + 6, y.data() + L.n);
+      if (opt.record_states) res.states.insert(res.states.end(), y.data() + nx, y.data() + L.n);
     }
   } catch (const KinematicsError& e) {
     res.ok = false;
     res.failure_kind = KinematicsError::kind_name(e.kind());
-    res.failure_message = std::string(e.what()) + " (" + state_str(L.last_t, L.last_y) + ")";
+    res.failure_message = std::string(e.what()) + " (" + state_str(L.last_t, L.last_y, L.path.npose) + ")";
   } catch (const CvodeError& e) {
     res.ok = false;
     res.failure_kind = "cvode";
-    res.failure_message = std::string(e.what()) + " (" + state_str(L.last_t, L.last_y) + ")";
+    res.failure_message = std::string(e.what()) + " (" + state_str(L.last_t, L.last_y, L.path.npose) + ")";
   } catch (const std::exception& e) {  // pkmlab::Error, or anything a user's controller throws
     res.ok = false;
     res.failure_kind = "error";
-    res.failure_message = std::string(e.what()) + " (" + state_str(L.last_t, L.last_y) + ")";
+    res.failure_message = std::string(e.what()) + " (" + state_str(L.last_t, L.last_y, L.path.npose) + ")";
   }
   if (!res.ok) {
     res.failure_t = L.last_t;

@@ -48,8 +48,10 @@ struct SimulationOptions {
   bool auto_method = true;
   double stiff_pole_rad_s = 100.0;
   SensorOptions sensor{};
-  TaskVector initial_position_offset = TaskVector::Zero();  // x(t_start) = x_d(t_start) (+) offset
-  TaskVector initial_velocity_offset = TaskVector::Zero();
+  // x(t_start) = x_d(t_start) (+) offset, x_dot(t_start) = x_dot_d(t_start) + velocity offset:
+  // nv values each, or none (empty: zero).
+  TaskVector initial_position_offset;
+  TaskVector initial_velocity_offset;
   // Record the actuator forces at the output times: an observer evaluates the sensing and the
   // controller at each output on its own data (its own FK warm start), so recording never
   // changes the loop. Off: Sample::f is left zero, and only the errors are recorded
@@ -81,6 +83,9 @@ struct SimulationOptions {
 // most kMaxLoopStates (fixed capacity: the right-hand side never allocates).
 inline constexpr int kMaxLoopStates = 64;
 using LoopState = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxLoopStates, 1>;
+// (x, x_dot): the machine's pose coordinates, then its velocity.
+using MechanicalState =
+    Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxPoseCoords + kMaxDof, 1>;
 
 struct Sample {
   double t = 0;
@@ -102,7 +107,7 @@ struct SimulationResult {
   // the message (with the time and the state), and where.
   std::string failure_kind, failure_message;
   double failure_t = 0;
-  Vec6 failure_state = Vec6::Zero();  // (x, x_dot) at the failure
+  MechanicalState failure_state;      // (x, x_dot) at the failure
   std::vector<Sample> samples;        // up to the failure, if any
   // With SimulationOptions::record_states: the internal states (plant's, then controller's)
   // at each sample, states_per_sample values a sample, sample after sample.

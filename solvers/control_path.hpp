@@ -30,7 +30,8 @@ struct ControlPath {
   // the true state at once. Set for the recording observer only (closed_loop.cpp), whose forces
   // then differ from the FK path's by the round-off of one Newton step.
   bool true_state_readings = false;
-  int np = 0;  // the plant's internal states (they follow x, x_dot in y)
+  int npose = 3, nv = 3;  // the pose's coordinates and the velocity's (x, x_dot lead y)
+  int np = 0;             // the plant's internal states (they follow x, x_dot in y)
 
   ControlPath(const Plant& p, const Controller& c, const Trajectory& traj, const JointSensor& sens)
       : plant(&p),
@@ -40,19 +41,33 @@ struct ControlPath {
         s_true(p.machine().create_state()),
         sensor_data(sens.create_data()),
         controller_data(c.create_data()),
+        npose(p.machine().npose()),
+        nv(p.machine().nv()),
         np(p.state_size()) {}
+
+  int mechanical_size() const { return npose + nv; }
+  // The pose and the velocity of a loop state y (the pose made a pose: a rotation's quaternion
+  // normalised after the integrator's step).
+  TaskPose pose_of(const double* y) const {
+    TaskPose x = Eigen::Map<const Eigen::VectorXd>(y, npose);
+    plant->machine().task_space().normalise(x);
+    return x;
+  }
+  TaskVector velocity_of(const double* y) const {
+    return Eigen::Map<const Eigen::VectorXd>(y + npose, nv);
+  }
 
   void true_kinematics(const TaskPose& x) {
     plant->kinematics(x, *s_true);
     if (joint_limits) plant->machine().check_joint_limits(*s_true);
   }
 
-  // The controller's forces at the state y (size 6 + np + nc); its states' rates into zdot
+  // The controller's forces at the state y (size npose + nv + np + nc); its states' rates into zdot
   // (nullptr: not wanted).
   JointVector forces(double t, const double* y, double* zdot,
                      const TrajectoryPoint* desired = nullptr) {
-    const TaskPose x(y[0], y[1], y[2]);
-    const TaskVector xdot(y[3], y[4], y[5]);
+    const TaskPose x = pose_of(y);
+    const TaskVector xdot = velocity_of(y);
     true_kinematics(x);
     ControlInput in;
     in.t = t;
@@ -64,14 +79,14 @@ struct ControlPath {
       in.kin = &sensor->measure(t, *s_true, xdot, *sensor_data, in.x, in.xdot);
     } else {
       JointVector q, qdot;
-      plant->joint_readings(*s_true, xdot, y + 6, q, qdot);
+      plant->joint_readings(*s_true, xdot, y + mechanical_size(), q, qdot);
       if (sensor->options().fk_start == FkStart::TruePosition) sensor_data->guess = x;
       in.kin = sensor->options().sampled.on
                    ? &sensor->measure_sampled(t, q, qdot, *sensor_data, in.x, in.xdot)
                    : &sensor->measure_joints(t, q, qdot, *sensor_data, in.x, in.xdot);
     }
     in.desired = desired != nullptr ? *desired : trajectory->sample(t);
-    in.z = y + 6 + np;
+    in.z = y + mechanical_size() + np;
     in.zdot = zdot;
     return controller->joint_forces(in, *controller_data);
   }

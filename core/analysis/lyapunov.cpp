@@ -7,11 +7,14 @@
 
 namespace pkmlab {
 
-Mat6 solve_lyapunov(const Mat6& A, const Mat6& P) {
+LyapunovMatrix solve_lyapunov(const LyapunovMatrix& A, const LyapunovMatrix& P) {
   if (!A.allFinite()) throw Error("solve_lyapunov: A has non-finite entries");
   if (!P.allFinite()) throw Error("solve_lyapunov: P has non-finite entries");
 
-  Eigen::EigenSolver<Mat6> eig(A, /*computeEigenvectors=*/false);
+  const int n = static_cast<int>(A.rows());
+  if (A.cols() != n || P.rows() != n || P.cols() != n || n < 1)
+    throw Error("solve_lyapunov: A and P must be square and of one size");
+  Eigen::EigenSolver<Eigen::MatrixXd> eig(Eigen::MatrixXd(A), /*computeEigenvectors=*/false);
   if (eig.info() != Eigen::Success)
     throw Error("solve_lyapunov: the eigenvalues of A could not be computed");
   const double max_re = eig.eigenvalues().real().maxCoeff();
@@ -21,24 +24,23 @@ Mat6 solve_lyapunov(const Mat6& A, const Mat6& P) {
                 " >= 0); A^T Q + Q A = -P has no positive definite solution");
 
   // Column-major vec: vec(A^T Q) = (I (x) A^T) vec(Q), vec(Q A) = (A^T (x) I) vec(Q).
-  // Block (i, j) of the 36 x 36 operator: [i == j] A^T + A(j, i) I.
-  using Mat36 = Eigen::Matrix<double, 36, 36>;
-  using Vec36 = Eigen::Matrix<double, 36, 1>;
-  Mat36 L = Mat36::Zero();
-  for (int i = 0; i < 6; ++i)
-    for (int j = 0; j < 6; ++j) {
-      auto blk = L.block<6, 6>(6 * i, 6 * j);
+  // Block (i, j) of the n^2 x n^2 operator: [i == j] A^T + A(j, i) I.
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n * n, n * n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      auto blk = L.block(n * i, n * j, n, n);
       blk.diagonal().array() += A(j, i);
       if (i == j) blk += A.transpose();
     }
-  const Vec36 rhs = -Eigen::Map<const Vec36>(P.data());
-  const Eigen::FullPivLU<Mat36> lu(L);
+  const Eigen::MatrixXd Pd = P;
+  const Eigen::VectorXd rhs = -Eigen::Map<const Eigen::VectorXd>(Pd.data(), n * n);
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(L);
   if (!lu.isInvertible())
     throw Error(
         "solve_lyapunov: the Kronecker system is singular (A has eigenvalues "
         "lambda_i + lambda_j = 0)");
-  const Vec36 q = lu.solve(rhs);
-  Mat6 Q = Eigen::Map<const Mat6>(q.data());
+  const Eigen::VectorXd q = lu.solve(rhs);
+  LyapunovMatrix Q = Eigen::Map<const Eigen::MatrixXd>(q.data(), n, n);
   if ((P - P.transpose()).norm() == 0.0) Q = 0.5 * (Q + Q.transpose()).eval();
 
   const double res = (A.transpose() * Q + Q * A + P).norm();

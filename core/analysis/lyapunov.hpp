@@ -13,6 +13,12 @@ namespace pkmlab {
 // solution does not satisfy the equation to 1e-9 ||P|| (ill-conditioned). For symmetric P the
 // returned Q is exactly symmetric (symmetrised); for A Hurwitz and P positive definite it is
 // positive definite.
-Mat6 solve_lyapunov(const Mat6& A, const Mat6& P);
+// Up to 2 kMaxDof states (a task space's error and its rate).
+using LyapunovMatrix =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 12, 12>;
+LyapunovMatrix solve_lyapunov(const LyapunovMatrix& A, const LyapunovMatrix& P);
+inline Mat6 solve_lyapunov(const Mat6& A, const Mat6& P) {
+  return solve_lyapunov(LyapunovMatrix(A), LyapunovMatrix(P));
+}
 
 }  // namespace pkmlab

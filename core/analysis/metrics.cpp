@@ -38,7 +38,7 @@ void check_series(const ErrorSeries& s, const char* name, bool edot_required) {
     if (k > 0 && !(t > s.t[k - 1]))
       throw Error(who + ": time grid not strictly increasing at sample " + std::to_string(k) +
                   " (t = " + num(s.t[k - 1]) + " then " + num(t) + ")");
-    for (int i = 0; i < 3; ++i) {
+    for (Eigen::Index i = 0; i < s.e[k].size(); ++i) {
       if (!std::isfinite(s.e[k][i]))
         throw Error(who + ": e[" + std::to_string(i) + "] is " + nonfinite_name(s.e[k][i]) +
                     " at t = " + num(t) + " (sample " + std::to_string(k) + ")");
@@ -74,7 +74,7 @@ struct Extrema {
   double lo = std::numeric_limits<double>::infinity();
   double hi = -std::numeric_limits<double>::infinity();
   void add(const TaskVector& v) {
-    for (int i = 0; i < 3; ++i) {
+    for (Eigen::Index i = 0; i < v.size(); ++i) {
       abs_max = std::max(abs_max, std::abs(v[i]));
       lo = std::min(lo, v[i]);
       hi = std::max(hi, v[i]);

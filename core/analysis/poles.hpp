@@ -14,7 +14,7 @@
 namespace pkmlab {
 
 // The largest |eigenvalue| of the error loop e'' + D e' + S e = 0 (S, D per unit mass).
-double max_pole(const Mat3& S, const Mat3& D);
+double max_pole(const TaskMatrix& S, const TaskMatrix& D);
 
 // The same for a scalar loop e'' + d e' + k e = 0 (per axis), in closed form: a repeated root
 // at zeta = 1 is exact here, where an eigensolver would perturb it by sqrt(machine epsilon).
@@ -22,7 +22,7 @@ double max_pole(double k, double d);
 
 // The slowest decay rate of the same loops: min over the poles of -Re(pole) (1/s); 0 (or
 // negative) for a loop that is not asymptotically stable.
-double slowest_decay(const Mat3& S, const Mat3& D);
+double slowest_decay(const TaskMatrix& S, const TaskMatrix& D);
 double slowest_decay(double k, double d);
 
 // max over ctx.samples points of the trajectory in [0, ctx.t_end] of fn(kinematic state of

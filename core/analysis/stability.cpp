@@ -115,16 +115,17 @@ double peak_frequency(const std::vector<double>& h, double fs, double f_low) {
 // high-pass (three biquads) run from p0; per axis sqrt(2) RMS over the window's first and last
 // thirds; the level is max |cubic| over the window (the signal's smooth size).
 struct Oscillation {
-  std::array<std::vector<double>, 3> h;  // over the window
+  std::vector<std::vector<double>> h;  // per axis, over the window
   double first = 0, last = 0, level = 0;
   int axis = 0;  // of the largest `last`
 };
 
-Oscillation oscillation(std::span<const double> t, std::span<const Vec3> x, std::size_t p0,
+Oscillation oscillation(std::span<const double> t, std::span<const TaskVector> x, std::size_t p0,
                         std::size_t i0, std::size_t i_end, double fs, double fc) {
   const std::size_t m = i_end - p0;
+  const auto axes = x[p0].size();
   Eigen::MatrixXd A(static_cast<Eigen::Index>(m), 4);
-  Eigen::MatrixXd Y(static_cast<Eigen::Index>(m), 3);
+  Eigen::MatrixXd Y(static_cast<Eigen::Index>(m), axes);
   const double tc = 0.5 * (t[p0] + t[i_end - 1]);
   const double th = std::max(0.5 * (t[i_end - 1] - t[p0]), 1.0 / fs);
   for (std::size_t i = 0; i < m; ++i) {
@@ -140,8 +141,9 @@ Oscillation oscillation(std::span<const double> t, std::span<const Vec3> x, std:
   const Eigen::MatrixXd R = Y - fit;
   const std::size_t nw = i_end - i0, third = std::max<std::size_t>(nw / 3, 1);
   Oscillation out;
-  std::array<double, 3> first{}, last{};
-  for (int a = 0; a < 3; ++a) {
+  out.h.resize(static_cast<std::size_t>(axes));
+  std::vector<double> first(static_cast<std::size_t>(axes)), last(first);
+  for (Eigen::Index a = 0; a < axes; ++a) {
     Biquad s1(fc, fs, 0.51763809020504152), s2(fc, fs, 0.70710678118654752),
         s3(fc, fs, 1.9318516525781366);
     std::vector<double>& h = out.h[static_cast<std::size_t>(a)];
@@ -155,11 +157,13 @@ Oscillation oscillation(std::span<const double> t, std::span<const Vec3> x, std:
       }
     }
     for (std::size_t i = 0; i < third; ++i) {
-      first[a] += h[i] * h[i];
-      last[a] += h[nw - 1 - i] * h[nw - 1 - i];
+      first[static_cast<std::size_t>(a)] += h[i] * h[i];
+      last[static_cast<std::size_t>(a)] += h[nw - 1 - i] * h[nw - 1 - i];
     }
-    first[a] = std::sqrt(2.0 * first[a] / static_cast<double>(third));
-    last[a] = std::sqrt(2.0 * last[a] / static_cast<double>(third));
+    first[static_cast<std::size_t>(a)] =
+        std::sqrt(2.0 * first[static_cast<std::size_t>(a)] / static_cast<double>(third));
+    last[static_cast<std::size_t>(a)] =
+        std::sqrt(2.0 * last[static_cast<std::size_t>(a)] / static_cast<double>(third));
   }
   out.axis = static_cast<int>(std::max_element(last.begin(), last.end()) - last.begin());
   out.last = last[static_cast<std::size_t>(out.axis)];

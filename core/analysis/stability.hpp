@@ -66,13 +66,13 @@ struct TimeInterval {
 
 struct VerdictInput {
   std::span<const double> t;  // the output grid, strictly increasing, equally spaced
-  std::span<const Vec3> e;    // e = x_d - x at t
+  std::span<const TaskVector> e;  // e = x_d (-) x at t
   // Per sample: whether an actuator's command exceeds its limit (empty: no force limit).
   std::span<const char> saturated;
   std::span<const TimeInterval> events;  // scheduled events (payload steps, pulses)
   double count_m = 0.0;                  // one encoder count in task space (0: exact)
   // The actuator commands at t (empty, or all zero over the window: not recorded).
-  std::span<const Vec3> f = {};
+  std::span<const JointVector> f = {};
 };
 
 struct StabilityVerdict {

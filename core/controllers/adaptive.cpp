@@ -94,7 +94,7 @@ JointVector AdaptiveController::joint_forces(const ControlInput& in, ControllerD
   TaskVector f_x = params_.K * r;
   double xi2 = 0;
   ControlDiagnostics& diag = data.diagnostics;
-  diag.robust_term.setZero();
+  diag.robust_term.setZero(r.size());
   const bool proj = projects();
   const bool sigma_mod = params_.modification == "sigma";
   const bool e_mod = params_.modification == "e";
@@ -105,7 +105,7 @@ JointVector AdaptiveController::joint_forces(const ControlInput& in, ControllerD
     f_x += Y.col(j) * th;
     const double xi = Y.col(j).dot(r);  // (Y^T r)_j
     xi2 += xi * xi;
-    if (j < 3) diag.robust_term(j) = th - theta0_(j);
+    if (j < r.size()) diag.robust_term(j) = th - theta0_(j);
     if (in.zdot == nullptr) continue;
     double rate = gamma_(j) * xi;
     if (sigma_mod) rate -= params_.sigma * (th - theta0_(j));

@@ -22,9 +22,9 @@ namespace {
 
 // Eqs. 50-57 on a regressor Y and theta_0 (fixed 3 columns for the machines here, else of fixed
 // capacity: no allocation either way).
-template <class YType, class ThetaType>
-Vec3 pbrc_law(const YType& Y, const ThetaType& theta0, const Vec3& r, const PbrcParams& p,
-              ControlDiagnostics& diag) {
+template <class YType, class ThetaType, class RType>
+TaskVector pbrc_law(const YType& Y, const ThetaType& theta0, const RType& r, const PbrcParams& p,
+                    ControlDiagnostics& diag) {
   ThetaType xi;
   double n = 0;
   if constexpr (ThetaType::SizeAtCompileTime != Eigen::Dynamic) {
@@ -41,8 +41,9 @@ Vec3 pbrc_law(const YType& Y, const ThetaType& theta0, const Vec3& r, const Pbrc
   }
   const bool saturated = n > p.eps;
   const ThetaType dtheta = (p.d / (saturated ? n : p.eps)) * xi;  // Eqs. 55-57
-  diag.robust_term.setZero();
-  for (int i = 0; i < std::min<int>(3, static_cast<int>(dtheta.size())); ++i)
+  diag.robust_term.setZero(r.size());
+  for (int i = 0; i < std::min<int>(static_cast<int>(r.size()), static_cast<int>(dtheta.size()));
+       ++i)
     diag.robust_term(i) = dtheta(i);
   diag.robust_norm_arg = n;
   diag.saturated = saturated;
@@ -51,8 +52,13 @@ Vec3 pbrc_law(const YType& Y, const ThetaType& theta0, const Vec3& r, const Pbrc
 
 // K_eff = K I + (d / eps) Y Y^T.
 template <class YType>
-Mat3 k_eff(const YType& Y, const PbrcParams& p) {
-  return p.K * Mat3::Identity() + (p.d / p.eps) * Y * Y.transpose();
+TaskMatrix k_eff(const YType& Y, const PbrcParams& p) {
+  const auto n = Y.rows();
+  return p.K * TaskMatrix::Identity(n, n) + (p.d / p.eps) * Y * Y.transpose();
+}
+// The fixed 3 x 3 regressor of the machines here, else Y as it is.
+TaskMatrix k_eff_of(const Regressor& Y, const PbrcParams& p) {
+  return Y.rows() == 3 && Y.cols() == 3 ? k_eff(Mat3(Y), p) : k_eff(Y, p);
 }
 
 }  // namespace
@@ -68,8 +74,8 @@ JointVector PassivityBasedRobustController::joint_forces(const ControlInput& in,
   const TaskVector r = e_dot + L * e;             // Eq. 50
   Regressor Y;
   model().regressor(*in.kin, in.xdot, a, v, Y);
-  const TaskVector f_x = Y.cols() == 3
-                             ? pbrc_law(Mat3(Y), Vec3(theta0_), r, params_, data.diagnostics)
+  const TaskVector f_x = Y.rows() == 3 && Y.cols() == 3
+                             ? pbrc_law(Mat3(Y), Vec3(theta0_), Vec3(r), params_, data.diagnostics)
                              : pbrc_law(Y, theta0_, r, params_, data.diagnostics);
   return pkmlab::joint_forces(*in.kin, f_x);
 }
@@ -83,10 +89,8 @@ std::optional<double> PassivityBasedRobustController::bandwidth_hz(
     m.task_space_dynamics(s, pt.v, d);
     Regressor Y;
     m.regressor(s, pt.v, pt.a, pt.v, Y);
-    const Mat3 K_eff = Y.cols() == 3 ? k_eff(Mat3(Y), p) : k_eff(Y, p);
-    const Mat3 Minv = d.M.inverse();
-    const Mat3 G = Minv * (d.C + K_eff);
-    return max_pole(p.Lambda * G, p.Lambda * Mat3::Identity() + G);
+    const TaskMatrix G = inverse_of(d.M) * (d.C + k_eff_of(Y, p));
+    return max_pole(p.Lambda * G, p.Lambda * TaskMatrix::Identity(G.rows(), G.cols()) + G);
   });
   return fastest / (2.0 * kPi);
 }
@@ -101,9 +105,10 @@ std::optional<double> PassivityBasedRobustController::slowest_decay_rate(
     m.task_space_dynamics(s, pt.v, d);
     Regressor Y;
     m.regressor(s, pt.v, pt.a, pt.v, Y);
-    const Mat3 K_eff = Y.cols() == 3 ? k_eff(Mat3(Y), p) : k_eff(Y, p);
-    const Mat3 G = d.M.inverse() * (d.C + K_eff);
-    const double r_decay = Eigen::EigenSolver<Mat3>(G, false).eigenvalues().real().minCoeff();
+    const TaskMatrix G = inverse_of(d.M) * (d.C + k_eff_of(Y, p));
+    const double r_decay = with_fixed_size(G, [](const auto& g) {
+      return Eigen::EigenSolver<std::decay_t<decltype(g)>>(g, false).eigenvalues().real().minCoeff();
+    });
     return std::min(p.Lambda, r_decay);
   });
 }

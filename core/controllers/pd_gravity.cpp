@@ -12,8 +12,8 @@ PdGravityGains PdGravityGains::from_idc(const Machine& model, const IdcGains& ga
   const auto s = model.create_state();
   model.kinematics(model.home(), *s);
   TaskSpaceDynamics d;
-  model.task_space_dynamics(*s, Vec3::Zero(), d);
-  const double m_eff = d.M.trace() / 3.0;
+  model.task_space_dynamics(*s, TaskVector::Zero(model.nv()), d);
+  const double m_eff = d.M.trace() / static_cast<double>(d.M.rows());
   return {gains.kp() * m_eff, gains.kd() * m_eff};
 }
 
@@ -59,7 +59,7 @@ std::optional<double> PdGravityController::bandwidth_hz(const BandwidthContext& 
   const double fastest = max_along(m, ctx, [&](const KinematicState& s, const TrajectoryPoint& pt) {
     TaskSpaceDynamics d;
     m.task_space_dynamics(s, pt.v, d);
-    const Mat3 Minv = d.M.inverse();
+    const TaskMatrix Minv = inverse_of(d.M);
     return max_pole(gains_.kp * Minv, gains_.kd * Minv);
   });
   return fastest / (2.0 * kPi);
@@ -70,7 +70,7 @@ std::optional<double> PdGravityController::slowest_decay_rate(const BandwidthCon
   return min_along(m, ctx, [&](const KinematicState& s, const TrajectoryPoint& pt) {
     TaskSpaceDynamics d;
     m.task_space_dynamics(s, pt.v, d);
-    const Mat3 Minv = d.M.inverse();
+    const TaskMatrix Minv = inverse_of(d.M);
     return slowest_decay(gains_.kp * Minv, gains_.kd * Minv);
   });
 }

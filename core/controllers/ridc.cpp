@@ -15,7 +15,11 @@ void require_nonnegative(const std::string& field, double v) {
   if (!std::isfinite(v) || v < 0.0) throw ParameterError(field, v, "must be finite and >= 0");
 }
 
-double spectral_norm(const Mat3& X) { return Eigen::JacobiSVD<Mat3>(X).singularValues()(0); }
+double spectral_norm(const TaskMatrix& X) {
+  return with_fixed_size(X, [](const auto& m) {
+    return Eigen::JacobiSVD<std::decay_t<decltype(m)>>(m).singularValues()(0);
+  });
+}
 
 }  // namespace
 
@@ -75,7 +79,8 @@ RobustInverseDynamicsController::RobustInverseDynamicsController(MachinePtr mode
       params_(params),
       kp_(0),
       kd_(0),
-      Q_(Mat6::Zero()),
+      nv_(Controller::model().nv()),
+      Q_(),
       BtQ_(),
       K_norm_(0),
       rho0_(0),
@@ -84,30 +89,31 @@ RobustInverseDynamicsController::RobustInverseDynamicsController(MachinePtr mode
   kp_ = params_.pd.kp();
   kd_ = params_.pd.kd();
   // Eq. 40
-  const Mat3 I = Mat3::Identity();
-  Mat6 A = Mat6::Zero();
-  A.topRightCorner<3, 3>() = I;
-  A.bottomLeftCorner<3, 3>() = -kp_ * I;
-  A.bottomRightCorner<3, 3>() = -kd_ * I;
+  const int n = nv_;
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
+  LyapunovMatrix A = LyapunovMatrix::Zero(2 * n, 2 * n);
+  A.topRightCorner(n, n) = I;
+  A.bottomLeftCorner(n, n) = -kp_ * I;
+  A.bottomRightCorner(n, n) = -kd_ * I;
   // Eq. 41
-  Q_ = solve_lyapunov(A, params_.P_scale * Mat6::Identity());
-  BtQ_ = Q_.bottomRows<3>();
+  Q_ = solve_lyapunov(A, params_.P_scale * LyapunovMatrix::Identity(2 * n, 2 * n));
+  BtQ_ = Q_.bottomRows(n);
   // ||K||_2 = sqrt(lambda_max(K K^T)), K = [K_P I, K_D I].
-  Eigen::Matrix<double, 3, 6> K;
+  Eigen::MatrixXd K(n, 2 * n);
   K << kp_ * I, kd_ * I;
-  const Mat3 KKt = K * K.transpose();
-  K_norm_ = std::sqrt(Eigen::SelfAdjointEigenSolver<Mat3>(KKt).eigenvalues().maxCoeff());
+  const Eigen::MatrixXd KKt = K * K.transpose();
+  K_norm_ = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(KKt).eigenvalues().maxCoeff());
   // Eq. 42: rho = rho0 + rho1 ||E||.
   const RidcBounds& b = params_.bounds;
   rho0_ = (b.alpha * b.X_M + b.M_M * b.Phi) / (1.0 - b.alpha);
   rho1_ = b.alpha * K_norm_ / (1.0 - b.alpha);
 }
 
-double RobustInverseDynamicsController::rho(const Vec6& E) const {
+double RobustInverseDynamicsController::rho(const ErrorState& E) const {
   return rho0_ + rho1_ * E.norm();
 }
 
-Vec3 RobustInverseDynamicsController::robust_term(const Vec6& E) const {  // Eq. 43
+TaskVector RobustInverseDynamicsController::robust_term(const ErrorState& E) const {  // Eq. 43
   const TaskVector mu = BtQ_ * E;
   const double n = mu.norm();
   const double denom = n > params_.eps ? n : params_.eps;
@@ -117,14 +123,15 @@ Vec3 RobustInverseDynamicsController::robust_term(const Vec6& E) const {  // Eq.
 JointVector RobustInverseDynamicsController::joint_forces(const ControlInput& in,
                                                           ControllerData& data) const {
   if (in.kin == nullptr) throw Error("ridc: ControlInput::kin is null");
-  Vec6 E;
-  E.head<3>() = in.desired.p - in.x;     // e
-  E.tail<3>() = in.desired.v - in.xdot;  // e_dot
+  const int nv = nv_;
+  ErrorState E(2 * nv);
+  E.head(nv) = model().task_space().difference(in.desired.p, in.x);  // e
+  E.tail(nv) = in.desired.v - in.xdot;                               // e_dot
   const TaskVector mu = BtQ_ * E;
   const double n = mu.norm();
   const bool saturated = n > params_.eps;
   const TaskVector r = (rho(E) / (saturated ? n : params_.eps)) * mu;
-  const TaskVector u = in.desired.a + kd_ * E.tail<3>() + kp_ * E.head<3>() + r;  // Eq. 38
+  const TaskVector u = in.desired.a + kd_ * E.tail(nv) + kp_ * E.head(nv) + r;  // Eq. 38
   TaskSpaceDynamics d;
   model().task_space_dynamics(*in.kin, in.xdot, d);
   const TaskVector f_x = d.M * u + d.C * in.xdot + d.G;  // Eq. 32
@@ -137,15 +144,15 @@ JointVector RobustInverseDynamicsController::joint_forces(const ControlInput& in
 std::optional<double> RobustInverseDynamicsController::bandwidth_hz(const BandwidthContext&) const {
   // With scalar gains the blocks of Q are q_21 I and q_22 I.
   const RidcParams& p = params_;
-  const double g = rho(Vec6::Zero()) / p.eps;
-  return max_pole(p.pd.kp() + g * Q_(3, 0), p.pd.kd() + g * Q_(3, 3)) / (2.0 * kPi);
+  const double g = rho(ErrorState::Zero(2 * nv_)) / p.eps;
+  return max_pole(p.pd.kp() + g * Q_(nv_, 0), p.pd.kd() + g * Q_(nv_, nv_)) / (2.0 * kPi);
 }
 
 std::optional<double> RobustInverseDynamicsController::slowest_decay_rate(
     const BandwidthContext&) const {
   const RidcParams& p = params_;
-  const double g = rho(Vec6::Zero()) / p.eps;
-  return slowest_decay(p.pd.kp() + g * Q_(3, 0), p.pd.kd() + g * Q_(3, 3));
+  const double g = rho(ErrorState::Zero(2 * nv_)) / p.eps;
+  return slowest_decay(p.pd.kp() + g * Q_(nv_, 0), p.pd.kd() + g * Q_(nv_, nv_));
 }
 
 std::string RobustInverseDynamicsController::bandwidth_rule() const {
@@ -183,8 +190,8 @@ RidcBounds compute_ridc_bounds(const Machine& truth, const Machine& model, const
     truth.prototype_dynamics(*s, pt.v, rb);
     TaskSpaceDynamics hat;
     model.task_space_dynamics(*s, pt.v, hat);
-    const Mat3 M_inv = rb.M.inverse();
-    const double alpha = spectral_norm(Mat3::Identity() - M_inv * hat.M);
+    const TaskMatrix M_inv = inverse_of(rb.M);
+    const double alpha = spectral_norm(TaskMatrix::Identity(M_inv.rows(), M_inv.cols()) - M_inv * hat.M);
     b.X_M = std::max(b.X_M, pt.a.norm());
     if (alpha > b.alpha) {
       b.alpha = alpha;

@@ -14,6 +14,7 @@
 #include <optional>
 #include <string>
 
+#include "core/analysis/lyapunov.hpp"
 #include "core/control.hpp"
 #include "core/controllers/context.hpp"
 #include "core/controllers/idc.hpp"
@@ -100,16 +101,20 @@ class RobustInverseDynamicsController final : public Controller {
   const RidcParams& params() const { return params_; }
   // The section that builds this controller with every bound resolved.
   RidcConfig effective_params() const;
-  const Mat6& Q() const { return Q_; }
+  // The error state E = [e; e_dot] (2 nv values) and Q (2 nv x 2 nv).
+  using ErrorState = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, 2 * kMaxDof, 1>;
+  const LyapunovMatrix& Q() const { return Q_; }
   double K_norm() const { return K_norm_; }  // ||[K_P I, K_D I]||_2
-  double rho(const Vec6& E) const;           // Eq. 42 at the error state E = [e; e_dot]
-  Vec3 robust_term(const Vec6& E) const;     // Eq. 43 (no side effects)
+  double rho(const ErrorState& E) const;     // Eq. 42 at the error state E
+  TaskVector robust_term(const ErrorState& E) const;  // Eq. 43 (no side effects)
 
  private:
   RidcParams params_;
   double kp_, kd_;
-  Mat6 Q_;
-  Eigen::Matrix<double, 3, 6> BtQ_;  // B^T Q: the lower three rows of Q
+  int nv_ = 3;
+  LyapunovMatrix Q_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxDof, 2 * kMaxDof>
+      BtQ_;  // B^T Q: the lower nv rows of Q
   double K_norm_;
   double rho0_, rho1_;  // rho = rho0_ + rho1_ ||E||
 };

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/errors.hpp"
 
@@ -17,6 +18,7 @@ EffectsPlant::EffectsPlant(std::unique_ptr<Plant> base, std::unique_ptr<Plant> l
                            const PlantEffects& e)
     : base_(std::move(base)), loaded_(std::move(loaded)), e_(e) {
   if (!base_) throw Error("EffectsPlant: no base plant");
+  nq_ = base_->machine().nq();
   if (e_.disturbances.payload()) {
     if (!loaded_) throw Error("EffectsPlant: a payload step needs the loaded plant");
     require_same_type(base_->machine(), loaded_->machine(), "EffectsPlant: the loaded plant");
@@ -28,10 +30,10 @@ EffectsPlant::EffectsPlant(std::unique_ptr<Plant> base, std::unique_ptr<Plant> l
   if (e_.actuated.lugre() && !(e_.actuated.sigma0 > 0.0))
     throw Error("EffectsPlant: LuGre friction needs sigma_0 > 0");
   int n = 0;
-  if (e_.actuated.lugre()) layout_.lugre = n, n += 3;
-  if (e_.actuator.rate_limit > 0.0) layout_.rate = n, n += 3;
-  if (e_.actuator.bandwidth_hz > 0.0) layout_.lag = n, n += 3;
-  if (e_.mode.enabled()) layout_.mode = n, n += 6;
+  if (e_.actuated.lugre()) layout_.lugre = n, n += nq_;
+  if (e_.actuator.rate_limit > 0.0) layout_.rate = n, n += nq_;
+  if (e_.actuator.bandwidth_hz > 0.0) layout_.lag = n, n += nq_;
+  if (e_.mode.enabled()) layout_.mode = n, n += 2 * nq_;
   // The passive joints: consecutive rate rows of one joint and one unit form a group (a turn of
   // one to three components, or a slide), with the law of its unit.
   const auto& rates = machine().passive_rates();
@@ -64,47 +66,49 @@ EffectsPlant::EffectsPlant(std::unique_ptr<Plant> base, std::unique_ptr<Plant> l
   auto s = machine().create_state();
   machine().kinematics(machine().home(), *s);
   RigidBodyDynamics rb;
-  machine().prototype_dynamics(*s, Vec3::Zero(), rb);
-  const Mat3 Mq = s->J_inv.transpose() * rb.M * s->J_inv;
-  joint_mass_ = std::max(1e-12, Mq.diagonal().minCoeff());
+  machine().prototype_dynamics(*s, TaskVector::Zero(machine().nv()), rb);
+  const TaskMatrix Mq = s->J_inv.transpose() * rb.M * s->J_inv;
+  double lightest = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < Mq.rows(); ++i) lightest = std::min(lightest, Mq(i, i));
+  joint_mass_ = std::max(1e-12, lightest);
 }
 
-Vec3 EffectsPlant::acceleration(const KinematicState& s, const TaskVector& xdot,
+TaskVector EffectsPlant::acceleration(const KinematicState& s, const TaskVector& xdot,
                                 const JointVector& f) const {
   if (layout_.size > 0 || base_->state_size() > 0)
     throw Error("EffectsPlant: acceleration() without states; call dynamics()");
   return dynamics(0.0, s, xdot, f, nullptr, nullptr);
 }
 
-Vec3 EffectsPlant::actuator_force(const JointVector& f_command, const double* z) const {
+JointVector EffectsPlant::actuator_force(const JointVector& f_command, const double* z) const {
   const double* ze = z + base_states();
   const ActuatorDynamics& a = e_.actuator;
-  Vec3 f = f_command;
+  JointVector f = f_command;
   if (layout_.lag >= 0) {
-    for (int i = 0; i < 3; ++i) f(i) = ze[layout_.lag + i];
+    for (int i = 0; i < nq_; ++i) f(i) = ze[layout_.lag + i];
   } else if (layout_.rate >= 0) {
-    for (int i = 0; i < 3; ++i) f(i) = ze[layout_.rate + i];
+    for (int i = 0; i < nq_; ++i) f(i) = ze[layout_.rate + i];
   }
   if (a.force_limit > 0.0)
-    for (int i = 0; i < 3; ++i) f(i) = clamp_abs(f(i), a.force_limit);
+    for (int i = 0; i < nq_; ++i) f(i) = clamp_abs(f(i), a.force_limit);
   return f;
 }
 
 bool EffectsPlant::saturated(const JointVector& f_command, const double* z) const {
   if (!(e_.actuator.force_limit > 0.0)) return false;
   const double* ze = z + base_states();
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < nq_; ++i) {
     const double fr = layout_.rate >= 0 ? ze[layout_.rate + i] : f_command(i);
     if (std::abs(fr) > e_.actuator.force_limit) return true;
   }
   return false;
 }
 
-Vec3 EffectsPlant::passive_force(const KinematicState& s, const TaskVector& xdot, const double* zp,
+TaskVector EffectsPlant::passive_force(const KinematicState& s, const TaskVector& xdot, const double* zp,
                                  double* zpdot, double* power) const {
   PassiveJacobian Jp;
   machine().passive_jacobian(s, Jp);
-  Vec3 Q = Vec3::Zero();
+  TaskVector Q = TaskVector::Zero(machine().nv());
   double P = 0.0;
   for (int k = 0; k < n_groups_; ++k) {
     const Group& g = groups_[static_cast<std::size_t>(k)];
@@ -127,26 +131,26 @@ Vec3 EffectsPlant::passive_force(const KinematicState& s, const TaskVector& xdot
   return Q;
 }
 
-Vec3 EffectsPlant::dynamics(double t, const KinematicState& s, const TaskVector& xdot,
+TaskVector EffectsPlant::dynamics(double t, const KinematicState& s, const TaskVector& xdot,
                             const JointVector& f, const double* z, double* zdot) const {
   const int nb = base_states();
   const double* ze = z ? z + nb : nullptr;
   double* zed = zdot ? zdot + nb : nullptr;
   const ActuatorDynamics& a = e_.actuator;
   // The actuator chain: rate limit, saturation, lag.
-  Vec3 fr = f;
+  JointVector fr = f;
   if (layout_.rate >= 0)
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < nq_; ++i) {
       fr(i) = ze[layout_.rate + i];
       zed[layout_.rate + i] = clamp_abs((f(i) - fr(i)) / a.rate_time_constant_s, a.rate_limit);
     }
-  Vec3 fs = fr;
+  JointVector fs = fr;
   if (a.force_limit > 0.0)
-    for (int i = 0; i < 3; ++i) fs(i) = clamp_abs(fr(i), a.force_limit);
-  Vec3 fa = fs;
+    for (int i = 0; i < nq_; ++i) fs(i) = clamp_abs(fr(i), a.force_limit);
+  JointVector fa = fs;
   if (layout_.lag >= 0) {
     const double w = 2.0 * kPi * a.bandwidth_hz;
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < nq_; ++i) {
       fa(i) = ze[layout_.lag + i];
       zed[layout_.lag + i] = w * (fs(i) - fa(i));
       // The lag's output stays within the limit; the clamp only removes the integrator's
@@ -154,21 +158,21 @@ Vec3 EffectsPlant::dynamics(double t, const KinematicState& s, const TaskVector&
       if (a.force_limit > 0.0) fa(i) = clamp_abs(fa(i), a.force_limit);
     }
   }
-  const Vec3 qdot = s.J * xdot;
+  const JointVector qdot = s.J * xdot;
   // The transmission: the joint receives the spring-damper's force.
-  Vec3 f_joint = fa;
+  JointVector f_joint = fa;
   if (layout_.mode >= 0) {
     const double k = e_.mode.stiffness(), c = e_.mode.damping(), mm = e_.mode.motor_mass;
-    for (int i = 0; i < 3; ++i) {
-      const double qm = ze[layout_.mode + i], qmd = ze[layout_.mode + 3 + i];
+    for (int i = 0; i < nq_; ++i) {
+      const double qm = ze[layout_.mode + i], qmd = ze[layout_.mode + nq_ + i];
       f_joint(i) = k * (qm - s.q(i)) + c * (qmd - qdot(i));
       zed[layout_.mode + i] = qmd;
-      zed[layout_.mode + 3 + i] = (fa(i) + e_.mode.motor_gravity(i) - f_joint(i)) / mm;
+      zed[layout_.mode + nq_ + i] = (fa(i) + e_.mode.motor_gravity(i) - f_joint(i)) / mm;
     }
   }
   // Friction in the actuated joints, at the joint's rate.
   if (e_.actuated.enabled()) {
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < nq_; ++i) {
       double F = 0.0;
       const double v = qdot(i);
       if (layout_.lugre >= 0) {
@@ -180,7 +184,7 @@ Vec3 EffectsPlant::dynamics(double t, const KinematicState& s, const TaskVector&
     }
   }
   // Generalised forces on x: the passive joints' friction and the force pulse.
-  Vec3 Q = Vec3::Zero();
+  TaskVector Q = TaskVector::Zero(machine().nv());
   if (passive_)
     Q += passive_force(s, xdot, layout_.passive >= 0 ? ze + layout_.passive : nullptr,
                        layout_.passive >= 0 ? zed + layout_.passive : nullptr, nullptr);
@@ -196,12 +200,12 @@ void EffectsPlant::initial_state(const KinematicState& s, const TaskVector& xdot
                                  const JointVector& f0, double* z) const {
   base_->initial_state(s, xdot, f0, z);
   double* ze = z + base_states();
-  const Vec3 qdot = s.J * xdot;
+  const JointVector qdot = s.J * xdot;
   // The force the joints need at the start: the rigid machine's plus the friction in steady
   // sliding (LuGre's bristles at their steady state).
-  Vec3 need = f0;
+  JointVector need = f0;
   if (e_.actuated.enabled())
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < nq_; ++i) {
       const double v = qdot(i);
       double F = 0.0;
       if (layout_.lugre >= 0) {
@@ -230,7 +234,7 @@ void EffectsPlant::initial_state(const KinematicState& s, const TaskVector& xdot
                           nullptr);
   }
   const double lim = e_.actuator.force_limit;
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < nq_; ++i) {
     // With a mode, the spring carries what the joint needs and the actuator also holds the motor
     // side's weight: f_a = need - m_m g_q, the motor side at rest under both.
     const double fa = layout_.mode >= 0 ? need(i) - e_.mode.motor_gravity(i) : need(i);
@@ -239,7 +243,7 @@ void EffectsPlant::initial_state(const KinematicState& s, const TaskVector& xdot
     if (layout_.lag >= 0) ze[layout_.lag + i] = fi;
     if (layout_.mode >= 0) {
       ze[layout_.mode + i] = s.q(i) + (fi + e_.mode.motor_gravity(i)) / e_.mode.stiffness();
-      ze[layout_.mode + 3 + i] = qdot(i);
+      ze[layout_.mode + nq_ + i] = qdot(i);
     }
   }
 }
@@ -269,9 +273,11 @@ void EffectsPlant::joint_readings(const KinematicState& s, const TaskVector& xdo
                                   JointVector& q, JointVector& qdot) const {
   if (layout_.mode >= 0 && e_.mode.encoder_on_motor) {
     const double* ze = z + base_states();
-    for (int i = 0; i < 3; ++i) {
+    q.resize(nq_);
+    qdot.resize(nq_);
+    for (int i = 0; i < nq_; ++i) {
       q(i) = ze[layout_.mode + i];
-      qdot(i) = ze[layout_.mode + 3 + i];
+      qdot(i) = ze[layout_.mode + nq_ + i];
     }
     return;
   }
@@ -282,14 +288,14 @@ Plant::HeldRange EffectsPlant::held_states() const {
   // The rate state and the lag are consecutive in the layout (rate, then lag).
   const int first = layout_.rate >= 0 ? layout_.rate : layout_.lag;
   if (first < 0) return {};
-  return {base_states() + first, (layout_.rate >= 0 ? 3 : 0) + (layout_.lag >= 0 ? 3 : 0)};
+  return {base_states() + first, (layout_.rate >= 0 ? nq_ : 0) + (layout_.lag >= 0 ? nq_ : 0)};
 }
 
 namespace {
 
 struct ChainHold final : Plant::Hold {
   double t0 = 0;
-  std::array<HeldChain, 3> axis;
+  std::array<HeldChain, kMaxDof> axis;
 };
 
 }  // namespace
@@ -306,7 +312,7 @@ void EffectsPlant::hold(double t0, const JointVector& f, const double* z, Hold& 
                           layout_.lag >= 0 ? 2.0 * kPi * a.bandwidth_hz : 0.0};
   const double* ze = z + base_states();
   c.t0 = t0;
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < nq_; ++i) {
     const double r0 = layout_.rate >= 0 ? ze[layout_.rate + i] : f(i);
     const double a0 = layout_.lag >= 0 ? ze[layout_.lag + i] : 0.0;
     c.axis[static_cast<std::size_t>(i)] = HeldChain(p, f(i), r0, a0);
@@ -316,7 +322,7 @@ void EffectsPlant::hold(double t0, const JointVector& f, const double* z, Hold& 
 void EffectsPlant::held_at(const Hold& h, double t, double* z) const {
   const auto& c = static_cast<const ChainHold&>(h);
   double* ze = z + base_states();
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < nq_; ++i) {
     double r = 0, fa = 0;
     c.axis[static_cast<std::size_t>(i)].at(t - c.t0, r, fa);
     if (layout_.rate >= 0) ze[layout_.rate + i] = r;
@@ -342,9 +348,9 @@ FrictionPower EffectsPlant::friction_power(const KinematicState& s, const TaskVe
                                            const double* z) const {
   FrictionPower p;
   const double* ze = z + base_states();
-  const Vec3 qdot = s.J * xdot;
+  const JointVector qdot = s.J * xdot;
   if (e_.actuated.enabled())
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < nq_; ++i) {
       const double v = qdot(i);
       double F = 0.0, zd = 0.0;
       if (layout_.lugre >= 0) {

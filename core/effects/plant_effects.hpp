@@ -41,7 +41,7 @@ struct StructuralMode {
   double motor_mass = 0.0;
   // Gravity's force on the motor side at each joint (N or N m: m_m g . axis on a slide, the
   // weight the rigid body no longer carries; DriveInertia::gravity x motor_mass).
-  JointVector motor_gravity = JointVector::Zero();
+  JointVector motor_gravity;  // nq values (set with motor_mass)
   bool encoder_on_motor = false;  // the encoder reads the motor side (else the joint side)
   bool enabled() const { return frequency_hz > 0.0; }
   double stiffness() const {
@@ -55,10 +55,12 @@ struct StructuralMode {
 struct Disturbances {
   double payload_kg = 0.0;  // 0: none
   double payload_time_s = 0.0;
-  JointVector pulse_force_N = JointVector::Zero();  // zero: none
+  TaskVector pulse_force_N;  // a task-space force (N); empty or zero: none
   double pulse_start_s = 0.0, pulse_duration_s = 0.0;
   bool payload() const { return payload_kg != 0.0; }
-  bool pulse() const { return pulse_force_N.squaredNorm() > 0.0 && pulse_duration_s > 0.0; }
+  bool pulse() const {
+    return pulse_force_N.size() > 0 && pulse_force_N.squaredNorm() > 0.0 && pulse_duration_s > 0.0;
+  }
 };
 
 struct PlantEffects {
@@ -142,12 +144,13 @@ class EffectsPlant final : public Plant {
     int state = -1;  // its LuGre states in the passive block (-1: Stribeck model)
   };
   // The passive joints' generalised force on x (N) and, for LuGre, the bristles' rates.
-  Vec3 passive_force(const KinematicState& s, const TaskVector& xdot, const double* zp,
+  TaskVector passive_force(const KinematicState& s, const TaskVector& xdot, const double* zp,
                      double* zpdot, double* power) const;
 
   std::unique_ptr<Plant> base_, loaded_;
   PlantEffects e_;
   EffectsLayout layout_;
+  int nq_ = 3;  // the machine's actuated joints
   std::array<Group, kMaxPassiveRates> groups_{};
   int n_groups_ = 0;
   bool passive_ = false;

@@ -28,21 +28,21 @@ struct SampledSensing {
 // velocities of the last kMaxDelayPeriods + 2 sample instants, and the filter's state.
 struct SensingHistory {
   static constexpr int kSize = kMaxDelayPeriods + 2;
-  std::array<Vec3, kSize> q{}, qdot{};
+  std::array<JointVector, kSize> q{}, qdot{};
   int head = 0;  // the newest entry
   bool primed = false;
-  Vec3 filtered = Vec3::Zero();
-  const Vec3& q_ago(int k) const { return q[static_cast<std::size_t>((head - k + kSize) % kSize)]; }
-  const Vec3& qdot_ago(int k) const {
+  JointVector filtered;
+  const JointVector& q_ago(int k) const { return q[static_cast<std::size_t>((head - k + kSize) % kSize)]; }
+  const JointVector& qdot_ago(int k) const {
     return qdot[static_cast<std::size_t>((head - k + kSize) % kSize)];
   }
 };
 
 // q rounded to the nearest count (resolution 0: q itself).
-inline Vec3 quantise(const JointVector& q, double resolution) {
+inline JointVector quantise(const JointVector& q, double resolution) {
   if (!(resolution > 0.0)) return q;
-  Vec3 out;
-  for (int i = 0; i < 3; ++i) out(i) = resolution * std::round(q(i) / resolution);
+  JointVector out(q.size());
+  for (int i = 0; i < q.size(); ++i) out(i) = resolution * std::round(q(i) / resolution);
   return out;
 }
 
@@ -74,7 +74,7 @@ inline void sampled_readings(const SampledSensing& o, SensingHistory& h, const J
     qdot_out = h.qdot_ago(d);
     return;
   }
-  const Vec3 difference = (h.q_ago(d) - h.q_ago(d + 1)) / dt;
+  const JointVector difference = (h.q_ago(d) - h.q_ago(d + 1)) / dt;
   if (o.velocity == SampledSensing::Velocity::Difference) {
     qdot_out = difference;
     return;

@@ -2,7 +2,9 @@
 // behind KinematicState, and the kinematic methods forwarded to the machine's free functions
 // (compute_kinematics, inverse_kinematics, forward_kinematics, jdot_times_xdot, jdot,
 // singularity_measures of its namespace, found by argument-dependent lookup on its Geometry and
-// State). A machine derives from KinematicMachine<itself, its State> and provides geometry().
+// State). A machine derives from KinematicMachine<itself, its State> and provides geometry(); its
+// State is a FixedKinematicState (its own algorithms in fixed-size types, the interface's in the
+// machine's dimensions).
 #pragma once
 
 #include <memory>
@@ -57,19 +59,21 @@ class KinematicMachine : public Machine {
   std::unique_ptr<KinematicState> create_state() const override {
     return std::make_unique<State>();
   }
-  void kinematics(const Vec3& p, KinematicState& s,
+  void kinematics(const TaskPose& p, KinematicState& s,
                   const SingularityLimits& limits) const override {
     machine_functions::kinematics(geom(), p, state(s), limits);
   }
-  Vec3 inverse_kinematics(const Vec3& p) const override { return machine_functions::ik(geom(), p); }
-  FkResult forward_kinematics(const Vec3& q, const Vec3& guess,
+  JointVector inverse_kinematics(const TaskPose& p) const override {
+    return machine_functions::ik(geom(), p);
+  }
+  FkResult forward_kinematics(const JointVector& q, const TaskPose& guess,
                               const FkOptions& options) const override {
     return machine_functions::fk(geom(), q, guess, options);
   }
-  Vec3 jdot_times_xdot(const KinematicState& s, const Vec3& xdot) const override {
+  JointVector jdot_times_xdot(const KinematicState& s, const TaskVector& xdot) const override {
     return machine_functions::jdot_xdot(geom(), state(s), xdot);
   }
-  Mat3 jdot(const KinematicState& s, const Vec3& xdot) const override {
+  Jacobian jdot(const KinematicState& s, const TaskVector& xdot) const override {
     return machine_functions::jdot_matrix(geom(), state(s), xdot);
   }
   SingularityMeasures singularity_measures(const KinematicState& s) const override {

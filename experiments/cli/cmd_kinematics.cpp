@@ -51,7 +51,7 @@ int run_kinematics(const KinematicsOptions& opt, const std::string& command_line
   }
   if (!opt.joints.empty()) {
     const Vec3 q = vec3_of(opt.joints, "--joints");
-    const Vec3 guess = opt.guess.empty() ? machine.home() : vec3_of(opt.guess, "--guess");
+    const Vec3 guess = opt.guess.empty() ? Vec3(machine.home()) : vec3_of(opt.guess, "--guess");
     const FkResult r = machine.forward_kinematics(q, guess);
     const auto s = machine.create_state();
     machine.kinematics(r.p, *s);

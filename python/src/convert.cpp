@@ -28,14 +28,12 @@ py::array_t<double> array(const double* col_major, py::ssize_t rows, py::ssize_t
   return out;
 }
 
-py::array_t<double> array(const Vec3& v) {
-  py::array_t<double> out(3);
+py::array_t<double> vector_array(const double* v, py::ssize_t n) {
+  py::array_t<double> out(n);
   auto o = out.mutable_unchecked<1>();
-  for (py::ssize_t i = 0; i < 3; ++i) o(i) = v(i);
+  for (py::ssize_t i = 0; i < n; ++i) o(i) = v[i];
   return out;
 }
-
-py::array_t<double> array(const Mat3& m) { return array(m.data(), 3, 3); }
 
 namespace {
 

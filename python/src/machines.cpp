@@ -163,7 +163,7 @@ pkmlab.KinematicsError where p is unreachable or singular).)doc")
       .def(
           "fk",
           [](const PyMachine& s, const py::object& q, const py::object& guess) {
-            const Vec3 g = guess.is_none() ? s.m->home() : vec3(guess, "guess");
+            const Vec3 g = guess.is_none() ? Vec3(s.m->home()) : vec3(guess, "guess");
             return array(s.m->forward_kinematics(vec3(q, "q"), g).p);
           },
           py::arg("q"), py::arg("guess") = py::none(),
@@ -200,7 +200,7 @@ pkmlab.KinematicsError where p is unreachable or singular).)doc")
              const py::object& v) {
             Regressor Y;
             s.m->regressor(*s.at(p), vec3(xdot, "xdot"), vec3(a, "a"), vec3(v, "v"), Y);
-            return array(Y.data(), 3, Y.cols());
+            return array(Y);
           },
           py::arg("p"), py::arg("xdot"), py::arg("a"), py::arg("v"),
           "Y (3 x n) with Y theta = M_x a + C_x v + G_x.")

@@ -33,24 +33,27 @@ namespace pkmlab::python {
 
 namespace {
 
-// The time series of a run as arrays (SI units, as in timeseries.csv): t (N,), the others (N, 3).
+// The time series of a run as arrays (SI units, as in timeseries.csv): t (N,), the others (N, n)
+// with n the pose's, the task space's or the joints' dimension.
 py::dict timeseries(const SimulationResult& r) {
   const auto n = static_cast<py::ssize_t>(r.samples.size());
   py::array_t<double> t(n);
-  std::array<py::array_t<double>, 5> v;
-  for (auto& a : v) a = py::array_t<double>({n, py::ssize_t{3}});
   auto tt = t.mutable_unchecked<1>();
-  for (py::ssize_t k = 0; k < n; ++k) {
-    const Sample& s = r.samples[static_cast<std::size_t>(k)];
-    tt(k) = s.t;
-    const Vec3* cols[] = {&s.xd, &s.x, &s.e, &s.edot, &s.f};
-    for (std::size_t c = 0; c < v.size(); ++c) {
-      auto o = v[c].mutable_unchecked<2>();
-      for (py::ssize_t i = 0; i < 3; ++i) o(k, i) = (*cols[c])(i);
+  for (py::ssize_t k = 0; k < n; ++k) tt(k) = r.samples[static_cast<std::size_t>(k)].t;
+  const auto column = [&](auto member) {
+    const py::ssize_t width =
+        n > 0 ? static_cast<py::ssize_t>((r.samples.front().*member).size()) : py::ssize_t{0};
+    py::array_t<double> a({n, width});
+    auto o = a.mutable_unchecked<2>();
+    for (py::ssize_t k = 0; k < n; ++k) {
+      const auto& v = r.samples[static_cast<std::size_t>(k)].*member;
+      for (py::ssize_t i = 0; i < width; ++i) o(k, i) = v(i);
     }
-  }
-  return py::dict(py::arg("t") = t, py::arg("xd") = v[0], py::arg("x") = v[1], py::arg("e") = v[2],
-                  py::arg("edot") = v[3], py::arg("f") = v[4]);
+    return a;
+  };
+  return py::dict(py::arg("t") = t, py::arg("xd") = column(&Sample::xd),
+                  py::arg("x") = column(&Sample::x), py::arg("e") = column(&Sample::e),
+                  py::arg("edot") = column(&Sample::edot), py::arg("f") = column(&Sample::f));
 }
 
 // What metrics.json / table2.json hold for one run.

@@ -20,7 +20,8 @@ class SimbodyPlant final : public Plant {
   explicit SimbodyPlant(MachinePtr machine, const SimbodyModelOptions& options = {})
       : machine_(std::move(machine)), model_(make_simbody_model(machine_, options)) {}
   const Machine& machine() const override { return *machine_; }
-  Vec3 acceleration(const KinematicState& s, const Vec3& xdot, const Vec3& f) const override {
+  TaskVector acceleration(const KinematicState& s, const TaskVector& xdot,
+                          const JointVector& f) const override {
     return model_->forward_dynamics(s, xdot, f);
   }
   std::string name() const override { return "simbody"; }

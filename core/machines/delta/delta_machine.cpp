@@ -192,12 +192,12 @@ void DeltaMachine::passive_jacobian(const KinematicState& ks, PassiveJacobian& J
   const State& s = state(ks);
   Jp.resize(18, 3);
   for (int i = 0; i < 3; ++i) {
-    const Mat3 JB = (geom_.l1() * s.t[i]) * s.J.row(i);
+    const Mat3 JB = (geom_.l1() * s.t[i]) * s.Jf.row(i);
     Mat3 Su;
     const Vec3& u = s.u[i];
     Su << 0.0, -u.z(), u.y(), u.z(), 0.0, -u.x(), -u.y(), u.x(), 0.0;
     const Mat3 Jw = Su * (Mat3::Identity() - JB) / geom_.l2();
-    Jp.block<3, 3>(3 * i, 0) = Jw - geom_.a(i) * s.J.row(i);
+    Jp.block<3, 3>(3 * i, 0) = Jw - geom_.a(i) * s.Jf.row(i);
     Jp.block<3, 3>(9 + 3 * i, 0) = Jw;
   }
 }
@@ -222,13 +222,13 @@ MassDistributionInfo DeltaMachine::mass_distribution() const {
   return info;
 }
 
-void DeltaMachine::task_space_dynamics(const KinematicState& s, const Vec3& xdot,
+void DeltaMachine::task_space_dynamics(const KinematicState& s, const TaskVector& xdot,
                                        TaskSpaceDynamics& out) const {
   delta::task_space_dynamics(geom_, model_, state(s), xdot, out);
 }
 
-void DeltaMachine::regressor(const KinematicState& s, const Vec3& xdot, const Vec3& a,
-                             const Vec3& v, Regressor& Y) const {
+void DeltaMachine::regressor(const KinematicState& s, const TaskVector& xdot, const TaskVector& a,
+                             const TaskVector& v, Regressor& Y) const {
   Y = delta::regressor(geom_, state(s), xdot, a, v);
 }
 
@@ -238,17 +238,17 @@ std::vector<std::string> DeltaMachine::theta_names() const {
   return {"m_bar_p", "I_bar_a", "K_bar_a"};
 }
 
-Vec3 DeltaMachine::per_leg_inverse_dynamics(const KinematicState& s, const Vec3& xdot,
-                                            const Vec3& xddot, const Vec3& w) const {
+JointVector DeltaMachine::per_leg_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
+                                            const TaskVector& xddot, const JointVector& w) const {
   return delta::per_leg_inverse_dynamics(geom_, w, state(s), xdot, xddot);
 }
 
-void DeltaMachine::prototype_dynamics(const KinematicState& s, const Vec3& xdot,
+void DeltaMachine::prototype_dynamics(const KinematicState& s, const TaskVector& xdot,
                                       RigidBodyDynamics& out) const {
   rigid_body_dynamics(geom_, proto_, state(s), xdot, out);
 }
 
-double DeltaMachine::kinetic_energy(const KinematicState& s, const Vec3& xdot) const {
+double DeltaMachine::kinetic_energy(const KinematicState& s, const TaskVector& xdot) const {
   return delta::kinetic_energy(geom_, proto_, state(s), xdot);
 }
 
@@ -264,7 +264,7 @@ ParamVector DeltaMachine::prototype_base_theta() const {
   return base_parameters(geom_.params(), proto_);
 }
 
-void DeltaMachine::prototype_regressor(const KinematicState& s, const Vec3& xdot, const Vec3& xddot,
+void DeltaMachine::prototype_regressor(const KinematicState& s, const TaskVector& xdot, const TaskVector& xddot,
                                        Regressor& Y) const {
   Y = base_regressor(geom_, state(s), xdot, xddot);
 }

@@ -78,13 +78,13 @@ Geometry Geometry::make(const MachineParams& params) {
                              e.what());
   }
   for (int i = 0; i < 3; ++i) {
-    if (s.q(i) < params.q_min)
+    if (s.qf(i) < params.q_min)
       throw ParameterError("machine.q_min_deg", deg(params.q_min),
-                           "home needs q = " + ParameterError::format_value(deg(s.q(i))) +
+                           "home needs q = " + ParameterError::format_value(deg(s.qf(i))) +
                                " deg inside the joint range");
-    if (s.q(i) > params.q_max)
+    if (s.qf(i) > params.q_max)
       throw ParameterError("machine.q_max_deg", deg(params.q_max),
-                           "home needs q = " + ParameterError::format_value(deg(s.q(i))) +
+                           "home needs q = " + ParameterError::format_value(deg(s.qf(i))) +
                                " deg inside the joint range");
   }
   return g;

@@ -22,7 +22,7 @@ const Vec3 kEz(0.0, 0.0, 1.0);
 void compute_kinematics(const Geometry& geom, const Vec3& p, State& s,
                         const SingularityLimits& limits) {
   const MachineParams& m = geom.params();
-  s.p = p;
+  s.pf = p;
   for (int i = 0; i < 3; ++i) {
     const Vec3 d = p + (m.r3 - m.r0) * geom.e(i);
     const double x = d.dot(geom.e(i)), z = d.z();
@@ -39,9 +39,9 @@ void compute_kinematics(const Geometry& geom, const Vec3& p, State& s,
     const double sgn = z > 0.0 ? -1.0 : 1.0;
     const double c = (K * x - sgn * rho * z) / R2;
     const double sn = -(K * z + sgn * rho * x) / R2;
-    s.q(i) = std::atan2(sn, c);
-    s.cos_q(i) = std::cos(s.q(i));
-    s.sin_q(i) = std::sin(s.q(i));
+    s.qf(i) = std::atan2(sn, c);
+    s.cos_q(i) = std::cos(s.qf(i));
+    s.sin_q(i) = std::sin(s.qf(i));
     s.r[i] = s.cos_q(i) * geom.e(i) - s.sin_q(i) * kEz;
     s.t[i] = -s.sin_q(i) * geom.e(i) - s.cos_q(i) * kEz;
     s.B[i] = geom.A(i) + m.l1 * s.r[i];
@@ -50,20 +50,21 @@ void compute_kinematics(const Geometry& geom, const Vec3& p, State& s,
     s.lambda(i) = s.u[i].dot(s.t[i]);
     s.Jx.row(i) = s.u[i].transpose();
   }
-  finish_leg_jacobian(p, s.lambda, s.Jx, m.l1, limits, "u_i^T t_i", s.J, s.J_inv);
+  finish_leg_jacobian(p, s.lambda, s.Jx, m.l1, limits, "u_i^T t_i", s.Jf, s.Jf_inv);
+  s.publish();
 }
 
 Vec3 inverse_kinematics(const Geometry& geom, const Vec3& p) {
   State s;
   compute_kinematics(geom, p, s, SingularityLimits{0.0, 0.0});
-  return s.q;
+  return s.qf;
 }
 
 // q_ddot_i = J_i x_ddot + (|v_C - v_B|^2 + q_dot_i^2 l1 l2 u_i^T r_i) / (l1 l2 lambda_i), from the
 // closure differentiated twice (v_B = q_dot l1 t_i, d(l1 t_i)/dt = -q_dot l1 r_i).
 Vec3 jdot_times_xdot(const Geometry& geom, const State& s, const Vec3& xdot) {
   const double l1 = geom.l1(), l2 = geom.l2();
-  const Vec3 qdot = s.J * xdot;
+  const Vec3 qdot = s.Jf * xdot;
   Vec3 out;
   for (int i = 0; i < 3; ++i) {
     const Vec3 rel = xdot - qdot(i) * l1 * s.t[i];  // v_C - v_B
@@ -77,7 +78,7 @@ Vec3 jdot_times_xdot(const Geometry& geom, const State& s, const Vec3& xdot) {
 // u_dot = (v_C - v_B) / l2, lambda_dot = u_dot^T t - q_dot u^T r.
 Mat3 jdot(const Geometry& geom, const State& s, const Vec3& xdot) {
   const double l1 = geom.l1(), l2 = geom.l2();
-  const Vec3 qdot = s.J * xdot;
+  const Vec3 qdot = s.Jf * xdot;
   Mat3 out;
   for (int i = 0; i < 3; ++i) {
     const Vec3 u_dot = (xdot - qdot(i) * l1 * s.t[i]) / l2;
@@ -89,7 +90,7 @@ Mat3 jdot(const Geometry& geom, const State& s, const Vec3& xdot) {
 }
 
 SingularityMeasures singularity_measures(const State& s) {
-  return leg_singularity_measures(s.lambda, s.Jx, s.J);
+  return leg_singularity_measures(s.lambda, s.Jx, s.Jf);
 }
 
 std::array<Vec3, 3> elbows(const Geometry& geom, const Vec3& q) {

@@ -6,6 +6,7 @@
 #include <array>
 
 #include "core/machine.hpp"
+#include "core/machines/fixed_state.hpp"
 #include "core/machines/delta/geometry.hpp"
 #include "core/types.hpp"
 
@@ -13,7 +14,7 @@ namespace pkmlab::delta {
 
 // Everything the Delta's dynamics needs at one platform position p. Filled by
 // compute_kinematics(); the generic part (p, q, J, J^-1) is KinematicState's.
-class State final : public KinematicState {
+class State final : public FixedKinematicState<3> {
  public:
   State() = default;
   State(const State&) = default;

@@ -57,11 +57,11 @@ void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model, cons
   const double I_f = 2.0 * model.bar_inertia, m_f = m.m_pair();
   const Vec3 g_vec(0.0, 0.0, -mp.g);
   const Vec3 jdx = jdot_times_xdot(geom, s, xdot);
-  const Vec3 qdot = s.J * xdot;
+  const Vec3 qdot = s.Jf * xdot;
   out.M = m.m_platform * Mat3::Identity();
   out.h = -m.m_platform * g_vec;
   for (int i = 0; i < 3; ++i) {
-    const Eigen::RowVector3d Ji = s.J.row(i);
+    const Eigen::RowVector3d Ji = s.Jf.row(i);
     const Vec3 b = l1 * s.t[i];
     const Mat3 JB = b * Ji;
     const Vec3 a0B = jdx(i) * b - (qdot(i) * qdot(i) * l1) * s.r[i];
@@ -98,15 +98,15 @@ BaseRegressor base_regressor(const Geometry& geom, const State& s, const Vec3& x
                              const Vec3& xddot) {
   const MachineParams& mp = geom.params();
   const Vec3 jdx = jdot_times_xdot(geom, s, xdot);
-  const Vec3 qdot = s.J * xdot;
+  const Vec3 qdot = s.Jf * xdot;
   BaseRegressor Y;
   Y.col(0) = xddot + Vec3(0.0, 0.0, mp.g);
-  Y.col(1) = s.J.transpose() * (s.J * xddot + jdx);
-  Y.col(2) = -(s.J.transpose() * s.cos_q);
+  Y.col(1) = s.Jf.transpose() * (s.Jf * xddot + jdx);
+  Y.col(2) = -(s.Jf.transpose() * s.cos_q);
   Y.col(3).setZero();
   for (int i = 0; i < 3; ++i) {
     const Vec3 b = mp.l1 * s.t[i];
-    const Mat3 JB = b * s.J.row(i);
+    const Mat3 JB = b * s.Jf.row(i);
     const Vec3 a0B = jdx(i) * b - (qdot(i) * qdot(i) * mp.l1) * s.r[i];
     const Mat3 Su = skew(s.u[i]);
     const Mat3 Jw = Su * (Mat3::Identity() - JB) / mp.l2;
@@ -121,7 +121,7 @@ double kinetic_energy(const Geometry& geom, const RigidBodyModel& model, const S
   const MachineParams& mp = geom.params();
   const Masses& m = mp.masses;
   const double c = model.forearm_com_fraction;
-  const Vec3 qdot = s.J * xdot;
+  const Vec3 qdot = s.Jf * xdot;
   double T = 0.5 * m.m_platform * xdot.squaredNorm();
   for (int i = 0; i < 3; ++i) {
     const Vec3 vB = qdot(i) * mp.l1 * s.t[i];
@@ -139,7 +139,7 @@ double potential_energy(const Geometry& geom, const RigidBodyModel& model, const
   const MachineParams& mp = geom.params();
   const Masses& m = mp.masses;
   const double c = model.forearm_com_fraction;
-  double V = m.m_platform * s.p.z();
+  double V = m.m_platform * s.pf.z();
   for (int i = 0; i < 3; ++i) {
     const double zA = geom.A(i).z() + mp.arm.com_distance * s.r[i].z();
     const double zG = (1.0 - c) * s.B[i].z() + c * s.C[i].z();

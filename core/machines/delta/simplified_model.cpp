@@ -34,10 +34,10 @@ Vec3 theta(const MachineParams& params, const SimplifiedModel& model) {
 void task_space_dynamics(const Geometry& geom, const SimplifiedModel& model, const State& s,
                          const Vec3& xdot, TaskSpaceDynamics& out) {
   const Vec3 th = theta(geom.params(), model);
-  out.M.noalias() = th(1) * s.J.transpose() * s.J;
+  out.M.noalias() = th(1) * s.Jf.transpose() * s.Jf;
   out.M.diagonal().array() += th(0);
-  out.C.noalias() = th(1) * s.J.transpose() * jdot(geom, s, xdot);
-  out.G.noalias() = -th(2) * (s.J.transpose() * s.cos_q);
+  out.C.noalias() = th(1) * s.Jf.transpose() * jdot(geom, s, xdot);
+  out.G.noalias() = -th(2) * (s.Jf.transpose() * s.cos_q);
   out.G.z() += th(0) * geom.params().g;
 }
 
@@ -45,8 +45,8 @@ Mat3 regressor(const Geometry& geom, const State& s, const Vec3& xdot, const Vec
                const Vec3& v) {
   Mat3 Y;
   Y.col(0) = a + Vec3(0.0, 0.0, geom.params().g);
-  Y.col(1) = s.J.transpose() * (s.J * a + jdot(geom, s, xdot) * v);
-  Y.col(2) = -(s.J.transpose() * s.cos_q);
+  Y.col(1) = s.Jf.transpose() * (s.Jf * a + jdot(geom, s, xdot) * v);
+  Y.col(2) = -(s.Jf.transpose() * s.cos_q);
   return Y;
 }
 
@@ -57,11 +57,11 @@ Vec3 per_leg_inverse_dynamics(const Geometry& geom, const Vec3& w, const State& 
       throw ParameterError("model.mass_factor_w" + std::to_string(i + 1), w(i),
                            "must lie in [0, 1]");
   const LumpedParameters lp = lumped_parameters(geom.params(), w);
-  const Vec3 qddot = s.J * xddot + jdot_times_xdot(geom, s, xdot);
+  const Vec3 qddot = s.Jf * xddot + jdot_times_xdot(geom, s, xdot);
   // Task-space force M x_ddot + C x_dot + G, arm by arm.
   Vec3 fx = lp.m_bar_p * (xddot + Vec3(0.0, 0.0, geom.params().g));
   for (int i = 0; i < 3; ++i)
-    fx += (lp.I_bar_a(i) * qddot(i) - lp.K_bar_a(i) * s.cos_q(i)) * s.J.row(i).transpose();
+    fx += (lp.I_bar_a(i) * qddot(i) - lp.K_bar_a(i) * s.cos_q(i)) * s.Jf.row(i).transpose();
   return joint_forces(s, fx);
 }
 

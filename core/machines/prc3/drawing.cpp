@@ -23,8 +23,8 @@ MechanismDrawing Prc3Machine::drawing(const KinematicState& ks) const {
     add(DrawingPart::Guides, top_i, geom_.A(i) + joints_[i].upper * geom_.d0(i));
     add(DrawingPart::Actuated, s.C[i] - block * geom_.d0(i), s.C[i] + block * geom_.d0(i));
     add(DrawingPart::Distal, s.C[i], s.B[i]);
-    const Vec3 attach_i = s.p + geom_.b() * geom_.r(i);
-    const Vec3 attach_j = s.p + geom_.b() * geom_.r(j);
+    const Vec3 attach_i = s.pf + geom_.b() * geom_.r(i);
+    const Vec3 attach_j = s.pf + geom_.b() * geom_.r(j);
     add(DrawingPart::Platform, attach_i, attach_j);
     add(DrawingPart::Platform, attach_i, s.B[i]);
     d.joints.push_back(s.C[i]);

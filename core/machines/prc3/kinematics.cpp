@@ -11,7 +11,7 @@ namespace pkmlab::prc3 {
 void compute_kinematics(const Geometry& geom, const Vec3& p, State& s,
                         const SingularityLimits& limits) {
   const double l = geom.l();
-  s.p = p;
+  s.pf = p;
   for (int i = 0; i < 3; ++i) {
     const Vec3 B = geom.P(i) * p + geom.b() * geom.r(i);
     const Vec3 w = B - geom.A(i);
@@ -24,7 +24,7 @@ void compute_kinematics(const Geometry& geom, const Vec3& p, State& s,
                                 std::to_string(radicand) + " m^2 < 0)");
     }
     const double d = k + std::sqrt(radicand);
-    s.q(i) = d;
+    s.qf(i) = d;
     s.C[i] = geom.A(i) + d * geom.d0(i);
     s.B[i] = B;
     s.l0[i] = (w - d * geom.d0(i)) / l;
@@ -32,17 +32,18 @@ void compute_kinematics(const Geometry& geom, const Vec3& p, State& s,
     s.lambda(i) = s.l0[i].dot(geom.d0(i));
     s.Jx.row(i) = s.l0[i].transpose();
   }
-  finish_leg_jacobian(p, s.lambda, s.Jx, 1.0, limits, "l_i0^T d_i0", s.J, s.J_inv);
+  finish_leg_jacobian(p, s.lambda, s.Jx, 1.0, limits, "l_i0^T d_i0", s.Jf, s.Jf_inv);
+  s.publish();
 }
 
 Vec3 inverse_kinematics(const Geometry& geom, const Vec3& p) {
   State s;
   compute_kinematics(geom, p, s, SingularityLimits{0.0, 0.0});
-  return s.q;
+  return s.qf;
 }
 
 Vec3 jdot_times_xdot(const Geometry& geom, const State& s, const Vec3& xdot) {
-  const Vec3 qdot = s.J * xdot;
+  const Vec3 qdot = s.Jf * xdot;
   Vec3 out;
   for (int i = 0; i < 3; ++i) {
     const Vec3 rel = geom.P(i) * xdot - qdot(i) * geom.d0(i);  // B_dot - C_dot
@@ -52,7 +53,7 @@ Vec3 jdot_times_xdot(const Geometry& geom, const State& s, const Vec3& xdot) {
 }
 
 Mat3 jdot(const Geometry& geom, const State& s, const Vec3& xdot) {
-  const Vec3 qdot = s.J * xdot;
+  const Vec3 qdot = s.Jf * xdot;
   Mat3 out;
   for (int i = 0; i < 3; ++i) {
     const Vec3 l0_dot = (geom.P(i) * xdot - qdot(i) * geom.d0(i)) / geom.l();
@@ -64,7 +65,7 @@ Mat3 jdot(const Geometry& geom, const State& s, const Vec3& xdot) {
 }
 
 SingularityMeasures singularity_measures(const State& s) {
-  return leg_singularity_measures(s.lambda, s.Jx, s.J);
+  return leg_singularity_measures(s.lambda, s.Jx, s.Jf);
 }
 
 FkResult forward_kinematics(const Geometry& geom, const Vec3& q, const Vec3& guess,

@@ -4,6 +4,7 @@
 #include <array>
 
 #include "core/machine.hpp"
+#include "core/machines/fixed_state.hpp"
 #include "core/machines/prc3/geometry.hpp"
 #include "core/types.hpp"
 
@@ -11,7 +12,7 @@ namespace pkmlab::prc3 {
 
 // Everything the 3-PRC's dynamics needs at one platform position p. Filled by
 // compute_kinematics(); the generic part (p, q, J, J^-1) is KinematicState's.
-class State final : public KinematicState {
+class State final : public FixedKinematicState<3> {
  public:
   State() = default;
   State(const State&) = default;

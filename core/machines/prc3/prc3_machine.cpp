@@ -219,7 +219,7 @@ void Prc3Machine::passive_jacobian(const KinematicState& ks, PassiveJacobian& Jp
   const State& s = state(ks);
   Jp.resize(9, 3);
   for (int i = 0; i < 3; ++i) {
-    const Mat3 JC = geom_.d0(i) * s.J.row(i);
+    const Mat3 JC = geom_.d0(i) * s.Jf.row(i);
     const Eigen::RowVector3d Jth = s.n[i].transpose() * (geom_.P(i) - JC) / geom_.l();
     Jp.row(i) = Jth;
     Jp.row(3 + i) = Jth;
@@ -247,12 +247,12 @@ MassDistributionInfo Prc3Machine::mass_distribution() const {
   return info;
 }
 
-void Prc3Machine::task_space_dynamics(const KinematicState& s, const Vec3& xdot,
+void Prc3Machine::task_space_dynamics(const KinematicState& s, const TaskVector& xdot,
                                       TaskSpaceDynamics& out) const {
   prc3::task_space_dynamics(geom_, model_, state(s), xdot, out);
 }
 
-void Prc3Machine::regressor(const KinematicState& s, const Vec3& xdot, const Vec3& a, const Vec3& v,
+void Prc3Machine::regressor(const KinematicState& s, const TaskVector& xdot, const TaskVector& a, const TaskVector& v,
                             Regressor& Y) const {
   Y = prc3::regressor(geom_, model_, state(s), xdot, a, v);
 }
@@ -261,17 +261,17 @@ ParamVector Prc3Machine::theta() const { return model_.theta(); }
 
 std::vector<std::string> Prc3Machine::theta_names() const { return {"m_bar_s", "m_bar_p", "m_l"}; }
 
-Vec3 Prc3Machine::per_leg_inverse_dynamics(const KinematicState& s, const Vec3& xdot,
-                                           const Vec3& xddot, const Vec3& w) const {
+JointVector Prc3Machine::per_leg_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
+                                           const TaskVector& xddot, const JointVector& w) const {
   return prc3::per_leg_inverse_dynamics(geom_, model_, w, state(s), xdot, xddot);
 }
 
-void Prc3Machine::prototype_dynamics(const KinematicState& s, const Vec3& xdot,
+void Prc3Machine::prototype_dynamics(const KinematicState& s, const TaskVector& xdot,
                                      RigidBodyDynamics& out) const {
   rigid_body_dynamics(geom_, proto_, state(s), xdot, out);
 }
 
-double Prc3Machine::kinetic_energy(const KinematicState& s, const Vec3& xdot) const {
+double Prc3Machine::kinetic_energy(const KinematicState& s, const TaskVector& xdot) const {
   return prc3::kinetic_energy(geom_, proto_, state(s), xdot);
 }
 
@@ -285,7 +285,7 @@ std::vector<std::string> Prc3Machine::prototype_base_names() const {
 
 ParamVector Prc3Machine::prototype_base_theta() const { return base_parameters(proto_, geom_.l()); }
 
-void Prc3Machine::prototype_regressor(const KinematicState& s, const Vec3& xdot, const Vec3& xddot,
+void Prc3Machine::prototype_regressor(const KinematicState& s, const TaskVector& xdot, const TaskVector& xddot,
                                       Regressor& Y) const {
   Y = base_regressor(geom_, state(s), xdot, xddot);
 }

@@ -49,9 +49,9 @@ class Prc3Machine final : public KinematicMachine<Prc3Machine, State> {
   }
   double moving_mass(const ParameterSet& p, double payload_kg) const override;
 
-  Vec3 home() const override { return geom_.home(); }
+  TaskPose home() const override { return geom_.home(); }
   Vec3 gravity() const override { return Vec3(0.0, -geom_.params().g, 0.0); }
-  const std::array<JointInfo, 3>& joints() const override { return joints_; }
+  const JointInfos& joints() const override { return joints_; }
   void check_joint_limits(const KinematicState& s) const override;
   const std::vector<PassiveRateInfo>& passive_rates() const override;
   void passive_jacobian(const KinematicState& s, PassiveJacobian& Jp) const override;
@@ -59,23 +59,23 @@ class Prc3Machine final : public KinematicMachine<Prc3Machine, State> {
   MassDistributionInfo mass_distribution() const override;
   MechanismDrawing drawing(const KinematicState& s) const override;  // drawing.cpp
 
-  void task_space_dynamics(const KinematicState& s, const Vec3& xdot,
+  void task_space_dynamics(const KinematicState& s, const TaskVector& xdot,
                            TaskSpaceDynamics& out) const override;
-  void regressor(const KinematicState& s, const Vec3& xdot, const Vec3& a, const Vec3& v,
+  void regressor(const KinematicState& s, const TaskVector& xdot, const TaskVector& a, const TaskVector& v,
                  Regressor& Y) const override;
   ParamVector theta() const override;
   std::vector<std::string> theta_names() const override;
-  Vec3 per_leg_inverse_dynamics(const KinematicState& s, const Vec3& xdot, const Vec3& xddot,
-                                const Vec3& w) const override;
+  JointVector per_leg_inverse_dynamics(const KinematicState& s, const TaskVector& xdot, const TaskVector& xddot,
+                                const JointVector& w) const override;
 
-  void prototype_dynamics(const KinematicState& s, const Vec3& xdot,
+  void prototype_dynamics(const KinematicState& s, const TaskVector& xdot,
                           RigidBodyDynamics& out) const override;
-  double kinetic_energy(const KinematicState& s, const Vec3& xdot) const override;
+  double kinetic_energy(const KinematicState& s, const TaskVector& xdot) const override;
   double potential_energy(const KinematicState& s) const override;
 
   std::vector<std::string> prototype_base_names() const override;
   ParamVector prototype_base_theta() const override;
-  void prototype_regressor(const KinematicState& s, const Vec3& xdot, const Vec3& xddot,
+  void prototype_regressor(const KinematicState& s, const TaskVector& xdot, const TaskVector& xddot,
                            Regressor& Y) const override;
   ParamVector lumped_in_base(const ParamVector& theta) const override;
   BaseParameterBounds prototype_base_bounds() const override;
@@ -94,7 +94,7 @@ class Prc3Machine final : public KinematicMachine<Prc3Machine, State> {
   Geometry geom_;
   RigidBodyModel proto_;
   SimplifiedModel model_;
-  std::array<JointInfo, 3> joints_;
+  JointInfos joints_ = JointInfos(3);
   double c_lower_ = 0, c_upper_ = 0;  // the C joints' stroke range (m)
 };
 

@@ -41,7 +41,7 @@ void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model, cons
   out.h = -m.m_p * g_vec;
   for (int i = 0; i < 3; ++i) {
     const Vec3& d0 = geom.d0(i);
-    const Mat3 JC = d0 * s.J.row(i);  // slider: v_C = d0 (J_i x_dot)
+    const Mat3 JC = d0 * s.Jf.row(i);  // slider: v_C = d0 (J_i x_dot)
     const Vec3 a0C = jdx(i) * d0;     // a_C = d0 (J_i x_ddot + (J_dot x_dot)_i)
     const Mat3& JB = geom.P(i);       // leg's lower end: v_B = P_i x_dot
     const Mat3 JG = (1.0 - c) * JC + c * JB;
@@ -70,13 +70,13 @@ BaseRegressor base_regressor(const Geometry& geom, const State& s, const Vec3& x
   const Mat3& s0 = geom.s0_matrix();
   const Vec3 jdx = jdot_times_xdot(geom, s, xdot);
   BaseRegressor Y;
-  Y.col(0) = s.J.transpose() * (s.J * xddot + jdx - g * geom.sin_alpha() * Vec3::Ones());
+  Y.col(0) = s.Jf.transpose() * (s.Jf * xddot + jdx - g * geom.sin_alpha() * Vec3::Ones());
   Y.col(1) = xddot + Vec3(0.0, g, 0.0);
   Y.col(2) = -(s0.transpose() * (s0 * xddot));
   Y.col(3).setZero();
   for (int i = 0; i < 3; ++i) {
     const Vec3& d0 = geom.d0(i);
-    const Mat3 JC = d0 * s.J.row(i);
+    const Mat3 JC = d0 * s.Jf.row(i);
     const Eigen::RowVector3d Jth = s.n[i].transpose() * (geom.P(i) - JC) / geom.l();
     const double th0 = -s.n[i].dot(jdx(i) * d0) / geom.l();
     Y.col(3) += (Jth.dot(xddot) + th0) * Jth.transpose();
@@ -89,7 +89,7 @@ double kinetic_energy(const Geometry& geom, const RigidBodyModel& model, const S
   const Masses& m = model.masses;
   const double c = model.leg_com_fraction;
   double T = 0.5 * m.m_p * xdot.squaredNorm();
-  const Vec3 qdot = s.J * xdot;
+  const Vec3 qdot = s.Jf * xdot;
   for (int i = 0; i < 3; ++i) {
     const Vec3 vC = qdot(i) * geom.d0(i);
     const Vec3 vB = geom.P(i) * xdot;
@@ -105,7 +105,7 @@ double potential_energy(const Geometry& geom, const RigidBodyModel& model, const
   (void)geom;
   const Masses& m = model.masses;
   const double c = model.leg_com_fraction;
-  double V = m.m_p * model.g * s.p.y();
+  double V = m.m_p * model.g * s.pf.y();
   for (int i = 0; i < 3; ++i) {
     const Vec3 G = s.C[i] + c * (s.B[i] - s.C[i]);
     V += m.m_s * model.g * s.C[i].y() + m.m_l * model.g * G.y();

@@ -21,14 +21,14 @@ void task_space_dynamics(const Geometry& geom, const SimplifiedModel& model, con
   const Mat3& s0 = geom.s0_matrix();
   const double kappa_ml = model.ml_coefficient() * model.masses.m_l;
   // Eq. 20a: M_x = m_s J^T J + m_p I - s_0^T M_l s_0
-  out.M.noalias() = ms * s.J.transpose() * s.J;
+  out.M.noalias() = ms * s.Jf.transpose() * s.Jf;
   out.M.diagonal().array() += mp;
   out.M.noalias() -= kappa_ml * s0.transpose() * s0;
   // Eq. 20b: C_x = m_s J^T J_dot
-  out.C.noalias() = ms * s.J.transpose() * jdot(geom, s, xdot);
+  out.C.noalias() = ms * s.Jf.transpose() * jdot(geom, s, xdot);
   // Eq. 20c: G_x = -m_s g sin(alpha) J^T 1 + m_p g y_hat
   const double sa = geom.sin_alpha();
-  out.G.noalias() = (-ms * model.g * sa) * s.J.transpose() * Vec3::Ones();
+  out.G.noalias() = (-ms * model.g * sa) * s.Jf.transpose() * Vec3::Ones();
   out.G.y() += mp * model.g;
 }
 
@@ -37,8 +37,8 @@ Mat3 regressor(const Geometry& geom, const SimplifiedModel& model, const State& 
   const double sa = geom.sin_alpha();
   const Mat3& s0 = geom.s0_matrix();
   Mat3 Y;
-  Y.col(0) = s.J.transpose() * (s.J * a + jdot(geom, s, xdot) * v) -
-             model.g * sa * (s.J.transpose() * Vec3::Ones());
+  Y.col(0) = s.Jf.transpose() * (s.Jf * a + jdot(geom, s, xdot) * v) -
+             model.g * sa * (s.Jf.transpose() * Vec3::Ones());
   Y.col(1) = a + Vec3(0.0, model.g, 0.0);
   Y.col(2) = -model.ml_coefficient() * (s0.transpose() * (s0 * a));
   return Y;
@@ -55,13 +55,13 @@ Vec3 per_leg_inverse_dynamics(const Geometry& geom, const SimplifiedModel& model
   const Vec3 ms = Vec3::Constant(m.m_s) + m.m_l * (Vec3::Ones() - w);
   const double sa = geom.sin_alpha();
   const Vec3 jdv = jdot_times_xdot(geom, s, xdot);
-  const Vec3 jxdd = s.J * xddot;
+  const Vec3 jxdd = s.Jf * xddot;
   // Task-space force M x_ddot + C x_dot + G, leg by leg.
   Vec3 fx = mp * (xddot + Vec3(0.0, model.g, 0.0));
   for (int i = 0; i < 3; ++i) {
     const double kappa = model.ml_reading == MlReading::Consistent ? w(i) : 0.5;
     const Vec3& si = geom.s0(i);
-    fx += ms(i) * (jxdd(i) + jdv(i) - model.g * sa) * s.J.row(i).transpose();
+    fx += ms(i) * (jxdd(i) + jdv(i) - model.g * sa) * s.Jf.row(i).transpose();
     fx -= kappa * m.m_l * si * si.dot(xddot);
   }
   return joint_forces(s, fx);
