@@ -2,10 +2,14 @@
 // model's w = 0.58) and reproducible random states in a box around its home.
 #pragma once
 
+#include <gtest/gtest.h>
+
+#include <algorithm>
 #include <memory>
 #include <random>
 
 #include "core/machines/prc3/prc3_machine.hpp"
+#include "tests/support/numdiff.hpp"
 
 namespace pkmlab::testing {
 
@@ -54,5 +58,43 @@ struct RandomStates {
   }
   std::mt19937_64 rng;
 };
+
+// Calls f(s, rs) n times, rs = RandomStates(seed) and s the kinematic state at a fresh
+// rs.position(g) (default singularity limits); f may draw more from rs (a velocity, an
+// acceleration) after the position.
+template <class F>
+void for_random_states(const prc3::Geometry& g, unsigned seed, int n, F&& f) {
+  RandomStates rs(seed);
+  for (int k = 0; k < n; ++k) {
+    prc3::State s;
+    prc3::compute_kinematics(g, rs.position(g), s);
+    f(static_cast<const prc3::State&>(s), rs);
+  }
+}
+
+// The largest of err(s, rs) (a double) over the states of for_random_states.
+template <class F>
+double worst_over_random_states(const prc3::Geometry& g, unsigned seed, int n, F&& err) {
+  double worst = 0;
+  for_random_states(g, seed, n, [&](const prc3::State& s, RandomStates& rs) {
+    const double e = err(s, rs);
+    worst = std::max(worst, e);
+  });
+  return worst;
+}
+
+// One of a machine's two models (its pair of members, e.g. &Machine::prototype_inverse_dynamics
+// and &Machine::prototype_forward_dynamics): forward(s, x_dot, inverse(s, x_dot, x_ddot)) is x_ddot
+// to 1e-12 relative, at n states of for_random_states(seed) with random x_dot (components up to
+// 0.3 m/s) and x_ddot (up to 3 m/s^2).
+template <class Inverse, class Forward>
+void expect_forward_inverts_inverse(const Machine& m, Inverse inverse, Forward forward,
+                                    unsigned seed, int n) {
+  for_random_states(paper_geometry(), seed, n, [&](const prc3::State& s, RandomStates& rs) {
+    const Vec3 xdot = rs.vector(0.3), xddot = rs.vector(3.0);
+    const Vec3 f = (m.*inverse)(s, xdot, xddot);
+    EXPECT_LT(rel_err((m.*forward)(s, xdot, f), xddot), 1e-12);
+  });
+}
 
 }  // namespace pkmlab::testing

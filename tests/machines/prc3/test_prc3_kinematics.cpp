@@ -19,7 +19,9 @@ namespace {
 
 using testing::central_diff;
 using testing::central_diff2;
+using testing::RandomStates;
 using testing::rel_err;
+using testing::worst_over_random_states;
 
 TEST(Geometry, HomeHeightAndSlidersAtHome) {
   const Geometry g = testing::paper_geometry();
@@ -56,16 +58,13 @@ TEST(Geometry, RejectsWhatIsNotAMachine) {
 
 TEST(Kinematics, IkClosesEveryLoop) {
   const Geometry g = testing::paper_geometry();
-  testing::RandomStates rs(1);
-  for (int k = 0; k < 200; ++k) {
-    State s;
-    compute_kinematics(g, rs.position(g), s);
+  testing::for_random_states(g, 1, 200, [&](const State& s, RandomStates&) {
     for (int i = 0; i < 3; ++i) {
       EXPECT_NEAR((s.B[i] - s.C[i]).norm(), g.l(), 1e-14);
       EXPECT_NEAR(s.l0[i].dot(g.s0(i)), 0.0, 1e-14);  // the leg stays normal to s_i0
       EXPECT_LT(s.lambda(i), 0.0);                    // the + branch of IK
     }
-  }
+  });
 }
 
 // IK then FK returns the point over a grid covering the reachable workspace around home. The
@@ -199,17 +198,12 @@ TEST(Kinematics, SingularityIsReported) {
 // J, J_dot x_dot and J_dot against central finite differences of IK.
 TEST(Kinematics, JacobianMatchesFiniteDifferencesOfIk) {
   const Geometry g = testing::paper_geometry();
-  testing::RandomStates rs(2);
-  double worst = 0;
-  for (int k = 0; k < 100; ++k) {
-    const Vec3 p = rs.position(g);
-    State s;
-    compute_kinematics(g, p, s);
+  const double worst = worst_over_random_states(g, 2, 100, [&](const State& s, RandomStates&) {
     const Mat3 J_fd =
-        testing::jacobian([&](const Vec3& x) { return inverse_kinematics(g, x); }, p, 1e-6);
-    worst = std::max(worst, rel_err(J_fd, s.J));
+        testing::jacobian([&](const Vec3& x) { return inverse_kinematics(g, x); }, s.p, 1e-6);
     EXPECT_LT(rel_err(s.J * s.J_inv, Mat3::Identity()), 1e-13);
-  }
+    return rel_err(J_fd, s.J);
+  });
   // Central differences with h = 1e-6 m: truncation ~h^2 |q'''| ~ 1e-11, round-off ~1e-10.
   EXPECT_LT(worst, 1e-8) << "largest relative error of J";
   RecordProperty("jacobian_fd_rel_err", testing::sci(worst));
@@ -217,41 +211,27 @@ TEST(Kinematics, JacobianMatchesFiniteDifferencesOfIk) {
 
 TEST(Kinematics, JdotXdotMatchesSecondDifferenceOfIk) {
   const Geometry g = testing::paper_geometry();
-  testing::RandomStates rs(3);
-  double worst = 0;
-  for (int k = 0; k < 100; ++k) {
-    const Vec3 p = rs.position(g), xdot = rs.vector(0.3);
-    State s;
-    compute_kinematics(g, p, s);
+  const double worst = worst_over_random_states(g, 3, 100, [&](const State& s, RandomStates& rs) {
+    const Vec3 xdot = rs.vector(0.3);
     // Along p(t) = p + t x_dot (x_ddot = 0): q_ddot = J_dot x_dot.
     const Vec3 fd =
-        central_diff2<Vec3>([&](double t) { return inverse_kinematics(g, p + t * xdot); }, 1e-3);
-    const Vec3 exact = jdot_times_xdot(g, s, xdot);
-    worst = std::max(worst, rel_err(fd, exact));
-  }
+        central_diff2<Vec3>([&](double t) { return inverse_kinematics(g, s.p + t * xdot); }, 1e-3);
+    return rel_err(fd, jdot_times_xdot(g, s, xdot));
+  });
   // Second difference, h = 1e-3 s: truncation ~h^2 |q''''|/12, round-off ~eps |q| / h^2 ~ 1e-10.
   EXPECT_LT(worst, 1e-5) << "largest relative error of J_dot x_dot";
 }
 
 TEST(Kinematics, FullJdotMatchesFiniteDifferenceOfJ) {
   const Geometry g = testing::paper_geometry();
-  testing::RandomStates rs(4);
-  double worst = 0;
-  for (int k = 0; k < 100; ++k) {
-    const Vec3 p = rs.position(g), xdot = rs.vector(0.3);
-    State s;
-    compute_kinematics(g, p, s);
+  const double worst = worst_over_random_states(g, 4, 100, [&](const State& s, RandomStates& rs) {
+    const Vec3 xdot = rs.vector(0.3);
     const Mat3 fd = central_diff<Mat3>(
-        [&](double t) {
-          State st;
-          compute_kinematics(g, p + t * xdot, st);
-          return st.J;
-        },
-        1e-6);
+        [&](double t) { return Mat3(testing::state_at(g, s.p + t * xdot).J); }, 1e-6);
     const Mat3 exact = jdot(g, s, xdot);
-    worst = std::max(worst, rel_err(fd, exact));
     EXPECT_LT(rel_err(exact * xdot, jdot_times_xdot(g, s, xdot)), 1e-12);
-  }
+    return rel_err(fd, exact);
+  });
   EXPECT_LT(worst, 1e-7) << "largest relative error of J_dot";
 }
 
@@ -260,10 +240,7 @@ TEST(Kinematics, FullJdotMatchesFiniteDifferenceOfJ) {
 // lambda_i.
 TEST(Kinematics, JacobianRowsAreTheLegsOverLambda) {
   const Geometry g = testing::paper_geometry();
-  testing::RandomStates rs(5);
-  for (int k = 0; k < 100; ++k) {
-    State s;
-    compute_kinematics(g, rs.position(g), s);
+  testing::for_random_states(g, 5, 100, [&](const State& s, RandomStates&) {
     double min_inv_row = INFINITY;
     for (int i = 0; i < 3; ++i) {
       EXPECT_NEAR(s.l0[i].norm(), 1.0, 1e-14);
@@ -277,7 +254,7 @@ TEST(Kinematics, JacobianRowsAreTheLegsOverLambda) {
     EXPECT_NEAR(m.min_abs_lambda, min_inv_row, 1e-14);
     EXPECT_NEAR(m.det_jx, s.Jx.determinant(), 1e-15);
     EXPECT_NEAR(s.J.determinant(), m.det_jx / s.lambda.prod(), 1e-12 * std::abs(s.J.determinant()));
-  }
+  });
 }
 
 // The passive-joint rates against central differences of the joints' positions along
@@ -303,20 +280,17 @@ TEST(Kinematics, PassiveJacobianMatchesFiniteDifferencesOfTheJointPositions) {
     return out;
   };
   ASSERT_EQ(m->passive_rates().size(), 9u);
-  testing::RandomStates rs(6);
   double worst = 0;
-  for (int k = 0; k < 100; ++k) {
-    const Vec3 p = rs.position(g), xdot = rs.vector(0.3);
-    State s;
-    compute_kinematics(g, p, s);
+  testing::for_random_states(g, 6, 100, [&](const State& s, RandomStates& rs) {
+    const Vec3 xdot = rs.vector(0.3);
     PassiveJacobian Jp;
     m->passive_jacobian(s, Jp);
-    ASSERT_EQ(Jp.rows(), 9);
+    ASSERT_EQ(Jp.rows(), 9);  // (a failure here fails every state)
     const Eigen::Matrix<double, 9, 1> fd =
-        (positions(p + 1e-6 * xdot) - positions(p - 1e-6 * xdot)) / 2e-6;
+        (positions(s.p + 1e-6 * xdot) - positions(s.p - 1e-6 * xdot)) / 2e-6;
     const Eigen::Matrix<double, 9, 1> exact = Jp * xdot;
     worst = std::max(worst, (fd - exact).norm() / exact.norm());
-  }
+  });
   EXPECT_LT(worst, 1e-8) << "largest relative error of the passive rates";
 }
 

@@ -119,16 +119,9 @@ TEST(RigidBodyModel, StaticForceAtHomeMatchesHandDerivation) {
 }
 
 TEST(RigidBodyModel, ForwardDynamicsInvertsInverseDynamics) {
-  const Geometry g = testing::paper_geometry();
-  testing::RandomStates rs(22);
-  for (int k = 0; k < 50; ++k) {
-    State s;
-    compute_kinematics(g, rs.position(g), s);
-    const Vec3 xdot = rs.vector(0.3), xddot = rs.vector(3.0);
-    const auto m = machine_with(rods());
-    const Vec3 f = m->prototype_inverse_dynamics(s, xdot, xddot);
-    EXPECT_LT(rel_err(m->prototype_forward_dynamics(s, xdot, f), xddot), 1e-12);
-  }
+  testing::expect_forward_inverts_inverse(*machine_with(rods()),
+                                          &Machine::prototype_inverse_dynamics,
+                                          &Machine::prototype_forward_dynamics, 22, 50);
 }
 
 TEST(RigidBodyModel, RejectsNonPhysicalLegs) {

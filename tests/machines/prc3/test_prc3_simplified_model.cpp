@@ -150,16 +150,9 @@ TEST(SimplifiedModel, StaticForceAtHomeMatchesHandDerivation) {
 }
 
 TEST(SimplifiedModel, ForwardDynamicsInvertsInverseDynamics) {
-  const Geometry g = testing::paper_geometry();
-  testing::RandomStates rs(13);
-  for (int k = 0; k < 50; ++k) {
-    State s;
-    compute_kinematics(g, rs.position(g), s);
-    const Vec3 xdot = rs.vector(0.3), xddot = rs.vector(3.0);
-    const auto m = machine_with(paper_model());
-    const Vec3 f = m->simplified_inverse_dynamics(s, xdot, xddot);
-    EXPECT_LT(rel_err(m->simplified_forward_dynamics(s, xdot, f), xddot), 1e-12);
-  }
+  testing::expect_forward_inverts_inverse(*machine_with(paper_model()),
+                                          &Machine::simplified_inverse_dynamics,
+                                          &Machine::simplified_forward_dynamics, 13, 50);
 }
 
 }  // namespace
