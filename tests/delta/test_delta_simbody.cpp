@@ -11,6 +11,7 @@
 #include "solvers/simbody/crosscheck.hpp"
 #include "solvers/simbody/delta/simbody_delta.hpp"
 #include "tests/delta/delta_support.hpp"
+#include "tests/support/crosscheck.hpp"
 
 namespace pkmlab::delta {
 namespace {
@@ -92,18 +93,10 @@ TEST(DeltaSimbody, EnergiesAndConstraintsAtOurStates) {
 // (accuracy 1e-10) against ours on CVODE: each within its tolerance of the truth.
 TEST(DeltaSimbody, OpenLoopForwardDynamicsAgree) {
   const Plants p;
-  ForwardCrosscheckOptions opt;
-  opt.duration_s = 0.3;
-  opt.rate_hz = 500.0;
-  const ForwardCrosscheck fc = crosscheck_forward(p.rigid, p.simbody, p.d1, opt);
-  ASSERT_EQ(fc.t.size(), 151u);
-  EXPECT_LT(fc.same_integrator_position, 1e-10);  // m
-  EXPECT_LT(fc.same_integrator_velocity, 1e-9);   // m/s
-  EXPECT_LT(fc.own_integrator_position, 1e-8);    // m, the platform moves by 0.2 m
-  EXPECT_LT(fc.own_integrator_velocity, 1e-7);    // m/s
-  EXPECT_LT(fc.max_constraint_error, 1e-11);
-  RecordProperty("same_integrator_position_m", testing::sci(fc.same_integrator_position));
-  RecordProperty("own_integrator_position_m", testing::sci(fc.own_integrator_position));
+  const ForwardCrosscheck fc =
+      crosscheck_forward(p.rigid, p.simbody, p.d1, pkmlab::testing::forward_options(0.3, 500.0));
+  // The platform moves by 0.2 m.
+  pkmlab::testing::expect_forward_agreement(fc, {151, 1e-10, 1e-9, 1e-8, 1e-7, 1e-11});
   RecordProperty("drift_from_d1_m", testing::sci(fc.max_drift_from_eq21));
 }
 

@@ -7,6 +7,7 @@
 #include "core/machines/prc3/helix.hpp"
 #include "core/plant.hpp"
 #include "solvers/simbody/crosscheck.hpp"
+#include "tests/support/crosscheck.hpp"
 #include "tests/support/fixtures.hpp"
 #include "tests/support/numdiff.hpp"
 
@@ -28,20 +29,11 @@ struct Plants {
 //     1e-12) against ours on CVODE: two integrators, each within its tolerance of the truth.
 TEST(SimbodyCrosscheck, ForwardDynamicsAgreeOver02s) {
   const Plants p;
-  ForwardCrosscheckOptions opt;
-  opt.duration_s = 0.2;
-  opt.rate_hz = 500.0;
-  const ForwardCrosscheck fc = crosscheck_forward(p.rigid, p.simbody, p.traj, opt);
-  ASSERT_EQ(fc.t.size(), 101u);
   // The platform moves by centimetres and 0.1 m/s over the run. Observed: (a) ~1e-15 m (the two
   // models agree to round-off, so CVODE takes the same steps); (b) ~2e-11 m and ~1.4e-10 m/s.
-  EXPECT_LT(fc.same_integrator_position, 1e-11);  // m
-  EXPECT_LT(fc.same_integrator_velocity, 1e-10);  // m/s
-  EXPECT_LT(fc.own_integrator_position, 1e-9);    // m
-  EXPECT_LT(fc.own_integrator_velocity, 1e-8);    // m/s
-  EXPECT_LT(fc.max_constraint_error, 1e-11);      // m, Simbody's projection
-  RecordProperty("same_integrator_position_m", testing::sci(fc.same_integrator_position));
-  RecordProperty("own_integrator_position_m", testing::sci(fc.own_integrator_position));
+  testing::expect_forward_agreement(
+      crosscheck_forward(p.rigid, p.simbody, p.traj, testing::forward_options(0.2, 500.0)),
+      {101, 1e-11, 1e-10, 1e-9, 1e-8, 1e-11});
 }
 
 // Free motion (f = 0), thrown upward from near home so that the machine neither falls into the

@@ -19,6 +19,8 @@
 namespace pkmlab::prc3 {
 namespace {
 
+using testing::paper_geometry;
+using testing::RandomStates;
 using testing::rel_err;
 
 struct LegCase {
@@ -50,11 +52,16 @@ std::vector<LegCase> leg_cases() {
           {"com_0_3_no_inertia", no_inertia}};
 }
 
-class SimbodyVsRigid : public ::testing::TestWithParam<LegCase> {};
+// The paper's machine with the case's legs and its Simbody model (GetParam() is set before the
+// fixture is constructed).
+class SimbodyVsRigid : public ::testing::TestWithParam<LegCase> {
+ protected:
+  const std::shared_ptr<const Prc3Machine> m_ = machine_with(GetParam().model);
+  const std::unique_ptr<SimbodyModel> sb_ = make_simbody_model(m_);
+};
 
 TEST_P(SimbodyVsRigid, AssemblesAtHome) {
-  const auto sb = simbody_of(GetParam().model);
-  const SimbodyAssemblyReport& a = sb->assembly();
+  const SimbodyAssemblyReport& a = sb_->assembly();
   EXPECT_GT(a.start_offset, 1e-3);  // the Assembler really had to move the platform
   EXPECT_LT(a.constraint_error, 1e-12);
   EXPECT_LT(a.platform_error, 1e-12);
@@ -62,53 +69,37 @@ TEST_P(SimbodyVsRigid, AssemblesAtHome) {
 }
 
 TEST_P(SimbodyVsRigid, StateFromPlatformStateSatisfiesTheConstraints) {
-  const Geometry g = testing::paper_geometry();
-  const auto sb = simbody_of(GetParam().model);
-  testing::RandomStates rs(61);
   double worst_q = 0, worst_u = 0;
-  for (int k = 0; k < 50; ++k) {
-    State s;
-    compute_kinematics(g, rs.position(g), s);
-    const auto e = sb->constraint_errors(s, rs.vector(0.3));
+  testing::for_random_states(paper_geometry(), 61, 50, [&](const State& s, RandomStates& rs) {
+    const auto e = sb_->constraint_errors(s, rs.vector(0.3));
     worst_q = std::max(worst_q, e.position);
     worst_u = std::max(worst_u, e.velocity);
-  }
+  });
   EXPECT_LT(worst_q, 1e-14);  // m
   EXPECT_LT(worst_u, 1e-14);  // m/s
 }
 
 TEST_P(SimbodyVsRigid, ForwardDynamicsAgree) {
-  const Geometry g = testing::paper_geometry();
-  const RigidBodyModel& rb = GetParam().model;
-  const auto m = machine_with(rb);
-  const auto sb = make_simbody_model(m);
-  testing::RandomStates rs(62);
-  double worst = 0;
-  for (int k = 0; k < 100; ++k) {
-    State s;
-    compute_kinematics(g, rs.position(g), s);
-    const Vec3 xdot = rs.vector(0.3), f = Vec3::Constant(-25.0) + rs.vector(20.0);
-    worst = std::max(worst, rel_err(sb->forward_dynamics(s, xdot, f),
-                                    m->prototype_forward_dynamics(s, xdot, f)));
-  }
+  const double worst = testing::worst_over_random_states(
+      paper_geometry(), 62, 100, [&](const State& s, RandomStates& rs) {
+        const Vec3 xdot = rs.vector(0.3), f = Vec3::Constant(-25.0) + rs.vector(20.0);
+        return rel_err(sb_->forward_dynamics(s, xdot, f),
+                       m_->prototype_forward_dynamics(s, xdot, f));
+      });
   EXPECT_LT(worst, 1e-11);
   RecordProperty("max_relative_difference", testing::sci(worst));
 }
 
 TEST_P(SimbodyVsRigid, InverseDynamicsAgreeAlongEq21) {
-  const Geometry g = testing::paper_geometry();
-  const RigidBodyModel& rb = GetParam().model;
-  const auto m = machine_with(rb);
-  const auto sb = make_simbody_model(m);
+  const Geometry g = paper_geometry();
   const HelixTrajectory traj(g.h0());
   double worst = 0, worst_solved = 0, worst_residual = 0;
   for (int k = 0; k <= 400; ++k) {
     const TrajectoryPoint d = traj.sample(0.005 * k);
-    State s;
-    compute_kinematics(g, d.p, s);
-    const Vec3 fr = m->prototype_inverse_dynamics(s, d.v, d.a);
-    const SimbodyInverseDynamics id = sb->inverse_dynamics(s, d.v, d.a);
-    const Vec3 fs = sb->inverse_dynamics_solved(s, d.v, d.a);
+    const State s = testing::state_at(g, d.p);
+    const Vec3 fr = m_->prototype_inverse_dynamics(s, d.v, d.a);
+    const SimbodyInverseDynamics id = sb_->inverse_dynamics(s, d.v, d.a);
+    const Vec3 fs = sb_->inverse_dynamics_solved(s, d.v, d.a);
     // Componentwise relative difference (the forces stay near -25 N, far from zero).
     worst = std::max(worst, (id.f - fr).cwiseAbs().cwiseQuotient(fr.cwiseAbs()).maxCoeff());
     worst_solved =
@@ -124,21 +115,14 @@ TEST_P(SimbodyVsRigid, InverseDynamicsAgreeAlongEq21) {
 }
 
 TEST_P(SimbodyVsRigid, EnergiesAgree) {
-  const Geometry g = testing::paper_geometry();
-  const RigidBodyModel& rb = GetParam().model;
-  const auto m = machine_with(rb);
-  const auto sb = make_simbody_model(m);
-  testing::RandomStates rs(63);
   double worst_T = 0, worst_V = 0;
-  for (int k = 0; k < 50; ++k) {
-    State s;
-    compute_kinematics(g, rs.position(g), s);
+  testing::for_random_states(paper_geometry(), 63, 50, [&](const State& s, RandomStates& rs) {
     const Vec3 xdot = rs.vector(0.3);
-    const SimbodyEnergy e = sb->energy(s, xdot);
-    const double T = m->kinetic_energy(s, xdot), V = m->potential_energy(s);
+    const SimbodyEnergy e = sb_->energy(s, xdot);
+    const double T = m_->kinetic_energy(s, xdot), V = m_->potential_energy(s);
     worst_T = std::max(worst_T, std::abs(e.kinetic - T) / T);
     worst_V = std::max(worst_V, std::abs(e.potential - V) / std::abs(V));
-  }
+  });
   EXPECT_LT(worst_T, 1e-12);
   EXPECT_LT(worst_V, 1e-12);
 }
