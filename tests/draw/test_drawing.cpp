@@ -11,6 +11,8 @@
 namespace pkmlab {
 namespace {
 
+using testing::for_states;
+using testing::MachineState;
 using testing::MachineStates;
 
 std::vector<DrawingSegment> part(const MechanismDrawing& d, DrawingPart p) {
@@ -26,9 +28,7 @@ class DrawingAnyMachine : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(DrawingAnyMachine, EveryPartNamedAndDrawnWithJointsOnTheSegments) {
   const MachinePtr m = default_machine(GetParam());
-  MachineStates states(*m, 11);
-  for (int k = 0; k < 20; ++k) {
-    const auto st = states.next();
+  for_states(MachineStates(*m, 11), 20, [&](const MachineState& st) {
     const MechanismDrawing d = m->drawing(*st.s);
     for (int p = 0; p < kDrawingParts; ++p) {
       EXPECT_FALSE(d.part_names[static_cast<std::size_t>(p)].empty());
@@ -41,7 +41,7 @@ TEST_P(DrawingAnyMachine, EveryPartNamedAndDrawnWithJointsOnTheSegments) {
         nearest = std::min({nearest, (s.a - j).norm(), (s.b - j).norm()});
       EXPECT_LT(nearest, 1e-12) << "a joint off every segment's ends";
     }
-  }
+  });
 }
 
 INSTANTIATE_TEST_SUITE_P(Registry, DrawingAnyMachine, ::testing::ValuesIn(testing::machine_names()),
@@ -54,9 +54,7 @@ TEST(DrawingPrc3, LegsSlidersAndPlatformFromTheGeometry) {
   const ParameterSet& par = m->parameters();
   const double a = par["machine.a"], b = par["machine.b"], l = par["machine.l"];
   const double alpha = par["machine.alpha_deg"] * std::acos(-1.0) / 180.0;
-  MachineStates states(*m, 5);
-  for (int k = 0; k < 20; ++k) {
-    const auto st = states.next();
+  for_states(MachineStates(*m, 5), 20, [&](const MachineState& st) {
     const MechanismDrawing d = m->drawing(*st.s);
     const auto legs = part(d, DrawingPart::Distal), sliders = part(d, DrawingPart::Actuated);
     ASSERT_EQ(legs.size(), 3u);
@@ -82,7 +80,7 @@ TEST(DrawingPrc3, LegsSlidersAndPlatformFromTheGeometry) {
       centroid += st.p + b * r;
     }
     EXPECT_LT((centroid / 3.0 - st.p).norm(), 1e-12);
-  }
+  });
 }
 
 // The Delta (docs/MODEL.md section 6.1): upper arms of length l1 from A_i = r0 e_i at the angle
@@ -92,9 +90,7 @@ TEST(DrawingDelta, ArmsForearmsAndPlatformFromTheGeometry) {
   const ParameterSet& par = m->parameters();
   const double r0 = par["machine.r0"], r3 = par["machine.r3"];
   const double l1 = par["machine.l1"], l2 = par["machine.l2"];
-  MachineStates states(*m, 7);
-  for (int k = 0; k < 20; ++k) {
-    const auto st = states.next();
+  for_states(MachineStates(*m, 7), 20, [&](const MachineState& st) {
     const MechanismDrawing d = m->drawing(*st.s);
     const auto arms = part(d, DrawingPart::Actuated), bars = part(d, DrawingPart::Distal);
     ASSERT_EQ(arms.size(), 3u);
@@ -114,7 +110,7 @@ TEST(DrawingDelta, ArmsForearmsAndPlatformFromTheGeometry) {
     double side = 0;
     for (const DrawingSegment& s : part(d, DrawingPart::Platform)) side = std::max(side, length(s));
     EXPECT_NEAR(side, r3 * std::sqrt(3.0), 1e-12);
-  }
+  });
 }
 
 }  // namespace

@@ -20,8 +20,12 @@
 namespace pkmlab {
 namespace {
 
+using testing::for_states;
+using testing::MachineState;
 using testing::MachineStates;
+using testing::rate_along;
 using testing::rel_err;
+using testing::worst_over_states;
 
 class MachineDynamics : public ::testing::TestWithParam<std::string> {
  protected:
@@ -46,36 +50,27 @@ double min_eigenvalue(const Mat3& M) {
 
 TEST_P(MachineDynamics, MassMatricesAreSymmetricPositiveDefinite) {
   const MachinePtr m = machine();
-  MachineStates rs(*m, 10);
-  for (int k = 0; k < 100; ++k) {
-    const testing::MachineState st = rs.next();
+  for_states(MachineStates(*m, 10), 100, [&](const MachineState& st) {
     const TaskSpaceDynamics d = simplified(*m, *st.s, st.xdot);
     EXPECT_LT((d.M - d.M.transpose()).norm(), 1e-13 * d.M.norm());
     EXPECT_GT(min_eigenvalue(d.M), 0.0);
     const RigidBodyDynamics r = prototype(*m, *st.s, st.xdot);
     EXPECT_LT((r.M - r.M.transpose()).norm(), 1e-13 * r.M.norm());
     EXPECT_GT(min_eigenvalue(r.M), 0.0);
-  }
+  });
 }
 
 // d/dt(M_x) - 2 C_x is skew-symmetric; d/dt(M_x) by central differences along p + t x_dot
 // (finite-difference error ~1e-9 relative to ||C_x||).
 TEST_P(MachineDynamics, MdotMinusTwoCIsSkewSymmetric) {
   const MachinePtr m = machine();
-  MachineStates rs(*m, 11);
-  const auto s2 = m->create_state();
-  double worst = 0;
-  for (int k = 0; k < 100; ++k) {
-    const testing::MachineState st = rs.next();
-    auto M_at = [&](double t) {
-      m->kinematics(st.p + t * st.xdot, *s2);
-      return Mat3(simplified(*m, *s2, st.xdot).M);
-    };
-    const Mat3 Mdot = testing::central_diff<Mat3>(M_at, 1e-6);
+  const double worst = worst_over_states(MachineStates(*m, 11), 100, [&](const MachineState& st) {
+    const Mat3 Mdot = rate_along<Mat3>(
+        *m, st, [&](const KinematicState& at) { return simplified(*m, at, st.xdot).M; }, 1e-6);
     const TaskSpaceDynamics d = simplified(*m, *st.s, st.xdot);
     const Mat3 N = Mdot - 2.0 * d.C;
-    worst = std::max(worst, (N + N.transpose()).norm() / d.C.norm());
-  }
+    return (N + N.transpose()).norm() / d.C.norm();
+  });
   EXPECT_LT(worst, 1e-6) << "largest ||N + N^T|| / ||C_x||";
 }
 
@@ -85,18 +80,16 @@ TEST_P(MachineDynamics, RegressorTimesThetaIsTheModel) {
   ASSERT_GE(theta.size(), 1);
   ASSERT_LE(theta.size(), kMaxModelParameters);
   EXPECT_EQ(m->theta_names().size(), static_cast<std::size_t>(theta.size()));
-  MachineStates rs(*m, 12);
   Regressor Y;
-  for (int k = 0; k < 100; ++k) {
-    const testing::MachineState st = rs.next();
+  for_states(MachineStates(*m, 12), 100, [&](const MachineState& st, MachineStates& rs) {
     const Vec3 a = rs.vector(3.0), v = rs.velocity();
     m->regressor(*st.s, st.xdot, a, v, Y);
-    ASSERT_EQ(Y.cols(), theta.size());
+    ASSERT_EQ(Y.cols(), theta.size());  // (a failure here fails every state)
     const TaskSpaceDynamics d = simplified(*m, *st.s, st.xdot);
     const Vec3 lhs = Y * theta;
     const Vec3 rhs = d.M * a + d.C * v + d.G;
     EXPECT_LT(rel_err(lhs, rhs), 1e-13);
-  }
+  });
 }
 
 // The lumped prototype (distal links as two point masses, fraction w at the platform end) is the
@@ -116,28 +109,23 @@ TEST_P(MachineDynamics, LumpedPrototypeIsTheSimplifiedModel) {
       if (kind == ParameterKind::Fraction || kind == ParameterKind::Inertia) continue;
       EXPECT_DOUBLE_EQ(p.at(i), q.at(i)) << p.specs()[i].name;
     }
-    MachineStates rs(*base, 13);
-    double worst = 0;
-    for (int k = 0; k < 100; ++k) {
-      const testing::MachineState st = rs.next();
-      const TaskSpaceDynamics d = simplified(*base, *st.s, st.xdot);
-      const TaskSpaceDynamics dl = simplified(*lumped, *st.s, st.xdot);
-      EXPECT_EQ(dl.M, d.M);
-      EXPECT_EQ(dl.C, d.C);
-      EXPECT_EQ(dl.G, d.G);
-      const RigidBodyDynamics r = prototype(*lumped, *st.s, st.xdot);
-      worst = std::max(worst, rel_err(r.M, d.M));
-      worst = std::max(worst, rel_err(r.h, Vec3(d.C * st.xdot + d.G)));
-    }
+    const double worst =
+        worst_over_states(MachineStates(*base, 13), 100, [&](const MachineState& st) {
+          const TaskSpaceDynamics d = simplified(*base, *st.s, st.xdot);
+          const TaskSpaceDynamics dl = simplified(*lumped, *st.s, st.xdot);
+          EXPECT_EQ(dl.M, d.M);
+          EXPECT_EQ(dl.C, d.C);
+          EXPECT_EQ(dl.G, d.G);
+          const RigidBodyDynamics r = prototype(*lumped, *st.s, st.xdot);
+          return std::max(rel_err(r.M, d.M), rel_err(r.h, Vec3(d.C * st.xdot + d.G)));
+        });
     EXPECT_LT(worst, 1e-13);
   }
 }
 
 TEST_P(MachineDynamics, ForwardDynamicsInvertsInverseDynamics) {
   const MachinePtr m = machine();
-  MachineStates rs(*m, 14);
-  for (int k = 0; k < 100; ++k) {
-    const testing::MachineState st = rs.next();
+  for_states(MachineStates(*m, 14), 100, [&](const MachineState& st, MachineStates& rs) {
     const Vec3 xddot = rs.vector(3.0);
     const Vec3 fs = m->simplified_inverse_dynamics(*st.s, st.xdot, xddot);
     EXPECT_LT(rel_err(m->simplified_forward_dynamics(*st.s, st.xdot, fs), xddot), 1e-12);
@@ -149,21 +137,19 @@ TEST_P(MachineDynamics, ForwardDynamicsInvertsInverseDynamics) {
     EXPECT_LT(rel_err(m->simplified_inverse_dynamics(*st.s, st.xdot, a_s), f), 1e-12);
     const Vec3 a_p = m->prototype_forward_dynamics(*st.s, st.xdot, f);
     EXPECT_LT(rel_err(m->prototype_inverse_dynamics(*st.s, st.xdot, a_p), f), 1e-12);
-  }
+  });
 }
 
 // The energies are computed body by body (velocities and heights), not from M: T must be the
 // quadratic form of the prototype's M.
 TEST_P(MachineDynamics, KineticEnergyIsTheQuadraticFormOfM) {
   const MachinePtr m = machine();
-  MachineStates rs(*m, 15);
-  for (int k = 0; k < 100; ++k) {
-    const testing::MachineState st = rs.next();
+  for_states(MachineStates(*m, 15), 100, [&](const MachineState& st) {
     const RigidBodyDynamics r = prototype(*m, *st.s, st.xdot);
     const double T = m->kinetic_energy(*st.s, st.xdot);
     EXPECT_NEAR(T, 0.5 * st.xdot.dot(r.M * st.xdot), 1e-12 * T);
     EXPECT_EQ(m->kinetic_energy(*st.s, Vec3::Zero()), 0.0);
-  }
+  });
 }
 
 // Lagrange's equations by finite differences of T and V, a second formulation of the
@@ -171,18 +157,11 @@ TEST_P(MachineDynamics, KineticEnergyIsTheQuadraticFormOfM) {
 //   h(x, x_dot) = M_dot x_dot - d/dx (x_dot^T M x_dot / 2) + grad V.
 TEST_P(MachineDynamics, PrototypeSatisfiesLagrangesEquations) {
   const MachinePtr m = machine();
-  MachineStates rs(*m, 16);
   const auto s2 = m->create_state();
-  double worst = 0;
-  for (int k = 0; k < 60; ++k) {
-    const testing::MachineState st = rs.next();
+  const double worst = worst_over_states(MachineStates(*m, 16), 60, [&](const MachineState& st) {
     const RigidBodyDynamics d = prototype(*m, *st.s, st.xdot);
-    const Mat3 Mdot = testing::central_diff<Mat3>(
-        [&](double t) {
-          m->kinematics(st.p + t * st.xdot, *s2);
-          return Mat3(prototype(*m, *s2, st.xdot).M);
-        },
-        1e-6);
+    const Mat3 Mdot = rate_along<Mat3>(
+        *m, st, [&](const KinematicState& at) { return prototype(*m, at, st.xdot).M; }, 1e-6);
     const Vec3 dTdx = testing::gradient(
         [&](const Vec3& x) {
           m->kinematics(x, *s2);
@@ -195,8 +174,8 @@ TEST_P(MachineDynamics, PrototypeSatisfiesLagrangesEquations) {
           return m->potential_energy(*s2);
         },
         st.p, 1e-6);
-    worst = std::max(worst, rel_err(Vec3(Mdot * st.xdot - dTdx + gradV), d.h));
-  }
+    return rel_err(Vec3(Mdot * st.xdot - dTdx + gradV), d.h);
+  });
   EXPECT_LT(worst, 1e-7) << "h against Lagrange by finite differences";
 }
 
@@ -248,9 +227,7 @@ TEST_P(MachineDynamics, GravityIsThePlatformWeightsDirection) {
   const Vec3 f1 = loaded->prototype_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero());
   const Vec3 df_expected = joint_forces(*s, Vec3(-dm * g));
   EXPECT_LT(rel_err(Vec3(f1 - f0), df_expected), 1e-12);
-  MachineStates rs(*m, 18);
-  for (int k = 0; k < 20; ++k) {
-    const testing::MachineState st = rs.next();
+  for_states(MachineStates(*m, 18), 20, [&](const MachineState& st) {
     const RigidBodyDynamics r0 = prototype(*m, *st.s, st.xdot);
     const RigidBodyDynamics r1 = prototype(*loaded, *st.s, st.xdot);
     EXPECT_LT(rel_err(Mat3(r1.M - r0.M), Mat3(dm * Mat3::Identity())), 1e-12);
@@ -260,7 +237,7 @@ TEST_P(MachineDynamics, GravityIsThePlatformWeightsDirection) {
     EXPECT_LT(rel_err(Mat3(d1.M - d0.M), Mat3(dm * Mat3::Identity())), 1e-12);
     EXPECT_LT(rel_err(Vec3(d1.G - d0.G), Vec3(-dm * g)), 1e-12);
     EXPECT_LT((d1.C - d0.C).norm(), 1e-12 * d0.C.norm() + 1e-15);
-  }
+  });
   // The gravity parameter (kind Gravity) is |gravity()|.
   const ParameterSet& p = m->parameters();
   int gravity_parameters = 0;

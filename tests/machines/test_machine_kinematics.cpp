@@ -24,8 +24,10 @@ namespace {
 
 using testing::central_diff;
 using testing::central_diff2;
+using testing::MachineState;
 using testing::MachineStates;
 using testing::rel_err;
+using testing::worst_over_states;
 
 class MachineKinematics : public ::testing::TestWithParam<std::string> {
  protected:
@@ -83,14 +85,11 @@ TEST_P(MachineKinematics, KinematicsFillsTheGenericState) {
 // round-off ~eps |q| / h ~ 1e-10, both relative to |J| ~ 1).
 TEST_P(MachineKinematics, JacobianMatchesCentralDifferencesOfInverseKinematics) {
   const MachinePtr m = machine();
-  MachineStates rs(*m, 3);
-  double worst = 0;
-  for (int k = 0; k < 100; ++k) {
-    const testing::MachineState st = rs.next();
-    const Mat3 J_fd =
-        testing::jacobian([&](const Vec3& x) { return m->inverse_kinematics(x); }, st.p, 1e-6);
-    worst = std::max(worst, rel_err(J_fd, st.s->J));
-  }
+  const double worst = worst_over_states(MachineStates(*m, 3), 100, [&](const MachineState& st) {
+    return rel_err(
+        testing::jacobian([&](const Vec3& x) { return m->inverse_kinematics(x); }, st.p, 1e-6),
+        st.s->J);
+  });
   EXPECT_LT(worst, 1e-8) << "largest relative error of J";
   RecordProperty("jacobian_fd_rel_err", testing::sci(worst));
 }
@@ -99,38 +98,27 @@ TEST_P(MachineKinematics, JacobianMatchesCentralDifferencesOfInverseKinematics) 
 // difference of IK (h = 1e-3 s: truncation ~h^2 |q''''| / 12, round-off ~eps |q| / h^2 ~ 1e-10).
 TEST_P(MachineKinematics, JdotXdotMatchesTheSecondDifferenceOfInverseKinematics) {
   const MachinePtr m = machine();
-  MachineStates rs(*m, 4);
-  double worst = 0;
-  for (int k = 0; k < 100; ++k) {
-    const testing::MachineState st = rs.next();
+  const double worst = worst_over_states(MachineStates(*m, 4), 100, [&](const MachineState& st) {
     const Vec3 fd = central_diff2<Vec3>(
         [&](double t) { return m->inverse_kinematics(st.p + t * st.xdot); }, 1e-3);
     // Relative to the exact value, or to 1e-3 where that vanishes (a linear machine's J_dot x_dot
     // is zero and the second difference only its round-off, about 1e-10 at h = 1e-3).
     const Vec3 exact = m->jdot_times_xdot(*st.s, st.xdot);
-    worst = std::max(worst, (fd - exact).norm() / std::max(exact.norm(), 1e-3));
-  }
+    return (fd - exact).norm() / std::max(exact.norm(), 1e-3);
+  });
   EXPECT_LT(worst, 1e-5) << "largest relative error of J_dot x_dot";
 }
 
 // The full J_dot against the central difference of J along x_dot, and J_dot x_dot against it.
 TEST_P(MachineKinematics, FullJdotMatchesTheDifferenceOfJAlongXdot) {
   const MachinePtr m = machine();
-  MachineStates rs(*m, 5);
-  const auto s2 = m->create_state();
-  double worst = 0;
-  for (int k = 0; k < 100; ++k) {
-    const testing::MachineState st = rs.next();
-    const Mat3 fd = central_diff<Mat3>(
-        [&](double t) {
-          m->kinematics(st.p + t * st.xdot, *s2);
-          return Mat3(s2->J);
-        },
-        1e-6);
+  const double worst = worst_over_states(MachineStates(*m, 5), 100, [&](const MachineState& st) {
+    const Mat3 fd = testing::rate_along<Mat3>(
+        *m, st, [](const KinematicState& at) { return Mat3(at.J); }, 1e-6);
     const Mat3 exact = m->jdot(*st.s, st.xdot);
-    worst = std::max(worst, rel_err(fd, exact));
     EXPECT_LT(rel_err(Vec3(exact * st.xdot), m->jdot_times_xdot(*st.s, st.xdot)), 1e-12);
-  }
+    return rel_err(fd, exact);
+  });
   EXPECT_LT(worst, 1e-7) << "largest relative error of J_dot";
 }
 
@@ -139,11 +127,9 @@ TEST_P(MachineKinematics, FullJdotMatchesTheDifferenceOfJAlongXdot) {
 // kinematics() refuses the pose as singular just above them and accepts it just below.
 TEST_P(MachineKinematics, SingularityMeasuresAreConsistentWithJAndTheLimits) {
   const MachinePtr m = machine();
-  MachineStates rs(*m, 6);
   const auto s2 = m->create_state();
   const SingularityLimits defaults;
-  for (int k = 0; k < 50; ++k) {
-    const testing::MachineState st = rs.next();
+  testing::for_states(MachineStates(*m, 6), 50, [&](const MachineState& st) {
     const SingularityMeasures sm = m->singularity_measures(*st.s);
     const Vec3 sv = Eigen::JacobiSVD<Mat3>(st.s->J).singularValues();
     EXPECT_NEAR(sm.cond_j, sv(0) / sv(2), 1e-12 * sm.cond_j);
@@ -163,7 +149,7 @@ TEST_P(MachineKinematics, SingularityMeasuresAreConsistentWithJAndTheLimits) {
     EXPECT_EQ(kind_at({sm.min_abs_lambda * up, 0.0}), "singular");
     EXPECT_EQ(kind_at({0.0, std::abs(sm.det_jx) * down}), "ok");
     EXPECT_EQ(kind_at({0.0, std::abs(sm.det_jx) * up}), "singular");
-  }
+  });
 }
 
 // The passive-joint Jacobian has one row per passive_rates() entry, within the fixed capacity,
@@ -180,15 +166,13 @@ TEST_P(MachineKinematics, PassiveJacobianMatchesThePassiveRates) {
     names.insert(r.name);
   }
   EXPECT_EQ(names.size(), rates.size()) << "passive rate names must be unique";
-  MachineStates rs(*m, 7);
   PassiveJacobian Jp;
-  for (int k = 0; k < 20; ++k) {
-    const testing::MachineState st = rs.next();
+  testing::for_states(MachineStates(*m, 7), 20, [&](const MachineState& st) {
     m->passive_jacobian(*st.s, Jp);
-    ASSERT_EQ(Jp.rows(), static_cast<Eigen::Index>(rates.size()));
-    ASSERT_EQ(Jp.cols(), 3);
+    ASSERT_EQ(Jp.rows(), static_cast<Eigen::Index>(rates.size()));  // (a failure here fails
+    ASSERT_EQ(Jp.cols(), 3);                                        // every state)
     EXPECT_TRUE(Jp.allFinite());
-  }
+  });
 }
 
 // The default trajectory: its velocity and acceleration are the derivatives of its position

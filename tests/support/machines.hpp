@@ -7,14 +7,18 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
 #include <random>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "core/machine.hpp"
 #include "core/machines/registry.hpp"
 #include "core/trajectory.hpp"
+#include "tests/support/numdiff.hpp"
 
 namespace pkmlab::testing {
 
@@ -95,6 +99,49 @@ inline std::unique_ptr<KinematicState> state_of(const Machine& m, const Vec3& p)
   auto s = m.create_state();
   m.kinematics(p, *s);
   return s;
+}
+
+// Calls f(st) for n states st = states.next(), in order; or f(st, states), for an f that draws
+// more from the same generator after each state (an acceleration, a force).
+template <class F>
+void for_states(MachineStates states, int n, F&& f) {
+  for (int k = 0; k < n; ++k) {
+    const MachineState st = states.next();
+    if constexpr (std::is_invocable_v<F&, const MachineState&, MachineStates&>) {
+      f(st, states);
+    } else {
+      f(st);
+    }
+  }
+}
+
+// The largest of err(st) (or err(st, states), as in for_states) over n states.
+template <class F>
+double worst_over_states(MachineStates states, int n, F&& err) {
+  double worst = 0;
+  for_states(std::move(states), n, [&](const MachineState& st, MachineStates& more) {
+    double e = 0;
+    if constexpr (std::is_invocable_v<F&, const MachineState&, MachineStates&>) {
+      e = err(st, more);
+    } else {
+      e = err(st);
+    }
+    worst = std::max(worst, e);
+  });
+  return worst;
+}
+
+// The rate of a quantity of the kinematic state (J, M_x, ...) along the motion st.p + t st.xdot:
+// d/dt of(state at st.p + t st.xdot) at t = 0 by central differences with step h.
+template <class T, class Of>
+T rate_along(const Machine& m, const MachineState& st, Of&& of, double h) {
+  const auto s = m.create_state();
+  return central_diff<T>(
+      [&](double t) {
+        m.kinematics(st.p + t * st.xdot, *s);
+        return T(of(*s));
+      },
+      h);
 }
 
 }  // namespace pkmlab::testing
