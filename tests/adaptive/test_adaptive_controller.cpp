@@ -10,11 +10,16 @@
 #include "core/controllers/pbrc.hpp"
 #include "solvers/tracking.hpp"
 #include "tests/adaptive/adaptive_fixtures.hpp"
+#include "tests/support/controls.hpp"
 #include "tests/support/machines.hpp"
 
 namespace pkmlab {
 namespace {
 
+using testing::desired_near;
+using testing::for_states;
+using testing::input_at;
+using testing::MachineState;
 using testing::MachineStates;
 using testing::pbrc_design;
 
@@ -44,17 +49,11 @@ TEST_P(AdaptiveOnMachine, GammaZeroForcesArePbrcWithoutRobustTerm) {
   const PassivityBasedRobustController pb(m, pbrc0());
   auto dad = ad.create_data();
   auto dpb = pb.create_data();
-  MachineStates states(*m, 7);
   ParamVector z = m->theta();
   ParamVector zdot = ParamVector::Constant(z.size(), 1.0);
-  for (int k = 0; k < 200; ++k) {
-    const auto st = states.next();
-    ControlInput in;
-    in.t = 0.01 * k;
-    in.x = st.p;
-    in.xdot = st.xdot;
-    in.kin = st.s.get();
-    in.desired = {st.p + states.vector(0.003), st.xdot + states.vector(0.05), states.vector(2.0)};
+  int k = 0;
+  for_states(MachineStates(*m, 7), 200, [&](const MachineState& st, MachineStates& states) {
+    ControlInput in = input_at(st, desired_near(st, states, 0.003, 0.05, 2.0), 0.01 * k);
     in.z = z.data();
     in.zdot = zdot.data();
     const Vec3 fa = ad.joint_forces(in, *dad);
@@ -63,7 +62,8 @@ TEST_P(AdaptiveOnMachine, GammaZeroForcesArePbrcWithoutRobustTerm) {
     const Vec3 fp = pb.joint_forces(in, *dpb);
     EXPECT_LE((fa - fp).norm(), 1e-12 * std::max(1.0, fp.norm())) << k;
     for (Eigen::Index j = 0; j < zdot.size(); ++j) EXPECT_EQ(zdot(j), 0.0);
-  }
+    ++k;
+  });
 }
 
 TEST_P(AdaptiveOnMachine, RateIsGammaTimesPowerSensitivity) {
@@ -74,14 +74,9 @@ TEST_P(AdaptiveOnMachine, RateIsGammaTimesPowerSensitivity) {
   p.projection = "none";
   const AdaptiveController ad(m, p);
   auto data = ad.create_data();
-  MachineStates states(*m, 11);
-  for (int k = 0; k < 50; ++k) {
-    const auto st = states.next();
-    ControlInput in;
-    in.x = st.p;
-    in.xdot = st.xdot;
-    in.kin = st.s.get();
-    in.desired = {st.p + states.vector(0.003), st.xdot + states.vector(0.05), states.vector(2.0)};
+  int k = 0;
+  for_states(MachineStates(*m, 11), 50, [&](const MachineState& st, MachineStates& states) {
+    ControlInput in = input_at(st, desired_near(st, states, 0.003, 0.05, 2.0));
     const Vec3 r = (in.desired.v - in.xdot) + p.Lambda * (in.desired.p - in.x);
     ParamVector z = m->theta() * 1.1;
     ParamVector zdot = ParamVector::Zero(z.size());
@@ -104,22 +99,18 @@ TEST_P(AdaptiveOnMachine, RateIsGammaTimesPowerSensitivity) {
       EXPECT_NEAR(rate(j), g * sens, 1e-7 * std::max(1.0, std::abs(g * sens))) << k << " " << j;
       EXPECT_DOUBLE_EQ(g, 0.05 * m->theta()(j) * m->theta()(j));
     }
-  }
+    ++k;
+  });
 }
 
 TEST_P(AdaptiveOnMachine, ProjectionStopsRatesLeavingTheBox) {
   const MachinePtr m = model();
   const AdaptiveController ad(m, params(1.0));
   auto data = ad.create_data();
-  MachineStates states(*m, 3);
   int stopped = 0;
-  for (int k = 0; k < 100; ++k) {
-    const auto st = states.next();
-    ControlInput in;
-    in.x = st.p;
-    in.xdot = st.xdot;
-    in.kin = st.s.get();
-    in.desired = {st.p + states.vector(0.01), st.xdot + states.vector(0.2), states.vector(2.0)};
+  int k = 0;
+  for_states(MachineStates(*m, 3), 100, [&](const MachineState& st, MachineStates& states) {
+    ControlInput in = input_at(st, desired_near(st, states, 0.01, 0.2, 2.0));
     // Every estimate on a face of the box: the lower one for even k, the upper for odd.
     ParamVector z = (k % 2 == 0) ? ad.lower() : ad.upper();
     ParamVector zdot = ParamVector::Zero(z.size());
@@ -140,7 +131,8 @@ TEST_P(AdaptiveOnMachine, ProjectionStopsRatesLeavingTheBox) {
     const Vec3 f_face = ad.joint_forces(in, *data);
     in.z = beyond.data();
     EXPECT_EQ(ad.joint_forces(in, *data), f_face);
-  }
+    ++k;
+  });
   EXPECT_GT(stopped, 0);
   for (Eigen::Index j = 0; j < m->theta().size(); ++j) {
     EXPECT_GT(ad.lower()(j), 0.0);  // masses stay physical

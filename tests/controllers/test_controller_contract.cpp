@@ -23,6 +23,7 @@
 #include "core/trajectories/hold.hpp"
 #include "experiments/config/controllers.hpp"
 #include "tests/controllers/test_only_controller.hpp"
+#include "tests/support/controls.hpp"
 #include "tests/support/machines.hpp"
 
 namespace pkmlab {
@@ -80,12 +81,8 @@ class ControllerContract : public ::testing::TestWithParam<Case> {
     std::vector<Vec3> out;
     for (int k = 0; k < n; ++k) {
       const auto st = states.next();
-      ControlInput in;
-      in.t = 0.1 * k;
-      in.x = st.p;
-      in.xdot = st.xdot;
-      in.kin = st.s.get();
-      in.desired = traj_->sample(std::fmod(0.37 * k, traj_->duration()));
+      ControlInput in =
+          testing::input_at(st, traj_->sample(std::fmod(0.37 * k, traj_->duration())), 0.1 * k);
       in.z = z.data();
       in.zdot = zdot.data();
       out.push_back(c.joint_forces(in, data));
