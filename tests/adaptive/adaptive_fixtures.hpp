@@ -23,6 +23,16 @@ inline Design pbrc_design(const std::string& machine) {
   return machine == "delta" ? Design{343.6, 31.42} : Design{150.0, 200.0};
 }
 
+// Slotine-Li's parameters on `machine` with its PBRC design's K and Lambda and adaptation gain
+// gamma (the rest default: projection on).
+inline AdaptiveParams adaptive_params(const std::string& machine, double gamma) {
+  AdaptiveParams p;
+  p.K = pbrc_design(machine).K;
+  p.Lambda = pbrc_design(machine).Lambda;
+  p.gamma = gamma;
+  return p;
+}
+
 inline SimulationOptions exact_options(double t_end) {
   SimulationOptions o;
   o.t_end = t_end;

@@ -27,13 +27,7 @@ class AdaptiveOnMachine : public ::testing::TestWithParam<std::string> {
  protected:
   MachinePtr truth() const { return default_machine(GetParam()); }
   MachinePtr model() const { return truth()->with_masses_scaled(0.8); }
-  AdaptiveParams params(double gamma) const {
-    AdaptiveParams p;
-    p.K = pbrc_design(GetParam()).K;
-    p.Lambda = pbrc_design(GetParam()).Lambda;
-    p.gamma = gamma;
-    return p;
-  }
+  AdaptiveParams params(double gamma) const { return testing::adaptive_params(GetParam(), gamma); }
   PbrcParams pbrc0() const {
     PbrcParams p;
     p.K = pbrc_design(GetParam()).K;

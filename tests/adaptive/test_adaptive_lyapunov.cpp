@@ -13,8 +13,6 @@
 namespace pkmlab {
 namespace {
 
-using testing::pbrc_design;
-
 struct Lyapunov {
   std::vector<double> V, dissipated;  // V(t_k) and int_0^t_k r^T K r (trapezoid)
 };
@@ -49,7 +47,31 @@ Lyapunov lyapunov_along(const SimulationResult& run, const Machine& truth,
   return out;
 }
 
-class LyapunovOnMachine : public ::testing::TestWithParam<std::string> {};
+// The machine of the case as the plant (its simplified model), and Slotine-Li on it.
+class LyapunovOnMachine : public ::testing::TestWithParam<std::string> {
+ protected:
+  // The machine's PBRC design, adaptation gain gamma, no projection.
+  AdaptiveParams unprojected(double gamma) const {
+    AdaptiveParams p = testing::adaptive_params(GetParam(), gamma);
+    p.projection = "none";
+    return p;
+  }
+  // Every estimate theta^_j at the run's end within tol of theta_j (relative), recorded.
+  void expect_estimates_near_theta(const SimulationResult& run, const AdaptiveController& c,
+                                   double tol) const {
+    const ParamVector theta = truth_->theta(), theta0 = c.theta0();
+    const std::size_t last = (run.samples.size() - 1) * static_cast<std::size_t>(c.state_size());
+    for (int j = 0; j < c.state_size(); ++j) {
+      const double est = run.states[last + static_cast<std::size_t>(j)];
+      RecordProperty("theta_" + std::to_string(j), std::to_string(est / theta(j)));
+      EXPECT_NEAR(est / theta(j), 1.0, tol)
+          << "theta_" << j << " = " << est << " true " << theta(j) << " start " << theta0(j);
+    }
+  }
+
+  const MachinePtr truth_ = default_machine(GetParam());
+  const SimplifiedPlant plant_{truth_};
+};
 
 // Three harmonics per axis about home at 1 Hz (rich in accelerations and velocities), 20 s.
 FourierTrajectory exciting_motion(const Machine& truth, const std::string& type) {
@@ -61,21 +83,14 @@ FourierTrajectory exciting_motion(const Machine& truth, const std::string& type)
 }
 
 TEST_P(LyapunovOnMachine, NonIncreasingAndBalanced) {
-  const MachinePtr truth = default_machine(GetParam());
-  const SimplifiedPlant plant(truth);
-  AdaptiveParams p;
-  p.K = pbrc_design(GetParam()).K;
-  p.Lambda = pbrc_design(GetParam()).Lambda;
-  p.gamma = 0.5;
-  p.projection = "none";
-  const AdaptiveController c(truth->with_masses_scaled(0.8), p);
-  const auto traj = truth->default_trajectory();
+  const AdaptiveController c(truth_->with_masses_scaled(0.8), unprojected(0.5));
+  const auto traj = truth_->default_trajectory();
   ClosedLoopSimulator sim;
   SimulationOptions o = testing::exact_options(2.0);
   o.output_rate_hz = 1e4;  // the trapezoid of the dissipation is O(h^2): 1e-4 of the step to 1 kHz
-  const SimulationResult run = sim.run(plant, c, *traj, o);
+  const SimulationResult run = sim.run(plant_, c, *traj, o);
   ASSERT_TRUE(run.ok) << run.failure_message;
-  const Lyapunov ly = lyapunov_along(run, *truth, c);
+  const Lyapunov ly = lyapunov_along(run, *truth_, c);
   const double V0 = ly.V.front();
   double worst_rise = 0, worst_balance = 0;
   for (std::size_t k = 1; k < ly.V.size(); ++k) {
@@ -91,27 +106,13 @@ TEST_P(LyapunovOnMachine, NonIncreasingAndBalanced) {
 }
 
 TEST_P(LyapunovOnMachine, PersistentExcitationDrivesEstimateToTheta) {
-  const MachinePtr truth = default_machine(GetParam());
-  const SimplifiedPlant plant(truth);
-  AdaptiveParams p;
-  p.K = pbrc_design(GetParam()).K;
-  p.Lambda = pbrc_design(GetParam()).Lambda;
-  p.gamma = GetParam() == "delta" ? 20.0 : 2000.0;
-  p.projection = "none";
-  const AdaptiveController c(truth->with_masses_scaled(0.8), p);
-  const FourierTrajectory traj = exciting_motion(*truth, GetParam());
+  const AdaptiveController c(truth_->with_masses_scaled(0.8),
+                             unprojected(GetParam() == "delta" ? 20.0 : 2000.0));
+  const FourierTrajectory traj = exciting_motion(*truth_, GetParam());
   ClosedLoopSimulator sim;
-  const SimulationResult run = sim.run(plant, c, traj, testing::exact_options(20.0));
+  const SimulationResult run = sim.run(plant_, c, traj, testing::exact_options(20.0));
   ASSERT_TRUE(run.ok) << run.failure_message;
-  const ParamVector theta = truth->theta(), theta0 = c.theta0();
-  const std::size_t last = (run.samples.size() - 1) * static_cast<std::size_t>(c.state_size());
-  for (int j = 0; j < c.state_size(); ++j) {
-    const double est = run.states[last + static_cast<std::size_t>(j)];
-    RecordProperty("theta_" + std::to_string(j), std::to_string(est / theta(j)));
-    // From 20 % off to within 0.5 %.
-    EXPECT_NEAR(est / theta(j), 1.0, 5e-3)
-        << "theta_" << j << " = " << est << " true " << theta(j) << " start " << theta0(j);
-  }
+  expect_estimates_near_theta(run, c, 5e-3);  // from 20 % off to within 0.5 %
 }
 
 // Issue 20: the adaptation gain normalised by the regressor's column scales along the motion
@@ -120,29 +121,17 @@ TEST_P(LyapunovOnMachine, PersistentExcitationDrivesEstimateToTheta) {
 // (measured: 1.0029 / 0.9986 / 0.9908 on the 3-PRC, 1 to 1e-6 on the Delta), where the theta_0
 // scaling needs a gamma of its own per machine (2000 and 20 1/J above).
 TEST_P(LyapunovOnMachine, RegressorNormalisedGainConvergesWithOneGammaForEveryMachine) {
-  const MachinePtr truth = default_machine(GetParam());
-  const SimplifiedPlant plant(truth);
-  AdaptiveParams p;
-  p.K = pbrc_design(GetParam()).K;
-  p.Lambda = pbrc_design(GetParam()).Lambda;
-  p.gamma = 20.0;
+  AdaptiveParams p = unprojected(20.0);
   p.gamma_scaling = "regressor";
-  p.projection = "none";
-  const FourierTrajectory traj = exciting_motion(*truth, GetParam());
-  EXPECT_THROW(AdaptiveController(truth->with_masses_scaled(0.8), p), ParameterError)
+  const FourierTrajectory traj = exciting_motion(*truth_, GetParam());
+  EXPECT_THROW(AdaptiveController(truth_->with_masses_scaled(0.8), p), ParameterError)
       << "the regressor scaling needs the desired motion";
-  const AdaptiveController c(ControllerContext{truth->with_masses_scaled(0.8), truth, &traj, 20.0},
-                             p);
+  const AdaptiveController c(
+      ControllerContext{truth_->with_masses_scaled(0.8), truth_, &traj, 20.0}, p);
   ClosedLoopSimulator sim;
-  const SimulationResult run = sim.run(plant, c, traj, testing::exact_options(20.0));
+  const SimulationResult run = sim.run(plant_, c, traj, testing::exact_options(20.0));
   ASSERT_TRUE(run.ok) << run.failure_message;
-  const ParamVector theta = truth->theta();
-  const std::size_t last = (run.samples.size() - 1) * static_cast<std::size_t>(c.state_size());
-  for (int j = 0; j < c.state_size(); ++j) {
-    const double est = run.states[last + static_cast<std::size_t>(j)];
-    RecordProperty("theta_" + std::to_string(j), std::to_string(est / theta(j)));
-    EXPECT_NEAR(est / theta(j), 1.0, 0.02) << "theta_" << j << " = " << est << " true " << theta(j);
-  }
+  expect_estimates_near_theta(run, c, 0.02);
 }
 
 INSTANTIATE_TEST_SUITE_P(Machines, LyapunovOnMachine, ::testing::ValuesIn(testing::machine_names()),
