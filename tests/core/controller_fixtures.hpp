@@ -26,11 +26,14 @@ inline const prc3::Geometry& geom() { return paper_machine()->geometry(); }
 // The controller's model: w = 0.58 and the true masses times `factor`.
 inline MachinePtr controller_model(double factor = 0.8) { return paper_model(factor, 0.58); }
 
-// A measured state (x, x_dot) and the desired motion x_d = x + e, x_dot_d = x_dot + e_dot.
+// A measured state (x, x_dot) and the desired motion x_d = x + e, x_dot_d = x_dot + e_dot (the
+// errors kept as given: error, error_dot).
 struct Probe {
   prc3::State kin;
   ControlInput in;
-  Probe(const Vec3& x, const Vec3& xdot, const Vec3& e, const Vec3& e_dot, const Vec3& xdd_d) {
+  Vec3 error = Vec3::Zero(), error_dot = Vec3::Zero();
+  Probe(const Vec3& x, const Vec3& xdot, const Vec3& e, const Vec3& e_dot, const Vec3& xdd_d)
+      : error(e), error_dot(e_dot) {
     prc3::compute_kinematics(geom(), x, kin);
     in.t = 0.3;
     in.x = x;
@@ -43,6 +46,18 @@ struct Probe {
   Probe(const Probe&) = delete;
   Probe& operator=(const Probe&) = delete;
 };
+
+// Calls f(probe) for n probes drawn from rs in this order: x = rs.position(geom()), x_dot
+// (components up to 0.3 m/s), e (0.01 m), e_dot (0.1 m/s), x_ddot_d (3 m/s^2).
+template <class F>
+void for_random_probes(RandomStates& rs, int n, F&& f) {
+  for (int k = 0; k < n; ++k) {
+    const Vec3 x = rs.position(geom()), xdot = rs.vector(0.3);
+    const Vec3 e = rs.vector(0.01), e_dot = rs.vector(0.1), xdd_d = rs.vector(3.0);
+    const Probe pr(x, xdot, e, e_dot, xdd_d);
+    f(pr);
+  }
+}
 
 // Closed-form solution of A2^T Q2 + Q2 A2 = -p I for A2 = [[0, 1], [-kp, -kd]], solved by hand:
 // with Q2 = [[q1, q2], [q2, q3]] the (1,1), (2,2) and (1,2) entries give

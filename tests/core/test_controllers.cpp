@@ -43,15 +43,12 @@ TEST(Idc, PerfectModelLinearisesTheLoop) {
     const MachinePtr cm = controller_model(factor);
     InverseDynamicsController idc(cm, IdcGains{});
     const auto data = idc.create_data();
-    for (int k = 0; k < 100; ++k) {
-      const Vec3 x = rs.position(geom()), xdot = rs.vector(0.3);
-      const Vec3 e = rs.vector(0.01), e_dot = rs.vector(0.1), xdd_d = rs.vector(3.0);
-      Probe pr(x, xdot, e, e_dot, xdd_d);
+    for_random_probes(rs, 100, [&](const Probe& pr) {
       const Vec3 f = idc.joint_forces(pr.in, *data);
-      const Vec3 xddot = cm->simplified_forward_dynamics(pr.kin, xdot, f);
-      const Vec3 u = xdd_d + kKd * e_dot + kKp * e;
+      const Vec3 xddot = cm->simplified_forward_dynamics(pr.kin, pr.in.xdot, f);
+      const Vec3 u = pr.in.desired.a + kKd * pr.error_dot + kKp * pr.error;
       EXPECT_LT(rel_err(xddot, u), 1e-12);
-    }
+    });
   }
 }
 
@@ -137,18 +134,17 @@ TEST(Pbrc, WithoutRobustTermIsTheModelPlusKr) {
   params.Lambda = 35.0;
   PassivityBasedRobustController pbrc(cm, params);
   const auto data = pbrc.create_data();
-  for (int k = 0; k < 100; ++k) {
-    const Vec3 x = rs.position(geom()), xdot = rs.vector(0.3);
-    const Vec3 e = rs.vector(0.01), e_dot = rs.vector(0.1), xdd_d = rs.vector(3.0);
-    Probe pr(x, xdot, e, e_dot, xdd_d);
+  for_random_probes(rs, 100, [&](const Probe& pr) {
     const Vec3 f = pbrc.joint_forces(pr.in, *data);
     EXPECT_EQ(data->diagnostics.robust_term, Vec3::Zero());
-    const Vec3 v = pr.in.desired.v + 35.0 * e, a = xdd_d + 35.0 * e_dot, r = e_dot + 35.0 * e;
+    const Vec3 e = pr.error, e_dot = pr.error_dot;
+    const Vec3 v = pr.in.desired.v + 35.0 * e, a = pr.in.desired.a + 35.0 * e_dot;
+    const Vec3 r = e_dot + 35.0 * e;
     TaskSpaceDynamics d;
-    cm->task_space_dynamics(pr.kin, xdot, d);
+    cm->task_space_dynamics(pr.kin, pr.in.xdot, d);
     const Vec3 f_x = d.M * a + d.C * v + d.G + 90.0 * r;
     EXPECT_LT(rel_err(Vec3(pr.kin.J.transpose() * f), f_x), 1e-12);
-  }
+  });
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -187,15 +183,12 @@ TEST(PdGravity, DefaultGainsComeFromIdcAndTheInertiaAtHome) {
   testing::RandomStates rs(44);
   PdGravityController pd2(cm, PdGravityGains{1000.0, 60.0});
   const auto data = pd2.create_data();
-  for (int k = 0; k < 20; ++k) {
-    const Vec3 x = rs.position(geom()), xdot = rs.vector(0.3);
-    const Vec3 e = rs.vector(0.01), e_dot = rs.vector(0.1);
-    Probe pr(x, xdot, e, e_dot, rs.vector(3.0));
+  for_random_probes(rs, 20, [&](const Probe& pr) {
     TaskSpaceDynamics d;
-    cm->task_space_dynamics(pr.kin, xdot, d);
-    const Vec3 f_x = 1000.0 * e + 60.0 * e_dot + d.G;
+    cm->task_space_dynamics(pr.kin, pr.in.xdot, d);
+    const Vec3 f_x = 1000.0 * pr.error + 60.0 * pr.error_dot + d.G;
     EXPECT_LT(rel_err(Vec3(pr.kin.J.transpose() * pd2.joint_forces(pr.in, *data)), f_x), 1e-12);
-  }
+  });
 }
 
 // ---------------------------------------------------------------------------------------------

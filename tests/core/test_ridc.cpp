@@ -33,56 +33,68 @@ TEST(Ridc, QIsTheClosedFormLyapunovSolution) {
   EXPECT_NEAR(ridc.K_norm(), std::sqrt(kKp * kKp + kKd * kKd), 1e-12 * kKp);
 }
 
-TEST(Ridc, LargeErrorSaturatesWithNormRho) {
-  const MachinePtr cm = controller_model();
-  RidcParams params;
-  RobustInverseDynamicsController ridc(cm, params);
-  const Vec3 x = geom().home() + Vec3(0.01, -0.005, 0.02), xdot(0.05, -0.1, 0.02);
-  const Vec3 e(0.1, -0.2, 0.05), e_dot(3.0, 6.0, -9.0), xdd_d(0.5, -1.0, 0.2);
-  Probe pr(x, xdot, e, e_dot, xdd_d);
-  Vec6 E;
-  E << e, e_dot;
-  const Vec3 mu = mu_formula(E);
-  ASSERT_GT(mu.norm(), 5 * params.eps);
+// The values of one RIDC probe: the measured x, x_dot, the errors e, e_dot and x_ddot_d.
+struct RidcProbeValues {
+  Vec3 x, xdot, e, e_dot, xdd_d;
+};
 
+// RIDC with default parameters on the controller's model at one probe: E = [e; e_dot], mu from
+// the closed-form Q, rho of Eq. 42 (and the controller's own rho(E)), the diagnostics, and
+// x_ddot with the plant equal to the controller's model.
+struct RidcAnswer {
+  RidcProbeValues v;
+  RidcParams params;
+  Vec6 E = Vec6::Zero();
+  Vec3 mu = Vec3::Zero(), xddot = Vec3::Zero();
+  double rho = 0, controller_rho = 0;
+  ControlDiagnostics d;
+};
+
+RidcAnswer ridc_answer(const RidcProbeValues& v) {
+  RidcAnswer a;
+  a.v = v;
+  const MachinePtr cm = controller_model();
+  const RobustInverseDynamicsController ridc(cm, a.params);
+  const Probe pr(v.x, v.xdot, v.e, v.e_dot, v.xdd_d);
+  a.E << v.e, v.e_dot;
+  a.mu = mu_formula(a.E);
   const auto data = ridc.create_data();
   const Vec3 f = ridc.joint_forces(pr.in, *data);
-  const ControlDiagnostics d = data->diagnostics;
-  const double rho = rho_formula(params.bounds, E);
-  EXPECT_TRUE(d.saturated);
-  EXPECT_NEAR(d.robust_norm_arg, mu.norm(), 1e-12 * mu.norm());
-  EXPECT_NEAR(d.robust_term.norm(), rho, 1e-12 * rho);
-  EXPECT_LT(rel_err(d.robust_term, Vec3(rho * mu / mu.norm())), 1e-12);
-  EXPECT_NEAR(ridc.rho(E), rho, 1e-12 * rho);
+  a.d = data->diagnostics;
+  a.rho = rho_formula(a.params.bounds, a.E);
+  a.controller_rho = ridc.rho(a.E);
+  a.xddot = cm->simplified_forward_dynamics(pr.kin, v.xdot, f);
+  return a;
+}
+
+TEST(Ridc, LargeErrorSaturatesWithNormRho) {
+  const RidcAnswer a =
+      ridc_answer({geom().home() + Vec3(0.01, -0.005, 0.02), Vec3(0.05, -0.1, 0.02),
+                   Vec3(0.1, -0.2, 0.05), Vec3(3.0, 6.0, -9.0), Vec3(0.5, -1.0, 0.2)});
+  ASSERT_GT(a.mu.norm(), 5 * a.params.eps);
+  const double rho = a.rho, mu_norm = a.mu.norm();
+  EXPECT_TRUE(a.d.saturated);
+  EXPECT_NEAR(a.d.robust_norm_arg, mu_norm, 1e-12 * mu_norm);
+  EXPECT_NEAR(a.d.robust_term.norm(), rho, 1e-12 * rho);
+  EXPECT_LT(rel_err(a.d.robust_term, Vec3(rho * a.mu / mu_norm)), 1e-12);
+  EXPECT_NEAR(a.controller_rho, rho, 1e-12 * rho);
 
   // The force: with the plant equal to the controller's model, x_ddot = u + r.
-  const Vec3 xddot = cm->simplified_forward_dynamics(pr.kin, xdot, f);
-  const Vec3 expected = xdd_d + kKd * e_dot + kKp * e + rho * mu / mu.norm();
-  EXPECT_LT(rel_err(xddot, expected), 1e-12);
+  const Vec3 expected = a.v.xdd_d + kKd * a.v.e_dot + kKp * a.v.e + rho * a.mu / mu_norm;
+  EXPECT_LT(rel_err(a.xddot, expected), 1e-12);
 }
 
 TEST(Ridc, SmallErrorIsInTheBoundaryLayer) {
-  const MachinePtr cm = controller_model();
-  RidcParams params;
-  RobustInverseDynamicsController ridc(cm, params);
-  const Vec3 x = geom().home() + Vec3(-0.02, 0.01, 0.0), xdot(0.1, 0.0, -0.05);
-  const Vec3 e(1e-4, -2e-4, 5e-5), e_dot(1e-3, 2e-3, -1e-3), xdd_d(0.0, 1.0, 0.0);
-  Probe pr(x, xdot, e, e_dot, xdd_d);
-  Vec6 E;
-  E << e, e_dot;
-  const Vec3 mu = mu_formula(E);
-  ASSERT_LT(mu.norm(), 0.1 * params.eps);
-
-  const auto data = ridc.create_data();
-  const Vec3 f = ridc.joint_forces(pr.in, *data);
-  const ControlDiagnostics d = data->diagnostics;
-  const double rho = rho_formula(params.bounds, E);
-  EXPECT_FALSE(d.saturated);
-  EXPECT_LT(rel_err(d.robust_term, Vec3(rho * mu / params.eps)), 1e-12);
-  EXPECT_LT(d.robust_term.norm(), rho);
-  const Vec3 xddot = cm->simplified_forward_dynamics(pr.kin, xdot, f);
-  const Vec3 expected = xdd_d + kKd * e_dot + kKp * e + rho * mu / params.eps;
-  EXPECT_LT(rel_err(xddot, expected), 1e-12);
+  const RidcAnswer a =
+      ridc_answer({geom().home() + Vec3(-0.02, 0.01, 0.0), Vec3(0.1, 0.0, -0.05),
+                   Vec3(1e-4, -2e-4, 5e-5), Vec3(1e-3, 2e-3, -1e-3), Vec3(0.0, 1.0, 0.0)});
+  const double eps = a.params.eps;
+  ASSERT_LT(a.mu.norm(), 0.1 * eps);
+  EXPECT_FALSE(a.d.saturated);
+  EXPECT_LT(rel_err(a.d.robust_term, Vec3(a.rho * a.mu / eps)), 1e-12);
+  EXPECT_LT(a.d.robust_term.norm(), a.rho);
+  const Vec3 expected = a.v.xdd_d + kKd * a.v.e_dot + kKp * a.v.e + a.rho * a.mu / eps;
+  EXPECT_LT(rel_err(a.xddot, expected), 1e-12);
 }
 
 TEST(Ridc, RobustTermIsContinuousAcrossTheBoundaryLayer) {
