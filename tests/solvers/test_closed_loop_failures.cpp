@@ -94,29 +94,43 @@ void expect_reported_failure(const SimulationResult& r, const SimulationOptions&
   }
 }
 
+// A failure of the given kind, reported as above, at a time within [t_lo, t_hi].
+void expect_failure_within(const SimulationResult& r, const SimulationOptions& opt,
+                           const std::string& kind, double t_lo, double t_hi) {
+  expect_reported_failure(r, opt);
+  EXPECT_EQ(r.failure_kind, kind) << r.failure_message;
+  EXPECT_GE(r.failure_t, t_lo);
+  EXPECT_LE(r.failure_t, t_hi);
+}
+
+// A run that threw the platform out of its workspace (or stopped the integrator on the way)
+// before t_by: reported as above, with its kind and time recorded.
+void expect_thrown_out(const SimulationResult& r, const SimulationOptions& opt, double t_by) {
+  expect_reported_failure(r, opt);
+  EXPECT_TRUE(r.failure_kind == "unreachable" || r.failure_kind == "singular" ||
+              r.failure_kind == "joint_limit" || r.failure_kind == "cvode")
+      << r.failure_kind;
+  EXPECT_LT(r.failure_t, t_by);
+  ::testing::Test::RecordProperty("failure_kind", r.failure_kind);
+  ::testing::Test::RecordProperty("failure_t_s", sci(r.failure_t));
+}
+
 TEST(Failures, HugeForcesThrowThePlatformOutOfTheWorkspace) {
   const SimplifiedPlant plant(controller_model(1.0));
   const HugeForceController ctrl;
   const HelixTrajectory traj(geom().h0());
   const SimulationOptions opt;
   ClosedLoopSimulator sim;
-  const SimulationResult r = sim.run(plant, ctrl, traj, opt);
-  expect_reported_failure(r, opt);
-  EXPECT_TRUE(r.failure_kind == "unreachable" || r.failure_kind == "singular" ||
-              r.failure_kind == "joint_limit" || r.failure_kind == "cvode")
-      << r.failure_kind;
   // ~1e5 m/s^2 over the few cm to the workspace boundary: within a few ms.
-  EXPECT_LT(r.failure_t, 0.01);
-  RecordProperty("failure_kind", r.failure_kind);
-  RecordProperty("failure_t_s", sci(r.failure_t));
+  expect_thrown_out(sim.run(plant, ctrl, traj, opt), opt, 0.01);
 }
 
 // Absurd gains on a real controller: PBRC with K = 1e7 (the largest its declaration admits) or
 // 1e5 N s/m, sampled at 1 kHz. The held force K r over one period h changes r by ~K h / M =
 // K x 1e-3 / 10 times r: 1e3 for K = 1e7 (the platform is thrown out within a few periods) and
-// 10 for K = 1e5, where the sampled loop is unstable (K h / M > 2) and the error grows by ~10 per sample,
-// from 0.1 mm to the workspace boundary in a few samples. The continuous loop with K = 1e5 is
-// stable (only stiff: BDF integrates it), so the failure is the sampling, not the simulator.
+// 10 for K = 1e5, where the sampled loop is unstable (K h / M > 2) and the error grows by ~10 per
+// sample, from 0.1 mm to the workspace boundary in a few samples. The continuous loop with K = 1e5
+// is stable (only stiff: BDF integrates it), so the failure is the sampling, not the simulator.
 class AbsurdPbrcGain : public ::testing::TestWithParam<double> {};
 
 TEST_P(AbsurdPbrcGain, BlowsUpTheSampledLoopAndIsReported) {
@@ -131,11 +145,7 @@ TEST_P(AbsurdPbrcGain, BlowsUpTheSampledLoopAndIsReported) {
   opt.initial_position_offset = Vec3(1e-4, 0, 0);
   ClosedLoopSimulator sim;
   const SimulationResult r = sim.run(plant, pbrc, traj, opt);
-  expect_reported_failure(r, opt);
-  EXPECT_TRUE(r.failure_kind == "unreachable" || r.failure_kind == "singular" ||
-              r.failure_kind == "joint_limit" || r.failure_kind == "cvode")
-      << r.failure_kind;
-  EXPECT_LT(r.failure_t, 0.02);
+  expect_thrown_out(r, opt, 0.02);
   if (p.K < 1e6) {
     EXPECT_GT(r.failure_t, 2e-3);  // grown over several samples
     EXPECT_GE(r.stats.control_updates, 3);
@@ -152,8 +162,6 @@ TEST_P(AbsurdPbrcGain, BlowsUpTheSampledLoopAndIsReported) {
     EXPECT_LT(e_late, 1e-5);
     RecordProperty("continuous_e_max_after_0_1_s_m", sci(e_late));
   }
-  RecordProperty("failure_kind", r.failure_kind);
-  RecordProperty("failure_t_s", sci(r.failure_t));
 }
 
 INSTANTIATE_TEST_SUITE_P(Failures, AbsurdPbrcGain, ::testing::Values(1e7, 1e5),
@@ -172,11 +180,8 @@ TEST(Failures, NonFiniteForceIsACvodeFailureAtItsTime) {
   opt.integrator.max_step = 1e-3;
   ClosedLoopSimulator sim;
   const SimulationResult r = sim.run(plant, ctrl, traj, opt);
-  expect_reported_failure(r, opt);
-  EXPECT_EQ(r.failure_kind, "cvode");
+  expect_failure_within(r, opt, "cvode", 0.5, 0.5 + 1e-3 + 1e-12);
   EXPECT_NE(r.failure_message.find("non-finite"), std::string::npos) << r.failure_message;
-  EXPECT_GE(r.failure_t, 0.5);
-  EXPECT_LE(r.failure_t, 0.5 + 1e-3 + 1e-12);
   ASSERT_FALSE(r.samples.empty());
   EXPECT_NEAR(r.samples.back().t, 0.499, 1e-12);
 }
@@ -209,19 +214,11 @@ TEST(Failures, ForwardKinematicsFailureMidRunCarriesItsTime) {
   SimulationOptions opt;
   opt.integrator.max_step = 1e-3;
   ClosedLoopSimulator sim;
-  {
-    const SimulationResult limited = sim.run(plant, idc, traj, opt);
-    expect_reported_failure(limited, opt);
-    EXPECT_EQ(limited.failure_kind, "joint_limit") << limited.failure_message;
-    EXPECT_GE(limited.failure_t, 1.0 - 1e-6);
-    EXPECT_LE(limited.failure_t, 1.0 + 1e-3 + 1e-6);
-  }
+  expect_failure_within(sim.run(plant, idc, traj, opt), opt, "joint_limit", 1.0 - 1e-6,
+                        1.0 + 1e-3 + 1e-6);
   opt.joint_limits = false;
   const SimulationResult r = sim.run(plant, idc, traj, opt);
-  expect_reported_failure(r, opt);
-  EXPECT_EQ(r.failure_kind, "fk_not_converged") << r.failure_message;
-  EXPECT_GE(r.failure_t, 1.0 - 1e-6);
-  EXPECT_LE(r.failure_t, 1.0 + 1e-3 + 1e-6);
+  expect_failure_within(r, opt, "fk_not_converged", 1.0 - 1e-6, 1.0 + 1e-3 + 1e-6);
   ASSERT_FALSE(r.samples.empty());
   EXPECT_GE(r.samples.back().t, 0.998);
   RecordProperty("failure_t_s", sci(r.failure_t));
