@@ -1,6 +1,8 @@
 // The small ODE problems with closed-form solutions shared by the CVODE wrapper's tests.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -83,6 +85,16 @@ inline IntegratorOptions with_method(OdeMethod m, double rtol = 1e-8, double ato
   o.rtol = rtol;
   o.atol = atol;
   return o;
+}
+
+// After a reset to y(0) = 1, advance(t) returns t with y = exp(-t) within tol: the integrator
+// runs y' = -y again (Decay with k = 1, or a Thrower that no longer throws).
+inline void expect_unit_decay_after_reset(CvodeIntegrator& integ, double t, double tol) {
+  const double y0 = 1.0;
+  integ.reset(0.0, &y0);
+  double y = 0.0;
+  EXPECT_EQ(integ.advance(t, &y), t);
+  EXPECT_NEAR(y, std::exp(-t), tol);
 }
 
 }  // namespace pkmlab::cvode_test

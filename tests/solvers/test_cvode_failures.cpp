@@ -44,9 +44,7 @@ void check_rhs_exception(OdeMethod method) {
 
     // Reusable: the same object integrates again (closed form, tolerance as in test 2).
     th.throw_at = -1;
-    integ.reset(0.0, &y0);
-    EXPECT_EQ(integ.advance(1.0, &y), 1.0);
-    EXPECT_NEAR(y, std::exp(-1.0), 1e-6);
+    expect_unit_decay_after_reset(integ, 1.0, 1e-6);
   }
 }
 

@@ -130,9 +130,7 @@ void check_stop_time(OdeMethod method) {
   EXPECT_NEAR(y, std::exp(-1e-3), 1e-7);
 
   // reset() clears the stop time (CVODE 6.4 itself would keep it across CVodeReInit).
-  integ.reset(0.0, &y0);
-  EXPECT_EQ(integ.advance(2.0, &y), 2.0);
-  EXPECT_NEAR(y, std::exp(-2.0), 1e-7);
+  expect_unit_decay_after_reset(integ, 2.0, 1e-7);
 }
 
 TEST(CvodeIntegrator, StopTimeBdf) { check_stop_time(OdeMethod::Bdf); }
