@@ -191,6 +191,11 @@ type = "pbrc"
 label = "PBRC"
 )";
 
+// The study above with `more` appended (its [vary.*] tables, say), parsed as the file `name`.
+TomlTable study_with(const std::string& name, const std::string& more) {
+  return TomlTable::parse(std::string(kStudy) + more, name);
+}
+
 TEST(Study, AZeroWidthDistributionReproducesTheSingleRunMetricsExactly) {
   const TomlTable root = TomlTable::parse(kStudy, "zero.toml");
   const StudyConfig cfg = read_study_config(root);
@@ -234,15 +239,14 @@ TEST(Study, AZeroWidthDistributionReproducesTheSingleRunMetricsExactly) {
 }
 
 TEST(Study, DrawsDependOnSeedAndTrialOnlyAndAreSharedByTheControllers) {
-  const std::string text = std::string(kStudy) + R"(
+  const TomlTable root = study_with("draws.toml", R"(
 [vary.m_l]
 distribution = "uniform"
 half_width_percent = 20.0
 [vary.initial_position]
 distribution = "normal"
 sigma_mm = 0.1
-)";
-  const TomlTable root = TomlTable::parse(text, "draws.toml");
+)");
   const StudyConfig cfg = read_study_config(root);
   Study a(root, cfg, 1), b(root, cfg, 3);
   const TrialDraw d5 = a.draw(11, 5);
@@ -259,12 +263,11 @@ sigma_mm = 0.1
 }
 
 TEST(Study, MeasurementNoiseIsReproducibleAndChangesTheRun) {
-  const std::string text = std::string(kStudy) + R"(
+  const TomlTable root = study_with("noise.toml", R"(
 [vary.measurement_noise]
 sigma_um = 5.0
 hold_ms = 20.0
-)";
-  const TomlTable root = TomlTable::parse(text, "noise.toml");
+)");
   StudyConfig cfg = read_study_config(root);
   // Noise jumps cost CVODE restarts: one controller, a short forced response.
   cfg.sim.forced_lead_s = 0.5;
@@ -279,7 +282,7 @@ hold_ms = 20.0
 }
 
 TEST(Study, UnreachableAndNonPhysicalMachinesAreFailedTrialsWithTheirReason) {
-  const std::string text = std::string(kStudy) + R"(
+  const TomlTable root = study_with("bad.toml", R"(
 [vary.initial_position]
 distribution = "uniform"
 half_width_mm = 400.0
@@ -287,8 +290,7 @@ half_width_mm = 400.0
 distribution = "normal"
 mean_percent = 0.0
 sigma_percent = 300.0
-)";
-  const TomlTable root = TomlTable::parse(text, "bad.toml");
+)");
   StudyConfig cfg = read_study_config(root);
   cfg.sim.forced_lead_s = 1.0;
   Study study(root, cfg, 1);
