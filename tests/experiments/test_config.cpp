@@ -74,6 +74,12 @@ ConfigError refused(const std::string& text, std::initializer_list<std::string> 
   return ConfigError::general("", 0, 0, "");
 }
 
+// refused(text, parts), and the error names `field`.
+void refused_naming(const std::string& field, const std::string& text,
+                    std::initializer_list<std::string> parts) {
+  EXPECT_EQ(refused(text, parts).field(), field);
+}
+
 TEST(MachineConfig, PaperFileIsTable1) {
   const MachineConfig c = load_machine_config(paper_file());
   expect_table1(c);
@@ -137,10 +143,8 @@ TEST(MachineConfigErrors, UnknownKeyInKnownSection) {
 }
 
 TEST(MachineConfigErrors, UnknownMachineType) {
-  const ConfigError e =
-      refused("[machine]\ntype = \"hexapod\"\n",
-              {"bad.toml:2:8", "field 'machine.type'", "hexapod", "\"prc3\"", "\"delta\""});
-  EXPECT_EQ(e.field(), "machine.type");
+  refused_naming("machine.type", "[machine]\ntype = \"hexapod\"\n",
+                 {"bad.toml:2:8", "field 'machine.type'", "hexapod", "\"prc3\"", "\"delta\""});
   const MachineConfig c = parse_machine_config("[machine]\ntype = \"prc3\"\n", "typed.toml");
   expect_table1(c);
 }
@@ -164,9 +168,8 @@ TEST(MachineConfigErrors, WrongType) {
 }
 
 TEST(MachineConfigErrors, NegativeMass) {
-  const ConfigError e =
-      refused("[masses]\nm_p = -1.0\n", {"bad.toml:2:7", "field 'masses.m_p' = -1", "positive"});
-  EXPECT_EQ(e.field(), "masses.m_p");
+  refused_naming("masses.m_p", "[masses]\nm_p = -1.0\n",
+                 {"bad.toml:2:7", "field 'masses.m_p' = -1", "positive"});
   refused("[masses]\nm_l = 0\n", {"masses.m_l", "positive"});
 }
 
@@ -183,9 +186,8 @@ TEST(MachineConfigErrors, UnknownMlReading) {
 }
 
 TEST(MachineConfigErrors, LegTooShort) {
-  const ConfigError e =
-      refused("[machine]\nl = 0.1\n", {"bad.toml:2:5", "field 'machine.l' = 0.1", "too short"});
-  EXPECT_EQ(e.field(), "machine.l");
+  refused_naming("machine.l", "[machine]\nl = 0.1\n",
+                 {"bad.toml:2:5", "field 'machine.l' = 0.1", "too short"});
   // A default value that other values make invalid: named, without a position.
   refused("[machine]\na = 0.9\n", {"bad.toml: field 'machine.l' = 0.4 (default)", "too short"});
 }

@@ -41,6 +41,22 @@ bool has(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
 }
 
+// run<k>.toml extends base<k>.toml (text `base`) and sets [simulation] t_end = 1.0: after
+// t_end is read, finish() refuses the chain with a message naming base<k>.toml at `at` (":<line>:")
+// and containing `what`.
+void expect_unknown_in_base(const TempDir& d, const std::string& k, const std::string& base,
+                            const std::string& at, const std::string& what) {
+  const std::string base_file = d.file("base" + k + ".toml"),
+                    run_file = d.file("run" + k + ".toml");
+  write(base_file, base);
+  write(run_file, "extends = \"base" + k + ".toml\"\n[simulation]\nt_end = 1.0\n");
+  const TomlTable r = TomlTable::load(run_file);
+  (void)r.sub("simulation").number("t_end");
+  const std::string m = config_error([&] { r.finish(); });
+  EXPECT_TRUE(has(m, base_file + at)) << m;
+  EXPECT_TRUE(has(m, what)) << m;
+}
+
 TEST(ConfigCompose, TheFileOverridesItsBaseKeyByKeyAndTablesMerge) {
   TempDir d("compose");
   write(d.file("base.toml"),
@@ -101,21 +117,10 @@ TEST(ConfigCompose, MessagesNameTheFileAndLineAKeyCameFrom) {
   (void)root.sub("controllers").sub("a").integer("k");
   EXPECT_NO_THROW(root.finish());
   // ... a top-level section nobody reads is (a misspelt header in a base),
-  write(d.file("base3.toml"), "[simulaton]\nt_end = 1.0\n");
-  write(d.file("run3.toml"), "extends = \"base3.toml\"\n[simulation]\nt_end = 1.0\n");
-  const TomlTable r3 = TomlTable::load(d.file("run3.toml"));
-  (void)r3.sub("simulation").number("t_end");
-  const std::string t = config_error([&] { r3.finish(); });
-  EXPECT_TRUE(has(t, d.file("base3.toml") + ":1:")) << t;
-  EXPECT_TRUE(has(t, "unknown key 'simulaton'")) << t;
+  expect_unknown_in_base(d, "3", "[simulaton]\nt_end = 1.0\n", ":1:", "unknown key 'simulaton'");
   // ... but a key of a section it reads is, named in the base's file.
-  write(d.file("base2.toml"), "[simulation]\nrtl = 1e-9\n");
-  write(d.file("run2.toml"), "extends = \"base2.toml\"\n[simulation]\nt_end = 1.0\n");
-  const TomlTable r2 = TomlTable::load(d.file("run2.toml"));
-  (void)r2.sub("simulation").number("t_end");
-  const std::string u = config_error([&] { r2.finish(); });
-  EXPECT_TRUE(has(u, d.file("base2.toml") + ":2:")) << u;
-  EXPECT_TRUE(has(u, "unknown key 'simulation.rtl'")) << u;
+  expect_unknown_in_base(d, "2", "[simulation]\nrtl = 1e-9\n",
+                         ":2:", "unknown key 'simulation.rtl'");
 }
 
 TEST(ConfigCompose, EveryFileOfTheChainGetsTheReadersChecks) {
