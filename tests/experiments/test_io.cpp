@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "experiments/io/files.hpp"
+#include "tests/support/expect.hpp"
 #include "tests/support/files.hpp"
 
 namespace pkmlab {
@@ -26,21 +27,14 @@ namespace {
 namespace fs = std::filesystem;
 
 // A fresh directory per test, removed afterwards (tests/support/files.hpp).
-class IoTest : public ::testing::Test {
+class IoTest : public testing::TempDirTest {
  protected:
-  std::string path(const std::string& name) const { return tmp_.file(name); }
+  IoTest() : TempDirTest("io") {}
 
-  std::vector<std::string> entries(const fs::path& d) const {
-    std::vector<std::string> out;
-    for (const auto& e : fs::recursive_directory_iterator(d))
-      out.push_back(fs::relative(e.path(), dir_).string());
-    std::sort(out.begin(), out.end());
-    return out;
-  }
+  std::vector<std::string> entries(const fs::path& d) const { return testing::entries_below(d); }
 
   static std::string slurp(const std::string& p) { return testing::slurp(p); }
 
-  testing::TempDir tmp_{"io"};
   const fs::path& dir_ = tmp_.path();
 };
 
@@ -169,15 +163,12 @@ TEST(CsvWriter, NonFiniteThrowsNamingColumnAndRow) {
   csv.header({"t", "e_max", "f1"});
   csv.row({0.0, 1e-5, -25.46});
   const std::string before = os.str();
-  try {
-    csv.row({0.001, std::nan(""), -25.4});
-    FAIL() << "NaN accepted";
-  } catch (const Error& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find("'e_max'"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("row 2"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("nan"), std::string::npos) << msg;
-  }
+  testing::expect_parts(testing::what_thrown<Error>(
+                            [&] {
+                              csv.row({0.001, std::nan(""), -25.4});
+                            },
+                            "NaN accepted"),
+                        {"'e_max'", "row 2", "nan"});
   EXPECT_EQ(os.str(), before) << "part of a refused row was written";
   EXPECT_THROW(csv.row({1.0, std::numeric_limits<double>::infinity(), 0.0}), Error);
   EXPECT_THROW(csv.row({1.0, 2.0}), Error);  // wrong width

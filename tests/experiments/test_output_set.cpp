@@ -22,21 +22,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class OutputSetTest : public ::testing::Test {
+class OutputSetTest : public testing::TempDirTest {
  protected:
-  std::string path(const std::string& name) const { return tmp_.file(name); }
+  OutputSetTest() : TempDirTest("output_set") {}
   // Every entry under the folder, relative, sorted; the set's bookkeeping (.pkmlab-*) left out.
   std::vector<std::string> results() const {
-    std::vector<std::string> out;
-    for (const auto& e : fs::recursive_directory_iterator(tmp_.path())) {
-      const std::string f = e.path().filename().string();
-      if (f.rfind(".pkmlab-", 0) != 0 && !e.is_directory())
-        out.push_back(fs::relative(e.path(), tmp_.path()).string());
-    }
-    std::sort(out.begin(), out.end());
-    return out;
+    return testing::entries_below(tmp_.path(), [](const fs::directory_entry& e) {
+      return e.path().filename().string().rfind(".pkmlab-", 0) != 0 && !e.is_directory();
+    });
   }
-  testing::TempDir tmp_{"output_set"};
 };
 
 // A file with the given bytes, its folders created.

@@ -9,6 +9,7 @@
 
 #include "core/errors.hpp"
 #include "solvers/optimise.hpp"
+#include "tests/support/expect.hpp"
 
 namespace pkmlab {
 namespace {
@@ -176,10 +177,8 @@ TEST(Optimise, ExceptionInTheObjectiveKeepsItsReason) {
     FAIL() << "no exception";
   } catch (const OptimisationError& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("the closed loop diverged"), std::string::npos) << what;
-    EXPECT_NE(what.find("pbrc.K"), std::string::npos) << what;
-    EXPECT_NE(what.find("evaluation 4"), std::string::npos) << what;
-    EXPECT_NE(what.find("GN_DIRECT_L"), std::string::npos) << what;
+    testing::expect_parts(what,
+                          {"the closed loop diverged", "pbrc.K", "evaluation 4", "GN_DIRECT_L"});
     EXPECT_EQ(what.find("nlopt failure"), std::string::npos) << what;
     ASSERT_TRUE(e.cause());
     EXPECT_THROW(std::rethrow_exception(e.cause()), ParameterError);
@@ -194,13 +193,9 @@ TEST(Optimise, NonFiniteValuesAreRefusedWithThePoint) {
   p.evaluate = [](const std::vector<double>& x) {
     return OptValues{x[0], {x[0] > 0.6 ? NAN : -1.0}};
   };
-  try {
-    optimise(p, {stage("GN_ORIG_DIRECT_L", 50)}, 1);
-    FAIL() << "no exception";
-  } catch (const OptimisationError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("constraint 'force' is nan"), std::string::npos) << what;
-  }
+  testing::expect_parts(testing::what_thrown<OptimisationError>(
+                            [&] { optimise(p, {stage("GN_ORIG_DIRECT_L", 50)}, 1); }),
+                        {"constraint 'force' is nan"});
   p.constraint_names.clear();
   p.evaluate = [](const std::vector<double>& x) { return OptValues{std::log(x[0] - 0.5), {}}; };
   EXPECT_THROW(optimise(p, {stage("GN_DIRECT_L", 50)}, 1), OptimisationError);

@@ -2,14 +2,17 @@
 // directory per test, removed afterwards.
 #pragma once
 
+#include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace pkmlab::testing {
 
@@ -47,12 +50,38 @@ class TempDir {
   bool keep_ = false;
 };
 
+// A fixture with a fresh temporary directory per test (a TempDir named after `tag`): path(name)
+// is a file in it.
+class TempDirTest : public ::testing::Test {
+ protected:
+  explicit TempDirTest(const std::string& tag) : tmp_(tag) {}
+  std::string path(const std::string& name) const { return tmp_.file(name); }
+
+  TempDir tmp_;
+};
+
 // The whole file as bytes ("" if it cannot be read).
 inline std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+// Every entry below `dir` (recursively) that keep(entry) accepts, as its path relative to `dir`,
+// sorted.
+template <class Keep>
+std::vector<std::string> entries_below(const std::filesystem::path& dir, Keep&& keep) {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir))
+    if (keep(e)) out.push_back(std::filesystem::relative(e.path(), dir).string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Every entry below `dir`, relative to it, sorted.
+inline std::vector<std::string> entries_below(const std::filesystem::path& dir) {
+  return entries_below(dir, [](const std::filesystem::directory_entry&) { return true; });
 }
 
 }  // namespace pkmlab::testing
