@@ -1,32 +1,22 @@
 #!/usr/bin/env bash
 # One command-line test case: cli_case.sh PKMLAB CASE. Bad input must give a clear message that
 # names the field or value, a non-zero exit, and no output file.
-set -u
 pkmlab=$1
 case_name=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL [$case_name]: $*"; exit 1; }
+# The temporary folder $tmp, fail, write and expect_error (every run under `timeout`).
+# shellcheck source=tests/cli/fault_lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/fault_lib.sh"
 
-# expect_error MESSAGE_PART... -- ARGS: runs pkmlab ARGS, wants exit != 0, every MESSAGE_PART in
-# stderr, and nothing written under $tmp/out.
-expect_error() {
-  local parts=()
-  while [ "$1" != "--" ]; do parts+=("$1"); shift; done
-  shift
-  local err rc
-  err=$("$pkmlab" "$@" 2>&1 >/dev/null); rc=$?
-  [ $rc -ne 0 ] || fail "exit code 0 for: $*"
-  for p in "${parts[@]}"; do
-    grep -qF -- "$p" <<<"$err" || fail "message lacks '$p': $err"
-  done
-  if [ -d "$tmp/out" ] && [ -n "$(find "$tmp/out" -type f)" ]; then
-    fail "output written despite the error: $(find "$tmp/out" -type f)"
-  fi
-  echo "ok [$case_name]: $err"
+# refuses_config COMMAND OUT TOML MESSAGE_PART...: with the configuration TOML (printf escapes) as
+# $tmp/bad.toml, `pkmlab COMMAND --config $tmp/bad.toml --out $tmp/out/OUT` is refused with every
+# MESSAGE_PART in its message and writes nothing (expect_error).
+refuses_config() {
+  local cmd=$1 out=$2 text=$3
+  shift 3
+  printf '%b' "$text" | write bad.toml
+  expect_error "$@" -- "$cmd" --config "$tmp/bad.toml" --out "$tmp/out/$out"
 }
 
-write() { cat > "$tmp/$1"; }
 # The first line of a configuration that extends the shipped file $1 (its keys then override).
 extending() { printf 'extends = "%s/experiments/configs/%s"\n' "$PWD" "$1"; }
 
@@ -54,24 +44,17 @@ case "$case_name" in
       || fail "the sliders are not at zero at home: $qline"
     echo "ok [$case_name]: $(grep -F 'min |lambda_i|' <<<"$out")" ;;
   malformed_toml)
-    printf '[machine]\na = = 0.3\n' | write bad.toml
-    expect_error "bad.toml:2:" -- inverse-dynamics --config "$tmp/bad.toml" --out "$tmp/out/f.csv" ;;
+    refuses_config inverse-dynamics f.csv '[machine]\na = = 0.3\n' "bad.toml:2:" ;;
   unknown_key)
-    printf '[machine]\nlegg = 0.4\n' | write bad.toml
-    expect_error "bad.toml:2:" "unknown key" "machine.legg" -- \
-      inverse-dynamics --config "$tmp/bad.toml" --out "$tmp/out/f.csv" ;;
+    refuses_config inverse-dynamics f.csv '[machine]\nlegg = 0.4\n' \
+      "bad.toml:2:" "unknown key" "machine.legg" ;;
   wrong_type)
-    printf '[masses]\nm_p = "heavy"\n' | write bad.toml
-    expect_error "masses.m_p" "heavy" -- \
-      inverse-dynamics --config "$tmp/bad.toml" --out "$tmp/out/f.csv" ;;
+    refuses_config inverse-dynamics f.csv '[masses]\nm_p = "heavy"\n' "masses.m_p" "heavy" ;;
   out_of_range)
-    printf '[masses]\nm_l = -0.906\n' | write bad.toml
-    expect_error "masses.m_l" "-0.906" "positive" -- \
-      inverse-dynamics --config "$tmp/bad.toml" --out "$tmp/out/f.csv" ;;
+    refuses_config inverse-dynamics f.csv '[masses]\nm_l = -0.906\n' \
+      "masses.m_l" "-0.906" "positive" ;;
   leg_too_short)
-    printf '[machine]\nl = 0.1\n' | write bad.toml
-    expect_error "machine.l" "too short" -- \
-      inverse-dynamics --config "$tmp/bad.toml" --out "$tmp/out/f.csv" ;;
+    refuses_config inverse-dynamics f.csv '[machine]\nl = 0.1\n' "machine.l" "too short" ;;
   bad_w)
     expect_error "--w" "1.5" "[0, 1]" -- inverse-dynamics --w 1.5 --out "$tmp/out/f.csv" ;;
   missing_config)
@@ -109,14 +92,12 @@ case "$case_name" in
   bad_plant)
     expect_error "--plant" "ode45" "simbody" -- simulate --plant ode45 --out "$tmp/out/s" ;;
   unknown_controller)
-    printf '[controller]\ntype = "lqr"\n' | write bad.toml
-    expect_error "controller.type" "lqr" "idc" -- simulate --config "$tmp/bad.toml" --out "$tmp/out/s" ;;
+    refuses_config simulate s '[controller]\ntype = "lqr"\n' "controller.type" "lqr" "idc" ;;
   bad_gain)
-    printf '[controller]\ntype = "pbrc"\neps = -0.5\n' | write bad.toml
-    expect_error "controller.eps" "-0.5" -- simulate --config "$tmp/bad.toml" --out "$tmp/out/s" ;;
+    refuses_config simulate s '[controller]\ntype = "pbrc"\neps = -0.5\n' "controller.eps" "-0.5" ;;
   table2_unknown_row)
-    printf '[table2]\nrows = ["idc", "mpc"]\n[controllers.idc]\ntype = "idc"\n' | write bad.toml
-    expect_error "controllers.mpc" -- table2 --config "$tmp/bad.toml" --out "$tmp/out/t2" ;;
+    refuses_config table2 t2 '[table2]\nrows = ["idc", "mpc"]\n[controllers.idc]\ntype = "idc"\n' \
+      "controllers.mpc" ;;
   mc_negative_sigma)
     { extending montecarlo_default.toml; printf '[vary.initial_position]\nsigma_mm = -0.2\n'; } \
       | write bad.toml
@@ -245,11 +226,11 @@ PY
     base='[simulation]\nt_end = 0.3\n[metrics]\nforced_response_lead_s = 1.0\n[table2]\nrows = ["idc", "pd"]\nuncertainty_factors = [0.8]\n[controllers.idc]\ntype = "idc"\nlabel = "IDC"\nomega_n_hz = 3.0\nzeta = 1.0\n[controllers.pd]\ntype = "pd_gravity"\nlabel = "PD+G"\nomega_n_hz = 3.0\nzeta = 1.0\n'
     friction='[effects.friction]\nviscous = 10.0\ncoulomb = 4.0\nsmoothing_velocity = 1e-4\n'
     payload='[effects.payload]\nmass_kg = 0.5\ntime_s = 0.1\n'
-    limit='[effects.actuator]\nforce_limit = 30.0\n'
-    printf '%b' "$base$friction$payload$limit" | write all.toml
+    force_limit='[effects.actuator]\nforce_limit = 30.0\n'
+    printf '%b' "$base$friction$payload$force_limit" | write all.toml
     printf '%b' "$base" | write ideal.toml
     printf '%b' "$base$friction" | write friction.toml
-    printf '%b' "$base$limit" | write actuator.toml
+    printf '%b' "$base$force_limit" | write actuator.toml
     "$pkmlab" effects --config "$tmp/all.toml" --out "$tmp/e" >/dev/null || fail "effects failed"
     for c in ideal friction actuator; do
       "$pkmlab" table2 --config "$tmp/$c.toml" --out "$tmp/t_$c" >/dev/null \

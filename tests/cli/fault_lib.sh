@@ -1,5 +1,5 @@
-# The helpers of the fault cases (fault_case.sh, fault2_case.sh), sourced with pkmlab=$1 and
-# case_name=$2 set: a temporary folder $tmp removed at exit, every run under `timeout` (a hang
+# The helpers of the command-line cases (cli_case.sh, fault_case.sh, fault2_case.sh), sourced
+# with pkmlab=$1 and case_name=$2 set: a temporary folder $tmp removed at exit, every run under `timeout` (a hang
 # fails the case instead of blocking the suite), and the checks below.
 set -u
 tmp=$(mktemp -d)
