@@ -24,10 +24,10 @@ namespace pkmlab {
 // motion.
 struct ControlInput {
   double t = 0;
-  TaskPose x;       // measured platform pose (FK of the sensed joints)
-  TaskVector xdot;  // measured platform velocity (J^-1 q_dot)
-  const KinematicState* kin = nullptr;   // at x
-  TrajectoryPoint desired;               // x_d, x_dot_d, x_ddot_d
+  TaskPose x;                           // measured platform pose (FK of the sensed joints)
+  TaskVector xdot;                      // measured platform velocity (J^-1 q_dot)
+  const KinematicState* kin = nullptr;  // at x
+  TrajectoryPoint desired;              // x_d, x_dot_d, x_ddot_d
   // A controller with states (state_size() > 0): their values, and where to write their rates
   // (nullptr when the caller only wants the forces, e.g. a recording observer).
   const double* z = nullptr;
@@ -36,9 +36,9 @@ struct ControlInput {
 
 // Diagnostics a controller may expose for its last evaluation (for tests and plots).
 struct ControlDiagnostics {
-  TaskVector robust_term;  // RIDC's r; PBRC's dtheta (first nv components); empty: none
-  double robust_norm_arg = 0;                   // ||mu|| (RIDC) or ||xi|| (PBRC)
-  bool saturated = false;  // true: the unit-vector branch; false: the boundary layer
+  TaskVector robust_term;      // RIDC's r; PBRC's dtheta (first nv components); empty: none
+  double robust_norm_arg = 0;  // ||mu|| (RIDC) or ||xi|| (PBRC)
+  bool saturated = false;      // true: the unit-vector branch; false: the boundary layer
 };
 
 // A controller's per-loop data. Controllers with more scratch derive from it.

@@ -131,32 +131,52 @@ void Machine::check_joint_limits(const KinematicState& s) const {
   }
 }
 
+// The four model evaluations, each written once and run in fixed-size arithmetic for the
+// machines' dimensions (with_dimension): the results are those of the fixed types.
 JointVector Machine::simplified_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
                                                  const TaskVector& xddot) const {
   TaskSpaceDynamics d;
   task_space_dynamics(s, xdot, d);
-  return joint_forces(s, d.M * xddot + d.C * xdot + d.G);
+  return with_dimension(d.M.rows(), [&](auto n) -> JointVector {
+    using V = typename Dim<n()>::Vector;
+    using M = typename Dim<n()>::Matrix;
+    return M(s.J_inv).transpose() * (M(d.M) * V(xddot) + M(d.C) * V(xdot) + V(d.G));
+  });
 }
 
 TaskVector Machine::simplified_forward_dynamics(const KinematicState& s, const TaskVector& xdot,
                                                 const JointVector& f) const {
   TaskSpaceDynamics d;
   task_space_dynamics(s, xdot, d);
-  return solve_spd(d.M, s.J.transpose() * f - d.C * xdot - d.G);
+  return with_dimension(d.M.rows(), [&](auto n) -> TaskVector {
+    using V = typename Dim<n()>::Vector;
+    using M = typename Dim<n()>::Matrix;
+    const M Mx = d.M, J = s.J, C = d.C;
+    const V fv = f, v = xdot, G = d.G;
+    return Mx.llt().solve(J.transpose() * fv - C * v - G);
+  });
 }
 
 JointVector Machine::prototype_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
                                                 const TaskVector& xddot) const {
   RigidBodyDynamics d;
   prototype_dynamics(s, xdot, d);
-  return s.J_inv.transpose() * (d.M * xddot + d.h);
+  return with_dimension(d.M.rows(), [&](auto n) -> JointVector {
+    using V = typename Dim<n()>::Vector;
+    using M = typename Dim<n()>::Matrix;
+    return M(s.J_inv).transpose() * (M(d.M) * V(xddot) + V(d.h));
+  });
 }
 
 TaskVector Machine::prototype_forward_dynamics(const KinematicState& s, const TaskVector& xdot,
                                                const JointVector& f) const {
   RigidBodyDynamics d;
   prototype_dynamics(s, xdot, d);
-  return solve_spd(d.M, s.J.transpose() * f - d.h);
+  return with_dimension(d.M.rows(), [&](auto n) -> TaskVector {
+    using V = typename Dim<n()>::Vector;
+    using M = typename Dim<n()>::Matrix;
+    return M(d.M).llt().solve(M(s.J).transpose() * V(f) - V(d.h));
+  });
 }
 
 std::string Machine::pose_text(const TaskPose& x) const {

@@ -124,10 +124,10 @@ struct MechanismDrawing {
 class KinematicState {
  public:
   virtual ~KinematicState() = default;
-  TaskPose p;     // the platform's pose of this state
-  JointVector q;  // joint values IK(p)
-  Jacobian J;     // q_dot = J x_dot (nq x nv)
-  Jacobian J_inv; // J^-1 (nv x nq)
+  TaskPose p;      // the platform's pose of this state
+  JointVector q;   // joint values IK(p)
+  Jacobian J;      // q_dot = J x_dot (nq x nv)
+  Jacobian J_inv;  // J^-1 (nv x nq)
   void resize(int npose, int nq, int nv) {
     p.setZero(npose);
     q.setZero(nq);
@@ -266,7 +266,8 @@ class Machine {
   // The model with one mass-distribution factor per leg (model validation); with w_i = w for
   // every leg it is the model itself.
   virtual JointVector per_leg_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
-                                               const TaskVector& xddot, const JointVector& w) const = 0;
+                                               const TaskVector& xddot,
+                                               const JointVector& w) const = 0;
   // f = J^-T (M_x x_ddot + C_x x_dot + G_x) and x_ddot = M_x^-1 (J^T f - C_x x_dot - G_x).
   JointVector simplified_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
                                           const TaskVector& xddot) const;

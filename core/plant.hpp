@@ -76,7 +76,7 @@ class Plant {
                               JointVector& q, JointVector& qdot) const {
     (void)z;
     q = s.q;
-    qdot = s.J * xdot;
+    qdot = mul(s.J, xdot);
   }
   // Whether joint_readings() are the joints' own q = IK(x), q_dot = J x_dot at every state (the
   // default); false for a plant that reads something else (a motor-side encoder).

@@ -65,7 +65,7 @@ class JointSensor {
       return truth;
     }
     if (opt_.fk_start == FkStart::TruePosition) d.guess = truth.p;
-    return measure_joints(t, truth.q, truth.J * xdot, d, x_m, xdot_m);
+    return measure_joints(t, truth.q, mul(truth.J, xdot), d, x_m, xdot_m);
   }
 
   // The joint path from the encoders' readings q, q_dot at time t (q + noise n(t) when enabled),
@@ -73,7 +73,8 @@ class JointSensor {
   const KinematicState& measure_joints(double t, const JointVector& q, const JointVector& qdot,
                                        SensorData& d, TaskPose& x_m, TaskVector& xdot_m) const {
     const FkResult r = opt_.noise.enabled()
-                           ? machine_->forward_kinematics(q + opt_.noise.at(t, static_cast<int>(q.size())), d.guess, opt_.fk)
+                           ? machine_->forward_kinematics(
+                                 q + opt_.noise.at(t, static_cast<int>(q.size())), d.guess, opt_.fk)
                            : machine_->forward_kinematics(q, d.guess, opt_.fk);
     return from_fk(r, qdot, d, x_m, xdot_m);
   }
@@ -84,9 +85,10 @@ class JointSensor {
   const KinematicState& measure_sampled(double t, const JointVector& q, const JointVector& qdot,
                                         SensorData& d, TaskPose& x_m, TaskVector& xdot_m) const {
     JointVector q_m, qdot_m;
-    effects::sampled_readings(opt_.sampled, d.history,
-                              opt_.noise.enabled() ? JointVector(q + opt_.noise.at(t, static_cast<int>(q.size()))) : q, qdot,
-                              q_m, qdot_m);
+    effects::sampled_readings(
+        opt_.sampled, d.history,
+        opt_.noise.enabled() ? JointVector(q + opt_.noise.at(t, static_cast<int>(q.size()))) : q,
+        qdot, q_m, qdot_m);
     return from_fk(machine_->forward_kinematics(q_m, d.guess, opt_.fk), qdot_m, d, x_m, xdot_m);
   }
 
@@ -101,7 +103,7 @@ class JointSensor {
     d.guess = r.p;
     x_m = r.p;
     machine_->kinematics(x_m, *d.kin, opt_.fk.limits);
-    xdot_m = d.kin->J_inv * qdot;
+    xdot_m = mul(d.kin->J_inv, qdot);
     return *d.kin;
   }
 

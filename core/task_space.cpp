@@ -59,7 +59,8 @@ TaskSpace TaskSpace::r3_so3() {
   s.kind_ = Kind::R3xSO3;
   s.nv_ = 6;
   s.npose_ = 7;
-  for (const char* name : {"x", "y", "z"}) s.coordinates_.push_back({name, "m", 1.0, "mm", 1e3, false});
+  for (const char* name : {"x", "y", "z"})
+    s.coordinates_.push_back({name, "m", 1.0, "mm", 1e3, false});
   for (const char* name : {"roll", "pitch", "yaw"})
     s.coordinates_.push_back({name, "deg", kRadToDeg, "mrad", 1e3, true});
   return s;

@@ -122,6 +122,36 @@ auto with_fixed_size(const TaskMatrix& M, F&& f) {
       return f(M);
   }
 }
+// f(N) with N an std::integral_constant: 3 or 6 for those dimensions, Eigen::Dynamic otherwise,
+// so that f can write a formula once in the types Dim<N>::Vector / Matrix and run it in Eigen's
+// fixed-size arithmetic for the dimensions of pkmlab's machines.
+template <int N>
+struct Dim {
+  static constexpr int kMax = N == Eigen::Dynamic ? kMaxDof : N;
+  using Vector = Eigen::Matrix<double, N, 1, Eigen::ColMajor, kMax, 1>;
+  using Matrix = Eigen::Matrix<double, N, N, Eigen::ColMajor, kMax, kMax>;
+};
+template <class F>
+auto with_dimension(Eigen::Index n, F&& f) {
+  if (n == 3) return f(std::integral_constant<int, 3>{});
+  if (n == 6) return f(std::integral_constant<int, 6>{});
+  return f(std::integral_constant<int, Eigen::Dynamic>{});
+}
+
+// A x and A B in Eigen's fixed-size arithmetic for the square dimensions 3 and 6: a machine of
+// pkmlab's today gets the very floating-point operations of its fixed types (Eigen's dynamic-size
+// product sums in another order), so that its results did not move with the types.
+inline TaskVector mul(const TaskMatrix& A, const TaskVector& x) {
+  if (A.rows() == 3 && A.cols() == 3) return Mat3(A) * Vec3(x);
+  if (A.rows() == 6 && A.cols() == 6) return Mat6(A) * Vec6(x);
+  return A * x;
+}
+inline TaskVector mul(const TaskMatrix& A, const Vec3& x) { return mul(A, TaskVector(x)); }
+inline TaskMatrix mul(const TaskMatrix& A, const TaskMatrix& B) {
+  if (A.rows() == 3 && A.cols() == 3 && B.rows() == 3 && B.cols() == 3) return Mat3(A) * Mat3(B);
+  if (A.rows() == 6 && A.cols() == 6 && B.rows() == 6 && B.cols() == 6) return Mat6(A) * Mat6(B);
+  return A * B;
+}
 // M^-1 (3 x 3: by cofactors, as Eigen's fixed-size inverse).
 inline TaskMatrix inverse_of(const TaskMatrix& M) {
   return with_fixed_size(M, [](const auto& m) -> TaskMatrix { return m.inverse(); });

@@ -460,15 +460,18 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
   } catch (const KinematicsError& e) {
     res.ok = false;
     res.failure_kind = KinematicsError::kind_name(e.kind());
-    res.failure_message = std::string(e.what()) + " (" + state_str(L.last_t, L.last_y, L.path.npose) + ")";
+    res.failure_message =
+        std::string(e.what()) + " (" + state_str(L.last_t, L.last_y, L.path.npose) + ")";
   } catch (const CvodeError& e) {
     res.ok = false;
     res.failure_kind = "cvode";
-    res.failure_message = std::string(e.what()) + " (" + state_str(L.last_t, L.last_y, L.path.npose) + ")";
+    res.failure_message =
+        std::string(e.what()) + " (" + state_str(L.last_t, L.last_y, L.path.npose) + ")";
   } catch (const std::exception& e) {  // pkmlab::Error, or anything a user's controller throws
     res.ok = false;
     res.failure_kind = "error";
-    res.failure_message = std::string(e.what()) + " (" + state_str(L.last_t, L.last_y, L.path.npose) + ")";
+    res.failure_message =
+        std::string(e.what()) + " (" + state_str(L.last_t, L.last_y, L.path.npose) + ")";
   }
   if (!res.ok) {
     res.failure_t = L.last_t;

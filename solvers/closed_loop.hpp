@@ -107,8 +107,8 @@ struct SimulationResult {
   // the message (with the time and the state), and where.
   std::string failure_kind, failure_message;
   double failure_t = 0;
-  MechanicalState failure_state;      // (x, x_dot) at the failure
-  std::vector<Sample> samples;        // up to the failure, if any
+  MechanicalState failure_state;  // (x, x_dot) at the failure
+  std::vector<Sample> samples;    // up to the failure, if any
   // With SimulationOptions::record_states: the internal states (plant's, then controller's)
   // at each sample, states_per_sample values a sample, sample after sample.
   int states_per_sample = 0;

@@ -30,7 +30,15 @@ class Linearisation {
         operating_point_(mo.operating_point),
         np_(plant.state_size()),
         nc_(controller.state_size()),
-        n_(6 + np_) {
+        npose_(path_.npose),
+        nv_(path_.nv),
+        nx_(path_.mechanical_size()),
+        nq_(plant.machine().nq()),
+        n_(nx_ + np_) {
+    if (npose_ != nv_)
+      throw Error(
+          "sampled-data margin: the linearisation perturbs the pose's coordinates, which needs a "
+          "vector task space (this machine's has orientation)");
     path_.joint_limits = false;  // a linearisation, not a run
     const effects::SampledSensing& s = sensor_.options().sampled;
     // What the sensing reads of its past (core/effects/sensing.hpp): the positions up to
@@ -39,7 +47,7 @@ class Linearisation {
     memory_ = s.on ? s.delay_periods + 1 : 0;
     rates_ = s.on && s.velocity == effects::SampledSensing::Velocity::Exact;
     filter_ = s.on && s.velocity == effects::SampledSensing::Velocity::Filter;
-    h_ = 3 * memory_ * (rates_ ? 2 : 1) + (filter_ ? 3 : 0);
+    h_ = nq_ * memory_ * (rates_ ? 2 : 1) + (filter_ ? nq_ : 0);
     z_ = VectorXd::Zero(std::max(nc_, 1));
     zdot_ = VectorXd::Zero(std::max(nc_, 1));
     controller_ = &controller;
@@ -60,7 +68,7 @@ class Linearisation {
     const VectorXd y = nominal_state(t);  // after the memory's: the controller's states at t
     const VectorXd m0 = pack(h0);
     // The sensing-and-control path: u = f (3), and the memory after the instant.
-    MatrixXd Fy(3, n_), Fm(3, h_), My(h_, n_), Mm(h_, h_);
+    MatrixXd Fy(nq_, n_), Fm(nq_, h_), My(h_, n_), Mm(h_, h_);
     VectorXd yp = y, mp = m0;
     for (int j = 0; j < n_ + h_; ++j) {
       const bool in_y = j < n_;
@@ -85,10 +93,10 @@ class Linearisation {
     const JointVector f0 = control(t, y, memory(h0, m0));
     // The plant under the held command: y_dot = a(y, f), linearised; then over one period
     // exp([A B; 0 0] T) = [Ad Bd; 0 I].
-    MatrixXd aug = MatrixXd::Zero(n_ + 3, n_ + 3);
+    MatrixXd aug = MatrixXd::Zero(n_ + nq_, n_ + nq_);
     VectorXd u = y;
     JointVector fu = f0;
-    for (int j = 0; j < n_ + 3; ++j) {
+    for (int j = 0; j < n_ + nq_; ++j) {
       const bool in_y = j < n_;
       double& v = in_y ? u(j) : fu(j - n_);
       const double base = v, d = step_ * std::max(1.0, std::abs(base));
@@ -100,7 +108,7 @@ class Linearisation {
       aug.col(j).head(n_) = (ap - am) / (2.0 * d);
     }
     const MatrixXd E = (aug * period_).exp();
-    const MatrixXd Ad = E.topLeftCorner(n_, n_), Bd = E.topRightCorner(n_, 3);
+    const MatrixXd Ad = E.topLeftCorner(n_, n_), Bd = E.topRightCorner(n_, nq_);
     MatrixXd Phi(n_ + h_, n_ + h_);
     Phi.topLeftCorner(n_, n_) = Ad + Bd * Fy;
     if (h_ > 0) {
@@ -127,21 +135,21 @@ class Linearisation {
   VectorXd nominal_state(double t) {
     const TrajectoryPoint d = path_.trajectory->sample(t);
     VectorXd y = VectorXd::Zero(n_);
-    y.head<3>() = d.p;
-    y.segment<3>(3) = d.v;
+    y.head(npose_) = d.p;
+    y.segment(npose_, nv_) = d.v;
     if (nc_ > 0) controller_->initial_state(z_.data());
     if (operating_point_) {
       const MarginOptions::OperatingPoint op = operating_point_(t);
-      y.head<3>() -= op.e;
-      y.segment<3>(3) -= op.edot;
+      if (op.e.size() == nv_) y.head(npose_) -= op.e;
+      if (op.edot.size() == nv_) y.segment(npose_, nv_) -= op.edot;
       if (nc_ > 0 && static_cast<int>(op.z.size()) == nc_)
         for (int k = 0; k < nc_; ++k) z_(k) = op.z[static_cast<std::size_t>(k)];
     }
     if (np_ > 0) {
-      path_.true_kinematics(y.head<3>());
+      path_.true_kinematics(y.head(npose_));
       const JointVector f0 =
-          plant_.machine().prototype_inverse_dynamics(*path_.s_true, y.segment<3>(3), d.a);
-      plant_.initial_state(*path_.s_true, d.v, f0, y.data() + 6);
+          plant_.machine().prototype_inverse_dynamics(*path_.s_true, y.segment(npose_, nv_), d.a);
+      plant_.initial_state(*path_.s_true, d.v, f0, y.data() + nx_);
     }
     return y;
   }
@@ -158,12 +166,13 @@ class Linearisation {
 
   // The plant's rates (x_dot, x_ddot, internal) under the held command f.
   VectorXd rate(double t, const VectorXd& y, const JointVector& f) {
-    path_.true_kinematics(y.head<3>());
+    path_.true_kinematics(y.head(npose_));
     VectorXd r = VectorXd::Zero(n_);
-    const TaskVector xdot = y.segment<3>(3);
-    const TaskVector xddot = plant_.dynamics(t, *path_.s_true, xdot, f, y.data() + 6, r.data() + 6);
-    r.head<3>() = xdot;
-    r.segment<3>(3) = xddot;
+    const TaskVector xdot = y.segment(npose_, nv_);
+    const TaskVector xddot =
+        plant_.dynamics(t, *path_.s_true, xdot, f, y.data() + nx_, r.data() + nx_);
+    r.head(npose_) = xdot;
+    r.segment(npose_, nv_) = xddot;
     return r;
   }
 
@@ -172,10 +181,10 @@ class Linearisation {
   VectorXd pack(const SensingHistory& h) const {
     VectorXd m(h_);
     for (int k = 0; k < memory_; ++k) {
-      m.segment<3>(3 * k) = h.q_ago(k);
-      if (rates_) m.segment<3>(3 * memory_ + 3 * k) = h.qdot_ago(k);
+      m.segment(nq_ * k, nq_) = h.q_ago(k);
+      if (rates_) m.segment(nq_ * memory_ + nq_ * k, nq_) = h.qdot_ago(k);
     }
-    if (filter_) m.tail<3>() = h.filtered;
+    if (filter_) m.tail(nq_) = h.filtered;
     return m;
   }
   // `base` with the memory m in place (nullptr without sampled sensing: no memory).
@@ -186,10 +195,10 @@ class Linearisation {
     constexpr int kSize = SensingHistory::kSize;
     for (int k = 0; k < memory_; ++k) {
       const auto at = static_cast<std::size_t>((out.head - k + kSize) % kSize);
-      out.q[at] = m.segment<3>(3 * k);
-      if (rates_) out.qdot[at] = m.segment<3>(3 * memory_ + 3 * k);
+      out.q[at] = m.segment(nq_ * k, nq_);
+      if (rates_) out.qdot[at] = m.segment(nq_ * memory_ + nq_ * k, nq_);
     }
-    if (filter_) out.filtered = m.tail<3>();
+    if (filter_) out.filtered = m.tail(nq_);
     return &out;
   }
 
@@ -199,7 +208,7 @@ class Linearisation {
   double period_, step_;
   std::function<MarginOptions::OperatingPoint(double)> operating_point_;
   const Controller* controller_ = nullptr;
-  int np_, nc_, n_, memory_ = 0, h_ = 0;
+  int np_, nc_, npose_, nv_, nx_, nq_, n_, memory_ = 0, h_ = 0;
   bool rates_ = false, filter_ = false;
   VectorXd z_, zdot_, full_;
   SensingHistory scratch_;

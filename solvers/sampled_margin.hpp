@@ -33,7 +33,7 @@ struct MarginOptions {
   // and its controller's states (empty: initial_state()), e.g. from the ideal loop's run; no
   // function: on the desired motion (e = 0) with the controller's initial states.
   struct OperatingPoint {
-    TaskVector e = TaskVector::Zero(), edot = TaskVector::Zero();
+    TaskVector e, edot;  // nv values each (empty: zero)
     std::vector<double> z;
   };
   std::function<OperatingPoint(double)> operating_point;

@@ -154,8 +154,8 @@ StabilityVerdict stability_of(const Plant& plant, const SimulationResult& run,
     const auto s = plant.machine().create_state();
     plant.machine().kinematics(run.samples.front().xd, *s);
     count_m = joint * with_fixed_size(s->J_inv, [](const auto& m) {
-      return Eigen::JacobiSVD<std::decay_t<decltype(m)>>(m).singularValues()(0);
-    });
+                return Eigen::JacobiSVD<std::decay_t<decltype(m)>>(m).singularValues()(0);
+              });
   }
   std::vector<JointVector> f;
   if (commands) {

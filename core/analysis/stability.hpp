@@ -38,6 +38,7 @@
 #include <span>
 #include <string>
 
+#include "core/task_space.hpp"
 #include "core/types.hpp"
 
 namespace pkmlab {
@@ -65,7 +66,7 @@ struct TimeInterval {
 };
 
 struct VerdictInput {
-  std::span<const double> t;  // the output grid, strictly increasing, equally spaced
+  std::span<const double> t;      // the output grid, strictly increasing, equally spaced
   std::span<const TaskVector> e;  // e = x_d (-) x at t
   // Per sample: whether an actuator's command exceeds its limit (empty: no force limit).
   std::span<const char> saturated;

@@ -31,7 +31,7 @@ JointVector InverseDynamicsController::joint_forces(const ControlInput& in, Cont
   const TaskVector u = in.desired.a + kd_ * e_dot + kp_ * e;  // Eq. 28
   TaskSpaceDynamics d;
   model().task_space_dynamics(*in.kin, in.xdot, d);
-  const TaskVector f_x = d.M * u + d.C * in.xdot + d.G;  // Eq. 23
+  const TaskVector f_x = mul(d.M, u) + mul(d.C, in.xdot) + d.G;  // Eq. 23
   return pkmlab::joint_forces(*in.kin, f_x);
 }
 

@@ -89,7 +89,7 @@ std::optional<double> PassivityBasedRobustController::bandwidth_hz(
     m.task_space_dynamics(s, pt.v, d);
     Regressor Y;
     m.regressor(s, pt.v, pt.a, pt.v, Y);
-    const TaskMatrix G = inverse_of(d.M) * (d.C + k_eff_of(Y, p));
+    const TaskMatrix G = mul(inverse_of(d.M), TaskMatrix(d.C + k_eff_of(Y, p)));
     return max_pole(p.Lambda * G, p.Lambda * TaskMatrix::Identity(G.rows(), G.cols()) + G);
   });
   return fastest / (2.0 * kPi);
@@ -105,9 +105,12 @@ std::optional<double> PassivityBasedRobustController::slowest_decay_rate(
     m.task_space_dynamics(s, pt.v, d);
     Regressor Y;
     m.regressor(s, pt.v, pt.a, pt.v, Y);
-    const TaskMatrix G = inverse_of(d.M) * (d.C + k_eff_of(Y, p));
+    const TaskMatrix G = mul(inverse_of(d.M), TaskMatrix(d.C + k_eff_of(Y, p)));
     const double r_decay = with_fixed_size(G, [](const auto& g) {
-      return Eigen::EigenSolver<std::decay_t<decltype(g)>>(g, false).eigenvalues().real().minCoeff();
+      return Eigen::EigenSolver<std::decay_t<decltype(g)>>(g, false)
+          .eigenvalues()
+          .real()
+          .minCoeff();
     });
     return std::min(p.Lambda, r_decay);
   });

@@ -109,12 +109,19 @@ RobustInverseDynamicsController::RobustInverseDynamicsController(MachinePtr mode
   rho1_ = b.alpha * K_norm_ / (1.0 - b.alpha);
 }
 
+TaskVector RobustInverseDynamicsController::error_weight(const ErrorState& E) const {
+  // B^T Q E; for three coordinates in Eigen's fixed-size arithmetic (as before the types had the
+  // machine's size).
+  if (nv_ == 3) return Eigen::Matrix<double, 3, 6>(BtQ_) * Vec6(E);
+  return BtQ_ * E;
+}
+
 double RobustInverseDynamicsController::rho(const ErrorState& E) const {
   return rho0_ + rho1_ * E.norm();
 }
 
 TaskVector RobustInverseDynamicsController::robust_term(const ErrorState& E) const {  // Eq. 43
-  const TaskVector mu = BtQ_ * E;
+  const TaskVector mu = error_weight(E);
   const double n = mu.norm();
   const double denom = n > params_.eps ? n : params_.eps;
   return (rho(E) / denom) * mu;
@@ -127,14 +134,14 @@ JointVector RobustInverseDynamicsController::joint_forces(const ControlInput& in
   ErrorState E(2 * nv);
   E.head(nv) = model().task_space().difference(in.desired.p, in.x);  // e
   E.tail(nv) = in.desired.v - in.xdot;                               // e_dot
-  const TaskVector mu = BtQ_ * E;
+  const TaskVector mu = error_weight(E);
   const double n = mu.norm();
   const bool saturated = n > params_.eps;
   const TaskVector r = (rho(E) / (saturated ? n : params_.eps)) * mu;
   const TaskVector u = in.desired.a + kd_ * E.tail(nv) + kp_ * E.head(nv) + r;  // Eq. 38
   TaskSpaceDynamics d;
   model().task_space_dynamics(*in.kin, in.xdot, d);
-  const TaskVector f_x = d.M * u + d.C * in.xdot + d.G;  // Eq. 32
+  const TaskVector f_x = mul(d.M, u) + mul(d.C, in.xdot) + d.G;  // Eq. 32
   data.diagnostics.robust_term = r;
   data.diagnostics.robust_norm_arg = n;
   data.diagnostics.saturated = saturated;
@@ -191,14 +198,15 @@ RidcBounds compute_ridc_bounds(const Machine& truth, const Machine& model, const
     TaskSpaceDynamics hat;
     model.task_space_dynamics(*s, pt.v, hat);
     const TaskMatrix M_inv = inverse_of(rb.M);
-    const double alpha = spectral_norm(TaskMatrix::Identity(M_inv.rows(), M_inv.cols()) - M_inv * hat.M);
+    const double alpha =
+        spectral_norm(TaskMatrix::Identity(M_inv.rows(), M_inv.cols()) - mul(M_inv, hat.M));
     b.X_M = std::max(b.X_M, pt.a.norm());
     if (alpha > b.alpha) {
       b.alpha = alpha;
       t_alpha = t;
     }
     b.M_M = std::max(b.M_M, spectral_norm(M_inv));
-    b.Phi = std::max(b.Phi, (hat.C * pt.v + hat.G - rb.h).norm());
+    b.Phi = std::max(b.Phi, (mul(hat.C, pt.v) + hat.G - rb.h).norm());
   }
   if (!(b.alpha < 1.0))
     throw Error("compute_ridc_bounds: alpha = max ||I - M^-1 M^_x|| = " +

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "core/errors.hpp"
 
@@ -19,6 +20,16 @@ EffectsPlant::EffectsPlant(std::unique_ptr<Plant> base, std::unique_ptr<Plant> l
     : base_(std::move(base)), loaded_(std::move(loaded)), e_(e) {
   if (!base_) throw Error("EffectsPlant: no base plant");
   nq_ = base_->machine().nq();
+  // Sizes: the motor side's weight per joint (none given: zero), a pulse per task coordinate.
+  if (e_.mode.motor_gravity.size() == 0) e_.mode.motor_gravity = JointVector::Zero(nq_);
+  if (e_.mode.motor_gravity.size() != nq_)
+    throw Error("EffectsPlant: the motor side's weight has " +
+                std::to_string(e_.mode.motor_gravity.size()) + " values for " +
+                std::to_string(nq_) + " joints");
+  if (e_.disturbances.pulse() && e_.disturbances.pulse_force_N.size() != base_->machine().nv())
+    throw Error("EffectsPlant: the force pulse has " +
+                std::to_string(e_.disturbances.pulse_force_N.size()) +
+                " values for a task space of dimension " + std::to_string(base_->machine().nv()));
   if (e_.disturbances.payload()) {
     if (!loaded_) throw Error("EffectsPlant: a payload step needs the loaded plant");
     require_same_type(base_->machine(), loaded_->machine(), "EffectsPlant: the loaded plant");
@@ -67,14 +78,14 @@ EffectsPlant::EffectsPlant(std::unique_ptr<Plant> base, std::unique_ptr<Plant> l
   machine().kinematics(machine().home(), *s);
   RigidBodyDynamics rb;
   machine().prototype_dynamics(*s, TaskVector::Zero(machine().nv()), rb);
-  const TaskMatrix Mq = s->J_inv.transpose() * rb.M * s->J_inv;
+  const TaskMatrix Mq = mul(mul(TaskMatrix(s->J_inv.transpose()), rb.M), s->J_inv);
   double lightest = std::numeric_limits<double>::infinity();
   for (Eigen::Index i = 0; i < Mq.rows(); ++i) lightest = std::min(lightest, Mq(i, i));
   joint_mass_ = std::max(1e-12, lightest);
 }
 
 TaskVector EffectsPlant::acceleration(const KinematicState& s, const TaskVector& xdot,
-                                const JointVector& f) const {
+                                      const JointVector& f) const {
   if (layout_.size > 0 || base_->state_size() > 0)
     throw Error("EffectsPlant: acceleration() without states; call dynamics()");
   return dynamics(0.0, s, xdot, f, nullptr, nullptr);
@@ -104,8 +115,8 @@ bool EffectsPlant::saturated(const JointVector& f_command, const double* z) cons
   return false;
 }
 
-TaskVector EffectsPlant::passive_force(const KinematicState& s, const TaskVector& xdot, const double* zp,
-                                 double* zpdot, double* power) const {
+TaskVector EffectsPlant::passive_force(const KinematicState& s, const TaskVector& xdot,
+                                       const double* zp, double* zpdot, double* power) const {
   PassiveJacobian Jp;
   machine().passive_jacobian(s, Jp);
   TaskVector Q = TaskVector::Zero(machine().nv());
@@ -132,7 +143,7 @@ TaskVector EffectsPlant::passive_force(const KinematicState& s, const TaskVector
 }
 
 TaskVector EffectsPlant::dynamics(double t, const KinematicState& s, const TaskVector& xdot,
-                            const JointVector& f, const double* z, double* zdot) const {
+                                  const JointVector& f, const double* z, double* zdot) const {
   const int nb = base_states();
   const double* ze = z ? z + nb : nullptr;
   double* zed = zdot ? zdot + nb : nullptr;
@@ -158,7 +169,7 @@ TaskVector EffectsPlant::dynamics(double t, const KinematicState& s, const TaskV
       if (a.force_limit > 0.0) fa(i) = clamp_abs(fa(i), a.force_limit);
     }
   }
-  const JointVector qdot = s.J * xdot;
+  const JointVector qdot = mul(s.J, xdot);
   // The transmission: the joint receives the spring-damper's force.
   JointVector f_joint = fa;
   if (layout_.mode >= 0) {
@@ -200,7 +211,7 @@ void EffectsPlant::initial_state(const KinematicState& s, const TaskVector& xdot
                                  const JointVector& f0, double* z) const {
   base_->initial_state(s, xdot, f0, z);
   double* ze = z + base_states();
-  const JointVector qdot = s.J * xdot;
+  const JointVector qdot = mul(s.J, xdot);
   // The force the joints need at the start: the rigid machine's plus the friction in steady
   // sliding (LuGre's bristles at their steady state).
   JointVector need = f0;
@@ -348,7 +359,7 @@ FrictionPower EffectsPlant::friction_power(const KinematicState& s, const TaskVe
                                            const double* z) const {
   FrictionPower p;
   const double* ze = z + base_states();
-  const JointVector qdot = s.J * xdot;
+  const JointVector qdot = mul(s.J, xdot);
   if (e_.actuated.enabled())
     for (int i = 0; i < nq_; ++i) {
       const double v = qdot(i);

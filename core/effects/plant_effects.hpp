@@ -41,7 +41,7 @@ struct StructuralMode {
   double motor_mass = 0.0;
   // Gravity's force on the motor side at each joint (N or N m: m_m g . axis on a slide, the
   // weight the rigid body no longer carries; DriveInertia::gravity x motor_mass).
-  JointVector motor_gravity;  // nq values (set with motor_mass)
+  JointVector motor_gravity;      // nq values (set with motor_mass)
   bool encoder_on_motor = false;  // the encoder reads the motor side (else the joint side)
   bool enabled() const { return frequency_hz > 0.0; }
   double stiffness() const {
@@ -145,7 +145,7 @@ class EffectsPlant final : public Plant {
   };
   // The passive joints' generalised force on x (N) and, for LuGre, the bristles' rates.
   TaskVector passive_force(const KinematicState& s, const TaskVector& xdot, const double* zp,
-                     double* zpdot, double* power) const;
+                           double* zpdot, double* power) const;
 
   std::unique_ptr<Plant> base_, loaded_;
   PlantEffects e_;

@@ -32,7 +32,9 @@ struct SensingHistory {
   int head = 0;  // the newest entry
   bool primed = false;
   JointVector filtered;
-  const JointVector& q_ago(int k) const { return q[static_cast<std::size_t>((head - k + kSize) % kSize)]; }
+  const JointVector& q_ago(int k) const {
+    return q[static_cast<std::size_t>((head - k + kSize) % kSize)];
+  }
   const JointVector& qdot_ago(int k) const {
     return qdot[static_cast<std::size_t>((head - k + kSize) % kSize)];
   }

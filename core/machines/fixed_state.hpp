@@ -31,4 +31,27 @@ class FixedKinematicState : public KinematicState {
   FixedKinematicState& operator=(const FixedKinematicState&) = default;
 };
 
+// The dynamics' matrices in fixed-size types, where a machine's model computes them, then stored
+// in the interface's (TaskSpaceDynamics, RigidBodyDynamics): Eigen evaluates a fixed-size
+// product into a fixed-size destination in its own order, which the results keep.
+template <int N>
+struct FixedTaskSpaceDynamics {
+  Eigen::Matrix<double, N, N> M = Eigen::Matrix<double, N, N>::Zero(), C = M;
+  Eigen::Matrix<double, N, 1> G = Eigen::Matrix<double, N, 1>::Zero();
+  void store(TaskSpaceDynamics& out) const {
+    out.M = M;
+    out.C = C;
+    out.G = G;
+  }
+};
+template <int N>
+struct FixedRigidBodyDynamics {
+  Eigen::Matrix<double, N, N> M = Eigen::Matrix<double, N, N>::Zero();
+  Eigen::Matrix<double, N, 1> h = Eigen::Matrix<double, N, 1>::Zero();
+  void store(RigidBodyDynamics& out) const {
+    out.M = M;
+    out.h = h;
+  }
+};
+
 }  // namespace pkmlab

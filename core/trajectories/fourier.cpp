@@ -23,6 +23,8 @@ TrajectoryPoint FourierTrajectory::sample(double t) const {
   const double w = 2 * kPi * f_;
   TrajectoryPoint out;
   out.p = c_;
+  out.v = Vec3::Zero();
+  out.a = Vec3::Zero();
   for (Eigen::Index l = 0; l < a_.cols(); ++l) {
     const double wl = w * static_cast<double>(l + 1);
     const double s = std::sin(wl * t), c = std::cos(wl * t);

@@ -76,7 +76,7 @@ int run_kinematics(const KinematicsOptions& opt, const std::string& command_line
     const TrajectoryPoint pt = traj->sample(t);
     machine.kinematics(pt.p, *s);
     machine.check_joint_limits(*s);
-    const Vec3 qd = s->J * pt.v;
+    const Vec3 qd = mul(s->J, pt.v);
     const SingularityMeasures m = machine.singularity_measures(*s);
     csv.row({t, pt.p.x(), pt.p.y(), pt.p.z(), s->q(0), s->q(1), s->q(2), qd(0), qd(1), qd(2),
              m.min_abs_lambda, m.cond_j});

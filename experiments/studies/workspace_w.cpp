@@ -43,7 +43,7 @@ void motion_demand(const Machine& m, const Trajectory& traj, double t_end, Circl
     c.peak_speed = std::max(c.peak_speed, p.v.norm());
     c.peak_acceleration = std::max(c.peak_acceleration, p.a.norm());
     c.peak_inertial = std::max(c.peak_inertial,
-                               joint_forces(*s, rb.M * p.a + rb.h - rb0.h).cwiseAbs().maxCoeff());
+                               joint_forces(*s, mul(rb.M, p.a) + rb.h - rb0.h).cwiseAbs().maxCoeff());
     c.peak_gravity = std::max(c.peak_gravity, joint_forces(*s, rb0.h).cwiseAbs().maxCoeff());
   }
 }

@@ -19,10 +19,19 @@ namespace py = pybind11;
 // A point or vector of three finite numbers from any sequence or array; throws pkmlab::Error
 // naming `what` otherwise.
 Vec3 vec3(const py::handle& v, const char* what);
-py::array_t<double> array(const Vec3& v);
-py::array_t<double> array(const Mat3& m);
-// Rows x cols of a column-major Eigen matrix.
+// Rows x cols of a column-major Eigen matrix; n values as a 1-D array.
 py::array_t<double> array(const double* col_major, py::ssize_t rows, py::ssize_t cols);
+py::array_t<double> vector_array(const double* v, py::ssize_t n);
+// An Eigen vector (of the machine's dimension) as a 1-D array, a matrix as a 2-D one.
+template <class Derived>
+py::array_t<double> array(const Eigen::MatrixBase<Derived>& m) {
+  const typename Derived::PlainObject p = m;  // column-major
+  if constexpr (Derived::ColsAtCompileTime == 1) {
+    return vector_array(p.data(), static_cast<py::ssize_t>(p.size()));
+  } else {
+    return array(p.data(), static_cast<py::ssize_t>(p.rows()), static_cast<py::ssize_t>(p.cols()));
+  }
+}
 
 // Where a configuration comes from: a file (str or os.PathLike), or a dict written as TOML text
 // under the name "<dict>" (its values: tables, arrays, str, bool, int, float). Read with the GIL.

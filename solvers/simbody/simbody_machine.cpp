@@ -75,7 +75,7 @@ SimbodyInverseDynamics SimbodyMachineModel::inverse_dynamics(const KinematicStat
   System& m = *system_;
   const std::lock_guard<std::mutex> lock(m.mutex);
   return m.guarded("inverse dynamics", s.p, xdot, [&] {
-    const Vec3 qddot = s.J * xddot + machine_->jdot_times_xdot(s, xdot);
+    const Vec3 qddot = mul(s.J, xddot) + machine_->jdot_times_xdot(s, xdot);
     for (int i = 0; i < 3; ++i) m.prescribed_udot[i] = qddot(i);
     m.set_state(m.inv, s, xdot);
     m.inv.invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);  // the prescribed udot changed

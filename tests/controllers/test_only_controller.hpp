@@ -35,7 +35,7 @@ class TestPdController final : public Controller {
     TaskSpaceDynamics d;  // the model's dynamics at the last input
   };
   std::unique_ptr<ControllerData> create_data() const override { return std::make_unique<Data>(); }
-  Vec3 joint_forces(const ControlInput& in, ControllerData& data) const override {
+  JointVector joint_forces(const ControlInput& in, ControllerData& data) const override {
     auto& d = static_cast<Data&>(data).d;
     model().task_space_dynamics(*in.kin, in.xdot, d);
     const Vec3 u = p_.kp * (in.desired.p - in.x) + p_.kd * (in.desired.v - in.xdot);

@@ -158,7 +158,9 @@ TEST(ControllerBandwidth, BadContextsAreRefusedAndControllersWithoutARuleSaySo) 
   }
   struct NoRule final : Controller {
     explicit NoRule(MachinePtr m) : Controller(std::move(m), "no_rule") {}
-    Vec3 joint_forces(const ControlInput&, ControllerData&) const override { return Vec3::Zero(); }
+    JointVector joint_forces(const ControlInput&, ControllerData&) const override {
+      return Vec3::Zero();
+    }
     std::string name() const override { return "no_rule"; }
   };
   const NoRule none(cm);

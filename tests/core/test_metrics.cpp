@@ -49,8 +49,8 @@ ErrorSeries sample(const Signal& s, const std::vector<double>& t) {
   ErrorSeries out;
   out.t = t;
   for (const double tk : t) {
-    out.e.emplace_back(s.e(0, tk), s.e(1, tk), s.e(2, tk));
-    out.edot.emplace_back(s.edot(0, tk), s.edot(1, tk), s.edot(2, tk));
+    out.e.push_back(Vec3(s.e(0, tk), s.e(1, tk), s.e(2, tk)));
+    out.edot.push_back(Vec3(s.edot(0, tk), s.edot(1, tk), s.edot(2, tk)));
   }
   return out;
 }
@@ -213,8 +213,8 @@ TEST(Table2Metrics, PooledToleranceExceedsMaxForOppositeSigns) {
   ErrorSeries run;
   run.t = t;
   for (std::size_t k = 0; k < t.size(); ++k) {
-    run.e.emplace_back(3e-3, -2e-3, 0.0);
-    run.edot.emplace_back(0.0, 4e-3, -1e-3);
+    run.e.push_back(Vec3(3e-3, -2e-3, 0.0));
+    run.edot.push_back(Vec3(0.0, 4e-3, -1e-3));
   }
   const Table2Metrics m = table2_metrics(run, run);
   ASSERT_TRUE(m.t_s.has_value());
@@ -229,8 +229,8 @@ TEST(Table2Metrics, PooledToleranceExceedsMaxForOppositeSigns) {
   s.t = t;
   for (const double tk : t) {
     const double v = kA * std::sin(2.0 * kPi * tk);
-    s.e.emplace_back(v, -v, 0.0);
-    s.edot.emplace_back(0.0, 0.0, 0.0);
+    s.e.push_back(Vec3(v, -v, 0.0));
+    s.edot.push_back(Vec3(0.0, 0.0, 0.0));
   }
   const Table2Metrics ms = table2_metrics(s, s);
   EXPECT_NEAR(ms.e_max, kA, 1e-15);
@@ -308,7 +308,7 @@ TEST(Table2Metrics, BadInputThrows) {
             std::string::npos);
 
   ErrorSeries zero = good;
-  for (Vec3& v : zero.e) v.setZero();
+  for (TaskVector& v : zero.e) v.setZero();
   EXPECT_NE(msg(good, zero).find("identically zero"), std::string::npos);
 }
 

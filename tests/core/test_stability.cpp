@@ -18,7 +18,7 @@ namespace {
 
 struct Samples {
   std::vector<double> t;
-  std::vector<Vec3> e;
+  std::vector<TaskVector> e;
   std::vector<char> sat;
 };
 
@@ -138,7 +138,7 @@ TEST(StabilityVerdict, RecordedCommandsDecideByTheirOscillationOverTheirLevel) {
   // of 5 % (2 N): above and below the 10 % limit, whatever the error shows (here nothing).
   Samples s = make([](double) { return 0.0; });
   for (const double frac : {0.15, 0.05}) {
-    std::vector<Vec3> f;
+    std::vector<JointVector> f;
     for (const double t : s.t) {
       const double smooth = 40.0 * std::cos(2 * kPi * 0.5 * t);
       f.push_back(Vec3(smooth + frac * 40.0 * std::sin(2 * kPi * 90.0 * t), 0.8 * smooth, 30.0));
@@ -159,7 +159,7 @@ TEST(StabilityVerdict, SaturationDecidesOnlyWhenSustained) {
   // 7 % of command oscillation: below the 10 % limit; a limit cycle when an actuator saturates
   // for 10 % of the window, not for one sample.
   Samples s = make([](double) { return 0.0; });
-  std::vector<Vec3> f;
+  std::vector<JointVector> f;
   for (const double t : s.t)
     f.push_back(Vec3(40.0 + 2.8 * std::sin(2 * kPi * 90.0 * t), 40.0, 40.0));
   s.sat.assign(s.t.size(), 0);

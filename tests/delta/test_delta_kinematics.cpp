@@ -43,7 +43,7 @@ TEST(DeltaKinematics, InverseKinematicsIsTheElbowsOutRootOfTheClosure) {
   const auto m = testing::default_delta();
   testing::RandomStates rs(1);
   for (int k = 0; k < 30; ++k) {
-    const Vec3 p = k == 0 ? m->home() : rs.position();
+    const Vec3 p = k == 0 ? Vec3(m->home()) : rs.position();
     const Vec3 q = m->inverse_kinematics(p);
     for (int i = 0; i < 3; ++i) {
       const std::vector<double> roots = closure_roots(m->geometry(), p, i);

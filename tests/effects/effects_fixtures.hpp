@@ -148,7 +148,7 @@ class FeedforwardLogger final : public Controller {
     d->s = truth_->create_state();
     return d;
   }
-  Vec3 joint_forces(const ControlInput& in, ControllerData& data) const override {
+  JointVector joint_forces(const ControlInput& in, ControllerData& data) const override {
     if (log_) log_->push_back({in.t, in.x, in.xdot});
     auto& d = static_cast<Data&>(data);
     truth_->kinematics(in.desired.p, *d.s);

@@ -42,7 +42,7 @@ Readings read_all(const SampledSensing& o, const Signal& s) {
   effects::SensingHistory h;
   Readings r;
   for (std::size_t j = 0; j < s.q.size(); ++j) {
-    Vec3 q, qd;
+    JointVector q, qd;
     effects::sampled_readings(o, h, s.q[j], s.qdot[j], q, qd);
     r.q.push_back(q);
     r.qdot.push_back(qd);

@@ -181,10 +181,10 @@ TEST_P(StructuralMode, EncoderSide) {
   const int at = p_->layout().mode;
   for (int k = 0; k < 6; ++k) z[static_cast<std::size_t>(at + k)] = 0.1 * (k + 1);
   const Vec3 xdot(0.05, -0.02, 0.03);
-  Vec3 q, qdot;
+  JointVector q, qdot;
   p_->joint_readings(*s_, xdot, z.data(), q, qdot);
   EXPECT_EQ(q, s_->q);
-  EXPECT_LE((qdot - s_->J * xdot).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_LE((qdot - Mat3(s_->J) * xdot).cwiseAbs().maxCoeff(), 0.0);
   effects::PlantEffects e = e_;
   e.mode.encoder_on_motor = true;
   auto pm = testing::effects_plant(m_, e);

@@ -11,9 +11,10 @@ namespace pkmlab::testing::gantry {
 
 void compute_kinematics(const Geometry& g, const Vec3& p, State& s,
                         const SingularityLimits& limits) {
-  s.p = p;
-  s.q = inverse_kinematics(g, p);
-  finish_leg_jacobian(p, s.lambda, Mat3::Identity(), 1.0, limits, "lambda_i", s.J, s.J_inv);
+  s.pf = p;
+  s.qf = inverse_kinematics(g, p);
+  finish_leg_jacobian(p, s.lambda, Mat3::Identity(), 1.0, limits, "lambda_i", s.Jf, s.Jf_inv);
+  s.publish();
 }
 
 Vec3 inverse_kinematics(const Geometry& g, const Vec3& p) {
@@ -34,7 +35,7 @@ Vec3 jdot_times_xdot(const Geometry&, const State&, const Vec3&) { return Vec3::
 Mat3 jdot(const Geometry&, const State&, const Vec3&) { return Mat3::Zero(); }
 
 SingularityMeasures singularity_measures(const State& s) {
-  return leg_singularity_measures(s.lambda, Mat3::Identity(), s.J);
+  return leg_singularity_measures(s.lambda, Mat3::Identity(), s.Jf);
 }
 
 TrajectoryPoint G1Trajectory::sample(double t) const {
@@ -98,22 +99,23 @@ MechanismDrawing GantryMachine::drawing(const KinematicState& s) const {
   const Vec3 h = home(), p = s.p;
   const double r = 2.0 * geom_.stroke;
   d.segments.push_back({DrawingPart::Guides, Vec3(h.x() - r, 0, 0), Vec3(h.x() + r, 0, 0)});
-  d.segments.push_back({DrawingPart::Actuated, Vec3(p.x(), h.y() - r, 0), Vec3(p.x(), h.y() + r, 0)});
+  d.segments.push_back(
+      {DrawingPart::Actuated, Vec3(p.x(), h.y() - r, 0), Vec3(p.x(), h.y() + r, 0)});
   d.segments.push_back({DrawingPart::Distal, Vec3(p.x(), p.y(), 0), p});
   d.joints = {p};
   return d;
 }
 
-void GantryMachine::task_space_dynamics(const KinematicState&, const Vec3&,
+void GantryMachine::task_space_dynamics(const KinematicState&, const TaskVector&,
                                         TaskSpaceDynamics& out) const {
   const Geometry& g = geom_;
   out.M = Vec3(g.m_x + g.m_y + g.m_z, g.m_y + g.m_z, g.m_z).asDiagonal();
-  out.C.setZero();
+  out.C.setZero(3, 3);
   out.G = Vec3(0.0, 0.0, g.m_z * g.g);
 }
 
-void GantryMachine::regressor(const KinematicState&, const Vec3&, const Vec3& a, const Vec3&,
-                              Regressor& Y) const {
+void GantryMachine::regressor(const KinematicState&, const TaskVector&, const TaskVector& a,
+                              const TaskVector&, Regressor& Y) const {
   Y.setZero(3, 3);
   Y(0, 0) = a(0);
   Y(1, 1) = a(1);
@@ -126,7 +128,7 @@ ParamVector GantryMachine::theta() const {
   return t;
 }
 
-void GantryMachine::prototype_dynamics(const KinematicState& s, const Vec3& xdot,
+void GantryMachine::prototype_dynamics(const KinematicState& s, const TaskVector& xdot,
                                        RigidBodyDynamics& out) const {
   TaskSpaceDynamics d;
   task_space_dynamics(s, xdot, d);
@@ -134,7 +136,7 @@ void GantryMachine::prototype_dynamics(const KinematicState& s, const Vec3& xdot
   out.h = d.G;
 }
 
-double GantryMachine::kinetic_energy(const KinematicState&, const Vec3& v) const {
+double GantryMachine::kinetic_energy(const KinematicState&, const TaskVector& v) const {
   const Geometry& g = geom_;
   return 0.5 * (g.m_x * v.x() * v.x() + g.m_y * (v.x() * v.x() + v.y() * v.y()) +
                 g.m_z * v.squaredNorm());

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/machine.hpp"
+#include "core/machines/fixed_state.hpp"
 #include "core/machines/kinematic_machine.hpp"
 #include "core/trajectory.hpp"
 
@@ -25,7 +26,8 @@ struct Geometry {
   Vec3 home() const { return Vec3(0.0, 0.0, 0.5); }
 };
 
-struct State final : KinematicState {
+// Its kinematics in fixed-size types (pf, qf, Jf, Jf_inv); compute_kinematics publishes them.
+struct State final : FixedKinematicState<3> {
   Vec3 lambda = Vec3::Ones();  // the legs' lambda of core/machines/leg_kinematics.hpp
 };
 
@@ -35,8 +37,8 @@ void compute_kinematics(const Geometry& g, const Vec3& p, State& s,
 Vec3 inverse_kinematics(const Geometry& g, const Vec3& p);
 FkResult forward_kinematics(const Geometry& g, const Vec3& q, const Vec3& guess,
                             const FkOptions& options);
-Vec3 jdot_times_xdot(const Geometry& g, const State& s, const Vec3& xdot);
-Mat3 jdot(const Geometry& g, const State& s, const Vec3& xdot);
+Vec3 jdot_times_xdot(const Geometry& g, const State& s, const TaskVector& xdot);
+Mat3 jdot(const Geometry& g, const State& s, const TaskVector& xdot);
 SingularityMeasures singularity_measures(const State& s);
 
 // Its default trajectory G1: a circle of 40 mm in x-y and 20 mm up and down in z, 2 s.
@@ -60,9 +62,9 @@ class GantryMachine final : public KinematicMachine<GantryMachine, State> {
   MachinePtr with_lumped_prototype() const override { return make(parameters()); }
   std::string platform_mass_parameter() const override { return "masses.m_z"; }
   double moving_mass(const ParameterSet& p, double payload_kg) const override;
-  Vec3 home() const override { return geom_.home(); }
+  TaskPose home() const override { return geom_.home(); }
   Vec3 gravity() const override { return Vec3(0.0, 0.0, -geom_.g); }
-  const std::array<JointInfo, 3>& joints() const override { return joints_; }
+  const JointInfos& joints() const override { return joints_; }
   const std::vector<PassiveRateInfo>& passive_rates() const override;
   void passive_jacobian(const KinematicState&, PassiveJacobian& Jp) const override {
     Jp.resize(0, 3);
@@ -71,23 +73,23 @@ class GantryMachine final : public KinematicMachine<GantryMachine, State> {
   MassDistributionInfo mass_distribution() const override;
   MechanismDrawing drawing(const KinematicState& s) const override;
 
-  void task_space_dynamics(const KinematicState& s, const Vec3& xdot,
+  void task_space_dynamics(const KinematicState& s, const TaskVector& xdot,
                            TaskSpaceDynamics& out) const override;
-  void regressor(const KinematicState& s, const Vec3& xdot, const Vec3& a, const Vec3& v,
-                 Regressor& Y) const override;
+  void regressor(const KinematicState& s, const TaskVector& xdot, const TaskVector& a,
+                 const TaskVector& v, Regressor& Y) const override;
   ParamVector theta() const override;
   std::vector<std::string> theta_names() const override { return {"M_xx", "M_yy", "M_zz"}; }
-  Vec3 per_leg_inverse_dynamics(const KinematicState& s, const Vec3& xdot, const Vec3& xddot,
-                                const Vec3&) const override {
+  JointVector per_leg_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
+                                       const TaskVector& xddot, const JointVector&) const override {
     return simplified_inverse_dynamics(s, xdot, xddot);
   }
-  void prototype_dynamics(const KinematicState& s, const Vec3& xdot,
+  void prototype_dynamics(const KinematicState& s, const TaskVector& xdot,
                           RigidBodyDynamics& out) const override;
-  double kinetic_energy(const KinematicState& s, const Vec3& xdot) const override;
+  double kinetic_energy(const KinematicState& s, const TaskVector& xdot) const override;
   double potential_energy(const KinematicState& s) const override;
   std::vector<std::string> prototype_base_names() const override { return theta_names(); }
   ParamVector prototype_base_theta() const override { return theta(); }
-  void prototype_regressor(const KinematicState& s, const Vec3& xdot, const Vec3& xddot,
+  void prototype_regressor(const KinematicState& s, const TaskVector& xdot, const TaskVector& xddot,
                            Regressor& Y) const override {
     regressor(s, xdot, xddot, xdot, Y);
   }
@@ -96,7 +98,7 @@ class GantryMachine final : public KinematicMachine<GantryMachine, State> {
 
  private:
   Geometry geom_;
-  std::array<JointInfo, 3> joints_;
+  JointInfos joints_ = JointInfos(3);
 };
 
 // Adds the gantry to the machine registry (register_machine), once; for the tests' binaries

@@ -196,7 +196,7 @@ TEST_P(MachineDynamics, StaticForcesAreJInverseTransposeOfTheWeights) {
   };
   MachineStates rs(*m, 17);
   for (int k = 0; k < 30; ++k) {
-    const Vec3 p = k == 0 ? m->home() : rs.position();
+    const Vec3 p = k == 0 ? Vec3(m->home()) : rs.position();
     const auto s = testing::state_of(*m, p);
     const Vec3 weights = grad_V(*m, p);
     ASSERT_GT(weights.norm(), 0.0);

@@ -77,20 +77,20 @@ TEST(Distribution, ZeroWidthGivesTheCentreExactly) {
 
 TEST(JointNoise, DependsOnTheTimeAloneAndIsHeldOverIntervals) {
   const JointNoise n{1e-6, 1e-3, 42};
-  const Vec3 a = n.at(0.0105), b = n.at(0.0101), c = n.at(0.0111);
+  const Vec3 a = n.at(0.0105, 3), b = n.at(0.0101, 3), c = n.at(0.0111, 3);
   EXPECT_EQ(a, b);  // same interval [10 ms, 11 ms)
   EXPECT_NE(a, c);
   // Any call order gives the same values.
-  const Vec3 c2 = n.at(0.0111), a2 = n.at(0.0105);
+  const Vec3 c2 = n.at(0.0111, 3), a2 = n.at(0.0105, 3);
   EXPECT_EQ(a, a2);
   EXPECT_EQ(c, c2);
-  EXPECT_EQ(n.at(-3.0005), n.at(-3.0001));  // before t = 0 too (forced responses)
-  EXPECT_EQ(JointNoise{}.at(0.5), Vec3::Zero());
+  EXPECT_EQ(n.at(-3.0005, 3), n.at(-3.0001, 3));  // before t = 0 too (forced responses)
+  EXPECT_EQ(JointNoise{}.at(0.5, 3), Vec3::Zero());
   const JointNoise other{1e-6, 1e-3, 43};
-  EXPECT_NE(other.at(0.0105), a);
+  EXPECT_NE(other.at(0.0105, 3), a);
   double s2 = 0;
   const int m = 20000;
-  for (int k = 0; k < m; ++k) s2 += n.at(1e-3 * k + 5e-4).squaredNorm();
+  for (int k = 0; k < m; ++k) s2 += n.at(1e-3 * k + 5e-4, 3).squaredNorm();
   EXPECT_NEAR(std::sqrt(s2 / (3.0 * m)), 1e-6, 0.03e-6);
 }
 

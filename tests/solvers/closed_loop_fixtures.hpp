@@ -65,7 +65,7 @@ inline SimulationOptions sampled_options(double rate_hz, double rtol, double ato
 class HugeForceController final : public Controller {
  public:
   HugeForceController() : Controller(controller_model(1.0), "huge_force") {}
-  Vec3 joint_forces(const ControlInput&, ControllerData&) const override {
+  JointVector joint_forces(const ControlInput&, ControllerData&) const override {
     return Vec3(1e6, -1e6, 1e6);
   }
   std::string name() const override { return "huge_force"; }

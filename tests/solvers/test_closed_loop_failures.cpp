@@ -39,7 +39,7 @@ class NanAfterController final : public Controller {
         t_bad_(t_bad),
         before_(before) {}
   std::unique_ptr<ControllerData> create_data() const override { return idc_.create_data(); }
-  Vec3 joint_forces(const ControlInput& in, ControllerData& data) const override {
+  JointVector joint_forces(const ControlInput& in, ControllerData& data) const override {
     const bool bad = before_ ? in.t < t_bad_ : in.t >= t_bad_;
     if (bad) return Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
     return idc_.joint_forces(in, data);
@@ -60,11 +60,12 @@ class EncoderFaultPlant final : public Plant {
  public:
   EncoderFaultPlant(MachinePtr m, double y_fault) : inner_(std::move(m)), y_(y_fault) {}
   const Machine& machine() const override { return inner_.machine(); }
-  void kinematics(const Vec3& x, KinematicState& s) const override {
+  void kinematics(const TaskPose& x, KinematicState& s) const override {
     inner_.kinematics(x, s);
     if (x.y() < y_) s.q = Vec3::Constant(5.0);
   }
-  Vec3 acceleration(const KinematicState& s, const Vec3& xdot, const Vec3& f) const override {
+  TaskVector acceleration(const KinematicState& s, const TaskVector& xdot,
+                          const JointVector& f) const override {
     return inner_.acceleration(s, xdot, f);
   }
   std::string name() const override { return "encoder_fault"; }

@@ -133,7 +133,7 @@ std::shared_ptr<const ParameterSpecs> parameter_specs() {
 MachinePtr make(const ParameterSet& values) { return std::make_shared<DeltaMachine>(values); }
 
 DeltaMachine::DeltaMachine(const ParameterSet& values)
-    : KinematicMachine(values), geom_(checked_geometry(parts_of(values))), joints_() {
+    : KinematicMachine(values), geom_(checked_geometry(parts_of(values))), joints_(3) {
   const Parts parts = parts_of(values);
   proto_ = parts.prototype;
   model_ = parts.model;
@@ -239,7 +239,8 @@ std::vector<std::string> DeltaMachine::theta_names() const {
 }
 
 JointVector DeltaMachine::per_leg_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
-                                            const TaskVector& xddot, const JointVector& w) const {
+                                                   const TaskVector& xddot,
+                                                   const JointVector& w) const {
   return delta::per_leg_inverse_dynamics(geom_, w, state(s), xdot, xddot);
 }
 
@@ -264,8 +265,8 @@ ParamVector DeltaMachine::prototype_base_theta() const {
   return base_parameters(geom_.params(), proto_);
 }
 
-void DeltaMachine::prototype_regressor(const KinematicState& s, const TaskVector& xdot, const TaskVector& xddot,
-                                       Regressor& Y) const {
+void DeltaMachine::prototype_regressor(const KinematicState& s, const TaskVector& xdot,
+                                       const TaskVector& xddot, Regressor& Y) const {
   Y = base_regressor(geom_, state(s), xdot, xddot);
 }
 

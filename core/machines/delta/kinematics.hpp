@@ -6,8 +6,8 @@
 #include <array>
 
 #include "core/machine.hpp"
-#include "core/machines/fixed_state.hpp"
 #include "core/machines/delta/geometry.hpp"
+#include "core/machines/fixed_state.hpp"
 #include "core/types.hpp"
 
 namespace pkmlab::delta {

@@ -48,7 +48,8 @@ Mat3 skew(const Vec3& v) {
 // (d(u)/dt = (v_C - v_B) / l2 makes the other term of w_dot vanish). Then
 //   M = sum m_b J_b^T J_b + sum I J^T J,   h = sum J_b^T m_b (a0_b - g_vec) + sum J^T I (q0, w0).
 void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model, const State& s,
-                         const Vec3& xdot, RigidBodyDynamics& out) {
+                         const Vec3& xdot, RigidBodyDynamics& result) {
+  FixedRigidBodyDynamics<3> out;
   const MachineParams& mp = geom.params();
   const Masses& m = mp.masses;
   const double c = model.forearm_com_fraction, l1 = mp.l1, l2 = mp.l2;
@@ -80,6 +81,7 @@ void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model, cons
                        m.m_elbow * JB.transpose() * (a0B - g_vec) +
                        m_f * JG.transpose() * (a0G - g_vec) + I_f * Jw.transpose() * w0;
   }
+  out.store(result);
 }
 
 Eigen::Vector4d base_parameters(const MachineParams& params, const RigidBodyModel& model) {

@@ -146,7 +146,7 @@ Prc3Machine::Prc3Machine(const MachineParams& machine, const RigidBodyModel& pro
       geom_(Geometry::make(machine)),
       proto_(prototype),
       model_(model),
-      joints_() {
+      joints_(3) {
   // The ranges first: a value outside them is named before anything derived from it (a leg
   // length of 1e300 m before the rod inertia it makes infinite).
   check_parameter_ranges(parameters());
@@ -252,8 +252,8 @@ void Prc3Machine::task_space_dynamics(const KinematicState& s, const TaskVector&
   prc3::task_space_dynamics(geom_, model_, state(s), xdot, out);
 }
 
-void Prc3Machine::regressor(const KinematicState& s, const TaskVector& xdot, const TaskVector& a, const TaskVector& v,
-                            Regressor& Y) const {
+void Prc3Machine::regressor(const KinematicState& s, const TaskVector& xdot, const TaskVector& a,
+                            const TaskVector& v, Regressor& Y) const {
   Y = prc3::regressor(geom_, model_, state(s), xdot, a, v);
 }
 
@@ -262,7 +262,8 @@ ParamVector Prc3Machine::theta() const { return model_.theta(); }
 std::vector<std::string> Prc3Machine::theta_names() const { return {"m_bar_s", "m_bar_p", "m_l"}; }
 
 JointVector Prc3Machine::per_leg_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
-                                           const TaskVector& xddot, const JointVector& w) const {
+                                                  const TaskVector& xddot,
+                                                  const JointVector& w) const {
   return prc3::per_leg_inverse_dynamics(geom_, model_, w, state(s), xdot, xddot);
 }
 
@@ -285,8 +286,8 @@ std::vector<std::string> Prc3Machine::prototype_base_names() const {
 
 ParamVector Prc3Machine::prototype_base_theta() const { return base_parameters(proto_, geom_.l()); }
 
-void Prc3Machine::prototype_regressor(const KinematicState& s, const TaskVector& xdot, const TaskVector& xddot,
-                                      Regressor& Y) const {
+void Prc3Machine::prototype_regressor(const KinematicState& s, const TaskVector& xdot,
+                                      const TaskVector& xddot, Regressor& Y) const {
   Y = base_regressor(geom_, state(s), xdot, xddot);
 }
 

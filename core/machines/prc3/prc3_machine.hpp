@@ -61,12 +61,13 @@ class Prc3Machine final : public KinematicMachine<Prc3Machine, State> {
 
   void task_space_dynamics(const KinematicState& s, const TaskVector& xdot,
                            TaskSpaceDynamics& out) const override;
-  void regressor(const KinematicState& s, const TaskVector& xdot, const TaskVector& a, const TaskVector& v,
-                 Regressor& Y) const override;
+  void regressor(const KinematicState& s, const TaskVector& xdot, const TaskVector& a,
+                 const TaskVector& v, Regressor& Y) const override;
   ParamVector theta() const override;
   std::vector<std::string> theta_names() const override;
-  JointVector per_leg_inverse_dynamics(const KinematicState& s, const TaskVector& xdot, const TaskVector& xddot,
-                                const JointVector& w) const override;
+  JointVector per_leg_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
+                                       const TaskVector& xddot,
+                                       const JointVector& w) const override;
 
   void prototype_dynamics(const KinematicState& s, const TaskVector& xdot,
                           RigidBodyDynamics& out) const override;

@@ -31,7 +31,8 @@ void RigidBodyModel::validate() const {
 //   M = sum m_b J_b^T J_b + sum I_l J_th^T J_th,
 //   h = sum J_b^T m_b (a0_b - g_vec) + sum J_th^T I_l th_ddot0.
 void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model, const State& s,
-                         const Vec3& xdot, RigidBodyDynamics& out) {
+                         const Vec3& xdot, RigidBodyDynamics& result) {
+  FixedRigidBodyDynamics<3> out;
   const Masses& m = model.masses;
   const double c = model.leg_com_fraction;
   const Vec3 g_vec(0.0, -model.g, 0.0);
@@ -42,8 +43,8 @@ void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model, cons
   for (int i = 0; i < 3; ++i) {
     const Vec3& d0 = geom.d0(i);
     const Mat3 JC = d0 * s.Jf.row(i);  // slider: v_C = d0 (J_i x_dot)
-    const Vec3 a0C = jdx(i) * d0;     // a_C = d0 (J_i x_ddot + (J_dot x_dot)_i)
-    const Mat3& JB = geom.P(i);       // leg's lower end: v_B = P_i x_dot
+    const Vec3 a0C = jdx(i) * d0;      // a_C = d0 (J_i x_ddot + (J_dot x_dot)_i)
+    const Mat3& JB = geom.P(i);        // leg's lower end: v_B = P_i x_dot
     const Mat3 JG = (1.0 - c) * JC + c * JB;
     const Vec3 a0G = (1.0 - c) * a0C;
     // Leg rotation rate about s_i0: th_dot = n^T (v_B - v_C) / l.
@@ -55,6 +56,7 @@ void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model, cons
                        m.m_l * JG.transpose() * (a0G - g_vec) +
                        (model.leg_inertia * th0) * Jth.transpose();
   }
+  out.store(result);
 }
 
 Eigen::Vector4d base_parameters(const RigidBodyModel& model, double leg_length) {

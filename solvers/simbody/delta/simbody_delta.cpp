@@ -177,7 +177,7 @@ void DeltaSystem::assemble_at_home() {
 void DeltaSystem::set_state(SimTK::State& st, const KinematicState& ks, const Vec3& xdot) const {
   const State& s = DeltaMachine::state(ks);
   const double l1 = geom.l1(), l2 = geom.l2();
-  const Vec3 qdot = s.J * xdot;
+  const Vec3 qdot = mul(s.J, xdot);
   SimTK::Vector& q = st.updQ();
   for (int k = 0; k < 3; ++k) q[qp + k] = s.p(k);
   for (int i = 0; i < 3; ++i) {

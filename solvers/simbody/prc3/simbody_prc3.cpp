@@ -122,7 +122,7 @@ void Prc3System::assemble_at_home() {
 
 void Prc3System::set_state(SimTK::State& st, const KinematicState& ks, const Vec3& xdot) const {
   const State& s = Prc3Machine::state(ks);
-  const Vec3 qdot = s.J * xdot;
+  const Vec3 qdot = mul(s.J, xdot);
   SimTK::Vector& q = st.updQ();
   for (int k = 0; k < 3; ++k) q[qp + k] = s.p(k);
   SimTK::Vector& u = st.updU();

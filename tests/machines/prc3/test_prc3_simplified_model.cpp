@@ -62,7 +62,7 @@ TEST(SimplifiedModel, MassMatrixIsSymmetricPositiveDefinite) {
         TaskSpaceDynamics d;
         task_space_dynamics(g, paper_model(w, r), s, rs.vector(0.3), d);
         EXPECT_LT((d.M - d.M.transpose()).norm(), 1e-13 * d.M.norm());
-        Eigen::SelfAdjointEigenSolver<Mat3> eig(d.M);
+        Eigen::SelfAdjointEigenSolver<TaskMatrix> eig(d.M);
         EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
       }
 }
