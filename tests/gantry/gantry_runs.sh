@@ -1,12 +1,12 @@
-#!/ usr / bin / env bash
-#simulate and table2 on the test - only gantry with the test - only controller, through a pkmlab
-#program that registers both with the public calls alone($PKMLAB : pkmlab_gantry).Checked
-#against closed forms of the gantry 's linear loops, not against the program' s own output:
-#- with the exact model(factor 1.0) IDC and PBRC(d = 0) cancel the dynamics : e = 0;
-#- the test - only controller, f_x = M(k_p e + k_d e_dot) + G without feedforward, on the exact
-#model leaves e'' + k_d e ' + k_p e = x_d'' per axis: along G1 (radius r, angular rate w in
-#x - y; h at 2 w in z) the steady error amplitudes are r w ^ 2 / | k_p - w ^ 2 + i k_d w | and
-#h(2 w) ^ 2 / | k_p - 4 w ^ 2 + 2 i k_d w |, and e_max(the largest axis error) the larger one.
+#!/usr/bin/env bash
+# simulate and table2 on the test-only gantry with the test-only controller, through a pkmlab
+# program that registers both with the public calls alone ($PKMLAB: pkmlab_gantry). Checked
+# against closed forms of the gantry's linear loops, not against the program's own output:
+#   - with the exact model (factor 1.0) IDC and PBRC (d = 0) cancel the dynamics: e = 0;
+#   - the test-only controller, f_x = M (k_p e + k_d e_dot) + G without feedforward, on the exact
+#     model leaves e'' + k_d e' + k_p e = x_d'' per axis: along G1 (radius r, angular rate w in
+#     x-y; h at 2 w in z) the steady error amplitudes are r w^2 / |k_p - w^2 + i k_d w| and
+#     h (2 w)^2 / |k_p - 4 w^2 + 2 i k_d w|, and e_max (the largest axis error) the larger one.
 set -euo pipefail
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
