@@ -7,6 +7,7 @@ namespace pkmlab {
 
 Controller::Controller(MachinePtr model, const std::string& name) : model_(std::move(model)) {
   if (!model_) throw Error(name + ": the controller has no model of the machine (null)");
+  space_ = &model_->task_space();
 }
 
 std::string bound_text(const Bound& b) {

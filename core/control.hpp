@@ -88,6 +88,8 @@ class Controller {
   // The controller's own model of the machine.
   const Machine& model() const { return *model_; }
   const MachinePtr& model_ptr() const { return model_; }
+  // The model's task space (how poses combine: the errors x_d (-) x), looked up once.
+  const TaskSpace& task_space() const { return *space_; }
 
  protected:
   // Throws Error for a null model.
@@ -95,6 +97,7 @@ class Controller {
 
  private:
   MachinePtr model_;
+  const TaskSpace* space_ = nullptr;
 };
 
 }  // namespace pkmlab

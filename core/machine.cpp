@@ -117,7 +117,8 @@ std::shared_ptr<const Machine> Machine::without_drive_inertia(double fraction) c
 
 void Machine::check_joint_limits(const KinematicState& s) const {
   const auto& js = joints();
-  for (int i = 0; i < nq(); ++i) {
+  const int n = static_cast<int>(js.size());
+  for (int i = 0; i < n; ++i) {
     const JointInfo& j = js[static_cast<std::size_t>(i)];
     const double q = s.q(i);
     if (q >= j.lower && q <= j.upper) continue;
@@ -138,9 +139,9 @@ JointVector Machine::simplified_inverse_dynamics(const KinematicState& s, const 
   TaskSpaceDynamics d;
   task_space_dynamics(s, xdot, d);
   return with_dimension(d.M.rows(), [&](auto n) -> JointVector {
-    using V = typename Dim<n()>::Vector;
-    using M = typename Dim<n()>::Matrix;
-    return M(s.J_inv).transpose() * (M(d.M) * V(xddot) + M(d.C) * V(xdot) + V(d.G));
+    return as_dim<n()>(s.J_inv).transpose() *
+           (as_dim<n()>(d.M) * as_dim<n()>(xddot) + as_dim<n()>(d.C) * as_dim<n()>(xdot) +
+            as_dim<n()>(d.G));
   });
 }
 
@@ -149,11 +150,13 @@ TaskVector Machine::simplified_forward_dynamics(const KinematicState& s, const T
   TaskSpaceDynamics d;
   task_space_dynamics(s, xdot, d);
   return with_dimension(d.M.rows(), [&](auto n) -> TaskVector {
-    using V = typename Dim<n()>::Vector;
-    using M = typename Dim<n()>::Matrix;
-    const M Mx = d.M, J = s.J, C = d.C;
-    const V fv = f, v = xdot, G = d.G;
-    return Mx.llt().solve(J.transpose() * fv - C * v - G);
+    // Solved into the fixed-size type (Eigen unrolls its triangular solves there).
+    const typename Dim<n()>::Vector a =
+        typename Dim<n()>::Matrix(as_dim<n()>(d.M))
+            .llt()
+            .solve(as_dim<n()>(s.J).transpose() * as_dim<n()>(f) -
+                   as_dim<n()>(d.C) * as_dim<n()>(xdot) - as_dim<n()>(d.G));
+    return a;
   });
 }
 
@@ -162,9 +165,8 @@ JointVector Machine::prototype_inverse_dynamics(const KinematicState& s, const T
   RigidBodyDynamics d;
   prototype_dynamics(s, xdot, d);
   return with_dimension(d.M.rows(), [&](auto n) -> JointVector {
-    using V = typename Dim<n()>::Vector;
-    using M = typename Dim<n()>::Matrix;
-    return M(s.J_inv).transpose() * (M(d.M) * V(xddot) + V(d.h));
+    return as_dim<n()>(s.J_inv).transpose() *
+           (as_dim<n()>(d.M) * as_dim<n()>(xddot) + as_dim<n()>(d.h));
   });
 }
 
@@ -173,9 +175,11 @@ TaskVector Machine::prototype_forward_dynamics(const KinematicState& s, const Ta
   RigidBodyDynamics d;
   prototype_dynamics(s, xdot, d);
   return with_dimension(d.M.rows(), [&](auto n) -> TaskVector {
-    using V = typename Dim<n()>::Vector;
-    using M = typename Dim<n()>::Matrix;
-    return M(d.M).llt().solve(M(s.J).transpose() * V(f) - V(d.h));
+    const typename Dim<n()>::Vector a =
+        typename Dim<n()>::Matrix(as_dim<n()>(d.M))
+            .llt()
+            .solve(as_dim<n()>(s.J).transpose() * as_dim<n()>(f) - as_dim<n()>(d.h));
+    return a;
   });
 }
 

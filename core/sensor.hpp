@@ -100,8 +100,8 @@ class JointSensor {
                                 TaskPose& x_m, TaskVector& xdot_m) const {
     d.fk_iterations += r.iterations;
     ++d.fk_calls;
-    d.guess = r.p;
-    x_m = r.p;
+    assign(d.guess, r.p);
+    assign(x_m, r.p);
     machine_->kinematics(x_m, *d.kin, opt_.fk.limits);
     xdot_m = mul(d.kin->J_inv, qdot);
     return *d.kin;

@@ -138,29 +138,81 @@ auto with_dimension(Eigen::Index n, F&& f) {
   return f(std::integral_constant<int, Eigen::Dynamic>{});
 }
 
+// v (a TaskPose, TaskVector, JointVector, TaskMatrix or Jacobian, or a const one) seen as
+// Dim<N>'s type: for N = 3 or 6 a fixed-size Eigen map of its storage (v must have that size),
+// for Eigen::Dynamic a map of its own size. No copy: a formula on the views runs in Eigen's
+// fixed-size arithmetic on the interface's storage.
+template <int N, class V>
+auto as_dim(V& v) {
+  using Plain = std::remove_const_t<V>;
+  constexpr bool kVector = Plain::ColsAtCompileTime == 1;
+  using T = std::conditional_t<kVector, typename Dim<N>::Vector, typename Dim<N>::Matrix>;
+  using Target = std::conditional_t<std::is_const_v<V>, const T, T>;
+  if constexpr (N == Eigen::Dynamic) {
+    if constexpr (kVector)
+      return Eigen::Map<Target>(v.data(), v.size());
+    else
+      return Eigen::Map<Target>(v.data(), v.rows(), v.cols());
+  } else {
+    eigen_assert(v.size() == (kVector ? N : N * N));
+    return Eigen::Map<Target>(v.data());
+  }
+}
+
+// dst = src for a pose or vector of a machine: for 3 and 6 coordinates by fixed-size moves, not by
+// the memcpy call with which Eigen copies a fixed-capacity vector (the hot path copies many).
+template <class Dst, class Src>
+void assign(Dst& dst, const Src& src) {
+  const Eigen::Index n = src.size();
+  dst.resize(n);
+  if (n == 3)
+    as_dim<3>(dst) = as_dim<3>(src);
+  else if (n == 6)
+    as_dim<6>(dst) = as_dim<6>(src);
+  else
+    dst = src;
+}
+
+// with_dimension for a matrix M: its size when it is square (a Jacobian of a machine with as many
+// actuated joints as task coordinates), Eigen::Dynamic otherwise.
+template <class Matrix, class F>
+auto with_square_dimension(const Matrix& M, F&& f) {
+  if (M.rows() != M.cols()) return f(std::integral_constant<int, Eigen::Dynamic>{});
+  return with_dimension(M.rows(), std::forward<F>(f));
+}
+
 // A x and A B in Eigen's fixed-size arithmetic for the square dimensions 3 and 6: a machine of
 // pkmlab's today gets the very floating-point operations of its fixed types (Eigen's dynamic-size
 // product sums in another order), so that its results did not move with the types.
 inline TaskVector mul(const TaskMatrix& A, const TaskVector& x) {
-  if (A.rows() == 3 && A.cols() == 3) return Mat3(A) * Vec3(x);
-  if (A.rows() == 6 && A.cols() == 6) return Mat6(A) * Vec6(x);
+  if (A.rows() == 3 && A.cols() == 3) return as_dim<3>(A) * as_dim<3>(x);
+  if (A.rows() == 6 && A.cols() == 6) return as_dim<6>(A) * as_dim<6>(x);
   return A * x;
 }
-inline TaskVector mul(const TaskMatrix& A, const Vec3& x) { return mul(A, TaskVector(x)); }
+inline TaskVector mul(const TaskMatrix& A, const Vec3& x) {
+  if (A.rows() == 3 && A.cols() == 3) return as_dim<3>(A) * x;
+  return A * x;
+}
 inline TaskMatrix mul(const TaskMatrix& A, const TaskMatrix& B) {
-  if (A.rows() == 3 && A.cols() == 3 && B.rows() == 3 && B.cols() == 3) return Mat3(A) * Mat3(B);
-  if (A.rows() == 6 && A.cols() == 6 && B.rows() == 6 && B.cols() == 6) return Mat6(A) * Mat6(B);
+  if (A.rows() == 3 && A.cols() == 3 && B.rows() == 3 && B.cols() == 3)
+    return as_dim<3>(A) * as_dim<3>(B);
+  if (A.rows() == 6 && A.cols() == 6 && B.rows() == 6 && B.cols() == 6)
+    return as_dim<6>(A) * as_dim<6>(B);
   return A * B;
 }
 // M^-1 (3 x 3: by cofactors, as Eigen's fixed-size inverse).
 inline TaskMatrix inverse_of(const TaskMatrix& M) {
-  return with_fixed_size(M, [](const auto& m) -> TaskMatrix { return m.inverse(); });
+  return with_dimension(M.rows(), [&M](auto n) -> TaskMatrix {
+    return typename Dim<n()>::Matrix(as_dim<n()>(M)).inverse();
+  });
 }
 // x = M^-1 b for a symmetric positive-definite M (Cholesky).
 inline TaskVector solve_spd(const TaskMatrix& M, const TaskVector& b) {
-  return with_fixed_size(M, [&b](const auto& m) -> TaskVector {
-    using Fixed = std::decay_t<decltype(m)>;
-    return m.llt().solve(Eigen::Matrix<double, Fixed::RowsAtCompileTime, 1>(b));
+  return with_dimension(M.rows(), [&](auto n) -> TaskVector {
+    // Solved into the fixed-size type (Eigen unrolls its triangular solves there).
+    const typename Dim<n()>::Vector x =
+        typename Dim<n()>::Matrix(as_dim<n()>(M)).llt().solve(as_dim<n()>(b));
+    return x;
   });
 }
 

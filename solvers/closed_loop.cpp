@@ -159,7 +159,7 @@ void ClosedLoopSimulator::rhs(void* ctx, double t, const double* y, double* ydot
                               L.scratch_dot.data() + nx);
     L.compress(L.scratch_dot.data(), ydot);
   }
-  L.plant->machine().task_space().pose_rate(y, xdot, ydot);
+  L.path.space->pose_rate(y, xdot, ydot);
   for (int k = 0; k < L.path.nv; ++k) ydot[npose + k] = xddot(k);
 }
 
@@ -436,25 +436,34 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
         }
         advance_sampled(t_out);
       }
-      Sample s;
+      // Filled in place (no copy of its vectors); taken back if anything below throws, so that
+      // the samples hold complete, finite outputs only.
+      Sample& s = res.samples.emplace_back();
+      struct TakeBackUnlessKept {
+        std::vector<Sample>& samples;
+        bool kept = false;
+        ~TakeBackUnlessKept() {
+          if (!kept) samples.pop_back();
+        }
+      } sample_guard{res.samples, false};
       s.t = t_out;
       const TrajectoryPoint& d = (*desired)[static_cast<std::size_t>(k - k0)];
-      s.xd = d.p;
-      s.x = L.path.pose_of(y.data());
-      s.e = space.difference(d.p, s.x);
+      assign(s.xd, d.p);
+      L.path.pose_of(y.data(), s.x);
+      assign(s.e, space.difference(d.p, s.x));
       s.edot = d.v - y.segment(npose, nv);
       if (!L.continuous) {
-        s.f = L.f_hold;
+        assign(s.f, L.f_hold);
       } else if (recorder) {
         L.last_t = t_out;
         L.last_y = y.head(nx);
-        s.f = recorder->forces(t_out, y.data(), nullptr, &d);
+        assign(s.f, recorder->forces(t_out, y.data(), nullptr, &d));
       } else {
         s.f.setZero(plant.machine().nq());
       }
       if (!s.f.allFinite() || !(full_state ? y.allFinite() : y.head(nx).allFinite()))
         throw Error("non-finite state or actuator force " + state_str(t_out, y.head(nx), npose));
-      res.samples.push_back(s);
+      sample_guard.kept = true;
       if (opt.record_states) res.states.insert(res.states.end(), y.data() + nx, y.data() + L.n);
     }
   } catch (const KinematicsError& e) {

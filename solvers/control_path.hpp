@@ -47,10 +47,14 @@ struct ControlPath {
 
   int mechanical_size() const { return npose + nv; }
   // The pose and the velocity of a loop state y (the pose made a pose: a rotation's quaternion
-  // normalised after the integrator's step).
+  // normalised after the integrator's step), into x and v.
+  void pose_of(const double* y, TaskPose& x) const {
+    x = Eigen::Map<const Eigen::VectorXd>(y, npose);
+    space->normalise(x);
+  }
   TaskPose pose_of(const double* y) const {
-    TaskPose x = Eigen::Map<const Eigen::VectorXd>(y, npose);
-    plant->machine().task_space().normalise(x);
+    TaskPose x;
+    pose_of(y, x);
     return x;
   }
   TaskVector velocity_of(const double* y) const {
@@ -66,30 +70,41 @@ struct ControlPath {
   // (nullptr: not wanted).
   JointVector forces(double t, const double* y, double* zdot,
                      const TrajectoryPoint* desired = nullptr) {
-    const TaskPose x = pose_of(y);
-    const TaskVector xdot = velocity_of(y);
-    true_kinematics(x);
-    ControlInput in;
+    ControlInput& in = input;
+    pose_of(y, x_true);
+    true_kinematics(x_true);
     in.t = t;
     if (true_state_readings) {
       in.kin = s_true.get();
-      in.x = x;
-      in.xdot = xdot;
+      assign(in.x, x_true);
+      in.xdot = Eigen::Map<const Eigen::VectorXd>(y + npose, nv);
     } else if (sensor->options().exact_state) {
-      in.kin = &sensor->measure(t, *s_true, xdot, *sensor_data, in.x, in.xdot);
+      in.kin = &sensor->measure(t, *s_true, velocity_of(y), *sensor_data, in.x, in.xdot);
     } else {
-      JointVector q, qdot;
-      plant->joint_readings(*s_true, xdot, y + mechanical_size(), q, qdot);
-      if (sensor->options().fk_start == FkStart::TruePosition) sensor_data->guess = x;
+      plant->joint_readings(*s_true, velocity_of(y), y + mechanical_size(), q, qdot);
+      if (sensor->options().fk_start == FkStart::TruePosition) assign(sensor_data->guess, x_true);
       in.kin = sensor->options().sampled.on
                    ? &sensor->measure_sampled(t, q, qdot, *sensor_data, in.x, in.xdot)
                    : &sensor->measure_joints(t, q, qdot, *sensor_data, in.x, in.xdot);
     }
-    in.desired = desired != nullptr ? *desired : trajectory->sample(t);
+    if (desired != nullptr) {
+      assign(in.desired.p, desired->p);
+      assign(in.desired.v, desired->v);
+      assign(in.desired.a, desired->a);
+    } else {
+      in.desired = trajectory->sample(t);
+    }
     in.z = y + mechanical_size() + np;
     in.zdot = zdot;
     return controller->joint_forces(in, *controller_data);
   }
+
+  const TaskSpace* space = &plant->machine().task_space();
+  // Scratch of forces(), kept between calls (sized once): the true pose, the joint readings and
+  // the controller's input.
+  TaskPose x_true;
+  JointVector q, qdot;
+  ControlInput input;
 };
 
 }  // namespace pkmlab

@@ -290,7 +290,7 @@ std::vector<IdentificationSample> measure_motion(const Machine& truth, const Tra
     guess = d.x;
     truth.kinematics(d.x, *s);
     d.xdot = mul(s->J_inv, qd);
-    d.xddot = mul(s->J_inv, JointVector(qdd - truth.jdot_times_xdot(*s, d.xdot)));
+    d.xddot = mul(s->J_inv, Vec3(qdd - truth.jdot_times_xdot(*s, d.xdot)));
     d.f = Vec3(ff[0].y[k], ff[1].y[k], ff[2].y[k]);
     out.push_back(d);
   }

@@ -67,7 +67,7 @@ JointVector PassivityBasedRobustController::joint_forces(const ControlInput& in,
                                                          ControllerData& data) const {
   if (in.kin == nullptr) throw Error("pbrc: ControlInput::kin is null");
   const double L = params_.Lambda;
-  const TaskVector e = model().task_space().difference(in.desired.p, in.x);
+  const TaskVector e = task_space().difference(in.desired.p, in.x);
   const TaskVector e_dot = in.desired.v - in.xdot;
   const TaskVector v = in.desired.v + L * e;      // Eq. 48
   const TaskVector a = in.desired.a + L * e_dot;  // Eq. 49

@@ -13,7 +13,10 @@ PdGravityGains PdGravityGains::from_idc(const Machine& model, const IdcGains& ga
   model.kinematics(model.home(), *s);
   TaskSpaceDynamics d;
   model.task_space_dynamics(*s, TaskVector::Zero(model.nv()), d);
-  const double m_eff = d.M.trace() / static_cast<double>(d.M.rows());
+  // (the trace in fixed-size arithmetic: Eigen sums a fixed-size diagonal in another order)
+  const double m_eff =
+      with_dimension(d.M.rows(), [&d](auto n) { return as_dim<n()>(d.M).trace(); }) /
+      static_cast<double>(d.M.rows());
   return {gains.kp() * m_eff, gains.kd() * m_eff};
 }
 
@@ -46,7 +49,7 @@ PdGravityController::PdGravityController(MachinePtr model, const PdGravityGains&
 
 JointVector PdGravityController::joint_forces(const ControlInput& in, ControllerData&) const {
   if (in.kin == nullptr) throw Error("pd_gravity: ControlInput::kin is null");
-  const TaskVector e = model().task_space().difference(in.desired.p, in.x);
+  const TaskVector e = task_space().difference(in.desired.p, in.x);
   const TaskVector e_dot = in.desired.v - in.xdot;
   TaskSpaceDynamics d;
   model().task_space_dynamics(*in.kin, in.xdot, d);

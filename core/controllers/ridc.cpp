@@ -117,12 +117,13 @@ TaskVector RobustInverseDynamicsController::error_weight(const ErrorState& E) co
 }
 
 double RobustInverseDynamicsController::rho(const ErrorState& E) const {
+  if (E.size() == 6) return rho0_ + rho1_ * Vec6(E).norm();  // fixed-size, as before
   return rho0_ + rho1_ * E.norm();
 }
 
 TaskVector RobustInverseDynamicsController::robust_term(const ErrorState& E) const {  // Eq. 43
   const TaskVector mu = error_weight(E);
-  const double n = mu.norm();
+  const double n = nv_ == 3 ? Vec3(mu).norm() : mu.norm();
   const double denom = n > params_.eps ? n : params_.eps;
   return (rho(E) / denom) * mu;
 }
@@ -132,10 +133,10 @@ JointVector RobustInverseDynamicsController::joint_forces(const ControlInput& in
   if (in.kin == nullptr) throw Error("ridc: ControlInput::kin is null");
   const int nv = nv_;
   ErrorState E(2 * nv);
-  E.head(nv) = model().task_space().difference(in.desired.p, in.x);  // e
-  E.tail(nv) = in.desired.v - in.xdot;                               // e_dot
+  E.head(nv) = task_space().difference(in.desired.p, in.x);  // e
+  E.tail(nv) = in.desired.v - in.xdot;                       // e_dot
   const TaskVector mu = error_weight(E);
-  const double n = mu.norm();
+  const double n = nv == 3 ? Vec3(mu).norm() : mu.norm();  // fixed-size for 3, as before
   const bool saturated = n > params_.eps;
   const TaskVector r = (rho(E) / (saturated ? n : params_.eps)) * mu;
   const TaskVector u = in.desired.a + kd_ * E.tail(nv) + kp_ * E.head(nv) + r;  // Eq. 38

@@ -1,57 +1,59 @@
-// A machine's kinematic state whose own algorithms work in fixed-size types: its pose, joints, J
-// and J^-1 of dimension N (pf, qf, Jf, Jf_inv), which publish() copies into the generic part
-// (KinematicState's p, q, J, J_inv) once per pose. The machine's dynamics then runs on Eigen's
-// fixed-size products and closed-form inverses, and the interfaces see the machine's dimensions.
+// Fixed-size views of the interface's types for a machine's own algorithms: a machine of N
+// degrees of freedom reads and writes its KinematicState, TaskSpaceDynamics and RigidBodyDynamics
+// through Eigen maps of dimension N, so its arithmetic is Eigen's fixed-size arithmetic and
+// nothing is copied between a fixed and a generic representation.
 #pragma once
+
+#include <type_traits>
 
 #include "core/machine.hpp"
 
 namespace pkmlab {
 
+// A machine's kinematic state whose own algorithms work in fixed-size types: pf, qf, Jf and
+// Jf_inv are views of dimension N of the generic part (KinematicState's p, q, J, J_inv), so the
+// machine writes the interface's state directly, in Eigen's fixed-size products and closed-form
+// inverses.
 template <int N>
 class FixedKinematicState : public KinematicState {
  public:
   using Vector = Eigen::Matrix<double, N, 1>;
   using Matrix = Eigen::Matrix<double, N, N>;
-  Vector pf = Vector::Zero();  // the pose (p)
-  Vector qf = Vector::Zero();  // the joints (q)
-  Matrix Jf = Matrix::Zero();  // J
-  Matrix Jf_inv = Matrix::Zero();
-  // The generic part from the fixed one (the end of the machine's compute_kinematics).
-  void publish() {
-    p = pf;
-    q = qf;
-    J = Jf;
-    J_inv = Jf_inv;
-  }
+  Eigen::Map<Vector> pf;  // the pose (p)
+  Eigen::Map<Vector> qf;  // the joints (q)
+  Eigen::Map<Matrix> Jf;  // J
+  Eigen::Map<Matrix> Jf_inv;
 
  protected:
-  FixedKinematicState() { resize(N, N, N); }
-  FixedKinematicState(const FixedKinematicState&) = default;
-  FixedKinematicState& operator=(const FixedKinematicState&) = default;
+  FixedKinematicState() : pf(p.data()), qf(q.data()), Jf(J.data()), Jf_inv(J_inv.data()) {
+    resize(N, N, N);
+  }
+  // A copy's views are of its own storage.
+  FixedKinematicState(const FixedKinematicState& o)
+      : KinematicState(o), pf(p.data()), qf(q.data()), Jf(J.data()), Jf_inv(J_inv.data()) {}
+  FixedKinematicState& operator=(const FixedKinematicState& o) {
+    KinematicState::operator=(o);
+    return *this;
+  }
 };
 
-// The dynamics' matrices in fixed-size types, where a machine's model computes them, then stored
-// in the interface's (TaskSpaceDynamics, RigidBodyDynamics): Eigen evaluates a fixed-size
-// product into a fixed-size destination in its own order, which the results keep.
+// The dynamics' matrices as fixed-size views of the interface's (TaskSpaceDynamics,
+// RigidBodyDynamics), sized N by the constructor: a machine's model computes them in place.
 template <int N>
 struct FixedTaskSpaceDynamics {
-  Eigen::Matrix<double, N, N> M = Eigen::Matrix<double, N, N>::Zero(), C = M;
-  Eigen::Matrix<double, N, 1> G = Eigen::Matrix<double, N, 1>::Zero();
-  void store(TaskSpaceDynamics& out) const {
-    out.M = M;
-    out.C = C;
-    out.G = G;
-  }
+  explicit FixedTaskSpaceDynamics(TaskSpaceDynamics& d)
+      : M((d.M.resize(N, N), d.M.data())),
+        C((d.C.resize(N, N), d.C.data())),
+        G((d.G.resize(N), d.G.data())) {}
+  Eigen::Map<Eigen::Matrix<double, N, N>> M, C;
+  Eigen::Map<Eigen::Matrix<double, N, 1>> G;
 };
 template <int N>
 struct FixedRigidBodyDynamics {
-  Eigen::Matrix<double, N, N> M = Eigen::Matrix<double, N, N>::Zero();
-  Eigen::Matrix<double, N, 1> h = Eigen::Matrix<double, N, 1>::Zero();
-  void store(RigidBodyDynamics& out) const {
-    out.M = M;
-    out.h = h;
-  }
+  explicit FixedRigidBodyDynamics(RigidBodyDynamics& d)
+      : M((d.M.resize(N, N), d.M.data())), h((d.h.resize(N), d.h.data())) {}
+  Eigen::Map<Eigen::Matrix<double, N, N>> M;
+  Eigen::Map<Eigen::Matrix<double, N, 1>> h;
 };
 
 }  // namespace pkmlab

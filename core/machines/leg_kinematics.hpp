@@ -28,8 +28,8 @@ std::string vec_text(const Vec3& v);
 // against `limits` (KinematicsError Singular at p), then J = diag(scale lambda)^-1 J_x and
 // J_inv = J^-1. Inline: it runs in every right-hand side.
 inline void finish_leg_jacobian(const Vec3& p, const Vec3& lambda, const Mat3& Jx, double scale,
-                                const SingularityLimits& limits, const char* lambda_name, Mat3& J,
-                                Mat3& J_inv) {
+                                const SingularityLimits& limits, const char* lambda_name,
+                                Eigen::Map<Mat3> J, Eigen::Map<Mat3> J_inv) {
   const double min_lambda = lambda.cwiseAbs().minCoeff();
   if (min_lambda < limits.min_abs_lambda)
     throw_singular_lambda(p, min_lambda, limits.min_abs_lambda, lambda_name);

@@ -14,7 +14,6 @@ void compute_kinematics(const Geometry& g, const Vec3& p, State& s,
   s.pf = p;
   s.qf = inverse_kinematics(g, p);
   finish_leg_jacobian(p, s.lambda, Mat3::Identity(), 1.0, limits, "lambda_i", s.Jf, s.Jf_inv);
-  s.publish();
 }
 
 Vec3 inverse_kinematics(const Geometry& g, const Vec3& p) {

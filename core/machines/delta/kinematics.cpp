@@ -51,7 +51,6 @@ void compute_kinematics(const Geometry& geom, const Vec3& p, State& s,
     s.Jx.row(i) = s.u[i].transpose();
   }
   finish_leg_jacobian(p, s.lambda, s.Jx, m.l1, limits, "u_i^T t_i", s.Jf, s.Jf_inv);
-  s.publish();
 }
 
 Vec3 inverse_kinematics(const Geometry& geom, const Vec3& p) {

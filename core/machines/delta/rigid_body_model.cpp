@@ -49,7 +49,7 @@ Mat3 skew(const Vec3& v) {
 //   M = sum m_b J_b^T J_b + sum I J^T J,   h = sum J_b^T m_b (a0_b - g_vec) + sum J^T I (q0, w0).
 void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model, const State& s,
                          const Vec3& xdot, RigidBodyDynamics& result) {
-  FixedRigidBodyDynamics<3> out;
+  FixedRigidBodyDynamics<3> out(result);
   const MachineParams& mp = geom.params();
   const Masses& m = mp.masses;
   const double c = model.forearm_com_fraction, l1 = mp.l1, l2 = mp.l2;
@@ -81,7 +81,6 @@ void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model, cons
                        m.m_elbow * JB.transpose() * (a0B - g_vec) +
                        m_f * JG.transpose() * (a0G - g_vec) + I_f * Jw.transpose() * w0;
   }
-  out.store(result);
 }
 
 Eigen::Vector4d base_parameters(const MachineParams& params, const RigidBodyModel& model) {

@@ -33,14 +33,13 @@ Vec3 theta(const MachineParams& params, const SimplifiedModel& model) {
 
 void task_space_dynamics(const Geometry& geom, const SimplifiedModel& model, const State& s,
                          const Vec3& xdot, TaskSpaceDynamics& result) {
-  FixedTaskSpaceDynamics<3> out;
+  FixedTaskSpaceDynamics<3> out(result);
   const Vec3 th = theta(geom.params(), model);
   out.M.noalias() = th(1) * s.Jf.transpose() * s.Jf;
   out.M.diagonal().array() += th(0);
   out.C.noalias() = th(1) * s.Jf.transpose() * jdot(geom, s, xdot);
   out.G.noalias() = -th(2) * (s.Jf.transpose() * s.cos_q);
   out.G.z() += th(0) * geom.params().g;
-  out.store(result);
 }
 
 Mat3 regressor(const Geometry& geom, const State& s, const Vec3& xdot, const Vec3& a,

@@ -33,7 +33,6 @@ void compute_kinematics(const Geometry& geom, const Vec3& p, State& s,
     s.Jx.row(i) = s.l0[i].transpose();
   }
   finish_leg_jacobian(p, s.lambda, s.Jx, 1.0, limits, "l_i0^T d_i0", s.Jf, s.Jf_inv);
-  s.publish();
 }
 
 Vec3 inverse_kinematics(const Geometry& geom, const Vec3& p) {

@@ -184,7 +184,7 @@ double Prc3Machine::moving_mass(const ParameterSet& p, double payload_kg) const 
 void Prc3Machine::check_joint_limits(const KinematicState& ks) const {
   Machine::check_joint_limits(ks);
   for (int i = 0; i < 3; ++i) {
-    const double s = -geom_.s0(i).dot(ks.p);
+    const double s = -geom_.s0(i).dot(state(ks).pf);
     if (s >= c_lower_ && s <= c_upper_) continue;
     const double excess = s < c_lower_ ? c_lower_ - s : s - c_upper_;
     throw KinematicsError(

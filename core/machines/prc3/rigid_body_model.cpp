@@ -32,7 +32,7 @@ void RigidBodyModel::validate() const {
 //   h = sum J_b^T m_b (a0_b - g_vec) + sum J_th^T I_l th_ddot0.
 void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model, const State& s,
                          const Vec3& xdot, RigidBodyDynamics& result) {
-  FixedRigidBodyDynamics<3> out;
+  FixedRigidBodyDynamics<3> out(result);
   const Masses& m = model.masses;
   const double c = model.leg_com_fraction;
   const Vec3 g_vec(0.0, -model.g, 0.0);
@@ -56,7 +56,6 @@ void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model, cons
                        m.m_l * JG.transpose() * (a0G - g_vec) +
                        (model.leg_inertia * th0) * Jth.transpose();
   }
-  out.store(result);
 }
 
 Eigen::Vector4d base_parameters(const RigidBodyModel& model, double leg_length) {

@@ -17,7 +17,7 @@ void SimplifiedModel::validate() const {
 
 void task_space_dynamics(const Geometry& geom, const SimplifiedModel& model, const State& s,
                          const Vec3& xdot, TaskSpaceDynamics& result) {
-  FixedTaskSpaceDynamics<3> out;
+  FixedTaskSpaceDynamics<3> out(result);
   const double ms = model.m_bar_s(), mp = model.m_bar_p();
   const Mat3& s0 = geom.s0_matrix();
   const double kappa_ml = model.ml_coefficient() * model.masses.m_l;
@@ -31,7 +31,6 @@ void task_space_dynamics(const Geometry& geom, const SimplifiedModel& model, con
   const double sa = geom.sin_alpha();
   out.G.noalias() = (-ms * model.g * sa) * s.Jf.transpose() * Vec3::Ones();
   out.G.y() += mp * model.g;
-  out.store(result);
 }
 
 Mat3 regressor(const Geometry& geom, const SimplifiedModel& model, const State& s, const Vec3& xdot,
