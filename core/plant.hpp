@@ -75,7 +75,7 @@ class Plant {
   virtual void joint_readings(const KinematicState& s, const TaskVector& xdot, const double* z,
                               JointVector& q, JointVector& qdot) const {
     (void)z;
-    q = s.q;
+    assign(q, s.q);
     qdot = mul(s.J, xdot);
   }
   // Whether joint_readings() are the joints' own q = IK(x), q_dot = J x_dot at every state (the

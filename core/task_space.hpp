@@ -173,6 +173,22 @@ void assign(Dst& dst, const Src& src) {
     dst = src;
 }
 
+// dst = the n values at src, by fixed-size moves for n = 3, 6 and 7 (a vector-space pose or
+// velocity, the (x, x_dot) of a 3-DOF machine, an R^3 x SO(3) pose).
+template <class Dst>
+void assign_from(Dst& dst, const double* src, Eigen::Index n) {
+  dst.resize(n);
+  if (n == 3)
+    Eigen::Map<Vec3>(dst.data()) = Eigen::Map<const Vec3>(src);
+  else if (n == 6)
+    Eigen::Map<Vec6>(dst.data()) = Eigen::Map<const Vec6>(src);
+  else if (n == 7)
+    Eigen::Map<Eigen::Matrix<double, 7, 1>>(dst.data()) =
+        Eigen::Map<const Eigen::Matrix<double, 7, 1>>(src);
+  else
+    dst = Eigen::Map<const Eigen::VectorXd>(src, n);
+}
+
 // with_dimension for a matrix M: its size when it is square (a Jacobian of a machine with as many
 // actuated joints as task coordinates), Eigen::Dynamic otherwise.
 template <class Matrix, class F>

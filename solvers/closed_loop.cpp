@@ -114,7 +114,7 @@ struct ClosedLoopSimulator::Loop {
   JointVector control(double t, const double* y, double* zdot) {
     // Where a failure inside sensing or control is reported (also outside the RHS).
     last_t = t;
-    last_y = Eigen::Map<const Eigen::VectorXd>(y, nx);
+    assign_from(last_y, y, nx);
     ++control_updates;
     return path.forces(t, y, zdot);
   }
@@ -145,7 +145,7 @@ void ClosedLoopSimulator::rhs(void* ctx, double t, const double* y, double* ydot
   Loop& L = *static_cast<Loop*>(ctx);
   const int nx = L.nx, npose = L.path.npose;
   L.last_t = t;
-  L.last_y = Eigen::Map<const Eigen::VectorXd>(y, nx);
+  assign_from(L.last_y, y, nx);
   const TaskVector xdot = L.path.velocity_of(y);
   TaskVector xddot;
   if (L.continuous) {
@@ -451,17 +451,21 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
       assign(s.xd, d.p);
       L.path.pose_of(y.data(), s.x);
       assign(s.e, space.difference(d.p, s.x));
-      s.edot = d.v - y.segment(npose, nv);
+      assign(s.edot, d.v);
+      for (int i = 0; i < nv; ++i) s.edot(i) -= y(npose + i);
       if (!L.continuous) {
         assign(s.f, L.f_hold);
       } else if (recorder) {
         L.last_t = t_out;
-        L.last_y = y.head(nx);
+        assign_from(L.last_y, y.data(), nx);
         assign(s.f, recorder->forces(t_out, y.data(), nullptr, &d));
       } else {
         s.f.setZero(plant.machine().nq());
       }
-      if (!s.f.allFinite() || !(full_state ? y.allFinite() : y.head(nx).allFinite()))
+      const bool y_finite = full_state ? y.allFinite()
+                            : nx == 6  ? y.head<6>().allFinite()
+                                       : y.head(nx).allFinite();
+      if (!s.f.allFinite() || !y_finite)
         throw Error("non-finite state or actuator force " + state_str(t_out, y.head(nx), npose));
       sample_guard.kept = true;
       if (opt.record_states) res.states.insert(res.states.end(), y.data() + nx, y.data() + L.n);

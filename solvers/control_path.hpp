@@ -49,7 +49,7 @@ struct ControlPath {
   // The pose and the velocity of a loop state y (the pose made a pose: a rotation's quaternion
   // normalised after the integrator's step), into x and v.
   void pose_of(const double* y, TaskPose& x) const {
-    x = Eigen::Map<const Eigen::VectorXd>(y, npose);
+    assign_from(x, y, npose);
     space->normalise(x);
   }
   TaskPose pose_of(const double* y) const {
@@ -58,7 +58,9 @@ struct ControlPath {
     return x;
   }
   TaskVector velocity_of(const double* y) const {
-    return Eigen::Map<const Eigen::VectorXd>(y + npose, nv);
+    TaskVector v;
+    assign_from(v, y + npose, nv);
+    return v;
   }
 
   void true_kinematics(const TaskPose& x) {
@@ -77,7 +79,7 @@ struct ControlPath {
     if (true_state_readings) {
       in.kin = s_true.get();
       assign(in.x, x_true);
-      in.xdot = Eigen::Map<const Eigen::VectorXd>(y + npose, nv);
+      assign_from(in.xdot, y + npose, nv);
     } else if (sensor->options().exact_state) {
       in.kin = &sensor->measure(t, *s_true, velocity_of(y), *sensor_data, in.x, in.xdot);
     } else {
