@@ -76,7 +76,12 @@ class Plant {
                               JointVector& q, JointVector& qdot) const {
     (void)z;
     assign(q, s.q);
-    qdot = mul(s.J, xdot);
+    if (s.J.rows() == 3 && s.J.cols() == 3) {  // fixed-size, into qdot's own storage
+      qdot.resize(3);
+      as_dim<3>(qdot) = as_dim<3>(s.J) * as_dim<3>(xdot);
+    } else {
+      qdot = mul(s.J, xdot);
+    }
   }
   // Whether joint_readings() are the joints' own q = IK(x), q_dot = J x_dot at every state (the
   // default); false for a plant that reads something else (a motor-side encoder).

@@ -39,6 +39,15 @@ using TaskMatrix =
 using Jacobian =
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxDof, kMaxDof>;
 
+// Dim<N>::Vector / Matrix: Eigen's fixed-size types for N = 3 or 6 (pkmlab's machines), the
+// fixed-capacity dynamic ones for Eigen::Dynamic (see with_dimension below).
+template <int N>
+struct Dim {
+  static constexpr int kMax = N == Eigen::Dynamic ? kMaxDof : N;
+  using Vector = Eigen::Matrix<double, N, 1, Eigen::ColMajor, kMax, 1>;
+  using Matrix = Eigen::Matrix<double, N, N, Eigen::ColMajor, kMax, kMax>;
+};
+
 // One task coordinate, for files and figures: a name ("x", "roll"), the unit of its pose value
 // in files (m, deg), and the unit and scale of its errors in metrics (mm x 1e3, mrad x 1e3).
 struct TaskCoordinate {
@@ -74,6 +83,9 @@ class TaskSpace {
     if (kind_ == Kind::Vector) return to - from;
     return so3_difference(to, from);
   }
+  // difference() as Dim<N>'s vector (N = nv(), or Eigen::Dynamic), for a law written in Dim<N>.
+  template <int N>
+  typename Dim<N>::Vector difference_as(const TaskPose& to, const TaskPose& from) const;
   // x (+) dx: the pose displaced from x by dx (R^3 x SO(3): p + dp, exp(dphi) R).
   TaskPose step(const TaskPose& x, const TaskVector& dx) const {
     if (kind_ == Kind::Vector) return x + dx;
@@ -125,12 +137,6 @@ auto with_fixed_size(const TaskMatrix& M, F&& f) {
 // f(N) with N an std::integral_constant: 3 or 6 for those dimensions, Eigen::Dynamic otherwise,
 // so that f can write a formula once in the types Dim<N>::Vector / Matrix and run it in Eigen's
 // fixed-size arithmetic for the dimensions of pkmlab's machines.
-template <int N>
-struct Dim {
-  static constexpr int kMax = N == Eigen::Dynamic ? kMaxDof : N;
-  using Vector = Eigen::Matrix<double, N, 1, Eigen::ColMajor, kMax, 1>;
-  using Matrix = Eigen::Matrix<double, N, N, Eigen::ColMajor, kMax, kMax>;
-};
 template <class F>
 auto with_dimension(Eigen::Index n, F&& f) {
   if (n == 3) return f(std::integral_constant<int, 3>{});
@@ -195,6 +201,19 @@ template <class Matrix, class F>
 auto with_square_dimension(const Matrix& M, F&& f) {
   if (M.rows() != M.cols()) return f(std::integral_constant<int, Eigen::Dynamic>{});
   return with_dimension(M.rows(), std::forward<F>(f));
+}
+
+template <int N>
+typename Dim<N>::Vector TaskSpace::difference_as(const TaskPose& to, const TaskPose& from) const {
+  if (kind_ == Kind::Vector) return as_dim<N>(to) - as_dim<N>(from);
+  const TaskVector e = so3_difference(to, from);
+  return as_dim<N>(e);
+}
+
+// max_i |v_i| (fixed-size for 3 coordinates).
+inline double max_abs(const TaskVector& v) {
+  if (v.size() == 3) return as_dim<3>(v).cwiseAbs().maxCoeff();
+  return v.cwiseAbs().maxCoeff();
 }
 
 // A x and A B in Eigen's fixed-size arithmetic for the square dimensions 3 and 6: a machine of

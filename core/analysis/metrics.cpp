@@ -88,7 +88,7 @@ struct Extrema {
 std::vector<double> transient_deviation(const ErrorSeries& run, const ErrorSeries& forced) {
   check_pair(run, forced);
   std::vector<double> d(run.t.size());
-  for (std::size_t k = 0; k < d.size(); ++k) d[k] = (run.e[k] - forced.e[k]).cwiseAbs().maxCoeff();
+  for (std::size_t k = 0; k < d.size(); ++k) d[k] = max_abs(run.e[k] - forced.e[k]);
   return d;
 }
 
@@ -121,7 +121,7 @@ Table2Metrics table2_metrics(const ErrorSeries& run, const ErrorSeries& forced,
   const std::vector<double> d = transient_deviation(run, forced);  // checks both series
 
   double forced_max = 0.0;
-  for (const TaskVector& v : forced.e) forced_max = std::max(forced_max, v.cwiseAbs().maxCoeff());
+  for (const TaskVector& v : forced.e) forced_max = std::max(forced_max, max_abs(v));
   if (!(forced_max > 0.0))
     throw Error("table2_metrics: the forced response e_inf is identically zero, so the " +
                 num(100.0 * frac) + " % settling threshold is zero and undefined");
@@ -135,7 +135,7 @@ Table2Metrics table2_metrics(const ErrorSeries& run, const ErrorSeries& forced,
     m.t_s = run.t[begin];
   }
 
-  for (const TaskVector& v : run.e) m.e_max_run = std::max(m.e_max_run, v.cwiseAbs().maxCoeff());
+  for (const TaskVector& v : run.e) m.e_max_run = std::max(m.e_max_run, max_abs(v));
   Extrema e, edot;
   for (std::size_t k = begin; k < run.t.size(); ++k) {
     e.add(run.e[k]);

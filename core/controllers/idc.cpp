@@ -26,15 +26,14 @@ InverseDynamicsController::InverseDynamicsController(MachinePtr model, const Idc
 
 JointVector InverseDynamicsController::joint_forces(const ControlInput& in, ControllerData&) const {
   if (in.kin == nullptr) throw Error("idc: ControlInput::kin is null");
-  const TaskVector e = task_space().difference(in.desired.p, in.x);
   TaskSpaceDynamics d;
   model().task_space_dynamics(*in.kin, in.xdot, d);
   return with_square_dimension(in.kin->J_inv, [&](auto n) -> JointVector {
     constexpr int N = n();
+    const typename Dim<N>::Vector e = task_space().template difference_as<N>(in.desired.p, in.x);
     const auto xdot = as_dim<N>(in.xdot);
     const typename Dim<N>::Vector e_dot = as_dim<N>(in.desired.v) - xdot;
-    const typename Dim<N>::Vector u =
-        as_dim<N>(in.desired.a) + kd_ * e_dot + kp_ * as_dim<N>(e);  // Eq. 28
+    const typename Dim<N>::Vector u = as_dim<N>(in.desired.a) + kd_ * e_dot + kp_ * e;  // Eq. 28
     const typename Dim<N>::Vector f_x =
         as_dim<N>(d.M) * u + as_dim<N>(d.C) * xdot + as_dim<N>(d.G);  // Eq. 23
     return as_dim<N>(in.kin->J_inv).transpose() * f_x;
