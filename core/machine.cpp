@@ -183,6 +183,14 @@ TaskVector Machine::prototype_forward_dynamics(const KinematicState& s, const Ta
   });
 }
 
+// Out of line: inlined into a caller whose f_x GCC 12 knows to hold 3 values, the 6-coordinate
+// branch trips -Wmaybe-uninitialized.
+JointVector joint_forces(const KinematicState& s, const TaskVector& f_x) {
+  return with_square_dimension(s.J_inv, [&](auto n) -> JointVector {
+    return as_dim<n()>(s.J_inv).transpose() * as_dim<n()>(f_x);
+  });
+}
+
 std::string Machine::pose_text(const TaskPose& x) const {
   const TaskVector c = task_space().to_file(x);
   const auto& coords = task_space().coordinates();

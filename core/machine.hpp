@@ -306,11 +306,7 @@ class Machine {
 using MachinePtr = std::shared_ptr<const Machine>;
 
 // Joint forces from task-space forces: f = J^-T f_x.
-inline JointVector joint_forces(const KinematicState& s, const TaskVector& f_x) {
-  return with_square_dimension(s.J_inv, [&](auto n) -> JointVector {
-    return as_dim<n()>(s.J_inv).transpose() * as_dim<n()>(f_x);
-  });
-}
+JointVector joint_forces(const KinematicState& s, const TaskVector& f_x);
 
 // Throws Error unless a and b are machines of one type (a kinematic state of one may then be
 // handed to the other).
