@@ -1,7 +1,8 @@
 # Installation and packaging (issue 15):
 #   cmake --install build/release --prefix P
 # installs bin/pkmlab, the static libraries as the exported targets pkmlab::core, ::solvers,
-# ::montecarlo, ::simbody, ::experiments with their headers (include/pkmlab), the CMake package
+# ::montecarlo, ::simbody, ::experiments with their headers (include/pkmlab), the command line as
+# the object library pkmlab::cli (cli_main for a user's own program), the CMake package
 # (lib/<arch>/cmake/pkmlab: pkmlabConfig.cmake, its version file, the targets), the shipped
 # configurations (share/pkmlab/configs), the docs (share/doc/pkmlab) and, with PKMLAB_PYTHON, the
 # Python package (lib/python3/dist-packages/pkmlab). Components: runtime (program, configurations,
@@ -30,6 +31,13 @@ endforeach()
 
 install(TARGETS ${_pkmlab_targets} EXPORT pkmlabTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development)
+# The command line as objects (pkmlab::cli, experiments/cli/cli.hpp): a user's own program that
+# registers its machines and controllers, then calls cli_main, is pkmlab with them (the test-only
+# gantry's program is built so against the installed tree: tests/gantry/project).
+set_target_properties(pkm_cli PROPERTIES EXPORT_NAME cli)
+add_library(pkmlab::cli ALIAS pkm_cli)
+install(TARGETS pkm_cli EXPORT pkmlabTargets
+        OBJECTS DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkmlab-objects COMPONENT development)
 install(TARGETS pkmlab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
 # The headers keep the source layout: #include "core/machine.hpp", "solvers/closed_loop.hpp", ...
 foreach(_dir core solvers experiments)

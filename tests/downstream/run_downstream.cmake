@@ -3,7 +3,9 @@
 #   -DGENERATOR=<generator> [-DBUILD_TYPE=<type>]
 # 1. cmake --install BUILD --prefix WORK/prefix, and the tree's folders checked;
 # 2. the downstream project (project/) configured against WORK/prefix alone, built and run;
-# 3. the installed program run with an installed configuration.
+# 3. the test-only gantry's program (tests/gantry/project) built the same way, simulate and
+#    table2 run on it;
+# 4. the installed program run with an installed configuration.
 include(${CMAKE_CURRENT_LIST_DIR}/step.cmake)
 
 file(REMOVE_RECURSE ${WORK})
@@ -27,6 +29,26 @@ message(STATUS "${step_output}")
 if(NOT step_output MATCHES "IDC on the simbody plant")
   message(FATAL_ERROR "closed_loop printed no Simbody result")
 endif()
+
+# The test-only gantry and controller, a user's machine and controller: their program built from
+# a copy of their sources (no pkmlab source tree on its include path) against the installed tree
+# alone, then simulate and table2 on them, checked against the closed forms of gantry_runs.sh.
+set(G ${WORK}/gantry)
+file(MAKE_DIRECTORY ${G}/tree/tests/controllers)
+file(COPY ${SOURCE}/tests/gantry DESTINATION ${G}/tree/tests)
+file(COPY ${SOURCE}/tests/controllers/test_only_controller.hpp
+     DESTINATION ${G}/tree/tests/controllers)
+step(${CMAKE_COMMAND} -S ${SOURCE}/tests/gantry/project -B ${G}/build -G ${GENERATOR}
+     -DCMAKE_BUILD_TYPE=${BUILD_TYPE} -DCMAKE_PREFIX_PATH=${P} -DTREE=${G}/tree)
+step(${CMAKE_COMMAND} --build ${G}/build)
+execute_process(COMMAND ${CMAKE_COMMAND} -E env PKMLAB=${G}/build/pkmlab_gantry
+                        bash ${SOURCE}/tests/gantry/gantry_runs.sh
+                WORKING_DIRECTORY ${SOURCE} RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "the gantry's runs failed (${rc}):\n${out}\n${err}")
+endif()
+message(STATUS "ok: gantry simulate and table2 (tests/gantry/gantry_runs.sh)")
 
 step(${P}/bin/pkmlab --help)
 step(${P}/bin/pkmlab kinematics --config ${P}/share/pkmlab/configs/delta.toml --point 0 0 -1)
