@@ -102,6 +102,17 @@ class CsvWriter {
   std::size_t rows_ = 0;
 };
 
+// Writes the CSV file `path` atomically (nothing of it on an Error): the header, then the rows
+// that rows(csv) writes.
+template <class Rows>
+void write_csv(const std::string& path, const std::vector<std::string>& header, Rows&& rows) {
+  AtomicFile file(path);
+  CsvWriter csv(file);
+  csv.header(header);
+  rows(csv);
+  file.commit();
+}
+
 // Provenance of a run, written beside its results.
 struct RunInfo {
   std::string command;                // the command line (see command_line())

@@ -94,8 +94,12 @@ const char* objective_text(WCriterion c) {
                                  : "RMS over legs and samples of the deviation (%)";
 }
 
-void csv_vec3_columns(std::vector<std::string>& header, const std::string& stem) {
-  for (int i = 1; i <= 3; ++i) header.push_back(fmt::format("{}{}", stem, i));
+// "t", then <stem>1, <stem>2, <stem>3 for each stem.
+std::vector<std::string> time_and_vec3_columns(std::initializer_list<const char*> stems) {
+  std::vector<std::string> header = {"t"};
+  for (const char* stem : stems)
+    for (int i = 1; i <= 3; ++i) header.push_back(fmt::format("{}{}", stem, i));
+  return header;
 }
 
 }  // namespace
@@ -181,47 +185,33 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
   const fs::path opt_dir = res / "optimisation";
   const fs::path hist_dir = opt_dir / "w";
   const fs::path fig_dir = res / "figures";
-  {
-    AtomicFile file((dev_dir / "fig4_forces.csv").string());
-    CsvWriter csv(file);
-    std::vector<std::string> h = {"t"};
-    csv_vec3_columns(h, "f_prototype_");
-    csv_vec3_columns(h, "f_model_");
-    csv_vec3_columns(h, "deviation_percent_");
-    csv.header(h);
-    for (std::size_t k = 0; k < n; ++k)
-      csv.row({motion.t(k), f_proto[k](0), f_proto[k](1), f_proto[k](2), f_model4[k](0),
-               f_model4[k](1), f_model4[k](2), dev4[k](0), dev4[k](1), dev4[k](2)});
-    file.commit();
-  }
-  {
-    AtomicFile file((dev_dir / "fig5_range.csv").string());
-    CsvWriter csv(file);
-    csv.header({"w", "deviation_min_percent", "deviation_max_percent", "deviation_max_abs_percent",
-                "deviation_rms_percent"});
-    for (std::size_t j = 0; j < grid_w.size(); ++j)
-      csv.row({grid_w[j], grid_min[j], grid_max[j], grid_maxabs[j], grid_rms[j]});
-    file.commit();
-  }
-  {
-    AtomicFile file((dev_dir / "fig6_optimal.csv").string());
-    CsvWriter csv(file);
-    std::vector<std::string> h = {"t"};
-    csv_vec3_columns(h, "deviation_minimax_");
-    csv_vec3_columns(h, "deviation_rms_");
-    csv_vec3_columns(h, "deviation_per_leg_minimax_");
-    csv_vec3_columns(h, "deviation_per_leg_rms_");
-    csv.header(h);
-    std::vector<double> row;
-    for (std::size_t k = 0; k < n; ++k) {
-      row = {motion.t(k)};
-      for (const Vec3* d : {&found[0].common_dev[k], &found[1].common_dev[k],
-                            &found[0].per_leg_dev[k], &found[1].per_leg_dev[k]})
-        row.insert(row.end(), {(*d)(0), (*d)(1), (*d)(2)});
-      csv.row(row);
-    }
-    file.commit();
-  }
+  write_csv((dev_dir / "fig4_forces.csv").string(),
+            time_and_vec3_columns({"f_prototype_", "f_model_", "deviation_percent_"}),
+            [&](CsvWriter& csv) {
+              for (std::size_t k = 0; k < n; ++k)
+                csv.row({motion.t(k), f_proto[k](0), f_proto[k](1), f_proto[k](2), f_model4[k](0),
+                         f_model4[k](1), f_model4[k](2), dev4[k](0), dev4[k](1), dev4[k](2)});
+            });
+  write_csv((dev_dir / "fig5_range.csv").string(),
+            {"w", "deviation_min_percent", "deviation_max_percent", "deviation_max_abs_percent",
+             "deviation_rms_percent"},
+            [&](CsvWriter& csv) {
+              for (std::size_t j = 0; j < grid_w.size(); ++j)
+                csv.row({grid_w[j], grid_min[j], grid_max[j], grid_maxabs[j], grid_rms[j]});
+            });
+  write_csv((dev_dir / "fig6_optimal.csv").string(),
+            time_and_vec3_columns({"deviation_minimax_", "deviation_rms_",
+                                   "deviation_per_leg_minimax_", "deviation_per_leg_rms_"}),
+            [&](CsvWriter& csv) {
+              std::vector<double> row;
+              for (std::size_t k = 0; k < n; ++k) {
+                row = {motion.t(k)};
+                for (const Vec3* d : {&found[0].common_dev[k], &found[1].common_dev[k],
+                                      &found[0].per_leg_dev[k], &found[1].per_leg_dev[k]})
+                  row.insert(row.end(), {(*d)(0), (*d)(1), (*d)(2)});
+                csv.row(row);
+              }
+            });
   nlohmann::json common_info = {
       {"prototype", nlohmann::json::object()},
       {"rate_hz", set.rate_hz},
