@@ -7,6 +7,7 @@
 #include "core/machine.hpp"
 #include "core/trajectory.hpp"
 #include "experiments/cli/commands.hpp"
+#include "experiments/cli/trajectory_samples.hpp"
 #include "experiments/config/limits.hpp"
 #include "experiments/config/machine.hpp"
 #include "experiments/io/files.hpp"
@@ -30,28 +31,23 @@ int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& c
   const std::string out = default_output(opt.out, cfg.type, "model_validation/forces.csv");
   OutputSession session = OutputSession::single_file(out, "inverse-dynamics", command_line);
 
-  AtomicFile file(out);
-  CsvWriter csv(file);
-  csv.header(
-      {"t", "f1_prototype", "f2_prototype", "f3_prototype", "f1_model", "f2_model", "f3_model"});
-  const auto s = machine.create_state();
   double dev_min = INFINITY, dev_max = -INFINITY;  // 100 (f_model - f_prototype) / f_prototype
   Vec3 f_min = Vec3::Constant(INFINITY), f_max = Vec3::Constant(-INFINITY);
-  for (long k = 0; k <= n; ++k) {
-    const double t = static_cast<double>(k) / opt.rate_hz;
-    const TrajectoryPoint pt = traj->sample(t);
-    machine.kinematics(pt.p, *s);
-    machine.check_joint_limits(*s);
-    const Vec3 fp = machine.prototype_inverse_dynamics(*s, pt.v, pt.a);
-    const Vec3 fm = machine.simplified_inverse_dynamics(*s, pt.v, pt.a);
-    f_min = f_min.cwiseMin(fp);
-    f_max = f_max.cwiseMax(fp);
-    const Vec3 dev = 100.0 * (fm - fp).cwiseQuotient(fp);
-    dev_min = std::min(dev_min, dev.minCoeff());
-    dev_max = std::max(dev_max, dev.maxCoeff());
-    csv.row({t, fp(0), fp(1), fp(2), fm(0), fm(1), fm(2)});
-  }
-  file.commit();
+  write_trajectory_csv(
+      out,
+      {"t", "f1_prototype", "f2_prototype", "f3_prototype", "f1_model", "f2_model", "f3_model"},
+      machine, *traj, n, opt.rate_hz,
+      [&](CsvWriter& csv, double t, const TrajectoryPoint& pt, const KinematicState& s) {
+        const Vec3 fp = machine.prototype_inverse_dynamics(s, pt.v, pt.a);
+        const Vec3 fm = machine.simplified_inverse_dynamics(s, pt.v, pt.a);
+        f_min = f_min.cwiseMin(fp);
+        f_max = f_max.cwiseMax(fp);
+        const Vec3 dev = 100.0 * (fm - fp).cwiseQuotient(fp);
+        dev_min = std::min(dev_min, dev.minCoeff());
+        dev_max = std::max(dev_max, dev.maxCoeff());
+        csv.row({t, fp(0), fp(1), fp(2), fm(0), fm(1), fm(2)});
+      });
+  const auto s = machine.create_state();
   machine.kinematics(machine.home(), *s);
   const Vec3 static_p = machine.prototype_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero());
   const Vec3 static_m = machine.simplified_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero());

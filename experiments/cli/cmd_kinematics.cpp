@@ -7,6 +7,7 @@
 #include "core/machine.hpp"
 #include "core/trajectory.hpp"
 #include "experiments/cli/commands.hpp"
+#include "experiments/cli/trajectory_samples.hpp"
 #include "experiments/config/limits.hpp"
 #include "experiments/config/machine.hpp"
 #include "experiments/io/files.hpp"
@@ -63,25 +64,18 @@ int run_kinematics(const KinematicsOptions& opt, const std::string& command_line
   const long n = limits::sample_count("--rate", traj->duration(), opt.rate_hz, 12) - 1;
   const std::string out = default_output(opt.out, cfg.type, "kinematics/trajectory.csv");
   OutputSession session = OutputSession::single_file(out, "kinematics", command_line);
-  AtomicFile file(out);
-  CsvWriter csv(file);
   std::vector<std::string> header = {"t", "px", "py", "pz"};
   for (const JointInfo& j : machine.joints()) header.push_back(j.name);
   for (const JointInfo& j : machine.joints()) header.push_back(j.name + "_dot");
   header.insert(header.end(), {"min_abs_lambda", "cond_J"});
-  csv.header(header);
-  const auto s = machine.create_state();
-  for (long k = 0; k <= n; ++k) {
-    const double t = static_cast<double>(k) / opt.rate_hz;
-    const TrajectoryPoint pt = traj->sample(t);
-    machine.kinematics(pt.p, *s);
-    machine.check_joint_limits(*s);
-    const Vec3 qd = s->J * pt.v;
-    const SingularityMeasures m = machine.singularity_measures(*s);
-    csv.row({t, pt.p.x(), pt.p.y(), pt.p.z(), s->q(0), s->q(1), s->q(2), qd(0), qd(1), qd(2),
-             m.min_abs_lambda, m.cond_j});
-  }
-  file.commit();
+  write_trajectory_csv(
+      out, header, machine, *traj, n, opt.rate_hz,
+      [&](CsvWriter& csv, double t, const TrajectoryPoint& pt, const KinematicState& s) {
+        const Vec3 qd = s.J * pt.v;
+        const SingularityMeasures m = machine.singularity_measures(s);
+        csv.row({t, pt.p.x(), pt.p.y(), pt.p.z(), s.q(0), s.q(1), s.q(2), qd(0), qd(1), qd(2),
+                 m.min_abs_lambda, m.cond_j});
+      });
   const RunInfo info = run_info(command_line, opt.config, TomlTable::load(opt.config));
   write_run_info_file(single_file_run_info_path(out), info,
                       {{"output", out}, {"rate_hz", opt.rate_hz}});
