@@ -28,6 +28,21 @@ void with_output(CLI::App* cmd, const char* flag, std::string& out, const char* 
   if (!out.empty()) o->capture_default_str();
 }
 
+// A subcommand that begins with its --config; the second form adds the output option next.
+CLI::App* command(CLI::App& app, const char* name, const char* description, std::string& config,
+                  const char* config_help) {
+  CLI::App* cmd = app.add_subcommand(name, description);
+  with_config(cmd, config, config_help);
+  return cmd;
+}
+CLI::App* command(CLI::App& app, const char* name, const char* description, std::string& config,
+                  const char* config_help, const char* out_flag, std::string& out,
+                  const char* out_help) {
+  CLI::App* cmd = command(app, name, description, config, config_help);
+  with_output(cmd, out_flag, out, out_help);
+  return cmd;
+}
+
 }  // namespace
 
 int pkmlab::cli_main(int argc, char** argv) {
@@ -38,11 +53,11 @@ int pkmlab::cli_main(int argc, char** argv) {
   app.require_subcommand(1);
 
   KinematicsOptions kin;
-  auto* kin_cmd = app.add_subcommand(
-      "kinematics",
-      "Inverse kinematics of a point (--point), forward kinematics of joint values "
-      "(--joints), or IK along the paper's trajectory Eq. 21 (--trajectory)");
-  with_config(kin_cmd, kin.config, "Machine file (TOML)");
+  auto* kin_cmd =
+      command(app, "kinematics",
+              "Inverse kinematics of a point (--point), forward kinematics of joint values "
+              "(--joints), or IK along the paper's trajectory Eq. 21 (--trajectory)",
+              kin.config, "Machine file (TOML)");
   kin_cmd->add_option("--point", kin.point, "Platform position x y z (m)")->expected(3);
   kin_cmd->add_option("--joints", kin.joints, "Slider displacements d1 d2 d3 (m)")->expected(3);
   kin_cmd->add_option("--guess", kin.guess, "Forward-kinematics start x y z (m); default home")
@@ -55,10 +70,10 @@ int pkmlab::cli_main(int argc, char** argv) {
 
   InverseDynamicsOptions id;
   double w = 0.58;
-  auto* id_cmd = app.add_subcommand(
-      "inverse-dynamics",
-      "Actuator forces along Eq. 21 for the rigid-body prototype and the simplified model");
-  with_config(id_cmd, id.config, "Machine file (TOML)");
+  auto* id_cmd =
+      command(app, "inverse-dynamics",
+              "Actuator forces along Eq. 21 for the rigid-body prototype and the simplified model",
+              id.config, "Machine file (TOML)");
   auto* w_opt = id_cmd->add_option("--w", w,
                                    "Mass distribution factor w of the simplified model "
                                    "(default: model.mass_factor_w of the config, 0.58)");
@@ -69,12 +84,11 @@ int pkmlab::cli_main(int argc, char** argv) {
   SimulateOptions simo;
   double sim_factor = 0.8;
   std::string sim_plant;
-  auto* sim_cmd = app.add_subcommand(
-      "simulate",
-      "One closed loop (plant + sensors + controller) from a TOML file: time series "
-      "(CSV) and Table-2 metrics (JSON)");
-  with_config(sim_cmd, simo.config, "Experiment file (TOML)");
-  with_output(sim_cmd, "--out", simo.out_dir,
+  auto* sim_cmd =
+      command(app, "simulate",
+              "One closed loop (plant + sensors + controller) from a TOML file: time series "
+              "(CSV) and Table-2 metrics (JSON)",
+              simo.config, "Experiment file (TOML)", "--out", simo.out_dir,
               "Output directory (default results/<machine>/simulate/<stem>)");
   auto* sim_factor_opt = sim_cmd->add_option(
       "--factor", sim_factor, "Controller's masses = true masses x factor (overrides the file)");
@@ -83,12 +97,11 @@ int pkmlab::cli_main(int argc, char** argv) {
 
   Table2Options t2;
   std::string t2_plant;
-  auto* t2_cmd =
-      app.add_subcommand("table2",
+  auto* t2_cmd = command(app, "table2",
                          "The paper's Table 2: IDC, RIDC(1), RIDC(2), PBRC and a PD baseline under "
-                         "parameter error, for each uncertainty factor");
-  with_config(t2_cmd, t2.config, "Experiment file (TOML)");
-  with_output(t2_cmd, "--out", t2.out_dir, "Output directory (default results/<machine>/table2)");
+                         "parameter error, for each uncertainty factor",
+                         t2.config, "Experiment file (TOML)", "--out", t2.out_dir,
+                         "Output directory (default results/<machine>/table2)");
   auto* t2_plant_opt = t2_cmd->add_option("--plant", t2_plant, "rigid | simplified | simbody");
   t2_cmd->add_flag("--convergence", t2.convergence,
                    "Run every row again at rtol and atol / 10 and report each metric's change "
@@ -104,13 +117,12 @@ int pkmlab::cli_main(int argc, char** argv) {
               "The machine's results directory (default results/<the figure's machine>)");
 
   CrosscheckOptions cc;
-  auto* cc_cmd = app.add_subcommand(
-      "crosscheck",
+  auto* cc_cmd = command(
+      app, "crosscheck",
       "Our rigid-body prototype against a Simbody multibody model of the machine: forces along "
-      "Eq. 21, static forces, open-loop forward dynamics, energy");
-  with_config(cc_cmd, cc.config, "Machine file (TOML)");
-  with_output(cc_cmd, "--out", cc.out_dir,
-              "Output directory (default results/<machine>/crosscheck)");
+      "Eq. 21, static forces, open-loop forward dynamics, energy",
+      cc.config, "Machine file (TOML)", "--out", cc.out_dir,
+      "Output directory (default results/<machine>/crosscheck)");
   cc_cmd->add_option("--rate", cc.rate_hz, "Samples per second")->capture_default_str();
   cc_cmd->add_option("--duration", cc.forward_duration_s, "Open-loop forward run (s)")
       ->capture_default_str();
@@ -124,11 +136,11 @@ int pkmlab::cli_main(int argc, char** argv) {
   // Integers are read as text and parsed here: a number that does not fit is refused, never
   // clamped.
   std::string mc_trials, mc_seed, mc_replay, mc_stop, mc_jobs, mc_conv;
-  auto* mc_cmd = app.add_subcommand(
-      "montecarlo",
+  auto* mc_cmd = command(
+      app, "montecarlo",
       "Monte-Carlo study of the closed loops (uncertain masses, payload, ...): trials.csv, "
-      "summary, figures; threads (--jobs) and MPI ranks (mpirun -np R pkmlab montecarlo ...)");
-  with_config(mc_cmd, mco.config, "Study file (TOML)");
+      "summary, figures; threads (--jobs) and MPI ranks (mpirun -np R pkmlab montecarlo ...)",
+      mco.config, "Study file (TOML)");
   auto* mc_trials_opt =
       mc_cmd->add_option("--trials", mc_trials, "Number of trials (overrides study.trials)");
   auto* mc_seed_opt = mc_cmd->add_option("--seed", mc_seed, "Study seed (overrides study.seed)");
@@ -158,11 +170,11 @@ int pkmlab::cli_main(int argc, char** argv) {
   with_output(og_cmd, "--results", ogo.results, "Results directory (default results/<machine>)");
 
   DrawOptions dro;
-  auto* draw_cmd = app.add_subcommand(
-      "draw",
+  auto* draw_cmd = command(
+      app, "draw",
       "The machine in 3-D (guides, actuated links, legs, platform, the path) with gnuplot: PNG "
-      "and PDF at a pose (home or --point), an animated GIF along its trajectory (--trajectory)");
-  with_config(draw_cmd, dro.config, "Machine file (TOML)");
+      "and PDF at a pose (home or --point), an animated GIF along its trajectory (--trajectory)",
+      dro.config, "Machine file (TOML)");
   draw_cmd->add_option("--point", dro.point, "Platform position x y z (m); default home")
       ->expected(3);
   draw_cmd->add_flag("--trajectory", dro.trajectory,
@@ -170,13 +182,12 @@ int pkmlab::cli_main(int argc, char** argv) {
   with_output(draw_cmd, "--out", dro.out_dir, "Output directory (default results/<machine>/draw)");
 
   EffectsOptions efo;
-  auto* ef_cmd = app.add_subcommand(
-      "effects",
+  auto* ef_cmd = command(
+      app, "effects",
       "The Table-2 rows on the ideal loop, with each [effects.*] effect alone and with all of "
-      "them (the realistic machine), with one figure per effect");
-  with_config(ef_cmd, efo.config, "Experiment file (TOML)");
-  with_output(ef_cmd, "--out", efo.out_dir,
-              "Output directory (default results/<machine>/realistic/effects)");
+      "them (the realistic machine), with one figure per effect",
+      efo.config, "Experiment file (TOML)", "--out", efo.out_dir,
+      "Output directory (default results/<machine>/realistic/effects)");
 
   // The study commands: --config and --results each (commands.hpp, study_commands()).
   const std::vector<StudyCommand>& studies = study_commands();
@@ -184,18 +195,17 @@ int pkmlab::cli_main(int argc, char** argv) {
   std::vector<CLI::App*> study_cmds;
   for (std::size_t k = 0; k < studies.size(); ++k) {
     study_opts[k].config = studies[k].config;
-    study_cmds.push_back(app.add_subcommand(studies[k].name, studies[k].description));
-    with_config(study_cmds.back(), study_opts[k].config, studies[k].config_help);
-    with_output(study_cmds.back(), "--results", study_opts[k].results,
-                "Results directory (default results/<machine>)");
+    study_cmds.push_back(command(app, studies[k].name, studies[k].description, study_opts[k].config,
+                                 studies[k].config_help, "--results", study_opts[k].results,
+                                 "Results directory (default results/<machine>)"));
   }
 
   ConfigOptions cfo;
-  auto* cfg_cmd = app.add_subcommand(
-      "config",
-      "The configuration as a run reads it: a composed file's merged document (its extends "
-      "resolved), or with --files its chain of files");
-  with_config(cfg_cmd, cfo.config, "Configuration file (TOML)");
+  auto* cfg_cmd =
+      command(app, "config",
+              "The configuration as a run reads it: a composed file's merged document (its extends "
+              "resolved), or with --files its chain of files",
+              cfo.config, "Configuration file (TOML)");
   cfg_cmd->add_flag("--files", cfo.files, "List the chain's files, bases first");
 
   ReportOptions rep;
