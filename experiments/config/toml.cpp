@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -15,6 +14,7 @@
 #include "core/types.hpp"
 #include "experiments/config/toml_detail.hpp"
 #include "experiments/config/toml_syntax.hpp"
+#include "experiments/io/files.hpp"
 #include "experiments/io/guard.hpp"
 
 namespace pkmlab {
@@ -70,9 +70,7 @@ namespace {
 std::string shortest(double v) {
   if (std::isnan(v)) return "nan";
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
+  return format_double(v);  // the shortest round trip, as in the CSV files
 }
 
 std::string position_prefix(const std::string& file, std::uint32_t line, std::uint32_t column) {
