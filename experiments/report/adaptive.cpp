@@ -89,8 +89,7 @@ void adaptive_machine(std::ostream& md, const fs::path& root, const std::string&
                       const std::string& heading) {
   const auto a = read_json(root / "adaptive" / "adaptive.json");
   if (!a) return;
-  const auto run = read_json(root / "adaptive" / "run.json");
-  md << heading << "\n\n";
+  const auto run = heading_and_run(md, heading, root / "adaptive");
   if (run)
     md << fmt::format(
         "`{}` (configuration `{}`), along {}.\n\n", run->at("command").get<std::string>(),
@@ -174,11 +173,8 @@ void adaptive_machine(std::ostream& md, const fs::path& root, const std::string&
 }  // namespace
 
 void adaptive(std::ostream& md, const fs::path& results) {
-  const std::vector<MachineResults> machines = machine_results(results);
-  if (std::none_of(machines.begin(), machines.end(), [](const MachineResults& m) {
-        return fs::exists(m.root / "adaptive" / "adaptive.json");
-      }))
-    return;
+  const std::vector<MachineResults> machines = machines_with(results, "adaptive/adaptive.json");
+  if (machines.empty()) return;
   md << "## Adaptive control (Slotine-Li) on the regressor\n\n";
   // The projection's box, as the 3-PRC's configuration states it.
   std::string box = "a box around theta_0";

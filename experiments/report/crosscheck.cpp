@@ -87,9 +87,8 @@ void crosscheck_section(std::ostream& md, const fs::path& results, const std::st
       "| free motion (f = 0), {} s on Simbody's integrator: energy drift / largest kinetic "
       "energy | {:.1e}; Simbody's T + V minus ours at the same states: {:.1e} J |\n\n",
       num(en, "duration_s"), num(en, "relative_drift"), num(en, "max_diff_simbody_vs_rigid_J"));
-  for (const char* fig : {"forces_difference", "forward_difference"})
-    if (fs::exists(results / "crosscheck" / (std::string(fig) + ".png")))
-      md << fmt::format("![{0}]({1}crosscheck/{0}.png)\n", fig, link);
+  figure_links(md, results / "crosscheck", {"forces_difference", "forward_difference"},
+               link + "crosscheck/");
   // The sentences follow the numbers: round-off is a relative force difference below
   // kRoundOff; the integrator's own error is the open loop's drift from Eq. 21.
   const double rel_f = num(id, "max_rel_diff_prescribed");
@@ -113,8 +112,8 @@ void table2_both_plants(std::ostream& md, const fs::path& results, const std::st
   const auto rigid = read_json(results / "table2" / "table2.json");
   const auto simbody = read_json(results / "table2_simbody" / "table2.json");
   if (!rigid || !simbody) return;
-  const auto run = read_json(results / "table2_simbody" / "run.json");
-  md << "## Table 2 on both plants: our prototype and Simbody\n\n";
+  const auto run = heading_and_run(md, "## Table 2 on both plants: our prototype and Simbody",
+                                   results / "table2_simbody");
   if (run)
     md << fmt::format(
         "The controllers of Table 2 acting on the Simbody prototype (`{}`, recorded in "

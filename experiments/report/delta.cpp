@@ -32,10 +32,10 @@ std::string vec3(const nlohmann::json& v, const char* f) {
 }
 
 void delta_inverse_dynamics(std::ostream& md, const fs::path& d) {
-  const auto run = read_json(d / "model_validation" / "forces.csv.run.json");
+  const auto run = section_json(md, d / "model_validation" / "forces.csv.run.json",
+                                "### Inverse dynamics along D1");
   if (!run) return;
   const auto& r = *run;
-  md << "### Inverse dynamics along D1\n\n";
   md << fmt::format(
       "`{}` wrote `delta/model_validation/forces.csv` (joint torques in N m, {} Hz, "
       "t in [0, 2] s).\n\n",
@@ -161,9 +161,8 @@ void delta_validation(std::ostream& md, const fs::path& d) {
         num(t, "target_w"), ct, num(t.at("rms"), "c"), ct > c ? "heavier" : "lighter", c);
   }
   md << "\n\n";
-  for (const char* fig : {"fig4", "fig5", "fig6", "convergence_w"})
-    if (fs::exists(d / "figures" / (std::string(fig) + ".png")))
-      md << fmt::format("![delta {0}](delta/figures/{0}.png)\n", fig);
+  figure_links(md, d / "figures", {"fig4", "fig5", "fig6", "convergence_w"}, "delta/figures/",
+               "delta ");
   md << "\n";
 }
 
@@ -225,9 +224,8 @@ void delta_table2(std::ostream& md, const fs::path& d) {
         "error metrics.\n\n",
         compared, worst);
   }
-  for (const char* fig : {"delta_idc", "delta_ridc", "delta_pbrc", "delta_pd"})
-    if (fs::exists(d / "figures" / (std::string(fig) + ".png")))
-      md << fmt::format("![{0}](delta/figures/{0}.png)\n", fig);
+  figure_links(md, d / "figures", {"delta_idc", "delta_ridc", "delta_pbrc", "delta_pd"},
+               "delta/figures/");
   md << fmt::format(
       "\nPosition error, velocity error and joint torques against time (masses x {}).\n\n",
       kDeltaDiscussedFactor);

@@ -223,14 +223,9 @@ void excitation_section(std::ostream& md, const Json& e) {
 
 void identification_machine(std::ostream& md, const fs::path& root, const std::string& link,
                             const std::string& heading) {
-  const auto id = read_json(root / "identification" / "identification.json");
+  const auto id = study_section(md, root, "identification", heading);
   if (!id) return;
-  const auto run = read_json(root / "identification" / "run.json");
   const auto& j = *id;
-  md << heading << "\n\n";
-  if (run)
-    md << fmt::format("`{}` (configuration `{}`).\n\n", run->at("command").get<std::string>(),
-                      run->at("config").at("file").get<std::string>());
   const auto& m = j.at("measurement");
   md << fmt::format(
       "Data: the rigid-body prototype's joint forces along each motion, joint positions sampled "
@@ -254,23 +249,17 @@ void identification_machine(std::ostream& md, const fs::path& root, const std::s
         "its least-squares projection on noise-free exact data of the prototype.\n\n";
   lumped_section(md, j);
   if (j.contains("excitation")) excitation_section(md, j.at("excitation"));
-  for (const char* f : {"excitation_trajectory", "convergence_excitation"})
-    if (fs::exists(root / "figures" / (std::string(f) + ".png")))
-      md << fmt::format("![{0}]({1}figures/{0}.png)\n", f, link);
+  figure_links(md, root / "figures", {"excitation_trajectory", "convergence_excitation"},
+               link + "figures/");
   md << "\n";
 }
 
 }  // namespace
 
 void identification(std::ostream& md, const fs::path& results) {
-  const std::vector<MachineResults> machines = machine_results(results);
-  if (std::none_of(machines.begin(), machines.end(), [](const MachineResults& m) {
-        return fs::exists(m.root / "identification" / "identification.json");
-      }))
-    return;
-  md << "## Identification of the prototype's base parameters\n\n";
-  for (const MachineResults& m : machines)
-    identification_machine(md, m.root, m.link, "### " + m.label);
+  machine_sections(md, results, "identification/identification.json",
+                   "## Identification of the prototype's base parameters\n\n",
+                   identification_machine);
 }
 
 }  // namespace pkmlab::report

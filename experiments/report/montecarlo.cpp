@@ -24,9 +24,7 @@ void montecarlo_study(std::ostream& md, const fs::path& dir, const std::string& 
         run->at("command").get<std::string>(), run->at("config").at("file").get<std::string>(),
         run->contains("seed") ? run->at("seed").dump() : "?", link);
   md << *text;
-  for (const char* fig : {"emax_distribution", "emax_vs_mass_error"})
-    if (fs::exists(dir / (std::string(fig) + ".png")))
-      md << fmt::format("![{0}]({1}{0}.png)\n", fig, link);
+  figure_links(md, dir, {"emax_distribution", "emax_vs_mass_error"}, link);
   md << "\n";
   const auto timing = read_json(dir / "timing.json");
   if (timing) {

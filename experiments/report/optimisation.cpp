@@ -63,9 +63,7 @@ void w_control(std::ostream& md, const fs::path& results, const std::string& lin
   md << fmt::format("| {:.4f} (NLopt: {}, {} evaluations, {}) | {} |\n\n", num(j, "w"),
                     j.at("algorithm").get<std::string>(), j.at("evaluations").get<int>(),
                     j.at("stopping_reason").get<std::string>(), t2_cells(at));
-  for (const char* fig : {"fig15", "convergence_w_control"})
-    if (fs::exists(results / "figures" / (std::string(fig) + ".png")))
-      md << fmt::format("![{0}]({1}figures/{0}.png)\n", fig, link);
+  figure_links(md, results / "figures", {"fig15", "convergence_w_control"}, link + "figures/");
   const nlohmann::json wb = j.contains("bounds") && j.at("bounds").contains("w")
                                 ? j.at("bounds").at("w")
                                 : nlohmann::json{{"lower", 0.0}, {"upper", 1.0}};

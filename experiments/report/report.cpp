@@ -72,6 +72,63 @@ std::vector<MachineResults> machine_results(const fs::path& results) {
   return out;
 }
 
+std::vector<MachineResults> machines_with(const fs::path& results, const fs::path& file) {
+  std::vector<MachineResults> machines = machine_results(results);
+  if (std::none_of(machines.begin(), machines.end(),
+                   [&](const MachineResults& m) { return fs::exists(m.root / file); }))
+    machines.clear();
+  return machines;
+}
+
+void machine_sections(std::ostream& md, const fs::path& results, const fs::path& file,
+                      const std::string& heading, MachineSection section) {
+  const std::vector<MachineResults> machines = machines_with(results, file);
+  if (machines.empty()) return;
+  md << heading;
+  for (const MachineResults& m : machines) section(md, m.root, m.link, "### " + m.label);
+}
+
+std::optional<nlohmann::json> section_json(std::ostream& md, const fs::path& file,
+                                           const std::string& heading) {
+  auto j = read_json(file);
+  if (j) md << heading << "\n\n";
+  return j;
+}
+
+std::optional<nlohmann::json> heading_and_run(std::ostream& md, const std::string& heading,
+                                              const fs::path& dir) {
+  auto run = read_json(dir / "run.json");
+  md << heading << "\n\n";
+  return run;
+}
+
+std::optional<nlohmann::json> study_section(std::ostream& md, const fs::path& root,
+                                            const std::string& study, const std::string& heading) {
+  auto j = read_json(root / study / (study + ".json"));
+  if (!j) return j;
+  const auto run = heading_and_run(md, heading, root / study);
+  if (run)
+    md << fmt::format("`{}` (configuration `{}`).\n\n", run->at("command").get<std::string>(),
+                      run->at("config").at("file").get<std::string>());
+  return j;
+}
+
+void table_header(std::ostream& md, std::initializer_list<const char*> columns) {
+  std::string rule = "|";
+  for (const char* c : columns) {
+    md << "| " << c << ' ';
+    rule += "---|";
+  }
+  md << "|\n" << rule << '\n';
+}
+
+void figure_links(std::ostream& md, const fs::path& dir, std::initializer_list<const char*> names,
+                  const std::string& link, const std::string& alt) {
+  for (const char* name : names)
+    if (fs::exists(dir / (std::string(name) + ".png")))
+      md << fmt::format("![{0}{1}]({2}{1}.png)\n", alt, name, link);
+}
+
 std::optional<nlohmann::json> read_json(const fs::path& p) {
   std::optional<nlohmann::json> j = read_json_input_if_present(p.string());
   if (j) check_machine(p, *j);
@@ -113,10 +170,11 @@ const char* compare_word(double a, double b, const char* lower, const char* high
 
 void model_validation(std::ostream& md, const MachineResults& m) {
   const fs::path& dir = m.root;
-  const auto run = read_json(dir / "model_validation" / "forces.csv.run.json");
+  const auto run =
+      section_json(md, dir / "model_validation" / "forces.csv.run.json",
+                   "## Inverse dynamics along Eq. 21 (prototype and simplified model)");
   if (!run) return;
   const auto& r = *run;
-  md << "## Inverse dynamics along Eq. 21 (prototype and simplified model)\n\n";
   md << fmt::format(
       "`{}` wrote `{l}model_validation/forces.csv`: the actuator forces of the rigid-body "
       "prototype "

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <ostream>
@@ -47,6 +48,37 @@ struct MachineResults {
   std::filesystem::path root;
 };
 std::vector<MachineResults> machine_results(const std::filesystem::path& results);
+// machine_results(results) when some machine's folder holds `file` (a path below it, as
+// "adaptive/adaptive.json"); none otherwise (the section is absent).
+std::vector<MachineResults> machines_with(const std::filesystem::path& results,
+                                          const std::filesystem::path& file);
+// The sections that loop over every machine: `heading`, then section(md, root, link, "### " +
+// label) for each machine (its root, link and label), when some machine's folder holds `file`.
+using MachineSection = void (*)(std::ostream& md, const std::filesystem::path& root,
+                                const std::string& link, const std::string& heading);
+void machine_sections(std::ostream& md, const std::filesystem::path& results,
+                      const std::filesystem::path& file, const std::string& heading,
+                      MachineSection section);
+// The JSON result file of a section, or nullopt when absent (nothing written); when present,
+// the section's heading is written first ("<heading>\n\n").
+std::optional<nlohmann::json> section_json(std::ostream& md, const std::filesystem::path& file,
+                                           const std::string& heading);
+// The run.json of the result folder `dir` (read first; nullopt when absent), after which the
+// heading of its section is written ("<heading>\n\n").
+std::optional<nlohmann::json> heading_and_run(std::ostream& md, const std::string& heading,
+                                              const std::filesystem::path& dir);
+// A machine's section of a study (<root>/<study>/<study>.json): that file's document, or nullopt
+// (the section absent, nothing written); when present, the heading is written, then from the
+// study's run.json when there "`<command>` (configuration `<file>`).".
+std::optional<nlohmann::json> study_section(std::ostream& md, const std::filesystem::path& root,
+                                            const std::string& study, const std::string& heading);
+// A markdown table's header and rule: "| a | b |\n|---|---|\n".
+void table_header(std::ostream& md, std::initializer_list<const char*> columns);
+// Links each figure <dir>/<name>.png present, in the order given, as
+// "![<alt><name>](<link><name>.png)\n" (`link`: that folder relative to REPORT.md).
+void figure_links(std::ostream& md, const std::filesystem::path& dir,
+                  std::initializer_list<const char*> names, const std::string& link,
+                  const std::string& alt = "");
 
 // The paper's machine (the 3-PRC): its inverse dynamics, Table 2, model validation and
 // optimisation, Simbody cross-check and Monte Carlo.

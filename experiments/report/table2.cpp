@@ -45,8 +45,8 @@ void table2(std::ostream& md, const MachineResults& m) {
   const auto runs = read_json(results / "table2" / "table2.json");
   const auto table = read_text(results / "table2" / "table2.md");
   if (!runs || !table) return;
-  const auto run = read_json(results / "table2" / "run.json");
-  md << "## Table 2: tracking Eq. 21 under parameter error\n\n";
+  const auto run =
+      heading_and_run(md, "## Table 2: tracking Eq. 21 under parameter error", results / "table2");
   if (run)
     md << fmt::format("Produced by `{}` (configuration `{}`, recorded in `{}table2/run.json`).\n\n",
                       run->at("command").get<std::string>(),
@@ -90,9 +90,7 @@ void table2(std::ostream& md, const MachineResults& m) {
     md << "\n\n";
   }
 
-  for (const char* fig : {"fig9", "fig11", "fig12", "fig14"})
-    if (fs::exists(results / "figures" / (std::string(fig) + ".png")))
-      md << fmt::format("![{0}]({1}figures/{0}.png)\n", fig, m.link);
+  figure_links(md, results / "figures", {"fig9", "fig11", "fig12", "fig14"}, m.link + "figures/");
   md << fmt::format(
       "\nFigs. 9, 11, 12 and 14 (masses x {}): position error, velocity error and actuator "
       "forces against time, as the paper draws them; PDFs beside the PNGs.\n\n",

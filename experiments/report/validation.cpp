@@ -88,9 +88,8 @@ void model_validation_w(std::ostream& md, const MachineResults& m) {
         how(wl->at("criteria").at("rms")));
   }
   md << "\n";
-  for (const char* fig : {"fig4", "fig5", "fig6", "convergence_w"})
-    if (fs::exists(results / "figures" / (std::string(fig) + ".png")))
-      md << fmt::format("![{0}]({1}figures/{0}.png)\n", fig, m.link);
+  figure_links(md, results / "figures", {"fig4", "fig5", "fig6", "convergence_w"},
+               m.link + "figures/");
   md << "\nFig. 4: forces of both at the Fig. 4 w; Fig. 5: the range [min, max] of the deviation "
         "over legs and time on an even grid of w (the optima marked are NLopt's, not the "
         "grid's); Fig. 6: the deviations at the minimax w*; then NLopt's convergence.\n\n";

@@ -72,8 +72,8 @@ void circles_table(std::ostream& md, const json& j) {
 void case_sentences(std::ostream& md, const json& j) {
   const auto& cases = j.at("cases");
   const auto& members = j.at("members");
-  md << "| case | w* | interior | w minimising the worst e_max (grid) | worst e_max there (mm) "
-        "|\n|---|---|---|---|---|\n";
+  table_header(md, {"case", "w*", "interior", "w minimising the worst e_max (grid)",
+                    "worst e_max there (mm)"});
   for (const auto& c : cases) {
     const auto r = c.at("w_star_range");
     md << fmt::format("| {} | {:.3f} to {:.3f} | {} of {} | {} | {:.4f} |\n",
@@ -115,8 +115,8 @@ void case_sentences(std::ostream& md, const json& j) {
 void members_table(std::ostream& md, const json& j) {
   const auto& cases = j.at("cases");
   const auto& circles = j.at("circles");
-  md << "| case | circle | speed (m/s) | w* | place | e_max at w* (mm) | static (mm) | dynamic "
-        "(mm) | static minimiser w |\n|---|---|---|---|---|---|---|---|---|\n";
+  table_header(md, {"case", "circle", "speed (m/s)", "w*", "place", "e_max at w* (mm)",
+                    "static (mm)", "dynamic (mm)", "static minimiser w"});
   for (const auto& m : j.at("members")) {
     const auto& c = circles.at(m.at("circle").get<std::size_t>());
     md << fmt::format("| {} | {} {} | {} | {:.3f} | {} | {:.4f} | {:.4f} | {:.4f} | {:.3f} |\n",
@@ -184,8 +184,7 @@ void identification(std::ostream& md, const json& j) {
   }
   md << fmt::format("From `pkmlab identify` (`{}`), beside w* of {}:\n\n",
                     id.at("file").get<std::string>(), first.at("label").get<std::string>());
-  md << "| identification case | quantity | w | against w* of the primary case |\n"
-        "|---|---|---|---|\n";
+  table_header(md, {"identification case", "quantity", "w", "against w* of the primary case"});
   for (const auto& [key, e] : id.at("cases").items())
     for (const char* q : {"best_fit_w_absolute", "best_fit_w_validation_rms", "base_implied_w"})
       if (e.contains(q)) {
@@ -201,14 +200,9 @@ void identification(std::ostream& md, const json& j) {
 
 void workspace_machine(std::ostream& md, const fs::path& root, const std::string& link,
                        const std::string& heading) {
-  const auto w = read_json(root / "workspace_w" / "workspace_w.json");
+  const auto w = study_section(md, root, "workspace_w", heading);
   if (!w) return;
-  const auto run = read_json(root / "workspace_w" / "run.json");
   const auto& j = *w;
-  md << heading << "\n\n";
-  if (run)
-    md << fmt::format("`{}` (configuration `{}`).\n\n", run->at("command").get<std::string>(),
-                      run->at("config").at("file").get<std::string>());
   std::string labels;
   for (const auto& c : j.at("cases"))
     labels += (labels.empty() ? "" : "; ") + c.at("label").get<std::string>();
@@ -228,7 +222,7 @@ void workspace_machine(std::ostream& md, const fs::path& root, const std::string
   const auto& r = j.at("robust");
   const auto& p = j.at("paper_w");
   md << "Over every model and circle:\n\n";
-  md << "| quantity | w | worst e_max (mm) | mean e_max (mm) |\n|---|---|---|---|\n";
+  table_header(md, {"quantity", "w", "worst e_max (mm)", "mean e_max (mm)"});
   md << fmt::format("| robust w (worst, then mean within {} %) | {:.4f} | {:.4f} | {:.4f} |\n",
                     100 * r.at("tolerance").get<double>(), num(r, "w"), num(r, "worst_e_max_mm"),
                     num(r, "mean_e_max_mm"));
@@ -248,22 +242,18 @@ void workspace_machine(std::ostream& md, const fs::path& root, const std::string
         "model's configured w = {}.\n\n",
         num(r, "w"), num(p, "w"));
   identification(md, j);
-  for (const char* f : {"fig15_workspace", "w_static_dynamic", "w_star_map"})
-    if (fs::exists(root / "figures" / (std::string(f) + ".png")))
-      md << fmt::format("![{0}]({1}figures/{0}.png)\n", f, link);
+  figure_links(md, root / "figures", {"fig15_workspace", "w_static_dynamic", "w_star_map"},
+               link + "figures/");
   md << "\n";
 }
 
 }  // namespace
 
 void workspace(std::ostream& md, const fs::path& results) {
-  const std::vector<MachineResults> machines = machine_results(results);
-  if (std::none_of(machines.begin(), machines.end(), [](const MachineResults& m) {
-        return fs::exists(m.root / "workspace_w" / "workspace_w.json");
-      }))
-    return;
-  md << "## w for control across the workspace (Fig. 15 over trajectories and models)\n\n";
-  for (const MachineResults& m : machines) workspace_machine(md, m.root, m.link, "### " + m.label);
+  machine_sections(
+      md, results, "workspace_w/workspace_w.json",
+      "## w for control across the workspace (Fig. 15 over trajectories and models)\n\n",
+      workspace_machine);
 }
 
 }  // namespace pkmlab::report
