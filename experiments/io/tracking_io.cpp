@@ -121,18 +121,11 @@ double peak_force(const SimulationResult& r) {
   return m;
 }
 
-namespace {
-nlohmann::json solver_json(const SimulationStats& s) {
-  return {{"steps", s.steps},
-          {"rhs_evals", s.rhs_evals},
-          {"error_test_fails", s.error_test_fails},
-          {"nonlin_conv_fails", s.nonlin_conv_fails},
-          {"reinits", s.reinits},
-          {"fk_calls", s.fk_calls},
-          {"fk_iterations", s.fk_iterations},
-          {"control_updates", s.control_updates}};
-}
-}  // namespace
+// A run's solver counts as its JSON "solver" object: each key the field's name (the wall time,
+// not reproducible, left out).
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(SimulationStats, steps, rhs_evals, error_test_fails,
+                                   nonlin_conv_fails, reinits, fk_calls, fk_iterations,
+                                   control_updates)
 
 void add_controller_parameters(nlohmann::json& j, const Controller& c) {
   for (const auto& [name, value] : c.parameters()) j["parameters"][name] = value;
@@ -173,8 +166,8 @@ nlohmann::json outcome_json(const TrackingOutcome& o) {
     j["peak_force_N"] = peak_force(o.run);
     if (o.saturated_s) j["saturated_time_s"] = *o.saturated_s;
   }
-  j["solver"] = solver_json(o.run.stats);
-  if (o.forced) j["solver_forced_response"] = solver_json(o.forced->stats);
+  j["solver"] = o.run.stats;
+  if (o.forced) j["solver_forced_response"] = o.forced->stats;
   return j;
 }
 
