@@ -17,6 +17,16 @@ delta=experiments/configs/delta.toml
 # A study whose closed loops may fail by design (the realistic machine's effects alone, the
 # paper's 6 Hz mode) exits 3 and marks each failed loop in its outputs: that is its finding.
 loops_may_fail() { "$@" || [ $? -eq 3 ]; }
+# The gains by NLopt (optimise-gains) of each CONTROLLER, one step each ("<PREFIX>gains_<c>"):
+# gains_steps PREFIX CONFIG RESULTS CONTROLLER...
+gains_steps() {
+  local prefix=$1 gains_config=$2 results=$3 controller
+  shift 3
+  for controller in "$@"; do
+    step "${prefix}gains_$controller" "$pkmlab" optimise-gains --controller "$controller" \
+      --config "$gains_config" --results "$results"
+  done
+}
 
 # The steps, in order: step KEY COMMAND... (KEY names the step in the times and the logs).
 steps() {
@@ -46,10 +56,7 @@ steps() {
   step identify "$pkmlab" identify --config experiments/configs/identify.toml --results results/prc3
   step workspace_w "$pkmlab" workspace-w --config experiments/configs/workspace_w.toml \
     --results results/prc3
-  for controller in idc ridc pbrc; do
-    step "gains_$controller" "$pkmlab" optimise-gains --controller "$controller" \
-      --config experiments/configs/optimise_gains.toml --results results/prc3
-  done
+  gains_steps "" experiments/configs/optimise_gains.toml results/prc3 idc ridc pbrc
   # The Delta robot (docs/MODEL.md section 6): the same methodology, every result under
   # results/delta/.
   step delta_kinematics "$pkmlab" kinematics --config "$delta" --trajectory \
@@ -71,10 +78,7 @@ steps() {
     --results results/delta
   step delta_workspace_w "$pkmlab" workspace-w --config experiments/configs/delta_workspace_w.toml \
     --results results/delta
-  for controller in idc ridc pbrc; do
-    step "delta_gains_$controller" "$pkmlab" optimise-gains --controller "$controller" \
-      --config experiments/configs/delta_gains.toml --results results/delta
-  done
+  gains_steps "delta_" experiments/configs/delta_gains.toml results/delta idc ridc pbrc
   step delta_montecarlo "$pkmlab" montecarlo --config experiments/configs/delta_montecarlo.toml \
     --out results/delta/montecarlo/default
   # The realistic machine (docs/MODEL.md section 7): Table 2 beside the ideal one, each effect
@@ -89,19 +93,15 @@ steps() {
   step realistic_montecarlo "$pkmlab" montecarlo \
     --config experiments/configs/montecarlo_realistic.toml --out results/prc3/realistic/montecarlo \
     --convergence 16
-  for controller in idc pbrc; do
-    step "realistic_gains_$controller" "$pkmlab" optimise-gains --controller "$controller" \
-      --config experiments/configs/optimise_gains_realistic.toml --results results/prc3/realistic
-  done
+  gains_steps "realistic_" experiments/configs/optimise_gains_realistic.toml \
+    results/prc3/realistic idc pbrc
   step delta_realistic_table2 loops_may_fail "$pkmlab" table2 \
     --config experiments/configs/delta_realistic.toml --out results/delta/realistic/table2 \
     --convergence
   step delta_realistic_effects loops_may_fail "$pkmlab" effects \
     --config experiments/configs/delta_realistic.toml --out results/delta/realistic/effects
-  for controller in idc pbrc; do
-    step "delta_realistic_gains_$controller" "$pkmlab" optimise-gains --controller "$controller" \
-      --config experiments/configs/delta_gains_realistic.toml --results results/delta/realistic
-  done
+  gains_steps "delta_realistic_" experiments/configs/delta_gains_realistic.toml \
+    results/delta/realistic idc pbrc
   step delta_realistic_montecarlo "$pkmlab" montecarlo \
     --config experiments/configs/delta_montecarlo_realistic.toml \
     --out results/delta/realistic/montecarlo --convergence 16
