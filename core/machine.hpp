@@ -117,6 +117,7 @@ struct MechanismDrawing {
   std::array<std::string, kDrawingParts> part_names;  // indexed by DrawingPart
   std::vector<DrawingSegment> segments;
   std::vector<Vec3> joints;  // joint centres, drawn as points
+  void add(DrawingPart part, const Vec3& a, const Vec3& b) { segments.push_back({part, a, b}); }
 };
 
 // The per-pose scratch (Pinocchio's Data). Machines derive their own, adding what their

@@ -11,22 +11,19 @@ MechanismDrawing DeltaMachine::drawing(const KinematicState& ks) const {
   const State& s = state(ks);
   MechanismDrawing d;
   d.part_names = {"base", "motor axes", "upper arms", "forearms", "platform"};
-  const auto add = [&](DrawingPart part, const Vec3& a, const Vec3& b) {
-    d.segments.push_back({part, a, b});
-  };
   const double axis = 0.25 * geom_.params().r0, h = 0.25 * geom_.r3();
   for (int i = 0; i < 3; ++i) {
     const int j = (i + 1) % 3;
-    add(DrawingPart::Base, geom_.A(i), geom_.A(j));
-    add(DrawingPart::Guides, geom_.A(i) - axis * geom_.a(i), geom_.A(i) + axis * geom_.a(i));
-    add(DrawingPart::Actuated, geom_.A(i), s.B[i]);
+    d.add(DrawingPart::Base, geom_.A(i), geom_.A(j));
+    d.add(DrawingPart::Guides, geom_.A(i) - axis * geom_.a(i), geom_.A(i) + axis * geom_.a(i));
+    d.add(DrawingPart::Actuated, geom_.A(i), s.B[i]);
     for (const double side : {-1.0, 1.0}) {
       const Vec3 off = side * h * geom_.a(i);
-      add(DrawingPart::Distal, s.B[i] + off, s.C[i] + off);
+      d.add(DrawingPart::Distal, s.B[i] + off, s.C[i] + off);
     }
-    add(DrawingPart::Distal, s.B[i] - h * geom_.a(i), s.B[i] + h * geom_.a(i));
-    add(DrawingPart::Platform, s.C[i], s.C[j]);
-    add(DrawingPart::Platform, s.C[i] - h * geom_.a(i), s.C[i] + h * geom_.a(i));
+    d.add(DrawingPart::Distal, s.B[i] - h * geom_.a(i), s.B[i] + h * geom_.a(i));
+    d.add(DrawingPart::Platform, s.C[i], s.C[j]);
+    d.add(DrawingPart::Platform, s.C[i] - h * geom_.a(i), s.C[i] + h * geom_.a(i));
     d.joints.push_back(geom_.A(i));
     d.joints.push_back(s.B[i]);
     d.joints.push_back(s.C[i]);
