@@ -23,7 +23,7 @@ namespace {
 void with_config(CLI::App* cmd, std::string& config, const char* what) {
   cmd->add_option("--config", config, what)->capture_default_str();
 }
-void with_output(CLI::App* cmd, const char* flag, std::string& out, const char* what) {
+void with_output(CLI::App* cmd, const char* flag, std::string& out, const std::string& what) {
   auto* o = cmd->add_option(flag, out, what);
   if (!out.empty()) o->capture_default_str();
 }
@@ -37,7 +37,7 @@ CLI::App* command(CLI::App& app, const char* name, const char* description, std:
 }
 CLI::App* command(CLI::App& app, const char* name, const char* description, std::string& config,
                   const char* config_help, const char* out_flag, std::string& out,
-                  const char* out_help) {
+                  const std::string& out_help) {
   CLI::App* cmd = command(app, name, description, config, config_help);
   with_output(cmd, out_flag, out, out_help);
   return cmd;
@@ -66,7 +66,7 @@ int pkmlab::cli_main(int argc, char** argv) {
   kin_cmd->add_option("--rate", kin.rate_hz, "Samples per second along the trajectory")
       ->capture_default_str();
   with_output(kin_cmd, "--out", kin.out,
-              "CSV output of --trajectory (default results/<machine>/kinematics/trajectory.csv)");
+              default_output_help("CSV output of --trajectory", KinematicsOptions::kDefaultLeaf));
 
   InverseDynamicsOptions id;
   double w = 0.58;
@@ -79,7 +79,7 @@ int pkmlab::cli_main(int argc, char** argv) {
                                    "(default: model.mass_factor_w of the config, 0.58)");
   id_cmd->add_option("--rate", id.rate_hz, "Samples per second")->capture_default_str();
   with_output(id_cmd, "--out", id.out,
-              "CSV output (default results/<machine>/model_validation/forces.csv)");
+              default_output_help("CSV output", InverseDynamicsOptions::kDefaultLeaf));
 
   SimulateOptions simo;
   double sim_factor = 0.8;
@@ -101,7 +101,7 @@ int pkmlab::cli_main(int argc, char** argv) {
                          "The paper's Table 2: IDC, RIDC(1), RIDC(2), PBRC and a PD baseline under "
                          "parameter error, for each uncertainty factor",
                          t2.config, "Experiment file (TOML)", "--out", t2.out_dir,
-                         "Output directory (default results/<machine>/table2)");
+                         default_output_help("Output directory", Table2Options::kDefaultLeaf));
   auto* t2_plant_opt = t2_cmd->add_option("--plant", t2_plant, "rigid | simplified | simbody");
   t2_cmd->add_flag("--convergence", t2.convergence,
                    "Run every row again at rtol and atol / 10 and report each metric's change "
@@ -122,7 +122,7 @@ int pkmlab::cli_main(int argc, char** argv) {
       "Our rigid-body prototype against a Simbody multibody model of the machine: forces along "
       "Eq. 21, static forces, open-loop forward dynamics, energy",
       cc.config, "Machine file (TOML)", "--out", cc.out_dir,
-      "Output directory (default results/<machine>/crosscheck)");
+      default_output_help("Output directory", CrosscheckOptions::kDefaultLeaf));
   cc_cmd->add_option("--rate", cc.rate_hz, "Samples per second")->capture_default_str();
   cc_cmd->add_option("--duration", cc.forward_duration_s, "Open-loop forward run (s)")
       ->capture_default_str();
@@ -179,7 +179,8 @@ int pkmlab::cli_main(int argc, char** argv) {
       ->expected(3);
   draw_cmd->add_flag("--trajectory", dro.trajectory,
                      "Also <type>_trajectory.gif along the machine's trajectory");
-  with_output(draw_cmd, "--out", dro.out_dir, "Output directory (default results/<machine>/draw)");
+  with_output(draw_cmd, "--out", dro.out_dir,
+              default_output_help("Output directory", DrawOptions::kDefaultLeaf));
 
   EffectsOptions efo;
   auto* ef_cmd = command(
@@ -187,7 +188,7 @@ int pkmlab::cli_main(int argc, char** argv) {
       "The Table-2 rows on the ideal loop, with each [effects.*] effect alone and with all of "
       "them (the realistic machine), with one figure per effect",
       efo.config, "Experiment file (TOML)", "--out", efo.out_dir,
-      "Output directory (default results/<machine>/realistic/effects)");
+      default_output_help("Output directory", EffectsOptions::kDefaultLeaf));
 
   // The study commands: --config and --results each (commands.hpp, study_commands()).
   const std::vector<StudyCommand>& studies = study_commands();

@@ -5,12 +5,19 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "experiments/config/toml.hpp"
 #include "experiments/studies/montecarlo/run.hpp"
 
 namespace pkmlab {
+
+// "<what> (default results/<machine>/<leaf>)": an output option's help, from the leaf its
+// command writes to (each options struct's kDefaultLeaf, said once).
+inline std::string default_output_help(std::string_view what, std::string_view leaf) {
+  return std::string(what) + " (default results/<machine>/" + std::string(leaf) + ")";
+}
 
 // Exit codes of pkmlab (listed in the README).
 inline constexpr int kExitOk = 0;
@@ -28,7 +35,8 @@ struct KinematicsOptions {
   std::vector<double> guess;   // x y z (m): FK start (default: home)
   bool trajectory = false;     // IK along Eq. 21
   double rate_hz = 1000.0;
-  std::string out;  // default results/<machine>/kinematics/trajectory.csv
+  std::string out;  // default results/<machine>/<kDefaultLeaf>
+  static constexpr std::string_view kDefaultLeaf = "kinematics/trajectory.csv";
 };
 int run_kinematics(const KinematicsOptions& opt, const std::string& command_line);
 
@@ -36,7 +44,8 @@ struct InverseDynamicsOptions {
   std::string config = "experiments/configs/paper.toml";
   std::optional<double> w;  // overrides model.mass_factor_w (default 0.58 from the config)
   double rate_hz = 1000.0;
-  std::string out;  // default results/<machine>/model_validation/forces.csv
+  std::string out;  // default results/<machine>/<kDefaultLeaf>
+  static constexpr std::string_view kDefaultLeaf = "model_validation/forces.csv";
 };
 int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& command_line);
 
@@ -73,7 +82,8 @@ int run_simulate(const SimulateOptions& opt, const std::string& command_line);
 
 struct Table2Options {
   std::string config = "experiments/configs/table2.toml";
-  std::string out_dir;  // default results/<machine>/table2
+  std::string out_dir;  // default results/<machine>/<kDefaultLeaf>
+  static constexpr std::string_view kDefaultLeaf = "table2";
   std::optional<std::string> plant;
   bool convergence = false;  // --convergence (experiments/studies/convergence.hpp)
 };
@@ -138,7 +148,8 @@ namespace pkmlab {
 // `pkmlab crosscheck` (issue 6): our rigid-body prototype against the Simbody multibody model.
 struct CrosscheckOptions {
   std::string config = "experiments/configs/paper.toml";  // the machine and the prototype
-  std::string out_dir;                                    // default results/<machine>/crosscheck
+  std::string out_dir;  // default results/<machine>/<kDefaultLeaf>
+  static constexpr std::string_view kDefaultLeaf = "crosscheck";
   double rate_hz = 1000.0;          // samples along Eq. 21 and of the forward runs
   double forward_duration_s = 2.0;  // open-loop forward dynamics, s
 };
@@ -152,7 +163,8 @@ struct DrawOptions {
   std::string config = "experiments/configs/paper.toml";  // a machine file
   std::vector<double> point;  // x y z (m): the pose; default the machine's home
   bool trajectory = false;    // also an animated GIF along the machine's trajectory
-  std::string out_dir;        // default results/<machine>/draw
+  std::string out_dir;        // default results/<machine>/<kDefaultLeaf>
+  static constexpr std::string_view kDefaultLeaf = "draw";
 };
 // Writes <type>_home.{png,pdf} (or <type>_pose with --point), <type>_trajectory.gif with
 // --trajectory, and run.json under out_dir. Exit 0.
@@ -168,7 +180,8 @@ namespace pkmlab {
 // Issue 13: the realistic machine, one effect at a time (experiments/studies/effects.hpp).
 struct EffectsOptions {
   std::string config = "experiments/configs/realistic.toml";
-  std::string out_dir;  // default results/<machine>/realistic/effects
+  std::string out_dir;  // default results/<machine>/<kDefaultLeaf>
+  static constexpr std::string_view kDefaultLeaf = "realistic/effects";
 };
 // Exit 0, or 3 when a closed loop failed (marked failed in the outputs).
 int run_effects(const EffectsOptions& opt, const std::string& command_line);
