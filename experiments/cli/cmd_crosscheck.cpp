@@ -20,8 +20,7 @@ int run_crosscheck(const CrosscheckOptions& opt, const std::string& command_line
     throw Error(fmt::format("--duration {}: must lie in (0, 10] s", opt.forward_duration_s));
   const MachineConfig cfg = load_machine_config(opt.config);
   const RunInfo info = run_info(command_line, opt.config, TomlTable::load(opt.config));
-  const std::string out =
-      default_output(opt.out_dir, cfg.type, std::string(CrosscheckOptions::kDefaultLeaf));
+  const std::string out = default_output(opt.out_dir, cfg.type, CrosscheckOptions::kDefaultLeaf);
   OutputSession session(out, "crosscheck", command_line);
   const CrosscheckSummary s =
       run_crosscheck_study(cfg.machine, opt.rate_hz, opt.forward_duration_s, out, info);

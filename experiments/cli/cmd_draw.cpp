@@ -24,7 +24,7 @@ int run_draw(const DrawOptions& opt, const std::string& command_line) {
     r.point = Vec3(opt.point[0], opt.point[1], opt.point[2]);
   }
   r.trajectory = opt.trajectory;
-  r.out_dir = default_output(opt.out_dir, r.machine.type, std::string(DrawOptions::kDefaultLeaf));
+  r.out_dir = default_output(opt.out_dir, r.machine.type, DrawOptions::kDefaultLeaf);
   const std::vector<std::string> files = draw_machine(r, command_line);
   fmt::print("wrote");
   for (const std::string& f : files) fmt::print(" {}", f);

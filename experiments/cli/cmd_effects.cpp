@@ -12,7 +12,7 @@ int run_effects(const EffectsOptions& opt, const std::string& command_line) {
   const TomlTable root = TomlTable::load(opt.config);
   const EffectsStudy study(root, opt.config);  // everything checked before anything is written
   const std::string out =
-      default_output(opt.out_dir, machine_type_of(root), std::string(EffectsOptions::kDefaultLeaf));
+      default_output(opt.out_dir, machine_type_of(root), EffectsOptions::kDefaultLeaf);
   OutputSession session(out, "effects", command_line);
   const EffectsStudyResult r = study.run(out, command_line);
   session.commit();

@@ -28,8 +28,7 @@ int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& c
   const ParameterSet& params = machine.parameters();
   const auto traj = machine.default_trajectory();
   const long n = limits::sample_count("--rate", traj->duration(), opt.rate_hz, 7) - 1;
-  const std::string out =
-      default_output(opt.out, cfg.type, std::string(InverseDynamicsOptions::kDefaultLeaf));
+  const std::string out = default_output(opt.out, cfg.type, InverseDynamicsOptions::kDefaultLeaf);
   OutputSession session = OutputSession::single_file(out, "inverse-dynamics", command_line);
 
   double dev_min = INFINITY, dev_max = -INFINITY;  // 100 (f_model - f_prototype) / f_prototype

@@ -62,8 +62,7 @@ int run_kinematics(const KinematicsOptions& opt, const std::string& command_line
   }
   const auto traj = machine.default_trajectory();
   const long n = limits::sample_count("--rate", traj->duration(), opt.rate_hz, 12) - 1;
-  const std::string out =
-      default_output(opt.out, cfg.type, std::string(KinematicsOptions::kDefaultLeaf));
+  const std::string out = default_output(opt.out, cfg.type, KinematicsOptions::kDefaultLeaf);
   OutputSession session = OutputSession::single_file(out, "kinematics", command_line);
   std::vector<std::string> header = {"t", "px", "py", "pz"};
   for (const JointInfo& j : machine.joints()) header.push_back(j.name);

@@ -17,7 +17,7 @@ int run_table2(const Table2Options& opt, const std::string& command_line) {
   root.finish();
   const RunInfo info = run_info(command_line, opt.config, root, std::nullopt);
   const std::string out =
-      default_output(opt.out_dir, machine_type_of(root), std::string(Table2Options::kDefaultLeaf));
+      default_output(opt.out_dir, machine_type_of(root), Table2Options::kDefaultLeaf);
   OutputSession session(out, "table2", command_line);
   const ConvergenceLimits limits;
   const int failures = study.run(out, info, nullptr, opt.convergence ? &limits : nullptr);

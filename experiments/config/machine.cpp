@@ -108,7 +108,7 @@ std::string machine_type_of(const TomlTable& root) {
 }
 
 std::string default_output(const std::string& given, const std::string& machine_type,
-                           const std::string& leaf) {
+                           std::string_view leaf) {
   if (!given.empty()) return given;
   const std::filesystem::path folder = std::filesystem::path("results") / machine_type;
   return (leaf.empty() ? folder : folder / leaf).string();

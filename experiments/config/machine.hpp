@@ -35,7 +35,7 @@ std::string machine_type_of(const TomlTable& root);
 // Where a command writes when its output is not given: results/<machine type>/<leaf>, the
 // machine's own results folder (docs/ARCHITECTURE.md); `given` when it is not empty.
 std::string default_output(const std::string& given, const std::string& machine_type,
-                           const std::string& leaf);
+                           std::string_view leaf);
 
 // The machine type a configuration's text names ([machine] type, "prc3" by default): what a
 // figure or a report section checks a run's data against (run.json's config.text). nullopt when

@@ -41,14 +41,8 @@ file(COPY ${SOURCE}/tests/controllers/test_only_controller.hpp
 step(${CMAKE_COMMAND} -S ${SOURCE}/tests/gantry/project -B ${G}/build -G ${GENERATOR}
      -DCMAKE_BUILD_TYPE=${BUILD_TYPE} -DCMAKE_PREFIX_PATH=${P} -DTREE=${G}/tree)
 step(${CMAKE_COMMAND} --build ${G}/build)
-execute_process(COMMAND ${CMAKE_COMMAND} -E env PKMLAB=${G}/build/pkmlab_gantry
-                        bash ${SOURCE}/tests/gantry/gantry_runs.sh
-                WORKING_DIRECTORY ${SOURCE} RESULT_VARIABLE rc OUTPUT_VARIABLE out
-                ERROR_VARIABLE err)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "the gantry's runs failed (${rc}):\n${out}\n${err}")
-endif()
-message(STATUS "ok: gantry simulate and table2 (tests/gantry/gantry_runs.sh)")
+step(${CMAKE_COMMAND} -E chdir ${SOURCE} ${CMAKE_COMMAND} -E env PKMLAB=${G}/build/pkmlab_gantry
+     bash ${SOURCE}/tests/gantry/gantry_runs.sh)
 
 step(${P}/bin/pkmlab --help)
 step(${P}/bin/pkmlab kinematics --config ${P}/share/pkmlab/configs/delta.toml --point 0 0 -1)
