@@ -11,10 +11,13 @@ Controller::Controller(MachinePtr model, const std::string& name) : model_(std::
 
 std::string bound_text(const Bound& b) {
   const std::string hi = ParameterError::format_value(b.hi);
-  if (b.lo == 0.0)
-    return (b.lo_open ? "must be positive" : "must be >= 0") + (" and at most " + hi);
-  return "must lie in " + std::string(b.lo_open ? "(" : "[") + ParameterError::format_value(b.lo) +
-         ", " + hi + "]";
+  std::string text =
+      b.lo == 0.0 ? (b.lo_open ? "must be positive" : "must be >= 0") +
+                        std::string(b.hi_open ? " and less than " : " and at most ") + hi
+                  : "must lie in " + std::string(b.lo_open ? "(" : "[") +
+                        ParameterError::format_value(b.lo) + ", " + hi + (b.hi_open ? ")" : "]");
+  if (!b.reason.empty()) text += " (" + std::string(b.reason) + ")";
+  return text;
 }
 
 }  // namespace pkmlab

@@ -5,6 +5,7 @@
 // range, unit, and the default in the struct's initialiser:
 //   template <class V> void visit(V&& v) {
 //     v.number("K", K, Bound::positive(1e7), "N s/m");        // a double in (0, 1e7]
+//     v.number("a", a, Bound::non_negative(1.0).upper_open().because("why"), "");  // in [0, 1)
 //     v.optional_number("X_M", X_M, Bound::non_negative(1e6), "kg");  // std::optional<double>
 //     v.integer("bound_samples", bound_samples, 2, 1000000); // an int in [lo, hi]
 //     v.choice("bounds", bounds, {"paper1", "paper2", "computed"});  // a std::string
@@ -29,23 +30,42 @@
 
 namespace pkmlab {
 
-// The range of a numeric parameter: (lo, hi] when lo_open, else [lo, hi]. Every parameter has an
-// upper limit too: a value beyond what the models are meant for is refused, not run.
+// The range of a numeric parameter: lo < v (lo_open) or lo <= v, and v < hi (hi_open) or v <= hi;
+// a value that is not finite is never in it. Every parameter has an upper limit too: a value
+// beyond what the models are meant for is refused, not run. `reason`, where the ends alone do not
+// say what the field is or why its range is that one (a damping ratio <= 0 is not asymptotically
+// stable), is added to the messages; it is a declaration's string literal, not owned. Ends and
+// reason chain: Bound::non_negative(1.0).upper_open().because("...") is [0, 1).
 struct Bound {
   double lo = 0, hi = 0;
   bool lo_open = true;
+  bool hi_open = false;
+  std::string_view reason = {};
   static constexpr Bound positive(double hi) { return {0.0, hi, true}; }
   static constexpr Bound non_negative(double hi) { return {0.0, hi, false}; }
-  bool contains(double v) const { return (lo_open ? v > lo : v >= lo) && v <= hi; }
+  constexpr Bound upper_open() const {
+    Bound b = *this;
+    b.hi_open = true;
+    return b;
+  }
+  constexpr Bound because(std::string_view why) const {
+    Bound b = *this;
+    b.reason = why;
+    return b;
+  }
+  bool contains(double v) const {
+    return std::isfinite(v) && (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  }
 };
-// "must be positive (at most 1e+07)" and the like, for messages.
+// "must be positive and at most 1e+07", "must lie in [1, 1000]", "must be >= 0 and less than 1
+// (<reason>)" and the like, for messages.
 std::string bound_text(const Bound& b);
 
 // A declared number's check, for the configuration reader's key access and for a parameter
-// struct built in code alike: ParameterError (field, value, the bound in words) unless v is finite
-// and within b; and an integer's, unless v is a whole number in [lo, hi].
+// struct built in code alike: ParameterError (field, value, the bound in words) unless v is within
+// b; and an integer's, unless v is a whole number in [lo, hi].
 inline void require_in_bound(const std::string& field, double v, Bound b) {
-  if (!std::isfinite(v) || !b.contains(v)) throw ParameterError(field, v, bound_text(b));
+  if (!b.contains(v)) throw ParameterError(field, v, bound_text(b));
 }
 inline void require_integer_in(const std::string& field, double v, int lo, int hi) {
   if (!(v >= lo && v <= hi) || v != std::floor(v))
@@ -95,10 +115,12 @@ std::vector<std::pair<std::string, std::string>> declared_units(const P& p) {
   return out;
 }
 
-// Throws ParameterError ("<prefix>.<key>", the value, the bound in words) for the first field of
-// `p` outside its declared range (a number not finite or out of its bound, an integer out of
-// [lo, hi], a choice not among its values): a parameter struct built in code is checked by the
-// same declaration as one read from a configuration.
+// Throws ParameterError ("<prefix>.<key>", the value, the bound in words and its reason) for the
+// first field of `p` outside its declared range (a number not finite or out of its bound, an
+// integer out of [lo, hi], a choice not among its values): a parameter struct built in code is
+// checked by the same declaration as one read from a configuration. A struct held in other units
+// or shapes than its declaration (IdcGains: omega_n in rad/s) is checked as the declared struct
+// it converts to, so its fields are named by their configuration keys.
 template <class P>
 void check_declared(P p, const std::string& prefix) {
   struct Checker {
