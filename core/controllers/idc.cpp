@@ -1,25 +1,18 @@
 #include "core/controllers/idc.hpp"
 
-#include <cmath>
-
 #include "core/analysis/poles.hpp"
 #include "core/errors.hpp"
 
 namespace pkmlab {
 
 void IdcGains::validate(const std::string& prefix) const {
-  if (!std::isfinite(omega_n) || !(omega_n > 0.0))
-    throw ParameterError(prefix + ".omega_n", omega_n, "natural frequency must be positive");
-  if (!std::isfinite(zeta) || !(zeta > 0.0))
-    throw ParameterError(prefix + ".zeta", zeta,
-                         "damping ratio must be positive (zeta <= 0 is not asymptotically stable)");
+  check_declared(IdcParams::of(*this), prefix);  // in its declared unit, Hz
 }
 
 InverseDynamicsController::InverseDynamicsController(MachinePtr model, const IdcGains& gains)
     : Controller(std::move(model), "idc"), gains_(gains), kp_(0), kd_(0) {
   gains_.validate("idc");
-  params_.omega_n_hz = gains_.omega_n / (2.0 * kPi);
-  params_.zeta = gains_.zeta;
+  params_ = IdcParams::of(gains_);
   kp_ = gains_.kp();
   kd_ = gains_.kd();
 }

@@ -21,19 +21,31 @@ struct IdcGains {
   double zeta = 1.0;
   double kp() const { return omega_n * omega_n; }
   double kd() const { return 2.0 * zeta * omega_n; }
-  // Throws ParameterError ("<prefix>.omega_n", "<prefix>.zeta") unless both are positive, finite.
+  // Throws ParameterError unless both lie in IdcParams' declared ranges, naming the field by its
+  // key there ("<prefix>.omega_n_hz", with the value in Hz; "<prefix>.zeta").
   void validate(const std::string& prefix = "idc") const;
 };
+
+// The PD loop's two fields, declared once for every controller designed from them: IDC's
+// IdcParams, RIDC's RidcConfig and PD + gravity's PdGravityConfig.
+template <class V>
+void declare_pd_loop(V& v, double& omega_n_hz, double& zeta) {
+  v.number("omega_n_hz", omega_n_hz,
+           Bound::positive(1e3).because("the natural frequency of the PD loop"), "Hz");
+  v.number("zeta", zeta,
+           Bound::positive(1e2).because("damping ratio: zeta <= 0 is not asymptotically stable"),
+           "");
+}
 
 // The parameters of an [controllers.X] section with type = "idc".
 struct IdcParams {
   double omega_n_hz = 3.0;  // Hz
   double zeta = 1.0;
   IdcGains gains() const { return {2 * kPi * omega_n_hz, zeta}; }
+  static IdcParams of(const IdcGains& g) { return {g.omega_n / (2.0 * kPi), g.zeta}; }
   template <class V>
   void visit(V&& v) {
-    v.number("omega_n_hz", omega_n_hz, Bound::positive(1e3), "Hz");
-    v.number("zeta", zeta, Bound::positive(1e2), "");
+    declare_pd_loop(v, omega_n_hz, zeta);
   }
 };
 

@@ -1,7 +1,5 @@
 #include "core/controllers/pd_gravity.hpp"
 
-#include <cmath>
-
 #include "core/analysis/poles.hpp"
 #include "core/errors.hpp"
 
@@ -18,10 +16,10 @@ PdGravityGains PdGravityGains::from_idc(const Machine& model, const IdcGains& ga
 }
 
 void PdGravityGains::validate(const std::string& prefix) const {
-  if (!std::isfinite(kp) || kp < 0.0)
-    throw ParameterError(prefix + ".kp", kp, "stiffness gain must be finite and >= 0");
-  if (!std::isfinite(kd) || kd < 0.0)
-    throw ParameterError(prefix + ".kd", kd, "damping gain must be finite and >= 0");
+  PdGravityConfig c;  // the IDC design at its defaults: only the gains are this struct's
+  c.kp = kp;
+  c.kd = kd;
+  check_declared(c, prefix);
 }
 
 PdGravityGains PdGravityConfig::resolve(const Machine& model) const {

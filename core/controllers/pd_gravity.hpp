@@ -23,7 +23,8 @@ struct PdGravityGains {
   // i.e. IDC's loop with the inertia frozen at its average diagonal at home. Throws on bad
   // parameters.
   static PdGravityGains from_idc(const Machine& model, const IdcGains& gains = {});
-  // Throws ParameterError ("<prefix>.kp", "<prefix>.kd") unless both are finite and >= 0.
+  // Throws ParameterError ("<prefix>.kp", "<prefix>.kd") unless both lie in PdGravityConfig's
+  // declared ranges.
   void validate(const std::string& prefix = "pd_gravity") const;
 };
 
@@ -35,10 +36,9 @@ struct PdGravityConfig {
   std::optional<double> kp, kd;
   template <class V>
   void visit(V&& v) {
-    v.number("omega_n_hz", omega_n_hz, Bound::positive(1e3), "Hz");
-    v.number("zeta", zeta, Bound::positive(1e2), "");
-    v.optional_number("kp", kp, Bound::non_negative(1e9), "N/m");
-    v.optional_number("kd", kd, Bound::non_negative(1e7), "N s/m");
+    declare_pd_loop(v, omega_n_hz, zeta);
+    v.optional_number("kp", kp, Bound::non_negative(1e9).because("the stiffness gain K_p"), "N/m");
+    v.optional_number("kd", kd, Bound::non_negative(1e7).because("the damping gain K_d"), "N s/m");
   }
   PdGravityGains resolve(const Machine& model) const;
 };

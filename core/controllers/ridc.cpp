@@ -11,10 +11,6 @@ namespace pkmlab {
 
 namespace {
 
-void require_nonnegative(const std::string& field, double v) {
-  if (!std::isfinite(v) || v < 0.0) throw ParameterError(field, v, "must be finite and >= 0");
-}
-
 double spectral_norm(const Mat3& X) { return Eigen::JacobiSVD<Mat3>(X).singularValues()(0); }
 
 }  // namespace
@@ -26,23 +22,29 @@ RidcBounds RidcBounds::paper(int variant) {
 }
 
 void RidcBounds::validate(const std::string& prefix) const {
-  require_nonnegative(prefix + ".X_M", X_M);
-  require_nonnegative(prefix + ".alpha", alpha);
-  if (!(alpha < 1.0))
-    throw ParameterError(prefix + ".alpha", alpha,
-                         "must be < 1: rho = (...) / (1 - alpha) has no finite value, the robust "
-                         "design is impossible for this uncertainty");
-  require_nonnegative(prefix + ".M_M", M_M);
-  require_nonnegative(prefix + ".Phi", Phi);
+  RidcConfig c;  // the other fields at their defaults: only the bounds are this struct's
+  c.X_M = X_M;
+  c.alpha = alpha;
+  c.M_M = M_M;
+  c.Phi = Phi;
+  check_declared(c, prefix);
 }
 
-void RidcParams::validate() const {
-  pd.validate("ridc.pd");
-  bounds.validate("ridc.bounds");
-  if (!std::isfinite(eps) || !(eps > 0.0))
-    throw ParameterError("ridc.eps", eps, "boundary layer width must be positive");
-  if (!std::isfinite(P_scale) || !(P_scale > 0.0))
-    throw ParameterError("ridc.P_scale", P_scale, "P = P_scale I must be positive definite");
+// In declaration order: the PD gains (in Hz), the bounds, eps, P_scale. No rule between fields
+// remains beyond their ranges (alpha < 1 is alpha's own, an open end).
+void RidcParams::validate() const { check_declared(RidcConfig::of(*this), "ridc"); }
+
+RidcConfig RidcConfig::of(const RidcParams& p) {
+  RidcConfig c;
+  c.omega_n_hz = p.pd.omega_n / (2 * kPi);
+  c.zeta = p.pd.zeta;
+  c.X_M = p.bounds.X_M;
+  c.alpha = p.bounds.alpha;
+  c.M_M = p.bounds.M_M;
+  c.Phi = p.bounds.Phi;
+  c.eps = p.eps;
+  c.P_scale = p.P_scale;
+  return c;
 }
 
 RidcParams RidcConfig::resolve(const ControllerContext& ctx) const {
@@ -154,16 +156,7 @@ std::string RobustInverseDynamicsController::bandwidth_rule() const {
 }
 
 RidcConfig RobustInverseDynamicsController::effective_params() const {
-  RidcConfig c;
-  c.omega_n_hz = params_.pd.omega_n / (2 * kPi);
-  c.zeta = params_.pd.zeta;
-  c.X_M = params_.bounds.X_M;
-  c.alpha = params_.bounds.alpha;
-  c.M_M = params_.bounds.M_M;
-  c.Phi = params_.bounds.Phi;
-  c.eps = params_.eps;
-  c.P_scale = params_.P_scale;
-  return c;
+  return RidcConfig::of(params_);
 }
 
 RidcBounds compute_ridc_bounds(const Machine& truth, const Machine& model, const Trajectory& traj,

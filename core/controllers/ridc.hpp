@@ -31,8 +31,9 @@ struct RidcBounds {
   // The paper's constants (Section 5.2): variant 1 is RIDC(1); variant 2 (RIDC(2)) raises M_M to
   // 1.38, the rest unchanged. Throws ParameterError ("ridc.variant") for any other variant.
   static RidcBounds paper(int variant);
-  // Throws ParameterError ("<prefix>.X_M", ...) unless finite, >= 0, and alpha < 1.
-  void validate(const std::string& prefix = "ridc.bounds") const;
+  // Throws ParameterError ("<prefix>.X_M", ..., "<prefix>.Phi") unless each lies in RidcConfig's
+  // declared range (>= 0; alpha < 1).
+  void validate(const std::string& prefix = "ridc") const;
 };
 
 struct RidcParams {
@@ -40,7 +41,9 @@ struct RidcParams {
   RidcBounds bounds = RidcBounds::paper(1);
   double eps = 0.2;       // boundary layer on ||mu||, > 0
   double P_scale = 10.0;  // P = P_scale I_6, > 0
-  // Throws ParameterError naming the field ("ridc.eps", "ridc.bounds.alpha", "ridc.pd.zeta", ...).
+  // Throws ParameterError unless every field lies in RidcConfig's declared range, naming it by its
+  // key there ("ridc.omega_n_hz", with the value in Hz; "ridc.zeta", "ridc.alpha", "ridc.eps",
+  // ...).
   void validate() const;
 };
 
@@ -57,20 +60,28 @@ struct RidcConfig {
   double P_scale = 10.0;
   template <class V>
   void visit(V&& v) {
-    v.number("omega_n_hz", omega_n_hz, Bound::positive(1e3), "Hz");
-    v.number("zeta", zeta, Bound::positive(1e2), "");
+    declare_pd_loop(v, omega_n_hz, zeta);
     v.choice("bounds", bounds, {"paper1", "paper2", "computed"});
     v.integer("bound_samples", bound_samples, 2, 1000000);
-    v.optional_number("X_M", X_M, Bound::non_negative(1e6), "m/s^2");
-    v.optional_number("alpha", alpha, Bound::non_negative(1.0), "");
-    v.optional_number("M_M", M_M, Bound::non_negative(1e6), "1/kg");
-    v.optional_number("Phi", Phi, Bound::non_negative(1e9), "N");
-    v.number("eps", eps, Bound::positive(1e6), "");  // on ||mu||, mu = B^T Q E (m and m/s)
-    v.number("P_scale", P_scale, Bound::positive(1e6), "");
+    v.optional_number("X_M", X_M, Bound::non_negative(1e6).because("X_M >= ||x_ddot_d||"), "m/s^2");
+    v.optional_number("alpha", alpha,
+                      Bound::non_negative(1.0).upper_open().because(
+                          "alpha >= ||I - M_x^-1 M^_x||; at alpha >= 1 rho = (...) / (1 - alpha) "
+                          "has no finite value, the robust design is impossible for this "
+                          "uncertainty"),
+                      "");
+    v.optional_number("M_M", M_M, Bound::non_negative(1e6).because("M_M >= ||M_x^-1||"), "1/kg");
+    v.optional_number("Phi", Phi, Bound::non_negative(1e9).because("Phi >= ||H^_x - H_x||"), "N");
+    // eps: on ||mu||, mu = B^T Q E (m and m/s), so no unit
+    v.number("eps", eps, Bound::positive(1e6).because("the boundary layer's width on ||mu||"), "");
+    v.number("P_scale", P_scale,
+             Bound::positive(1e6).because("P = P_scale I must be positive definite"), "");
   }
   // The controller's parameters: bounds resolved (computed ones from ctx.truth, ctx.model and
   // ctx.trajectory over [0, ctx.t_end]), then the overrides.
   RidcParams resolve(const ControllerContext& ctx) const;
+  // The section that builds a controller of `p`: every bound given by value.
+  static RidcConfig of(const RidcParams& p);
 };
 
 class RobustInverseDynamicsController final : public Controller {

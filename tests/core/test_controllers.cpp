@@ -2,7 +2,8 @@
 // dynamics of exact feedback linearisation (IDC), the PBRC robust term written out from its
 // formulas with a regressor built column by column from the model, the hand-derived inertia at
 // home (PD + gravity), and refused parameters. RIDC: test_ridc.cpp; the bandwidth rules:
-// test_controller_bandwidth.cpp.
+// test_controller_bandwidth.cpp; every declared range of the structs validated by a declaration
+// they convert to: test_declared_validation.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -202,30 +203,29 @@ TEST(ControllerParameters, BadValuesAreRefusedNamingTheField) {
     RobustInverseDynamicsController c(cm, p);
   };
   expect_parameter_error([&] { ridc_with([](RidcParams& p) { p.bounds.alpha = 1.0; }); },
-                         "ridc.bounds.alpha");
+                         "ridc.alpha");
   expect_parameter_error([&] { ridc_with([](RidcParams& p) { p.bounds.alpha = 1.5; }); },
-                         "ridc.bounds.alpha");
+                         "ridc.alpha");
   expect_parameter_error([&] { ridc_with([](RidcParams& p) { p.bounds.alpha = -0.1; }); },
-                         "ridc.bounds.alpha");
+                         "ridc.alpha");
   expect_parameter_error([&] { ridc_with([](RidcParams& p) { p.eps = 0.0; }); }, "ridc.eps");
   expect_parameter_error([&] { ridc_with([](RidcParams& p) { p.eps = -0.2; }); }, "ridc.eps");
   expect_parameter_error([&] { ridc_with([](RidcParams& p) { p.P_scale = 0.0; }); },
                          "ridc.P_scale");
   expect_parameter_error([&] { ridc_with([](RidcParams& p) { p.pd.omega_n = -1.0; }); },
-                         "ridc.pd.omega_n");
-  expect_parameter_error([&] { ridc_with([](RidcParams& p) { p.pd.zeta = -1.0; }); },
-                         "ridc.pd.zeta");
+                         "ridc.omega_n_hz");
+  expect_parameter_error([&] { ridc_with([](RidcParams& p) { p.pd.zeta = -1.0; }); }, "ridc.zeta");
   expect_parameter_error([&] { ridc_with([](RidcParams& p) { p.bounds.M_M = -0.23; }); },
-                         "ridc.bounds.M_M");
+                         "ridc.M_M");
   expect_parameter_error([&] { ridc_with([](RidcParams& p) { p.bounds.Phi = std::nan(""); }); },
-                         "ridc.bounds.Phi");
+                         "ridc.Phi");
   expect_parameter_error([] { RidcBounds::paper(3); }, "ridc.variant");
 
   expect_parameter_error(
       [&] {
         InverseDynamicsController c(cm, IdcGains{-18.8, 1.0});
       },
-      "idc.omega_n");
+      "idc.omega_n_hz");
   expect_parameter_error([&] { InverseDynamicsController c(cm, IdcGains{18.8, 0.0}); }, "idc.zeta");
 
   auto pbrc_with = [&](const std::function<void(PbrcParams&)>& change) {
@@ -253,7 +253,7 @@ TEST(ControllerParameters, BadValuesAreRefusedNamingTheField) {
       [&] {
         PdGravityController c(cm, IdcGains{-1.0, 1.0});
       },
-      "pd_gravity.omega_n");
+      "pd_gravity.omega_n_hz");
 
   // The controller's model is validated too (a machine with w outside [0, 1] is not built); a
   // controller without a model is refused.
