@@ -28,6 +28,8 @@ class Trajectory {
   virtual std::string name() const = 0;  // an identifier: "helix_eq21"
   // How reports and figures name it: "Eq. 21".
   virtual std::string label() const { return name(); }
+  // How reports describe it in full, its label first: "D1, p(t) = [...] m".
+  virtual std::string description() const { return label(); }
   // Unique in the process (never reused), whatever the object's address.
   std::uint64_t instance_id() const { return id_; }
 

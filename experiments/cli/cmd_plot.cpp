@@ -10,28 +10,11 @@
 #include "experiments/io/files.hpp"
 #include "experiments/io/guard.hpp"
 #include "experiments/plots/plot.hpp"
+#include "experiments/plots/tracking_figures.hpp"
 
 namespace pkmlab {
 
 namespace {
-
-struct FigureSpec {
-  const char* name;
-  const char* series;  // <the machine's results>/table2/timeseries/<series>.csv
-  const char* title;
-  const char* machine;  // the machine type the figure is of: its data must be that machine's
-};
-constexpr FigureSpec kFigures[] = {
-    {"fig9", "idc_0.8", "Fig. 9: IDC, model masses x 0.8", "prc3"},
-    {"fig11", "ridc1_0.8", "Fig. 11: RIDC(1), model masses x 0.8", "prc3"},
-    {"fig12", "ridc2_0.8", "Fig. 12: RIDC(2), model masses x 0.8", "prc3"},
-    {"fig14", "pbrc_0.8", "Fig. 14: PBRC, model masses x 0.8", "prc3"},
-    // The Delta's (docs/MODEL.md section 6).
-    {"delta_idc", "idc_0.8", "Delta, D1: IDC, model masses x 0.8", "delta"},
-    {"delta_ridc", "ridc_bounds_0.8", "Delta, D1: RIDC(bounds), model masses x 0.8", "delta"},
-    {"delta_pbrc", "pbrc_0.8", "Delta, D1: PBRC, model masses x 0.8", "delta"},
-    {"delta_pd", "pd_0.8", "Delta, D1: PD+G, model masses x 0.8", "delta"},
-};
 
 // The machine the Table 2 under `results` was run on, from its run.json's configuration.
 std::string recorded_machine(const std::filesystem::path& table2_dir) {
@@ -47,7 +30,7 @@ std::string recorded_machine(const std::filesystem::path& table2_dir) {
 
 int run_plot(const PlotOptions& opt, const std::string& command_line) {
   namespace fs = std::filesystem;
-  for (const auto& f : kFigures) {
+  for (const TrackingFigure& f : kTrackingFigures) {
     if (opt.figure != f.name) continue;
     const fs::path results = default_output(opt.results, f.machine, "");
     const fs::path table2 = results / "table2";
@@ -68,7 +51,8 @@ int run_plot(const PlotOptions& opt, const std::string& command_line) {
     return 0;
   }
   std::string names;
-  for (const auto& f : kFigures) names += std::string(names.empty() ? "" : ", ") + f.name;
+  for (const TrackingFigure& f : kTrackingFigures)
+    names += std::string(names.empty() ? "" : ", ") + f.name;
   throw Error(fmt::format("--figure {}: unknown figure; known: {}", opt.figure, names));
 }
 

@@ -199,6 +199,7 @@ CrosscheckSummary run_crosscheck_study(const MachinePtr& machine_ptr, double rat
         {"relative_drift", energy.max_drift_J / energy.max_kinetic_J},
         {"max_diff_simbody_vs_rigid_J", energy.max_model_diff_J},
         {"max_constraint_error_m", energy.max_constraint_error}}}};
+  if (const std::string d = simbody.model().description(); !d.empty()) j["simbody_model"] = d;
   write_json_atomic((dir / "crosscheck.json").string(), j);
   plot_differences(forces, fwd, traj.label(), dir.string());
   write_run_info(dir.string(), info,

@@ -107,14 +107,16 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info,
   }
   write_text_atomic((dir / "table2.csv").string(), csv.str());
   write_json_atomic((dir / "table2.json").string(), all);
-  write_text_atomic((dir / "table2.md").string(),
-                    table2_markdown(all, plant.name(), plant.machine().type() == "prc3"));
+  const bool beside_paper = plant.machine().type() == "prc3";
+  write_text_atomic((dir / "table2.md").string(), table2_markdown(all, plant.name(), beside_paper));
   if (convergence) {
     write_json_atomic((dir / "convergence.json").string(), convergence_rows_json(checked));
     write_text_atomic((dir / "convergence.md").string(),
                       convergence_markdown(checked, "factor", scenario_.options(), *convergence));
   }
-  write_run_info(dir.string(), info, {{"plant", plant.name()}, {"failed_runs", failures}});
+  nlohmann::json extra = {{"plant", plant.name()}, {"failed_runs", failures}};
+  if (beside_paper) extra["paper"] = paper_reference_json();
+  write_run_info(dir.string(), info, extra);
   return failures;
 }
 

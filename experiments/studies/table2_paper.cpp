@@ -16,6 +16,24 @@ std::optional<PaperTable2Row> paper_row(const std::string& label) {
   return std::nullopt;
 }
 
+nlohmann::json paper_reference_json() {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& r : kPaperTable2)
+    rows.push_back({{"controller", r.label},
+                    {"t_s", r.t_s},
+                    {"e_max_mm", r.e_max_mm},
+                    {"e_tol_mm", r.e_tol_mm},
+                    {"edot_max_mm_s", r.edot_max_mm_s},
+                    {"edot_tol_mm_s", r.edot_tol_mm_s}});
+  return {{"citation",
+           "Li & Xu, \"Dynamic modeling and robust control of a 3-PRC translational parallel "
+           "kinematic machine\", RCIM 25 (2009) 630-640"},
+          {"simulation", "MATLAB/ADAMS co-simulation"},
+          {"table2", rows},
+          {"fig4_static_force_home_N", -25.0},
+          {"validation", {{"w", 0.58}, {"deviation_within_percent", 1.25}}}};
+}
+
 namespace {
 std::string num(const nlohmann::json& j, const char* key, int digits) {
   if (!j.contains(key) || j.at(key).is_null()) return "-";

@@ -22,6 +22,13 @@ inline constexpr PaperTable2Row kPaperTable2[] = {
 
 std::optional<PaperTable2Row> paper_row(const std::string& label);
 
+// The paper's published results that a machine's runs are set beside, as data: its citation, its
+// simulation, Table 2 (kPaperTable2), its Fig. 4's static force at home and its model
+// validation's w and largest deviation. The table2 study records it in table2/run.json
+// ("paper") when it sets the rows beside the paper's (the paper's machine); REPORT.md compares
+// with the paper exactly where a machine's results carry it, and reads the values from there.
+nlohmann::json paper_reference_json();
+
 // One table per uncertainty factor: ours beside the paper's for each row of `runs` (the array of
 // outcome_json() objects written by `pkmlab table2`).
 // `beside_paper`: the paper's values in brackets (the 3-PRC only; another machine's table stands

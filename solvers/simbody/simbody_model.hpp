@@ -88,6 +88,9 @@ class SimbodyModel {
   // The machine modelled (its parameters: the true ones).
   virtual const Machine& machine() const = 0;
   virtual const SimbodyAssemblyReport& assembly() const = 0;
+  // How the mechanism is modelled on Simbody, in words (the mobilizers, the constraints, what is
+  // Simbody's own), for reports and crosscheck.json; empty when the model does not say.
+  virtual std::string description() const { return {}; }
 
   // Every method below sets the Simbody state from the platform state (x, x_dot) and the
   // machine's kinematic state `s` at x (created and filled by machine()). Simbody errors are

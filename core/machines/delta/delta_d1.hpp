@@ -15,6 +15,9 @@ class DeltaD1Trajectory final : public Trajectory {
   double duration() const override { return 2.0; }
   std::string name() const override { return "delta_d1"; }
   std::string label() const override { return "D1"; }
+  std::string description() const override {
+    return "D1, p(t) = [0.20 sin(2 pi t), 0.10 sin(4 pi t), -1.00 + 0.05 (1 - cos(2 pi t))] m";
+  }
 };
 
 }  // namespace pkmlab

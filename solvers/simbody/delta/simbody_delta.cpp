@@ -226,4 +226,12 @@ std::unique_ptr<SimbodyModel> make_simbody_model(const MachinePtr& machine,
   return std::make_unique<SimbodyDelta>(std::move(delta), options);
 }
 
+std::string SimbodyDelta::description() const {
+  return "the platform on a Translation mobilizer, one Pin per upper arm, the gearbox a rotor on "
+         "its own Pin geared to the arm by a coordinate coupler (the reflected inertia is "
+         "Simbody's, not ours), each of a forearm pair's two bars on a Ball mobilizer at the "
+         "elbow and closed to the platform by a Ball constraint; each bar's free spin about its "
+         "own axis carries no torque and stays at zero.";
+}
+
 }  // namespace pkmlab::delta

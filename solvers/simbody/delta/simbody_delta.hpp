@@ -43,6 +43,7 @@ class SimbodyDelta final : public SimbodyMachineModel {
   explicit SimbodyDelta(std::shared_ptr<const DeltaMachine> machine,
                         const SimbodyModelOptions& options = {},
                         const SimbodyDeltaOptions& delta_options = {});
+  std::string description() const override;
   // integrate(), also measuring the bars' spin about their own axes at every sample.
   SimbodySpinRun integrate_watching_spin(const Vec3& x0, const Vec3& xdot0,
                                          const SliderForceSchedule& forces,

@@ -146,6 +146,15 @@ SimbodyPrc3::SimbodyPrc3(std::shared_ptr<const Prc3Machine> machine,
         return std::make_unique<Prc3System>(machine->geometry(), machine->prototype(), options);
       }()) {}
 
+std::string SimbodyPrc3::description() const {
+  return "the platform on a Translation mobilizer, each limb a Slider along its rail then the leg "
+         "on a Pin about s_i0, and each C joint closed by a point-on-line constraint (the leg's "
+         "lower end stays on the line through B'_i along s_i0); 9 mobilities less 6 constraint "
+         "equations leave 3 degrees of freedom. Masses, the legs' centre of mass and their "
+         "inertia about s_i0 come from the same configuration as our prototype (each leg a "
+         "physical rod of small radius, as Simbody's inertia checks require).";
+}
+
 }  // namespace pkmlab::prc3
 
 namespace pkmlab::prc3 {

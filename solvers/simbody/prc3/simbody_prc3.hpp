@@ -26,6 +26,7 @@ class SimbodyPrc3 final : public SimbodyMachineModel {
   // and Error when the assembly misses the tolerance or Simbody refuses the model.
   explicit SimbodyPrc3(std::shared_ptr<const Prc3Machine> machine,
                        const SimbodyModelOptions& options = {});
+  std::string description() const override;
 };
 
 // The registry's factory (a 3-PRC machine, else Error).
