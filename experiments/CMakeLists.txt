@@ -56,7 +56,8 @@ add_library(pkm_experiments STATIC
   report/validation.cpp
   report/optimisation.cpp
   report/montecarlo.cpp
-  report/delta.cpp
+  report/inverse_dynamics.cpp
+  report/machine.cpp
   report/bench.cpp
   report/adaptive.cpp
   report/identification.cpp

@@ -1,5 +1,5 @@
-// REPORT.md: Slotine-Li adaptive control (docs/MODEL.md section 8.1), from adaptive/ and
-// table2/ (its rows beside PBRC) under the results folder and under results/delta/.
+// REPORT.md: Slotine-Li adaptive control (docs/MODEL.md section 8.1), from a machine's adaptive/,
+// adaptive_exciting/ and table2/ (its rows beside PBRC).
 #include <fmt/core.h>
 
 #include <algorithm>
@@ -7,8 +7,6 @@
 #include <filesystem>
 #include <string>
 
-#include "core/machines/registry.hpp"
-#include "core/trajectory.hpp"
 #include "experiments/report/report.hpp"
 
 namespace pkmlab::report {
@@ -172,42 +170,32 @@ void adaptive_machine(std::ostream& md, const fs::path& root, const std::string&
 
 }  // namespace
 
-void adaptive(std::ostream& md, const fs::path& results) {
-  const std::vector<MachineResults> machines = machines_with(results, "adaptive/adaptive.json");
-  if (machines.empty()) return;
-  md << "## Adaptive control (Slotine-Li) on the regressor\n\n";
-  // The projection's box, as the 3-PRC's configuration states it.
+void adaptive(std::ostream& md, const MachineResults& m) {
+  if (!fs::exists(m.root / "adaptive" / "adaptive.json")) return;
+  const std::string traj = trajectory_label(m);
+  md << "### Adaptive control (Slotine-Li) on the regressor\n\n";
+  // The projection's box, as the machine's configuration states it.
   std::string box = "a box around theta_0";
-  for (const MachineResults& m : machines) {
-    const auto run = read_json(m.root / "adaptive" / "run.json");
-    if (!run) continue;
+  if (const auto run = read_json(m.root / "adaptive" / "run.json")) {
     const auto lo = config_number(*run, "controllers.adaptive.box_lower");
     const auto hi = config_number(*run, "controllers.adaptive.box_upper");
-    if (lo && hi) {
-      box = fmt::format("[{}, {}] x theta_0", *lo, *hi);
-      break;
-    }
+    if (lo && hi) box = fmt::format("[{}, {}] x theta_0", *lo, *hi);
   }
   md << fmt::format(
       "f_x = Y theta^ + K r, theta^' = Gamma Y^T r with theta^ as the simulator's controller "
-      "states, Gamma = gamma diag(theta_0^2) (`gamma_scaling = \"theta0\"`, Eq. 21 and D1) or "
+      "states, Gamma = gamma diag(theta_0^2) (`gamma_scaling = \"theta0\"`, along {}) or "
       "gamma K diag(R)^-1 with R_jj the mean squared norm of the regressor's column j along "
       "the motion (`\"regressor\"`, the exciting motion), projection onto {} (docs/MODEL.md "
       "section 8.1).\n\n",
-      box);
-  for (const MachineResults& m : machines) {
-    // Along the machine's own trajectory, then (where it was run) an exciting motion.
-    adaptive_machine(
-        md, m.root, m.link,
-        "### " + m.label + ", " + default_machine(m.type)->default_trajectory()->label());
-    std::string duration;  // the exciting motion's, from its runs
-    const auto ex = read_json(m.root / "adaptive_exciting" / "adaptive" / "adaptive.json");
-    if (ex && ex->contains("runs") && !ex->at("runs").empty())
-      duration = fmt::format(" for {:.3g} s", ex->at("runs").at(0).value("t_final", 0.0));
-    adaptive_machine(md, m.root / "adaptive_exciting", m.link + "adaptive_exciting/",
-                     "### " + m.label + ", an exciting motion" + duration +
-                         ", the gain normalised by the regressor");
-  }
+      traj, box);
+  // Along the machine's own trajectory, then (where it was run) an exciting motion.
+  adaptive_machine(md, m.root, m.link, "#### Along " + traj);
+  std::string duration;  // the exciting motion's, from its runs
+  const auto ex = read_json(m.root / "adaptive_exciting" / "adaptive" / "adaptive.json");
+  if (ex && ex->contains("runs") && !ex->at("runs").empty())
+    duration = fmt::format(" for {:.3g} s", ex->at("runs").at(0).value("t_final", 0.0));
+  adaptive_machine(md, m.root / "adaptive_exciting", m.link + "adaptive_exciting/",
+                   "#### An exciting motion" + duration + ", the gain normalised by the regressor");
 }
 
 }  // namespace pkmlab::report

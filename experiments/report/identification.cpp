@@ -1,6 +1,6 @@
 // REPORT.md: identification of the prototype's base parameters, the lumped model as a model
 // reduction and the optimised excitation (docs/MODEL.md section 8.2), from identification/ under
-// the results folder and under results/delta/. Every sentence that states a finding is written
+// a machine's results folder. Every sentence that states a finding is written
 // from the computed values.
 #include <fmt/core.h>
 
@@ -256,10 +256,9 @@ void identification_machine(std::ostream& md, const fs::path& root, const std::s
 
 }  // namespace
 
-void identification(std::ostream& md, const fs::path& results) {
-  machine_sections(md, results, "identification/identification.json",
-                   "## Identification of the prototype's base parameters\n\n",
-                   identification_machine);
+void identification(std::ostream& md, const MachineResults& m) {
+  identification_machine(md, m.root, m.link,
+                         "### Identification of the prototype's base parameters");
 }
 
 }  // namespace pkmlab::report

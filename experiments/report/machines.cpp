@@ -1,12 +1,10 @@
-// REPORT.md: the machines as `pkmlab draw` drew them (<machine>/draw/run.json): each
-// machine's picture at home beside its parameters, its animation along its trajectory linked.
+// REPORT.md: the machine as `pkmlab draw` drew it (<machine>/draw/run.json): its picture at home
+// beside its parameters, its animation along its trajectory linked.
 // Every value is read from run.json.
 #include <fmt/core.h>
 
 #include <filesystem>
 #include <string>
-#include <utility>
-#include <vector>
 
 #include "experiments/report/report.hpp"
 
@@ -32,7 +30,7 @@ void machine(std::ostream& md, const std::string& link, const nlohmann::json& r)
   const auto& figures = r.at("figures");
   const auto& p = r.at("point_m");
   const auto& q = r.at("joints");
-  md << fmt::format("### {} (`{}`)\n\n", r.at("description").get<std::string>(),
+  md << fmt::format("#### {} (`{}`)\n\n", r.at("description").get<std::string>(),
                     r.at("machine").get<std::string>());
   md << fmt::format(
       "`{}`: the machine at {} p = ({:.4g}, {:.4g}, {:.4g}) m, joints q = ({:.5g}, "
@@ -62,20 +60,16 @@ void machine(std::ostream& md, const std::string& link, const nlohmann::json& r)
 
 }  // namespace
 
-void machines(std::ostream& md, const fs::path& results) {
-  std::vector<std::pair<std::string, nlohmann::json>> drawn;  // link, run.json
-  for (const MachineResults& m : machine_results(results)) {
-    auto run = read_json(m.root / "draw" / "run.json");
-    if (run) drawn.emplace_back(m.link + "draw/", std::move(*run));
-  }
-  if (drawn.empty()) return;
-  md << "## The machines\n\n"
-        "Each machine drawn by `pkmlab draw` in 3-D (gravity down the picture, equal scales): "
+void machine_drawing(std::ostream& md, const MachineResults& m) {
+  const auto run = read_json(m.root / "draw" / "run.json");
+  if (!run) return;
+  md << "### The machine\n\n"
+        "The machine drawn by `pkmlab draw` in 3-D (gravity down the picture, equal scales): "
         "its fixed base, the actuators' guides (rails or motor axes), the actuated links "
         "(sliders or upper arms), the distal links (legs or forearms), the platform and, "
         "dashed in pink, the desired path of the platform centre; beside it the parameters the "
         "machine was built from.\n\n";
-  for (const auto& [link, run] : drawn) machine(md, link, run);
+  machine(md, m.link + "draw/", *run);
 }
 
 }  // namespace pkmlab::report

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -23,7 +24,10 @@ void montecarlo_study(std::ostream& md, const fs::path& dir, const std::string& 
         "`{}trials.csv`).\n\n",
         run->at("command").get<std::string>(), run->at("config").at("file").get<std::string>(),
         run->contains("seed") ? run->at("seed").dump() : "?", link);
-  md << *text;
+  // The summary's headings one level down: below the machine's subsection that shows it.
+  std::istringstream lines(*text);
+  for (std::string line; std::getline(lines, line);)
+    md << (line.rfind('#', 0) == 0 ? "#" : "") << line << '\n';
   figure_links(md, dir, {"emax_distribution", "emax_vs_mass_error"}, link);
   md << "\n";
   const auto timing = read_json(dir / "timing.json");
@@ -51,12 +55,15 @@ void montecarlo(std::ostream& md, const MachineResults& m) {
     if (e.is_directory() && fs::exists(e.path() / "summary.md")) studies.push_back(e.path());
   if (studies.empty()) return;
   std::sort(studies.begin(), studies.end());
-  md << "## Monte-Carlo studies: the distribution behind Table 2\n\n";
-  md << "The paper tests one uncertainty case (every mass off by 20 %). `pkmlab montecarlo` "
-        "draws the machine that was built instead: trial k's true masses, payload and the other "
-        "quantities of the study file come from counter-based random streams keyed by (seed, "
-        "k) alone, so the per-trial CSV is the same bytes for any number of threads or MPI "
-        "ranks, and any trial can be replayed alone (`--replay K`).\n\n";
+  md << "### Monte-Carlo studies: the distribution behind Table 2\n\n";
+  md << fmt::format(
+      "{} tests one uncertainty case{}. `pkmlab montecarlo` draws the machine that was built "
+      "instead: trial k's true masses, payload and the other quantities of the study file come "
+      "from counter-based random streams keyed by (seed, k) alone, so the per-trial CSV is the "
+      "same bytes for any number of threads or MPI ranks, and any trial can be replayed alone "
+      "(`--replay K`).\n\n",
+      paper_reference(m) ? "The paper" : "Table 2",
+      paper_reference(m) ? " (every mass off by 20 %)" : " per factor (every mass scaled by it)");
   for (const fs::path& dir : studies)
     montecarlo_study(md, dir, m.link + "montecarlo/" + dir.filename().string() + "/");
 }

@@ -42,7 +42,7 @@ void w_control(std::ostream& md, const fs::path& results, const std::string& lin
   if (!w) return;
   const nlohmann::json& j = *w;
   const auto& f = j.at("fig15");
-  md << "## Fig. 15 and the controller's w (PBRC)\n\n";
+  md << "### Fig. 15 and the controller's w (PBRC)\n\n";
   md << fmt::format(
       "Produced by `{}` (configuration `{}`). PBRC on the {} plant, controller masses x {}, with "
       "its model's w swept over [0, 1] ({} points, `{l}optimisation/w_control/fig15.csv`): e_max "
@@ -166,6 +166,7 @@ GainsSummary gains_tables(std::ostream& md, const fs::path& results, const std::
       add(rel("t_s") > rel("e_max_mm") ? out.t_s_moved_more : out.e_max_moved_more, name);
     }
     if (first) {
+      out.reference_label = j.value("reference_label", std::string("paper's gains"));
       out.uncertainty_factor = num(j, "uncertainty_factor");
       out.bandwidth_enforced = lim.value("bandwidth_enforced", true);
       out.bandwidth_limit_hz = lim.value("bandwidth_limit_hz", 0.0);
@@ -284,15 +285,31 @@ std::string over_limit_text(const GainsSummary& g, const std::string& pbrc_claim
 
 namespace {
 
-void gains(std::ostream& md, const fs::path& results, const std::string& link) {
-  const GainsSummary g = gains_tables(
-      md, results, "## Gains tuned by NLopt under the machine's limits", link, "Eq. 21");
+void gains(std::ostream& md, const MachineResults& m) {
+  const std::string traj = trajectory_label(m);
+  const GainsSummary g =
+      gains_tables(md, m.root, "### Gains tuned by NLopt under the machine's limits", m.link, traj);
   if (g.reference_bandwidths.empty()) return;
+  // What the optimiser did to PBRC's robust term, from its file.
+  std::string pbrc;
+  const auto gp = read_json(m.root / "optimisation" / "gains_pbrc.json");
+  if (gp && gp->at("optimum").at("feasible").get<bool>()) {
+    const auto& a = gp->at("paper").at("parameters");
+    const auto& b = gp->at("optimum").at("parameters");
+    if (a.contains("d") && b.contains("d") && a.contains("K") && b.contains("K") &&
+        a.at("d").is_number() && b.at("d").is_number() && a.at("K").is_number() &&
+        b.at("K").is_number())
+      pbrc = fmt::format(
+          " Under the limit the optimiser takes PBRC's d from {} to {:.3g} and its K from {} to "
+          "{:.4g}.",
+          num(a, "d"), num(b, "d"), num(a, "K"), num(b, "K"));
+  }
   md << fmt::format(
-      "**What the limits do.** The feasible optima reach e_max of {}. {}{} The "
-      "paper's gains have loop bandwidths {}{}.\n\n",
-      g.optima, gravity_text(g), trade_text(g), g.reference_bandwidths,
-      over_limit_text(g, "PBRC's small error in Table 2 is bought with"));
+      "**What the limits do.** The feasible optima reach e_max of {}. {}{} The {} have loop "
+      "bandwidths {}{} (PBRC's K_eff = K I + (d / eps) Y Y^T, with Y of the size of {}'s "
+      "accelerations).{}\n\n",
+      g.optima, gravity_text(g), trade_text(g), g.reference_label, g.reference_bandwidths,
+      over_limit_text(g, "PBRC's small error in Table 2 is bought with"), traj, pbrc);
 }
 
 }  // namespace
@@ -300,7 +317,7 @@ void gains(std::ostream& md, const fs::path& results, const std::string& link) {
 void validation_and_optimisation(std::ostream& md, const MachineResults& m) {
   model_validation_w(md, m);
   w_control(md, m.root, m.link);
-  gains(md, m.root, m.link);
+  gains(md, m);
 }
 
 }  // namespace pkmlab::report

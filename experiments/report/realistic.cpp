@@ -1,5 +1,5 @@
-// REPORT.md: the realistic machine (docs/MODEL.md section 7.6), for every machine that has one:
-// its Table 2 beside the ideal one, the values of its effects, each effect alone (pkmlab
+// REPORT.md: a machine's realistic machine (docs/MODEL.md section 7.6), when it has one: its
+// Table 2 beside the ideal one, the values of its effects, each effect alone (pkmlab
 // effects), the Monte-Carlo distributions beside the ideal study's, the gains optimised with the
 // structural mode in the plant beside those under the bandwidth rule, and the paper's 6 Hz as a
 // drive mode.
@@ -7,7 +7,6 @@
 
 #include <filesystem>
 #include <map>
-#include <sstream>
 #include <vector>
 
 #include "experiments/report/report.hpp"
@@ -306,7 +305,7 @@ void gains_moves(std::ostream& md, const fs::path& ideal, const fs::path& real) 
 
 // One machine's realistic study (<machine>/realistic/) beside its ideal one (<machine>/table2/,
 // <machine>/montecarlo/default/).
-void machine_section(std::ostream& md, const MachineResults& r) {
+void realistic_section(std::ostream& md, const MachineResults& r) {
   const struct {
     fs::path realistic, ideal_table2, ideal_montecarlo;
     std::string link;  // the realistic folder, relative to REPORT.md
@@ -315,7 +314,16 @@ void machine_section(std::ostream& md, const MachineResults& r) {
   const auto real_t2 = read_json(m.realistic / "table2" / "table2.json");
   const auto effects = read_json(m.realistic / "effects" / "effects.json");
   if (!real_t2 && !effects) return;
-  md << fmt::format("### {}\n\n", r.label);
+  md << "### The realistic machine: friction, actuators, a structural mode, sampled sensing\n\n";
+  md << "What the paper left out (docs/MODEL.md section 7), switched on together at values "
+        "typical of the hardware (section 7.6), on the plant only: the controllers keep their "
+        "models. Each effect is then switched on alone (`pkmlab effects`), on the same axes as "
+        "the ideal loop. Every row carries its loop's stability verdict (docs/MODEL.md section "
+        "5.11): a limit cycle's e_max, e_tol and t_s are an oscillation's, and Monte Carlo keeps "
+        "them out of its statistics. Each study is also checked for convergence in the "
+        "integrator's tolerance (`--convergence`, docs/MODEL.md section 7.7): a loop that is "
+        "not converged (a limit cycle, or a stable loop that chatters on the quantised velocity) "
+        "is named with the spread of its figures, which are then one realisation.\n\n";
   if (real_t2) {
     const auto run = read_json(m.realistic / "table2" / "run.json");
     const auto ideal = read_json(m.ideal_table2 / "table2.json");
@@ -365,21 +373,6 @@ void machine_section(std::ostream& md, const MachineResults& r) {
 
 }  // namespace
 
-void realistic(std::ostream& md, const fs::path& results) {
-  std::ostringstream body;
-  for (const MachineResults& r : machine_results(results)) machine_section(body, r);
-  if (body.str().empty()) return;
-  md << "## The realistic machine: friction, actuators, a structural mode, sampled sensing\n\n";
-  md << "What the paper left out (docs/MODEL.md section 7), switched on together at values "
-        "typical of the hardware (section 7.6), on the plant only: the controllers keep their "
-        "models. Each effect is then switched on alone (`pkmlab effects`), on the same axes as "
-        "the ideal loop. Every row carries its loop's stability verdict (docs/MODEL.md section "
-        "5.11): a limit cycle's e_max, e_tol and t_s are an oscillation's, and Monte Carlo keeps "
-        "them out of its statistics. Each study is also checked for convergence in the "
-        "integrator's tolerance (`--convergence`, docs/MODEL.md section 7.7): a loop that is "
-        "not converged (a limit cycle, or a stable loop that chatters on the quantised velocity) "
-        "is named with the spread of its figures, which are then one realisation.\n\n";
-  md << body.str();
-}
+void realistic(std::ostream& md, const MachineResults& m) { realistic_section(md, m); }
 
 }  // namespace pkmlab::report

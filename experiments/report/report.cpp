@@ -1,5 +1,6 @@
-// REPORT.md from the result files of the runs (nothing typed in): the header, the readings,
-// and the sections of report.hpp in the order of the paper.
+// REPORT.md from the result files of the runs (nothing typed in): the header, the readings of the
+// paper (when some machine's results are set beside it), one section per registered machine
+// (report/machine.cpp), then the sections of no machine (benchmarks, reproduction times).
 #include "experiments/report/report.hpp"
 
 #include <fmt/core.h>
@@ -38,7 +39,7 @@ fs::path& report_root() {
 }
 
 // The machine a result folder holds, by the layout (docs/ARCHITECTURE.md): the first component
-// of its path below the results folder when it names a machine type (delta/table2); nullopt for
+// of its path below the results folder when it names a machine type (<name>/table2); nullopt for
 // the folders of no machine (bench/).
 std::optional<std::string> machine_of_folder(const fs::path& p) {
   if (report_root().empty()) return std::nullopt;
@@ -68,24 +69,26 @@ void check_machine(const fs::path& p, const nlohmann::json& j) {
 std::vector<MachineResults> machine_results(const fs::path& results) {
   std::vector<MachineResults> out;
   for (const MachineType& t : machine_types())
-    out.push_back({t.name, t.label.empty() ? t.name : t.label, t.name + "/", results / t.name});
+    out.push_back({t.name, t.label.empty() ? t.name : t.label, t.name + "/", results / t.name,
+                   t.description});
   return out;
 }
 
-std::vector<MachineResults> machines_with(const fs::path& results, const fs::path& file) {
-  std::vector<MachineResults> machines = machine_results(results);
-  if (std::none_of(machines.begin(), machines.end(),
-                   [&](const MachineResults& m) { return fs::exists(m.root / file); }))
-    machines.clear();
-  return machines;
+std::string trajectory_label(const MachineResults& m) {
+  return default_machine(m.type)->default_trajectory()->label();
 }
 
-void machine_sections(std::ostream& md, const fs::path& results, const fs::path& file,
-                      const std::string& heading, MachineSection section) {
-  const std::vector<MachineResults> machines = machines_with(results, file);
-  if (machines.empty()) return;
-  md << heading;
-  for (const MachineResults& m : machines) section(md, m.root, m.link, "### " + m.label);
+Effort joint_effort(const MachineResults& m) {
+  // The joints' own unit: N on a slide, N m on a rotor (as `pkmlab plot` reads it).
+  const std::string unit = default_machine(m.type)->joints().front().force_unit;
+  if (unit == "N m") return {"torque", "tau", unit};
+  return {"force", "f", unit};
+}
+
+std::optional<nlohmann::json> paper_reference(const MachineResults& m) {
+  const auto run = read_json(m.root / "table2" / "run.json");
+  if (!run || !run->contains("paper") || !run->at("paper").is_object()) return std::nullopt;
+  return run->at("paper");
 }
 
 std::optional<nlohmann::json> section_json(std::ostream& md, const fs::path& file,
@@ -168,136 +171,62 @@ const char* compare_word(double a, double b, const char* lower, const char* high
   return a < b ? lower : a > b ? higher : "equal";
 }
 
-void model_validation(std::ostream& md, const MachineResults& m) {
-  const fs::path& dir = m.root;
-  const auto run =
-      section_json(md, dir / "model_validation" / "forces.csv.run.json",
-                   "## Inverse dynamics along Eq. 21 (prototype and simplified model)");
-  if (!run) return;
-  const auto& r = *run;
-  md << fmt::format(
-      "`{}` wrote `{l}model_validation/forces.csv`: the actuator forces of the rigid-body "
-      "prototype "
-      "(legs as uniform rods, centre of mass at mid-length) and of the simplified model at "
-      "w = {} (M_l reading: {}), at {} Hz for t in [0, 2] s.\n\n",
-      r.at("command").get<std::string>(), r.at("mass_factor_w").get<double>(),
-      r.at("ml_reading").get<std::string>(), r.at("rate_hz").get<double>(), fmt::arg("l", m.link));
-  md << "| quantity | value |\n|---|---|\n";
-  md << fmt::format("| static force at home, prototype (N) | {:.4f} |\n",
-                    r.at("static_force_home_prototype_N").get<double>());
-  md << fmt::format("| static force at home, simplified model (N) | {:.4f} |\n",
-                    r.at("static_force_home_model_N").get<double>());
-  const auto& lo = r.at("prototype_force_min_N");
-  const auto& hi = r.at("prototype_force_max_N");
-  for (int i = 0; i < 3; ++i)
-    md << fmt::format("| prototype f{} range (N) | [{:.3f}, {:.3f}] |\n", i + 1,
-                      lo.at(i).get<double>(), hi.at(i).get<double>());
-  md << fmt::format(
-      "| model deviation 100 (f_model - f_prototype) / f_prototype (%) | "
-      "[{:.3f}, {:.3f}] |\n\n",
-      r.at("deviation_percent_min").get<double>(), r.at("deviation_percent_max").get<double>());
-  // The paper's own readings (its Fig. 4 and Section 3.3), then our prototype's, from the
-  // validation's result file when it is there.
-  md << "The paper reads -25 N at home in its Fig. 4 and finds deviations within 1.25 % at "
-        "w = 0.58 against ADAMS";
-  const auto w = read_json(dir / "optimisation" / "w.json");
-  if (w && w->contains("prototype") && w->contains("criteria")) {
-    const double c = w->at("prototype").at("leg_com_fraction").get<double>();
-    md << fmt::format(
-        "; with legs whose centre of mass is at c = {} of their length, statics splits each "
-        "leg's weight between its ends in proportion to where its centre of mass lies, so the "
-        "lumped gravity term is exact at w = c = {}, and our prototype's own best w (below) is "
-        "w* = {:.4f} for the largest deviation (MODEL.md, section 3).\n\n",
-        c, c, w->at("criteria").at("minimax").at("w").get<double>());
-  } else {
-    md << " (MODEL.md, section 3).\n\n";
-  }
-}
-
 }  // namespace report
 
 std::string report::assemble(const std::string& results, const std::string& command_line) {
   const fs::path dir(results);
   report_root() = dir;
-  std::ostringstream md;
-  md << "# pkmlab reproduction report\n\n";
-  md << fmt::format(
-      "Li & Xu, \"Dynamic modeling and robust control of a 3-PRC translational "
-      "parallel kinematic machine\", RCIM 25 (2009) 630-640. pkmlab version `{}`; "
-      "generated by `{}`. Every number below is read from the result files of "
-      "this run.\n\n",
-      pkmlab_version(), command_line);
-  md << "## Readings of the paper that are choices (MODEL.md)\n\n"
-        "- Gravity along -y; rails d_i0 pointing outward and down (forces come out negative, as "
-        "in the paper's figures).\n"
-        "- Lumped masses m_p + 3 w m_l and m_s + (1 - w) m_l (Eqs. 6-7; the extraction printed "
-        "32 and 12).\n"
-        "- M_l = w m_l I (consistent, default) or (m_l / 2) I as printed: option "
-        "`model.ml_reading`.\n"
-        "- Prototype legs: uniform rods (centre of mass at mid-length, inertia m_l l^2 / 12): "
-        "options `prototype.leg_com_fraction`, `prototype.leg_inertia`.\n\n";
-  // The sections, in the order of the paper. A new experiment: one function and one line here.
-  // A section of one machine reads that machine's folder <results>/<name>/ (MachineResults);
-  // the paper's sections are the 3-PRC's, the methodology on a second machine the Delta's. The
-  // sections after them loop over every registered machine themselves.
-  using Whole = void (*)(std::ostream&, const fs::path&);
-  using OfMachine = void (*)(std::ostream&, const MachineResults&);
-  struct Section {
-    const char* name;
-    const char* reads;    // what its function looks for (under the machine's folder)
-    const char* machine;  // the machine type whose folder it reads, or nullptr: all
-    Whole whole;          // a section of the whole results folder, or
-    OfMachine of;         // a section of `machine`'s folder
-  };
-  static const Section sections[] = {
-      {"machines", "<machine>/draw/run.json", nullptr, &report::machines, nullptr},
-      {"inverse dynamics", "model_validation/forces.csv.run.json", "prc3", nullptr,
-       &report::model_validation},
-      {"Table 2", "table2/table2.json, table2/table2.csv", "prc3", nullptr, &report::table2},
-      {"model validation and optimisation", "optimisation/w.json, w_control.json, gains_*.json",
-       "prc3", nullptr, &report::validation_and_optimisation},
-      {"Simbody cross-check", "crosscheck/crosscheck.json, table2_simbody/", "prc3", nullptr,
-       &report::simbody_crosscheck},
-      {"Monte Carlo", "montecarlo/<study>/summary.json", "prc3", nullptr, &report::montecarlo},
-      {"Delta robot", "model_validation, optimisation, table2, crosscheck, montecarlo", "delta",
-       nullptr, &report::delta},
-      {"adaptive control", "<machine>/adaptive/adaptive.json", nullptr, &report::adaptive, nullptr},
-      {"identification", "<machine>/identification/identification.json", nullptr,
-       &report::identification, nullptr},
-      {"w across the workspace", "<machine>/workspace_w/workspace_w.json", nullptr,
-       &report::workspace, nullptr},
-      {"realistic machine",
-       "<machine>/realistic/ (table2, effects, montecarlo, optimisation, mode_6hz)", nullptr,
-       &report::realistic, nullptr},
-      {"benchmarks", "bench/bench.json", nullptr, &report::bench, nullptr},
-      {"reproduction times", "timings.json", nullptr, &report::timings, nullptr},
-  };
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
     throw Error("report --results " + results +
                 ": not a directory (run the studies first, e.g. "
                 "experiments/reproduce.sh)");
   const std::vector<MachineResults> machines = machine_results(dir);
+  // The paper that some machine's results are set beside (its Table 2 records it), if any.
+  std::optional<nlohmann::json> paper;
+  for (const MachineResults& m : machines)
+    if (!paper) paper = paper_reference(m);
+  std::ostringstream md;
+  md << "# pkmlab reproduction report\n\n";
+  if (paper) md << paper->at("citation").get<std::string>() << ". ";
+  md << fmt::format(
+      "pkmlab version `{}`; generated by `{}`. Every number below is read from the result "
+      "files of this run.\n\n",
+      pkmlab_version(), command_line);
+  if (paper)
+    md << "## Readings of the paper that are choices (MODEL.md)\n\n"
+          "- Gravity along -y; rails d_i0 pointing outward and down (forces come out negative, "
+          "as in the paper's figures).\n"
+          "- Lumped masses m_p + 3 w m_l and m_s + (1 - w) m_l (Eqs. 6-7; the extraction "
+          "printed 32 and 12).\n"
+          "- M_l = w m_l I (consistent, default) or (m_l / 2) I as printed: option "
+          "`model.ml_reading`.\n"
+          "- Prototype legs: uniform rods (centre of mass at mid-length, inertia m_l l^2 / 12): "
+          "options `prototype.leg_com_fraction`, `prototype.leg_inertia`.\n\n";
+  // One section per registered machine, in the registry's order, each written by the same
+  // functions (report/machine.cpp); then the sections of no machine.
   int written = 0;
   std::string skipped;
+  for (const MachineResults& m : machines) written += machine_section(md, m, results, skipped);
+  using Whole = void (*)(std::ostream&, const fs::path&);
+  struct Section {
+    const char* name;
+    const char* reads;  // what its function looks for under the results folder
+    Whole write;
+  };
+  static const Section sections[] = {
+      {"benchmarks", "bench/bench.json", &report::bench},
+      {"reproduction times", "timings.json", &report::timings},
+  };
   for (const Section& s : sections) {
     const auto before = md.tellp();
-    std::string reads = s.reads;
-    if (s.whole) {
-      s.whole(md, dir);
-    } else {
-      const auto m = std::find_if(machines.begin(), machines.end(),
-                                  [&](const MachineResults& r) { return r.type == s.machine; });
-      if (m == machines.end()) continue;  // a machine this build does not register
-      s.of(md, *m);
-      reads = m->link + "(" + reads + ")";
-    }
+    s.write(md, dir);
     if (md.tellp() != before) {
       ++written;
     } else {
       std::fprintf(stderr, "pkmlab: report: section '%s' skipped: no %s under %s\n", s.name,
-                   reads.c_str(), results.c_str());
-      skipped += std::string(skipped.empty() ? "" : "; ") + reads;
+                   s.reads, results.c_str());
+      skipped += std::string(skipped.empty() ? "" : "; ") + s.reads;
     }
   }
   if (written == 0)

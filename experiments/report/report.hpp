@@ -1,5 +1,6 @@
-// REPORT.md sections: one function per experiment, each reading its own result files under the
-// results directory and writing nothing when they are absent. assemble() lists them.
+// REPORT.md sections: one function per experiment, each reading its own result files under a
+// machine's results folder (or the results directory) and writing nothing when they are absent.
+// machine_section() lists a machine's, assemble() the whole report.
 #pragma once
 
 #include <filesystem>
@@ -40,25 +41,29 @@ const char* compare_word(double a, double b, const char* lower = "lower",
                          const char* higher = "higher");
 
 // Each registered machine's results folder, in the registry's order: <results>/<name>/ for
-// every machine (docs/ARCHITECTURE.md); `link` is that folder relative to REPORT.md ("prc3/"),
-// `label` the machine's ("3-PRC"). The sections below that take a MachineResults read its
-// `root` and link their files as `link` + the file's path under it.
+// every machine (docs/ARCHITECTURE.md); `link` is that folder relative to REPORT.md ("<name>/"),
+// `label` the machine's display name (its registry label), `description` the registry's line.
+// The sections below that take a MachineResults read its `root` and link their files as `link` +
+// the file's path under it.
 struct MachineResults {
   std::string type, label, link;
   std::filesystem::path root;
+  std::string description;
 };
 std::vector<MachineResults> machine_results(const std::filesystem::path& results);
-// machine_results(results) when some machine's folder holds `file` (a path below it, as
-// "adaptive/adaptive.json"); none otherwise (the section is absent).
-std::vector<MachineResults> machines_with(const std::filesystem::path& results,
-                                          const std::filesystem::path& file);
-// The sections that loop over every machine: `heading`, then section(md, root, link, "### " +
-// label) for each machine (its root, link and label), when some machine's folder holds `file`.
-using MachineSection = void (*)(std::ostream& md, const std::filesystem::path& root,
-                                const std::string& link, const std::string& heading);
-void machine_sections(std::ostream& md, const std::filesystem::path& results,
-                      const std::filesystem::path& file, const std::string& heading,
-                      MachineSection section);
+// What the report says of a machine from its registry entry (its default machine): the label of
+// its default trajectory ("the machine's trajectory" in the sentences: Eq. 21, D1), and the
+// effort of its actuated joints (force in N on a slide, torque in N m on a rotor).
+std::string trajectory_label(const MachineResults& m);
+struct Effort {
+  std::string word, symbol, unit;  // "force", "f", "N" or "torque", "tau", "N m"
+};
+Effort joint_effort(const MachineResults& m);
+// The published results this machine's runs reproduce, as its Table 2 records them (the "paper"
+// object of <root>/table2/run.json: its citation, Table 2, Fig. 4's static force, the model
+// validation's w and deviation; experiments/studies/table2_paper.hpp); nullopt when its results
+// carry none. Every comparison with the paper in REPORT.md is written from it, and only then.
+std::optional<nlohmann::json> paper_reference(const MachineResults& m);
 // The JSON result file of a section, or nullopt when absent (nothing written); when present,
 // the section's heading is written first ("<heading>\n\n").
 std::optional<nlohmann::json> section_json(std::ostream& md, const std::filesystem::path& file,
@@ -80,19 +85,35 @@ void figure_links(std::ostream& md, const std::filesystem::path& dir,
                   std::initializer_list<const char*> names, const std::string& link,
                   const std::string& alt = "");
 
-// The paper's machine (the 3-PRC): its inverse dynamics, Table 2, model validation and
-// optimisation, Simbody cross-check and Monte Carlo.
-void model_validation(std::ostream& md, const MachineResults& m);
+// One machine's section of REPORT.md (report/machine.cpp): "## <label>", then each subsection
+// below that finds its files under the machine's folder, written by the same function for every
+// machine; `skipped` gets one warning per subsection absent. Returns whether anything was
+// written.
+bool machine_section(std::ostream& md, const MachineResults& m, const std::string& results,
+                     std::string& skipped);
+
+// The subsections, in the order of the paper; each writes nothing when its files are absent.
+// report/machines.cpp: the machine as `pkmlab draw` drew it, beside its parameters.
+void machine_drawing(std::ostream& md, const MachineResults& m);
+// report/inverse_dynamics.cpp: the prototype's and the model's forces along the trajectory.
+void inverse_dynamics(std::ostream& md, const MachineResults& m);
 void table2(std::ostream& md, const MachineResults& m);
-// report_crosscheck.cpp: crosscheck/ (Simbody against our prototype) and Table 2 on both plants
+// report/crosscheck.cpp: crosscheck/ (Simbody against our prototype) and Table 2 on both plants
 // (table2/ beside table2_simbody/).
 void simbody_crosscheck(std::ostream& md, const MachineResults& m);
-// report_montecarlo.cpp: every study under montecarlo/ (summary, robust design, figures).
+// report/montecarlo.cpp: every study under montecarlo/ (summary, robust design, figures).
 void montecarlo(std::ostream& md, const MachineResults& m);
-// report_validation.cpp, report_optimisation.cpp: the model validation (Figs. 4-6, w by NLopt),
+// report/validation.cpp, report/optimisation.cpp: the model validation (Figs. 4-6, w by NLopt),
 // Fig. 15 and the gains tuned by NLopt (optimisation/, model_validation/deviation/).
 void validation_and_optimisation(std::ostream& md, const MachineResults& m);
 void model_validation_w(std::ostream& md, const MachineResults& m);
+// Issue 14 (report/adaptive.cpp, identification.cpp, workspace.cpp): the adaptive controller,
+// the identification and w for control across the workspace.
+void adaptive(std::ostream& md, const MachineResults& m);
+void identification(std::ostream& md, const MachineResults& m);
+void workspace(std::ostream& md, const MachineResults& m);
+// Issue 13 (report/realistic.cpp): the realistic machine (<machine>/realistic/).
+void realistic(std::ostream& md, const MachineResults& m);
 
 // The tables of optimisation/gains_*.json under `results` (any machine) below `heading` (a
 // markdown heading; one controller per subheading one level down), figures linked as
@@ -100,6 +121,8 @@ void model_validation_w(std::ostream& md, const MachineResults& m);
 // feasible optima's e_max and the reference gains' bandwidths as text (empty: no file).
 struct GainsSummary {
   std::string optima, reference_bandwidths;
+  // How the files name the reference gains ("paper's gains", "rule's gains"; the first file's).
+  std::string reference_label;
   // From the same files, for the sentences that discuss them (the first file's limits).
   double uncertainty_factor = 1.0, bandwidth_limit_hz = 0.0, structural_resonance_hz = 0.0;
   bool bandwidth_enforced = false;
@@ -125,18 +148,4 @@ void montecarlo_study(std::ostream& md, const std::filesystem::path& dir, const 
 void bench(std::ostream& md, const std::filesystem::path& results);
 // How long experiments/reproduce.sh took, from results/timings.json (report/timings.cpp).
 void timings(std::ostream& md, const std::filesystem::path& results);
-// The Delta robot's section, from its results folder (report/delta.cpp).
-void delta(std::ostream& md, const MachineResults& m);
-// The machines' pictures beside their parameters, from each machine's draw/run.json
-// (report/machines.cpp).
-void machines(std::ostream& md, const std::filesystem::path& results);
-
-// Issue 14 (report/adaptive.cpp, identification.cpp, workspace.cpp): the adaptive controller,
-// the identification and w for control across the workspace, for every machine.
-void adaptive(std::ostream& md, const std::filesystem::path& results);
-void identification(std::ostream& md, const std::filesystem::path& results);
-void workspace(std::ostream& md, const std::filesystem::path& results);
-// Issue 13 (report/realistic.cpp): the realistic machine of each machine (<machine>/realistic/).
-void realistic(std::ostream& md, const std::filesystem::path& results);
-
 }  // namespace pkmlab::report

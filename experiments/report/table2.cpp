@@ -1,4 +1,6 @@
-// REPORT.md: Table 2 and the tracking figures.
+// REPORT.md: Table 2 and the tracking figures of a machine (table2/, figures/); beside the paper's
+// Table 2, with the discussion of where and why the numbers differ, when the results carry the
+// paper's values (paper_reference).
 #include <fmt/core.h>
 
 #include <algorithm>
@@ -7,8 +9,9 @@
 #include <map>
 #include <numbers>
 
+#include "core/machines/registry.hpp"
+#include "experiments/plots/tracking_figures.hpp"
 #include "experiments/report/report.hpp"
-#include "experiments/studies/table2_paper.hpp"
 
 namespace pkmlab::report {
 
@@ -21,6 +24,13 @@ const nlohmann::json* find_run(const nlohmann::json& runs, const std::string& la
     if (r.at("controller") == label && r.at("uncertainty_factor").get<double>() == f &&
         r.at("status") == "ok")
       return &r;
+  return nullptr;
+}
+
+// The paper's row of this controller label (its "table2" array), or null.
+const nlohmann::json* paper_row_of(const nlohmann::json& paper, const std::string& label) {
+  for (const auto& r : paper.at("table2"))
+    if (r.at("controller") == label) return &r;
   return nullptr;
 }
 
@@ -38,6 +48,44 @@ std::string factors_text(const std::map<double, std::pair<double, int>>& dist) {
   return s;
 }
 
+void paper_discussion(std::ostream& md, const nlohmann::json& runs, const nlohmann::json& paper,
+                      const std::map<double, std::pair<double, int>>& dist);
+
+// The gains of the discussed factor's rows, from the parameters the runs used, and the IDC loop's
+// bandwidth against the structural mode the gains' limits assume (optimisation/gains_idc.json).
+void gains_sentences(std::ostream& md, const MachineResults& m, const nlohmann::json& runs) {
+  std::string s;
+  for (const auto& r : runs) {
+    if (r.at("uncertainty_factor").get<double>() != kDiscussedFactor || !r.contains("parameters"))
+      continue;
+    const auto& p = r.at("parameters");
+    if (r.at("key") == "idc" && p.contains("omega_n_hz") && p.contains("zeta"))
+      s += fmt::format("IDC at omega_n = 2 pi {:.3g} Hz, zeta = {}; ", num(p, "omega_n_hz"),
+                       num(p, "zeta"));
+    if (r.at("key") == "pbrc" && p.contains("Lambda") && p.contains("K")) {
+      s += fmt::format("PBRC with Lambda = {} 1/s and K = {} N s/m (K / Lambda = {:.2f} kg)",
+                       num(p, "Lambda"), num(p, "K"), num(p, "K") / num(p, "Lambda"));
+      if (p.contains("d") && p.contains("eps"))
+        s += fmt::format(", d = {}, eps = {}", num(p, "d"), num(p, "eps"));
+      s += ". ";
+    }
+  }
+  if (!s.empty())
+    md << fmt::format("Gains (masses x {}, the runs' parameters): {}", kDiscussedFactor, s);
+  const auto gl = read_json(m.root / "optimisation" / "gains_idc.json");
+  const nlohmann::json* idc_row = find_row(runs, "idc", kDiscussedFactor);
+  if (gl && idc_row && idc_row->contains("parameters") &&
+      idc_row->at("parameters").contains("omega_n_hz") &&
+      gl->at("limits").value("structural_resonance_hz", 0.0) > 0.0) {
+    const double res = num(gl->at("limits"), "structural_resonance_hz");
+    md << fmt::format(
+        "IDC's bandwidth omega_n is {:.3g} x the first structural mode of {} Hz that the gains' "
+        "limits assume (`{}optimisation/`).",
+        num(idc_row->at("parameters"), "omega_n_hz") / res, res, m.link);
+  }
+  if (!s.empty() || gl) md << "\n\n";
+}
+
 }  // namespace
 
 void table2(std::ostream& md, const MachineResults& m) {
@@ -46,39 +94,42 @@ void table2(std::ostream& md, const MachineResults& m) {
   const auto table = read_text(results / "table2" / "table2.md");
   if (!runs || !table) return;
   const auto run =
-      heading_and_run(md, "## Table 2: tracking Eq. 21 under parameter error", results / "table2");
+      heading_and_run(md, "### Table 2: tracking " + trajectory_label(m) + " under parameter error",
+                      results / "table2");
   if (run)
     md << fmt::format("Produced by `{}` (configuration `{}`, recorded in `{}table2/run.json`).\n\n",
                       run->at("command").get<std::string>(),
                       run->at("config").at("file").get<std::string>(), m.link);
-  // The metrics' constants, as the run's configuration states them (the defaults otherwise).
+  // The metrics' constants and the model's w, as the run's configuration states them (the
+  // defaults otherwise).
   const double settle = run ? config_number(*run, "metrics.settle_fraction").value_or(0.02) : 0.02;
   const double lead =
       run ? config_number(*run, "metrics.forced_response_lead_s").value_or(10.0) : 10.0;
+  const double w_default = default_machine(m.type)->parameters()["model.mass_factor_w"];
+  const double w = run ? config_number(*run, "model.mass_factor_w").value_or(w_default) : w_default;
   md << fmt::format(
       "The plant is the rigid-body prototype with the true parameters; each controller uses the "
-      "simplified model at w = 0.58 with every mass scaled by the factor. The controller sees "
+      "simplified model at w = {} with every mass scaled by the factor. The controller sees "
       "the joints only and recovers the platform state by Newton-Raphson forward kinematics. "
       "Metrics (MODEL.md section 5): t_s is when the run's error minus the loop's forced "
       "response (the same loop started {} s earlier) stays below {} % of the forced response's "
       "peak; e_max and e_tol (range pooled over x, y, z) are taken over t >= t_s, or over the "
       "whole run when the loop has not settled.\n\n",
-      lead, 100.0 * settle);
+      w, lead, 100.0 * settle);
+  gains_sentences(md, m, *runs);
   md << *table;
 
   // Which direction of the 20 % error is closer to the paper: mean |log(ours / paper)| over the
   // paper's rows and metrics.
+  const std::optional<nlohmann::json> paper = paper_reference(m);
   std::map<double, std::pair<double, int>> dist;
   for (const auto& r : *runs) {
-    if (r.at("status") != "ok") continue;
-    const auto p = paper_row(r.at("controller").get<std::string>());
+    if (!paper || r.at("status") != "ok") continue;
+    const nlohmann::json* p = paper_row_of(*paper, r.at("controller").get<std::string>());
     if (!p) continue;
     auto& [sum, n] = dist[r.at("uncertainty_factor").get<double>()];
-    const double ours[] = {num(r, "e_max_mm"), num(r, "e_tol_mm"), num(r, "edot_max_mm_s"),
-                           num(r, "edot_tol_mm_s")};
-    const double paper[] = {p->e_max_mm, p->e_tol_mm, p->edot_max_mm_s, p->edot_tol_mm_s};
-    for (int k = 0; k < 4; ++k) {
-      sum += std::abs(std::log(ours[k] / paper[k]));
+    for (const char* k : {"e_max_mm", "e_tol_mm", "edot_max_mm_s", "edot_tol_mm_s"}) {
+      sum += std::abs(std::log(num(r, k) / num(*p, k)));
       ++n;
     }
   }
@@ -90,20 +141,35 @@ void table2(std::ostream& md, const MachineResults& m) {
     md << "\n\n";
   }
 
-  figure_links(md, results / "figures", {"fig9", "fig11", "fig12", "fig14"}, m.link + "figures/");
-  md << fmt::format(
-      "\nFigs. 9, 11, 12 and 14 (masses x {}): position error, velocity error and actuator "
-      "forces against time, as the paper draws them; PDFs beside the PNGs.\n\n",
-      kDiscussedFactor);
+  // The tracking figures of this machine (pkmlab plot), captioned by their titles.
+  std::string titles;
+  for (const TrackingFigure& f : kTrackingFigures) {
+    if (m.type != f.machine || !fs::exists(results / "figures" / (std::string(f.name) + ".png")))
+      continue;
+    md << fmt::format("![{0}]({1}figures/{0}.png)\n", f.name, m.link);
+    titles += std::string(titles.empty() ? "" : "; ") + f.title;
+  }
+  if (!titles.empty())
+    md << fmt::format(
+        "\n{}: position error, velocity error and joint {}s against time{}; PDFs beside the "
+        "PNGs.\n\n",
+        titles, joint_effort(m).word, paper ? ", as the paper draws them" : "");
+  if (paper) paper_discussion(md, *runs, *paper, dist);
+}
 
-  // Discussion, with the numbers of this run at the discussed factor and the paper's Table 2.
+namespace {
+
+// Where and why our numbers differ from the paper's, with the numbers of this run at the
+// discussed factor and the paper's Table 2 (its rows in `paper`).
+void paper_discussion(std::ostream& md, const nlohmann::json& runs, const nlohmann::json& paper,
+                      const std::map<double, std::pair<double, int>>& dist) {
   const double f = kDiscussedFactor;
-  const nlohmann::json* idc = find_run(*runs, "IDC", f);
-  const nlohmann::json* r1 = find_run(*runs, "RIDC(1)", f);
-  const nlohmann::json* r2 = find_run(*runs, "RIDC(2)", f);
-  const nlohmann::json* pb = find_run(*runs, "PBRC", f);
-  const nlohmann::json* rb = find_run(*runs, "RIDC(bounds)", f);
-  const nlohmann::json* pd = find_run(*runs, "PD+G", f);
+  const nlohmann::json* idc = find_run(runs, "IDC", f);
+  const nlohmann::json* r1 = find_run(runs, "RIDC(1)", f);
+  const nlohmann::json* r2 = find_run(runs, "RIDC(2)", f);
+  const nlohmann::json* pb = find_run(runs, "PBRC", f);
+  const nlohmann::json* rb = find_run(runs, "RIDC(bounds)", f);
+  const nlohmann::json* pd = find_run(runs, "PD+G", f);
   auto param = [](const nlohmann::json* r, const char* k) -> std::optional<double> {
     if (!r || !r->contains("parameters") || !r->at("parameters").contains(k)) return std::nullopt;
     return r->at("parameters").at(k).get<double>();
@@ -118,9 +184,9 @@ void table2(std::ostream& md, const MachineResults& m) {
                     "overestimated gravity load: with the masses x {} the controller "
                     "compensates {:.0f} % of the weight and the excess {:.0f} % is",
                     f, 100.0 * f, 100.0 * (f - 1.0));
-  md << "### Where and why our numbers differ from the paper's\n\n";
-  const auto p_idc = paper_row("IDC"), p_r1 = paper_row("RIDC(1)"), p_r2 = paper_row("RIDC(2)"),
-             p_pb = paper_row("PBRC");
+  md << "#### Where and why our numbers differ from the paper's\n\n";
+  const nlohmann::json *p_idc = paper_row_of(paper, "IDC"), *p_r1 = paper_row_of(paper, "RIDC(1)"),
+                       *p_r2 = paper_row_of(paper, "RIDC(2)"), *p_pb = paper_row_of(paper, "PBRC");
   if (idc && p_idc && param(idc, "omega_n_hz")) {
     const double wn = 2 * std::numbers::pi * *param(idc, "omega_n_hz");  // rad/s
     const double ts_pred = kSettle2PercentCriticalTimesOmega / wn;
@@ -135,10 +201,10 @@ void table2(std::ostream& md, const MachineResults& m) {
         "vertical offset left by the {} held by the stiffness M^_x K_P. A critically damped "
         "loop at omega_n = 2 pi {:.3g} Hz settles to 2 % in about {} / omega_n = {:.2f} s; "
         "this t_s is {} that.\n",
-        num(*idc, "e_max_mm"), p_idc->e_max_mm,
+        num(*idc, "e_max_mm"), num(*p_idc, "e_max_mm"),
         idc->at("t_s").is_null() ? "not settled" : fmt::format("{:.3f} s", num(*idc, "t_s")),
-        p_idc->t_s, gravity, wn / (2.0 * std::numbers::pi), kSettle2PercentCriticalTimesOmega,
-        ts_pred, ts_cmp);
+        num(*p_idc, "t_s"), gravity, wn / (2.0 * std::numbers::pi),
+        kSettle2PercentCriticalTimesOmega, ts_pred, ts_cmp);
   }
   if (r1 && r2 && p_r1 && p_r2 && param(r1, "M_M") && param(r2, "M_M")) {
     // RIDC(2) differs from RIDC(1) by its M_M only: its t_s against RIDC(1)'s.
@@ -152,10 +218,10 @@ void table2(std::ostream& md, const MachineResults& m) {
         "layer the robust term r = rho mu / eps acts as a large extra gain on mu = B^T Q E, "
         "which for {} weighs e_dot more than e: an extra damping that can leave a slow mode. "
         "{}\n",
-        num(*r1, "e_max_mm"), p_r1->e_max_mm, num(*r2, "e_max_mm"), p_r2->e_max_mm,
+        num(*r1, "e_max_mm"), num(*p_r1, "e_max_mm"), num(*r2, "e_max_mm"), num(*p_r2, "e_max_mm"),
         s2 ? fmt::format("{:.2f} s", num(*r2, "t_s")) : std::string("not settled within the run"),
-        p_r2->t_s, s1 ? fmt::format("{:.3f} s", num(*r1, "t_s")) : std::string("not settled"),
-        p_text,
+        num(*p_r2, "t_s"),
+        s1 ? fmt::format("{:.3f} s", num(*r1, "t_s")) : std::string("not settled"), p_text,
         slower ? fmt::format("RIDC(2), with the larger M_M ({} against {}), settles later here.",
                              *param(r2, "M_M"), *param(r1, "M_M"))
                : fmt::format("Here RIDC(2) (M_M {} against {}) does not settle later than "
@@ -177,7 +243,7 @@ void table2(std::ostream& md, const MachineResults& m) {
         rb->at("t_s").is_null() ? "not settled" : fmt::format("{:.3f} s", num(*rb, "t_s")));
   }
   if (pb && p_pb && param(pb, "K") && param(pb, "Lambda") && param(pd, "kp")) {
-    const double ratio = p_pb->e_max_mm / num(*pb, "e_max_mm");
+    const double ratio = num(*p_pb, "e_max_mm") / num(*pb, "e_max_mm");
     md << fmt::format(
         "- **PBRC** e_max {:.3f} mm against the paper's {} mm: {} (the paper's / ours = "
         "{:.1f}). With K = {} and Lambda = {} its position stiffness Lambda K = {:.0f} N/m is "
@@ -185,7 +251,7 @@ void table2(std::ostream& md, const MachineResults& m) {
         "same {:.0f} % gravity error leaves that much less offset. The paper's ADAMS plant, its "
         "leg shapes, its co-simulation interface (sampling, delays) and which of {} and {} is "
         "K are unknown; we do not tune to its numbers.\n",
-        num(*pb, "e_max_mm"), p_pb->e_max_mm,
+        num(*pb, "e_max_mm"), num(*p_pb, "e_max_mm"),
         ratio >= 10.0  ? "an order of magnitude or more below"
         : ratio > 1.0  ? "below"
         : ratio == 1.0 ? "equal"
@@ -210,5 +276,7 @@ void table2(std::ostream& md, const MachineResults& m) {
         "described. A different leg mass distribution changes the true gravity and inertia "
         "terms the controllers must overcome.\n\n";
 }
+
+}  // namespace
 
 }  // namespace pkmlab::report

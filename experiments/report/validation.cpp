@@ -3,9 +3,11 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 
+#include "core/machines/registry.hpp"
 #include "experiments/report/report.hpp"
 
 namespace pkmlab::report {
@@ -15,7 +17,7 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string range(const nlohmann::json& j) {
-  return fmt::format("[{:.3f}, {:.3f}]", num(j, "deviation_min_percent"),
+  return fmt::format("[{:.4f}, {:.4f}]", num(j, "deviation_min_percent"),
                      num(j, "deviation_max_percent"));
 }
 
@@ -39,7 +41,7 @@ double w_span(const nlohmann::json& w) {
 
 void row(std::ostream& md, const std::string& what, const nlohmann::json& j,
          const std::string& how) {
-  md << fmt::format("| {} | {} | {:.3f} | {:.3f} | {} | {} |\n", what, w_text(j.at("w")),
+  md << fmt::format("| {} | {} | {:.4f} | {:.4f} | {} | {} |\n", what, w_text(j.at("w")),
                     num(j, "deviation_max_abs_percent"), num(j, "deviation_rms_percent"), range(j),
                     how);
 }
@@ -59,26 +61,37 @@ void model_validation_w(std::ostream& md, const MachineResults& m) {
   const nlohmann::json& j = *w;
   const auto& run = j.at("run");
   const auto& proto = j.at("prototype");
-  const auto& mm = j.at("criteria").at("minimax");
-  const auto& rms = j.at("criteria").at("rms");
-  md << "## Model validation (Section 3.3, Figs. 4-6) and the mass distribution factor w\n\n";
+  const auto& cr = j.at("criteria");
+  const auto& mm = cr.at("minimax");
+  const auto& rms = cr.at("rms");
+  const auto paper = paper_reference(m);
+  // The prototype's mass distribution by the names its machine gives them (core/machine.hpp):
+  // its centre-of-mass fraction, its distal link's centroidal inertia, that of two point masses.
+  const MassDistributionInfo mass = default_machine(m.type)->mass_distribution();
+  const double c = num(proto, mass.prototype.at(0).first.c_str());
+  const double i_link = num(proto, mass.prototype.at(1).first.c_str());
+  const double i_points = num(proto, mass.prototype.at(2).first.c_str());
+  md << fmt::format("### Model validation (Figs. 4-6{}) and the mass distribution factor w\n\n",
+                    paper ? ", the paper's Section 3.3" : "");
   md << fmt::format(
-      "Produced by `{}` (configuration `{}`; seed {}). The prototype (legs with their centre of "
-      "mass at c = {} of their length from the slider, centroidal inertia {:.5f} kg m^2) is "
-      "driven along Eq. 21 by inverse dynamics; the simplified model (M_l reading: {}) gives its "
-      "forces for the same motion; the deviation is {}, at {} Hz ({} samples). The deviation "
-      "series are in `{l}model_validation/deviation/`, the NLopt records in "
-      "`{l}optimisation/w.json` and `{l}optimisation/w_per_leg.json`, their histories in "
-      "`{l}optimisation/w/`.\n\n",
+      "Produced by `{}` (configuration `{}`; seed {}). The prototype (distal links with their "
+      "centre of mass at c = {} of their length, `{}`, centroidal inertia {:.5f} kg m^2) is "
+      "driven along {} by inverse dynamics; the simplified model{} gives its {}s for the same "
+      "motion; the deviation is {}, at {} Hz ({} samples). The deviation series are in "
+      "`{l}model_validation/deviation/`, the NLopt records in `{l}optimisation/w.json` and "
+      "`{l}optimisation/w_per_leg.json`, their histories in `{l}optimisation/w/`.\n\n",
       run.at("command").get<std::string>(), run.at("config").at("file").get<std::string>(),
-      run.at("seed").get<std::uint64_t>(), num(proto, "leg_com_fraction"),
-      num(proto, "leg_inertia_kg_m2"), j.at("ml_reading").get<std::string>(),
-      j.at("deviation").get<std::string>(), num(j, "rate_hz"), j.at("samples").get<int>(),
-      fmt::arg("l", m.link));
+      run.at("seed").get<std::uint64_t>(), c, mass.key, i_link, trajectory_label(m),
+      j.contains("ml_reading")
+          ? fmt::format(" (M_l reading: {})", j.at("ml_reading").get<std::string>())
+          : std::string(),
+      joint_effort(m).word, j.at("deviation").get<std::string>(), num(j, "rate_hz"),
+      j.at("samples").get<int>(), fmt::arg("l", m.link));
   md << "| model | w | max abs deviation (%) | RMS deviation (%) | range (%) | how w was found "
         "|\n|---|---|---|---|---|---|\n";
-  row(md, "the paper's w", j.at("paper_w"), "the paper's Fig. 5");
-  row(md, "Fig. 4", j.at("fig4_w"), "the paper's Fig. 4");
+  row(md, "the validation's target w", j.at("paper_w"),
+      paper ? "the paper's Fig. 5" : "the configuration's `target_w`");
+  row(md, "Fig. 4", j.at("fig4_w"), "the configuration's `fig4_w`");
   row(md, "w* minimising the largest deviation", mm, how(mm));
   row(md, "w* minimising the RMS deviation", rms, how(rms));
   if (wl) {
@@ -94,57 +107,80 @@ void model_validation_w(std::ostream& md, const MachineResults& m) {
         "over legs and time on an even grid of w (the optima marked are NLopt's, not the "
         "grid's); Fig. 6: the deviations at the minimax w*; then NLopt's convergence.\n\n";
 
-  const double c = num(proto, "leg_com_fraction");
-  const double w_paper = num(j.at("paper_w"), "w");
-  const double i_points = num(proto, "leg_inertia_of_two_point_masses_at_c_kg_m2");
-  const double i_rod = num(proto, "leg_inertia_kg_m2");
+  // Why w* is what it is, from the prototype's numbers: two point masses w m at the platform end
+  // and (1 - w) m at the other carry the centroidal inertia w (1 - w) m l^2 about the link's
+  // centre of mass at c = w; statics wants w = c, the link's inertia w (1 - w) = I / (m l^2).
+  const double ml2 = i_points / (c * (1.0 - c));
+  const double ratio = i_link / ml2;
+  const double w_inertia = 0.5 * (1.0 - std::sqrt(1.0 - 4 * ratio));
+  std::string between;
+  for (const nlohmann::json* k : {&mm, &rms}) {
+    const double ws = num(*k, "w");
+    between +=
+        fmt::format("{}w* ({}) lies {}", between.empty() ? "" : "; ", k == &mm ? "minimax" : "rms",
+                    (ws - w_inertia) * (ws - c) < 0.0 ? "between the two" : "outside them");
+  }
   md << fmt::format(
-      "**Why our w* is not the paper's {}.** Statics splits a leg's weight between its two "
-      "ends in proportion to where its centre of mass lies, so the lumped model's gravity term "
-      "is exact at w = c whatever the leg's inertia (tested: at w = c the static deviation "
-      "vanishes at every point of the path; here c = {}). What remains is dynamic: two point "
-      "masses at the ends have the centroidal inertia w (1 - w) m_l l^2 ",
-      w_paper, c);
-  md << fmt::format("({:.5f} kg m^2 at w = c), our prototype's leg {:.5f} kg m^2", i_points, i_rod);
-  md << fmt::format(
-      ". The model therefore {} the legs' rotational inertia, and the best w moves away from "
-      "c = {} only as far as the inertial error can be traded against a gravity error: "
-      "w* = {:.4f} (largest deviation) and {:.4f} (RMS), with deviations within {} % and {} % "
-      "(the paper: within 1.25 % at {}, against ADAMS). The paper's ADAMS legs are not "
-      "described; if its lumping is exact in statics as ours is, its {} says that their centre "
-      "of mass lies {} ours.",
-      i_points > i_rod   ? "overestimates"
-      : i_points < i_rod ? "underestimates"
-                         : "matches",
-      c, num(mm, "w"), num(rms, "w"), range(mm), range(rms), w_paper, w_paper,
-      w_paper > c   ? "nearer the platform end than"
-      : w_paper < c ? "farther from the platform end than"
-                    : "where it lies in");
-  if (j.contains("leg_com_fraction_for_target")) {
-    const auto& ct = j.at("leg_com_fraction_for_target");
+      "**Why w* is what it is.** Statics splits a distal link's weight between its two ends in "
+      "proportion to where its centre of mass lies, so the lumped model's gravity term is exact "
+      "at w = c whatever the link's inertia (tested: at w = c the static deviation vanishes at "
+      "every point of the path; here c = {}). What remains is dynamic: two point masses at the "
+      "ends have the centroidal inertia w (1 - w) m l^2 ({:.5f} kg m^2 at w = c), the "
+      "prototype's link {:.5f} kg m^2, {:.3f} of m l^2 = {:.4f} kg m^2: the inertia wants "
+      "w (1 - w) = {:.4f}, w = {:.3f}. The model therefore {} the links' rotational inertia, and "
+      "the best w moves away from c = {} only as far as the inertial error can be traded against "
+      "a gravity error: {}; w* = {:.4f} (largest deviation) and {:.4f} (RMS), with deviations "
+      "within {} % and {} %",
+      c, i_points, i_link, ratio, ml2, ratio, w_inertia,
+      i_points > i_link   ? "overestimates"
+      : i_points < i_link ? "underestimates"
+                          : "matches",
+      c, between, num(mm, "w"), num(rms, "w"), range(mm), range(rms));
+  if (paper) {
+    const double w_paper = num(paper->at("validation"), "w");
+    md << fmt::format(
+        " (the paper: within {} % at {}, against ADAMS). The paper's ADAMS legs are not "
+        "described; if its lumping is exact in statics as ours is, its {} says that their centre "
+        "of mass lies {} ours",
+        num(paper->at("validation"), "deviation_within_percent"), w_paper, w_paper,
+        w_paper > c   ? "nearer the platform end than"
+        : w_paper < c ? "farther from the platform end than"
+                      : "where it lies in");
+  }
+  md << ".";
+  if (j.contains(mass.key + "_for_target")) {
+    const auto& ct = j.at(mass.key + "_for_target");
     auto c_text = [](const nlohmann::json& r) {
       return r.at("c").is_null() ? std::string("none in [0, 1]")
                                  : fmt::format("c = {:.4f} (w* = {:.4f})", r.at("c").get<double>(),
                                                r.at("w_star_at_c").get<double>());
     };
     md << fmt::format(
-        " Which leg centre-of-mass fraction would give w* = {}: {} for the largest deviation and "
-        "{} for the RMS ({}; {} and {} NLopt evaluations of the criterion).",
+        " Which centre-of-mass fraction of the distal links would give w* = {:.4g}: {} for the "
+        "largest deviation and {} for the RMS ({}; {} and {} NLopt evaluations of the "
+        "criterion)",
         num(ct, "target_w"), c_text(ct.at("minimax")), c_text(ct.at("rms")),
         ct.at("method").get<std::string>(), ct.at("minimax").at("evaluations").get<long>(),
         ct.at("rms").at("evaluations").get<long>());
+    if (!ct.at("minimax").at("c").is_null())
+      md << fmt::format(": links {} at their platform end than the prototype's (c = {})",
+                        num(ct.at("minimax"), "c") > c ? "heavier" : "lighter", c);
+    md << ".";
   }
   md << "\n\n";
   if (wl) {
     const auto& p = wl->at("criteria").at("minimax");
     md << fmt::format(
         "**One w per leg** (the paper's future work): the largest deviation {} from {:.4f} % "
-        "(common w) to {:.4f} % with w = {}; the RMS criterion gives w = {}. The legs follow "
-        "different motions along the helix, so their best lumping may differ: the per-leg w "
-        "span {:.4f} (largest deviation).\n\n",
+        "(common w) to {:.4f} % with w = {}; the RMS criterion gives w = {}, its objective "
+        "{:.4f} % against {:.4f} % for the common w. The legs follow different motions along "
+        "the path, so their best lumping may differ: the per-leg w span {:.4f} (largest "
+        "deviation).\n\n",
         num(p, "objective") < num(p, "common_w_objective") ? "falls" : "goes",
         num(p, "common_w_objective"), num(p, "objective"), w_text(p.at("w")),
-        w_text(wl->at("criteria").at("rms").at("w")), w_span(p.at("w")));
+        w_text(wl->at("criteria").at("rms").at("w")),
+        num(wl->at("criteria").at("rms"), "objective"),
+        num(wl->at("criteria").at("rms"), "common_w_objective"), w_span(p.at("w")));
   }
   md << "**Algorithms.** The largest deviation is a minimax, non-smooth in w (a maximum of "
         "|affine| pieces): a bounded global search, NLopt's DIRECT-L (deterministic, needs only "

@@ -1,5 +1,5 @@
 // REPORT.md: w for control across the workspace (docs/MODEL.md section 8.4), from
-// workspace_w/ under the results folder and under results/delta/. Every sentence that states a
+// a machine's workspace_w/. Every sentence that states a
 // finding is generated from workspace_w.json's values, with the conditions it holds under.
 #include <fmt/core.h>
 
@@ -249,11 +249,10 @@ void workspace_machine(std::ostream& md, const fs::path& root, const std::string
 
 }  // namespace
 
-void workspace(std::ostream& md, const fs::path& results) {
-  machine_sections(
-      md, results, "workspace_w/workspace_w.json",
-      "## w for control across the workspace (Fig. 15 over trajectories and models)\n\n",
-      workspace_machine);
+void workspace(std::ostream& md, const MachineResults& m) {
+  workspace_machine(md, m.root, m.link,
+                    "### w for control across the workspace (Fig. 15 over trajectories and "
+                    "models)");
 }
 
 }  // namespace pkmlab::report
