@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/machines/registry.hpp"
+#include "experiments/io/guard.hpp"
 #include "experiments/report/report.hpp"
 #include "tests/support/files.hpp"
 
@@ -28,6 +29,14 @@ void inverse_dynamics_result(const fs::path& dir, const std::string& type) {
              "prototype_force_min_N": [-3.0, -2.0, -1.0], "prototype_force_max_N": [-0.5, -0.25, -0.125],
              "static_force_home_prototype_N": -1.5, "static_force_home_model_N": -1.25,
              "deviation_percent_min": -0.75, "deviation_percent_max": 0.5})";
+}
+
+// REPORT.md of the results under `dir`; the files it read are no longer the process's inputs
+// afterwards (a later test of this executable may write where they were).
+std::string report_of(const fs::path& dir) {
+  const std::string md = report::assemble(dir.string(), "test");
+  clear_inputs();
+  return md;
 }
 
 // The headings of the second level ("## ..."), in the report's order.
@@ -49,7 +58,7 @@ TEST(ReportMachines, OneSectionPerRegisteredMachineInTheRegistrysOrder) {
     expected.push_back(t.label.empty() ? t.name : t.label);
   }
   ASSERT_FALSE(expected.empty());
-  const std::string md = report::assemble(dir.path().string(), "test");
+  const std::string md = report_of(dir.path());
   EXPECT_EQ(sections(md), expected) << md;
   // Each machine's section holds its own results, written by the same function.
   for (const MachineType& t : machine_types())
@@ -65,7 +74,7 @@ TEST(ReportMachines, AMachineWithoutResultsHasNoSection) {
   ASSERT_GE(types.size(), 2u);
   const testing::TempDir dir("report_machines_one");
   inverse_dynamics_result(dir.path(), types.back().name);
-  const std::string md = report::assemble(dir.path().string(), "test");
+  const std::string md = report_of(dir.path());
   const std::string label = types.back().label.empty() ? types.back().name : types.back().label;
   EXPECT_EQ(sections(md), std::vector<std::string>{label}) << md;
 }
