@@ -80,16 +80,18 @@ struct DeclaredField {
   std::string key;
   std::optional<double> value;
   std::string unit;  // "" dimensionless
+  Bound bound;
 };
 template <class P>
 std::vector<DeclaredField> declared_fields(P p) {
   struct Collector {
     std::vector<DeclaredField> out;
-    void number(std::string_view k, double& f, Bound, std::string_view u) {
-      out.push_back({std::string(k), f, std::string(u)});
+    void number(std::string_view k, double& f, Bound b, std::string_view u) {
+      out.push_back({std::string(k), f, std::string(u), b});
     }
-    void optional_number(std::string_view k, std::optional<double>& f, Bound, std::string_view u) {
-      out.push_back({std::string(k), f, std::string(u)});
+    void optional_number(std::string_view k, std::optional<double>& f, Bound b,
+                         std::string_view u) {
+      out.push_back({std::string(k), f, std::string(u), b});
     }
     void integer(std::string_view, int&, int, int) {}
     void choice(std::string_view, std::string&, std::initializer_list<std::string_view>) {}

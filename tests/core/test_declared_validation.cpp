@@ -31,29 +31,6 @@ using testing::controller_model;
 using testing::expect_parameter_error;
 using testing::kOmegaN;
 
-struct DeclaredBound {
-  std::string key;
-  Bound bound;
-};
-
-// The declared numbers of P (numbers and optional numbers) with their bounds.
-template <class P>
-std::vector<DeclaredBound> declared_bounds(P p) {
-  struct Lister {
-    std::vector<DeclaredBound> out;
-    void number(std::string_view k, double&, Bound b, std::string_view) {
-      out.push_back({std::string(k), b});
-    }
-    void optional_number(std::string_view k, std::optional<double>&, Bound b, std::string_view) {
-      out.push_back({std::string(k), b});
-    }
-    void integer(std::string_view, int&, int, int) {}
-    void choice(std::string_view, std::string&, std::initializer_list<std::string_view>) {}
-  } lister;
-  p.visit(lister);
-  return std::move(lister.out);
-}
-
 // P with its declared number `key` set to v.
 template <class P>
 P with_field(P p, const std::string& key, double v) {
@@ -97,14 +74,14 @@ std::vector<double> inside(const Bound& b) {
 template <class D, class Check>
 void expect_declared_ranges_enforced(const std::string& prefix,
                                      const std::vector<std::string>& keys, Check check) {
-  const std::vector<DeclaredBound> fields = declared_bounds(D{});
+  const std::vector<DeclaredField> fields = declared_fields(D{});
   for (const std::string& k : keys)
     EXPECT_EQ(std::count_if(fields.begin(), fields.end(),
-                            [&](const DeclaredBound& f) { return f.key == k; }),
+                            [&](const DeclaredField& f) { return f.key == k; }),
               1)
         << k << " is not declared";
   int checked = 0;
-  for (const DeclaredBound& f : fields) {
+  for (const DeclaredField& f : fields) {
     if (!keys.empty() && std::find(keys.begin(), keys.end(), f.key) == keys.end()) continue;
     ++checked;
     SCOPED_TRACE(prefix + "." + f.key);
