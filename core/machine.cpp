@@ -115,20 +115,28 @@ std::shared_ptr<const Machine> Machine::without_drive_inertia(double fraction) c
   return with_parameters(p);
 }
 
+namespace {
+
+// The error of joint j at q beyond its range, at the pose p (out of line: the check runs at every
+// evaluation, the throw almost never).
+[[noreturn, gnu::cold, gnu::noinline]] void throw_joint_limit(const Machine& m, const JointInfo& j,
+                                                              double q, const TaskPose& p) {
+  const double excess = q < j.lower ? j.lower - q : q - j.upper;
+  throw KinematicsError(KinematicsError::Kind::JointLimit,
+                        "joint " + j.name + " = " + ParameterError::format_value(q) + " " + j.unit +
+                            " lies outside its range [" + ParameterError::format_value(j.lower) +
+                            ", " + ParameterError::format_value(j.upper) + "] " + j.unit + " by " +
+                            ParameterError::format_value(excess) + " " + j.unit + " (at " +
+                            m.pose_text(p) + ")");
+}
+
+}  // namespace
+
 void Machine::check_joint_limits(const KinematicState& s) const {
-  const auto& js = joints();
-  const int n = static_cast<int>(js.size());
-  for (int i = 0; i < n; ++i) {
-    const JointInfo& j = js[static_cast<std::size_t>(i)];
-    const double q = s.q(i);
-    if (q >= j.lower && q <= j.upper) continue;
-    const double excess = q < j.lower ? j.lower - q : q - j.upper;
-    throw KinematicsError(
-        KinematicsError::Kind::JointLimit,
-        "joint " + j.name + " = " + ParameterError::format_value(q) + " " + j.unit +
-            " lies outside its range [" + ParameterError::format_value(j.lower) + ", " +
-            ParameterError::format_value(j.upper) + "] " + j.unit + " by " +
-            ParameterError::format_value(excess) + " " + j.unit + " (at " + pose_text(s.p) + ")");
+  const JointInfos& js = joints();
+  for (std::size_t i = 0; i < js.size(); ++i) {
+    const double q = s.q(static_cast<Eigen::Index>(i));
+    if (!(q >= js[i].lower && q <= js[i].upper)) throw_joint_limit(*this, js[i], q, s.p);
   }
 }
 

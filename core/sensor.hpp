@@ -103,7 +103,7 @@ class JointSensor {
     assign(d.guess, r.p);
     assign(x_m, r.p);
     machine_->kinematics(x_m, *d.kin, opt_.fk.limits);
-    xdot_m = mul(d.kin->J_inv, qdot);
+    mul_to(xdot_m, d.kin->J_inv, qdot);
     return *d.kin;
   }
 

@@ -168,21 +168,26 @@ auto as_dim(V& v) {
 // dst = src for a pose or vector of a machine: for 3 and 6 coordinates by fixed-size moves, not by
 // the memcpy call with which Eigen copies a fixed-capacity vector (the hot path copies many).
 template <class Dst, class Src>
-void assign(Dst& dst, const Src& src) {
-  const Eigen::Index n = src.size();
-  dst.resize(n);
-  if (n == 3)
-    as_dim<3>(dst) = as_dim<3>(src);
-  else if (n == 6)
-    as_dim<6>(dst) = as_dim<6>(src);
-  else
-    dst = src;
+EIGEN_ALWAYS_INLINE void assign(Dst& dst, const Src& src) {
+  if constexpr (Src::SizeAtCompileTime != Eigen::Dynamic) {  // a fixed-size source
+    dst.resize(Src::SizeAtCompileTime);
+    as_dim<Src::SizeAtCompileTime>(dst) = src;
+  } else {
+    const Eigen::Index n = src.size();
+    dst.resize(n);
+    if (n == 3)
+      as_dim<3>(dst) = as_dim<3>(src);
+    else if (n == 6)
+      as_dim<6>(dst) = as_dim<6>(src);
+    else
+      dst = src;
+  }
 }
 
 // dst = the n values at src, by fixed-size moves for n = 3, 6 and 7 (a vector-space pose or
 // velocity, the (x, x_dot) of a 3-DOF machine, an R^3 x SO(3) pose).
 template <class Dst>
-void assign_from(Dst& dst, const double* src, Eigen::Index n) {
+EIGEN_ALWAYS_INLINE void assign_from(Dst& dst, const double* src, Eigen::Index n) {
   dst.resize(n);
   if (n == 3)
     Eigen::Map<Vec3>(dst.data()) = Eigen::Map<const Vec3>(src);
@@ -216,6 +221,14 @@ inline double max_abs(const TaskVector& v) {
   return v.cwiseAbs().maxCoeff();
 }
 
+// Whether every value of v is finite (fixed-size for 3 and 6 values).
+template <class V>
+EIGEN_ALWAYS_INLINE bool all_finite(const V& v) {
+  if (v.size() == 3) return as_dim<3>(v).allFinite();
+  if (v.size() == 6) return as_dim<6>(v).allFinite();
+  return v.allFinite();
+}
+
 // A x and A B in Eigen's fixed-size arithmetic for the square dimensions 3 and 6: a machine of
 // pkmlab's today gets the very floating-point operations of its fixed types (Eigen's dynamic-size
 // product sums in another order), so that its results did not move with the types.
@@ -223,6 +236,18 @@ inline TaskVector mul(const TaskMatrix& A, const TaskVector& x) {
   if (A.rows() == 3 && A.cols() == 3) return as_dim<3>(A) * as_dim<3>(x);
   if (A.rows() == 6 && A.cols() == 6) return as_dim<6>(A) * as_dim<6>(x);
   return A * x;
+}
+// out = A x as mul(A, x) computes it, written in place (no temporary vector).
+inline void mul_to(TaskVector& out, const TaskMatrix& A, const TaskVector& x) {
+  if (A.rows() == 3 && A.cols() == 3) {
+    out.resize(3);
+    as_dim<3>(out).noalias() = as_dim<3>(A) * as_dim<3>(x);
+  } else if (A.rows() == 6 && A.cols() == 6) {
+    out.resize(6);
+    as_dim<6>(out).noalias() = as_dim<6>(A) * as_dim<6>(x);
+  } else {
+    out.noalias() = A * x;
+  }
 }
 inline TaskVector mul(const TaskMatrix& A, const Vec3& x) {
   if (A.rows() == 3 && A.cols() == 3) return as_dim<3>(A) * x;

@@ -5,16 +5,29 @@
 #include <atomic>
 #include <cstdint>
 #include <string>
+#include <utility>
 
 #include "core/task_space.hpp"
 
 namespace pkmlab {
 
 struct TrajectoryPoint {
+  // Provided, so that a point made in place (emplace_back()) is not first zero-filled as a
+  // value-initialised aggregate would be.
+  TrajectoryPoint() noexcept {}
+  TrajectoryPoint(TaskPose p_, TaskVector v_, TaskVector a_)
+      : p(std::move(p_)), v(std::move(v_)), a(std::move(a_)) {}
   TaskPose p;    // pose (m; R^3 x SO(3): p, then the unit quaternion)
   TaskVector v;  // velocity (m/s; the twist)
   TaskVector a;  // acceleration (m/s^2; the twist's rate)
 };
+
+// dst = src by assign()'s fixed-size moves (the hot path copies one per evaluation).
+inline void assign(TrajectoryPoint& dst, const TrajectoryPoint& src) {
+  assign(dst.p, src.p);
+  assign(dst.v, src.v);
+  assign(dst.a, src.a);
+}
 
 // A trajectory is immutable: sample(t) is a function of t alone for the object's life. The
 // closed-loop simulator relies on it to keep the samples of its output grid between runs

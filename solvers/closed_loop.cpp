@@ -7,6 +7,7 @@
 
 #include "core/errors.hpp"
 #include "solvers/control_path.hpp"
+#include "solvers/loop_output.hpp"
 
 namespace pkmlab {
 
@@ -133,7 +134,7 @@ const ClosedLoopSimulator::DesiredOnGrid& ClosedLoopSimulator::desired_on_grid(
   d.points.clear();
   d.points.reserve(static_cast<std::size_t>(std::max(0L, k1 - k0 + 1)));
   for (long k = k0; k <= k1; ++k)
-    d.points.push_back(trajectory.sample(static_cast<double>(k) / rate_hz));
+    assign(d.points.emplace_back(), trajectory.sample(static_cast<double>(k) / rate_hz));
   d.k0 = k0;
   d.k1 = k1;
   d.rate_hz = rate_hz;
@@ -356,63 +357,41 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
     // Hermite modes: the current step [t_a, t_b] with states and derivatives at both ends.
     const bool quintic = opt.interpolation == SimulationOptions::Interpolation::Quintic;
     const bool hermite = quintic || opt.interpolation == SimulationOptions::Interpolation::Hermite;
-    double t_a = t;
-    LoopState y_a = y, yd_a = LoopState::Zero(L.n), y_b = y, yd_b = LoopState::Zero(L.n);
-    LoopState ydd_a = LoopState::Zero(L.n), ydd_b = LoopState::Zero(L.n);
-    if (hermite && L.continuous) cv.derivative_output(t, yd_a.data());
-    yd_b = yd_a;
+    HermiteStep step;
+    step.t_a = step.t_b = t;
+    step.y_a = step.y_b = y;
+    step.yd_a = step.ydd_a = step.ydd_b = LoopState::Zero(L.n);
+    if (hermite && L.continuous) cv.derivative_output(t, step.yd_a.data());
+    step.yd_b = step.yd_a;
     // Whether an output needs the whole state (the recorder's forces, the recorded internal
     // states) or only (x, x_dot).
     const bool full_state = L.n > nx && (recorder || opt.record_states);
-    bool have_ydd_b = false;    // y'' at the step's end is known
-    bool step_quintic = false;  // the current step has y'' at both ends (order >= 2)
+    const int n_out = full_state ? L.n : nx;
+    bool have_ydd_b = false;  // y'' at the step's end is known
+    const RecordErrors record = record_errors_for(space);
     for (long k = k0; k <= k1; ++k) {
       const double t_out = static_cast<double>(k) / opt.output_rate_hz;
       if (L.continuous) {
         if (hermite) {
           while (t_reached < t_out) {
             check_budget();
-            t_a = t_reached;
-            y_a = y_b;
-            yd_a = yd_b;
-            ydd_a = ydd_b;
+            step.t_a = t_reached;
+            step.y_a = step.y_b;
+            step.yd_a = step.yd_b;
+            step.ydd_a = step.ydd_b;
             const bool have_ydd_a = have_ydd_b;
-            t_reached = cv.step(opt.t_end, y_b.data());
-            cv.derivative_output(t_reached, yd_b.data());
-            step_quintic = quintic && cv.last_order() >= 2;
-            if (step_quintic) {
+            t_reached = step.t_b = cv.step(opt.t_end, step.y_b.data());
+            cv.derivative_output(t_reached, step.yd_b.data());
+            step.quintic = quintic && cv.last_order() >= 2;
+            if (step.quintic) {
               // y'' from the step just taken, at both of its ends (the start's from this
               // step's interpolant when the previous step gave none).
-              cv.derivative_output(t_reached, ydd_b.data(), 2);
-              if (!have_ydd_a) cv.derivative_output(t_a, ydd_a.data(), 2);
+              cv.derivative_output(t_reached, step.ydd_b.data(), 2);
+              if (!have_ydd_a) cv.derivative_output(step.t_a, step.ydd_a.data(), 2);
             }
-            have_ydd_b = step_quintic;
+            have_ydd_b = step.quintic;
           }
-          const double h = t_reached - t_a;
-          if (h > 0 && step_quintic) {
-            // Quintic Hermite on [t_a, t_b] from y, y', y'' at both ends.
-            const double s1 = (t_out - t_a) / h, s2 = s1 * s1, s3 = s2 * s1, s4 = s3 * s1,
-                         s5 = s4 * s1;
-            const double h0 = 1 - 10 * s3 + 15 * s4 - 6 * s5, h1 = s1 - 6 * s3 + 8 * s4 - 3 * s5,
-                         h2 = 0.5 * (s2 - 3 * s3 + 3 * s4 - s5), h3 = 10 * s3 - 15 * s4 + 6 * s5,
-                         h4 = -4 * s3 + 7 * s4 - 3 * s5, h5 = 0.5 * (s3 - 2 * s4 + s5);
-            const double c1 = h1 * h, c2 = h2 * h * h, c4 = h4 * h, c5 = h5 * h * h;
-            if (full_state) {
-              y = h0 * y_a + c1 * yd_a + c2 * ydd_a + h3 * y_b + c4 * yd_b + c5 * ydd_b;
-            } else if (nx == 6) {  // (x, x_dot) only, in fixed size: all the errors need
-              y.head<6>() = h0 * y_a.head<6>() + c1 * yd_a.head<6>() + c2 * ydd_a.head<6>() +
-                            h3 * y_b.head<6>() + c4 * yd_b.head<6>() + c5 * ydd_b.head<6>();
-            } else {
-              y.head(nx) = h0 * y_a.head(nx) + c1 * yd_a.head(nx) + c2 * ydd_a.head(nx) +
-                           h3 * y_b.head(nx) + c4 * yd_b.head(nx) + c5 * ydd_b.head(nx);
-            }
-          } else if (h > 0) {
-            const double s1 = (t_out - t_a) / h, s2 = s1 * s1, s3 = s2 * s1;
-            y = (2 * s3 - 3 * s2 + 1) * y_a + (s3 - 2 * s2 + s1) * h * yd_a +
-                (-2 * s3 + 3 * s2) * y_b + (s3 - s2) * h * yd_b;
-          } else {
-            y = y_b;
-          }
+          step.interpolate(t_out, n_out, y);
         } else {
           while (t_reached < t_out) {
             check_budget();
@@ -448,11 +427,7 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
       } sample_guard{res.samples, false};
       s.t = t_out;
       const TrajectoryPoint& d = (*desired)[static_cast<std::size_t>(k - k0)];
-      assign(s.xd, d.p);
-      L.path.pose_of(y.data(), s.x);
-      assign(s.e, space.difference(d.p, s.x));
-      assign(s.edot, d.v);
-      for (int i = 0; i < nv; ++i) s.edot(i) -= y(npose + i);
+      record(space, d, y.data(), s);
       if (!L.continuous) {
         assign(s.f, L.f_hold);
       } else if (recorder) {
@@ -465,7 +440,7 @@ void ClosedLoopSimulator::run(const Plant& plant, const Controller& controller,
       const bool y_finite = full_state ? y.allFinite()
                             : nx == 6  ? y.head<6>().allFinite()
                                        : y.head(nx).allFinite();
-      if (!s.f.allFinite() || !y_finite)
+      if (!all_finite(s.f) || !y_finite)
         throw Error("non-finite state or actuator force " + state_str(t_out, y.head(nx), npose));
       sample_guard.kept = true;
       if (opt.record_states) res.states.insert(res.states.end(), y.data() + nx, y.data() + L.n);

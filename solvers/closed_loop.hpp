@@ -88,6 +88,9 @@ using MechanicalState =
     Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxPoseCoords + kMaxDof, 1>;
 
 struct Sample {
+  // Provided, so that a sample made in place (res.samples.emplace_back()) is not first
+  // zero-filled as a value-initialised aggregate would be: every field is written after.
+  Sample() noexcept {}
   double t = 0;
   TaskPose xd, x;      // desired and true pose
   TaskVector e, edot;  // e = x_d (-) x and e_dot from the true state

@@ -89,13 +89,10 @@ struct ControlPath {
                    ? &sensor->measure_sampled(t, q, qdot, *sensor_data, in.x, in.xdot)
                    : &sensor->measure_joints(t, q, qdot, *sensor_data, in.x, in.xdot);
     }
-    if (desired != nullptr) {
-      assign(in.desired.p, desired->p);
-      assign(in.desired.v, desired->v);
-      assign(in.desired.a, desired->a);
-    } else {
-      in.desired = trajectory->sample(t);
-    }
+    if (desired != nullptr)
+      assign(in.desired, *desired);
+    else
+      assign(in.desired, trajectory->sample(t));
     in.z = y + mechanical_size() + np;
     in.zdot = zdot;
     return controller->joint_forces(in, *controller_data);

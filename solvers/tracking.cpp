@@ -17,8 +17,8 @@ ErrorSeries error_series(const SimulationResult& r) {
   s.edot.reserve(r.samples.size());
   for (const Sample& x : r.samples) {
     s.t.push_back(x.t);
-    s.e.push_back(x.e);
-    s.edot.push_back(x.edot);
+    assign(s.e.emplace_back(), x.e);
+    assign(s.edot.emplace_back(), x.edot);
   }
   return s;
 }
@@ -160,7 +160,7 @@ StabilityVerdict stability_of(const Plant& plant, const SimulationResult& run,
   std::vector<JointVector> f;
   if (commands) {
     f.reserve(run.samples.size());
-    for (const Sample& x : run.samples) f.push_back(x.f);
+    for (const Sample& x : run.samples) assign(f.emplace_back(), x.f);
   }
   return classify_stability(VerdictInput{series.t, series.e, saturation, events, count_m, f},
                             verdict);

@@ -74,6 +74,13 @@ struct Extrema {
   double lo = std::numeric_limits<double>::infinity();
   double hi = -std::numeric_limits<double>::infinity();
   void add(const TaskVector& v) {
+    if (v.size() == 3)
+      add_values(as_dim<3>(v));
+    else
+      add_values(v);
+  }
+  template <class V>
+  void add_values(const V& v) {
     for (Eigen::Index i = 0; i < v.size(); ++i) {
       abs_max = std::max(abs_max, std::abs(v[i]));
       lo = std::min(lo, v[i]);
@@ -88,7 +95,12 @@ struct Extrema {
 std::vector<double> transient_deviation(const ErrorSeries& run, const ErrorSeries& forced) {
   check_pair(run, forced);
   std::vector<double> d(run.t.size());
-  for (std::size_t k = 0; k < d.size(); ++k) d[k] = max_abs(run.e[k] - forced.e[k]);
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    const TaskVector& a = run.e[k];
+    const TaskVector& b = forced.e[k];
+    d[k] = a.size() == 3 ? (as_dim<3>(a) - as_dim<3>(b)).cwiseAbs().maxCoeff()
+                         : (a - b).cwiseAbs().maxCoeff();
+  }
   return d;
 }
 

@@ -14,11 +14,11 @@ TrajectoryPoint HelixTrajectory::sample(double t) const {  // Eq. 21
   const double s1 = 2 * sh * ch, c1 = (ch - sh) * (ch + sh);
   const double s2 = 2 * s1 * c1, c2 = (c1 - s1) * (c1 + s1);
   TrajectoryPoint out;
-  out.p = Vec3(amp_ * (s2 - s1), h0_ - descent_ * (1 - ch), amp_ * (s2 + s1));
-  out.v = Vec3(amp_ * (2 * pi * c2 - pi * c1), -descent_ * (pi / 2) * sh,
-               amp_ * (2 * pi * c2 + pi * c1));
-  out.a = Vec3(amp_ * (-4 * pi * pi * s2 + pi * pi * s1), -descent_ * (pi * pi / 4) * ch,
-               amp_ * (-4 * pi * pi * s2 - pi * pi * s1));
+  assign(out.p, Vec3(amp_ * (s2 - s1), h0_ - descent_ * (1 - ch), amp_ * (s2 + s1)));
+  assign(out.v, Vec3(amp_ * (2 * pi * c2 - pi * c1), -descent_ * (pi / 2) * sh,
+                     amp_ * (2 * pi * c2 + pi * c1)));
+  assign(out.a, Vec3(amp_ * (-4 * pi * pi * s2 + pi * pi * s1), -descent_ * (pi * pi / 4) * ch,
+                     amp_ * (-4 * pi * pi * s2 - pi * pi * s1)));
   return out;
 }
 

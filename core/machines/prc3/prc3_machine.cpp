@@ -181,18 +181,27 @@ double Prc3Machine::moving_mass(const ParameterSet& p, double payload_kg) const 
 }
 
 // The sliders (joints()), then the C joints' strokes s_i = -s_i0^T p (Eq. 3).
+namespace {
+
+// C joint i's stroke s beyond [lo, hi] (out of line: the check runs at every evaluation).
+[[noreturn, gnu::cold, gnu::noinline]] void throw_stroke_limit(int i, double s, double lo,
+                                                               double hi) {
+  const double excess = s < lo ? lo - s : s - hi;
+  throw KinematicsError(KinematicsError::Kind::JointLimit,
+                        "C joint " + std::to_string(i + 1) +
+                            " stroke s = " + ParameterError::format_value(s) +
+                            " m lies outside its range [" + ParameterError::format_value(lo) +
+                            ", " + ParameterError::format_value(hi) + "] m by " +
+                            ParameterError::format_value(excess) + " m");
+}
+
+}  // namespace
+
 void Prc3Machine::check_joint_limits(const KinematicState& ks) const {
   Machine::check_joint_limits(ks);
   for (int i = 0; i < 3; ++i) {
     const double s = -geom_.s0(i).dot(state(ks).pf);
-    if (s >= c_lower_ && s <= c_upper_) continue;
-    const double excess = s < c_lower_ ? c_lower_ - s : s - c_upper_;
-    throw KinematicsError(
-        KinematicsError::Kind::JointLimit,
-        "C joint " + std::to_string(i + 1) + " stroke s = " + ParameterError::format_value(s) +
-            " m lies outside its range [" + ParameterError::format_value(c_lower_) + ", " +
-            ParameterError::format_value(c_upper_) + "] m by " +
-            ParameterError::format_value(excess) + " m");
+    if (!(s >= c_lower_ && s <= c_upper_)) throw_stroke_limit(i, s, c_lower_, c_upper_);
   }
 }
 
