@@ -9,16 +9,6 @@
 
 namespace pkmlab {
 
-namespace {
-
-double spectral_norm(const TaskMatrix& X) {
-  return with_fixed_size(X, [](const auto& m) {
-    return Eigen::JacobiSVD<std::decay_t<decltype(m)>>(m).singularValues()(0);
-  });
-}
-
-}  // namespace
-
 RidcBounds RidcBounds::paper(int variant) {
   if (variant == 1) return {1.24, 0.85, 0.23, 30.06};
   if (variant == 2) return {1.24, 0.85, 1.38, 30.06};
@@ -191,16 +181,23 @@ RidcBounds compute_ridc_bounds(const Machine& truth, const Machine& model, const
     truth.prototype_dynamics(*s, pt.v, rb);
     TaskSpaceDynamics hat;
     model.task_space_dynamics(*s, pt.v, hat);
-    const TaskMatrix M_inv = inverse_of(rb.M);
-    const double alpha =
-        spectral_norm(TaskMatrix::Identity(M_inv.rows(), M_inv.cols()) - mul(M_inv, hat.M));
-    b.X_M = std::max(b.X_M, pt.a.norm());
-    if (alpha > b.alpha) {
-      b.alpha = alpha;
-      t_alpha = t;
-    }
-    b.M_M = std::max(b.M_M, spectral_norm(M_inv));
-    b.Phi = std::max(b.Phi, (mul(hat.C, pt.v) + hat.G - rb.h).norm());
+    // In Dim<N> (Eigen's fixed-size arithmetic for 3 and 6 coordinates).
+    with_dimension(rb.M.rows(), [&](auto n) {
+      constexpr int N = n();
+      using Matrix = typename Dim<N>::Matrix;
+      const Matrix M_inv = Matrix(as_dim<N>(rb.M)).inverse();
+      const double alpha = Eigen::JacobiSVD<Matrix>(Matrix::Identity(M_inv.rows(), M_inv.cols()) -
+                                                    M_inv * as_dim<N>(hat.M))
+                               .singularValues()(0);
+      b.X_M = std::max(b.X_M, as_dim<N>(pt.a).norm());
+      if (alpha > b.alpha) {
+        b.alpha = alpha;
+        t_alpha = t;
+      }
+      b.M_M = std::max(b.M_M, Eigen::JacobiSVD<Matrix>(M_inv).singularValues()(0));
+      b.Phi = std::max(
+          b.Phi, (as_dim<N>(hat.C) * as_dim<N>(pt.v) + as_dim<N>(hat.G) - as_dim<N>(rb.h)).norm());
+    });
   }
   if (!(b.alpha < 1.0))
     throw Error("compute_ridc_bounds: alpha = max ||I - M^-1 M^_x|| = " +

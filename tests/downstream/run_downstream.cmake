@@ -33,16 +33,29 @@ endif()
 # The test-only gantry and controller, a user's machine and controller: their program built from
 # a copy of their sources (no pkmlab source tree on its include path) against the installed tree
 # alone, then simulate and table2 on them, checked against the closed forms of gantry_runs.sh.
+# Then the generic machine tests and the controller contract test (copies of their sources and of
+# tests/support/), built the same way, run on the gantry and the test-only controller.
 set(G ${WORK}/gantry)
-file(MAKE_DIRECTORY ${G}/tree/tests/controllers)
-file(COPY ${SOURCE}/tests/gantry DESTINATION ${G}/tree/tests)
-file(COPY ${SOURCE}/tests/controllers/test_only_controller.hpp
-     DESTINATION ${G}/tree/tests/controllers)
+file(MAKE_DIRECTORY ${G}/tree/tests)
+foreach(d gantry controllers machines support)
+  file(COPY ${SOURCE}/tests/${d} DESTINATION ${G}/tree/tests PATTERN "CMakeLists.txt" EXCLUDE)
+endforeach()
 step(${CMAKE_COMMAND} -S ${SOURCE}/tests/gantry/project -B ${G}/build -G ${GENERATOR}
      -DCMAKE_BUILD_TYPE=${BUILD_TYPE} -DCMAKE_PREFIX_PATH=${P} -DTREE=${G}/tree)
 step(${CMAKE_COMMAND} --build ${G}/build)
 step(${CMAKE_COMMAND} -E chdir ${SOURCE} ${CMAKE_COMMAND} -E env PKMLAB=${G}/build/pkmlab_gantry
      bash ${SOURCE}/tests/gantry/gantry_runs.sh)
+# Every generic case of the gantry, every contract case of the test-only controller or on the
+# gantry, and the registry's refusals; each must have run (a filter that matched nothing passes).
+step(${G}/build/gantry_generic_tests
+     --gtest_filter=*gantry*:*test_pd*:ControllerRegistry.* --gtest_brief=1)
+foreach(suite MachineKinematics MachineDynamics MachineParameters ControllerContract)
+  step(${G}/build/gantry_generic_tests --gtest_list_tests
+       --gtest_filter=Registered/${suite}.*/*gantry*)
+  if(NOT step_output MATCHES "gantry")
+    message(FATAL_ERROR "the downstream ${suite} has no case on the gantry:\n${step_output}")
+  endif()
+endforeach()
 
 step(${P}/bin/pkmlab --help)
 step(${P}/bin/pkmlab kinematics --config ${P}/share/pkmlab/configs/delta.toml --point 0 0 -1)
