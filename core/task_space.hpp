@@ -17,7 +17,7 @@
 // offset), the pose's rate for a velocity (what the simulator integrates), and the coordinates'
 // names and units for files. Two kinds: a vector space R^n (today's translational machines; the
 // operations are to - from, x + dx, x_dot, the same floating-point operations as the expressions
-// they replace) and R^3 x SO(3) (a platform with orientation; docs/MODEL.md, "Task space").
+// they replace) and R^3 x SO(3) (a platform with orientation; docs/MODEL.md section 9).
 #pragma once
 
 #include <string>
@@ -253,11 +253,13 @@ inline TaskVector mul(const TaskMatrix& A, const Vec3& x) {
   if (A.rows() == 3 && A.cols() == 3) return as_dim<3>(A) * x;
   return A * x;
 }
+// (A B evaluated into a fixed-size matrix first: Eigen's product into a destination of dynamic
+// size may take its vectorised path, which sums each coefficient in another order.)
 inline TaskMatrix mul(const TaskMatrix& A, const TaskMatrix& B) {
   if (A.rows() == 3 && A.cols() == 3 && B.rows() == 3 && B.cols() == 3)
-    return as_dim<3>(A) * as_dim<3>(B);
+    return Mat3(as_dim<3>(A) * as_dim<3>(B));
   if (A.rows() == 6 && A.cols() == 6 && B.rows() == 6 && B.cols() == 6)
-    return as_dim<6>(A) * as_dim<6>(B);
+    return Mat6(as_dim<6>(A) * as_dim<6>(B));
   return A * B;
 }
 // M^-1 (3 x 3: by cofactors, as Eigen's fixed-size inverse).

@@ -51,10 +51,15 @@ TaskVector pbrc_law(const YType& Y, const ThetaType& theta0, const RType& r, con
 }
 
 // K_eff = K I + (d / eps) Y Y^T.
+// Evaluated in Y's own row type (fixed 3 x 3 for a Mat3: the floating-point operations of the
+// fixed types).
 template <class YType>
 TaskMatrix k_eff(const YType& Y, const PbrcParams& p) {
+  constexpr int R = YType::RowsAtCompileTime, RMax = YType::MaxRowsAtCompileTime;
+  using Square = Eigen::Matrix<double, R, R, Eigen::ColMajor, RMax, RMax>;
   const auto n = Y.rows();
-  return p.K * TaskMatrix::Identity(n, n) + (p.d / p.eps) * Y * Y.transpose();
+  const Square K = p.K * Square::Identity(n, n) + (p.d / p.eps) * Y * Y.transpose();
+  return K;
 }
 // The fixed 3 x 3 regressor of the machines here, else Y as it is.
 TaskMatrix k_eff_of(const Regressor& Y, const PbrcParams& p) {
