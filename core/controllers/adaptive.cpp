@@ -81,44 +81,51 @@ void AdaptiveController::initial_state(double* z) const {
 
 JointVector AdaptiveController::joint_forces(const ControlInput& in, ControllerData& data) const {
   if (in.kin == nullptr) throw Error("adaptive: ControlInput::kin is null");
-  const double L = params_.Lambda;
-  const TaskVector e = task_space().difference(in.desired.p, in.x);
-  const TaskVector e_dot = in.desired.v - in.xdot;
-  const TaskVector v = in.desired.v + L * e;
-  const TaskVector a = in.desired.a + L * e_dot;
-  const TaskVector r = e_dot + L * e;
-  Regressor Y;
-  model().regressor(*in.kin, in.xdot, a, v, Y);
-  const Eigen::Index n = theta0_.size();
-  // theta^: the states, kept inside the box (the integrator may step a little past a face).
-  TaskVector f_x = params_.K * r;
-  double xi2 = 0;
-  ControlDiagnostics& diag = data.diagnostics;
-  diag.robust_term.setZero(r.size());
-  const bool proj = projects();
-  const bool sigma_mod = params_.modification == "sigma";
-  const bool e_mod = params_.modification == "e";
-  const double r_norm = r.norm();
-  for (Eigen::Index j = 0; j < n; ++j) {
-    double th = in.z != nullptr ? in.z[j] : theta0_(j);
-    if (proj) th = std::clamp(th, lo_(j), hi_(j));
-    f_x += Y.col(j) * th;
-    const double xi = Y.col(j).dot(r);  // (Y^T r)_j
-    xi2 += xi * xi;
-    if (j < r.size()) diag.robust_term(j) = th - theta0_(j);
-    if (in.zdot == nullptr) continue;
-    double rate = gamma_(j) * xi;
-    if (sigma_mod) rate -= params_.sigma * (th - theta0_(j));
-    if (e_mod) rate -= params_.nu * r_norm * (th - theta0_(j));
-    if (proj) {
-      const double raw = in.z[j];
-      if ((raw <= lo_(j) && rate < 0.0) || (raw >= hi_(j) && rate > 0.0)) rate = 0.0;
+  // In Dim<N> (fixed size for 3 and 6 coordinates); the regressor's columns as Dim<N> views.
+  return with_square_dimension(in.kin->J_inv, [&](auto dim) -> JointVector {
+    constexpr int N = dim();
+    using V = typename Dim<N>::Vector;
+    const double L = params_.Lambda;
+    const V e = task_space().template difference_as<N>(in.desired.p, in.x);
+    const V e_dot = as_dim<N>(in.desired.v) - as_dim<N>(in.xdot);
+    TaskVector v, a;
+    assign(v, V(as_dim<N>(in.desired.v) + L * e));
+    assign(a, V(as_dim<N>(in.desired.a) + L * e_dot));
+    const V r = e_dot + L * e;
+    Regressor Y;
+    model().regressor(*in.kin, in.xdot, a, v, Y);
+    const Eigen::Index n = theta0_.size(), rows = Y.rows();
+    // theta^: the states, kept inside the box (the integrator may step a little past a face).
+    V f_x = params_.K * r;
+    double xi2 = 0;
+    ControlDiagnostics& diag = data.diagnostics;
+    diag.robust_term.setZero(r.size());
+    const bool proj = projects();
+    const bool sigma_mod = params_.modification == "sigma";
+    const bool e_mod = params_.modification == "e";
+    const double r_norm = r.norm();
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const Eigen::Map<const V> y(Y.data() + j * rows, rows);  // column j
+      double th = in.z != nullptr ? in.z[j] : theta0_(j);
+      if (proj) th = std::clamp(th, lo_(j), hi_(j));
+      f_x += y * th;
+      const double xi = y.dot(r);  // (Y^T r)_j
+      xi2 += xi * xi;
+      if (j < r.size()) diag.robust_term(j) = th - theta0_(j);
+      if (in.zdot == nullptr) continue;
+      double rate = gamma_(j) * xi;
+      if (sigma_mod) rate -= params_.sigma * (th - theta0_(j));
+      if (e_mod) rate -= params_.nu * r_norm * (th - theta0_(j));
+      if (proj) {
+        const double raw = in.z[j];
+        if ((raw <= lo_(j) && rate < 0.0) || (raw >= hi_(j) && rate > 0.0)) rate = 0.0;
+      }
+      in.zdot[j] = rate;
     }
-    in.zdot[j] = rate;
-  }
-  diag.robust_norm_arg = std::sqrt(xi2);
-  diag.saturated = false;
-  return pkmlab::joint_forces(*in.kin, f_x);
+    diag.robust_norm_arg = std::sqrt(xi2);
+    diag.saturated = false;
+    return as_dim<N>(in.kin->J_inv).transpose() * f_x;
+  });
 }
 
 std::vector<std::pair<std::string, double>> AdaptiveController::parameters() const {

@@ -23,8 +23,10 @@ namespace {
 // Eqs. 50-57 on a regressor Y and theta_0 (fixed 3 columns for the machines here, else of fixed
 // capacity: no allocation either way).
 template <class YType, class ThetaType, class RType>
-TaskVector pbrc_law(const YType& Y, const ThetaType& theta0, const RType& r, const PbrcParams& p,
-                    ControlDiagnostics& diag) {
+auto pbrc_law(const YType& Y, const ThetaType& theta0, const RType& r, const PbrcParams& p,
+              ControlDiagnostics& diag) {
+  using Result = Eigen::Matrix<double, YType::RowsAtCompileTime, 1, Eigen::ColMajor,
+                               YType::MaxRowsAtCompileTime, 1>;  // Y's rows: Vec3 for a Mat3
   ThetaType xi;
   double n = 0;
   if constexpr (ThetaType::SizeAtCompileTime != Eigen::Dynamic) {
@@ -47,7 +49,7 @@ TaskVector pbrc_law(const YType& Y, const ThetaType& theta0, const RType& r, con
     diag.robust_term(i) = dtheta(i);
   diag.robust_norm_arg = n;
   diag.saturated = saturated;
-  return Y * (theta0 + dtheta) + p.K * r;  // Eqs. 51-52
+  return Result(Y * (theta0 + dtheta) + p.K * r);  // Eqs. 51-52
 }
 
 // K_eff = K I + (d / eps) Y Y^T.
@@ -71,18 +73,29 @@ TaskMatrix k_eff_of(const Regressor& Y, const PbrcParams& p) {
 JointVector PassivityBasedRobustController::joint_forces(const ControlInput& in,
                                                          ControllerData& data) const {
   if (in.kin == nullptr) throw Error("pbrc: ControlInput::kin is null");
-  const double L = params_.Lambda;
-  const TaskVector e = task_space().difference(in.desired.p, in.x);
-  const TaskVector e_dot = in.desired.v - in.xdot;
-  const TaskVector v = in.desired.v + L * e;      // Eq. 48
-  const TaskVector a = in.desired.a + L * e_dot;  // Eq. 49
-  const TaskVector r = e_dot + L * e;             // Eq. 50
-  Regressor Y;
-  model().regressor(*in.kin, in.xdot, a, v, Y);
-  const TaskVector f_x = Y.rows() == 3 && Y.cols() == 3
-                             ? pbrc_law(Mat3(Y), Vec3(theta0_), Vec3(r), params_, data.diagnostics)
-                             : pbrc_law(Y, theta0_, r, params_, data.diagnostics);
-  return pkmlab::joint_forces(*in.kin, f_x);
+  // In Dim<N> (fixed size for 3 and 6 coordinates; the law on a fixed 3 x 3 regressor).
+  return with_square_dimension(in.kin->J_inv, [&](auto dim) -> JointVector {
+    constexpr int N = dim();
+    using V = typename Dim<N>::Vector;
+    const double L = params_.Lambda;
+    const V e = task_space().template difference_as<N>(in.desired.p, in.x);
+    const V e_dot = as_dim<N>(in.desired.v) - as_dim<N>(in.xdot);
+    TaskVector v, a;
+    assign(v, V(as_dim<N>(in.desired.v) + L * e));      // Eq. 48
+    assign(a, V(as_dim<N>(in.desired.a) + L * e_dot));  // Eq. 49
+    const V r = e_dot + L * e;                          // Eq. 50
+    Regressor Y;
+    model().regressor(*in.kin, in.xdot, a, v, Y);
+    V f_x;
+    if constexpr (N == 3) {
+      if (Y.cols() == 3) {
+        f_x = pbrc_law(Mat3(Y), Vec3(theta0_), r, params_, data.diagnostics);
+        return as_dim<N>(in.kin->J_inv).transpose() * f_x;
+      }
+    }
+    f_x = pbrc_law(Y, theta0_, r, params_, data.diagnostics);
+    return as_dim<N>(in.kin->J_inv).transpose() * f_x;
+  });
 }
 
 std::optional<double> PassivityBasedRobustController::bandwidth_hz(

@@ -47,12 +47,17 @@ PdGravityController::PdGravityController(MachinePtr model, const PdGravityGains&
 
 JointVector PdGravityController::joint_forces(const ControlInput& in, ControllerData&) const {
   if (in.kin == nullptr) throw Error("pd_gravity: ControlInput::kin is null");
-  const TaskVector e = task_space().difference(in.desired.p, in.x);
-  const TaskVector e_dot = in.desired.v - in.xdot;
   TaskSpaceDynamics d;
   model().task_space_dynamics(*in.kin, in.xdot, d);
-  const TaskVector f_x = gains_.kp * e + gains_.kd * e_dot + d.G;
-  return pkmlab::joint_forces(*in.kin, f_x);
+  // In Dim<N> (fixed size for 3 and 6 coordinates).
+  return with_square_dimension(in.kin->J_inv, [&](auto n) -> JointVector {
+    constexpr int N = n();
+    using V = typename Dim<N>::Vector;
+    const V e = task_space().template difference_as<N>(in.desired.p, in.x);
+    const V e_dot = as_dim<N>(in.desired.v) - as_dim<N>(in.xdot);
+    const V f_x = gains_.kp * e + gains_.kd * e_dot + as_dim<N>(d.G);
+    return as_dim<N>(in.kin->J_inv).transpose() * f_x;
+  });
 }
 
 std::optional<double> PdGravityController::bandwidth_hz(const BandwidthContext& ctx) const {

@@ -101,44 +101,70 @@ RobustInverseDynamicsController::RobustInverseDynamicsController(MachinePtr mode
   rho1_ = b.alpha * K_norm_ / (1.0 - b.alpha);
 }
 
-TaskVector RobustInverseDynamicsController::error_weight(const ErrorState& E) const {
-  // B^T Q E; for three coordinates in Eigen's fixed-size arithmetic (as before the types had the
-  // machine's size).
-  if (nv_ == 3) return Eigen::Matrix<double, 3, 6>(BtQ_) * Vec6(E);
-  return BtQ_ * E;
+namespace {
+
+// Eq. 43 on the error state E = (e, e_dot): r = rho(E) / max(||mu||, eps) mu, mu = B^T Q E,
+// rho(E) = rho_0 + rho_1 ||E||; ||mu|| into `norm`. In the types of BtQ and E (fixed size for
+// 3 and 6 coordinates: for 3, the floating-point operations of the fixed types before the core
+// took the machine's size).
+template <class BtQType, class EType>
+auto robust_law(const BtQType& BtQ, const EType& E, double rho0, double rho1, double eps,
+                double& norm) {
+  using V = Eigen::Matrix<double, BtQType::RowsAtCompileTime, 1, Eigen::ColMajor,
+                          BtQType::MaxRowsAtCompileTime, 1>;
+  const V mu = BtQ * E;
+  norm = mu.norm();
+  return V(((rho0 + rho1 * E.norm()) / (norm > eps ? norm : eps)) * mu);
 }
+
+template <int N>
+struct ErrorTypes {  // E = (e, e_dot) and B^T Q in Dim<N>
+  static constexpr int kN2 = N == Eigen::Dynamic ? Eigen::Dynamic : 2 * N;
+  static constexpr int kN2Max = N == Eigen::Dynamic ? 2 * kMaxDof : kN2;
+  using State = Eigen::Matrix<double, kN2, 1, Eigen::ColMajor, kN2Max, 1>;
+  using Weight = Eigen::Matrix<double, N, kN2, Eigen::ColMajor, Dim<N>::kMax, kN2Max>;
+};
+
+}  // namespace
 
 double RobustInverseDynamicsController::rho(const ErrorState& E) const {
   if (E.size() == 6) return rho0_ + rho1_ * Vec6(E).norm();  // fixed-size, as before
   return rho0_ + rho1_ * E.norm();
 }
 
-TaskVector RobustInverseDynamicsController::robust_term(const ErrorState& E) const {  // Eq. 43
-  const TaskVector mu = error_weight(E);
-  const double n = nv_ == 3 ? Vec3(mu).norm() : mu.norm();
-  const double denom = n > params_.eps ? n : params_.eps;
-  return (rho(E) / denom) * mu;
+TaskVector RobustInverseDynamicsController::robust_term(const ErrorState& E) const {
+  return with_dimension(nv_, [&](auto dim) -> TaskVector {
+    using T = ErrorTypes<dim()>;
+    const Eigen::Map<const typename T::Weight> BtQ(BtQ_.data(), nv_, 2 * nv_);
+    double norm = 0;
+    return robust_law(BtQ, typename T::State(E), rho0_, rho1_, params_.eps, norm);
+  });
 }
 
 JointVector RobustInverseDynamicsController::joint_forces(const ControlInput& in,
                                                           ControllerData& data) const {
   if (in.kin == nullptr) throw Error("ridc: ControlInput::kin is null");
-  const int nv = nv_;
-  ErrorState E(2 * nv);
-  E.head(nv) = task_space().difference(in.desired.p, in.x);  // e
-  E.tail(nv) = in.desired.v - in.xdot;                       // e_dot
-  const TaskVector mu = error_weight(E);
-  const double n = nv == 3 ? Vec3(mu).norm() : mu.norm();  // fixed-size for 3, as before
-  const bool saturated = n > params_.eps;
-  const TaskVector r = (rho(E) / (saturated ? n : params_.eps)) * mu;
-  const TaskVector u = in.desired.a + kd_ * E.tail(nv) + kp_ * E.head(nv) + r;  // Eq. 38
   TaskSpaceDynamics d;
   model().task_space_dynamics(*in.kin, in.xdot, d);
-  const TaskVector f_x = mul(d.M, u) + mul(d.C, in.xdot) + d.G;  // Eq. 32
-  data.diagnostics.robust_term = r;
-  data.diagnostics.robust_norm_arg = n;
-  data.diagnostics.saturated = saturated;
-  return pkmlab::joint_forces(*in.kin, f_x);
+  return with_square_dimension(in.kin->J_inv, [&](auto dim) -> JointVector {
+    constexpr int N = dim();
+    using T = ErrorTypes<N>;
+    using V = typename Dim<N>::Vector;
+    const V e = task_space().template difference_as<N>(in.desired.p, in.x);
+    const auto xdot = as_dim<N>(in.xdot);
+    const V e_dot = as_dim<N>(in.desired.v) - xdot;
+    typename T::State E(2 * nv_);
+    E << e, e_dot;
+    const Eigen::Map<const typename T::Weight> BtQ(BtQ_.data(), nv_, 2 * nv_);  // n x 2n, dense
+    double norm = 0;
+    const V r = robust_law(BtQ, E, rho0_, rho1_, params_.eps, norm);
+    const V u = as_dim<N>(in.desired.a) + kd_ * e_dot + kp_ * e + r;            // Eq. 38
+    const V f_x = as_dim<N>(d.M) * u + as_dim<N>(d.C) * xdot + as_dim<N>(d.G);  // Eq. 32
+    assign(data.diagnostics.robust_term, r);
+    data.diagnostics.robust_norm_arg = norm;
+    data.diagnostics.saturated = norm > params_.eps;
+    return as_dim<N>(in.kin->J_inv).transpose() * f_x;
+  });
 }
 
 std::optional<double> RobustInverseDynamicsController::bandwidth_hz(const BandwidthContext&) const {

@@ -115,10 +115,9 @@ class RobustInverseDynamicsController final : public Controller {
   // The error state E = [e; e_dot] (2 nv values) and Q (2 nv x 2 nv).
   using ErrorState = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, 2 * kMaxDof, 1>;
   const LyapunovMatrix& Q() const { return Q_; }
-  double K_norm() const { return K_norm_; }            // ||[K_P I, K_D I]||_2
-  double rho(const ErrorState& E) const;               // Eq. 42 at the error state E
-  TaskVector robust_term(const ErrorState& E) const;   // Eq. 43 (no side effects)
-  TaskVector error_weight(const ErrorState& E) const;  // mu = B^T Q E
+  double K_norm() const { return K_norm_; }           // ||[K_P I, K_D I]||_2
+  double rho(const ErrorState& E) const;              // Eq. 42 at the error state E
+  TaskVector robust_term(const ErrorState& E) const;  // Eq. 43 (no side effects)
 
  private:
   RidcParams params_;
