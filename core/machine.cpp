@@ -115,50 +115,103 @@ std::shared_ptr<const Machine> Machine::without_drive_inertia(double fraction) c
   return with_parameters(p);
 }
 
+namespace {
+
+// The error of joint j at q beyond its range, at the pose p (out of line: the check runs at every
+// evaluation, the throw almost never).
+[[noreturn, gnu::cold, gnu::noinline]] void throw_joint_limit(const Machine& m, const JointInfo& j,
+                                                              double q, const TaskPose& p) {
+  const double excess = q < j.lower ? j.lower - q : q - j.upper;
+  throw KinematicsError(KinematicsError::Kind::JointLimit,
+                        "joint " + j.name + " = " + ParameterError::format_value(q) + " " + j.unit +
+                            " lies outside its range [" + ParameterError::format_value(j.lower) +
+                            ", " + ParameterError::format_value(j.upper) + "] " + j.unit + " by " +
+                            ParameterError::format_value(excess) + " " + j.unit + " (at " +
+                            m.pose_text(p) + ")");
+}
+
+}  // namespace
+
 void Machine::check_joint_limits(const KinematicState& s) const {
-  const auto& js = joints();
-  for (int i = 0; i < 3; ++i) {
-    const JointInfo& j = js[static_cast<std::size_t>(i)];
-    const double q = s.q(i);
-    if (q >= j.lower && q <= j.upper) continue;
-    const double excess = q < j.lower ? j.lower - q : q - j.upper;
-    throw KinematicsError(
-        KinematicsError::Kind::JointLimit,
-        "joint " + j.name + " = " + ParameterError::format_value(q) + " " + j.unit +
-            " lies outside its range [" + ParameterError::format_value(j.lower) + ", " +
-            ParameterError::format_value(j.upper) + "] " + j.unit + " by " +
-            ParameterError::format_value(excess) + " " + j.unit + " (at p = [" +
-            ParameterError::format_value(s.p.x()) + ", " + ParameterError::format_value(s.p.y()) +
-            ", " + ParameterError::format_value(s.p.z()) + "] m)");
+  const JointInfos& js = joints();
+  for (std::size_t i = 0; i < js.size(); ++i) {
+    const double q = s.q(static_cast<Eigen::Index>(i));
+    if (!(q >= js[i].lower && q <= js[i].upper)) throw_joint_limit(*this, js[i], q, s.p);
   }
 }
 
+// The four model evaluations, each written once and run in fixed-size arithmetic for the
+// machines' dimensions (with_dimension): the results are those of the fixed types.
 JointVector Machine::simplified_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
                                                  const TaskVector& xddot) const {
   TaskSpaceDynamics d;
   task_space_dynamics(s, xdot, d);
-  return joint_forces(s, d.M * xddot + d.C * xdot + d.G);
+  return with_dimension(d.M.rows(), [&](auto n) -> JointVector {
+    return as_dim<n()>(s.J_inv).transpose() *
+           (as_dim<n()>(d.M) * as_dim<n()>(xddot) + as_dim<n()>(d.C) * as_dim<n()>(xdot) +
+            as_dim<n()>(d.G));
+  });
 }
 
 TaskVector Machine::simplified_forward_dynamics(const KinematicState& s, const TaskVector& xdot,
                                                 const JointVector& f) const {
   TaskSpaceDynamics d;
   task_space_dynamics(s, xdot, d);
-  return d.M.llt().solve(s.J.transpose() * f - d.C * xdot - d.G);
+  return with_dimension(d.M.rows(), [&](auto n) -> TaskVector {
+    // Solved into the fixed-size type (Eigen unrolls its triangular solves there).
+    const typename Dim<n()>::Vector a =
+        typename Dim<n()>::Matrix(as_dim<n()>(d.M))
+            .llt()
+            .solve(as_dim<n()>(s.J).transpose() * as_dim<n()>(f) -
+                   as_dim<n()>(d.C) * as_dim<n()>(xdot) - as_dim<n()>(d.G));
+    return a;
+  });
 }
 
 JointVector Machine::prototype_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
                                                 const TaskVector& xddot) const {
   RigidBodyDynamics d;
   prototype_dynamics(s, xdot, d);
-  return s.J_inv.transpose() * (d.M * xddot + d.h);
+  return with_dimension(d.M.rows(), [&](auto n) -> JointVector {
+    return as_dim<n()>(s.J_inv).transpose() *
+           (as_dim<n()>(d.M) * as_dim<n()>(xddot) + as_dim<n()>(d.h));
+  });
 }
 
 TaskVector Machine::prototype_forward_dynamics(const KinematicState& s, const TaskVector& xdot,
                                                const JointVector& f) const {
   RigidBodyDynamics d;
   prototype_dynamics(s, xdot, d);
-  return d.M.llt().solve(s.J.transpose() * f - d.h);
+  return with_dimension(d.M.rows(), [&](auto n) -> TaskVector {
+    const typename Dim<n()>::Vector a =
+        typename Dim<n()>::Matrix(as_dim<n()>(d.M))
+            .llt()
+            .solve(as_dim<n()>(s.J).transpose() * as_dim<n()>(f) - as_dim<n()>(d.h));
+    return a;
+  });
+}
+
+// Out of line: inlined into a caller whose f_x GCC 12 knows to hold 3 values, the 6-coordinate
+// branch trips -Wmaybe-uninitialized.
+JointVector joint_forces(const KinematicState& s, const TaskVector& f_x) {
+  return with_square_dimension(s.J_inv, [&](auto n) -> JointVector {
+    return as_dim<n()>(s.J_inv).transpose() * as_dim<n()>(f_x);
+  });
+}
+
+std::string Machine::pose_text(const TaskPose& x) const {
+  const TaskVector c = task_space().to_file(x);
+  const auto& coords = task_space().coordinates();
+  std::string text;
+  for (int i = 0; i < c.size(); ++i) {
+    const bool first = i == 0, new_unit = first || coords[i].unit != coords[i - 1].unit;
+    const bool last_of_unit = i + 1 == c.size() || coords[i + 1].unit != coords[i].unit;
+    text += (first ? "" : new_unit ? " " : ", ");
+    if (new_unit) text += (first ? "p = [" : "angles = [");
+    text += ParameterError::format_value(c(i));
+    if (last_of_unit) text += "] " + coords[i].unit;
+  }
+  return text;
 }
 
 void require_same_type(const Machine& a, const Machine& b, const std::string& what) {

@@ -75,8 +75,13 @@ class Plant {
   virtual void joint_readings(const KinematicState& s, const TaskVector& xdot, const double* z,
                               JointVector& q, JointVector& qdot) const {
     (void)z;
-    q = s.q;
-    qdot = s.J * xdot;
+    assign(q, s.q);
+    if (s.J.rows() == 3 && s.J.cols() == 3) {  // fixed-size, into qdot's own storage
+      qdot.resize(3);
+      as_dim<3>(qdot) = as_dim<3>(s.J) * as_dim<3>(xdot);
+    } else {
+      qdot = mul(s.J, xdot);
+    }
   }
   // Whether joint_readings() are the joints' own q = IK(x), q_dot = J x_dot at every state (the
   // default); false for a plant that reads something else (a motor-side encoder).

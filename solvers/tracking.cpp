@@ -17,8 +17,8 @@ ErrorSeries error_series(const SimulationResult& r) {
   s.edot.reserve(r.samples.size());
   for (const Sample& x : r.samples) {
     s.t.push_back(x.t);
-    s.e.push_back(x.e);
-    s.edot.push_back(x.edot);
+    assign(s.e.emplace_back(), x.e);
+    assign(s.edot.emplace_back(), x.edot);
   }
   return s;
 }
@@ -153,12 +153,14 @@ StabilityVerdict stability_of(const Plant& plant, const SimulationResult& run,
   if (joint > 0.0 && !run.samples.empty() && !options.sensor.exact_state) {
     const auto s = plant.machine().create_state();
     plant.machine().kinematics(run.samples.front().xd, *s);
-    count_m = joint * Eigen::JacobiSVD<Mat3>(s->J_inv).singularValues()(0);
+    count_m = joint * with_fixed_size(s->J_inv, [](const auto& m) {
+                return Eigen::JacobiSVD<std::decay_t<decltype(m)>>(m).singularValues()(0);
+              });
   }
   std::vector<JointVector> f;
   if (commands) {
     f.reserve(run.samples.size());
-    for (const Sample& x : run.samples) f.push_back(x.f);
+    for (const Sample& x : run.samples) assign(f.emplace_back(), x.f);
   }
   return classify_stability(VerdictInput{series.t, series.e, saturation, events, count_m, f},
                             verdict);

@@ -38,7 +38,7 @@ void check_series(const ErrorSeries& s, const char* name, bool edot_required) {
     if (k > 0 && !(t > s.t[k - 1]))
       throw Error(who + ": time grid not strictly increasing at sample " + std::to_string(k) +
                   " (t = " + num(s.t[k - 1]) + " then " + num(t) + ")");
-    for (int i = 0; i < 3; ++i) {
+    for (Eigen::Index i = 0; i < s.e[k].size(); ++i) {
       if (!std::isfinite(s.e[k][i]))
         throw Error(who + ": e[" + std::to_string(i) + "] is " + nonfinite_name(s.e[k][i]) +
                     " at t = " + num(t) + " (sample " + std::to_string(k) + ")");
@@ -74,7 +74,14 @@ struct Extrema {
   double lo = std::numeric_limits<double>::infinity();
   double hi = -std::numeric_limits<double>::infinity();
   void add(const TaskVector& v) {
-    for (int i = 0; i < 3; ++i) {
+    if (v.size() == 3)
+      add_values(as_dim<3>(v));
+    else
+      add_values(v);
+  }
+  template <class V>
+  void add_values(const V& v) {
+    for (Eigen::Index i = 0; i < v.size(); ++i) {
       abs_max = std::max(abs_max, std::abs(v[i]));
       lo = std::min(lo, v[i]);
       hi = std::max(hi, v[i]);
@@ -88,7 +95,12 @@ struct Extrema {
 std::vector<double> transient_deviation(const ErrorSeries& run, const ErrorSeries& forced) {
   check_pair(run, forced);
   std::vector<double> d(run.t.size());
-  for (std::size_t k = 0; k < d.size(); ++k) d[k] = (run.e[k] - forced.e[k]).cwiseAbs().maxCoeff();
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    const TaskVector& a = run.e[k];
+    const TaskVector& b = forced.e[k];
+    d[k] = a.size() == 3 ? (as_dim<3>(a) - as_dim<3>(b)).cwiseAbs().maxCoeff()
+                         : (a - b).cwiseAbs().maxCoeff();
+  }
   return d;
 }
 
@@ -121,7 +133,7 @@ Table2Metrics table2_metrics(const ErrorSeries& run, const ErrorSeries& forced,
   const std::vector<double> d = transient_deviation(run, forced);  // checks both series
 
   double forced_max = 0.0;
-  for (const TaskVector& v : forced.e) forced_max = std::max(forced_max, v.cwiseAbs().maxCoeff());
+  for (const TaskVector& v : forced.e) forced_max = std::max(forced_max, max_abs(v));
   if (!(forced_max > 0.0))
     throw Error("table2_metrics: the forced response e_inf is identically zero, so the " +
                 num(100.0 * frac) + " % settling threshold is zero and undefined");
@@ -135,7 +147,7 @@ Table2Metrics table2_metrics(const ErrorSeries& run, const ErrorSeries& forced,
     m.t_s = run.t[begin];
   }
 
-  for (const TaskVector& v : run.e) m.e_max_run = std::max(m.e_max_run, v.cwiseAbs().maxCoeff());
+  for (const TaskVector& v : run.e) m.e_max_run = std::max(m.e_max_run, max_abs(v));
   Extrema e, edot;
   for (std::size_t k = begin; k < run.t.size(); ++k) {
     e.add(run.e[k]);

@@ -22,9 +22,11 @@ namespace {
 
 // Eqs. 50-57 on a regressor Y and theta_0 (fixed 3 columns for the machines here, else of fixed
 // capacity: no allocation either way).
-template <class YType, class ThetaType>
-Vec3 pbrc_law(const YType& Y, const ThetaType& theta0, const Vec3& r, const PbrcParams& p,
+template <class YType, class ThetaType, class RType>
+auto pbrc_law(const YType& Y, const ThetaType& theta0, const RType& r, const PbrcParams& p,
               ControlDiagnostics& diag) {
+  using Result = Eigen::Matrix<double, YType::RowsAtCompileTime, 1, Eigen::ColMajor,
+                               YType::MaxRowsAtCompileTime, 1>;  // Y's rows: Vec3 for a Mat3
   ThetaType xi;
   double n = 0;
   if constexpr (ThetaType::SizeAtCompileTime != Eigen::Dynamic) {
@@ -41,18 +43,29 @@ Vec3 pbrc_law(const YType& Y, const ThetaType& theta0, const Vec3& r, const Pbrc
   }
   const bool saturated = n > p.eps;
   const ThetaType dtheta = (p.d / (saturated ? n : p.eps)) * xi;  // Eqs. 55-57
-  diag.robust_term.setZero();
-  for (int i = 0; i < std::min<int>(3, static_cast<int>(dtheta.size())); ++i)
+  diag.robust_term.setZero(r.size());
+  for (int i = 0; i < std::min<int>(static_cast<int>(r.size()), static_cast<int>(dtheta.size()));
+       ++i)
     diag.robust_term(i) = dtheta(i);
   diag.robust_norm_arg = n;
   diag.saturated = saturated;
-  return Y * (theta0 + dtheta) + p.K * r;  // Eqs. 51-52
+  return Result(Y * (theta0 + dtheta) + p.K * r);  // Eqs. 51-52
 }
 
 // K_eff = K I + (d / eps) Y Y^T.
+// Evaluated in Y's own row type (fixed 3 x 3 for a Mat3: the floating-point operations of the
+// fixed types).
 template <class YType>
-Mat3 k_eff(const YType& Y, const PbrcParams& p) {
-  return p.K * Mat3::Identity() + (p.d / p.eps) * Y * Y.transpose();
+TaskMatrix k_eff(const YType& Y, const PbrcParams& p) {
+  constexpr int R = YType::RowsAtCompileTime, RMax = YType::MaxRowsAtCompileTime;
+  using Square = Eigen::Matrix<double, R, R, Eigen::ColMajor, RMax, RMax>;
+  const auto n = Y.rows();
+  const Square K = p.K * Square::Identity(n, n) + (p.d / p.eps) * Y * Y.transpose();
+  return K;
+}
+// The fixed 3 x 3 regressor of the machines here, else Y as it is.
+TaskMatrix k_eff_of(const Regressor& Y, const PbrcParams& p) {
+  return Y.rows() == 3 && Y.cols() == 3 ? k_eff(Mat3(Y), p) : k_eff(Y, p);
 }
 
 }  // namespace
@@ -60,18 +73,29 @@ Mat3 k_eff(const YType& Y, const PbrcParams& p) {
 JointVector PassivityBasedRobustController::joint_forces(const ControlInput& in,
                                                          ControllerData& data) const {
   if (in.kin == nullptr) throw Error("pbrc: ControlInput::kin is null");
-  const double L = params_.Lambda;
-  const TaskVector e = model().task_space().difference(in.desired.p, in.x);
-  const TaskVector e_dot = in.desired.v - in.xdot;
-  const TaskVector v = in.desired.v + L * e;      // Eq. 48
-  const TaskVector a = in.desired.a + L * e_dot;  // Eq. 49
-  const TaskVector r = e_dot + L * e;             // Eq. 50
-  Regressor Y;
-  model().regressor(*in.kin, in.xdot, a, v, Y);
-  const TaskVector f_x = Y.cols() == 3
-                             ? pbrc_law(Mat3(Y), Vec3(theta0_), r, params_, data.diagnostics)
-                             : pbrc_law(Y, theta0_, r, params_, data.diagnostics);
-  return pkmlab::joint_forces(*in.kin, f_x);
+  // In Dim<N> (fixed size for 3 and 6 coordinates; the law on a fixed 3 x 3 regressor).
+  return with_square_dimension(in.kin->J_inv, [&](auto dim) -> JointVector {
+    constexpr int N = dim();
+    using V = typename Dim<N>::Vector;
+    const double L = params_.Lambda;
+    const V e = task_space().template difference_as<N>(in.desired.p, in.x);
+    const V e_dot = as_dim<N>(in.desired.v) - as_dim<N>(in.xdot);
+    TaskVector v, a;
+    assign(v, V(as_dim<N>(in.desired.v) + L * e));      // Eq. 48
+    assign(a, V(as_dim<N>(in.desired.a) + L * e_dot));  // Eq. 49
+    const V r = e_dot + L * e;                          // Eq. 50
+    Regressor Y;
+    model().regressor(*in.kin, in.xdot, a, v, Y);
+    V f_x;
+    if constexpr (N == 3) {
+      if (Y.cols() == 3) {
+        f_x = pbrc_law(Mat3(Y), Vec3(theta0_), r, params_, data.diagnostics);
+        return as_dim<N>(in.kin->J_inv).transpose() * f_x;
+      }
+    }
+    f_x = pbrc_law(Y, theta0_, r, params_, data.diagnostics);
+    return as_dim<N>(in.kin->J_inv).transpose() * f_x;
+  });
 }
 
 std::optional<double> PassivityBasedRobustController::bandwidth_hz(
@@ -83,10 +107,8 @@ std::optional<double> PassivityBasedRobustController::bandwidth_hz(
     m.task_space_dynamics(s, pt.v, d);
     Regressor Y;
     m.regressor(s, pt.v, pt.a, pt.v, Y);
-    const Mat3 K_eff = Y.cols() == 3 ? k_eff(Mat3(Y), p) : k_eff(Y, p);
-    const Mat3 Minv = d.M.inverse();
-    const Mat3 G = Minv * (d.C + K_eff);
-    return max_pole(p.Lambda * G, p.Lambda * Mat3::Identity() + G);
+    const TaskMatrix G = mul(inverse_of(d.M), TaskMatrix(d.C + k_eff_of(Y, p)));
+    return max_pole(p.Lambda * G, p.Lambda * TaskMatrix::Identity(G.rows(), G.cols()) + G);
   });
   return fastest / (2.0 * kPi);
 }
@@ -101,9 +123,13 @@ std::optional<double> PassivityBasedRobustController::slowest_decay_rate(
     m.task_space_dynamics(s, pt.v, d);
     Regressor Y;
     m.regressor(s, pt.v, pt.a, pt.v, Y);
-    const Mat3 K_eff = Y.cols() == 3 ? k_eff(Mat3(Y), p) : k_eff(Y, p);
-    const Mat3 G = d.M.inverse() * (d.C + K_eff);
-    const double r_decay = Eigen::EigenSolver<Mat3>(G, false).eigenvalues().real().minCoeff();
+    const TaskMatrix G = mul(inverse_of(d.M), TaskMatrix(d.C + k_eff_of(Y, p)));
+    const double r_decay = with_fixed_size(G, [](const auto& g) {
+      return Eigen::EigenSolver<std::decay_t<decltype(g)>>(g, false)
+          .eigenvalues()
+          .real()
+          .minCoeff();
+    });
     return std::min(p.Lambda, r_decay);
   });
 }

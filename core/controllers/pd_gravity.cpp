@@ -10,8 +10,11 @@ PdGravityGains PdGravityGains::from_idc(const Machine& model, const IdcGains& ga
   const auto s = model.create_state();
   model.kinematics(model.home(), *s);
   TaskSpaceDynamics d;
-  model.task_space_dynamics(*s, Vec3::Zero(), d);
-  const double m_eff = d.M.trace() / 3.0;
+  model.task_space_dynamics(*s, TaskVector::Zero(model.nv()), d);
+  // (the trace in fixed-size arithmetic: Eigen sums a fixed-size diagonal in another order)
+  const double m_eff =
+      with_dimension(d.M.rows(), [&d](auto n) { return as_dim<n()>(d.M).trace(); }) /
+      static_cast<double>(d.M.rows());
   return {gains.kp() * m_eff, gains.kd() * m_eff};
 }
 
@@ -44,12 +47,17 @@ PdGravityController::PdGravityController(MachinePtr model, const PdGravityGains&
 
 JointVector PdGravityController::joint_forces(const ControlInput& in, ControllerData&) const {
   if (in.kin == nullptr) throw Error("pd_gravity: ControlInput::kin is null");
-  const TaskVector e = model().task_space().difference(in.desired.p, in.x);
-  const TaskVector e_dot = in.desired.v - in.xdot;
   TaskSpaceDynamics d;
   model().task_space_dynamics(*in.kin, in.xdot, d);
-  const TaskVector f_x = gains_.kp * e + gains_.kd * e_dot + d.G;
-  return pkmlab::joint_forces(*in.kin, f_x);
+  // In Dim<N> (fixed size for 3 and 6 coordinates).
+  return with_square_dimension(in.kin->J_inv, [&](auto n) -> JointVector {
+    constexpr int N = n();
+    using V = typename Dim<N>::Vector;
+    const V e = task_space().template difference_as<N>(in.desired.p, in.x);
+    const V e_dot = as_dim<N>(in.desired.v) - as_dim<N>(in.xdot);
+    const V f_x = gains_.kp * e + gains_.kd * e_dot + as_dim<N>(d.G);
+    return as_dim<N>(in.kin->J_inv).transpose() * f_x;
+  });
 }
 
 std::optional<double> PdGravityController::bandwidth_hz(const BandwidthContext& ctx) const {
@@ -57,7 +65,7 @@ std::optional<double> PdGravityController::bandwidth_hz(const BandwidthContext& 
   const double fastest = max_along(m, ctx, [&](const KinematicState& s, const TrajectoryPoint& pt) {
     TaskSpaceDynamics d;
     m.task_space_dynamics(s, pt.v, d);
-    const Mat3 Minv = d.M.inverse();
+    const TaskMatrix Minv = inverse_of(d.M);
     return max_pole(gains_.kp * Minv, gains_.kd * Minv);
   });
   return fastest / (2.0 * kPi);
@@ -68,7 +76,7 @@ std::optional<double> PdGravityController::slowest_decay_rate(const BandwidthCon
   return min_along(m, ctx, [&](const KinematicState& s, const TrajectoryPoint& pt) {
     TaskSpaceDynamics d;
     m.task_space_dynamics(s, pt.v, d);
-    const Mat3 Minv = d.M.inverse();
+    const TaskMatrix Minv = inverse_of(d.M);
     return slowest_decay(gains_.kp * Minv, gains_.kd * Minv);
   });
 }

@@ -9,12 +9,6 @@
 
 namespace pkmlab {
 
-namespace {
-
-double spectral_norm(const Mat3& X) { return Eigen::JacobiSVD<Mat3>(X).singularValues()(0); }
-
-}  // namespace
-
 RidcBounds RidcBounds::paper(int variant) {
   if (variant == 1) return {1.24, 0.85, 0.23, 30.06};
   if (variant == 2) return {1.24, 0.85, 1.38, 30.06};
@@ -77,7 +71,8 @@ RobustInverseDynamicsController::RobustInverseDynamicsController(MachinePtr mode
       params_(params),
       kp_(0),
       kd_(0),
-      Q_(Mat6::Zero()),
+      nv_(Controller::model().nv()),
+      Q_(),
       BtQ_(),
       K_norm_(0),
       rho0_(0),
@@ -86,68 +81,104 @@ RobustInverseDynamicsController::RobustInverseDynamicsController(MachinePtr mode
   kp_ = params_.pd.kp();
   kd_ = params_.pd.kd();
   // Eq. 40
-  const Mat3 I = Mat3::Identity();
-  Mat6 A = Mat6::Zero();
-  A.topRightCorner<3, 3>() = I;
-  A.bottomLeftCorner<3, 3>() = -kp_ * I;
-  A.bottomRightCorner<3, 3>() = -kd_ * I;
+  const int n = nv_;
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
+  LyapunovMatrix A = LyapunovMatrix::Zero(2 * n, 2 * n);
+  A.topRightCorner(n, n) = I;
+  A.bottomLeftCorner(n, n) = -kp_ * I;
+  A.bottomRightCorner(n, n) = -kd_ * I;
   // Eq. 41
-  Q_ = solve_lyapunov(A, params_.P_scale * Mat6::Identity());
-  BtQ_ = Q_.bottomRows<3>();
+  Q_ = solve_lyapunov(A, params_.P_scale * LyapunovMatrix::Identity(2 * n, 2 * n));
+  BtQ_ = Q_.bottomRows(n);
   // ||K||_2 = sqrt(lambda_max(K K^T)), K = [K_P I, K_D I].
-  Eigen::Matrix<double, 3, 6> K;
+  Eigen::MatrixXd K(n, 2 * n);
   K << kp_ * I, kd_ * I;
-  const Mat3 KKt = K * K.transpose();
-  K_norm_ = std::sqrt(Eigen::SelfAdjointEigenSolver<Mat3>(KKt).eigenvalues().maxCoeff());
+  const Eigen::MatrixXd KKt = K * K.transpose();
+  K_norm_ = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(KKt).eigenvalues().maxCoeff());
   // Eq. 42: rho = rho0 + rho1 ||E||.
   const RidcBounds& b = params_.bounds;
   rho0_ = (b.alpha * b.X_M + b.M_M * b.Phi) / (1.0 - b.alpha);
   rho1_ = b.alpha * K_norm_ / (1.0 - b.alpha);
 }
 
-double RobustInverseDynamicsController::rho(const Vec6& E) const {
+namespace {
+
+// Eq. 43 on the error state E = (e, e_dot): r = rho(E) / max(||mu||, eps) mu, mu = B^T Q E,
+// rho(E) = rho_0 + rho_1 ||E||; ||mu|| into `norm`. In the types of BtQ and E (fixed size for
+// 3 and 6 coordinates: for 3, the floating-point operations of the fixed types before the core
+// took the machine's size).
+template <class BtQType, class EType>
+auto robust_law(const BtQType& BtQ, const EType& E, double rho0, double rho1, double eps,
+                double& norm) {
+  using V = Eigen::Matrix<double, BtQType::RowsAtCompileTime, 1, Eigen::ColMajor,
+                          BtQType::MaxRowsAtCompileTime, 1>;
+  const V mu = BtQ * E;
+  norm = mu.norm();
+  return V(((rho0 + rho1 * E.norm()) / (norm > eps ? norm : eps)) * mu);
+}
+
+template <int N>
+struct ErrorTypes {  // E = (e, e_dot) and B^T Q in Dim<N>
+  static constexpr int kN2 = N == Eigen::Dynamic ? Eigen::Dynamic : 2 * N;
+  static constexpr int kN2Max = N == Eigen::Dynamic ? 2 * kMaxDof : kN2;
+  using State = Eigen::Matrix<double, kN2, 1, Eigen::ColMajor, kN2Max, 1>;
+  using Weight = Eigen::Matrix<double, N, kN2, Eigen::ColMajor, Dim<N>::kMax, kN2Max>;
+};
+
+}  // namespace
+
+double RobustInverseDynamicsController::rho(const ErrorState& E) const {
+  if (E.size() == 6) return rho0_ + rho1_ * Vec6(E).norm();  // fixed-size, as before
   return rho0_ + rho1_ * E.norm();
 }
 
-Vec3 RobustInverseDynamicsController::robust_term(const Vec6& E) const {  // Eq. 43
-  const TaskVector mu = BtQ_ * E;
-  const double n = mu.norm();
-  const double denom = n > params_.eps ? n : params_.eps;
-  return (rho(E) / denom) * mu;
+TaskVector RobustInverseDynamicsController::robust_term(const ErrorState& E) const {
+  return with_dimension(nv_, [&](auto dim) -> TaskVector {
+    using T = ErrorTypes<dim()>;
+    const Eigen::Map<const typename T::Weight> BtQ(BtQ_.data(), nv_, 2 * nv_);
+    double norm = 0;
+    return robust_law(BtQ, typename T::State(E), rho0_, rho1_, params_.eps, norm);
+  });
 }
 
 JointVector RobustInverseDynamicsController::joint_forces(const ControlInput& in,
                                                           ControllerData& data) const {
   if (in.kin == nullptr) throw Error("ridc: ControlInput::kin is null");
-  Vec6 E;
-  E.head<3>() = in.desired.p - in.x;     // e
-  E.tail<3>() = in.desired.v - in.xdot;  // e_dot
-  const TaskVector mu = BtQ_ * E;
-  const double n = mu.norm();
-  const bool saturated = n > params_.eps;
-  const TaskVector r = (rho(E) / (saturated ? n : params_.eps)) * mu;
-  const TaskVector u = in.desired.a + kd_ * E.tail<3>() + kp_ * E.head<3>() + r;  // Eq. 38
   TaskSpaceDynamics d;
   model().task_space_dynamics(*in.kin, in.xdot, d);
-  const TaskVector f_x = d.M * u + d.C * in.xdot + d.G;  // Eq. 32
-  data.diagnostics.robust_term = r;
-  data.diagnostics.robust_norm_arg = n;
-  data.diagnostics.saturated = saturated;
-  return pkmlab::joint_forces(*in.kin, f_x);
+  return with_square_dimension(in.kin->J_inv, [&](auto dim) -> JointVector {
+    constexpr int N = dim();
+    using T = ErrorTypes<N>;
+    using V = typename Dim<N>::Vector;
+    const V e = task_space().template difference_as<N>(in.desired.p, in.x);
+    const auto xdot = as_dim<N>(in.xdot);
+    const V e_dot = as_dim<N>(in.desired.v) - xdot;
+    typename T::State E(2 * nv_);
+    E << e, e_dot;
+    const Eigen::Map<const typename T::Weight> BtQ(BtQ_.data(), nv_, 2 * nv_);  // n x 2n, dense
+    double norm = 0;
+    const V r = robust_law(BtQ, E, rho0_, rho1_, params_.eps, norm);
+    const V u = as_dim<N>(in.desired.a) + kd_ * e_dot + kp_ * e + r;            // Eq. 38
+    const V f_x = as_dim<N>(d.M) * u + as_dim<N>(d.C) * xdot + as_dim<N>(d.G);  // Eq. 32
+    assign(data.diagnostics.robust_term, r);
+    data.diagnostics.robust_norm_arg = norm;
+    data.diagnostics.saturated = norm > params_.eps;
+    return as_dim<N>(in.kin->J_inv).transpose() * f_x;
+  });
 }
 
 std::optional<double> RobustInverseDynamicsController::bandwidth_hz(const BandwidthContext&) const {
   // With scalar gains the blocks of Q are q_21 I and q_22 I.
   const RidcParams& p = params_;
-  const double g = rho(Vec6::Zero()) / p.eps;
-  return max_pole(p.pd.kp() + g * Q_(3, 0), p.pd.kd() + g * Q_(3, 3)) / (2.0 * kPi);
+  const double g = rho(ErrorState::Zero(2 * nv_)) / p.eps;
+  return max_pole(p.pd.kp() + g * Q_(nv_, 0), p.pd.kd() + g * Q_(nv_, nv_)) / (2.0 * kPi);
 }
 
 std::optional<double> RobustInverseDynamicsController::slowest_decay_rate(
     const BandwidthContext&) const {
   const RidcParams& p = params_;
-  const double g = rho(Vec6::Zero()) / p.eps;
-  return slowest_decay(p.pd.kp() + g * Q_(3, 0), p.pd.kd() + g * Q_(3, 3));
+  const double g = rho(ErrorState::Zero(2 * nv_)) / p.eps;
+  return slowest_decay(p.pd.kp() + g * Q_(nv_, 0), p.pd.kd() + g * Q_(nv_, nv_));
 }
 
 std::string RobustInverseDynamicsController::bandwidth_rule() const {
@@ -176,15 +207,23 @@ RidcBounds compute_ridc_bounds(const Machine& truth, const Machine& model, const
     truth.prototype_dynamics(*s, pt.v, rb);
     TaskSpaceDynamics hat;
     model.task_space_dynamics(*s, pt.v, hat);
-    const Mat3 M_inv = rb.M.inverse();
-    const double alpha = spectral_norm(Mat3::Identity() - M_inv * hat.M);
-    b.X_M = std::max(b.X_M, pt.a.norm());
-    if (alpha > b.alpha) {
-      b.alpha = alpha;
-      t_alpha = t;
-    }
-    b.M_M = std::max(b.M_M, spectral_norm(M_inv));
-    b.Phi = std::max(b.Phi, (hat.C * pt.v + hat.G - rb.h).norm());
+    // In Dim<N> (Eigen's fixed-size arithmetic for 3 and 6 coordinates).
+    with_dimension(rb.M.rows(), [&](auto n) {
+      constexpr int N = n();
+      using Matrix = typename Dim<N>::Matrix;
+      const Matrix M_inv = Matrix(as_dim<N>(rb.M)).inverse();
+      const double alpha = Eigen::JacobiSVD<Matrix>(Matrix::Identity(M_inv.rows(), M_inv.cols()) -
+                                                    M_inv * as_dim<N>(hat.M))
+                               .singularValues()(0);
+      b.X_M = std::max(b.X_M, as_dim<N>(pt.a).norm());
+      if (alpha > b.alpha) {
+        b.alpha = alpha;
+        t_alpha = t;
+      }
+      b.M_M = std::max(b.M_M, Eigen::JacobiSVD<Matrix>(M_inv).singularValues()(0));
+      b.Phi = std::max(
+          b.Phi, (as_dim<N>(hat.C) * as_dim<N>(pt.v) + as_dim<N>(hat.G) - as_dim<N>(rb.h)).norm());
+    });
   }
   if (!(b.alpha < 1.0))
     throw Error("compute_ridc_bounds: alpha = max ||I - M^-1 M^_x|| = " +

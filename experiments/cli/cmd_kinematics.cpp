@@ -52,7 +52,7 @@ int run_kinematics(const KinematicsOptions& opt, const std::string& command_line
   }
   if (!opt.joints.empty()) {
     const Vec3 q = vec3_of(opt.joints, "--joints");
-    const Vec3 guess = opt.guess.empty() ? machine.home() : vec3_of(opt.guess, "--guess");
+    const Vec3 guess = opt.guess.empty() ? Vec3(machine.home()) : vec3_of(opt.guess, "--guess");
     const FkResult r = machine.forward_kinematics(q, guess);
     const auto s = machine.create_state();
     machine.kinematics(r.p, *s);
@@ -71,7 +71,7 @@ int run_kinematics(const KinematicsOptions& opt, const std::string& command_line
   write_trajectory_csv(
       out, header, machine, *traj, n, opt.rate_hz,
       [&](CsvWriter& csv, double t, const TrajectoryPoint& pt, const KinematicState& s) {
-        const Vec3 qd = s.J * pt.v;
+        const Vec3 qd = mul(s.J, pt.v);
         const SingularityMeasures m = machine.singularity_measures(s);
         csv.row({t, pt.p.x(), pt.p.y(), pt.p.z(), s.q(0), s.q(1), s.q(2), qd(0), qd(1), qd(2),
                  m.min_abs_lambda, m.cond_j});

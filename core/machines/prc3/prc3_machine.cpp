@@ -146,7 +146,7 @@ Prc3Machine::Prc3Machine(const MachineParams& machine, const RigidBodyModel& pro
       geom_(Geometry::make(machine)),
       proto_(prototype),
       model_(model),
-      joints_() {
+      joints_(3) {
   // The ranges first: a value outside them is named before anything derived from it (a leg
   // length of 1e300 m before the rod inertia it makes infinite).
   check_parameter_ranges(parameters());
@@ -181,18 +181,27 @@ double Prc3Machine::moving_mass(const ParameterSet& p, double payload_kg) const 
 }
 
 // The sliders (joints()), then the C joints' strokes s_i = -s_i0^T p (Eq. 3).
+namespace {
+
+// C joint i's stroke s beyond [lo, hi] (out of line: the check runs at every evaluation).
+[[noreturn, gnu::cold, gnu::noinline]] void throw_stroke_limit(int i, double s, double lo,
+                                                               double hi) {
+  const double excess = s < lo ? lo - s : s - hi;
+  throw KinematicsError(KinematicsError::Kind::JointLimit,
+                        "C joint " + std::to_string(i + 1) +
+                            " stroke s = " + ParameterError::format_value(s) +
+                            " m lies outside its range [" + ParameterError::format_value(lo) +
+                            ", " + ParameterError::format_value(hi) + "] m by " +
+                            ParameterError::format_value(excess) + " m");
+}
+
+}  // namespace
+
 void Prc3Machine::check_joint_limits(const KinematicState& ks) const {
   Machine::check_joint_limits(ks);
   for (int i = 0; i < 3; ++i) {
-    const double s = -geom_.s0(i).dot(ks.p);
-    if (s >= c_lower_ && s <= c_upper_) continue;
-    const double excess = s < c_lower_ ? c_lower_ - s : s - c_upper_;
-    throw KinematicsError(
-        KinematicsError::Kind::JointLimit,
-        "C joint " + std::to_string(i + 1) + " stroke s = " + ParameterError::format_value(s) +
-            " m lies outside its range [" + ParameterError::format_value(c_lower_) + ", " +
-            ParameterError::format_value(c_upper_) + "] m by " +
-            ParameterError::format_value(excess) + " m");
+    const double s = -geom_.s0(i).dot(state(ks).pf);
+    if (!(s >= c_lower_ && s <= c_upper_)) throw_stroke_limit(i, s, c_lower_, c_upper_);
   }
 }
 
@@ -219,7 +228,7 @@ void Prc3Machine::passive_jacobian(const KinematicState& ks, PassiveJacobian& Jp
   const State& s = state(ks);
   Jp.resize(9, 3);
   for (int i = 0; i < 3; ++i) {
-    const Mat3 JC = geom_.d0(i) * s.J.row(i);
+    const Mat3 JC = geom_.d0(i) * s.Jf.row(i);
     const Eigen::RowVector3d Jth = s.n[i].transpose() * (geom_.P(i) - JC) / geom_.l();
     Jp.row(i) = Jth;
     Jp.row(3 + i) = Jth;
@@ -247,13 +256,13 @@ MassDistributionInfo Prc3Machine::mass_distribution() const {
   return info;
 }
 
-void Prc3Machine::task_space_dynamics(const KinematicState& s, const Vec3& xdot,
+void Prc3Machine::task_space_dynamics(const KinematicState& s, const TaskVector& xdot,
                                       TaskSpaceDynamics& out) const {
   prc3::task_space_dynamics(geom_, model_, state(s), xdot, out);
 }
 
-void Prc3Machine::regressor(const KinematicState& s, const Vec3& xdot, const Vec3& a, const Vec3& v,
-                            Regressor& Y) const {
+void Prc3Machine::regressor(const KinematicState& s, const TaskVector& xdot, const TaskVector& a,
+                            const TaskVector& v, Regressor& Y) const {
   Y = prc3::regressor(geom_, model_, state(s), xdot, a, v);
 }
 
@@ -261,17 +270,18 @@ ParamVector Prc3Machine::theta() const { return model_.theta(); }
 
 std::vector<std::string> Prc3Machine::theta_names() const { return {"m_bar_s", "m_bar_p", "m_l"}; }
 
-Vec3 Prc3Machine::per_leg_inverse_dynamics(const KinematicState& s, const Vec3& xdot,
-                                           const Vec3& xddot, const Vec3& w) const {
+JointVector Prc3Machine::per_leg_inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
+                                                  const TaskVector& xddot,
+                                                  const JointVector& w) const {
   return prc3::per_leg_inverse_dynamics(geom_, model_, w, state(s), xdot, xddot);
 }
 
-void Prc3Machine::prototype_dynamics(const KinematicState& s, const Vec3& xdot,
+void Prc3Machine::prototype_dynamics(const KinematicState& s, const TaskVector& xdot,
                                      RigidBodyDynamics& out) const {
   rigid_body_dynamics(geom_, proto_, state(s), xdot, out);
 }
 
-double Prc3Machine::kinetic_energy(const KinematicState& s, const Vec3& xdot) const {
+double Prc3Machine::kinetic_energy(const KinematicState& s, const TaskVector& xdot) const {
   return prc3::kinetic_energy(geom_, proto_, state(s), xdot);
 }
 
@@ -285,8 +295,8 @@ std::vector<std::string> Prc3Machine::prototype_base_names() const {
 
 ParamVector Prc3Machine::prototype_base_theta() const { return base_parameters(proto_, geom_.l()); }
 
-void Prc3Machine::prototype_regressor(const KinematicState& s, const Vec3& xdot, const Vec3& xddot,
-                                      Regressor& Y) const {
+void Prc3Machine::prototype_regressor(const KinematicState& s, const TaskVector& xdot,
+                                      const TaskVector& xddot, Regressor& Y) const {
   Y = base_regressor(geom_, state(s), xdot, xddot);
 }
 

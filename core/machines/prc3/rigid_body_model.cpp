@@ -31,7 +31,8 @@ void RigidBodyModel::validate() const {
 //   M = sum m_b J_b^T J_b + sum I_l J_th^T J_th,
 //   h = sum J_b^T m_b (a0_b - g_vec) + sum J_th^T I_l th_ddot0.
 void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model, const State& s,
-                         const Vec3& xdot, RigidBodyDynamics& out) {
+                         const Vec3& xdot, RigidBodyDynamics& result) {
+  FixedRigidBodyDynamics<3> out(result);
   const Masses& m = model.masses;
   const double c = model.leg_com_fraction;
   const Vec3 g_vec(0.0, -model.g, 0.0);
@@ -41,9 +42,9 @@ void rigid_body_dynamics(const Geometry& geom, const RigidBodyModel& model, cons
   out.h = -m.m_p * g_vec;
   for (int i = 0; i < 3; ++i) {
     const Vec3& d0 = geom.d0(i);
-    const Mat3 JC = d0 * s.J.row(i);  // slider: v_C = d0 (J_i x_dot)
-    const Vec3 a0C = jdx(i) * d0;     // a_C = d0 (J_i x_ddot + (J_dot x_dot)_i)
-    const Mat3& JB = geom.P(i);       // leg's lower end: v_B = P_i x_dot
+    const Mat3 JC = d0 * s.Jf.row(i);  // slider: v_C = d0 (J_i x_dot)
+    const Vec3 a0C = jdx(i) * d0;      // a_C = d0 (J_i x_ddot + (J_dot x_dot)_i)
+    const Mat3& JB = geom.P(i);        // leg's lower end: v_B = P_i x_dot
     const Mat3 JG = (1.0 - c) * JC + c * JB;
     const Vec3 a0G = (1.0 - c) * a0C;
     // Leg rotation rate about s_i0: th_dot = n^T (v_B - v_C) / l.
@@ -70,13 +71,13 @@ BaseRegressor base_regressor(const Geometry& geom, const State& s, const Vec3& x
   const Mat3& s0 = geom.s0_matrix();
   const Vec3 jdx = jdot_times_xdot(geom, s, xdot);
   BaseRegressor Y;
-  Y.col(0) = s.J.transpose() * (s.J * xddot + jdx - g * geom.sin_alpha() * Vec3::Ones());
+  Y.col(0) = s.Jf.transpose() * (s.Jf * xddot + jdx - g * geom.sin_alpha() * Vec3::Ones());
   Y.col(1) = xddot + Vec3(0.0, g, 0.0);
   Y.col(2) = -(s0.transpose() * (s0 * xddot));
   Y.col(3).setZero();
   for (int i = 0; i < 3; ++i) {
     const Vec3& d0 = geom.d0(i);
-    const Mat3 JC = d0 * s.J.row(i);
+    const Mat3 JC = d0 * s.Jf.row(i);
     const Eigen::RowVector3d Jth = s.n[i].transpose() * (geom.P(i) - JC) / geom.l();
     const double th0 = -s.n[i].dot(jdx(i) * d0) / geom.l();
     Y.col(3) += (Jth.dot(xddot) + th0) * Jth.transpose();
@@ -89,7 +90,7 @@ double kinetic_energy(const Geometry& geom, const RigidBodyModel& model, const S
   const Masses& m = model.masses;
   const double c = model.leg_com_fraction;
   double T = 0.5 * m.m_p * xdot.squaredNorm();
-  const Vec3 qdot = s.J * xdot;
+  const Vec3 qdot = s.Jf * xdot;
   for (int i = 0; i < 3; ++i) {
     const Vec3 vC = qdot(i) * geom.d0(i);
     const Vec3 vB = geom.P(i) * xdot;
@@ -105,7 +106,7 @@ double potential_energy(const Geometry& geom, const RigidBodyModel& model, const
   (void)geom;
   const Masses& m = model.masses;
   const double c = model.leg_com_fraction;
-  double V = m.m_p * model.g * s.p.y();
+  double V = m.m_p * model.g * s.pf.y();
   for (int i = 0; i < 3; ++i) {
     const Vec3 G = s.C[i] + c * (s.B[i] - s.C[i]);
     V += m.m_s * model.g * s.C[i].y() + m.m_l * model.g * G.y();
