@@ -104,6 +104,8 @@ class TaskSpace {
   void normalise(TaskPose& x) const {
     if (kind_ == Kind::R3xSO3) x.tail<4>().normalize();
   }
+  // x = the pose in the first npose() values at y (a loop state), made a pose (normalise()).
+  void pose_from(const double* y, TaskPose& x) const;
   // The pose's coordinates as files give them (m; R^3 x SO(3): x, y, z, roll, pitch, yaw in
   // deg), nv values; and back (throws Error for a wrong count).
   TaskVector to_file(const TaskPose& x) const;
@@ -198,6 +200,11 @@ EIGEN_ALWAYS_INLINE void assign_from(Dst& dst, const double* src, Eigen::Index n
         Eigen::Map<const Eigen::Matrix<double, 7, 1>>(src);
   else
     dst = Eigen::Map<const Eigen::VectorXd>(src, n);
+}
+
+inline void TaskSpace::pose_from(const double* y, TaskPose& x) const {
+  assign_from(x, y, npose_);
+  normalise(x);
 }
 
 // with_dimension for a matrix M: its size when it is square (a Jacobian of a machine with as many

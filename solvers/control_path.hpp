@@ -48,10 +48,7 @@ struct ControlPath {
   int mechanical_size() const { return npose + nv; }
   // The pose and the velocity of a loop state y (the pose made a pose: a rotation's quaternion
   // normalised after the integrator's step), into x and v.
-  void pose_of(const double* y, TaskPose& x) const {
-    assign_from(x, y, npose);
-    space->normalise(x);
-  }
+  void pose_of(const double* y, TaskPose& x) const { space->pose_from(y, x); }
   TaskPose pose_of(const double* y) const {
     TaskPose x;
     pose_of(y, x);

@@ -52,8 +52,7 @@ void record_errors(const TaskSpace& space, const TrajectoryPoint& d, const doubl
   if constexpr (N == Eigen::Dynamic) {
     const int npose = space.npose(), nv = space.nv();
     assign(s.xd, d.p);
-    assign_from(s.x, y, npose);
-    space.normalise(s.x);
+    space.pose_from(y, s.x);
     assign(s.e, space.difference(d.p, s.x));
     assign(s.edot, d.v);
     for (int i = 0; i < nv; ++i) s.edot(i) -= y[npose + i];

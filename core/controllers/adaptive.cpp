@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/controllers/sliding_reference.hpp"
 #include "core/errors.hpp"
 
 namespace pkmlab {
@@ -85,15 +86,9 @@ JointVector AdaptiveController::joint_forces(const ControlInput& in, ControllerD
   return with_square_dimension(in.kin->J_inv, [&](auto dim) -> JointVector {
     constexpr int N = dim();
     using V = typename Dim<N>::Vector;
-    const double L = params_.Lambda;
-    const V e = task_space().template difference_as<N>(in.desired.p, in.x);
-    const V e_dot = as_dim<N>(in.desired.v) - as_dim<N>(in.xdot);
-    TaskVector v, a;
-    assign(v, V(as_dim<N>(in.desired.v) + L * e));
-    assign(a, V(as_dim<N>(in.desired.a) + L * e_dot));
-    const V r = e_dot + L * e;
-    Regressor Y;
-    model().regressor(*in.kin, in.xdot, a, v, Y);
+    const SlidingReference<N> ref = sliding_reference<N>(model(), task_space(), in, params_.Lambda);
+    const V& r = ref.r;
+    const Regressor& Y = ref.Y;
     const Eigen::Index n = theta0_.size(), rows = Y.rows();
     // theta^: the states, kept inside the box (the integrator may step a little past a face).
     V f_x = params_.K * r;

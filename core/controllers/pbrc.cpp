@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/analysis/poles.hpp"
+#include "core/controllers/sliding_reference.hpp"
 #include "core/errors.hpp"
 
 namespace pkmlab {
@@ -77,15 +78,9 @@ JointVector PassivityBasedRobustController::joint_forces(const ControlInput& in,
   return with_square_dimension(in.kin->J_inv, [&](auto dim) -> JointVector {
     constexpr int N = dim();
     using V = typename Dim<N>::Vector;
-    const double L = params_.Lambda;
-    const V e = task_space().template difference_as<N>(in.desired.p, in.x);
-    const V e_dot = as_dim<N>(in.desired.v) - as_dim<N>(in.xdot);
-    TaskVector v, a;
-    assign(v, V(as_dim<N>(in.desired.v) + L * e));      // Eq. 48
-    assign(a, V(as_dim<N>(in.desired.a) + L * e_dot));  // Eq. 49
-    const V r = e_dot + L * e;                          // Eq. 50
-    Regressor Y;
-    model().regressor(*in.kin, in.xdot, a, v, Y);
+    const SlidingReference<N> ref = sliding_reference<N>(model(), task_space(), in, params_.Lambda);
+    const V& r = ref.r;
+    const Regressor& Y = ref.Y;
     V f_x;
     if constexpr (N == 3) {
       if (Y.cols() == 3) {

@@ -1,0 +1,35 @@
+// The Slotine-Li reference signals shared by PBRC (the paper's Eqs. 48-50) and the adaptive law
+// (MODEL.md section 6): with e = x_d (-) x and e_dot = x_dot_d - x_dot,
+//   v = x_dot_d + Lambda e,   a = x_ddot_d + Lambda e_dot,   r = e_dot + Lambda e,
+// and the model's regressor Y(x_dot, a, v). Written in Dim<N> (fixed size for 3 and 6
+// coordinates), for a law that is.
+#pragma once
+
+#include "core/control.hpp"
+#include "core/machine.hpp"
+#include "core/task_space.hpp"
+
+namespace pkmlab {
+
+template <int N>
+struct SlidingReference {
+  typename Dim<N>::Vector r;  // the sliding variable r = e_dot + Lambda e
+  Regressor Y;                // Y(x_dot, a, v)
+};
+
+template <int N>
+SlidingReference<N> sliding_reference(const Machine& model, const TaskSpace& space,
+                                      const ControlInput& in, double Lambda) {
+  using V = typename Dim<N>::Vector;
+  const V e = space.template difference_as<N>(in.desired.p, in.x);
+  const V e_dot = as_dim<N>(in.desired.v) - as_dim<N>(in.xdot);
+  TaskVector v, a;
+  assign(v, V(as_dim<N>(in.desired.v) + Lambda * e));      // Eq. 48
+  assign(a, V(as_dim<N>(in.desired.a) + Lambda * e_dot));  // Eq. 49
+  SlidingReference<N> ref;
+  ref.r = e_dot + Lambda * e;  // Eq. 50
+  model.regressor(*in.kin, in.xdot, a, v, ref.Y);
+  return ref;
+}
+
+}  // namespace pkmlab
