@@ -50,7 +50,7 @@ TaskSpace TaskSpace::vector(int n, std::vector<std::string> names) {
   s.kind_ = Kind::Vector;
   s.nv_ = s.npose_ = n;
   for (std::string& name : names)
-    s.coordinates_.push_back({std::move(name), "m", 1.0, "mm", 1e3, false});
+    s.coordinates_.push_back({name, "m", 1.0, "mm", 1e3, false, name});
   return s;
 }
 
@@ -60,9 +60,11 @@ TaskSpace TaskSpace::r3_so3() {
   s.nv_ = 6;
   s.npose_ = 7;
   for (const char* name : {"x", "y", "z"})
-    s.coordinates_.push_back({name, "m", 1.0, "mm", 1e3, false});
-  for (const char* name : {"roll", "pitch", "yaw"})
-    s.coordinates_.push_back({name, "deg", kRadToDeg, "mrad", 1e3, true});
+    s.coordinates_.push_back({name, "m", 1.0, "mm", 1e3, false, name});
+  const char* const angles[] = {"roll", "pitch", "yaw"};
+  const char* const axes[] = {"rx", "ry", "rz"};
+  for (int i = 0; i < 3; ++i)
+    s.coordinates_.push_back({angles[i], "deg", kRadToDeg, "mrad", 1e3, true, axes[i]});
   return s;
 }
 

@@ -48,8 +48,10 @@ struct Dim {
   using Matrix = Eigen::Matrix<double, N, N, Eigen::ColMajor, kMax, kMax>;
 };
 
-// One task coordinate, for files and figures: a name ("x", "roll"), the unit of its pose value
-// in files (m, deg), and the unit and scale of its errors in metrics (mm x 1e3, mrad x 1e3).
+// One task coordinate, for files and figures: the name of the pose's coordinate as files give it
+// ("x", "roll") and its unit there (m, deg); the name of the TaskVector's coordinate (an error's,
+// a velocity's: "x", or "rx" for the rotation about the world's x axis; in SI: m, rad) and its
+// unit in metrics (mm x 1e3, mrad x 1e3).
 struct TaskCoordinate {
   std::string name;
   std::string unit;        // of the pose coordinate as files give it: "m" or "deg"
@@ -57,6 +59,7 @@ struct TaskCoordinate {
   std::string error_unit;  // of an error in metrics: "mm" or "mrad"
   double to_error = 1e3;   // metric value = to_error x the error in SI
   bool rotation = false;
+  std::string rate_name;  // of the TaskVector's coordinate: "x"; "rx", "ry", "rz"
 };
 
 class TaskSpace {
@@ -74,6 +77,8 @@ class TaskSpace {
   int nv() const { return nv_; }        // the dimension (TaskVector's size)
   int npose() const { return npose_; }  // the pose's coordinates (TaskPose's size)
   bool has_orientation() const { return kind_ == Kind::R3xSO3; }
+  // The first rotational coordinate of a TaskVector (R^3 x SO(3): 3), -1 for none.
+  int rotations_from() const { return kind_ == Kind::R3xSO3 ? 3 : -1; }
   // The nv coordinates of a TaskVector, in order (errors, velocities), and their units.
   const std::vector<TaskCoordinate>& coordinates() const { return coordinates_; }
 

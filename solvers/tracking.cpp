@@ -10,8 +10,9 @@
 
 namespace pkmlab {
 
-ErrorSeries error_series(const SimulationResult& r) {
+ErrorSeries error_series(const SimulationResult& r, const TaskSpace& space) {
   ErrorSeries s;
+  s.rotations_from = space.rotations_from();
   s.t.reserve(r.samples.size());
   s.e.reserve(r.samples.size());
   s.edot.reserve(r.samples.size());
@@ -174,7 +175,7 @@ StabilityVerdict run_stability(const Plant& plant, const SimulationResult& run,
   std::vector<char> sat;
   if (saturating_plant(plant) != nullptr && options.record_states && options.record_forces)
     sat = saturation_flags(plant, run);
-  return stability_of(plant, run, error_series(run), sat,
+  return stability_of(plant, run, error_series(run, plant.machine().task_space()), sat,
                       options.record_forces || options.mode == ControlMode::Sampled, options,
                       verdict);
 }
@@ -254,7 +255,7 @@ void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller
   // metrics.
   ErrorSeries series;
   if (out.run.ok) {
-    series = error_series(out.run);
+    series = error_series(out.run, plant.machine().task_space());
     std::vector<char> sat;
     if (saturates) {
       sat = saturation_flags(plant, out.run);
@@ -287,7 +288,8 @@ void run_tracking(ClosedLoopSimulator& sim, const Plant& plant, const Controller
   }
   if (!out.forced->ok) return;
   try {
-    out.metrics = table2_metrics(series, error_series(*out.forced), metrics);
+    out.metrics =
+        table2_metrics(series, error_series(*out.forced, plant.machine().task_space()), metrics);
   } catch (const Error& e) {
     out.metrics_error = e.what();
   }

@@ -43,7 +43,8 @@ struct TrackingOutcome {
   double failure_t() const;  // s, 0 when ok or when the metrics failed
 };
 
-ErrorSeries error_series(const SimulationResult& r);
+// The run's errors as a series, its components split as the machine's task space's.
+ErrorSeries error_series(const SimulationResult& r, const TaskSpace& space);
 
 // The lead of the forced response: forced_lead_s, or, with lead_decay > 0, the time its own
 // start-up transient takes to decay by the factor lead_decay at the loop's slowest decay rate

@@ -1,7 +1,9 @@
 // The tracking metrics of Table 2 (MODEL.md section 5): settling time of the start-up transient
 // measured against the loop's forced response, and the error extrema after it.
 //
-// Definitions (all per component i = 0..2 of e = x_d - x and e_dot, on a common time grid):
+// Definitions (per component i of e = x_d (-) x and e_dot, on a common time grid, within one
+// group of components: the translations (m), and the rotations (rad) of a task space with
+// orientation, each group in its own unit and with its own threshold):
 //   e_inf(t)   the forced response: the error of the same loop started long before t = 0;
 //   transient  d(t) = max_i |e_i(t) - e_inf,i(t)|;
 //   threshold  settle_fraction * max_{t,i} |e_inf,i(t)|  (2 % by default);
@@ -13,7 +15,9 @@
 //   edot_max, edot_tol: the same for e_dot;
 //   e_max_run  max over the whole run of |e_i|: beside e_max, what a loop with a long or slow
 //              transient (an adaptive law) does before t_s, which the window leaves out.
-// Only e enters the settling time; e_dot enters only the window's extrema.
+// Only e enters the settling time; e_dot enters only the window's extrema. With rotations, t_s
+// is the earliest time from which both groups' deviations stay below their own thresholds, and
+// both groups' extrema are taken over the same window.
 //
 // Pure computation: Eigen and the standard library, no I/O. Bad input throws pkmlab::Error.
 #pragma once
@@ -28,18 +32,28 @@
 
 namespace pkmlab {
 
-// Sampled error signals on a common time grid (t strictly increasing), components 0..2.
+// Sampled error signals on a common time grid (t strictly increasing). The components
+// [0, rotations_from) are translations (m, m/s), [rotations_from, size) rotations (rad, rad/s;
+// R^3 x SO(3): from 3); rotations_from < 0: every component a translation.
 struct ErrorSeries {
   std::vector<double> t;
   std::vector<TaskVector> e, edot;
+  int rotations_from = -1;
 };
 
-struct Table2Metrics {
+// The extrema of one group of components (SI: m and m/s, or rad and rad/s).
+struct ErrorExtrema {
+  double e_max = 0.0, e_tol = 0.0, edot_max = 0.0, edot_tol = 0.0;  // over t >= t_s (whole
+                                                                    // run if not settled)
+  double transient_threshold = 0.0;  // settle_fraction * max |e_inf| of the group
+  double e_max_run = 0.0;            // max |e_i| of the group over every sample of the run
+};
+
+// The translations' extrema as the fields (m, m/s), the rotations' in `rotation` (rad, rad/s;
+// present for a series with rotations).
+struct Table2Metrics : ErrorExtrema {
   std::optional<double> t_s;  // settling time (s); nullopt = not settled
-  double e_max = 0.0, e_tol = 0.0, edot_max = 0.0, edot_tol = 0.0;  // SI (m, m/s), over t >= t_s
-                                                                    // (whole run if not settled)
-  double transient_threshold = 0.0;  // settle_fraction * max |e_inf| (m)
-  double e_max_run = 0.0;            // max |e_i| over every sample of the run (m)
+  std::optional<ErrorExtrema> rotation;
 };
 
 struct MetricsOptions {
@@ -57,8 +71,10 @@ struct MetricsOptions {
 Table2Metrics table2_metrics(const ErrorSeries& run, const ErrorSeries& forced,
                              const MetricsOptions& options = {});
 
-// d(t_k) = max_i |run.e_i(t_k) - forced.e_i(t_k)|, after the same checks as table2_metrics.
-std::vector<double> transient_deviation(const ErrorSeries& run, const ErrorSeries& forced);
+// d(t_k) = max_i |run.e_i(t_k) - forced.e_i(t_k)| over the translations (rotations = true: over
+// the rotations), after the same checks as table2_metrics.
+std::vector<double> transient_deviation(const ErrorSeries& run, const ErrorSeries& forced,
+                                        bool rotations = false);
 
 // The index k of the first sample from which deviation[j] < threshold for every j >= k;
 // nullopt if the last sample is not below the threshold (or deviation is empty).
@@ -69,13 +85,20 @@ std::optional<std::size_t> settle_index(std::span<const double> deviation, doubl
 std::optional<double> settle_time_of_transient(std::span<const double> t,
                                                std::span<const double> deviation, double threshold);
 
-// Table 2 in the units of the paper's report: s, mm, mm/s.
+// Table 2 in the units of the paper's report: s, mm, mm/s (rotations: mrad, mrad/s).
 struct Table2Report {
   std::optional<double> t_s_s;  // s; nullopt = not settled
   double e_max_mm = 0.0, e_tol_mm = 0.0;
   double edot_max_mm_s = 0.0, edot_tol_mm_s = 0.0;
   double transient_threshold_mm = 0.0;
   double e_max_run_mm = 0.0;
+  struct Rotation {
+    double e_max_mrad = 0.0, e_tol_mrad = 0.0;
+    double edot_max_mrad_s = 0.0, edot_tol_mrad_s = 0.0;
+    double transient_threshold_mrad = 0.0;
+    double e_max_run_mrad = 0.0;
+  };
+  std::optional<Rotation> rotation;
 };
 Table2Report to_report_units(const Table2Metrics& m);
 

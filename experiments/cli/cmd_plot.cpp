@@ -40,12 +40,12 @@ int run_plot(const PlotOptions& opt, const std::string& command_line) {
           fmt::format("--figure {} is of the {} machine, but '{}' holds a Table 2 of the {} "
                       "machine (its run.json); give the results folder of a {} run",
                       f.name, f.machine, table2.string(), machine, f.machine));
-    // The effort's unit from the machine's joints (N on slides, N m on rotors).
-    const bool torques = default_machine(machine)->joints().front().force_unit == "N m";
+    // The panels from the machine's task space and joints (N on slides, N m on rotors).
+    const MachinePtr m = default_machine(machine);
     const fs::path csv = table2 / "timeseries" / (std::string(f.series) + ".csv");
     const fs::path out = results / "figures" / f.name;
     OutputSession session(results.string(), std::string("plot-") + f.name, command_line);
-    plot_tracking_figure(csv.string(), out.string(), f.title, {}, torques);
+    plot_tracking_figure(csv.string(), out.string(), f.title, m->task_space(), m->joints());
     session.commit();
     fmt::print("wrote {}.png and {}.pdf\n", out.string(), out.string());
     return 0;

@@ -39,7 +39,7 @@ int run_simulate(const SimulateOptions& opt, const std::string& command_line) {
       (fs::path(out_dir) / (o.ok() ? "timeseries.csv" : "timeseries.failed.csv")).string();
   std::error_code ec;
   fs::remove(fs::path(out_dir) / (o.ok() ? "timeseries.failed.csv" : "timeseries.csv"), ec);
-  write_timeseries_csv(ts, o.run);
+  write_timeseries_csv(ts, o.run, plant.machine());
   nlohmann::json j = outcome_json(o);
   j["controller"] = controller->name();
   j["uncertainty_factor"] = factor;

@@ -9,26 +9,59 @@
 
 namespace pkmlab {
 
-void write_timeseries_csv(const std::string& path, const SimulationResult& r) {
+std::vector<std::string> tracking_csv_header(const TaskSpace& space, int nq) {
+  std::vector<std::string> h = {"t"};
+  const std::vector<TaskCoordinate>& coords = space.coordinates();
+  // (Appended, not prefix + name: GCC 12's -Wrestrict misfires on that operator+.)
+  const auto column = [&](std::string_view prefix, const std::string& name) {
+    std::string c(prefix);
+    h.push_back(c.append(name));
+  };
+  for (const char* prefix : {"xd_", "x_"})
+    for (const TaskCoordinate& c : coords) column(prefix, c.name);
+  for (const char* prefix : {"e_", "edot_"})
+    for (const TaskCoordinate& c : coords) column(prefix, c.rate_name);
+  for (int i = 1; i <= nq; ++i) column("f", std::to_string(i));
+  return h;
+}
+
+void write_timeseries_csv(const std::string& path, const SimulationResult& r,
+                          const TaskSpace& space, int nq) {
   AtomicFile file(path);
   CsvWriter csv(file);
-  csv.header(tracking_csv_header());
+  csv.header(tracking_csv_header(space, nq));
+  std::vector<double> row;
   for (const Sample& s : r.samples) {
-    csv.row({s.t, s.xd.x(), s.xd.y(), s.xd.z(), s.x.x(), s.x.y(), s.x.z(), s.e.x(), s.e.y(),
-             s.e.z(), s.edot.x(), s.edot.y(), s.edot.z(), s.f(0), s.f(1), s.f(2)});
+    row.clear();
+    row.push_back(s.t);
+    for (const TaskPose* p : {&s.xd, &s.x}) {
+      const TaskVector c = space.to_file(*p);
+      row.insert(row.end(), c.data(), c.data() + c.size());
+    }
+    for (const TaskVector* v : {&s.e, &s.edot})
+      row.insert(row.end(), v->data(), v->data() + v->size());
+    row.insert(row.end(), s.f.data(), s.f.data() + s.f.size());
+    csv.row(row);
   }
   file.commit();
 }
 
 nlohmann::json table2_json(const Table2Metrics& m) {
   const Table2Report r = to_report_units(m);
-  return {{"settled", r.t_s_s.has_value()},
-          {"t_s", r.t_s_s ? nlohmann::json(*r.t_s_s) : nlohmann::json(nullptr)},
-          {"e_max_mm", r.e_max_mm},
-          {"e_tol_mm", r.e_tol_mm},
-          {"edot_max_mm_s", r.edot_max_mm_s},
-          {"edot_tol_mm_s", r.edot_tol_mm_s},
-          {"e_max_run_mm", r.e_max_run_mm}};
+  nlohmann::json j = {{"settled", r.t_s_s.has_value()},
+                      {"t_s", r.t_s_s ? nlohmann::json(*r.t_s_s) : nlohmann::json(nullptr)},
+                      {"e_max_mm", r.e_max_mm},
+                      {"e_tol_mm", r.e_tol_mm},
+                      {"edot_max_mm_s", r.edot_max_mm_s},
+                      {"edot_tol_mm_s", r.edot_tol_mm_s},
+                      {"e_max_run_mm", r.e_max_run_mm}};
+  if (r.rotation)
+    j["rotation"] = {{"e_max_mrad", r.rotation->e_max_mrad},
+                     {"e_tol_mrad", r.rotation->e_tol_mrad},
+                     {"edot_max_mrad_s", r.rotation->edot_max_mrad_s},
+                     {"edot_tol_mrad_s", r.rotation->edot_tol_mrad_s},
+                     {"e_max_run_mrad", r.rotation->e_max_run_mrad}};
+  return j;
 }
 
 std::optional<double> metric_mm(const std::optional<Table2Metrics>& m,
@@ -42,6 +75,14 @@ std::string table2_csv_cells(const std::optional<Table2Metrics>& m) {
   return format_double(m->t_s) + ',' + format_double(1e3 * m->e_max) + ',' +
          format_double(1e3 * m->e_tol) + ',' + format_double(1e3 * m->edot_max) + ',' +
          format_double(1e3 * m->edot_tol) + ',' + format_double(1e3 * m->e_max_run);
+}
+
+std::string rotation_csv_cells(const std::optional<Table2Metrics>& m) {
+  if (!m || !m->rotation) return ",,,,";
+  const ErrorExtrema& r = *m->rotation;
+  return format_double(1e3 * r.e_max) + ',' + format_double(1e3 * r.e_tol) + ',' +
+         format_double(1e3 * r.edot_max) + ',' + format_double(1e3 * r.edot_tol) + ',' +
+         format_double(1e3 * r.e_max_run);
 }
 
 std::string run_status_csv_cells(const TrackingOutcome& o) {

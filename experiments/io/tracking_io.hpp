@@ -4,13 +4,31 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "solvers/tracking.hpp"
 
 namespace pkmlab {
 
-// t, xd_x..z, x_x..z, e_x..z, edot_x..z, f1..f3 (SI units), atomically.
-void write_timeseries_csv(const std::string& path, const SimulationResult& r);
+// The columns of a closed-loop time series of a machine with the task space `space` and nq
+// actuated joints, in order:
+//   t (s);
+//   xd_<c>, then x_<c>: the desired and the true pose, each coordinate c as files give it
+//     (m; R^3 x SO(3): x, y, z, then roll, pitch, yaw in deg);
+//   e_<v>, then edot_<v>: e = x_d (-) x and e_dot for each coordinate v of the velocity (SI: m,
+//     m/s; R^3 x SO(3): x, y, z, then rx, ry, rz, the rotation about the world's axes, rad, rad/s);
+//   f1..f<nq>: the actuator forces (N, or N m on a revolute joint).
+// For the translational machines (R^3): t, xd_x..z, x_x..z, e_x..z, edot_x..z, f1..f3.
+std::vector<std::string> tracking_csv_header(const TaskSpace& space, int nq);
+
+// The run's samples under tracking_csv_header(space, nq), atomically; for a machine, its space
+// and joints.
+void write_timeseries_csv(const std::string& path, const SimulationResult& r,
+                          const TaskSpace& space, int nq);
+inline void write_timeseries_csv(const std::string& path, const SimulationResult& r,
+                                 const Machine& machine) {
+  write_timeseries_csv(path, r, machine.task_space(), machine.nq());
+}
 
 // {"status": "ok" | "failed", "failure": {...} | null, "settled": bool, "t_s": s | null,
 //  "e_max_mm", "e_tol_mm", "edot_max_mm_s", "edot_tol_mm_s", "peak_force_N", "solver": {...}}.
@@ -21,7 +39,9 @@ nlohmann::json outcome_json(const TrackingOutcome& o);
 void add_controller_parameters(nlohmann::json& j, const Controller& c);
 
 // The Table-2 metrics in report units: {"settled", "t_s" (s or null), "e_max_mm", "e_tol_mm",
-// "edot_max_mm_s", "edot_tol_mm_s", "e_max_run_mm" (max |e| over the whole run)}.
+// "edot_max_mm_s", "edot_tol_mm_s", "e_max_run_mm" (max |e| over the whole run)}, all of the
+// translations; with rotations also "rotation": {"e_max_mrad", "e_tol_mrad", "edot_max_mrad_s",
+// "edot_tol_mrad_s", "e_max_run_mrad"}.
 nlohmann::json table2_json(const Table2Metrics& m);
 // 1e3 x a metric (m to mm), nullopt without metrics.
 std::optional<double> metric_mm(const std::optional<Table2Metrics>& m,
@@ -31,6 +51,11 @@ std::optional<double> metric_mm(const std::optional<Table2Metrics>& m,
 // "t_s,e_max_mm,e_tol_mm,edot_max_mm_s,edot_tol_mm_s,e_max_run_mm" (shortest round-trip text;
 // t_s empty when not settled), all six empty without metrics.
 std::string table2_csv_cells(const std::optional<Table2Metrics>& m);
+// The rotations' metrics as five CSV cells (mrad, mrad/s; all empty without them), for a machine
+// with orientation; kRotationCsvColumns names them.
+inline constexpr const char* kRotationCsvColumns =
+    "e_max_mrad,e_tol_mrad,edot_max_mrad_s,edot_tol_mrad_s,e_max_run_mrad";
+std::string rotation_csv_cells(const std::optional<Table2Metrics>& m);
 // The cells "status,failure" of a run's row: "ok," or "failed,<kind: message>" (CSV-quoted), so
 // that a failed run's empty metrics are not read as a run that did not settle.
 std::string run_status_csv_cells(const TrackingOutcome& o);

@@ -19,6 +19,7 @@
 #include "core/errors.hpp"
 #include "experiments/io/csv_read.hpp"
 #include "experiments/io/guard.hpp"
+#include "experiments/io/tracking_io.hpp"
 
 #ifndef PKMLAB_GNUPLOT
 #define PKMLAB_GNUPLOT "gnuplot"
@@ -29,13 +30,6 @@ namespace pkmlab {
 namespace fs = std::filesystem;
 
 const char* default_gnuplot_executable() { return PKMLAB_GNUPLOT; }
-
-const std::vector<std::string>& tracking_csv_header() {
-  static const std::vector<std::string> h = {"t",      "xd_x", "xd_y", "xd_z", "x_x",    "x_y",
-                                             "x_z",    "e_x",  "e_y",  "e_z",  "edot_x", "edot_y",
-                                             "edot_z", "f1",   "f2",   "f3"};
-  return h;
-}
 
 namespace {
 
@@ -315,9 +309,10 @@ void check_series(const std::string& what, const std::string& out_base,
 }  // namespace
 
 void plot_tracking_figure(const std::string& csv_path, const std::string& out_base,
-                          const std::string& title, const FigureOptions& options, bool torques) {
+                          const std::string& title, const TaskSpace& space,
+                          const JointInfos& joints, const FigureOptions& options) {
   CsvReadOptions ro;
-  ro.expect_header = tracking_csv_header();
+  ro.expect_header = tracking_csv_header(space, static_cast<int>(joints.size()));
   const CsvTable tab = read_csv(csv_path, ro);
   if (tab.rows() < 2)
     throw Error(csv_path + ": " + std::to_string(tab.rows()) +
@@ -334,15 +329,34 @@ void plot_tracking_figure(const std::string& csv_path, const std::string& out_ba
     std::vector<std::pair<std::string, std::string>> curves;  // column, legend (enhanced)
     double scale;
   };
-  const std::vector<TrackingPanel> panels = {
-      {"Position error (mm)", {{"e_x", "e_x"}, {"e_y", "e_y"}, {"e_z", "e_z"}}, 1e3},
-      {"Velocity error (mm/s)", {{"edot_x", "ė_x"}, {"edot_y", "ė_y"}, {"edot_z", "ė_z"}}, 1e3},
-      torques
-          ? TrackingPanel{"Joint torque (N m)", {{"f1", "τ_1"}, {"f2", "τ_2"}, {"f3", "τ_3"}}, 1.0}
-          : TrackingPanel{"Actuation force (N)",
-                          {{"f1", "f_1"}, {"f2", "f_2"}, {"f3", "f_3"}},
-                          1.0},
-  };
+  // The errors' panels from the task space's coordinates: translations (mm, mm/s) and, with
+  // orientation, rotations (mrad, mrad/s); then one panel per kind of joint effort.
+  std::vector<TrackingPanel> panels;
+  for (const bool rate : {false, true}) {
+    for (const bool rotation : {false, true}) {
+      TrackingPanel p{"", {}, 1e3};
+      for (const TaskCoordinate& c : space.coordinates()) {
+        if (c.rotation != rotation) continue;
+        const std::string sub = c.rate_name.size() == 1 ? c.rate_name : "{" + c.rate_name + "}";
+        p.curves.emplace_back((rate ? "edot_" : "e_") + c.rate_name, (rate ? "ė_" : "e_") + sub);
+        p.scale = c.to_error;
+        const std::string unit = c.error_unit + (rate ? "/s" : "");
+        p.ylabel = (rate       ? rotation ? "Angular velocity error (" : "Velocity error ("
+                    : rotation ? "Orientation error ("
+                               : "Position error (") +
+                   unit + ")";
+      }
+      if (!p.curves.empty()) panels.push_back(std::move(p));
+    }
+  }
+  for (const bool torque : {false, true}) {
+    TrackingPanel p{torque ? "Joint torque (N m)" : "Actuation force (N)", {}, 1.0};
+    for (std::size_t i = 0; i < joints.size(); ++i)
+      if ((joints[i].force_unit == "N m") == torque)
+        p.curves.emplace_back("f" + std::to_string(i + 1),
+                              (torque ? "τ_" : "f_") + std::to_string(i + 1));
+    if (!p.curves.empty()) panels.push_back(std::move(p));
+  }
   std::vector<std::vector<XY>> data;
   for (const TrackingPanel& p : panels) {
     data.emplace_back();
@@ -352,7 +366,8 @@ void plot_tracking_figure(const std::string& csv_path, const std::string& out_ba
 
   const Body body = [&](Gnuplot& gp) {
     gp << "reset\nset encoding utf8\n";
-    gp << "set multiplot layout 3,1 title " << gp_quote(title) << " noenhanced\n";
+    gp << "set multiplot layout " << panels.size() << ",1 title " << gp_quote(title)
+       << " noenhanced\n";
     gp << "set xrange [" << t.front() << ":" << t.back() << "]\n";
     gp << "set xlabel 'Time (s)'\n";
     gp << "set grid xtics ytics lc rgb '#d0d0d0' lw 1 dt 1\n";

@@ -16,6 +16,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/machine.hpp"
+
 namespace pkmlab {
 
 // Rewrites the PDF's /CreationDate (cairo 1.16 writes the wall clock even with SOURCE_DATE_EPOCH)
@@ -33,20 +35,21 @@ struct FigureOptions {
   int height_px = 1000;
 };
 
-// The header of a closed-loop time-series CSV (SI units: s, m, m/s, N).
-const std::vector<std::string>& tracking_csv_header();
-
-// The paper's tracking figure (Figs. 9, 11, 12, 14): three stacked panels against time (s),
-//   position error e_x, e_y, e_z (mm); velocity error (mm/s); actuation forces f1, f2, f3 (N),
-// from a CSV with exactly tracking_csv_header(). `title` is printed literally (no markup).
-// `torques`: the joints are revolute (the Delta's), the third panel is "Joint torque (N m)",
-// tau_1..tau_3.
+// The paper's tracking figure (Figs. 9, 11, 12, 14): stacked panels against time (s), from a
+// closed-loop time series of a machine with the task space `space` and the actuated joints
+// `joints` (a CSV with exactly tracking_csv_header(space, joints.size()),
+// experiments/io/tracking_io.hpp):
+//   position error e_x, e_y, e_z (mm); with orientation, the orientation error e_rx.. (mrad);
+//   velocity error (mm/s); with orientation, the angular velocity error (mrad/s);
+//   actuation forces f_1.. (N) of the prismatic joints; joint torques tau_1.. (N m) of the
+//   revolute ones (the Delta's).
+// `title` is printed literally (no markup).
 // Throws pkmlab::Error for a missing CSV, another header, a non-numeric, empty or non-finite
 // cell (naming file, line and column), fewer than 2 rows or a time column that does not
 // increase, and for a failed rendering (naming the figure and the CSV).
 void plot_tracking_figure(const std::string& csv_path, const std::string& out_base,
-                          const std::string& title, const FigureOptions& options = {},
-                          bool torques = false);
+                          const std::string& title, const TaskSpace& space,
+                          const JointInfos& joints, const FigureOptions& options = {});
 
 // A general line plot for later figures.
 struct Series {

@@ -49,9 +49,11 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info,
   std::ostringstream csv;
   const bool saturation = plant_saturates(plant);
   const bool sampled = scenario_.options().mode == ControlMode::Sampled;
+  const bool rotations = plant.machine().task_space().has_orientation();
   csv << "controller,uncertainty_factor,status,failure,t_s,e_max_mm,e_tol_mm,edot_max_mm_s,edot_"
          "tol_mm_s,"
          "e_max_run_mm,"
+      << (rotations ? std::string(kRotationCsvColumns) + "," : std::string())
       << kStabilityCsvColumns << (saturation ? ",saturated_s" : "")
       << (sampled ? std::string(",") + kMarginCsvColumns : std::string()) << '\n';
   nlohmann::json all = nlohmann::json::array();
@@ -70,7 +72,7 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info,
     const std::string stem = job.key + "_" + format_double(job.factor);
     // (The other name's file of an earlier run goes at the commit: the set's file list.)
     const fs::path ts = dir / "timeseries" / (stem + (o.ok() ? ".csv" : ".failed.csv"));
-    write_timeseries_csv(ts.string(), o.run);
+    write_timeseries_csv(ts.string(), o.run, plant.machine());
     nlohmann::json j = outcome_json(o);
     j["controller"] = job.label;
     j["key"] = job.key;
@@ -83,7 +85,9 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info,
     if (outcomes) outcomes->push_back(o);
     csv << csv_field(job.label) << ',' << format_double(job.factor) << ','
         << run_status_csv_cells(o) << ',' << table2_csv_cells(o.ok() ? o.metrics : std::nullopt)
-        << ',' << stability_csv_cells(o.stability, o.run.ok);
+        << ',';
+    if (rotations) csv << rotation_csv_cells(o.ok() ? o.metrics : std::nullopt) << ',';
+    csv << stability_csv_cells(o.stability, o.run.ok);
     if (saturation) csv << ',' << (o.ok() ? format_double(o.saturated_s) : std::string());
     if (sampled) csv << ',' << margin_csv_cells(o.margin);
     csv << '\n';
@@ -98,6 +102,12 @@ int Table2Study::run(const std::string& out_dir, const RunInfo& info,
               ? fmt::format("LIMIT CYCLE {:.1f} Hz", o.stability.frequency_hz)
               : verdict_name(o.stability.verdict),
           1e3 * o.run.stats.wall_time_s);
+      if (m.rotation)
+        fmt::print(
+            "         rotations: e_max {:8.4f} mrad  e_tol {:8.4f} mrad  edot_max {:8.4f} "
+            "mrad/s  edot_tol {:8.4f} mrad/s\n",
+            1e3 * m.rotation->e_max, 1e3 * m.rotation->e_tol, 1e3 * m.rotation->edot_max,
+            1e3 * m.rotation->edot_tol);
       if (conv) fmt::print("           convergence: {}\n", conv->summary);
     } else {
       ++failures;

@@ -352,5 +352,93 @@ TEST(Table2Metrics, ReportUnits) {
   EXPECT_FALSE(to_report_units(m).t_s_s.has_value());
 }
 
+// ---------------------------------------------------------------------------------------------
+// A task space with orientation: translations (m) and rotations (rad) are two groups, each with
+// its own threshold and extrema; the run settles when both have.
+
+// Components 0..2 from `trans`, 3..5 from `rot`, rotations from 3.
+ErrorSeries sample6(const Signal& trans, const Signal& rot, const std::vector<double>& t) {
+  ErrorSeries out;
+  out.t = t;
+  out.rotations_from = 3;
+  for (const double tk : t) {
+    TaskVector e(6), ed(6);
+    for (int i = 0; i < 3; ++i) {
+      e(i) = trans.e(i, tk), ed(i) = trans.edot(i, tk);
+      e(3 + i) = rot.e(i, tk), ed(3 + i) = rot.edot(i, tk);
+    }
+    out.e.push_back(e);
+    out.edot.push_back(ed);
+  }
+  return out;
+}
+
+TEST(Table2Metrics, RotationsAreAGroupOfTheirOwn) {
+  const auto t = grid(0.0, kT, kDt);
+  const double a_rot = 0.5;  // rad: far above the translations', so pooling them would show
+  const Vec3 b(3e-3, -1e-3, 2e-3), b_rot(0.2, 0.4, -0.1);
+  const double tau = 0.1;
+  // The rotations settle later or earlier than the translations, by their time constant.
+  for (const double tau_rot : {0.3, 0.05}) {
+    const Signal f = forced_sine(), f_rot = forced_sine(a_rot);
+    const Signal r = with_transient(f, b, tau), r_rot = with_transient(f_rot, b_rot, tau_rot);
+    const Table2Metrics m = table2_metrics(sample6(r, r_rot, t), sample6(f, f_rot, t));
+    ASSERT_TRUE(m.rotation.has_value());
+    EXPECT_NEAR(m.transient_threshold, 0.02 * kA, 1e-15);
+    EXPECT_NEAR(m.rotation->transient_threshold, 0.02 * a_rot, 1e-14);
+    // Each group's first time below its threshold (closed form, as above); t_s is the later.
+    const double t_trans = tau * std::log(3e-3 / (0.02 * kA));
+    const double t_rot = tau_rot * std::log(0.4 / (0.02 * a_rot));
+    const double t_star = std::max(t_trans, t_rot);
+    ASSERT_TRUE(m.t_s.has_value());
+    EXPECT_GT(*m.t_s, t_star - 1e-12) << tau_rot;
+    EXPECT_LE(*m.t_s, t_star + kDt + 1e-12) << tau_rot;
+    // Both groups' extrema over the same window, each against its own signal densely evaluated.
+    const Dense de = dense_extrema(r.e, *m.t_s, kT), de_rot = dense_extrema(r_rot.e, *m.t_s, kT);
+    const double tol_e = sampling_tol(std::pow(2.0 * kPi, 2) * kA + 0.02 * kA / (tau * tau));
+    const double tol_rot = sampling_tol(std::pow(2.0 * kPi, 2) * a_rot + 0.4 / (tau_rot * tau_rot));
+    EXPECT_NEAR(m.e_max, de.abs_max, tol_e);
+    EXPECT_NEAR(m.e_tol, de.hi - de.lo, 2.0 * tol_e);
+    EXPECT_NEAR(m.rotation->e_max, de_rot.abs_max, tol_rot);
+    EXPECT_NEAR(m.rotation->e_tol, de_rot.hi - de_rot.lo, 2.0 * tol_rot);
+    EXPECT_LT(m.e_max, 1e-2);  // no rotation pooled into the translations
+    // Over the whole run: the groups' own maxima (the transients' peaks at t = 0 bound them).
+    EXPECT_LE(m.e_max_run, kA + 3e-3 + 1e-12);
+    EXPECT_GE(m.rotation->e_max_run, 0.4 - 1e-12);
+    // Report units: mrad beside mm.
+    const Table2Report rep = to_report_units(m);
+    ASSERT_TRUE(rep.rotation.has_value());
+    EXPECT_DOUBLE_EQ(rep.rotation->e_max_mrad, 1e3 * m.rotation->e_max);
+    EXPECT_DOUBLE_EQ(rep.rotation->edot_tol_mrad_s, 1e3 * m.rotation->edot_tol);
+  }
+  // A translational series has no rotation group.
+  EXPECT_FALSE(table2_metrics(sample(forced_sine(), t), sample(forced_sine(), t)).rotation);
+}
+
+TEST(Table2Metrics, RotationGroupBadInput) {
+  const auto t = grid(0.0, 0.5, kDt);
+  const Signal f = forced_sine();
+  const Signal zero{[](int, double) { return 0.0; }, [](int, double) { return 0.0; }};
+  // A forced response without rotation has no rotational threshold.
+  EXPECT_NE(thrown_message([&] {
+              (void)table2_metrics(sample6(f, f, t), sample6(f, zero, t));
+            }).find("of the rotations is identically zero"),
+            std::string::npos);
+  // run and forced must split alike.
+  ErrorSeries forced = sample6(f, f, t);
+  forced.rotations_from = -1;
+  EXPECT_NE(thrown_message([&] {
+              (void)table2_metrics(sample6(f, f, t), forced);
+            }).find("split their components differently"),
+            std::string::npos);
+  // No translation at all.
+  ErrorSeries only_rot = sample6(f, f, t);
+  only_rot.rotations_from = 0;
+  EXPECT_NE(thrown_message([&] {
+              (void)table2_metrics(only_rot, only_rot);
+            }).find("no translational component"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace pkmlab

@@ -102,6 +102,8 @@ TEST(TaskSpace, FilesGiveRollPitchYawInDegrees) {
   EXPECT_LT((rotation_of(x).toRotationMatrix() - R).norm(), 1e-15);
   EXPECT_LT((s.to_file(x) - c).norm(), 1e-12);
   EXPECT_EQ(s.coordinates()[3].name, "roll");
+  EXPECT_EQ(s.coordinates()[3].rate_name, "rx");  // the error's: about the world's x axis
+  EXPECT_EQ(s.coordinates()[2].rate_name, "z");
   EXPECT_EQ(s.coordinates()[5].error_unit, "mrad");
   EXPECT_THROW(s.from_file(TaskVector(Vec3(1, 2, 3))), Error);
 }

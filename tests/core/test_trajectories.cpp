@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/machines/prc3/helix.hpp"
+#include "core/task_space.hpp"
 #include "core/trajectories/hold.hpp"
 #include "core/trajectory.hpp"
 #include "tests/support/numdiff.hpp"
@@ -43,6 +44,22 @@ TEST(Trajectory, HoldStaysAtItsPointAtRest) {
     EXPECT_EQ(pt.v, Vec3::Zero());
     EXPECT_EQ(pt.a, Vec3::Zero());
   }
+}
+
+// A pose with orientation: its 7 coordinates held, a twist of 6 zeros; a pose of the wrong size
+// is refused.
+TEST(Trajectory, HoldOfAPoseWithOrientation) {
+  const TaskSpace space = TaskSpace::r3_so3();
+  TaskVector c(6);
+  c << 0.01, -0.02, 0.39, 5.0, -4.0, 8.0;  // m, deg
+  const TaskPose x = space.from_file(c);
+  const HoldTrajectory hold(x, space, 2.0);
+  const TrajectoryPoint pt = hold.sample(0.7);
+  EXPECT_EQ(pt.p, x);
+  EXPECT_EQ(pt.v.size(), 6);
+  EXPECT_EQ(pt.v, TaskVector::Zero(6));
+  EXPECT_EQ(pt.a, TaskVector::Zero(6));
+  EXPECT_THROW(HoldTrajectory(Vec3(0, 0, 0.39), space, 2.0), Error);
 }
 
 }  // namespace

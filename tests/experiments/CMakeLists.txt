@@ -1,4 +1,5 @@
-pkmlab_add_test(test_experiments SOURCES test_config.cpp test_io.cpp test_plot.cpp test_report_bench.cpp
+pkmlab_add_test(test_experiments SOURCES test_config.cpp test_io.cpp test_plot.cpp test_tracking_io.cpp
+                test_report_bench.cpp
                 test_report_machines.cpp
                 test_convergence.cpp test_output_set.cpp test_config_compose.cpp
                 LIBS pkm_experiments)

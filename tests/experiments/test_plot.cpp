@@ -17,9 +17,12 @@
 #include <vector>
 
 #include "core/errors.hpp"
+#include "core/machine.hpp"
+#include "core/task_space.hpp"
 #include "core/types.hpp"
 #include "experiments/io/csv_read.hpp"
 #include "experiments/io/files.hpp"
+#include "experiments/io/tracking_io.hpp"
 #include "experiments/plots/plot.hpp"
 #include "tests/support/files.hpp"
 
@@ -55,7 +58,7 @@ class PlotTest : public ::testing::Test {
   static void write_tracking_csv(const std::string& p, std::size_t n = 401) {
     AtomicFile f(p);
     CsvWriter w(f.stream());
-    w.header(tracking_csv_header());
+    w.header(tracking_csv_header(TaskSpace::translation(), 3));
     for (std::size_t k = 0; k < n; ++k) {
       const double t = 0.005 * static_cast<double>(k);
       const Vec3 xd(0.025 * (std::sin(2 * kPi * t) - std::sin(kPi * t)),
@@ -71,6 +74,35 @@ class PlotTest : public ::testing::Test {
       const Vec3 x = xd - e;
       w.row({t, xd[0], xd[1], xd[2], x[0], x[1], x[2], e[0], e[1], e[2], ed[0], ed[1], ed[2], f3[0],
              f3[1], f3[2]});
+    }
+    f.commit();
+  }
+
+  // Three prismatic joints (the 3-PRC's kind), for the force panel.
+  static JointInfos slides(int n = 3) {
+    JointInfos j;
+    for (int i = 1; i <= n; ++i)
+      j.push_back({std::string("d").append(std::to_string(i)), "m", "N", 0.0, 1.0});
+    return j;
+  }
+
+  // A 6-DOF time series with orientation (R^3 x SO(3)): the pose's angles in degrees, the
+  // rotational errors in rad, six leg forces.
+  static void write_so3_csv(const std::string& p, std::size_t n = 201) {
+    AtomicFile f(p);
+    CsvWriter w(f.stream());
+    w.header(tracking_csv_header(TaskSpace::r3_so3(), 6));
+    for (std::size_t k = 0; k < n; ++k) {
+      const double t = 0.01 * static_cast<double>(k);
+      std::vector<double> row = {t};
+      for (int pose = 0; pose < 2; ++pose)
+        for (int i = 0; i < 6; ++i)
+          row.push_back(i < 3 ? 0.02 * std::sin(2 * kPi * t + i) : 5.0 * std::sin(2 * kPi * t + i));
+      for (int rate = 0; rate < 2; ++rate)
+        for (int i = 0; i < 6; ++i)
+          row.push_back(1e-3 * std::exp(-t / 0.2) * std::cos(2 * kPi * t + i) * (rate ? 10 : 1));
+      for (int i = 0; i < 6; ++i) row.push_back(100.0 + 10.0 * std::sin(2 * kPi * t + i));
+      w.row(row);
     }
     f.commit();
   }
@@ -136,7 +168,8 @@ TEST_F(PlotTest, TrackingFigureWritesPngAndPdf) {
   const std::string csv = path("idc_0.8.csv");
   write_tracking_csv(csv);
   const std::string base = path("fig/fig9");  // the directory is created
-  plot_tracking_figure(csv, base, "Fig. 9: IDC, masses x 0.8 (test_plot)");
+  plot_tracking_figure(csv, base, "Fig. 9: IDC, masses x 0.8 (test_plot)", TaskSpace::translation(),
+                       slides());
   expect_figure(base);
   // Nothing else is left behind: no temporary figure or log.
   EXPECT_EQ(entries(), (std::vector<std::string>{"fig", "idc_0.8.csv"}));
@@ -152,17 +185,35 @@ TEST_F(PlotTest, TrackingFigureWritesPngAndPdf) {
   }
 }
 
+// A machine with orientation: five panels (position, orientation, velocity, angular velocity,
+// forces) from its CSV; the translational header is refused for it, naming the column.
+TEST_F(PlotTest, TrackingFigureWithOrientation) {
+  const std::string csv = path("so3.csv");
+  write_so3_csv(csv);
+  const std::string base = path("so3fig");
+  plot_tracking_figure(csv, base, "H1 (test_plot)", TaskSpace::r3_so3(), slides(6));
+  expect_figure(base);
+  const std::string r3 = path("r3.csv");
+  write_tracking_csv(r3, 20);
+  const std::string m =
+      thrown([&] { plot_tracking_figure(r3, path("no"), "x", TaskSpace::r3_so3(), slides(6)); });
+  EXPECT_NE(m.find("r3.csv"), std::string::npos) << m;
+  EXPECT_FALSE(fs::exists(path("no.png")));
+}
+
 TEST_F(PlotTest, TitleWithQuotesAndMarkupIsLiteral) {
   const std::string csv = path("ts.csv");
   write_tracking_csv(csv, 50);
   const std::string base = path("odd");
-  plot_tracking_figure(csv, base, "it's \"RIDC(2)\" a_b^c {x} @ & ~ \\n\nnext");
+  plot_tracking_figure(csv, base, "it's \"RIDC(2)\" a_b^c {x} @ & ~ \\n\nnext",
+                       TaskSpace::translation(), slides());
   expect_figure(base);
 }
 
 TEST_F(PlotTest, MissingCsvThrowsNamingIt) {
   const std::string csv = path("nope.csv");
-  const std::string m = thrown([&] { plot_tracking_figure(csv, path("f"), "x"); });
+  const std::string m = thrown(
+      [&] { plot_tracking_figure(csv, path("f"), "x", TaskSpace::translation(), slides()); });
   EXPECT_NE(m.find(csv), std::string::npos) << m;
   EXPECT_NE(m.find("No such file"), std::string::npos) << m;
   EXPECT_FALSE(fs::exists(path("f.png")));
@@ -174,7 +225,8 @@ TEST_F(PlotTest, WrongHeaderThrowsNamingFileLineAndColumn) {
   std::string text = slurp(csv);
   text.replace(text.find("e_y"), 3, "ey");
   spit(csv, text);
-  const std::string m = thrown([&] { plot_tracking_figure(csv, path("f"), "x"); });
+  const std::string m = thrown(
+      [&] { plot_tracking_figure(csv, path("f"), "x", TaskSpace::translation(), slides()); });
   EXPECT_NE(m.find(csv + ":1: column 9"), std::string::npos) << m;
   EXPECT_NE(m.find("expected 'e_y', found 'ey'"), std::string::npos) << m;
   EXPECT_FALSE(fs::exists(path("f.png")));
@@ -182,7 +234,8 @@ TEST_F(PlotTest, WrongHeaderThrowsNamingFileLineAndColumn) {
 
   // A missing column, and an extra one.
   spit(csv, "t,xd_x\n0,1\n");
-  const std::string m2 = thrown([&] { plot_tracking_figure(csv, path("f"), "x"); });
+  const std::string m2 = thrown(
+      [&] { plot_tracking_figure(csv, path("f"), "x", TaskSpace::translation(), slides()); });
   EXPECT_NE(m2.find(csv + ":1: unexpected header: expected 16 columns, found 2"), std::string::npos)
       << m2;
 }
@@ -199,7 +252,8 @@ TEST_F(PlotTest, NanOrTextCellThrowsNamingFileLineAndColumn) {
                         Case{"1e999", "out of the range of double"},
                         Case{"", "empty cell where a number is required"}}) {
     spit(csv, with_cell(good, 5, 9, c.cell));  // data row 5 = line 6; column 9 = e_y
-    const std::string m = thrown([&] { plot_tracking_figure(csv, path("f"), "x"); });
+    const std::string m = thrown(
+        [&] { plot_tracking_figure(csv, path("f"), "x", TaskSpace::translation(), slides()); });
     EXPECT_NE(m.find(csv + ":6: column 9 ('e_y'): "), std::string::npos) << c.cell << ": " << m;
     EXPECT_NE(m.find(c.why), std::string::npos) << c.cell << ": " << m;
   }
@@ -209,12 +263,15 @@ TEST_F(PlotTest, NanOrTextCellThrowsNamingFileLineAndColumn) {
 TEST_F(PlotTest, TooFewRowsOrTimeNotIncreasingThrows) {
   const std::string csv = path("ts.csv");
   write_tracking_csv(csv, 1);
-  EXPECT_NE(thrown([&] { plot_tracking_figure(csv, path("f"), "x"); }).find("at least 2"),
+  EXPECT_NE(thrown([&] {
+              plot_tracking_figure(csv, path("f"), "x", TaskSpace::translation(), slides());
+            }).find("at least 2"),
             std::string::npos);
   clear_inputs();  // a new run: the CSV the figure read may be written again
   write_tracking_csv(csv, 10);
   spit(csv, with_cell(slurp(csv), 4, 1, "0"));
-  const std::string m = thrown([&] { plot_tracking_figure(csv, path("f"), "x"); });
+  const std::string m = thrown(
+      [&] { plot_tracking_figure(csv, path("f"), "x", TaskSpace::translation(), slides()); });
   EXPECT_NE(m.find(csv + ":5: column 1 ('t'): time does not increase"), std::string::npos) << m;
 }
 
@@ -240,7 +297,8 @@ TEST_F(PlotTest, FailedGnuplotLeavesNoFigureAndNamesFigureAndCsv) {
   for (const Case& c : cases) {
     FigureOptions o;
     o.gnuplot = c.gnuplot;
-    const std::string m = thrown([&] { plot_tracking_figure(csv, base, "t", o); });
+    const std::string m = thrown(
+        [&] { plot_tracking_figure(csv, base, "t", TaskSpace::translation(), slides(), o); });
     EXPECT_NE(m.find(c.why), std::string::npos) << c.gnuplot << ": " << m;
     EXPECT_NE(m.find(base + ".png"), std::string::npos) << m;
     EXPECT_NE(m.find(csv), std::string::npos) << m;
@@ -251,7 +309,7 @@ TEST_F(PlotTest, FailedGnuplotLeavesNoFigureAndNamesFigureAndCsv) {
   FigureOptions o;
   o.gnuplot = cases[2].gnuplot;
   EXPECT_NE(thrown([&] {
-              plot_tracking_figure(csv, base, "t", o);
+              plot_tracking_figure(csv, base, "t", TaskSpace::translation(), slides(), o);
             }).find("undefined function: no_such_function"),
             std::string::npos);
   // No temporary files remain.

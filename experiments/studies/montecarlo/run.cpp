@@ -121,7 +121,8 @@ int replay_trial(Study& study, std::uint64_t seed, std::int64_t k, const fs::pat
       fmt::print("  {:10s} FAILED ({}, in {}): {}\n", sc.label, o.reason, o.failed_in, o.message);
     }
     if (o.failed_in != "machine")
-      write_timeseries_csv((out / (sc.key + (o.ok ? ".csv" : ".failed.csv"))).string(), keep.run);
+      write_timeseries_csv((out / (sc.key + (o.ok ? ".csv" : ".failed.csv"))).string(), keep.run,
+                           study.machine());
     fmt::print("    row: {}\n", trial_csv_row(d, sc.key, o));
   }
   RunInfo info = run_info(command_line, opt.config, root, seed);
