@@ -123,4 +123,38 @@ TaskPose TaskSpace::from_file(const TaskVector& c) const {
   return x;
 }
 
+TaskMatrix inverse_of(const TaskMatrix& M) {
+  return with_dimension(M.rows(), [&M](auto n) -> TaskMatrix {
+    return typename Dim<n()>::Matrix(as_dim<n()>(M)).inverse();
+  });
+}
+
+TaskVector solve_spd(const TaskMatrix& M, const TaskVector& b) {
+  return with_dimension(M.rows(), [&](auto n) -> TaskVector {
+    // Solved into the fixed-size type (Eigen unrolls its triangular solves there).
+    const typename Dim<n()>::Vector x =
+        typename Dim<n()>::Matrix(as_dim<n()>(M)).llt().solve(as_dim<n()>(b));
+    return x;
+  });
+}
+
+TaskVector mul_general(const TaskMatrix& A, const TaskVector& x) {
+  TaskVector out;
+  out.noalias() = A * x;
+  return out;
+}
+
+TaskVector mul(const TaskMatrix& A, const Vec3& x) {
+  if (A.rows() == 3 && A.cols() == 3) return as_dim<3>(A) * x;
+  return A * x;
+}
+
+TaskMatrix mul(const TaskMatrix& A, const TaskMatrix& B) {
+  if (A.rows() == 3 && A.cols() == 3 && B.rows() == 3 && B.cols() == 3)
+    return Mat3(as_dim<3>(A) * as_dim<3>(B));
+  if (A.rows() == 6 && A.cols() == 6 && B.rows() == 6 && B.cols() == 6)
+    return Mat6(as_dim<6>(A) * as_dim<6>(B));
+  return A * B;
+}
+
 }  // namespace pkmlab

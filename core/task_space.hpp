@@ -127,19 +127,22 @@ class TaskSpace {
   std::vector<TaskCoordinate> coordinates_;
 };
 
-// f(M) with the square M as one of Eigen's fixed-size matrices for the dimensions of pkmlab's
-// machines (3, 6; as it is otherwise): decompositions and inverses in fixed-size arithmetic, as
-// fast as before the types had the machine's size and with the same floating-point operations.
+// Off the hot path (the decompositions of bounds, decay rates and conditioning, run once per
+// run or per controller): f(M) with M a fixed 3 x 3 for three coordinates, which keeps the 3-DOF
+// machines' floating-point operations and so their results' digits, else as it is (the
+// fixed-capacity dynamic type, no allocation). Not instantiated for a fixed 6 x 6: Eigen's
+// EigenSolver and JacobiSVD of one are among the slowest code of the build to compile (most of a
+// minute each under the sanitizers), for no speed that matters here.
 template <class F>
-auto with_fixed_size(const TaskMatrix& M, F&& f) {
-  switch (M.rows()) {
-    case 3:
-      return f(Mat3(M));
-    case 6:
-      return f(Mat6(M));
-    default:
-      return f(M);
-  }
+auto with_fixed_3x3(const TaskMatrix& M, F&& f) {
+  if (M.rows() == 3 && M.cols() == 3) return f(Mat3(M));
+  return f(M);
+}
+// The same for a dimension: f(N) with N = 3 for three coordinates, Eigen::Dynamic otherwise.
+template <class F>
+auto with_dimension_3(Eigen::Index n, F&& f) {
+  if (n == 3) return f(std::integral_constant<int, 3>{});
+  return f(std::integral_constant<int, Eigen::Dynamic>{});
 }
 // f(N) with N an std::integral_constant: 3 or 6 for those dimensions, Eigen::Dynamic otherwise,
 // so that f can write a formula once in the types Dim<N>::Vector / Matrix and run it in Eigen's
@@ -243,11 +246,15 @@ EIGEN_ALWAYS_INLINE bool all_finite(const V& v) {
 
 // A x and A B in Eigen's fixed-size arithmetic for the square dimensions 3 and 6: a machine of
 // pkmlab's today gets the very floating-point operations of its fixed types (Eigen's dynamic-size
-// product sums in another order), so that its results did not move with the types.
+// product sums in another order), so that its results did not move with the types. The
+// fixed-size products of vectors are inline (the right-hand side's); the other sizes and the
+// matrix products are out of line (core/task_space.cpp): Eigen's general products, instantiated in
+// every file that includes this header, cost each file seconds of compile time.
+TaskVector mul_general(const TaskMatrix& A, const TaskVector& x);  // A x, any sizes
 inline TaskVector mul(const TaskMatrix& A, const TaskVector& x) {
   if (A.rows() == 3 && A.cols() == 3) return as_dim<3>(A) * as_dim<3>(x);
   if (A.rows() == 6 && A.cols() == 6) return as_dim<6>(A) * as_dim<6>(x);
-  return A * x;
+  return mul_general(A, x);
 }
 // out = A x as mul(A, x) computes it, written in place (no temporary vector).
 inline void mul_to(TaskVector& out, const TaskMatrix& A, const TaskVector& x) {
@@ -258,36 +265,18 @@ inline void mul_to(TaskVector& out, const TaskMatrix& A, const TaskVector& x) {
     out.resize(6);
     as_dim<6>(out).noalias() = as_dim<6>(A) * as_dim<6>(x);
   } else {
-    out.noalias() = A * x;
+    out = mul_general(A, x);
   }
 }
-inline TaskVector mul(const TaskMatrix& A, const Vec3& x) {
-  if (A.rows() == 3 && A.cols() == 3) return as_dim<3>(A) * x;
-  return A * x;
-}
+TaskVector mul(const TaskMatrix& A, const Vec3& x);
 // (A B evaluated into a fixed-size matrix first: Eigen's product into a destination of dynamic
 // size may take its vectorised path, which sums each coefficient in another order.)
-inline TaskMatrix mul(const TaskMatrix& A, const TaskMatrix& B) {
-  if (A.rows() == 3 && A.cols() == 3 && B.rows() == 3 && B.cols() == 3)
-    return Mat3(as_dim<3>(A) * as_dim<3>(B));
-  if (A.rows() == 6 && A.cols() == 6 && B.rows() == 6 && B.cols() == 6)
-    return Mat6(as_dim<6>(A) * as_dim<6>(B));
-  return A * B;
-}
-// M^-1 (3 x 3: by cofactors, as Eigen's fixed-size inverse).
-inline TaskMatrix inverse_of(const TaskMatrix& M) {
-  return with_dimension(M.rows(), [&M](auto n) -> TaskMatrix {
-    return typename Dim<n()>::Matrix(as_dim<n()>(M)).inverse();
-  });
-}
-// x = M^-1 b for a symmetric positive-definite M (Cholesky).
-inline TaskVector solve_spd(const TaskMatrix& M, const TaskVector& b) {
-  return with_dimension(M.rows(), [&](auto n) -> TaskVector {
-    // Solved into the fixed-size type (Eigen unrolls its triangular solves there).
-    const typename Dim<n()>::Vector x =
-        typename Dim<n()>::Matrix(as_dim<n()>(M)).llt().solve(as_dim<n()>(b));
-    return x;
-  });
-}
+TaskMatrix mul(const TaskMatrix& A, const TaskMatrix& B);
+// M^-1 (3 x 3: by cofactors, as Eigen's fixed-size inverse). Out of line, as solve_spd: Eigen's
+// fixed 6 x 6 inverse and Cholesky, instantiated in every file that includes this header, took
+// about 12 s of each file's compile time under the sanitizers.
+TaskMatrix inverse_of(const TaskMatrix& M);
+// x = M^-1 b for a symmetric positive-definite M (Cholesky; in fixed size for 3 and 6).
+TaskVector solve_spd(const TaskMatrix& M, const TaskVector& b);
 
 }  // namespace pkmlab

@@ -154,7 +154,7 @@ StabilityVerdict stability_of(const Plant& plant, const SimulationResult& run,
   if (joint > 0.0 && !run.samples.empty() && !options.sensor.exact_state) {
     const auto s = plant.machine().create_state();
     plant.machine().kinematics(run.samples.front().xd, *s);
-    count_m = joint * with_fixed_size(s->J_inv, [](const auto& m) {
+    count_m = joint * with_fixed_3x3(s->J_inv, [](const auto& m) {
                 return Eigen::JacobiSVD<std::decay_t<decltype(m)>>(m).singularValues()(0);
               });
   }

@@ -119,7 +119,7 @@ std::optional<double> PassivityBasedRobustController::slowest_decay_rate(
     Regressor Y;
     m.regressor(s, pt.v, pt.a, pt.v, Y);
     const TaskMatrix G = mul(inverse_of(d.M), TaskMatrix(d.C + k_eff_of(Y, p)));
-    const double r_decay = with_fixed_size(G, [](const auto& g) {
+    const double r_decay = with_fixed_3x3(G, [](const auto& g) {
       return Eigen::EigenSolver<std::decay_t<decltype(g)>>(g, false)
           .eigenvalues()
           .real()

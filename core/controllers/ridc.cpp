@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "core/analysis/lyapunov.hpp"
 #include "core/analysis/poles.hpp"
@@ -207,20 +208,25 @@ RidcBounds compute_ridc_bounds(const Machine& truth, const Machine& model, const
     truth.prototype_dynamics(*s, pt.v, rb);
     TaskSpaceDynamics hat;
     model.task_space_dynamics(*s, pt.v, hat);
-    // In Dim<N> (Eigen's fixed-size arithmetic for 3 and 6 coordinates).
-    with_dimension(rb.M.rows(), [&](auto n) {
+    // In Dim<N> (Eigen's fixed-size arithmetic for 3 coordinates, the digits of the 3-DOF
+    // machines' bounds; off the hot path, so of fixed capacity for 6).
+    with_dimension_3(rb.M.rows(), [&](auto n) {
       constexpr int N = n();
       using Matrix = typename Dim<N>::Matrix;
-      const Matrix M_inv = Matrix(as_dim<N>(rb.M)).inverse();
-      const double alpha = Eigen::JacobiSVD<Matrix>(Matrix::Identity(M_inv.rows(), M_inv.cols()) -
-                                                    M_inv * as_dim<N>(hat.M))
-                               .singularValues()(0);
+      // (Square: a dynamic-size SVD needs no QR preconditioner, whose code is most of its own.)
+      using Svd = std::conditional_t<N == Eigen::Dynamic,
+                                     Eigen::JacobiSVD<Matrix, Eigen::NoQRPreconditioner>,
+                                     Eigen::JacobiSVD<Matrix>>;
+      const Matrix M_inv = inverse_of(rb.M);  // (for 3: Mat3's inverse, as before)
+      const double alpha =
+          Svd(Matrix::Identity(M_inv.rows(), M_inv.cols()) - M_inv * as_dim<N>(hat.M))
+              .singularValues()(0);
       b.X_M = std::max(b.X_M, as_dim<N>(pt.a).norm());
       if (alpha > b.alpha) {
         b.alpha = alpha;
         t_alpha = t;
       }
-      b.M_M = std::max(b.M_M, Eigen::JacobiSVD<Matrix>(M_inv).singularValues()(0));
+      b.M_M = std::max(b.M_M, Svd(M_inv).singularValues()(0));
       b.Phi = std::max(
           b.Phi, (as_dim<N>(hat.C) * as_dim<N>(pt.v) + as_dim<N>(hat.G) - as_dim<N>(rb.h)).norm());
     });
