@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "core/controllers/sliding_reference.hpp"
 #include "core/errors.hpp"
@@ -83,10 +84,9 @@ void AdaptiveController::initial_state(double* z) const {
 JointVector AdaptiveController::joint_forces(const ControlInput& in, ControllerData& data) const {
   if (in.kin == nullptr) throw Error("adaptive: ControlInput::kin is null");
   // In Dim<N> (fixed size for 3 and 6 coordinates); the regressor's columns as Dim<N> views.
-  return with_square_dimension(in.kin->J_inv, [&](auto dim) -> JointVector {
-    constexpr int N = dim();
+  return with_sliding_reference(*this, in, params_.Lambda, [&](const auto& ref) -> JointVector {
+    constexpr int N = std::decay_t<decltype(ref)>::kN;
     using V = typename Dim<N>::Vector;
-    const SlidingReference<N> ref = sliding_reference<N>(model(), task_space(), in, params_.Lambda);
     const V& r = ref.r;
     const Regressor& Y = ref.Y;
     const Eigen::Index n = theta0_.size(), rows = Y.rows();

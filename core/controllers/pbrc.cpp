@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "core/analysis/poles.hpp"
 #include "core/controllers/sliding_reference.hpp"
@@ -75,20 +76,16 @@ JointVector PassivityBasedRobustController::joint_forces(const ControlInput& in,
                                                          ControllerData& data) const {
   if (in.kin == nullptr) throw Error("pbrc: ControlInput::kin is null");
   // In Dim<N> (fixed size for 3 and 6 coordinates; the law on a fixed 3 x 3 regressor).
-  return with_square_dimension(in.kin->J_inv, [&](auto dim) -> JointVector {
-    constexpr int N = dim();
-    using V = typename Dim<N>::Vector;
-    const SlidingReference<N> ref = sliding_reference<N>(model(), task_space(), in, params_.Lambda);
-    const V& r = ref.r;
-    const Regressor& Y = ref.Y;
-    V f_x;
+  return with_sliding_reference(*this, in, params_.Lambda, [&](const auto& ref) -> JointVector {
+    constexpr int N = std::decay_t<decltype(ref)>::kN;
+    typename Dim<N>::Vector f_x;
     if constexpr (N == 3) {
-      if (Y.cols() == 3) {
-        f_x = pbrc_law(Mat3(Y), Vec3(theta0_), r, params_, data.diagnostics);
+      if (ref.Y.cols() == 3) {
+        f_x = pbrc_law(Mat3(ref.Y), Vec3(theta0_), ref.r, params_, data.diagnostics);
         return as_dim<N>(in.kin->J_inv).transpose() * f_x;
       }
     }
-    f_x = pbrc_law(Y, theta0_, r, params_, data.diagnostics);
+    f_x = pbrc_law(ref.Y, theta0_, ref.r, params_, data.diagnostics);
     return as_dim<N>(in.kin->J_inv).transpose() * f_x;
   });
 }

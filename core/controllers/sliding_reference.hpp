@@ -13,6 +13,7 @@ namespace pkmlab {
 
 template <int N>
 struct SlidingReference {
+  static constexpr int kN = N;
   typename Dim<N>::Vector r;  // the sliding variable r = e_dot + Lambda e
   Regressor Y;                // Y(x_dot, a, v)
 };
@@ -30,6 +31,16 @@ SlidingReference<N> sliding_reference(const Machine& model, const TaskSpace& spa
   ref.r = e_dot + Lambda * e;  // Eq. 50
   model.regressor(*in.kin, in.xdot, a, v, ref.Y);
   return ref;
+}
+
+// f(ref), ref the SlidingReference<N> of the controller's model and task space at `in`, N chosen
+// from J^-1 as with_square_dimension does (3, 6, else Eigen::Dynamic): a law's joint forces.
+template <class F>
+JointVector with_sliding_reference(const Controller& c, const ControlInput& in, double Lambda,
+                                   F&& f) {
+  return with_square_dimension(in.kin->J_inv, [&](auto dim) -> JointVector {
+    return f(sliding_reference<dim()>(c.model(), c.task_space(), in, Lambda));
+  });
 }
 
 }  // namespace pkmlab

@@ -86,25 +86,27 @@ class PlotTest : public ::testing::Test {
     return j;
   }
 
-  // A 6-DOF time series with orientation (R^3 x SO(3)): the pose's angles in degrees, the
-  // rotational errors in rad, six leg forces.
+  // A 6-DOF run with orientation (R^3 x SO(3)) as the program writes it (write_timeseries_csv):
+  // poses of a few degrees, decaying errors, six leg forces.
   static void write_so3_csv(const std::string& p, std::size_t n = 201) {
-    AtomicFile f(p);
-    CsvWriter w(f.stream());
-    w.header(tracking_csv_header(TaskSpace::r3_so3(), 6));
+    const TaskSpace space = TaskSpace::r3_so3();
+    SimulationResult r;
     for (std::size_t k = 0; k < n; ++k) {
-      const double t = 0.01 * static_cast<double>(k);
-      std::vector<double> row = {t};
-      for (int pose = 0; pose < 2; ++pose)
-        for (int i = 0; i < 6; ++i)
-          row.push_back(i < 3 ? 0.02 * std::sin(2 * kPi * t + i) : 5.0 * std::sin(2 * kPi * t + i));
-      for (int rate = 0; rate < 2; ++rate)
-        for (int i = 0; i < 6; ++i)
-          row.push_back(1e-3 * std::exp(-t / 0.2) * std::cos(2 * kPi * t + i) * (rate ? 10 : 1));
-      for (int i = 0; i < 6; ++i) row.push_back(100.0 + 10.0 * std::sin(2 * kPi * t + i));
-      w.row(row);
+      Sample& s = r.samples.emplace_back();
+      s.t = 0.01 * static_cast<double>(k);
+      TaskVector c(6), e(6);
+      for (int i = 0; i < 6; ++i) {
+        const double wave = std::sin(2 * kPi * s.t + i);
+        c(i) = i < 3 ? 0.02 * wave : 5.0 * wave;  // m, deg
+        e(i) = 1e-3 * std::exp(-s.t / 0.2) * std::cos(2 * kPi * s.t + i);
+      }
+      s.xd = space.from_file(c);
+      s.x = space.step(s.xd, -e);
+      s.e = e;
+      s.edot = 10.0 * e;
+      s.f = JointVector::Constant(6, 100.0) + 10.0 * e;
     }
-    f.commit();
+    write_timeseries_csv(p, r, space, 6);
   }
 
   // The CSV text with data row `row` (1-based), column `col` (1-based) replaced by `cell`.
