@@ -36,7 +36,9 @@ struct Setup {
 const char* kNames[] = {"IDC", "RIDC(1)", "PBRC", "PD+G"};
 
 // One evaluation of the closed loop's right-hand side: plant kinematics, joint sensing with FK,
-// the controller, the plant's forward dynamics.
+// the controller, the plant's forward dynamics; in the interface's own types (TaskPose,
+// TaskVector, JointVector), as the simulator calls them, so that no conversion of the harness is
+// timed with it.
 void BM_RightHandSide(benchmark::State& state) {
   const Setup s;
   auto ctrl = s.make(static_cast<int>(state.range(0)));
@@ -45,19 +47,21 @@ void BM_RightHandSide(benchmark::State& state) {
   const auto cdata = ctrl->create_data();
   const auto truth = s.truth->create_state();
   const TrajectoryPoint d = s.traj.sample(0.3);
-  const Vec3 x = d.p + Vec3(1e-3, -2e-3, 5e-4), xdot = d.v;
-  sensor.reset(*sdata, x + Vec3(1e-5, 1e-5, 1e-5));
+  const TaskPose x = d.p + Vec3(1e-3, -2e-3, 5e-4);
+  const TaskPose x_start = x + Vec3(1e-5, 1e-5, 1e-5);
+  const TaskVector xdot = d.v;
+  sensor.reset(*sdata, x_start);
   double t = 0.3;
+  ControlInput in;
   for (auto _ : state) {
     s.plant.kinematics(x, *truth);
-    ControlInput in;
     in.t = t;
     in.kin = &sensor.measure(t, *truth, xdot, *sdata, in.x, in.xdot);
-    in.desired = s.traj.sample(t);
-    const Vec3 f = ctrl->joint_forces(in, *cdata);
-    const Vec3 a = s.plant.acceleration(*truth, xdot, f);
-    benchmark::DoNotOptimize(a);
-    sensor.reset(*sdata, x + Vec3(1e-5, 1e-5, 1e-5));  // the same warm start every time
+    assign(in.desired, s.traj.sample(t));
+    const JointVector f = ctrl->joint_forces(in, *cdata);
+    const TaskVector a = s.plant.acceleration(*truth, xdot, f);
+    benchmark::DoNotOptimize(a.data());
+    sensor.reset(*sdata, x_start);  // the same warm start every time
   }
   state.SetLabel(kNames[state.range(0)]);
 }
