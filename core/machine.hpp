@@ -38,7 +38,7 @@ class Trajectory;
 
 // Fixed capacities: the right-hand side never allocates.
 inline constexpr int kMaxModelParameters = 16;  // length of theta
-inline constexpr int kMaxPassiveRates = 24;     // rows of the passive-joint Jacobian
+inline constexpr int kMaxPassiveRates = 36;     // rows of the passive-joint Jacobian
 using ParamVector =
     Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxModelParameters, 1>;
 // Y: one row per task coordinate (Y theta is a TaskVector), one column per model parameter.

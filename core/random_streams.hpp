@@ -36,6 +36,17 @@ inline constexpr RandomStream kRandomStreams[] = {
     {13, "delta.prototype.forearm_com_fraction"},
     {14, "delta.prototype.bar_inertia"},
     {15, "delta.arm.inertia"},
+    // The hexapod's drawn parameters.
+    {16, "hexapod.masses.m_platform"},
+    {17, "hexapod.masses.m_cylinder"},
+    {18, "hexapod.masses.m_rod"},
+    {19, "hexapod.inertia.platform_ixx"},
+    {20, "hexapod.inertia.platform_iyy"},
+    {21, "hexapod.inertia.platform_izz"},
+    {22, "hexapod.prototype.cylinder_com"},
+    {23, "hexapod.prototype.cylinder_inertia"},
+    {24, "hexapod.prototype.rod_com"},
+    {25, "hexapod.prototype.rod_inertia"},
     // The realistic machine's effects, drawn per trial ([vary.*] of a study).
     {101, "effects.friction"},
     {102, "effects.passive_friction"},

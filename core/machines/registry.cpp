@@ -5,6 +5,7 @@
 
 #include "core/errors.hpp"
 #include "core/machines/delta/delta_machine.hpp"
+#include "core/machines/hexapod/hexapod_machine.hpp"
 #include "core/machines/prc3/prc3_machine.hpp"
 
 namespace pkmlab {
@@ -18,6 +19,8 @@ std::deque<MachineType>& registry() {
        "3-PRC"},
       {"delta", "Delta robot (Autonox RL5-1450, CIIRC)", &delta::parameter_specs, &delta::make,
        "Delta"},
+      {"hexapod", "Gough-Stewart platform (Harib & Srinivasan 2003)", &hexapod::parameter_specs,
+       &hexapod::make, "Hexapod"},
   };
   return types;
 }

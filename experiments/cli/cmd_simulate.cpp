@@ -62,6 +62,12 @@ int run_simulate(const SimulateOptions& opt, const std::string& command_line) {
       m.t_s ? fmt::format("{:.3f} s", *m.t_s) : "not settled", 1e3 * m.e_max, 1e3 * m.e_tol,
       1e3 * m.edot_max, 1e3 * m.edot_tol, o.run.stats.steps, o.run.stats.rhs_evals,
       1e3 * o.run.stats.wall_time_s);
+  if (m.rotation)
+    fmt::print(
+        "  rotation: e_max = {:.4f} mrad, e_tol = {:.4f} mrad, edot_max = {:.4f} mrad/s, "
+        "edot_tol = {:.4f} mrad/s\n",
+        1e3 * m.rotation->e_max, 1e3 * m.rotation->e_tol, 1e3 * m.rotation->edot_max,
+        1e3 * m.rotation->edot_tol);
   fmt::print("wrote {}/ (timeseries.csv, metrics.json, run.json)\n", out_dir);
   return 0;
 }

@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <vector>
 
 #include "experiments/io/files.hpp"
 #include "experiments/plots/plot.hpp"
@@ -46,6 +47,19 @@ void write_timeseries_csv(const std::string& path, const SimulationResult& r,
   file.commit();
 }
 
+namespace {
+
+// The rotation's metrics in report units (mrad), as table2.json and metrics.json give them.
+nlohmann::json rotation_json(const Table2Report::Rotation& r) {
+  return {{"e_max_mrad", r.e_max_mrad},
+          {"e_tol_mrad", r.e_tol_mrad},
+          {"edot_max_mrad_s", r.edot_max_mrad_s},
+          {"edot_tol_mrad_s", r.edot_tol_mrad_s},
+          {"e_max_run_mrad", r.e_max_run_mrad}};
+}
+
+}  // namespace
+
 nlohmann::json table2_json(const Table2Metrics& m) {
   const Table2Report r = to_report_units(m);
   nlohmann::json j = {{"settled", r.t_s_s.has_value()},
@@ -55,12 +69,7 @@ nlohmann::json table2_json(const Table2Metrics& m) {
                       {"edot_max_mm_s", r.edot_max_mm_s},
                       {"edot_tol_mm_s", r.edot_tol_mm_s},
                       {"e_max_run_mm", r.e_max_run_mm}};
-  if (r.rotation)
-    j["rotation"] = {{"e_max_mrad", r.rotation->e_max_mrad},
-                     {"e_tol_mrad", r.rotation->e_tol_mrad},
-                     {"edot_max_mrad_s", r.rotation->edot_max_mrad_s},
-                     {"edot_tol_mrad_s", r.rotation->edot_tol_mrad_s},
-                     {"e_max_run_mrad", r.rotation->e_max_run_mrad}};
+  if (r.rotation) j["rotation"] = rotation_json(*r.rotation);
   return j;
 }
 
@@ -185,9 +194,9 @@ nlohmann::json outcome_json(const TrackingOutcome& o) {
     j["failure"] = {{"kind", o.failure_kind()},
                     {"message", o.failure_message()},
                     {"t", failed.failure_t},
-                    {"state",
-                     {failed.failure_state(0), failed.failure_state(1), failed.failure_state(2),
-                      failed.failure_state(3), failed.failure_state(4), failed.failure_state(5)}},
+                    {"state", std::vector<double>(failed.failure_state.data(),
+                                                  failed.failure_state.data() +
+                                                      failed.failure_state.size())},
                     {"samples_written", o.run.samples.size()}};
   }
   if (o.metrics) {
@@ -200,6 +209,10 @@ nlohmann::json outcome_json(const TrackingOutcome& o) {
     j["edot_tol_mm_s"] = 1e3 * m.edot_tol;
     j["transient_threshold_mm"] = 1e3 * m.transient_threshold;
     j["e_max_run_mm"] = 1e3 * m.e_max_run;
+    if (const Table2Report r = to_report_units(m); r.rotation) {
+      j["rotation"] = rotation_json(*r.rotation);
+      j["rotation"]["transient_threshold_mrad"] = r.rotation->transient_threshold_mrad;
+    }
   }
   j["stability"] = stability_json(o.stability);
   j["margin"] = margin_json(o.margin);

@@ -7,3 +7,4 @@ pkmlab_add_test(test_machines
                         test_machine_parameters.cpp ${PROJECT_SOURCE_DIR}/tests/gantry/register_gantry.cpp
                 LIBS pkm_core pkm_test_gantry PREFIX "machines.")
 add_subdirectory(prc3)
+add_subdirectory(hexapod)
