@@ -8,7 +8,9 @@
 // pole of the closed loop linearised here by central differences of the right-hand side (perfect
 // model at rest at the trajectory's start, the controller's states held), and its slowest decay
 // rate the slowest pole's. The test-only controller (test_only_controller.hpp) is registered
-// through the public call only, and runs through the same contract.
+// through the public call only, and runs through the same contract. Everything is in the
+// interface's types and the machine's dimensions (joint forces of nq, a loop state of the pose
+// and the twist, linearised in the twist's coordinates: 2 nv of them).
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -74,11 +76,12 @@ class ControllerContract : public ::testing::TestWithParam<Case> {
   }
   // The controller's forces at random states along the trajectory (seeded), each on `data`,
   // its states at their initial values.
-  std::vector<Vec3> forces(const Controller& c, ControllerData& data, unsigned seed, int n) const {
+  std::vector<JointVector> forces(const Controller& c, ControllerData& data, unsigned seed,
+                                  int n) const {
     MachineStates states(*truth_, seed);
     std::vector<double> z(static_cast<std::size_t>(c.state_size())), zdot(z.size());
     c.initial_state(z.data());
-    std::vector<Vec3> out;
+    std::vector<JointVector> out;
     for (int k = 0; k < n; ++k) {
       const auto st = states.next();
       ControlInput in =
@@ -112,7 +115,10 @@ TEST_P(ControllerContract, BuildsFromItsDeclaredDefaultsAndIsNamedAfterItsType) 
 TEST_P(ControllerContract, ForcesAreFiniteAlongTheTrajectory) {
   const auto c = build(*spec_, truth_->with_masses_scaled(1.2));
   const auto data = c->create_data();
-  for (const Vec3& f : forces(*c, *data, 7, 60)) EXPECT_TRUE(f.allFinite()) << f.transpose();
+  for (const JointVector& f : forces(*c, *data, 7, 60)) {
+    EXPECT_EQ(f.size(), truth_->nq());
+    EXPECT_TRUE(f.allFinite()) << f.transpose();
+  }
 }
 
 TEST_P(ControllerContract, DataIsPerLoopAndThreadsShareOnlyTheController) {
@@ -126,7 +132,7 @@ TEST_P(ControllerContract, DataIsPerLoopAndThreadsShareOnlyTheController) {
     EXPECT_EQ(forces(*c, *db, 12, 20), serial_b);
   }
   // Two threads on the one controller, each with its data.
-  std::vector<Vec3> ta, tb;
+  std::vector<JointVector> ta, tb;
   std::thread t1([&] { ta = forces(*c, *c->create_data(), 11, 20); });
   std::thread t2([&] { tb = forces(*c, *c->create_data(), 12, 20); });
   t1.join();
@@ -223,11 +229,16 @@ TEST_P(ControllerContract, ResultParametersAreTheDeclaredKeysWithTheValuesInUse)
   }
 }
 
-// The closed loop's right-hand side d(x, x_dot)/dt on the perfect-model plant, holding p.
-Eigen::Matrix<double, 6, 1> loop_rhs(const Plant& plant, const Controller& c, ControllerData& data,
-                                     const Trajectory& hold, const Eigen::Matrix<double, 6, 1>& y) {
-  const auto s = plant.machine().create_state();
-  const Vec3 x = y.head<3>(), xdot = y.tail<3>();
+// The closed loop's right-hand side d(x, x_dot)/dt on the perfect-model plant, holding p, at the
+// state (x0 (+) dx, x_dot) with y = (dx, x_dot) (2 nv values): (x_dot, x_ddot), in the twist's
+// coordinates (for a vector space x0 + dx, the loop's own state).
+Eigen::VectorXd loop_rhs(const Plant& plant, const Controller& c, ControllerData& data,
+                         const Trajectory& hold, const TaskPose& x0, const Eigen::VectorXd& y) {
+  const Machine& m = plant.machine();
+  const int nv = m.nv();
+  const auto s = m.create_state();
+  const TaskPose x = m.task_space().step(x0, y.head(nv));
+  const TaskVector xdot = y.tail(nv);
   plant.kinematics(x, *s);
   std::vector<double> z(static_cast<std::size_t>(c.state_size())), zdot(z.size());
   c.initial_state(z.data());
@@ -238,16 +249,16 @@ Eigen::Matrix<double, 6, 1> loop_rhs(const Plant& plant, const Controller& c, Co
   in.desired = hold.sample(0.0);
   in.z = z.data();
   in.zdot = zdot.data();
-  const Vec3 f = c.joint_forces(in, data);
-  Eigen::Matrix<double, 6, 1> out;
+  const JointVector f = c.joint_forces(in, data);
+  Eigen::VectorXd out(2 * nv);
   out << xdot, plant.acceleration(*s, xdot, f);
   return out;
 }
 
 TEST_P(ControllerContract, BandwidthRuleIsTheLinearisedLoopsFastestPole) {
   const MachinePtr model = truth_->with_masses_scaled(0.8);
-  const Vec3 p = traj_->sample(0.0).p;
-  const HoldTrajectory hold(p, traj_->duration());
+  const TaskPose p = traj_->sample(0.0).p;
+  const HoldTrajectory hold(p, truth_->task_space(), traj_->duration());
   const ControllerContext ctx{model, truth_, &hold, hold.duration()};
   const auto c = build_controller(section_, *spec_, ctx);
   const BandwidthContext bctx{&hold, hold.duration(), 3};
@@ -261,19 +272,19 @@ TEST_P(ControllerContract, BandwidthRuleIsTheLinearisedLoopsFastestPole) {
   EXPECT_NE(c->bandwidth_rule(), "none");
   const SimplifiedPlant plant(model);
   const auto data = c->create_data();
-  Eigen::Matrix<double, 6, 1> y0;
-  y0 << p, Vec3::Zero();
-  EXPECT_LT(loop_rhs(plant, *c, *data, hold, y0).norm(), 1e-9) << "not at rest at the point";
-  Eigen::Matrix<double, 6, 6> A;
+  const int n = 2 * model->nv();
+  const Eigen::VectorXd y0 = Eigen::VectorXd::Zero(n);  // at rest at p
+  EXPECT_LT(loop_rhs(plant, *c, *data, hold, p, y0).norm(), 1e-9) << "not at rest at the point";
+  Eigen::MatrixXd A(n, n);
   const double h = 1e-6;
-  for (int k = 0; k < 6; ++k) {
-    Eigen::Matrix<double, 6, 1> dy = Eigen::Matrix<double, 6, 1>::Zero();
+  for (int k = 0; k < n; ++k) {
+    Eigen::VectorXd dy = Eigen::VectorXd::Zero(n);
     dy(k) = h;
-    A.col(k) =
-        (loop_rhs(plant, *c, *data, hold, y0 + dy) - loop_rhs(plant, *c, *data, hold, y0 - dy)) /
-        (2 * h);
+    A.col(k) = (loop_rhs(plant, *c, *data, hold, p, y0 + dy) -
+                loop_rhs(plant, *c, *data, hold, p, y0 - dy)) /
+               (2 * h);
   }
-  const Eigen::Matrix<std::complex<double>, 6, 1> poles = A.eigenvalues();
+  const Eigen::VectorXcd poles = A.eigenvalues();
   double fastest = 0, slowest = INFINITY;
   for (const auto& s : poles) {
     EXPECT_LT(s.real(), 0.0) << "unstable linearised loop: pole " << s;

@@ -1,8 +1,10 @@
 // A controller that exists only in the tests, added through the public registration call alone
 // (register_controller), as a user's own controller is: computed torque without feedforward,
-//   f_x = M^_x (k_p e + k_d e_dot) + G^_x,   e = x_d - x,   f = J^-T f_x,
-// whose loop, with a perfect model at rest, is e'' + k_d e' + k_p e = 0 per axis. It declares no
-// bandwidth rule (the rule is optional) and keeps a scratch buffer in its per-loop data.
+//   f_x = M^_x (k_p e + k_d e_dot) + G^_x,   e = x_d (-) x,   f = J^-T f_x,
+// whose loop, with a perfect model at rest, is e'' + k_d e' + k_p e = 0 per axis (e = x_d (-) x
+// the task space's difference: x_d - x for a vector space, the rotation's log for R^3 x SO(3)). It
+// declares no bandwidth rule (the rule is optional) and keeps a scratch buffer in its per-loop
+// data.
 #pragma once
 
 #include <memory>
@@ -38,8 +40,9 @@ class TestPdController final : public Controller {
   JointVector joint_forces(const ControlInput& in, ControllerData& data) const override {
     auto& d = static_cast<Data&>(data).d;
     model().task_space_dynamics(*in.kin, in.xdot, d);
-    const Vec3 u = p_.kp * (in.desired.p - in.x) + p_.kd * (in.desired.v - in.xdot);
-    return pkmlab::joint_forces(*in.kin, Vec3(d.M * u + d.G));
+    const TaskVector u =
+        p_.kp * task_space().difference(in.desired.p, in.x) + p_.kd * (in.desired.v - in.xdot);
+    return pkmlab::joint_forces(*in.kin, TaskVector(mul(d.M, u) + d.G));
   }
   std::string name() const override { return kType; }
   std::vector<std::pair<std::string, double>> parameters() const override {

@@ -4,6 +4,7 @@
 # the public call alone.
 pkmlab_add_test(test_machines
                 SOURCES test_machine_kinematics.cpp test_machine_dynamics.cpp
-                        test_machine_parameters.cpp ${PROJECT_SOURCE_DIR}/tests/gantry/register_gantry.cpp
+                        test_machine_parameters.cpp test_group_differences.cpp
+                        ${PROJECT_SOURCE_DIR}/tests/gantry/register_gantry.cpp
                 LIBS pkm_core pkm_test_gantry PREFIX "machines.")
 add_subdirectory(prc3)

@@ -4,13 +4,17 @@
 // model, inverse and forward dynamics inverse to each other, the kinetic energy as the quadratic
 // form of M, Lagrange's equations (finite differences of the energies) against the prototype's
 // h, and gravity: the static forces are J^-T of the weights (the gradient of the potential
-// energy, and -m gravity() for a payload on the platform).
+// energy, and -m gravity() for a payload on the platform). In the interface's types and the
+// machine's dimensions; the derivatives by the pose on the task space's group (x (+) dx =
+// TaskSpace::step, tests/support/numdiff.hpp), so that they are in the twist's coordinates as
+// M, h, C_x and G_x are.
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "core/machine.hpp"
 #include "core/machines/registry.hpp"
@@ -32,20 +36,40 @@ class MachineDynamics : public ::testing::TestWithParam<std::string> {
   MachinePtr machine() const { return default_machine(GetParam()); }
 };
 
-TaskSpaceDynamics simplified(const Machine& m, const KinematicState& s, const Vec3& xdot) {
+TaskSpaceDynamics simplified(const Machine& m, const KinematicState& s, const TaskVector& xdot) {
   TaskSpaceDynamics d;
   m.task_space_dynamics(s, xdot, d);
   return d;
 }
 
-RigidBodyDynamics prototype(const Machine& m, const KinematicState& s, const Vec3& xdot) {
+RigidBodyDynamics prototype(const Machine& m, const KinematicState& s, const TaskVector& xdot) {
   RigidBodyDynamics d;
   m.prototype_dynamics(s, xdot, d);
   return d;
 }
 
-double min_eigenvalue(const Mat3& M) {
-  return Eigen::SelfAdjointEigenSolver<Mat3>(M).eigenvalues().minCoeff();
+// (M as a fixed 3 x 3 for three coordinates: the 3-DOF machines' arithmetic.)
+double min_eigenvalue(const TaskMatrix& M) {
+  return with_fixed_3x3(M, [](const auto& A) {
+    using T = std::decay_t<decltype(A)>;
+    return Eigen::SelfAdjointEigenSolver<T>(A).eigenvalues().minCoeff();
+  });
+}
+
+TaskVector zero_velocity(const Machine& m) { return TaskVector::Zero(m.nv()); }
+
+// What a payload dm on the platform, a point mass at the pose's point, adds: dm I to the mass
+// matrices' translations and its weight -dm g to their loads (zero on the rotations).
+TaskMatrix payload_mass(const Machine& m, double dm) {
+  TaskMatrix out = TaskMatrix::Zero(m.nv(), m.nv());
+  const int nt = m.task_space().has_orientation() ? 3 : m.nv();
+  out.topLeftCorner(nt, nt) = dm * TaskMatrix::Identity(nt, nt);
+  return out;
+}
+TaskVector payload_weight(const Machine& m, const Vec3& weight) {
+  TaskVector out = TaskVector::Zero(m.nv());
+  out.head<3>() = weight;
+  return out;
 }
 
 TEST_P(MachineDynamics, MassMatricesAreSymmetricPositiveDefinite) {
@@ -60,15 +84,15 @@ TEST_P(MachineDynamics, MassMatricesAreSymmetricPositiveDefinite) {
   });
 }
 
-// d/dt(M_x) - 2 C_x is skew-symmetric; d/dt(M_x) by central differences along p + t x_dot
+// d/dt(M_x) - 2 C_x is skew-symmetric; d/dt(M_x) by central differences along p (+) t x_dot
 // (finite-difference error ~1e-9 relative to ||C_x||).
 TEST_P(MachineDynamics, MdotMinusTwoCIsSkewSymmetric) {
   const MachinePtr m = machine();
   const double worst = worst_over_states(MachineStates(*m, 11), 100, [&](const MachineState& st) {
-    const Mat3 Mdot = rate_along<Mat3>(
+    const TaskMatrix Mdot = rate_along<TaskMatrix>(
         *m, st, [&](const KinematicState& at) { return simplified(*m, at, st.xdot).M; }, 1e-6);
     const TaskSpaceDynamics d = simplified(*m, *st.s, st.xdot);
-    const Mat3 N = Mdot - 2.0 * d.C;
+    const TaskMatrix N = Mdot - 2.0 * d.C;
     return (N + N.transpose()).norm() / d.C.norm();
   });
   EXPECT_LT(worst, 1e-6) << "largest ||N + N^T|| / ||C_x||";
@@ -82,12 +106,13 @@ TEST_P(MachineDynamics, RegressorTimesThetaIsTheModel) {
   EXPECT_EQ(m->theta_names().size(), static_cast<std::size_t>(theta.size()));
   Regressor Y;
   for_states(MachineStates(*m, 12), 100, [&](const MachineState& st, MachineStates& rs) {
-    const Vec3 a = rs.vector(3.0), v = rs.velocity();
+    const TaskVector a = rs.task_vector(3.0), v = rs.velocity();
     m->regressor(*st.s, st.xdot, a, v, Y);
-    ASSERT_EQ(Y.cols(), theta.size());  // (a failure here fails every state)
+    ASSERT_EQ(Y.rows(), m->nv());  // (a failure here fails every state)
+    ASSERT_EQ(Y.cols(), theta.size());
     const TaskSpaceDynamics d = simplified(*m, *st.s, st.xdot);
-    const Vec3 lhs = Y * theta;
-    const Vec3 rhs = d.M * a + d.C * v + d.G;
+    const TaskVector lhs = Y * theta;
+    const TaskVector rhs = mul(d.M, a) + mul(d.C, v) + d.G;
     EXPECT_LT(rel_err(lhs, rhs), 1e-13);
   });
 }
@@ -117,7 +142,7 @@ TEST_P(MachineDynamics, LumpedPrototypeIsTheSimplifiedModel) {
           EXPECT_EQ(dl.C, d.C);
           EXPECT_EQ(dl.G, d.G);
           const RigidBodyDynamics r = prototype(*lumped, *st.s, st.xdot);
-          return std::max(rel_err(r.M, d.M), rel_err(r.h, Vec3(d.C * st.xdot + d.G)));
+          return std::max(rel_err(r.M, d.M), rel_err(r.h, TaskVector(mul(d.C, st.xdot) + d.G)));
         });
     EXPECT_LT(worst, 1e-13);
   }
@@ -126,16 +151,18 @@ TEST_P(MachineDynamics, LumpedPrototypeIsTheSimplifiedModel) {
 TEST_P(MachineDynamics, ForwardDynamicsInvertsInverseDynamics) {
   const MachinePtr m = machine();
   for_states(MachineStates(*m, 14), 100, [&](const MachineState& st, MachineStates& rs) {
-    const Vec3 xddot = rs.vector(3.0);
-    const Vec3 fs = m->simplified_inverse_dynamics(*st.s, st.xdot, xddot);
+    const TaskVector xddot = rs.task_vector(3.0);
+    const JointVector fs = m->simplified_inverse_dynamics(*st.s, st.xdot, xddot);
+    ASSERT_EQ(fs.size(), m->nq());
     EXPECT_LT(rel_err(m->simplified_forward_dynamics(*st.s, st.xdot, fs), xddot), 1e-12);
-    const Vec3 fp = m->prototype_inverse_dynamics(*st.s, st.xdot, xddot);
+    const JointVector fp = m->prototype_inverse_dynamics(*st.s, st.xdot, xddot);
+    ASSERT_EQ(fp.size(), m->nq());
     EXPECT_LT(rel_err(m->prototype_forward_dynamics(*st.s, st.xdot, fp), xddot), 1e-12);
     // And the other way round, from random joint forces.
-    const Vec3 f = fp + rs.vector(20.0);
-    const Vec3 a_s = m->simplified_forward_dynamics(*st.s, st.xdot, f);
+    const JointVector f = fp + rs.joint_vector(20.0);
+    const TaskVector a_s = m->simplified_forward_dynamics(*st.s, st.xdot, f);
     EXPECT_LT(rel_err(m->simplified_inverse_dynamics(*st.s, st.xdot, a_s), f), 1e-12);
-    const Vec3 a_p = m->prototype_forward_dynamics(*st.s, st.xdot, f);
+    const TaskVector a_p = m->prototype_forward_dynamics(*st.s, st.xdot, f);
     EXPECT_LT(rel_err(m->prototype_inverse_dynamics(*st.s, st.xdot, a_p), f), 1e-12);
   });
 }
@@ -147,48 +174,59 @@ TEST_P(MachineDynamics, KineticEnergyIsTheQuadraticFormOfM) {
   for_states(MachineStates(*m, 15), 100, [&](const MachineState& st) {
     const RigidBodyDynamics r = prototype(*m, *st.s, st.xdot);
     const double T = m->kinetic_energy(*st.s, st.xdot);
-    EXPECT_NEAR(T, 0.5 * st.xdot.dot(r.M * st.xdot), 1e-12 * T);
-    EXPECT_EQ(m->kinetic_energy(*st.s, Vec3::Zero()), 0.0);
+    EXPECT_NEAR(T, 0.5 * st.xdot.dot(mul(r.M, st.xdot)), 1e-12 * T);
+    EXPECT_EQ(m->kinetic_energy(*st.s, zero_velocity(*m)), 0.0);
   });
 }
 
 // Lagrange's equations by finite differences of T and V, a second formulation of the
-// prototype's h: with T = x_dot^T M x_dot / 2,
-//   h(x, x_dot) = M_dot x_dot - d/dx (x_dot^T M x_dot / 2) + grad V.
+// prototype's h: with T = x_dot^T M x_dot / 2, the derivatives by x along the group and M_dot
+// along p (+) t x_dot,
+//   h(x, x_dot) = M_dot x_dot - d/dx (x_dot^T M x_dot / 2) + grad V (+ the Boltzmann-Hamel term
+// of the twist's rotations, (0, pi x omega) with (l, pi) = M x_dot, for R^3 x SO(3):
+// testing::hamel_term; none for a vector space).
 TEST_P(MachineDynamics, PrototypeSatisfiesLagrangesEquations) {
   const MachinePtr m = machine();
+  const TaskSpace& space = m->task_space();
   const auto s2 = m->create_state();
   const double worst = worst_over_states(MachineStates(*m, 16), 60, [&](const MachineState& st) {
     const RigidBodyDynamics d = prototype(*m, *st.s, st.xdot);
-    const Mat3 Mdot = rate_along<Mat3>(
+    const TaskMatrix Mdot = rate_along<TaskMatrix>(
         *m, st, [&](const KinematicState& at) { return prototype(*m, at, st.xdot).M; }, 1e-6);
-    const Vec3 dTdx = testing::gradient(
-        [&](const Vec3& x) {
+    const TaskVector dTdx = testing::group_gradient(
+        space,
+        [&](const TaskPose& x) {
           m->kinematics(x, *s2);
           return m->kinetic_energy(*s2, st.xdot);
         },
         st.p, 1e-6);
-    const Vec3 gradV = testing::gradient(
-        [&](const Vec3& x) {
+    const TaskVector gradV = testing::group_gradient(
+        space,
+        [&](const TaskPose& x) {
           m->kinematics(x, *s2);
           return m->potential_energy(*s2);
         },
         st.p, 1e-6);
-    return rel_err(Vec3(Mdot * st.xdot - dTdx + gradV), d.h);
+    TaskVector lagrange = mul(Mdot, st.xdot) - dTdx + gradV;
+    if (space.has_orientation()) lagrange += testing::hamel_term(space, mul(d.M, st.xdot), st.xdot);
+    return rel_err(lagrange, d.h);
   });
   EXPECT_LT(worst, 1e-7) << "h against Lagrange by finite differences";
 }
 
 // At rest, the forces holding the machine are J^-T of its weights: h(x, 0) is the gradient of
-// the potential energy (central differences of V, computed from the bodies' heights), at home
-// and along the trajectory; and for the lumped prototype at rest h = G_x, the simplified model's.
+// the potential energy (central differences of V, computed from the bodies' heights, along the
+// group: the static load in the twist's wrench coordinates), at home and along the trajectory;
+// and for the lumped prototype at rest h = G_x, the simplified model's.
 TEST_P(MachineDynamics, StaticForcesAreJInverseTransposeOfTheWeights) {
   const MachinePtr m = machine();
   const MachinePtr lumped = m->with_lumped_prototype();
   const auto s2 = m->create_state();
-  auto grad_V = [&](const Machine& mm, const Vec3& p) {
-    return testing::gradient(
-        [&](const Vec3& x) {
+  const TaskVector zero = zero_velocity(*m);
+  auto grad_V = [&](const Machine& mm, const TaskPose& p) {
+    return testing::group_gradient(
+        mm.task_space(),
+        [&](const TaskPose& x) {
           mm.kinematics(x, *s2);
           return mm.potential_energy(*s2);
         },
@@ -196,26 +234,26 @@ TEST_P(MachineDynamics, StaticForcesAreJInverseTransposeOfTheWeights) {
   };
   MachineStates rs(*m, 17);
   for (int k = 0; k < 30; ++k) {
-    const Vec3 p = k == 0 ? Vec3(m->home()) : rs.position();
+    const TaskPose p = k == 0 ? m->home() : rs.position();
     const auto s = testing::state_of(*m, p);
-    const Vec3 weights = grad_V(*m, p);
+    const TaskVector weights = grad_V(*m, p);
     ASSERT_GT(weights.norm(), 0.0);
-    const Vec3 f = m->prototype_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero());
-    EXPECT_LT(rel_err(f, joint_forces(*s, weights)), 1e-7) << "p = " << p.transpose();
-    EXPECT_LT(rel_err(prototype(*m, *s, Vec3::Zero()).h, weights), 1e-7);
-    const TaskSpaceDynamics d = simplified(*lumped, *s, Vec3::Zero());
-    EXPECT_LT(rel_err(prototype(*lumped, *s, Vec3::Zero()).h, d.G), 1e-13);
+    const JointVector f = m->prototype_inverse_dynamics(*s, zero, zero);
+    EXPECT_LT(rel_err(f, joint_forces(*s, weights)), 1e-7) << m->pose_text(p);
+    EXPECT_LT(rel_err(prototype(*m, *s, zero).h, weights), 1e-7);
+    const TaskSpaceDynamics d = simplified(*lumped, *s, zero);
+    EXPECT_LT(rel_err(prototype(*lumped, *s, zero).h, d.G), 1e-13);
     EXPECT_LT(rel_err(d.G, grad_V(*lumped, p)), 1e-7);
-    EXPECT_LT(rel_err(lumped->simplified_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero()),
-                      joint_forces(*s, d.G)),
+    EXPECT_LT(rel_err(lumped->simplified_inverse_dynamics(*s, zero, zero), joint_forces(*s, d.G)),
               1e-15);
   }
 }
 
-// gravity(): a payload dm on the platform adds its weight -dm gravity() to the task-space load
-// of both models and dm I to their mass matrices, so the static forces at home grow by
-// J^-T (-dm gravity()); and gravity() is the machine's gravity parameter: doubling it doubles
-// the static forces, zero removes them.
+// gravity(): a payload dm on the platform (a point mass at the pose's point) adds its weight
+// -dm gravity() to the task-space load of both models and dm I to their mass matrices (on the
+// translations; nothing on a rotation), so the static forces at home grow by J^-T (-dm gravity());
+// and gravity() is the machine's gravity parameter: doubling it doubles the static forces, zero
+// removes them.
 TEST_P(MachineDynamics, GravityIsThePlatformWeightsDirection) {
   const MachinePtr m = machine();
   const Vec3 g = m->gravity();
@@ -223,19 +261,22 @@ TEST_P(MachineDynamics, GravityIsThePlatformWeightsDirection) {
   const double dm = 0.7;
   const MachinePtr loaded = m->with_payload(dm);
   const auto s = testing::state_of(*m, m->home());
-  const Vec3 f0 = m->prototype_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero());
-  const Vec3 f1 = loaded->prototype_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero());
-  const Vec3 df_expected = joint_forces(*s, Vec3(-dm * g));
-  EXPECT_LT(rel_err(Vec3(f1 - f0), df_expected), 1e-12);
+  const TaskVector zero = zero_velocity(*m);
+  const TaskVector dweight = payload_weight(*m, -dm * g);
+  const TaskMatrix dmass = payload_mass(*m, dm);
+  const JointVector f0 = m->prototype_inverse_dynamics(*s, zero, zero);
+  const JointVector f1 = loaded->prototype_inverse_dynamics(*s, zero, zero);
+  const JointVector df_expected = joint_forces(*s, dweight);
+  EXPECT_LT(rel_err(JointVector(f1 - f0), df_expected), 1e-12);
   for_states(MachineStates(*m, 18), 20, [&](const MachineState& st) {
     const RigidBodyDynamics r0 = prototype(*m, *st.s, st.xdot);
     const RigidBodyDynamics r1 = prototype(*loaded, *st.s, st.xdot);
-    EXPECT_LT(rel_err(Mat3(r1.M - r0.M), Mat3(dm * Mat3::Identity())), 1e-12);
-    EXPECT_LT(rel_err(Vec3(r1.h - r0.h), Vec3(-dm * g)), 1e-12);
+    EXPECT_LT(rel_err(TaskMatrix(r1.M - r0.M), dmass), 1e-12);
+    EXPECT_LT(rel_err(TaskVector(r1.h - r0.h), dweight), 1e-12);
     const TaskSpaceDynamics d0 = simplified(*m, *st.s, st.xdot);
     const TaskSpaceDynamics d1 = simplified(*loaded, *st.s, st.xdot);
-    EXPECT_LT(rel_err(Mat3(d1.M - d0.M), Mat3(dm * Mat3::Identity())), 1e-12);
-    EXPECT_LT(rel_err(Vec3(d1.G - d0.G), Vec3(-dm * g)), 1e-12);
+    EXPECT_LT(rel_err(TaskMatrix(d1.M - d0.M), dmass), 1e-12);
+    EXPECT_LT(rel_err(TaskVector(d1.G - d0.G), dweight), 1e-12);
     EXPECT_LT((d1.C - d0.C).norm(), 1e-12 * d0.C.norm() + 1e-15);
   });
   // The gravity parameter (kind Gravity) is |gravity()|.
@@ -248,14 +289,12 @@ TEST_P(MachineDynamics, GravityIsThePlatformWeightsDirection) {
     EXPECT_NEAR(g.norm(), p.at(i), 1e-15 * p.at(i)) << name;
     const MachinePtr twice = m->with_parameter(name, 2 * p.at(i));
     EXPECT_LT(rel_err(twice->gravity(), Vec3(2 * g)), 1e-15);
-    EXPECT_LT(
-        rel_err(twice->prototype_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero()), Vec3(2 * f0)),
-        1e-13);
+    EXPECT_LT(rel_err(twice->prototype_inverse_dynamics(*s, zero, zero), JointVector(2 * f0)),
+              1e-13);
     const MachinePtr none = m->with_parameter(name, 0.0);
     EXPECT_EQ(none->gravity(), Vec3::Zero());
-    EXPECT_LT(none->prototype_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero()).norm(),
-              1e-14 * f0.norm());
-    EXPECT_LT(simplified(*none, *s, Vec3::Zero()).G.norm(), 1e-14 * f0.norm());
+    EXPECT_LT(none->prototype_inverse_dynamics(*s, zero, zero).norm(), 1e-14 * f0.norm());
+    EXPECT_LT(simplified(*none, *s, zero).G.norm(), 1e-14 * f0.norm());
   }
   EXPECT_EQ(gravity_parameters, 1);
 }

@@ -208,22 +208,22 @@ TEST_P(MachineParameters, WithMassesScaledScalesTheMassesAndTheDynamics) {
     TaskSpaceDynamics a, b;
     m->task_space_dynamics(*st.s, st.xdot, a);
     scaled->task_space_dynamics(*st.s, st.xdot, b);
-    EXPECT_LT(rel_err(b.M, Mat3(f * a.M)), 1e-14);
-    EXPECT_LT(rel_err(b.C, Mat3(f * a.C)), 1e-14);
-    EXPECT_LT(rel_err(b.G, Vec3(f * a.G)), 1e-14);
+    EXPECT_LT(rel_err(b.M, TaskMatrix(f * a.M)), 1e-14);
+    EXPECT_LT(rel_err(b.C, TaskMatrix(f * a.C)), 1e-14);
+    EXPECT_LT(rel_err(b.G, TaskVector(f * a.G)), 1e-14);
     RigidBodyDynamics r, rs2;
     m->prototype_dynamics(*st.s, st.xdot, r);
     scaled->prototype_dynamics(*st.s, st.xdot, rs2);
-    EXPECT_LT(rel_err(rs2.M, Mat3(f * r.M)), 1e-14);
-    EXPECT_LT(rel_err(rs2.h, Vec3(f * r.h)), 1e-14);
+    EXPECT_LT(rel_err(rs2.M, TaskMatrix(f * r.M)), 1e-14);
+    EXPECT_LT(rel_err(rs2.h, TaskVector(f * r.h)), 1e-14);
     const double T = m->kinetic_energy(*st.s, st.xdot);
     EXPECT_NEAR(scaled->kinetic_energy(*st.s, st.xdot), f * T, 1e-14 * T);
     const double V = m->potential_energy(*st.s);
     EXPECT_NEAR(scaled->potential_energy(*st.s), f * V, 1e-14 * std::abs(V));
-    const Vec3 acc = rs.vector(3.0), v = rs.velocity();
+    const TaskVector acc = rs.task_vector(3.0), v = rs.velocity();
     m->regressor(*st.s, st.xdot, acc, v, Y);
     scaled->regressor(*st.s, st.xdot, acc, v, Ys);
-    EXPECT_LT(rel_err(Vec3(Ys * scaled->theta()), Vec3(f * (Y * m->theta()))), 1e-13);
+    EXPECT_LT(rel_err(TaskVector(Ys * scaled->theta()), TaskVector(f * (Y * m->theta()))), 1e-13);
   }
 }
 

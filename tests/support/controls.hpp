@@ -21,14 +21,15 @@ inline ControlInput input_at(const MachineState& st, const TrajectoryPoint& desi
   return in;
 }
 
-// A desired motion near st, drawn from `states` in this order: x_d = p + an offset (components
-// in [-dp, dp]), x_dot_d = x_dot + one in [-dv, dv], x_ddot_d in [-da, da].
+// A desired motion near st, drawn from `states` in this order: x_d = p (+) an offset (nv
+// components in [-dp, dp], moved on the task space's group), x_dot_d = x_dot + one in [-dv, dv],
+// x_ddot_d in [-da, da] (for three coordinates the draws and sums of the 3-DOF helper).
 inline TrajectoryPoint desired_near(const MachineState& st, MachineStates& states, double dp,
                                     double dv, double da) {
   TrajectoryPoint d;
-  d.p = st.p + states.vector(dp);
-  d.v = st.xdot + states.vector(dv);
-  d.a = states.vector(da);
+  d.p = states.near(st.p, dp);
+  d.v = st.xdot + states.task_vector(dv);
+  d.a = states.task_vector(da);
   return d;
 }
 

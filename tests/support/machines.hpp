@@ -36,13 +36,17 @@ struct MachineParamName {
   }
 };
 
-// One random state of a machine: the pose p, a velocity and the kinematic state at p.
+// One random state of a machine: the pose p (npose coordinates), a velocity (the twist, nv) and
+// the kinematic state at p.
 struct MachineState {
-  Vec3 p = Vec3::Zero();
-  Vec3 xdot = Vec3::Zero();
+  TaskPose p;
+  TaskVector xdot;
   std::unique_ptr<KinematicState> s;
 };
 
+// The draws are in the machine's own dimensions: offsets and velocities have nv() values (for
+// R^3 x SO(3) a twist: m and rad, m/s and rad/s alike), joint vectors nq(). For three
+// coordinates they are the very draws, in the same order, of the 3-DOF helpers they replace.
 class MachineStates {
  public:
   // offset_m: each component of the offset from the trajectory uniform in [-offset_m, offset_m];
@@ -55,21 +59,46 @@ class MachineStates {
         offset_(offset_m),
         max_speed_(max_speed) {}
 
-  // A point of the default trajectory at a random time, plus the random offset.
-  Vec3 position() {
+  // A point of the default trajectory at a random time, moved by the random offset on the task
+  // space's group: x (+) dx with dx = task_vector(offset_m).
+  // (The offset is drawn first, then the time: the order in which GCC evaluated the 3-DOF
+  // helper's `sample(t).p + vector(offset)`, which keeps the 3-DOF machines' states.)
+  TaskPose position() {
+    const TaskVector offset = task_vector(offset_);
     std::uniform_real_distribution<double> t(0.0, traj_->duration());
-    return traj_->sample(t(rng_)).p + vector(offset_);
+    return machine_->task_space().step(traj_->sample(t(rng_)).p, offset);
   }
-  // Direction uniform on the sphere, magnitude uniform in [0, max_speed].
-  Vec3 velocity() { return velocity(max_speed_); }
-  Vec3 velocity(double max_speed) {
+  // x (+) dx with each component of dx (nv values) uniform in [-scale, scale].
+  TaskPose near(const TaskPose& x, double scale) {
+    return machine_->task_space().step(x, task_vector(scale));
+  }
+  // Direction uniform on the unit sphere of the nv coordinates, magnitude uniform in
+  // [0, max_speed].
+  TaskVector velocity() { return velocity(max_speed_); }
+  TaskVector velocity(double max_speed) {
     std::normal_distribution<double> n(0.0, 1.0);
-    Vec3 d(n(rng_), n(rng_), n(rng_));
-    while (d.norm() < 1e-12) d = Vec3(n(rng_), n(rng_), n(rng_));
     std::uniform_real_distribution<double> u(0.0, max_speed);
+    const int nv = machine_->nv();
+    if (nv == 3) {
+      // (As the 3-DOF helper drew it, in Vec3: the order in which the compiler evaluates the
+      // constructor's arguments is the order of the draws, which keeps the 3-DOF machines'
+      // states.)
+      Vec3 d(n(rng_), n(rng_), n(rng_));
+      while (d.norm() < 1e-12) d = Vec3(n(rng_), n(rng_), n(rng_));
+      const Vec3 v = u(rng_) * d.normalized();
+      return v;
+    }
+    TaskVector d(nv);
+    do {
+      for (int i = 0; i < nv; ++i) d(i) = n(rng_);
+    } while (d.norm() < 1e-12);
     return u(rng_) * d.normalized();
   }
-  // Each component uniform in [-scale, scale] (accelerations, errors, forces).
+  // Each of nv (task_vector: accelerations, offsets, task-space forces) or nq (joint_vector:
+  // joint forces) components uniform in [-scale, scale], drawn in order.
+  TaskVector task_vector(double scale) { return uniform(machine_->nv(), scale); }
+  JointVector joint_vector(double scale) { return uniform(machine_->nq(), scale); }
+  // Three components uniform in [-scale, scale] (a 3-DOF machine's own tests).
   Vec3 vector(double scale) {
     std::uniform_real_distribution<double> u(-scale, scale);
     const double a = u(rng_), b = u(rng_), c = u(rng_);
@@ -88,6 +117,13 @@ class MachineStates {
   const Trajectory& trajectory() const { return *traj_; }
 
  private:
+  TaskVector uniform(int n, double scale) {
+    std::uniform_real_distribution<double> u(-scale, scale);
+    TaskVector v(n);
+    for (int i = 0; i < n; ++i) v(i) = u(rng_);
+    return v;
+  }
+
   const Machine* machine_;
   std::unique_ptr<Trajectory> traj_;
   std::mt19937_64 rng_;
@@ -95,7 +131,7 @@ class MachineStates {
 };
 
 // A kinematic state of `m` at p (default singularity limits).
-inline std::unique_ptr<KinematicState> state_of(const Machine& m, const Vec3& p) {
+inline std::unique_ptr<KinematicState> state_of(const Machine& m, const TaskPose& p) {
   auto s = m.create_state();
   m.kinematics(p, *s);
   return s;
@@ -131,14 +167,21 @@ double worst_over_states(MachineStates states, int n, F&& err) {
   return worst;
 }
 
-// The rate of a quantity of the kinematic state (J, M_x, ...) along the motion st.p + t st.xdot:
-// d/dt of(state at st.p + t st.xdot) at t = 0 by central differences with step h.
+// The pose reached from x along the constant twist xdot in time t: x (+) t xdot (for
+// R^3 x SO(3) (p + t p_dot, exp(t omega) R), a motion whose world-frame twist is xdot
+// throughout, so that x_ddot = 0 along it and q_ddot = J_dot x_dot; for R^n x + t x_dot).
+inline TaskPose along(const Machine& m, const TaskPose& x, const TaskVector& xdot, double t) {
+  return m.task_space().step(x, t * xdot);
+}
+
+// The rate of a quantity of the kinematic state (J, M_x, ...) along the motion
+// along(m, st.p, st.xdot, t): d/dt of(state there) at t = 0 by central differences with step h.
 template <class T, class Of>
 T rate_along(const Machine& m, const MachineState& st, Of&& of, double h) {
   const auto s = m.create_state();
   return central_diff<T>(
       [&](double t) {
-        m.kinematics(st.p + t * st.xdot, *s);
+        m.kinematics(along(m, st.p, st.xdot, t), *s);
         return T(of(*s));
       },
       h);
