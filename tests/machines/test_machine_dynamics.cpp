@@ -258,6 +258,10 @@ TEST_P(MachineDynamics, GravityIsThePlatformWeightsDirection) {
   const MachinePtr m = machine();
   const Vec3 g = m->gravity();
   ASSERT_GT(g.norm(), 0.0);
+  // (The payload's mass and weight are written for the translations x, y, z as the first three
+  // task coordinates: R^3 and R^3 x SO(3).)
+  ASSERT_TRUE(m->nv() == 3 || m->task_space().has_orientation())
+      << "no payload load written for a task space of " << m->nv() << " coordinates";
   const double dm = 0.7;
   const MachinePtr loaded = m->with_payload(dm);
   const auto s = testing::state_of(*m, m->home());
