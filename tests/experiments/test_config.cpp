@@ -143,8 +143,9 @@ TEST(MachineConfigErrors, UnknownKeyInKnownSection) {
 }
 
 TEST(MachineConfigErrors, UnknownMachineType) {
-  refused_naming("machine.type", "[machine]\ntype = \"hexapod\"\n",
-                 {"bad.toml:2:8", "field 'machine.type'", "hexapod", "\"prc3\"", "\"delta\""});
+  refused_naming("machine.type", "[machine]\ntype = \"octopod\"\n",
+                 {"bad.toml:2:8", "field 'machine.type'", "octopod", "\"prc3\"", "\"delta\"",
+                  "\"hexapod\""});
   const MachineConfig c = parse_machine_config("[machine]\ntype = \"prc3\"\n", "typed.toml");
   expect_table1(c);
 }

@@ -128,12 +128,19 @@ TEST_P(MachineDynamics, LumpedPrototypeIsTheSimplifiedModel) {
     const ParameterSet &p = base->parameters(), &q = lumped->parameters();
     ASSERT_EQ(p.size(), q.size());
     // (Within 4 ulps: a machine built from typed parts records an angle converted back to
-    // degrees.)
+    // degrees.) A machine may move a link's mass between its bodies (the hexapod's legs: the
+    // cylinder's and the rod's), keeping the moving mass and the platform's.
     for (std::size_t i = 0; i < p.size(); ++i) {
       const ParameterKind kind = p.specs()[i].kind;
       if (kind == ParameterKind::Fraction || kind == ParameterKind::Inertia) continue;
+      if (kind == ParameterKind::Mass && p.specs()[i].name != base->platform_mass_parameter())
+        continue;
+      if (kind == ParameterKind::Geometry && p.specs()[i].name.rfind("prototype.", 0) == 0)
+        continue;  // a prototype's centre-of-mass distance (the hexapod's legs' bodies)
       EXPECT_DOUBLE_EQ(p.at(i), q.at(i)) << p.specs()[i].name;
     }
+    EXPECT_NEAR(lumped->moving_mass(q, 0.0), base->moving_mass(p, 0.0),
+                1e-14 * base->moving_mass(p, 0.0));
     const double worst =
         worst_over_states(MachineStates(*base, 13), 100, [&](const MachineState& st) {
           const TaskSpaceDynamics d = simplified(*base, *st.s, st.xdot);

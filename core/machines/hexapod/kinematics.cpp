@@ -48,10 +48,17 @@ void compute_kinematics(const Geometry& geom, const TaskPose& x, State& s,
     s.r[i] = s.R * geom.P(i);
     const Vec3 l = s.pos + s.r[i] - geom.B(i);
     const double L = l.norm();
-    if (!(L > 0.0))
-      throw KinematicsError(KinematicsError::Kind::Unreachable,
-                            "pose " + pose_text(x) + " is unreachable: leg " +
-                                std::to_string(i + 1) + " has zero length");
+    // A leg is a telescope of two tubes that nest within L_min: it cannot be longer than
+    // 2 L_min (its stroke, [L_min, L_max], is a joint range checked apart). A platform joint at
+    // or below the base plane is the mirrored assembly mode's, not a pose of this machine.
+    if (!(L <= 2.0 * geom.params().L_min) || !(s.pos.z() + s.r[i].z() > 0.0))
+      throw KinematicsError(
+          KinematicsError::Kind::Unreachable,
+          "pose " + pose_text(x) + " is unreachable: leg " + std::to_string(i + 1) +
+              (L > 2.0 * geom.params().L_min
+                   ? " would be " + std::to_string(L) +
+                         " m long, beyond the 2 L_min its two nested tubes reach"
+                   : "'s platform joint lies at or below the base plane"));
     s.qf(i) = L;
     s.n[i] = l / L;
     s.Jf.block<1, 3>(i, 0) = s.n[i].transpose();
@@ -59,6 +66,9 @@ void compute_kinematics(const Geometry& geom, const TaskPose& x, State& s,
   }
   // The closed-form inverse of the fixed 6 x 6 (LU with partial pivoting) also gives det J.
   const Eigen::PartialPivLU<Mat6> lu(s.Jf);
+  // A prismatic leg in line with its link has no actuator singularity: |lambda| = 1, so a limit
+  // above 1 refuses every pose.
+  if (limits.min_abs_lambda > 1.0) throw_singular_lambda(s.pos, 1.0, limits.min_abs_lambda, "1");
   const double det = lu.determinant() / std::pow(geom.params().r_p, 3);
   if (!(std::abs(det) >= limits.min_abs_det_jx)) throw_singular_jx(s.pos, det, limits.min_abs_det_jx);
   s.Jf_inv = lu.inverse();
@@ -98,11 +108,10 @@ Mat6 jdot(const Geometry& geom, const State& s, const Vec6& xdot) {
 }
 
 SingularityMeasures singularity_measures(const Geometry& geom, const State& s) {
-  const Mat6 Js = scaled_jacobian(geom, s.Jf);
-  const auto sv = Eigen::JacobiSVD<Mat6>(Js).singularValues();
+  const auto sv = Eigen::JacobiSVD<Mat6>(s.Jf).singularValues();
   SingularityMeasures m;
   m.min_abs_lambda = 1.0;
-  m.det_jx = Js.determinant();
+  m.det_jx = scaled_jacobian(geom, s.Jf).determinant();
   m.cond_j = sv(0) / sv(5);
   return m;
 }

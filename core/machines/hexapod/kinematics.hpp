@@ -49,8 +49,9 @@ class State final : public KinematicState {
 TaskPose pose_of(const Vec3& p, const Mat3& R);
 
 // Inverse kinematics in closed form at the pose x; fills `s` completely. Throws KinematicsError
-// (Singular) where det of J with its rotational columns scaled by r_p is below limits'
-// min_abs_det_jx, (Unreachable) for a leg of zero length.
+// (Singular) where det J~ (singularity_measures) is below limits' min_abs_det_jx, or
+// min_abs_lambda exceeds 1; (Unreachable) for a leg longer than 2 L_min (two tubes nested within
+// L_min) or a platform joint at or below the base plane.
 void compute_kinematics(const Geometry& geom, const TaskPose& x, State& s,
                         const SingularityLimits& limits = {});
 
@@ -62,7 +63,9 @@ Vec6 jdot_times_xdot(const Geometry& geom, const State& s, const Vec6& xdot);
 Mat6 jdot(const Geometry& geom, const State& s, const Vec6& xdot);
 
 // min |lambda| = 1 (a prismatic leg in line with its link has no actuator singularity);
-// det_jx = det J~, cond_j = cond(J~), J~ = J diag(1, 1, 1, 1/r_p, 1/r_p, 1/r_p) (dimensionless).
+// det_jx = det J~, J~ = J diag(1, 1, 1, 1/r_p, 1/r_p, 1/r_p) (dimensionless: the rotational
+// columns in metres of the platform joints' motion); cond_j = cond(J), the interface's measure
+// (J's columns in m/m and m/rad: its value depends on the units).
 SingularityMeasures singularity_measures(const Geometry& geom, const State& s);
 
 // Forward kinematics by Newton on SE(3): from `guess`, dx = -J^-1 (L(x) - q), x <- x (+) dx (the

@@ -1,5 +1,5 @@
-// What the hexapod's tests share: the default machine, poses along H1 and off it, and
-// differences on the group (x (+) dx = TaskSpace::step: p + dp, exp(dphi) R).
+// What the hexapod's tests share: the default machine and poses along H1 and off it (the
+// differences on the group are tests/support/numdiff.hpp's).
 #pragma once
 
 #include <algorithm>
@@ -32,20 +32,6 @@ inline std::vector<TrajectoryPoint> hexapod_points(const Machine& m) {
   d.p = m.task_space().step(d.p, off);
   out.push_back(d);
   return out;
-}
-
-// d f / dx at x on the group: column k = (f(x (+) h e_k) - f(x (+) -h e_k)) / 2h.
-template <class F>
-Eigen::MatrixXd group_jacobian(const TaskSpace& space, F&& f, const TaskPose& x, double h) {
-  Eigen::MatrixXd J;
-  for (int k = 0; k < space.nv(); ++k) {
-    TaskVector e = TaskVector::Zero(space.nv());
-    e(k) = h;
-    const Eigen::VectorXd d = (f(space.step(x, e)) - f(space.step(x, -e))) / (2.0 * h);
-    if (k == 0) J.resize(d.size(), space.nv());
-    J.col(k) = d;
-  }
-  return J;
 }
 
 }  // namespace pkmlab::testing

@@ -16,7 +16,6 @@ namespace pkmlab {
 namespace {
 
 using testing::default_hexapod;
-using testing::group_jacobian;
 using testing::hexapod_points;
 using testing::rel;
 using testing::as_hexapod;
@@ -118,14 +117,14 @@ TEST(HexapodPrototype, GravityTermsAreTheGradientOfThePotentialEnergy) {
     m->kinematics(d.p, *s);
     RigidBodyDynamics rb;
     m->prototype_dynamics(*s, zero, rb);
-    const Eigen::MatrixXd grad = group_jacobian(
+    const TaskVector grad = testing::group_gradient(
         m->task_space(),
         [&](const TaskPose& x) {
           m->kinematics(x, *t);
-          return Eigen::VectorXd::Constant(1, m->potential_energy(*t));
+          return m->potential_energy(*t);
         },
         d.p, 1e-6);
-    EXPECT_LT(rel(Eigen::VectorXd(grad.transpose()), rb.h), 1e-8);
+    EXPECT_LT(rel(grad, rb.h), 1e-8);
   }
 }
 

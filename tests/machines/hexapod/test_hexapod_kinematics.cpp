@@ -9,6 +9,7 @@
 
 #include "core/errors.hpp"
 #include "tests/machines/hexapod/hexapod_support.hpp"
+#include "tests/support/numdiff.hpp"
 
 namespace pkmlab {
 namespace {
@@ -43,7 +44,7 @@ TEST(HexapodKinematics, JacobianIsTheGroupDerivativeOfInverseKinematics) {
   const auto s = m->create_state();
   for (const TrajectoryPoint& d : hexapod_points(*m)) {
     m->kinematics(d.p, *s);
-    const Eigen::MatrixXd fd = group_jacobian(
+    const Eigen::MatrixXd fd = group_jacobian<Eigen::MatrixXd>(
         m->task_space(), [&](const TaskPose& x) { return Eigen::VectorXd(m->inverse_kinematics(x)); },
         d.p, 1e-6);
     EXPECT_LT(rel(fd, s->J), 1e-8);
