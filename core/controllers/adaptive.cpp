@@ -23,6 +23,7 @@ namespace {
 PbrcParams frozen_params(const AdaptiveParams& p) {
   PbrcParams q;
   q.K = p.K;
+  q.K_rotation = p.K_rotation;
   q.Lambda = p.Lambda;
   q.d = 0.0;
   return q;
@@ -91,7 +92,7 @@ JointVector AdaptiveController::joint_forces(const ControlInput& in, ControllerD
     const Regressor& Y = ref.Y;
     const Eigen::Index n = theta0_.size(), rows = Y.rows();
     // theta^: the states, kept inside the box (the integrator may step a little past a face).
-    V f_x = params_.K * r;
+    V f_x = gain_times(r, params_.K, frozen_.K_rotation(), task_space().rotations_from());
     double xi2 = 0;
     ControlDiagnostics& diag = data.diagnostics;
     diag.robust_term.setZero(r.size());
@@ -124,7 +125,9 @@ JointVector AdaptiveController::joint_forces(const ControlInput& in, ControllerD
 }
 
 std::vector<std::pair<std::string, double>> AdaptiveController::parameters() const {
-  std::vector<std::pair<std::string, double>> out = declared_values(params_);
+  AdaptiveParams p = params_;
+  if (task_space().rotations_from() >= 0) p.K_rotation = frozen_.K_rotation();
+  std::vector<std::pair<std::string, double>> out = declared_values(p);
   for (Eigen::Index j = 0; j < theta0_.size(); ++j)
     out.emplace_back("Gamma_" + std::to_string(j + 1), gamma_(j));
   return out;

@@ -14,6 +14,7 @@
 // (hold_states_in_forced_lead) and adapts from t = 0 as the run does.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "core/control.hpp"
@@ -41,6 +42,8 @@ struct AdaptiveParams {
   std::string modification = "none";
   double sigma = 0.0;  // 1/s
   double nu = 0.0;     // 1/m
+  // A machine with orientation: the gain on r's rotations (N m s/rad), PBRC's rule when unset.
+  std::optional<double> K_rotation;
   // Throws ParameterError naming the field ("adaptive.K", ...).
   void validate() const;
   template <class V>
@@ -55,6 +58,7 @@ struct AdaptiveParams {
     v.choice("modification", modification, {"none", "sigma", "e"});
     v.number("sigma", sigma, Bound::non_negative(1e4), "1/s");
     v.number("nu", nu, Bound::non_negative(1e6), "1/m");
+    v.optional_number("K_rotation", K_rotation, Bound::positive(1e7), "N m s/rad");
   }
 };
 

@@ -12,6 +12,9 @@
 
 #include <string>
 
+#include <optional>
+#include <string>
+
 #include "core/control.hpp"
 #include "core/controllers/context.hpp"
 #include "core/types.hpp"
@@ -25,6 +28,9 @@ struct PbrcParams {
   double Lambda = 200;  // 1/s, > 0
   double d = 1.17;      // uncertainty bound on theta (kg), >= 0 (0: no robust term)
   double eps = 0.5;     // boundary layer on ||xi||, > 0
+  // A machine with orientation: the gain on r's rotations (N m s/rad); unset, the same bandwidth
+  // as K gives the translations (rotational_gain()). Refused on a machine without rotations.
+  std::optional<double> K_rotation;
   // Throws ParameterError naming the field ("pbrc.K", "pbrc.Lambda", "pbrc.d", "pbrc.eps").
   void validate() const;
   template <class V>
@@ -33,8 +39,16 @@ struct PbrcParams {
     v.number("Lambda", Lambda, Bound::positive(1e5), "1/s");
     v.number("d", d, Bound::non_negative(1e4), "kg");
     v.number("eps", eps, Bound::positive(1e6), "m^2/s^3");  // ||Y^T r||, theta in kg
+    v.optional_number("K_rotation", K_rotation, Bound::positive(1e7), "N m s/rad");
   }
 };
+
+// The gain on the rotations of a law whose K (N s/m) is set for the translations: K_rotation as
+// given, else K m_r / m_t, so that K / m is one bandwidth for every direction (m_t, m_r: the mean
+// diagonal of the model's M_x(home) over its translational and its rotational block). 0 for a
+// machine without rotations, which refuses a K_rotation (ParameterError "<prefix>.K_rotation").
+double rotational_gain(const Machine& model, double K, const std::optional<double>& K_rotation,
+                       const std::string& prefix);
 
 class PassivityBasedRobustController final : public Controller {
  public:
@@ -47,11 +61,12 @@ class PassivityBasedRobustController final : public Controller {
   // saturated = (||xi|| > eps).
   JointVector joint_forces(const ControlInput& in, ControllerData& data) const override;
   std::string name() const override { return "pbrc"; }
+  // With rotations, K_rotation as the law uses it.
   std::vector<std::pair<std::string, double>> parameters() const override {
-    return declared_values(params_);
+    return declared_values(effective_params());
   }
   std::vector<std::pair<std::string, std::string>> parameter_units() const override {
-    return declared_units(params_);
+    return declared_units(effective_params());
   }
   // M r' + (C + K_eff) r = 0 with r = e' + Lambda e: the poles are -Lambda and those of
   // M^-1 (C + K_eff), K_eff = K I + (d / eps) Y Y^T (the robust term in its boundary layer);
@@ -62,9 +77,17 @@ class PassivityBasedRobustController final : public Controller {
 
   const PbrcParams& params() const { return params_; }
   const ParamVector& theta0() const { return theta0_; }
+  double K_rotation() const { return K_rotation_; }  // 0 without rotations
 
  private:
+  PbrcParams effective_params() const {
+    PbrcParams p = params_;
+    if (rotations_from_ >= 0) p.K_rotation = K_rotation_;
+    return p;
+  }
   PbrcParams params_;
+  int rotations_from_ = -1;
+  double K_rotation_ = 0;
   ParamVector theta0_;
 };
 

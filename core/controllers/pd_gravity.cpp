@@ -11,6 +11,12 @@ PdGravityGains PdGravityGains::from_idc(const Machine& model, const IdcGains& ga
   model.kinematics(model.home(), *s);
   TaskSpaceDynamics d;
   model.task_space_dynamics(*s, TaskVector::Zero(model.nv()), d);
+  const int r = model.task_space().rotations_from();
+  if (r >= 0) {  // per block: the translations' and the rotations' mean diagonal
+    const double m_t = d.M.topLeftCorner(r, r).trace() / r,
+                 m_r = d.M.block(r, r, 3, 3).trace() / 3.0;
+    return {gains.kp() * m_t, gains.kd() * m_t, gains.kp() * m_r, gains.kd() * m_r};
+  }
   // (the trace in fixed-size arithmetic: Eigen sums a fixed-size diagonal in another order)
   const double m_eff =
       with_dimension(d.M.rows(), [&d](auto n) { return as_dim<n()>(d.M).trace(); }) /
@@ -18,10 +24,25 @@ PdGravityGains PdGravityGains::from_idc(const Machine& model, const IdcGains& ga
   return {gains.kp() * m_eff, gains.kd() * m_eff};
 }
 
+namespace {
+
+// diag(K) A for the gain K per coordinate: k on the translations, k_rotation on the rotations
+// (from row r; r < 0: none).
+TaskMatrix gain_rows(double k, double k_rotation, int r, const TaskMatrix& A) {
+  if (r < 0) return k * A;
+  TaskMatrix out = k * A;
+  out.middleRows(r, 3) = k_rotation * A.middleRows(r, 3);
+  return out;
+}
+
+}  // namespace
+
 void PdGravityGains::validate(const std::string& prefix) const {
   PdGravityConfig c;  // the IDC design at its defaults: only the gains are this struct's
   c.kp = kp;
   c.kd = kd;
+  c.kp_rotation = kp_rotation;
+  c.kd_rotation = kd_rotation;
   check_declared(c, prefix);
 }
 
@@ -29,6 +50,12 @@ PdGravityGains PdGravityConfig::resolve(const Machine& model) const {
   PdGravityGains g = PdGravityGains::from_idc(model, IdcGains{2 * kPi * omega_n_hz, zeta});
   if (kp) g.kp = *kp;
   if (kd) g.kd = *kd;
+  if ((kp_rotation || kd_rotation) && model.task_space().rotations_from() < 0)
+    throw ParameterError(kp_rotation ? "pd_gravity.kp_rotation" : "pd_gravity.kd_rotation",
+                         kp_rotation ? *kp_rotation : *kd_rotation,
+                         "this machine's task space has no rotations");
+  if (kp_rotation) g.kp_rotation = *kp_rotation;
+  if (kd_rotation) g.kd_rotation = *kd_rotation;
   return g;
 }
 
@@ -55,7 +82,13 @@ JointVector PdGravityController::joint_forces(const ControlInput& in, Controller
     using V = typename Dim<N>::Vector;
     const V e = task_space().template difference_as<N>(in.desired.p, in.x);
     const V e_dot = as_dim<N>(in.desired.v) - as_dim<N>(in.xdot);
-    const V f_x = gains_.kp * e + gains_.kd * e_dot + as_dim<N>(d.G);
+    V f_x = gains_.kp * e + gains_.kd * e_dot + as_dim<N>(d.G);
+    if constexpr (N != 3) {  // (three coordinates have no rotations)
+      if (const int r = task_space().rotations_from(); r >= 0)
+        f_x.segment(r, 3) = gains_.kp_rotation * e.segment(r, 3) +
+                            gains_.kd_rotation * e_dot.segment(r, 3) +
+                            as_dim<N>(d.G).segment(r, 3);
+    }
     return as_dim<N>(in.kin->J_inv).transpose() * f_x;
   });
 }
@@ -66,7 +99,9 @@ std::optional<double> PdGravityController::bandwidth_hz(const BandwidthContext& 
     TaskSpaceDynamics d;
     m.task_space_dynamics(s, pt.v, d);
     const TaskMatrix Minv = inverse_of(d.M);
-    return max_pole(gains_.kp * Minv, gains_.kd * Minv);
+    const int r = m.task_space().rotations_from();
+    return max_pole(gain_rows(gains_.kp, gains_.kp_rotation, r, Minv),
+                    gain_rows(gains_.kd, gains_.kd_rotation, r, Minv));
   });
   return fastest / (2.0 * kPi);
 }
@@ -77,7 +112,9 @@ std::optional<double> PdGravityController::slowest_decay_rate(const BandwidthCon
     TaskSpaceDynamics d;
     m.task_space_dynamics(s, pt.v, d);
     const TaskMatrix Minv = inverse_of(d.M);
-    return slowest_decay(gains_.kp * Minv, gains_.kd * Minv);
+    const int r = m.task_space().rotations_from();
+    return slowest_decay(gain_rows(gains_.kp, gains_.kp_rotation, r, Minv),
+                         gain_rows(gains_.kd, gains_.kd_rotation, r, Minv));
   });
 }
 
@@ -89,6 +126,10 @@ PdGravityConfig PdGravityController::effective_params() const {
   PdGravityConfig c = design_;
   c.kp = gains_.kp;
   c.kd = gains_.kd;
+  if (model().task_space().rotations_from() >= 0) {
+    c.kp_rotation = gains_.kp_rotation;
+    c.kd_rotation = gains_.kd_rotation;
+  }
   return c;
 }
 

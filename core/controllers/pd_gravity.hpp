@@ -18,10 +18,14 @@ namespace pkmlab {
 struct PdGravityGains {
   double kp = 0;
   double kd = 0;
+  // A machine with orientation: the gains on the rotations (N m/rad, N m s/rad), 0 without.
+  double kp_rotation = 0;
+  double kd_rotation = 0;
   // Defaults from the IDC design: a mass m_eff on the gains of IdcGains,
   //   K_p = omega_n^2 m_eff,  K_d = 2 zeta omega_n m_eff,  m_eff = trace(M^_x(home)) / 3,
-  // i.e. IDC's loop with the inertia frozen at its average diagonal at home. Throws on bad
-  // parameters.
+  // i.e. IDC's loop with the inertia frozen at its average diagonal at home; with orientation
+  // the same per block, m_eff of the translations' and of the rotations' (one bandwidth for
+  // every direction). Throws on bad parameters.
   static PdGravityGains from_idc(const Machine& model, const IdcGains& gains = {});
   // Throws ParameterError ("<prefix>.kp", "<prefix>.kd") unless both lie in PdGravityConfig's
   // declared ranges.
@@ -34,11 +38,17 @@ struct PdGravityConfig {
   double omega_n_hz = 3.0;
   double zeta = 1.0;
   std::optional<double> kp, kd;
+  std::optional<double> kp_rotation, kd_rotation;  // a machine with orientation only
   template <class V>
   void visit(V&& v) {
     declare_pd_loop(v, omega_n_hz, zeta);
     v.optional_number("kp", kp, Bound::non_negative(1e9).because("the stiffness gain K_p"), "N/m");
     v.optional_number("kd", kd, Bound::non_negative(1e7).because("the damping gain K_d"), "N s/m");
+    v.optional_number("kp_rotation", kp_rotation,
+                      Bound::non_negative(1e9).because("the rotations' stiffness gain"), "N m/rad");
+    v.optional_number("kd_rotation", kd_rotation,
+                      Bound::non_negative(1e7).because("the rotations' damping gain"),
+                      "N m s/rad");
   }
   PdGravityGains resolve(const Machine& model) const;
 };

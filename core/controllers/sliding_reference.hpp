@@ -33,6 +33,19 @@ SlidingReference<N> sliding_reference(const Machine& model, const TaskSpace& spa
   return ref;
 }
 
+// K r on the sliding variable: K I for a vector space (the paper's); on R^3 x SO(3)
+// blockdiag(K I, K_rotation I), the translations' gain in N s/m and the rotations' in N m s/rad
+// (rotations_from: TaskSpace::rotations_from(), -1 for none).
+template <class V>
+V gain_times(const V& r, double K, double K_rotation, int rotations_from) {
+  V out = K * r;
+  if constexpr (V::SizeAtCompileTime == Eigen::Dynamic || V::SizeAtCompileTime >= 6) {
+    if (rotations_from >= 0)
+      out.segment(rotations_from, 3) = K_rotation * r.segment(rotations_from, 3);
+  }
+  return out;
+}
+
 // f(ref), ref the SlidingReference<N> of the controller's model and task space at `in`, N chosen
 // from J^-1 as with_square_dimension does (3, 6, else Eigen::Dynamic): a law's joint forces.
 template <class F>
