@@ -146,25 +146,44 @@ StabilityVerdict stability_of(const Plant& plant, const SimulationResult& run,
     if (d.payload()) events.push_back({d.payload_time_s, d.payload_time_s});
     if (d.pulse()) events.push_back({d.pulse_start_s, d.pulse_start_s + d.pulse_duration_s});
   }
-  // One encoder count (or the joint noise's sigma) in the task space: ||dx/dq||_2 at x_d(0).
-  double count_m = 0.0;
+  // One encoder count (or the joint noise's sigma) in the task space: ||dx/dq||_2 at x_d(0)
+  // (with orientation, of the translations' and of the rotations' rows of J^-1 apart).
+  const int rot = plant.machine().task_space().rotations_from();
+  double count_m = 0.0, count_rad = 0.0;
   const double joint =
       std::max(options.mode == ControlMode::Sampled ? options.sensor.sampled.resolution : 0.0,
                options.sensor.noise.enabled() ? options.sensor.noise.sigma : 0.0);
   if (joint > 0.0 && !run.samples.empty() && !options.sensor.exact_state) {
     const auto s = plant.machine().create_state();
     plant.machine().kinematics(run.samples.front().xd, *s);
-    count_m = joint * with_fixed_3x3(s->J_inv, [](const auto& m) {
-                return Eigen::JacobiSVD<std::decay_t<decltype(m)>>(m).singularValues()(0);
-              });
+    const auto norm2 = [](const auto& m) {
+      return Eigen::JacobiSVD<std::decay_t<decltype(m)>>(m).singularValues()(0);
+    };
+    if (rot < 0) {
+      count_m = joint * with_fixed_3x3(s->J_inv, norm2);
+    } else {
+      count_m = joint * norm2(Eigen::MatrixXd(s->J_inv.topRows(rot)));
+      count_rad = joint * norm2(Eigen::MatrixXd(s->J_inv.middleRows(rot, 3)));
+    }
   }
   std::vector<JointVector> f;
   if (commands) {
     f.reserve(run.samples.size());
     for (const Sample& x : run.samples) assign(f.emplace_back(), x.f);
   }
-  return classify_stability(VerdictInput{series.t, series.e, saturation, events, count_m, f},
-                            verdict);
+  if (rot < 0)
+    return classify_stability(VerdictInput{series.t, series.e, saturation, events, count_m, f},
+                              verdict);
+  // Translations (m) and rotations (rad) each judged on their own amplitude, never pooled.
+  std::vector<TaskVector> et(series.e.size()), er(series.e.size());
+  for (std::size_t k = 0; k < series.e.size(); ++k) {
+    et[k] = series.e[k].head(rot);
+    er[k] = series.e[k].segment(rot, 3);
+  }
+  return combine_groups(
+      classify_stability(VerdictInput{series.t, et, saturation, events, count_m, f}, verdict),
+      classify_stability(VerdictInput{series.t, er, saturation, events, count_rad, f, true},
+                         verdict));
 }
 
 }  // namespace

@@ -27,12 +27,12 @@ const char* verdict_name(Verdict v) {
 
 namespace {
 
-std::string fmt_len(double m) {
+std::string fmt_len(double m, bool angles) {
   char buf[64];
   if (std::abs(m) >= 1e-3)
-    std::snprintf(buf, sizeof buf, "%.4g mm", 1e3 * m);
+    std::snprintf(buf, sizeof buf, angles ? "%.4g mrad" : "%.4g mm", 1e3 * m);
   else
-    std::snprintf(buf, sizeof buf, "%.4g um", 1e6 * m);
+    std::snprintf(buf, sizeof buf, angles ? "%.4g urad" : "%.4g um", 1e6 * m);
   return buf;
 }
 
@@ -277,13 +277,13 @@ StabilityVerdict classify_stability(const VerdictInput& in, const VerdictOptions
                     "saturated %.3f s of it",
                     v.frequency_hz, v.window_start_s, v.window_end_s, o.band_low_hz,
                     100.0 * v.command_ratio, 100.0 * o.command_fraction,
-                    fmt_len(v.amplitude_m).c_str(), v.saturated_s);
+                    fmt_len(v.amplitude_m, in.angles).c_str(), v.saturated_s);
     else
       std::snprintf(buf, sizeof buf,
                     "a sustained oscillation of %s at %.1f Hz on axis %d over [%.3f, %.3f] s "
                     "(threshold %s; no commands recorded), saturated %.3f s of it",
-                    fmt_len(v.amplitude_m).c_str(), v.frequency_hz, v.axis, v.window_start_s,
-                    v.window_end_s, fmt_len(v.threshold_m).c_str(), v.saturated_s);
+                    fmt_len(v.amplitude_m, in.angles).c_str(), v.frequency_hz, v.axis, v.window_start_s,
+                    v.window_end_s, fmt_len(v.threshold_m, in.angles).c_str(), v.saturated_s);
   } else {
     v.verdict = Verdict::Stable;
     if (commands)
@@ -291,17 +291,36 @@ StabilityVerdict classify_stability(const VerdictInput& in, const VerdictOptions
                     "over [%.3f, %.3f] s the commands' part above %g Hz is %.3g %% of their "
                     "level (limit %g %%), the error's %s%s",
                     v.window_start_s, v.window_end_s, o.band_low_hz, 100.0 * v.command_ratio,
-                    100.0 * o.command_fraction, fmt_len(v.amplitude_m).c_str(),
+                    100.0 * o.command_fraction, fmt_len(v.amplitude_m, in.angles).c_str(),
                     sat > 0 ? " (saturated, not oscillating)" : "");
     else
       std::snprintf(buf, sizeof buf,
                     "the error's content above %g Hz is %s over [%.3f, %.3f] s, below the "
                     "threshold %s%s",
-                    o.band_low_hz, fmt_len(v.amplitude_m).c_str(), v.window_start_s, v.window_end_s,
-                    fmt_len(v.threshold_m).c_str(), sat > 0 ? " (saturated, not oscillating)" : "");
+                    o.band_low_hz, fmt_len(v.amplitude_m, in.angles).c_str(), v.window_start_s, v.window_end_s,
+                    fmt_len(v.threshold_m, in.angles).c_str(), sat > 0 ? " (saturated, not oscillating)" : "");
   }
   v.reason = buf;
   return v;
+}
+
+StabilityVerdict combine_groups(StabilityVerdict translations, const StabilityVerdict& rotations) {
+  const auto rank = [](Verdict v) {
+    return v == Verdict::Stable ? 0 : v == Verdict::Undetermined ? 1 : 2;
+  };
+  StabilityVerdict::Rotation r;
+  r.verdict = rotations.verdict;
+  r.amplitude_rad = rotations.amplitude_m;
+  r.amplitude_first_rad = rotations.amplitude_first_m;
+  r.threshold_rad = rotations.threshold_m;
+  r.reason = rotations.reason;
+  if (rank(rotations.verdict) > rank(translations.verdict)) {
+    translations.verdict = rotations.verdict;
+    translations.frequency_hz = rotations.frequency_hz;
+    translations.reason = "rotations: " + rotations.reason;
+  }
+  translations.rotation = std::move(r);
+  return translations;
 }
 
 }  // namespace pkmlab

@@ -35,6 +35,7 @@
 // Pure computation: Eigen and the standard library, no I/O. Bad input throws pkmlab::Error.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <string>
 
@@ -74,6 +75,7 @@ struct VerdictInput {
   double count_m = 0.0;                  // one encoder count in task space (0: exact)
   // The actuator commands at t (empty, or all zero over the window: not recorded).
   std::span<const JointVector> f = {};
+  bool angles = false;  // e in rad (a machine's rotations): the reason in mrad and urad
 };
 
 struct StabilityVerdict {
@@ -89,7 +91,21 @@ struct StabilityVerdict {
   double command_ratio = 0;      // amplitude / level
   double saturated_s = 0;        // within the window
   std::string reason;            // one sentence: why this verdict
+  // A machine with orientation: the fields above judge the translations (m); the rotations are
+  // judged apart (rad, the same thresholds' numbers in rad), never pooled with them, and the
+  // verdict above is the worse of the two.
+  struct Rotation {
+    Verdict verdict = Verdict::Undetermined;
+    double amplitude_rad = 0, amplitude_first_rad = 0, threshold_rad = 0;
+    std::string reason;
+  };
+  std::optional<Rotation> rotation;
 };
+
+// The verdict of a machine with orientation from its translations' and its rotations' verdicts
+// (classify_stability on each group of e): limit cycle or diverged if either is, undetermined if
+// either is and neither is worse, stable otherwise.
+StabilityVerdict combine_groups(StabilityVerdict translations, const StabilityVerdict& rotations);
 
 // Throws pkmlab::Error for sizes that differ, a grid that is not increasing, or bad options.
 StabilityVerdict classify_stability(const VerdictInput& in, const VerdictOptions& o = {});

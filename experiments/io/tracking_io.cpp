@@ -101,7 +101,7 @@ std::string run_status_csv_cells(const TrackingOutcome& o) {
 
 nlohmann::json stability_json(const StabilityVerdict& v) {
   const bool lc = v.verdict == Verdict::LimitCycle;
-  return {{"verdict", verdict_name(v.verdict)},
+  nlohmann::json j = {{"verdict", verdict_name(v.verdict)},
           {"reason", v.reason},
           {"window_s", {v.window_start_s, v.window_end_s}},
           {"amplitude_mm", 1e3 * v.amplitude_m},
@@ -112,6 +112,13 @@ nlohmann::json stability_json(const StabilityVerdict& v) {
           {"command_level", v.command_level},
           {"command_ratio", v.command_ratio},
           {"saturated_in_window_s", v.saturated_s}};
+  if (v.rotation)
+    j["rotation"] = {{"verdict", verdict_name(v.rotation->verdict)},
+                     {"reason", v.rotation->reason},
+                     {"amplitude_mrad", 1e3 * v.rotation->amplitude_rad},
+                     {"amplitude_first_third_mrad", 1e3 * v.rotation->amplitude_first_rad},
+                     {"threshold_mrad", 1e3 * v.rotation->threshold_rad}};
+  return j;
 }
 
 std::string stability_csv_cells(const StabilityVerdict& v, bool run_ok) {
