@@ -34,6 +34,11 @@ int run_crosscheck(const CrosscheckOptions& opt, const std::string& command_line
       "on Simbody's own; energy drift (f = 0) {:.2e} of T_max\n",
       s.forward_duration_s, s.same_integrator_position_m, s.own_integrator_position_m,
       s.energy_relative_drift);
+  if (s.has_orientation)
+    fmt::print(
+        "forward dynamics, the platform's rotation: max angle {:.2e} rad on the same integrator, "
+        "{:.2e} rad on Simbody's own\n",
+        s.same_integrator_rotation_rad, s.own_integrator_rotation_rad);
   fmt::print(
       "wrote {}/ (forces.csv, forward.csv, energy.csv, crosscheck.json, run.json, "
       "forces_difference.png/.pdf, forward_difference.png/.pdf)\n",

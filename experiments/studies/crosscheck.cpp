@@ -16,7 +16,17 @@ namespace pkmlab {
 
 namespace {
 
-nlohmann::json vec_json(const Vec3& v) { return {v(0), v(1), v(2)}; }
+template <class V>
+nlohmann::json vec_json(const V& v) {
+  nlohmann::json j = nlohmann::json::array();
+  for (Eigen::Index k = 0; k < v.size(); ++k) j.push_back(double(v(k)));
+  return j;
+}
+
+// max_i |f_i - ref_i| / |ref_i|.
+double max_rel(const JointVector& f, const JointVector& ref) {
+  return (f - ref).cwiseAbs().cwiseQuotient(ref.cwiseAbs()).maxCoeff();
+}
 
 // "eq21" for the paper's helix, else the trajectory's name: the key of the open-loop drift.
 std::string path_key(const Trajectory& traj) {
@@ -26,30 +36,53 @@ std::string path_key(const Trajectory& traj) {
 // log10 of a non-negative difference, floored so that an exact zero can be drawn.
 double log10_floor(double v, double floor) { return std::log10(std::max(v, floor)); }
 
-void write_forces_csv(const std::string& path, const ForceCrosscheck& fc) {
+// f<i>_rigid for every joint, then f<i>_simbody, then f<i>_simbody_solved.
+void write_forces_csv(const std::string& path, const ForceCrosscheck& fc, int nq) {
   AtomicFile file(path);
   CsvWriter csv(file);
-  csv.header({"t", "f1_rigid", "f2_rigid", "f3_rigid", "f1_simbody", "f2_simbody", "f3_simbody",
-              "f1_simbody_solved", "f2_simbody_solved", "f3_simbody_solved"});
+  std::vector<std::string> h{"t"};
+  for (const char* run : {"rigid", "simbody", "simbody_solved"})
+    for (int i = 0; i < nq; ++i) h.push_back(fmt::format("f{}_{}", i + 1, run));
+  csv.header(h);
   for (std::size_t k = 0; k < fc.t.size(); ++k) {
-    const Vec3 &a = fc.rigid[k], &b = fc.simbody[k], &c = fc.simbody_solved[k];
-    csv.row({fc.t[k], a(0), a(1), a(2), b(0), b(1), b(2), c(0), c(1), c(2)});
+    std::vector<double> row{fc.t[k]};
+    for (const JointVector* f : {&fc.rigid[k], &fc.simbody[k], &fc.simbody_solved[k]})
+      for (int i = 0; i < nq; ++i) row.push_back((*f)(i));
+    csv.row(row);
   }
   file.commit();
 }
 
-void write_forward_csv(const std::string& path, const ForwardCrosscheck& fc) {
+// The loop state's columns: the pose's coordinates (a platform with orientation: x, y, z, then
+// the quaternion qw, qx, qy, qz), then the velocity's (v + the coordinate; w + the axis for an
+// angular velocity).
+std::vector<std::string> loop_columns(const TaskSpace& space) {
+  std::vector<std::string> c;
+  for (const TaskCoordinate& tc : space.coordinates())
+    if (!tc.rotation) c.push_back(tc.name);
+  if (space.has_orientation())
+    for (const char* q : {"qw", "qx", "qy", "qz"}) c.push_back(q);
+  for (const TaskCoordinate& tc : space.coordinates())
+    c.push_back(fmt::format("{}{}", tc.rotation ? "w" : "v",
+                            tc.rotation ? tc.rate_name.substr(1) : tc.rate_name));
+  return c;
+}
+
+void write_forward_csv(const std::string& path, const ForwardCrosscheck& fc,
+                       const TaskSpace& space) {
   AtomicFile file(path);
   CsvWriter csv(file);
   std::vector<std::string> h{"t"};
+  const std::vector<std::string> columns = loop_columns(space);
   for (const char* run : {"rigid_cvode", "simbody_cvode", "simbody_own"})
-    for (const char* q : {"x", "y", "z", "vx", "vy", "vz"}) h.push_back(std::string(q) + "_" + run);
+    for (const std::string& q : columns) h.push_back(fmt::format("{}_{}", q, run));
   h.push_back("simbody_constraint_error");
   csv.header(h);
+  const int n = static_cast<int>(columns.size());
   for (std::size_t k = 0; k < fc.t.size(); ++k) {
     std::vector<double> row{fc.t[k]};
-    for (const Vec6* y : {&fc.rigid_cvode[k], &fc.simbody_cvode[k], &fc.simbody_own[k]})
-      for (int j = 0; j < 6; ++j) row.push_back((*y)(j));
+    for (const OpenLoopState* y : {&fc.rigid_cvode[k], &fc.simbody_cvode[k], &fc.simbody_own[k]})
+      for (int j = 0; j < n; ++j) row.push_back((*y)(j));
     row.push_back(fc.simbody_constraint_error[k]);
     csv.row(row);
   }
@@ -66,14 +99,14 @@ void write_energy_csv(const std::string& path, const EnergyCrosscheck& ec) {
 }
 
 void plot_differences(const ForceCrosscheck& forces, const ForwardCrosscheck& fwd,
-                      const std::string& path_label, const std::string& dir) {
+                      const TaskSpace& space, const std::string& path_label,
+                      const std::string& dir) {
   Series pres{"prescribed motion", {}, {}};
   Series sol{"solved for f", {}, {}};
   for (std::size_t k = 0; k < forces.t.size(); ++k) {
-    const Vec3& r = forces.rigid[k];
-    const double dp = (forces.simbody[k] - r).cwiseAbs().cwiseQuotient(r.cwiseAbs()).maxCoeff();
-    const double ds =
-        (forces.simbody_solved[k] - r).cwiseAbs().cwiseQuotient(r.cwiseAbs()).maxCoeff();
+    const JointVector& r = forces.rigid[k];
+    const double dp = max_rel(forces.simbody[k], r);
+    const double ds = max_rel(forces.simbody_solved[k], r);
     pres.x.push_back(forces.t[k]);
     pres.y.push_back(log10_floor(dp, 1e-17));
     sol.x.push_back(forces.t[k]);
@@ -89,10 +122,11 @@ void plot_differences(const ForceCrosscheck& forces, const ForwardCrosscheck& fw
   Series own{"Simbody on RK-Merson", {}, {}};
   for (std::size_t k = 0; k < fwd.t.size(); ++k) {
     same.x.push_back(fwd.t[k]);
-    same.y.push_back(
-        log10_floor((fwd.simbody_cvode[k] - fwd.rigid_cvode[k]).head<3>().norm(), 1e-18));
+    same.y.push_back(log10_floor(
+        loop_difference(space, fwd.simbody_cvode[k], fwd.rigid_cvode[k]).position, 1e-18));
     own.x.push_back(fwd.t[k]);
-    own.y.push_back(log10_floor((fwd.simbody_own[k] - fwd.rigid_cvode[k]).head<3>().norm(), 1e-18));
+    own.y.push_back(log10_floor(
+        loop_difference(space, fwd.simbody_own[k], fwd.rigid_cvode[k]).position, 1e-18));
   }
   LinesOptions lf;
   lf.yrange = std::make_pair(-18.0, -4.0);
@@ -120,18 +154,32 @@ CrosscheckSummary run_crosscheck_study(const MachinePtr& machine_ptr, double rat
   fo.rate_hz = rate_hz;
   const ForwardCrosscheck fwd = crosscheck_forward(rigid, simbody, traj, fo);
   // Free motion: thrown upward from near home (away from the singularity the falling 3-PRC
-  // reaches after about 0.4 s), as in the energy-conservation tests.
+  // reaches after about 0.4 s), as in the energy-conservation tests. A platform with orientation
+  // is also turned and spun, and thrown harder for a shorter time: its free fall from home
+  // reaches the base within 0.3 s.
   const Vec3 up = -machine.gravity().normalized();
   const Vec3 lateral_x = Vec3(0.01, 0.0, -0.01), lateral_v = Vec3(0.1, 0.0, -0.2);
-  const Vec3 x0 = machine.home() + (lateral_x - lateral_x.dot(up) * up);
-  const Vec3 v0 = (lateral_v - lateral_v.dot(up) * up) + 0.6 * up;
-  const double energy_duration = 0.35;
+  const TaskSpace& space = machine.task_space();
+  TaskPose x0;
+  TaskVector v0;
+  double energy_duration = 0.35;
+  if (!space.has_orientation()) {
+    x0 = Vec3(machine.home() + (lateral_x - lateral_x.dot(up) * up));
+    v0 = Vec3((lateral_v - lateral_v.dot(up) * up) + 0.6 * up);
+  } else {
+    TaskVector dx(6), v(6);
+    dx << lateral_x - lateral_x.dot(up) * up, 0.02, -0.03, 0.04;
+    v << (lateral_v - lateral_v.dot(up) * up) + 1.2 * up, 0.3, -0.2, 0.5;
+    x0 = space.step(machine.home(), dx);
+    v0 = v;
+    energy_duration = 0.25;
+  }
   const EnergyCrosscheck energy =
       crosscheck_energy(rigid, simbody, x0, v0, energy_duration, rate_hz, fo.simbody);
 
   const fs::path dir(out_dir);
-  write_forces_csv((dir / "forces.csv").string(), forces);
-  write_forward_csv((dir / "forward.csv").string(), fwd);
+  write_forces_csv((dir / "forces.csv").string(), forces, machine.nq());
+  write_forward_csv((dir / "forward.csv").string(), fwd, space);
   write_energy_csv((dir / "energy.csv").string(), energy);
   const SimbodyAssemblyReport& a = simbody.model().assembly();
   const IntegratorOptions& cv = fo.cvode;
@@ -199,9 +247,16 @@ CrosscheckSummary run_crosscheck_study(const MachinePtr& machine_ptr, double rat
         {"relative_drift", energy.max_drift_J / energy.max_kinetic_J},
         {"max_diff_simbody_vs_rigid_J", energy.max_model_diff_J},
         {"max_constraint_error_m", energy.max_constraint_error}}}};
+  if (space.has_orientation()) {  // the rotational parts of the differences, apart
+    nlohmann::json& f = j["forward_dynamics"];
+    f["same_integrator_max_rotation_diff_rad"] = fwd.same_integrator_rotation;
+    f["same_integrator_max_angular_velocity_diff_rad_s"] = fwd.same_integrator_angular_velocity;
+    f["own_integrator_max_rotation_diff_rad"] = fwd.own_integrator_rotation;
+    f["own_integrator_max_angular_velocity_diff_rad_s"] = fwd.own_integrator_angular_velocity;
+  }
   if (const std::string d = simbody.model().description(); !d.empty()) j["simbody_model"] = d;
   write_json_atomic((dir / "crosscheck.json").string(), j);
-  plot_differences(forces, fwd, traj.label(), dir.string());
+  plot_differences(forces, fwd, space, traj.label(), dir.string());
   write_run_info(dir.string(), info,
                  {{"rate_hz", rate_hz}, {"forward_duration_s", forward_duration_s}});
 
@@ -213,7 +268,10 @@ CrosscheckSummary run_crosscheck_study(const MachinePtr& machine_ptr, double rat
           fo.duration_s,
           fwd.same_integrator_position,
           fwd.own_integrator_position,
-          energy.max_drift_J / energy.max_kinetic_J};
+          energy.max_drift_J / energy.max_kinetic_J,
+          space.has_orientation(),
+          fwd.same_integrator_rotation,
+          fwd.own_integrator_rotation};
 }
 
 }  // namespace pkmlab

@@ -17,6 +17,8 @@ struct CrosscheckSummary {
   double forward_duration_s = 0;
   double same_integrator_position_m = 0, own_integrator_position_m = 0;
   double energy_relative_drift = 0;  // of T_max, Simbody's own integrator, f = 0
+  bool has_orientation = false;      // the platform turns: the rotations below are reported
+  double same_integrator_rotation_rad = 0, own_integrator_rotation_rad = 0;
 };
 
 // rate_hz: samples along the trajectory and of the forward runs; forward_duration_s: the

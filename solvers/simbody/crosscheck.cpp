@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <string>
 
 #include "core/errors.hpp"
 
@@ -19,11 +20,37 @@ std::vector<double> sample_times(double t_end, double rate_hz) {
 
 namespace {
 
-double max_rel(const Vec3& a, const Vec3& ref) {
+double max_rel(const JointVector& a, const JointVector& ref) {
   return (a - ref).cwiseAbs().cwiseQuotient(ref.cwiseAbs()).maxCoeff();
 }
 
+// |v| of three values in Vec3's fixed-size arithmetic (the 3-DOF machines' results stay those of
+// their fixed types), else as it is.
+template <class V>
+double norm3(const V& v) {
+  return v.size() == 3 ? Vec3(v).norm() : v.norm();
+}
+
 }  // namespace
+
+LoopDifference loop_difference(const TaskSpace& space, const OpenLoopState& a,
+                               const OpenLoopState& b) {
+  const int np = space.npose(), nv = space.nv();
+  LoopDifference d;
+  if (!space.has_orientation()) {
+    d.position = norm3(OpenLoopState(a.head(np) - b.head(np)));
+    d.velocity = norm3(OpenLoopState(a.segment(np, nv) - b.segment(np, nv)));
+    return d;
+  }
+  const TaskVector dx = space.difference(TaskPose(a.head(np)), TaskPose(b.head(np)));
+  const TaskVector dv = a.segment(np, nv) - b.segment(np, nv);
+  const int r = space.rotations_from();
+  d.position = dx.head(r).norm();
+  d.rotation = dx.tail(nv - r).norm();
+  d.velocity = dv.head(r).norm();
+  d.angular_velocity = dv.tail(nv - r).norm();
+  return d;
+}
 
 ForceCrosscheck crosscheck_forces(const RigidBodyPlant& rigid, const SimbodyPlant& simbody,
                                   const Trajectory& trajectory, double t_end, double rate_hz) {
@@ -35,9 +62,9 @@ ForceCrosscheck crosscheck_forces(const RigidBodyPlant& rigid, const SimbodyPlan
   for (const double t : out.t) {
     const TrajectoryPoint d = trajectory.sample(t);
     machine.kinematics(d.p, *s);
-    const Vec3 fr = machine.prototype_inverse_dynamics(*s, d.v, d.a);
+    const JointVector fr = machine.prototype_inverse_dynamics(*s, d.v, d.a);
     const SimbodyInverseDynamics id = simbody.model().inverse_dynamics(*s, d.v, d.a);
-    const Vec3 fsol = simbody.model().inverse_dynamics_solved(*s, d.v, d.a);
+    const JointVector fsol = simbody.model().inverse_dynamics_solved(*s, d.v, d.a);
     out.rigid.push_back(fr);
     out.simbody.push_back(id.f);
     out.simbody_solved.push_back(fsol);
@@ -56,9 +83,10 @@ StaticCrosscheck crosscheck_static(const RigidBodyPlant& rigid, const SimbodyPla
   const auto s = machine.create_state();
   machine.kinematics(machine.home(), *s);
   StaticCrosscheck out;
-  out.rigid = machine.prototype_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero());
-  out.simbody = simbody.model().inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero()).f;
-  out.simbody_solved = simbody.model().inverse_dynamics_solved(*s, Vec3::Zero(), Vec3::Zero());
+  const TaskVector zero = TaskVector::Zero(machine.nv());
+  out.rigid = machine.prototype_inverse_dynamics(*s, zero, zero);
+  out.simbody = simbody.model().inverse_dynamics(*s, zero, zero).f;
+  out.simbody_solved = simbody.model().inverse_dynamics_solved(*s, zero, zero);
   out.max_rel_diff =
       std::max(max_rel(out.simbody, out.rigid), max_rel(out.simbody_solved, out.rigid));
   return out;
@@ -66,30 +94,39 @@ StaticCrosscheck crosscheck_static(const RigidBodyPlant& rigid, const SimbodyPla
 
 namespace {
 
+// y = (x, x_dot): the pose's rate (TaskSpace::pose_rate) and the plant's acceleration.
 struct OpenLoop {
   const Plant* plant;
   const SliderForceSchedule* forces;
   std::unique_ptr<KinematicState> s;
+  const TaskSpace* space;
   static void rhs(void* ctx, double t, const double* y, double* ydot) {
     auto& L = *static_cast<OpenLoop*>(ctx);
-    const Vec3 x(y[0], y[1], y[2]), xdot(y[3], y[4], y[5]);
+    const int np = L.space->npose(), nv = L.space->nv();
+    TaskPose x;
+    L.space->pose_from(y, x);
+    TaskVector xdot;
+    assign_from(xdot, y + np, nv);
     L.plant->kinematics(x, *L.s);
-    const Vec3 xddot = L.plant->acceleration(*L.s, xdot, (*L.forces)(t));
-    for (int k = 0; k < 3; ++k) {
-      ydot[k] = xdot(k);
-      ydot[3 + k] = xddot(k);
-    }
+    const TaskVector xddot = L.plant->acceleration(*L.s, xdot, (*L.forces)(t));
+    L.space->pose_rate(y, xdot, ydot);
+    for (int k = 0; k < nv; ++k) ydot[np + k] = xddot(k);
   }
 };
 
 }  // namespace
 
-OpenLoopRun integrate_open_loop(const Plant& plant, const Vec3& x0, const Vec3& xdot0,
+OpenLoopRun integrate_open_loop(const Plant& plant, const TaskPose& x0, const TaskVector& xdot0,
                                 const SliderForceSchedule& forces, const std::vector<double>& times,
                                 const IntegratorOptions& options) {
-  OpenLoop L{&plant, &forces, plant.machine().create_state()};
-  CvodeIntegrator cv(6, &OpenLoop::rhs, &L, options);
-  Vec6 y;
+  const TaskSpace& space = plant.machine().task_space();
+  OpenLoop L{&plant, &forces, plant.machine().create_state(), &space};
+  const int np = space.npose(), nv = space.nv();
+  if (x0.size() != np || xdot0.size() != nv)
+    throw Error("open loop: the initial pose and velocity must have the machine's " +
+                std::to_string(np) + " and " + std::to_string(nv) + " coordinates");
+  CvodeIntegrator cv(np + nv, &OpenLoop::rhs, &L, options);
+  OpenLoopState y(np + nv);
   y << x0, xdot0;
   double t = times.empty() ? 0.0 : std::min(0.0, times.front());
   cv.reset(t, y.data());
@@ -100,6 +137,11 @@ OpenLoopRun integrate_open_loop(const Plant& plant, const Vec3& x0, const Vec3& 
     if (tk > t) t = cv.advance(tk, y.data());
     run.t.push_back(tk);
     run.y.push_back(y);
+    if (space.has_orientation()) {  // the pose as the integrator leaves it, made a pose
+      TaskPose x = run.y.back().head(np);
+      space.normalise(x);
+      run.y.back().head(np) = x;
+    }
   }
   run.stats = cv.stats();
   return run;
@@ -129,31 +171,45 @@ ForwardCrosscheck crosscheck_forward(const RigidBodyPlant& rigid, const SimbodyP
   out.rigid_stats = r.stats;
   out.simbody_stats = sc.stats;
   out.simbody_own_steps = so.steps;
+  const TaskSpace& space = machine.task_space();
+  const int np = space.npose(), nv = space.nv();
   for (std::size_t k = 0; k < out.t.size(); ++k) {
-    Vec6 own;
+    OpenLoopState own(np + nv);
     own << so.samples[k].x, so.samples[k].xdot;
     out.simbody_own.push_back(own);
     out.simbody_constraint_error.push_back(so.samples[k].constraint_error);
-    const Vec6 ds = sc.y[k] - r.y[k], dow = own - r.y[k];
-    out.same_integrator_position = std::max(out.same_integrator_position, ds.head<3>().norm());
-    out.same_integrator_velocity = std::max(out.same_integrator_velocity, ds.tail<3>().norm());
-    out.own_integrator_position = std::max(out.own_integrator_position, dow.head<3>().norm());
-    out.own_integrator_velocity = std::max(out.own_integrator_velocity, dow.tail<3>().norm());
+    const LoopDifference ds = loop_difference(space, sc.y[k], r.y[k]);
+    const LoopDifference dow = loop_difference(space, own, r.y[k]);
+    out.same_integrator_position = std::max(out.same_integrator_position, ds.position);
+    out.same_integrator_velocity = std::max(out.same_integrator_velocity, ds.velocity);
+    out.own_integrator_position = std::max(out.own_integrator_position, dow.position);
+    out.own_integrator_velocity = std::max(out.own_integrator_velocity, dow.velocity);
+    out.same_integrator_rotation = std::max(out.same_integrator_rotation, ds.rotation);
+    out.same_integrator_angular_velocity =
+        std::max(out.same_integrator_angular_velocity, ds.angular_velocity);
+    out.own_integrator_rotation = std::max(out.own_integrator_rotation, dow.rotation);
+    out.own_integrator_angular_velocity =
+        std::max(out.own_integrator_angular_velocity, dow.angular_velocity);
     out.max_constraint_error = std::max(out.max_constraint_error, so.samples[k].constraint_error);
-    out.max_drift_from_eq21 = std::max(out.max_drift_from_eq21,
-                                       (r.y[k].head<3>() - trajectory.sample(out.t[k]).p).norm());
+    const TaskPose x_d = trajectory.sample(out.t[k]).p;
+    const double drift =
+        space.has_orientation()
+            ? space.difference(TaskPose(r.y[k].head(np)), x_d).head(space.rotations_from()).norm()
+            : (Vec3(r.y[k].head(3)) - Vec3(x_d)).norm();
+    out.max_drift_from_eq21 = std::max(out.max_drift_from_eq21, drift);
   }
   return out;
 }
 
 EnergyCrosscheck crosscheck_energy(const RigidBodyPlant& rigid, const SimbodyPlant& simbody,
-                                   const Vec3& x0, const Vec3& xdot0, double duration_s,
+                                   const TaskPose& x0, const TaskVector& xdot0, double duration_s,
                                    double rate_hz, const SimbodyIntegratorOptions& options) {
   const Machine& machine = rigid.machine();
   EnergyCrosscheck out;
   out.duration_s = duration_s;
   out.t = sample_times(duration_s, rate_hz);
-  const SliderForceSchedule none = [](double) { return Vec3::Zero().eval(); };
+  const int nq = machine.nq();
+  const SliderForceSchedule none = [nq](double) { return JointVector::Zero(nq).eval(); };
   const SimbodyRun run = simbody.model().integrate(x0, xdot0, none, out.t, options);
   const auto s = machine.create_state();
   const double E0 = run.samples.front().energy;

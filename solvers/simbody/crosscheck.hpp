@@ -14,6 +14,8 @@
 //              (Runge-Kutta-Merson with constraint projection) against ours on CVODE;
 //   energy     free motion (f = 0) on Simbody's integrator: drift of Simbody's T + V, and
 //              Simbody's energy against ours at the same states.
+// In the machine's own spaces (TaskPose, TaskVector, JointVector): a pose's difference is the task
+// space's (its translation and, for a platform with orientation, its rotation reported apart).
 #pragma once
 
 #include <vector>
@@ -31,7 +33,7 @@ std::vector<double> sample_times(double t_end, double rate_hz);
 
 struct ForceCrosscheck {
   std::vector<double> t;
-  std::vector<Vec3> rigid, simbody, simbody_solved;  // actuator forces (N)
+  std::vector<JointVector> rigid, simbody, simbody_solved;  // actuator forces (N), nq each
   // max over t and i of |f_simbody,i - f_rigid,i| / |f_rigid,i|
   double max_rel_diff = 0;         // prescribed motion
   double max_rel_diff_solved = 0;  // solved for f
@@ -43,18 +45,32 @@ ForceCrosscheck crosscheck_forces(const RigidBodyPlant& rigid, const SimbodyPlan
                                   const Trajectory& trajectory, double t_end, double rate_hz);
 
 struct StaticCrosscheck {
-  Vec3 rigid = Vec3::Zero(), simbody = Vec3::Zero(), simbody_solved = Vec3::Zero();  // N
+  JointVector rigid, simbody, simbody_solved;  // N
   double max_rel_diff = 0;
 };
 StaticCrosscheck crosscheck_static(const RigidBodyPlant& rigid, const SimbodyPlant& simbody);
 
+// A loop state (x, x_dot): the pose's npose coordinates, then the velocity's nv.
+using OpenLoopState =
+    Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxPoseCoords + kMaxDof, 1>;
+
+// The difference of two loop states a - b of a machine whose task space is `space`: the poses'
+// difference (TaskSpace::difference) split into its translation (m) and rotation (rad; 0 without
+// orientation), the velocities' into linear (m/s) and angular (rad/s) parts, each a norm. A
+// space without orientation has only the translational parts (its every coordinate).
+struct LoopDifference {
+  double position = 0, rotation = 0, velocity = 0, angular_velocity = 0;
+};
+LoopDifference loop_difference(const TaskSpace& space, const OpenLoopState& a,
+                               const OpenLoopState& b);
+
 // Open-loop forward dynamics of any plant through our CVODE wrapper.
 struct OpenLoopRun {
   std::vector<double> t;
-  std::vector<Vec6> y;  // (x, x_dot)
+  std::vector<OpenLoopState> y;  // (x, x_dot)
   IntegratorStats stats;
 };
-OpenLoopRun integrate_open_loop(const Plant& plant, const Vec3& x0, const Vec3& xdot0,
+OpenLoopRun integrate_open_loop(const Plant& plant, const TaskPose& x0, const TaskVector& xdot0,
                                 const SliderForceSchedule& forces, const std::vector<double>& times,
                                 const IntegratorOptions& options);
 
@@ -68,13 +84,17 @@ struct ForwardCrosscheckOptions {
 struct ForwardCrosscheck {
   ForwardCrosscheckOptions options;
   std::vector<double> t;
-  std::vector<Vec6> rigid_cvode, simbody_cvode, simbody_own;
+  std::vector<OpenLoopState> rigid_cvode, simbody_cvode, simbody_own;
   std::vector<double> simbody_constraint_error;  // m, Simbody's own run
-  // max over t of |x_a - x_b| (m) and |x_dot_a - x_dot_b| (m/s)
+  // max over t of |x_a - x_b| (m) and |x_dot_a - x_dot_b| (m/s) (the translational parts:
+  // LoopDifference), and of the rotational parts (rad, rad/s; 0 without orientation)
   double same_integrator_position = 0, same_integrator_velocity = 0;  // simbody_cvode - rigid
   double own_integrator_position = 0, own_integrator_velocity = 0;    // simbody_own - rigid
-  double max_constraint_error = 0;                                    // m
-  double max_drift_from_eq21 = 0;  // max |x_rigid - x_d| (m): how far the open loop wanders
+  double same_integrator_rotation = 0, same_integrator_angular_velocity = 0;
+  double own_integrator_rotation = 0, own_integrator_angular_velocity = 0;
+  double max_constraint_error = 0;  // m
+  // max |x_rigid (-) x_d| (m, the translation): how far the open loop wanders
+  double max_drift_from_eq21 = 0;
   IntegratorStats rigid_stats, simbody_stats;
   long simbody_own_steps = 0;
 };
@@ -92,7 +112,7 @@ struct EnergyCrosscheck {
 };
 // Free motion (f = 0) from (x0, x_dot0) on Simbody's own integrator.
 EnergyCrosscheck crosscheck_energy(const RigidBodyPlant& rigid, const SimbodyPlant& simbody,
-                                   const Vec3& x0, const Vec3& xdot0, double duration_s,
+                                   const TaskPose& x0, const TaskVector& xdot0, double duration_s,
                                    double rate_hz, const SimbodyIntegratorOptions& options = {});
 
 }  // namespace pkmlab

@@ -26,10 +26,16 @@ namespace pkmlab::simbody_common {
 inline SimTK::Vec3 to_simtk(const Vec3& v) { return SimTK::Vec3(v.x(), v.y(), v.z()); }
 inline Vec3 from_simtk(const SimTK::Vec3& v) { return Vec3(v[0], v[1], v[2]); }
 
-inline std::string vec_str(const Vec3& v) {
-  char buf[128];
-  std::snprintf(buf, sizeof buf, "[%.9g, %.9g, %.9g]", v.x(), v.y(), v.z());
-  return buf;
+// "[a, b, c]" (%.9g each) for a vector of any size (a pose, a velocity), for messages.
+template <class V>
+std::string vec_str(const V& v) {
+  std::string out = "[";
+  char buf[32];
+  for (Eigen::Index k = 0; k < v.size(); ++k) {
+    std::snprintf(buf, sizeof buf, "%s%.9g", k == 0 ? "" : ", ", double(v(k)));
+    out += buf;
+  }
+  return out + "]";
 }
 
 inline double max_abs(const SimTK::Vector& v) {
@@ -62,19 +68,20 @@ class PrescribedAcceleration final : public SimTK::Motion::Custom::Implementatio
   const double* udot_;
 };
 
-// The actuators' forces (or torques) as a function of time, on three one-mobility mobilisers
-// (open-loop runs on Simbody's integrator); nothing when no schedule is set.
+// The actuators' forces (or torques) as a function of time, on the first `count` of the
+// one-mobility mobilisers (open-loop runs on Simbody's integrator); nothing when no schedule is
+// set.
 template <class Mobilizer>
 class ScheduledMobilityForces final : public SimTK::Force::Custom::Implementation {
  public:
   ScheduledMobilityForces(const SliderForceSchedule* schedule,
-                          const std::array<Mobilizer, 3>* actuated)
-      : schedule_(schedule), actuated_(actuated) {}
+                          const std::array<Mobilizer, kMaxDof>* actuated, int count)
+      : schedule_(schedule), actuated_(actuated), count_(count) {}
   void calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>&,
                  SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector& mobility_forces) const override {
     if (!*schedule_) return;
-    const Vec3 f = (*schedule_)(state.getTime());
-    for (int i = 0; i < 3; ++i)
+    const JointVector f = (*schedule_)(state.getTime());
+    for (int i = 0; i < count_; ++i)
       (*actuated_)[i].applyOneMobilityForce(state, 0, f(i), mobility_forces);
   }
   SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0; }
@@ -82,7 +89,8 @@ class ScheduledMobilityForces final : public SimTK::Force::Custom::Implementatio
 
  private:
   const SliderForceSchedule* schedule_;
-  const std::array<Mobilizer, 3>* actuated_;
+  const std::array<Mobilizer, kMaxDof>* actuated_;
+  int count_;
 };
 
 }  // namespace pkmlab::simbody_common

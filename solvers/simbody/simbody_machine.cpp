@@ -26,22 +26,25 @@ SimbodyMachineModel::System::System(std::string label_, const SimbodyModelOption
 void SimbodyMachineModel::System::build() {
   try {
     add_bodies();
-    for (int i = 0; i < 3; ++i) {
+    if (nq < 1 || nq > kMaxDof)
+      throw Error(label + ": " + std::to_string(nq) + " actuated joints (1 to " +
+                  std::to_string(kMaxDof) + ")");
+    for (int i = 0; i < nq; ++i) {
       actuator[i] = SimTK::Force::MobilityConstantForce(forces, actuated[i], 0.0);
       actuated_motion[i] = SimTK::Motion::Custom(
           actuated[i], new simbody_common::PrescribedAcceleration(&prescribed_udot[i]));
       actuated_motion[i].setDisabledByDefault(true);
     }
     SimTK::Force::Custom(forces, new simbody_common::ScheduledMobilityForces<SimTK::MobilizedBody>(
-                                     &schedule, &actuated));
+                                     &schedule, &actuated, nq));
     system.realizeTopology();
     fwd = system.getDefaultState();
     system.realizeModel(fwd);
     inv = fwd;
-    for (int i = 0; i < 3; ++i) actuated_motion[i].enable(inv);
+    for (int i = 0; i < nq; ++i) actuated_motion[i].enable(inv);
     system.realizeModel(inv);
-    qp = platform.getFirstQIndex(fwd);
-    up = platform.getFirstUIndex(fwd);
+    qp = platform_mobilizer().getFirstQIndex(fwd);
+    up = platform_mobilizer().getFirstUIndex(fwd);
     assemble_at_home();
   } catch (const Error&) {
     throw;
@@ -59,8 +62,8 @@ SimbodyMachineModel::~SimbodyMachineModel() = default;
 
 const SimbodyAssemblyReport& SimbodyMachineModel::assembly() const { return system_->assembly; }
 
-Vec3 SimbodyMachineModel::forward_dynamics(const KinematicState& s, const Vec3& xdot,
-                                           const Vec3& f) const {
+TaskVector SimbodyMachineModel::forward_dynamics(const KinematicState& s, const TaskVector& xdot,
+                                                 const JointVector& f) const {
   System& m = *system_;
   const std::lock_guard<std::mutex> lock(m.mutex);
   return m.guarded("forward dynamics", s.p, xdot, [&] {
@@ -69,40 +72,57 @@ Vec3 SimbodyMachineModel::forward_dynamics(const KinematicState& s, const Vec3& 
   });
 }
 
+namespace {
+
+// |v|, for three coordinates in the fixed-size arithmetic of Vec3 (the 3-DOF machines' results
+// stay those of their fixed types).
+double norm_of(const TaskVector& v) { return v.size() == 3 ? Vec3(v).norm() : v.norm(); }
+
+}  // namespace
+
 SimbodyInverseDynamics SimbodyMachineModel::inverse_dynamics(const KinematicState& s,
-                                                             const Vec3& xdot,
-                                                             const Vec3& xddot) const {
+                                                             const TaskVector& xdot,
+                                                             const TaskVector& xddot) const {
   System& m = *system_;
   const std::lock_guard<std::mutex> lock(m.mutex);
   return m.guarded("inverse dynamics", s.p, xdot, [&] {
-    const Vec3 qddot = mul(s.J, xddot) + machine_->jdot_times_xdot(s, xdot);
-    for (int i = 0; i < 3; ++i) m.prescribed_udot[i] = qddot(i);
+    const JointVector qddot = mul(s.J, xddot) + machine_->jdot_times_xdot(s, xdot);
+    for (int i = 0; i < m.nq; ++i) m.prescribed_udot[i] = qddot(i);
     m.set_state(m.inv, s, xdot);
     m.inv.invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);  // the prescribed udot changed
     m.system.realize(m.inv, SimTK::Stage::Acceleration);
     SimbodyInverseDynamics out;
-    for (int i = 0; i < 3; ++i)
+    out.f.setZero(m.nq);
+    for (int i = 0; i < m.nq; ++i)
       out.f(i) = kPrescribedForceSign * m.actuated[i].getOneTau(m.inv, SimTK::MobilizerUIndex(0));
-    out.platform_acceleration_residual = (m.platform_udot(m.inv) - xddot).norm();
+    out.platform_acceleration_residual = norm_of(m.platform_acceleration(m.inv) - xddot);
     return out;
   });
 }
 
-Vec3 SimbodyMachineModel::inverse_dynamics_solved(const KinematicState& s, const Vec3& xdot,
-                                                  const Vec3& xddot) const {
+JointVector SimbodyMachineModel::inverse_dynamics_solved(const KinematicState& s,
+                                                         const TaskVector& xdot,
+                                                         const TaskVector& xddot) const {
   System& m = *system_;
   const std::lock_guard<std::mutex> lock(m.mutex);
-  return m.guarded("inverse dynamics (solved)", s.p, xdot, [&] {
+  return m.guarded("inverse dynamics (solved)", s.p, xdot, [&]() -> JointVector {
     m.set_state(m.fwd, s, xdot);
-    const auto accel = [&](const Vec3& f) { return m.forward_acceleration(f); };
-    const Vec3 b = accel(Vec3::Zero());
-    Mat3 A;
-    for (int k = 0; k < 3; ++k) A.col(k) = accel(Vec3::Unit(k)) - b;
-    return Vec3(A.partialPivLu().solve(xddot - b));
+    if (m.nq == 3 && xddot.size() == 3) {  // the 3-DOF machines: in Vec3 and Mat3, as always
+      const auto accel = [&](const Vec3& f) { return Vec3(m.forward_acceleration(f)); };
+      const Vec3 b = accel(Vec3::Zero());
+      Mat3 A;
+      for (int k = 0; k < 3; ++k) A.col(k) = accel(Vec3::Unit(k)) - b;
+      return Vec3(A.partialPivLu().solve(Vec3(xddot) - b));
+    }
+    const int nq = m.nq, nv = static_cast<int>(xddot.size());
+    const TaskVector b = m.forward_acceleration(JointVector::Zero(nq));
+    Jacobian A(nv, nq);
+    for (int k = 0; k < nq; ++k) A.col(k) = m.forward_acceleration(JointVector::Unit(nq, k)) - b;
+    return JointVector(A.fullPivLu().solve(TaskVector(xddot - b)));
   });
 }
 
-SimbodyEnergy SimbodyMachineModel::energy(const KinematicState& s, const Vec3& xdot) const {
+SimbodyEnergy SimbodyMachineModel::energy(const KinematicState& s, const TaskVector& xdot) const {
   System& m = *system_;
   const std::lock_guard<std::mutex> lock(m.mutex);
   return m.guarded("energy", s.p, xdot, [&] {
@@ -112,8 +132,8 @@ SimbodyEnergy SimbodyMachineModel::energy(const KinematicState& s, const Vec3& x
   });
 }
 
-SimbodyModel::ConstraintErrors SimbodyMachineModel::constraint_errors(const KinematicState& s,
-                                                                      const Vec3& xdot) const {
+SimbodyModel::ConstraintErrors SimbodyMachineModel::constraint_errors(
+    const KinematicState& s, const TaskVector& xdot) const {
   System& m = *system_;
   const std::lock_guard<std::mutex> lock(m.mutex);
   return m.guarded("constraint errors", s.p, xdot, [&] {
@@ -123,7 +143,7 @@ SimbodyModel::ConstraintErrors SimbodyMachineModel::constraint_errors(const Kine
   });
 }
 
-SimbodyRun SimbodyMachineModel::integrate(const Vec3& x0, const Vec3& xdot0,
+SimbodyRun SimbodyMachineModel::integrate(const TaskPose& x0, const TaskVector& xdot0,
                                           const SliderForceSchedule& forces,
                                           const std::vector<double>& times,
                                           const SimbodyIntegratorOptions& options) const {
@@ -131,7 +151,7 @@ SimbodyRun SimbodyMachineModel::integrate(const Vec3& x0, const Vec3& xdot0,
 }
 
 SimbodyRun SimbodyMachineModel::integrate_observed(
-    const Vec3& x0, const Vec3& xdot0, const SliderForceSchedule& forces,
+    const TaskPose& x0, const TaskVector& xdot0, const SliderForceSchedule& forces,
     const std::vector<double>& times, const SimbodyIntegratorOptions& options,
     const std::function<void(const SimTK::State&)>& observe) const {
   if (!(options.accuracy > 0.0 && options.accuracy < 1.0) ||
@@ -154,7 +174,7 @@ SimbodyRun SimbodyMachineModel::integrate_observed(
     SimTK::State st = m.fwd;
     st.setTime(0.0);
     m.set_state(st, *s0, xdot0);
-    for (int i = 0; i < 3; ++i) m.actuator[i].setForce(st, 0.0);
+    for (int i = 0; i < m.nq; ++i) m.actuator[i].setForce(st, 0.0);
     SimTK::RungeKuttaMersonIntegrator integ(m.system);
     integ.setAccuracy(options.accuracy);
     integ.setConstraintTolerance(options.constraint_tolerance);
@@ -186,10 +206,8 @@ SimbodyRun SimbodyMachineModel::integrate_observed(
       m.system.realize(cur, SimTK::Stage::Dynamics);
       SimbodySample smp;
       smp.t = cur.getTime();
-      const SimTK::Vector& q = cur.getQ();
-      const SimTK::Vector& u = cur.getU();
-      smp.x = Vec3(q[m.qp], q[m.qp + 1], q[m.qp + 2]);
-      smp.xdot = Vec3(u[m.up], u[m.up + 1], u[m.up + 2]);
+      smp.x = m.platform_pose(cur);
+      smp.xdot = m.platform_velocity(cur);
       smp.energy = m.system.calcEnergy(cur);
       smp.constraint_error = max_abs(cur.getQErr());
       run.samples.push_back(smp);

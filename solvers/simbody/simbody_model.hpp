@@ -35,13 +35,13 @@ struct SimbodyModelOptions {
 // What Simbody's Assembler found at home (actuated joints locked at home, started off home).
 struct SimbodyAssemblyReport {
   double constraint_error = 0;  // max |position error| of the loop-closure constraints (m)
-  double platform_error = 0;    // |p_assembled - (0, h0, 0)| (m)
+  double platform_error = 0;    // |p_assembled - home| (m; with orientation: also r x the angle)
   double leg_angle_error = 0;   // max_i |theta_i| (rad): zero at home by construction
   double start_offset = 0;      // |p_start - home| (m) of the assembly's starting guess
 };
 
 struct SimbodyInverseDynamics {
-  Vec3 f = Vec3::Zero();  // actuator forces (N or N m), along each actuated joint
+  JointVector f;  // actuator forces (N or N m), along each actuated joint (nq of them)
   // |x_ddot of Simbody's constrained solution - the x_ddot asked| (m/s^2): the joint
   // accelerations prescribed from q_ddot = J x_ddot + J_dot x_dot must move the platform as asked.
   double platform_acceleration_residual = 0;
@@ -65,7 +65,8 @@ struct SimbodyIntegratorOptions {
 
 struct SimbodySample {
   double t = 0;
-  Vec3 x = Vec3::Zero(), xdot = Vec3::Zero();
+  TaskPose x;                   // the platform's pose (npose coordinates)
+  TaskVector xdot;              // its velocity (nv: the twist for a platform with orientation)
   double energy = 0;            // T + V (J)
   double constraint_error = 0;  // max |position constraint error| (m)
 };
@@ -76,8 +77,8 @@ struct SimbodyRun {
   long realizations = 0;               // realize() calls made by the integrator
 };
 
-// Joint forces as a function of time, for open-loop runs.
-using SliderForceSchedule = std::function<Vec3(double t)>;
+// Joint forces (nq of them) as a function of time, for open-loop runs.
+using SliderForceSchedule = std::function<JointVector(double t)>;
 
 class SimbodyModel {
  public:
@@ -98,40 +99,43 @@ class SimbodyModel {
 
   // Platform acceleration x_ddot under joint forces f, applied as mobility forces on the
   // actuated joints, from Simbody's constrained forward dynamics (realize(Acceleration)).
-  virtual Vec3 forward_dynamics(const KinematicState& s, const Vec3& xdot, const Vec3& f) const = 0;
+  virtual TaskVector forward_dynamics(const KinematicState& s, const TaskVector& xdot,
+                                      const JointVector& f) const = 0;
 
   // Inverse dynamics by prescribed motion: the actuated joints' accelerations are prescribed
   // (q_ddot = J x_ddot + J_dot x_dot) and the actuator forces are read from Simbody's
   // prescribed-motion forces (whose sign is opposite to the applied force).
-  virtual SimbodyInverseDynamics inverse_dynamics(const KinematicState& s, const Vec3& xdot,
-                                                  const Vec3& xddot) const = 0;
+  virtual SimbodyInverseDynamics inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
+                                                  const TaskVector& xddot) const = 0;
 
-  // Inverse dynamics by solving for the joint forces: x_ddot is affine in f, so four forward
+  // Inverse dynamics by solving for the joint forces: x_ddot is affine in f, so nq + 1 forward
   // dynamics give x_ddot = A f + b and f = A^-1 (x_ddot - b). No prescribed motion involved.
-  virtual Vec3 inverse_dynamics_solved(const KinematicState& s, const Vec3& xdot,
-                                       const Vec3& xddot) const = 0;
+  virtual JointVector inverse_dynamics_solved(const KinematicState& s, const TaskVector& xdot,
+                                              const TaskVector& xddot) const = 0;
 
   // Simbody's kinetic and gravitational potential energy at the state.
-  virtual SimbodyEnergy energy(const KinematicState& s, const Vec3& xdot) const = 0;
+  virtual SimbodyEnergy energy(const KinematicState& s, const TaskVector& xdot) const = 0;
 
   // Max |position| and |velocity| constraint errors of the state set from (s, x_dot).
   struct ConstraintErrors {
     double position = 0, velocity = 0;
   };
-  virtual ConstraintErrors constraint_errors(const KinematicState& s, const Vec3& xdot) const = 0;
+  virtual ConstraintErrors constraint_errors(const KinematicState& s,
+                                             const TaskVector& xdot) const = 0;
 
   // Open-loop forward dynamics on Simbody's own integrator from (x0, x_dot0) with the joint
   // forces f(t), sampled at `times` (increasing, the first >= 0; the run starts at t = 0).
-  virtual SimbodyRun integrate(const Vec3& x0, const Vec3& xdot0, const SliderForceSchedule& forces,
-                               const std::vector<double>& times,
+  virtual SimbodyRun integrate(const TaskPose& x0, const TaskVector& xdot0,
+                               const SliderForceSchedule& forces, const std::vector<double>& times,
                                const SimbodyIntegratorOptions& options = {}) const = 0;
 
  protected:
   SimbodyModel() = default;
 };
 
-// What every machine's Simbody model shares: the platform on a Translation mobiliser, three
-// actuated one-mobility joints with their actuators, prescribed motions and scheduled forces, the
+// What every machine's Simbody model shares: the platform on a Translation mobiliser (or, for a
+// platform with orientation, the machine's own: System::platform_mobilizer()), nq actuated
+// one-mobility joints with their actuators, prescribed motions and scheduled forces, the
 // forward/inverse-dynamics states, and every method of SimbodyModel on them. A machine's model
 // derives from it and supplies a System (solvers/simbody/simbody_machine.hpp): its bodies and
 // constraints, its assembly at home and how a kinematic state sets Simbody's coordinates.
@@ -142,22 +146,24 @@ class SimbodyMachineModel : public SimbodyModel {
 
   const Machine& machine() const override { return *machine_; }
   const SimbodyAssemblyReport& assembly() const override;
-  Vec3 forward_dynamics(const KinematicState& s, const Vec3& xdot, const Vec3& f) const override;
-  SimbodyInverseDynamics inverse_dynamics(const KinematicState& s, const Vec3& xdot,
-                                          const Vec3& xddot) const override;
-  Vec3 inverse_dynamics_solved(const KinematicState& s, const Vec3& xdot,
-                               const Vec3& xddot) const override;
-  SimbodyEnergy energy(const KinematicState& s, const Vec3& xdot) const override;
-  ConstraintErrors constraint_errors(const KinematicState& s, const Vec3& xdot) const override;
-  SimbodyRun integrate(const Vec3& x0, const Vec3& xdot0, const SliderForceSchedule& forces,
-                       const std::vector<double>& times,
+  TaskVector forward_dynamics(const KinematicState& s, const TaskVector& xdot,
+                              const JointVector& f) const override;
+  SimbodyInverseDynamics inverse_dynamics(const KinematicState& s, const TaskVector& xdot,
+                                          const TaskVector& xddot) const override;
+  JointVector inverse_dynamics_solved(const KinematicState& s, const TaskVector& xdot,
+                                      const TaskVector& xddot) const override;
+  SimbodyEnergy energy(const KinematicState& s, const TaskVector& xdot) const override;
+  ConstraintErrors constraint_errors(const KinematicState& s,
+                                     const TaskVector& xdot) const override;
+  SimbodyRun integrate(const TaskPose& x0, const TaskVector& xdot0,
+                       const SliderForceSchedule& forces, const std::vector<double>& times,
                        const SimbodyIntegratorOptions& options = {}) const override;
 
  protected:
   // Builds and assembles `system` (System::build()). Throws as that does.
   SimbodyMachineModel(MachinePtr machine, std::unique_ptr<System> system);
   // integrate(), calling `observe` with Simbody's state at every sample (realised to Dynamics).
-  SimbodyRun integrate_observed(const Vec3& x0, const Vec3& xdot0,
+  SimbodyRun integrate_observed(const TaskPose& x0, const TaskVector& xdot0,
                                 const SliderForceSchedule& forces, const std::vector<double>& times,
                                 const SimbodyIntegratorOptions& options,
                                 const std::function<void(const SimTK::State&)>& observe) const;

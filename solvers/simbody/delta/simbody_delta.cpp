@@ -50,7 +50,7 @@ struct DeltaSystem final : SimbodyMachineModel::System {
   }
   void add_bodies() override;
   void assemble_at_home() override;
-  void set_state(SimTK::State& st, const KinematicState& s, const Vec3& xdot) const override;
+  void set_state(SimTK::State& st, const KinematicState& s, const TaskVector& xdot) const override;
   double max_bar_spin(const SimTK::State& st) const {
     double m = 0;
     for (const auto& b : bar)
@@ -174,7 +174,9 @@ void DeltaSystem::assemble_at_home() {
 
 // Every coordinate from the machine's kinematic state; each bar along u_i with zero spin:
 // w_bar = u_i x (v_C - v_B) / l2, relative to the arm w_bar - q_dot_i a_i (docs/MODEL.md 6.4).
-void DeltaSystem::set_state(SimTK::State& st, const KinematicState& ks, const Vec3& xdot) const {
+void DeltaSystem::set_state(SimTK::State& st, const KinematicState& ks,
+                            const TaskVector& velocity) const {
+  const Vec3 xdot(velocity);
   const State& s = DeltaMachine::state(ks);
   const double l1 = geom.l1(), l2 = geom.l2();
   const Vec3 qdot = mul(s.J, xdot);
@@ -209,7 +211,7 @@ SimbodyDelta::SimbodyDelta(std::shared_ptr<const DeltaMachine> machine,
       }()) {}
 
 SimbodySpinRun SimbodyDelta::integrate_watching_spin(
-    const Vec3& x0, const Vec3& xdot0, const SliderForceSchedule& forces,
+    const TaskPose& x0, const TaskVector& xdot0, const SliderForceSchedule& forces,
     const std::vector<double>& times, const SimbodyIntegratorOptions& options) const {
   const auto& sys = static_cast<const DeltaSystem&>(system());
   SimbodySpinRun out;

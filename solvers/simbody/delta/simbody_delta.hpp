@@ -45,7 +45,7 @@ class SimbodyDelta final : public SimbodyMachineModel {
                         const SimbodyDeltaOptions& delta_options = {});
   std::string description() const override;
   // integrate(), also measuring the bars' spin about their own axes at every sample.
-  SimbodySpinRun integrate_watching_spin(const Vec3& x0, const Vec3& xdot0,
+  SimbodySpinRun integrate_watching_spin(const TaskPose& x0, const TaskVector& xdot0,
                                          const SliderForceSchedule& forces,
                                          const std::vector<double>& times,
                                          const SimbodyIntegratorOptions& options = {}) const;

@@ -33,7 +33,7 @@ struct Prc3System final : SimbodyMachineModel::System {
       : System("Simbody prototype", o), geom(g), model(m) {}
   void add_bodies() override;
   void assemble_at_home() override;
-  void set_state(SimTK::State& st, const KinematicState& s, const Vec3& xdot) const override;
+  void set_state(SimTK::State& st, const KinematicState& s, const TaskVector& xdot) const override;
 };
 
 void Prc3System::add_bodies() {
@@ -120,7 +120,9 @@ void Prc3System::assemble_at_home() {
   }
 }
 
-void Prc3System::set_state(SimTK::State& st, const KinematicState& ks, const Vec3& xdot) const {
+void Prc3System::set_state(SimTK::State& st, const KinematicState& ks,
+                           const TaskVector& velocity) const {
+  const Vec3 xdot(velocity);
   const State& s = Prc3Machine::state(ks);
   const Vec3 qdot = mul(s.J, xdot);
   SimTK::Vector& q = st.updQ();
