@@ -1,6 +1,6 @@
-# The Simbody virtual prototype against ours (issue 6).
+# The Simbody virtual prototype against ours (issue 6); the hexapod's (test_simbody_hexapod.cpp).
 pkmlab_add_test(test_simbody SOURCES test_simbody_prototype.cpp test_simbody_crosscheck.cpp
-                LIBS pkm_simbody)
+                test_simbody_hexapod.cpp LIBS pkm_simbody)
 pkmlab_add_test(test_simbody_table2 SOURCES test_simbody_table2.cpp
                 LIBS pkm_simbody pkm_experiments LEVEL integration COST 10)
 # The one-body sign check includes Simbody's headers itself: C++17 (Simbody 3.7's headers do not

@@ -19,6 +19,13 @@ for key in max_rel_diff_prescribed max_rel_diff_solved own_integrator_max_positi
   grep -q "\"$key\"" "$tmp/cc/crosscheck.json" || fail "crosscheck.json lacks $key"
 done
 grep -q '"pkmlab_version"' "$tmp/cc/run.json" || fail "run.json lacks the version"
+# The hexapod (6 legs, a pose with orientation): its forces' six columns, its rotations reported.
+"$pkmlab" crosscheck --config experiments/configs/hexapod.toml --rate 100 --duration 0.2 \
+  --out "$tmp/hx" >/dev/null || fail "hexapod run failed"
+head -1 "$tmp/hx/forces.csv" | grep -q "f6_simbody_solved" || fail "hexapod forces.csv lacks f6"
+for key in own_integrator_max_rotation_diff_rad same_integrator_max_rotation_diff_rad; do
+  grep -q "\"$key\"" "$tmp/hx/crosscheck.json" || fail "hexapod crosscheck.json lacks $key"
+done
 if "$pkmlab" crosscheck --duration -1 --out "$tmp/bad" 2>/dev/null; then fail "bad --duration accepted"; fi
 [ ! -e "$tmp/bad" ] || fail "output written despite the error"
 echo "ok [crosscheck]"
