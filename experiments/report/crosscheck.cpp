@@ -36,9 +36,13 @@ std::string short_number(double x) {
 // accepts.
 constexpr double kTestTolerance = 0.01;
 
-std::string vec3(const nlohmann::json& v) {
-  return fmt::format("[{:.6f}, {:.6f}, {:.6f}]", v.at(0).get<double>(), v.at(1).get<double>(),
-                     v.at(2).get<double>());
+// "[a, b, c]" (6 decimals), every joint's value (three for the 3-DOF machines, six for the
+// hexapod).
+std::string joint_values(const nlohmann::json& v) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < v.size(); ++i)
+    out += fmt::format("{}{:.6f}", i == 0 ? "" : ", ", v.at(i).get<double>());
+  return out + "]";
 }
 
 void crosscheck_section(std::ostream& md, const MachineResults& m,
@@ -81,7 +85,7 @@ void crosscheck_section(std::ostream& md, const MachineResults& m,
       e.word, traj, id.at("samples").get<long>(), num(id, "max_rel_diff_prescribed"),
       num(id, "max_rel_diff_solved"), e.symbol, num(id, "max_abs_diff_N"), e.unit);
   md << fmt::format("| static {}s at home, rigid / Simbody ({}) | {} / {} |\n", e.word, e.unit,
-                    vec3(st.at("rigid_N")), vec3(st.at("simbody_N")));
+                    joint_values(st.at("rigid_N")), joint_values(st.at("simbody_N")));
   md << fmt::format(
       "| open loop, {} s, same {}s, both on CVODE ({} rtol {:g}): max position / velocity "
       "difference | {:.1e} m / {:.1e} m/s |\n",
@@ -94,6 +98,14 @@ void crosscheck_section(std::ostream& md, const MachineResults& m,
       fw.at("simbody_integrator").at("accuracy").get<double>(),
       num(fw, "own_integrator_max_position_diff_m"),
       num(fw, "own_integrator_max_velocity_diff_m_s"), num(fw, "simbody_max_constraint_error_m"));
+  if (fw.contains("own_integrator_max_rotation_diff_rad"))  // a platform with orientation
+    md << fmt::format(
+        "| open loop, the platform's rotation: max angle / angular velocity difference, same "
+        "integrator; Simbody's own | {:.1e} rad / {:.1e} rad/s; {:.1e} rad / {:.1e} rad/s |\n",
+        num(fw, "same_integrator_max_rotation_diff_rad"),
+        num(fw, "same_integrator_max_angular_velocity_diff_rad_s"),
+        num(fw, "own_integrator_max_rotation_diff_rad"),
+        num(fw, "own_integrator_max_angular_velocity_diff_rad_s"));
   md << fmt::format(
       "| free motion ({} = 0), {} s on Simbody's integrator: energy drift / largest kinetic "
       "energy | {:.1e} of {:.2f} J; Simbody's T + V minus ours at the same states: {:.1e} J "
