@@ -222,6 +222,24 @@ TEST(HexapodSimbody, FreeMotionConservesEnergyAndTheLegsDoNotSpin) {
   RecordProperty("max_leg_spin_rad_s", testing::sci(std::max(free.max_leg_spin, run.max_leg_spin)));
 }
 
+// The lumped prototype (legs as two point masses, no inertia): Simbody needs an axial inertia for
+// the legs' spins and gets a disc's of radius leg_radius (5 mm), with half of it transverse, which
+// our lumped prototype does not have: the forces along H1 agree to that inertia's share only.
+TEST(HexapodSimbody, LumpedPrototypeAgreesUpToTheLegRadiusFloor) {
+  const MachinePtr lumped = testing::default_hexapod()->with_lumped_prototype();
+  const RigidBodyPlant rigid(lumped);
+  const SimbodyPlant simbody(lumped);
+  const auto h1 = lumped->default_trajectory();
+  const ForceCrosscheck fc = crosscheck_forces(rigid, simbody, *h1, 2.0, 50.0);
+  double peak = 0, diff = 0;
+  for (std::size_t k = 0; k < fc.t.size(); ++k) {
+    peak = std::max(peak, fc.rigid[k].cwiseAbs().maxCoeff());
+    diff = std::max(diff, (fc.simbody[k] - fc.rigid[k]).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(diff, 1e-4 * peak);
+  RecordProperty("lumped_max_diff_of_peak", testing::sci(diff / peak));
+}
+
 TEST(HexapodSimbody, IsRegisteredAndRefusesAnotherMachine) {
   EXPECT_TRUE(has_simbody_model("hexapod"));
   const auto model = pkmlab::make_simbody_model(testing::default_hexapod());
