@@ -23,7 +23,8 @@
 namespace pkmlab::testing {
 
 // The machine's scales: the joint forces that hold the platform at rest at home (gravity), a
-// joint speed (of |x_dot| = 0.2 m/s along the first axis), and the passive rates' speeds.
+// joint speed (of x_dot = 0.2 m/s along the first task coordinate, a translation), and the
+// passive rates' speeds.
 struct MachineScales {
   double force = 0;        // max_i |f_hold_i| (N or N m)
   double speed = 0;        // max_i |J x_dot|_i (m/s or rad/s)
@@ -36,9 +37,11 @@ inline MachineScales scales_of(const Machine& m) {
   MachineScales sc;
   auto s = m.create_state();
   m.kinematics(m.home(), *s);
-  sc.force = m.prototype_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero()).cwiseAbs().maxCoeff();
-  const Vec3 xdot(0.2, 0.0, 0.0);
-  sc.speed = (s->J * xdot).cwiseAbs().maxCoeff();
+  const TaskVector zero = TaskVector::Zero(m.nv());
+  sc.force = m.prototype_inverse_dynamics(*s, zero, zero).cwiseAbs().maxCoeff();
+  TaskVector xdot = zero;
+  xdot(0) = 0.2;
+  sc.speed = mul(s->J, xdot).cwiseAbs().maxCoeff();
   PassiveJacobian Jp;
   m.passive_jacobian(*s, Jp);
   const auto& rates = m.passive_rates();
@@ -97,33 +100,52 @@ inline std::unique_ptr<effects::EffectsPlant> effects_plant(const MachinePtr& m,
 }
 
 // The open loop of an EffectsPlant under a constant joint-force command f: y = (x, x_dot, the
-// plant's states, W, B) with W' = the friction power (actuated + passive) and B' = the bristles'
-// energy rate, both from EffectsPlant::friction_power (not used by the right-hand side).
+// plant's states, W, B) with x the pose (npose values, advanced at TaskSpace::pose_rate and made a
+// pose by pose_from before use), x_dot the velocity (nv), W' = the friction power (actuated +
+// passive) and B' = the bristles' energy rate, both from EffectsPlant::friction_power (not used
+// by the right-hand side).
 struct OpenLoop {
-  OpenLoop(const effects::EffectsPlant& p, const Vec3& f_command)
-      : plant(&p), s(p.machine().create_state()), f(f_command), np(p.state_size()) {}
+  OpenLoop(const effects::EffectsPlant& p, const JointVector& f_command)
+      : plant(&p),
+        s(p.machine().create_state()),
+        f(f_command),
+        npose(p.machine().npose()),
+        nv(p.machine().nv()),
+        np(p.state_size()) {}
   const effects::EffectsPlant* plant;
   std::unique_ptr<KinematicState> s;
-  Vec3 f;
-  int np;
-  int size() const { return 6 + np + 2; }
+  JointVector f;
+  int npose, nv, np;
+  int states() const { return npose + nv; }  // the plant's states start here
+  int size() const { return npose + nv + np + 2; }
 
   static void rhs(void* ctx, double t, const double* y, double* ydot) {
     auto& L = *static_cast<OpenLoop*>(ctx);
-    const Vec3 x(y[0], y[1], y[2]), xdot(y[3], y[4], y[5]);
+    const TaskSpace& space = L.plant->machine().task_space();
+    TaskPose x;
+    space.pose_from(y, x);
+    TaskVector xdot;
+    assign_from(xdot, y + L.npose, L.nv);
     L.plant->kinematics(x, *L.s);
-    const Vec3 a = L.plant->dynamics(t, *L.s, xdot, L.f, y + 6, ydot + 6);
-    const effects::FrictionPower P = L.plant->friction_power(*L.s, xdot, y + 6);
-    for (int k = 0; k < 3; ++k) {
-      ydot[k] = xdot(k);
-      ydot[3 + k] = a(k);
-    }
-    ydot[6 + L.np] = P.actuated + P.passive;
-    ydot[6 + L.np + 1] = P.bristle_rate;
+    const int z = L.states();
+    const TaskVector a = L.plant->dynamics(t, *L.s, xdot, L.f, y + z, ydot + z);
+    const effects::FrictionPower P = L.plant->friction_power(*L.s, xdot, y + z);
+    space.pose_rate(y, xdot, ydot);
+    for (int k = 0; k < L.nv; ++k) ydot[L.npose + k] = a(k);
+    ydot[z + L.np] = P.actuated + P.passive;
+    ydot[z + L.np + 1] = P.bristle_rate;
   }
-  // T + V of the rigid machine at y.
+  // The pose and the velocity at y, into y's storage of a loop state.
+  void set(double* y, const TaskPose& x, const TaskVector& xdot) const {
+    for (int k = 0; k < npose; ++k) y[k] = x(k);
+    for (int k = 0; k < nv; ++k) y[npose + k] = xdot(k);
+  }
+  // T + V of the rigid machine at y (kinematics at the pose x(y), into s).
   double energy(const double* y) {
-    const Vec3 x(y[0], y[1], y[2]), xdot(y[3], y[4], y[5]);
+    TaskPose x;
+    plant->machine().task_space().pose_from(y, x);
+    TaskVector xdot;
+    assign_from(xdot, y + npose, nv);
     plant->machine().kinematics(x, *s);
     return plant->machine().kinetic_energy(*s, xdot) + plant->machine().potential_energy(*s);
   }
@@ -134,7 +156,8 @@ struct OpenLoop {
 // given to `log` (a test's; not for the right-hand side of a real run).
 struct LoggedInput {
   double t = 0;
-  Vec3 x = Vec3::Zero(), xdot = Vec3::Zero();
+  TaskPose x;
+  TaskVector xdot;
 };
 class FeedforwardLogger final : public Controller {
  public:

@@ -64,7 +64,7 @@ TEST_P(Friction, PowerIsNeverNegativeAtRandomStates) {
             z[static_cast<std::size_t>(at + j)] =
                 (k % 10 == 0 ? (j % 2 ? 1.0 : -1.0) : u(rng)) * factor * law.stiction / law.sigma0;
         };
-        fill(L.lugre, 3, e.actuated, 1.0);
+        fill(L.lugre, m_->nq(), e.actuated, 1.0);
         // The passive block mixes laws; bound each component by the smaller F_s / sigma_0.
         const double zp = std::min(
             e.passive_rotation.stiction / e.passive_rotation.sigma0,
@@ -93,28 +93,34 @@ TEST_P(Friction, PowerIsNeverNegativeAtRandomStates) {
 }
 
 // The open loop from home at a velocity under the constant command that holds the platform at
-// home: E(t) - E(0) - f . (q(t) - q(0)) = -W(t), W the integral of the friction power.
+// home: E(t) - E(0) - f . (q(t) - q(0)) = -W(t), W the integral of the friction power (the
+// command's power is f . q_dot whatever the task space, so its work is f . (q(t) - q(0))).
+// The initial velocity: (0.15, -0.1, 0.1) m/s, and with orientation (0.3, -0.2, 0.25) rad/s.
 void energy_balance(const MachinePtr& m, const PlantEffects& e, double duration) {
   auto p = testing::effects_plant(m, e);
   auto s0 = m->create_state();
   m->kinematics(m->home(), *s0);
-  const Vec3 f = m->prototype_inverse_dynamics(*s0, Vec3::Zero(), Vec3::Zero());
-  const Vec3 xdot0(0.15, -0.1, 0.1);
+  const int nq = m->nq();
+  const TaskVector zero = TaskVector::Zero(m->nv());
+  const JointVector f = m->prototype_inverse_dynamics(*s0, zero, zero);
+  TaskVector xdot0 = zero;
+  xdot0.head<3>() = Vec3(0.15, -0.1, 0.1);
+  if (m->task_space().has_orientation())
+    xdot0.segment<3>(m->task_space().rotations_from()) = Vec3(0.3, -0.2, 0.25);
   testing::OpenLoop L(*p, f);
-  const int n = L.size();
+  const int n = L.size(), z0 = L.states();
   std::vector<double> y(static_cast<std::size_t>(n), 0.0);
-  for (int k = 0; k < 3; ++k) y[static_cast<std::size_t>(k)] = m->home()(k);
-  for (int k = 0; k < 3; ++k) y[static_cast<std::size_t>(3 + k)] = xdot0(k);
-  p->initial_state(*s0, xdot0, f, y.data() + 6);  // LuGre bristles at their steady state
+  L.set(y.data(), m->home(), xdot0);
+  p->initial_state(*s0, xdot0, f, y.data() + z0);  // LuGre bristles at their steady state
   const auto bristle_energy = [&](const double* yy) {
     double B = 0;
     const effects::EffectsLayout& Ly = p->layout();
     if (Ly.lugre >= 0)
-      for (int i = 0; i < 3; ++i) B += 0.5 * e.actuated.sigma0 * std::pow(yy[6 + Ly.lugre + i], 2);
+      for (int i = 0; i < nq; ++i) B += 0.5 * e.actuated.sigma0 * std::pow(yy[z0 + Ly.lugre + i], 2);
     return B;  // the actuated bristles' (compared only when there are no passive ones)
   };
   const double E0 = L.energy(y.data());
-  const Vec3 q0 = s0->q;
+  const JointVector q0 = s0->q;
   const double T0 = m->kinetic_energy(*s0, xdot0);
   IntegratorOptions opt;
   opt.method = OdeMethod::Bdf;
@@ -127,7 +133,7 @@ void energy_balance(const MachinePtr& m, const PlantEffects& e, double duration)
   for (int k = 1; k <= 60; ++k) {
     cv.advance(duration * k / 60.0, y.data());
     const double E = L.energy(y.data());
-    const Vec3 q = L.s->q;  // energy() set the state at x(t)
+    const JointVector q = L.s->q;  // energy() set the state at x(t)
     W = y[static_cast<std::size_t>(n - 2)];
     const double work = f.dot(q - q0);
     worst = std::max(worst, std::abs(E - E0 - work + W));
@@ -218,11 +224,12 @@ TEST_P(Friction, LuGreSteadyStateThroughThePlant) {
       zdot(static_cast<std::size_t>(p->state_size()));
   for (int k = 0; k < 20; ++k) {
     testing::MachineState st = states.next();
-    p->initial_state(*st.s, st.xdot, Vec3::Zero(), z.data());
-    p->dynamics(0.0, *st.s, st.xdot, Vec3::Zero(), z.data(), zdot.data());
-    const Vec3 qdot = st.s->J * st.xdot;
+    const JointVector no_force = JointVector::Zero(m_->nq());
+    p->initial_state(*st.s, st.xdot, no_force, z.data());
+    p->dynamics(0.0, *st.s, st.xdot, no_force, z.data(), zdot.data());
+    const JointVector qdot = st.s->J * st.xdot;
     double expected = 0;
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < m_->nq(); ++i) {
       EXPECT_NEAR(zdot[static_cast<std::size_t>(p->layout().lugre + i)], 0.0, 1e-12 * sc_.speed);
       expected += curve(e.actuated, qdot(i)) * qdot(i);
     }
