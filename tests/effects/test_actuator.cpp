@@ -34,10 +34,18 @@ class Actuator : public ::testing::TestWithParam<std::string> {
   testing::MachineScales sc_;
 };
 
-Vec3 clamped(const Vec3& f, double L) { return f.cwiseMax(-L).cwiseMin(L); }
+JointVector clamped(const JointVector& f, double L) { return f.cwiseMax(-L).cwiseMin(L); }
+
+// nq values at `at` of z.
+JointVector joints_at(const std::vector<double>& z, int at, int nq) {
+  JointVector v(nq);
+  for (int i = 0; i < nq; ++i) v(i) = z[static_cast<std::size_t>(at + i)];
+  return v;
+}
 
 TEST_P(Actuator, ForceStaysWithinTheLimitForLargeCommands) {
   const double L = 2.0 * sc_.force;
+  const int nq = m_->nq();
   struct Chain {
     const char* name;
     double rate, bandwidth;
@@ -61,27 +69,33 @@ TEST_P(Actuator, ForceStaysWithinTheLimitForLargeCommands) {
       testing::MachineState st = states.next();
       // Commands up to 1e6 x the limit, and states (the rate limiter's, the lag's) up to 100 x.
       const double scale = std::pow(10.0, 6.0 * (0.5 + 0.5 * u(rng))) * L;
-      const Vec3 cmd(scale * u(rng), scale * u(rng), scale * u(rng));
+      JointVector cmd(nq);
+      if (nq == 3) {
+        // (As the 3-DOF test drew it, in Vec3: the order of the draws is the order in which the
+        // compiler evaluates the constructor's arguments.)
+        cmd = Vec3(scale * u(rng), scale * u(rng), scale * u(rng));
+      } else {
+        for (int i = 0; i < nq; ++i) cmd(i) = scale * u(rng);
+      }
       for (double& v : z) v = 100.0 * L * u(rng);
-      const Vec3 fa = p->actuator_force(cmd, z.data());
+      const JointVector fa = p->actuator_force(cmd, z.data());
       EXPECT_LE(fa.cwiseAbs().maxCoeff(), L);
       if (p->saturated(cmd, z.data())) ++saturated;
       // What the plant receives: the last stage's value (the command, the rate-limited state or
       // the lag's state) clamped to the limit.
-      Vec3 last = cmd;
-      if (lay.rate >= 0) last = Vec3(z[lay.rate], z[lay.rate + 1], z[lay.rate + 2]);
-      if (lay.lag >= 0) last = Vec3(z[lay.lag], z[lay.lag + 1], z[lay.lag + 2]);
-      const Vec3 expected = clamped(last, L);
+      JointVector last = cmd;
+      if (lay.rate >= 0) last = joints_at(z, lay.rate, nq);
+      if (lay.lag >= 0) last = joints_at(z, lay.lag, nq);
+      const JointVector expected = clamped(last, L);
       EXPECT_EQ(fa, expected);
-      const Vec3 a = p->dynamics(0.0, *st.s, st.xdot, cmd, z.data(), zdot.data());
-      const Vec3 a_plain = plain.acceleration(*st.s, st.xdot, expected);
+      const TaskVector a = p->dynamics(0.0, *st.s, st.xdot, cmd, z.data(), zdot.data());
+      const TaskVector a_plain = plain.acceleration(*st.s, st.xdot, expected);
       EXPECT_LE((a - a_plain).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + a_plain.cwiseAbs().maxCoeff()));
       if (lay.lag >= 0) {
         // The lag is driven by the saturated (rate-limited) command: never beyond the limit.
-        const Vec3 drive =
-            clamped(lay.rate >= 0 ? Vec3(z[lay.rate], z[lay.rate + 1], z[lay.rate + 2]) : cmd, L);
+        const JointVector drive = clamped(lay.rate >= 0 ? joints_at(z, lay.rate, nq) : cmd, L);
         const double w = 2.0 * kPi * c.bandwidth;
-        for (int i = 0; i < 3; ++i)
+        for (int i = 0; i < nq; ++i)
           EXPECT_NEAR(zdot[lay.lag + i], w * (drive(i) - z[lay.lag + i]), 1e-12 * w * 200.0 * L);
       }
     }
@@ -122,7 +136,8 @@ TEST_P(Actuator, ClosedLoopNeverExceedsTheLimit) {
       if (r.samples[k].f.cwiseAbs().maxCoeff() > L) ++commands_beyond;
       worst_applied =
           std::max(worst_applied, p->actuator_force(r.samples[k].f, z).cwiseAbs().maxCoeff());
-      for (int i = 0; i < 3; ++i) worst_state = std::max(worst_state, std::abs(z[lag + i]));
+      for (int i = 0; i < m_->nq(); ++i)
+        worst_state = std::max(worst_state, std::abs(z[lag + i]));
     }
     EXPECT_GT(commands_beyond, 0) << "the loop never asked for more than the limit";
     EXPECT_LE(worst_applied, L);
