@@ -19,6 +19,13 @@
 namespace pkmlab {
 namespace {
 
+// Every value of v and w (of one size), bit for bit.
+template <class V>
+bool same_bits(const V& v, const V& w) {
+  return v.size() == w.size() &&
+         std::memcmp(v.data(), w.data(), static_cast<std::size_t>(v.size()) * sizeof(double)) == 0;
+}
+
 class EffectsConfigOff : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EffectsConfigOff, NothingOnReturnsThePlainPlant) {
@@ -39,7 +46,7 @@ TEST_P(EffectsConfigOff, NothingOnReturnsThePlainPlant) {
   e.actuator.bandwidth_hz = 100.0;
   auto d = make_effects_plant("rigid", m, e);
   ASSERT_NE(dynamic_cast<const effects::EffectsPlant*>(d.get()), nullptr);
-  EXPECT_EQ(d->state_size(), 3);
+  EXPECT_EQ(d->state_size(), m->nq());  // the lag's output, one per actuated joint
 }
 
 TEST_P(EffectsConfigOff, ClosedLoopIsBitIdenticalToThePlainPlant) {
@@ -56,8 +63,8 @@ TEST_P(EffectsConfigOff, ClosedLoopIsBitIdenticalToThePlainPlant) {
   ASSERT_TRUE(a.ok && b.ok);
   ASSERT_EQ(a.samples.size(), b.samples.size());
   for (std::size_t k = 0; k < a.samples.size(); ++k) {
-    ASSERT_EQ(std::memcmp(a.samples[k].x.data(), b.samples[k].x.data(), 3 * sizeof(double)), 0);
-    ASSERT_EQ(std::memcmp(a.samples[k].f.data(), b.samples[k].f.data(), 3 * sizeof(double)), 0);
+    ASSERT_TRUE(same_bits(a.samples[k].x, b.samples[k].x)) << "k = " << k;
+    ASSERT_TRUE(same_bits(a.samples[k].f, b.samples[k].f)) << "k = " << k;
   }
 }
 
@@ -78,8 +85,8 @@ TEST_P(EffectsConfigOff, ScenarioWithoutEffectSectionsUsesThePlainPlant) {
   ASSERT_TRUE(a.ok && b.ok);
   ASSERT_EQ(a.samples.size(), b.samples.size());
   for (std::size_t k = 0; k < a.samples.size(); ++k) {
-    ASSERT_EQ(std::memcmp(a.samples[k].x.data(), b.samples[k].x.data(), 3 * sizeof(double)), 0);
-    ASSERT_EQ(std::memcmp(a.samples[k].f.data(), b.samples[k].f.data(), 3 * sizeof(double)), 0);
+    ASSERT_TRUE(same_bits(a.samples[k].x, b.samples[k].x)) << "k = " << k;
+    ASSERT_TRUE(same_bits(a.samples[k].f, b.samples[k].f)) << "k = " << k;
   }
 }
 

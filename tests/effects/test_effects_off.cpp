@@ -23,13 +23,16 @@ void expect_bit_identical(const SimulationResult& a, const SimulationResult& b) 
   ASSERT_EQ(a.samples.size(), b.samples.size());
   ASSERT_GT(a.samples.size(), 10u);
   std::size_t differing = 0;
+  const auto same = [](const auto& v, const auto& w) {
+    return v.size() == w.size() &&
+           std::memcmp(v.data(), w.data(), static_cast<std::size_t>(v.size()) * sizeof(double)) == 0;
+  };
   for (std::size_t k = 0; k < a.samples.size(); ++k) {
     const Sample &p = a.samples[k], &q = b.samples[k];
-    const double pa[] = {p.t,       p.x(0),    p.x(1),    p.x(2), p.e(0), p.e(1), p.e(2),
-                         p.edot(0), p.edot(1), p.edot(2), p.f(0), p.f(1), p.f(2)};
-    const double qa[] = {q.t,       q.x(0),    q.x(1),    q.x(2), q.e(0), q.e(1), q.e(2),
-                         q.edot(0), q.edot(1), q.edot(2), q.f(0), q.f(1), q.f(2)};
-    if (std::memcmp(pa, qa, sizeof pa) != 0) ++differing;
+    // t, and every value of x, e, e_dot and f (the machine's sizes).
+    if (std::memcmp(&p.t, &q.t, sizeof p.t) != 0 || !same(p.x, q.x) || !same(p.e, q.e) ||
+        !same(p.edot, q.edot) || !same(p.f, q.f))
+      ++differing;
   }
   EXPECT_EQ(differing, 0u) << "samples differ in their bits";
   EXPECT_EQ(a.stats.steps, b.stats.steps);

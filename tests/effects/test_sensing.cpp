@@ -157,11 +157,18 @@ class SensingLoop : public ::testing::TestWithParam<std::string> {
   std::unique_ptr<Plant> plant_;
 };
 
+// Every value of v and w (of one size), bit for bit.
+template <class V>
+bool same_bits(const V& v, const V& w) {
+  return v.size() == w.size() &&
+         std::memcmp(v.data(), w.data(), static_cast<std::size_t>(v.size()) * sizeof(double)) == 0;
+}
+
 void expect_same_motion(const SimulationResult& a, const SimulationResult& b) {
   ASSERT_EQ(a.samples.size(), b.samples.size());
   for (std::size_t k = 0; k < a.samples.size(); ++k) {
-    ASSERT_EQ(std::memcmp(a.samples[k].x.data(), b.samples[k].x.data(), 3 * sizeof(double)), 0);
-    ASSERT_EQ(std::memcmp(a.samples[k].f.data(), b.samples[k].f.data(), 3 * sizeof(double)), 0);
+    ASSERT_TRUE(same_bits(a.samples[k].x, b.samples[k].x)) << "k = " << k;
+    ASSERT_TRUE(same_bits(a.samples[k].f, b.samples[k].f)) << "k = " << k;
   }
 }
 
@@ -174,9 +181,8 @@ TEST_P(SensingLoop, ZeroResolutionAndDelayEqualExactSensingBitForBit) {
   ASSERT_EQ(sampled.log.size(), exact.log.size());
   for (std::size_t j = 0; j < exact.log.size(); ++j) {
     EXPECT_EQ(sampled.log[j].t, exact.log[j].t);
-    EXPECT_EQ(std::memcmp(sampled.log[j].x.data(), exact.log[j].x.data(), 3 * sizeof(double)), 0);
-    EXPECT_EQ(std::memcmp(sampled.log[j].xdot.data(), exact.log[j].xdot.data(), 3 * sizeof(double)),
-              0);
+    EXPECT_TRUE(same_bits(sampled.log[j].x, exact.log[j].x)) << "j = " << j;
+    EXPECT_TRUE(same_bits(sampled.log[j].xdot, exact.log[j].xdot)) << "j = " << j;
   }
   expect_same_motion(exact.result, sampled.result);
 }
@@ -184,6 +190,7 @@ TEST_P(SensingLoop, ZeroResolutionAndDelayEqualExactSensingBitForBit) {
 TEST_P(SensingLoop, DelayShiftsTheReadingsByWholeControlPeriods) {
   const Run exact = run(SampledSensing{});
   const double T = 1e-3;
+  const TaskSpace& space = m_->task_space();
   for (int n : {1, 3}) {
     SCOPED_TRACE("delay " + std::to_string(n));
     SampledSensing d;
@@ -196,7 +203,9 @@ TEST_P(SensingLoop, DelayShiftsTheReadingsByWholeControlPeriods) {
     double worst = 0;
     for (std::size_t j = N; j < exact.log.size(); ++j) {
       EXPECT_DOUBLE_EQ(delayed.log[j].t, exact.log[j - N].t + n * T);
-      worst = std::max(worst, (delayed.log[j].x - exact.log[j - N].x).cwiseAbs().maxCoeff());
+      // The poses' difference on the task space (m; with orientation also rad).
+      worst = std::max(
+          worst, space.difference(delayed.log[j].x, exact.log[j - N].x).cwiseAbs().maxCoeff());
       worst = std::max(worst, (delayed.log[j].xdot - exact.log[j - N].xdot).cwiseAbs().maxCoeff());
     }
     // FK's tolerance (its start differs: the true position now, not then).
@@ -204,10 +213,10 @@ TEST_P(SensingLoop, DelayShiftsTheReadingsByWholeControlPeriods) {
     // The first n instants: the line through the first reading, q_0 - (n - j) T q_dot_0.
     auto s0 = m_->create_state();
     m_->kinematics(exact.log[0].x, *s0);
-    const Vec3 qdot0 = s0->J * exact.log[0].xdot;
+    const JointVector qdot0 = s0->J * exact.log[0].xdot;
     for (std::size_t j = 0; j < N; ++j) {
-      const Vec3 q = m_->inverse_kinematics(delayed.log[j].x);
-      const Vec3 line = s0->q - (static_cast<double>(N - j) * T) * qdot0;
+      const JointVector q = m_->inverse_kinematics(delayed.log[j].x);
+      const JointVector line = s0->q - (static_cast<double>(N - j) * T) * qdot0;
       EXPECT_LT((q - line).cwiseAbs().maxCoeff(), 1e-11);
     }
   }
@@ -223,11 +232,13 @@ TEST_P(SensingLoop, QuantisedReadingsLieOnTheEncoderGrid) {
   expect_same_motion(exact.result, quant.result);
   ASSERT_EQ(quant.log.size(), exact.log.size());
   const double T = 1e-3;
-  Vec3 q_prev = Vec3::Zero();
+  const int nq = m_->nq();
+  JointVector q_prev = JointVector::Zero(nq);
   for (std::size_t j = 0; j < quant.log.size(); ++j) {
-    const Vec3 q = m_->inverse_kinematics(quant.log[j].x);
-    const Vec3 q_true = m_->inverse_kinematics(exact.log[j].x);
-    for (int i = 0; i < 3; ++i) {
+    const JointVector q = m_->inverse_kinematics(quant.log[j].x);
+    const JointVector q_true = m_->inverse_kinematics(exact.log[j].x);
+    ASSERT_EQ(q.size(), nq);
+    for (int i = 0; i < nq; ++i) {
       const double counts = q(i) / qs.resolution;
       EXPECT_NEAR(counts, std::round(counts), 1e-5) << "j = " << j;
       EXPECT_LE(std::abs(q(i) - q_true(i)), 0.5 * qs.resolution * (1 + 1e-6));
@@ -236,9 +247,9 @@ TEST_P(SensingLoop, QuantisedReadingsLieOnTheEncoderGrid) {
       // The measured velocity maps back to the backward difference of the counts.
       auto s = m_->create_state();
       m_->kinematics(quant.log[j].x, *s);
-      const Vec3 diff = (Vec3(qs.resolution * (q.array() / qs.resolution).round()) -
-                         Vec3(qs.resolution * (q_prev.array() / qs.resolution).round())) /
-                        T;
+      const JointVector diff = (JointVector(qs.resolution * (q.array() / qs.resolution).round()) -
+                                JointVector(qs.resolution * (q_prev.array() / qs.resolution).round())) /
+                               T;
       EXPECT_LE((s->J * quant.log[j].xdot - diff).cwiseAbs().maxCoeff(), 1e-8 * (1 + diff.norm()));
     }
     q_prev = q;

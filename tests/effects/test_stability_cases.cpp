@@ -55,7 +55,8 @@ struct Peak {
 };
 Peak command_peak(const SimulationResult& r, double a, double b) {
   Peak best;
-  for (int ax = 0; ax < 3; ++ax) {
+  const int axes = r.samples.empty() ? 0 : static_cast<int>(r.samples.front().f.size());
+  for (int ax = 0; ax < axes; ++ax) {
     std::vector<double> t, f;
     for (const Sample& s : r.samples)
       if (s.t >= a - 1e-9 && s.t < b - 1e-9) {
