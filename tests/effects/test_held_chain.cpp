@@ -131,12 +131,13 @@ TEST_P(SampledHold, AgreesWithTheRestartedIntegrator) {
   // Off the 1 ms grid: the held path stops and restarts there.
   e.disturbances.payload_kg = 0.3;
   e.disturbances.payload_time_s = 0.2004;
-  e.disturbances.pulse_force_N = Vec3(0.2 * sc.force, 0.0, 0.0);
+  e.disturbances.pulse_force_N = TaskVector::Zero(m->nv());  // along the first coordinate
+  e.disturbances.pulse_force_N(0) = 0.2 * sc.force;
   e.disturbances.pulse_start_s = 0.3002;
   e.disturbances.pulse_duration_s = 0.0103;
   const effects::EffectsPlant plant(std::make_unique<RigidBodyPlant>(m),
                                     std::make_unique<RigidBodyPlant>(m->with_payload(0.3)), e);
-  ASSERT_EQ(plant.held_states().count, 6);
+  ASSERT_EQ(plant.held_states().count, 2 * m->nq());  // the rate states, then the lags
   auto traj = m->default_trajectory();
   SimulationOptions o;
   o.t_end = 0.5;
@@ -168,7 +169,10 @@ TEST_P(SampledHold, AgreesWithTheRestartedIntegrator) {
     ASSERT_EQ(hold.states.size(), restart.states.size());
     double dx = 0, df = 0, dz = 0, zscale = 0;
     for (std::size_t k = 0; k < hold.samples.size(); ++k) {
-      dx = std::max(dx, (hold.samples[k].x - restart.samples[k].x).cwiseAbs().maxCoeff());
+      dx = std::max(dx, m->task_space()
+                            .difference(hold.samples[k].x, restart.samples[k].x)
+                            .cwiseAbs()
+                            .maxCoeff());
       df = std::max(df, (hold.samples[k].f - restart.samples[k].f).cwiseAbs().maxCoeff());
     }
     for (std::size_t k = 0; k < hold.states.size(); ++k) {
