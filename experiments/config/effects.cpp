@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "experiments/config/machine.hpp"
 #include "experiments/config/simulation.hpp"
@@ -307,11 +309,20 @@ EffectsConfig read_effects_config(const TomlTable& root, const MachineConfig& mc
                                           -forced_lead_s, sim.t_end, forced_lead_s));
   }
   if (const TomlTable s = ef.sub("force_pulse"); s.present()) {
+    // A task-space force: one component per task coordinate (with orientation the wrench, the
+    // force in N, then the moment in N m about the world's axes).
     const std::vector<double> F = s.number_list("force_N");
-    if (F.size() != 3) throw s.error("force_N", "needs three components [fx, fy, fz] (N)");
+    const std::size_t nv = static_cast<std::size_t>(m.nv());
+    if (F.size() != nv)
+      throw s.error("force_N", nv == 3 ? std::string("needs three components [fx, fy, fz] (N)")
+                                       : fmt::format("needs {} components (the force in N, then "
+                                                     "the moment in N m)",
+                                                     nv));
     for (double v : F)
       if (!(std::abs(v) <= 1e5)) throw s.error("force_N", "each component within +-1e5 N");
-    p.disturbances.pulse_force_N = Vec3(F[0], F[1], F[2]);
+    p.disturbances.pulse_force_N.resize(static_cast<Eigen::Index>(nv));
+    for (std::size_t k = 0; k < nv; ++k)
+      p.disturbances.pulse_force_N(static_cast<Eigen::Index>(k)) = F[k];
     if (!(p.disturbances.pulse_force_N.norm() > 0.0))
       throw s.error("force_N", "a pulse of zero force: remove the section instead");
     p.disturbances.pulse_start_s = s.number_in("start_s", -1e3, 1e3);
@@ -419,9 +430,9 @@ nlohmann::json effects_json(const EffectsConfig& e, const Machine& m) {
     j["payload"] = {{"mass_kg", p.disturbances.payload_kg},
                     {"time_s", p.disturbances.payload_time_s}};
   if (p.disturbances.pulse())
-    j["force_pulse"] = {{"force_N",
-                         {p.disturbances.pulse_force_N.x(), p.disturbances.pulse_force_N.y(),
-                          p.disturbances.pulse_force_N.z()}},
+    j["force_pulse"] = {{"force_N", std::vector<double>(p.disturbances.pulse_force_N.data(),
+                                                        p.disturbances.pulse_force_N.data() +
+                                                            p.disturbances.pulse_force_N.size())},
                         {"start_s", p.disturbances.pulse_start_s},
                         {"duration_s", p.disturbances.pulse_duration_s}};
   return j;
