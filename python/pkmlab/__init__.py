@@ -14,6 +14,19 @@ ParameterError, KinematicsError) with the program's messages.
     rows = pkmlab.table2("experiments/configs/table2.toml")
     mc = pkmlab.montecarlo("experiments/configs/montecarlo_default.toml", trials=20)
     pkmlab.draw("experiments/configs/delta.toml", trajectory=True, out="pictures")
+
+A Machine's quantities are sized by the machine: a pose has ``m.npose`` numbers (the 3-DOF
+machines: the point x, y, z; the hexapod, R^3 x SO(3): x, y, z, then the unit quaternion
+w, x, y, z, normalised on the way in), velocities, accelerations and task-space forces ``m.nv``
+(the hexapod: the world twist (p_dot, omega)), joint vectors ``m.nq``. ``m.step(p, dx)`` and
+``m.difference(to, from_)`` are the task space's group operations (p + dx and to - from for
+R^3), for finite differences on the group; ``m.pose_from_file`` / ``m.pose_to_file`` convert
+to and from the coordinates files give (x, y, z, roll, pitch, yaw in deg for the hexapod):
+
+    h = pkmlab.Machine("hexapod")
+    p = h.pose_from_file([0, 0, 0.39, 0, 0, 10])    # 10 deg of yaw
+    J = h.jacobian(p)                               # 6 x 6, columns along the twist
+    dq = h.ik(h.step(p, [0, 0, 0, 0, 0, 1e-6])) - h.ik(p)   # ~ J[:, 5] * 1e-6
 """
 
 from ._core import (  # noqa: F401

@@ -7,17 +7,90 @@
 
 namespace pkmlab::python {
 
-Vec3 vec3(const py::handle& v, const char* what) {
-  py::array_t<double, py::array::c_style | py::array::forcecast> a;
+namespace {
+
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// Whether v is a 1-D array (or sequence) of n numbers, into `a` as doubles.
+bool numbers(const py::handle& v, py::ssize_t n, DoubleArray& a) {
   try {
-    a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(v);
+    a = DoubleArray::ensure(v);
   } catch (const py::error_already_set&) {
+    return false;
   }
-  if (!a || a.ndim() != 1 || a.shape(0) != 3)
-    throw Error(std::string(what) + ": expected three numbers");
+  return a && a.ndim() == 1 && a.shape(0) == n;
+}
+
+std::string count_text(int n) { return n == 3 ? "three" : std::to_string(n); }
+
+// "x, y, z" from the task space's coordinates (their TaskVector names: "rx", ... for rotations).
+std::string names(const TaskSpace& space, int from, int to, bool rates) {
+  std::string out;
+  for (int i = from; i < to; ++i) {
+    const TaskCoordinate& c = space.coordinates()[static_cast<std::size_t>(i)];
+    out += (out.empty() ? "" : ", ") + (rates ? c.rate_name : c.name);
+  }
+  return out;
+}
+
+[[noreturn]] void wrong_count(const char* what, int n, const std::string& of) {
+  throw Error(std::string(what) + ": expected " + count_text(n) + " numbers (" + of + ")");
+}
+
+template <class Out>
+Out read(const py::handle& v, int n, const char* what, const std::string& of,
+         const char* finite_word) {
+  DoubleArray a;
+  if (!numbers(v, n, a)) wrong_count(what, n, of);
+  Out out(n);
+  for (int i = 0; i < n; ++i) out(i) = a.at(i);
+  if (!out.allFinite()) throw Error(std::string(what) + ": not a finite " + finite_word);
+  return out;
+}
+
+}  // namespace
+
+Vec3 vec3(const py::handle& v, const char* what) {
+  DoubleArray a;
+  if (!numbers(v, 3, a)) throw Error(std::string(what) + ": expected three numbers");
   const Vec3 out(a.at(0), a.at(1), a.at(2));
   if (!out.allFinite()) throw Error(std::string(what) + ": not a finite point");
   return out;
+}
+
+TaskPose pose(const py::handle& v, const Machine& m, const char* what) {
+  const TaskSpace& space = m.task_space();
+  const int n = space.npose();
+  if (!space.has_orientation())
+    return read<TaskPose>(v, n, what, "a point of this machine: " + names(space, 0, n, false),
+                          "point");
+  TaskPose x = read<TaskPose>(
+      v, n, what, "a pose of this machine: x, y, z, then the unit quaternion w, x, y, z", "pose");
+  const double norm = x.tail<4>().norm();
+  if (!(norm > 0.0))
+    throw Error(std::string(what) + ": the quaternion (w, x, y, z) is zero, not a rotation");
+  space.normalise(x);
+  return x;
+}
+
+TaskVector task_vector(const py::handle& v, const Machine& m, const char* what) {
+  const TaskSpace& space = m.task_space();
+  const int n = space.nv();
+  std::string of;
+  if (space.has_orientation()) {
+    const int r = space.rotations_from();
+    of = "a twist of this machine: " + names(space, 0, r, true) + ", then " +
+         names(space, r, n, true) + " about the world axes";
+  } else {
+    of = "a task vector of this machine: " + names(space, 0, n, true);
+  }
+  return read<TaskVector>(v, n, what, of, "vector");
+}
+
+JointVector joint_vector(const py::handle& v, const Machine& m, const char* what) {
+  std::string joints;
+  for (const JointInfo& j : m.joints()) joints += (joints.empty() ? "" : ", ") + j.name;
+  return read<JointVector>(v, m.nq(), what, "one per joint: " + joints, "vector");
 }
 
 py::array_t<double> array(const double* col_major, py::ssize_t rows, py::ssize_t cols) {
@@ -133,6 +206,16 @@ py::object to_python(const nlohmann::json& j) {
     default:
       throw Error("result JSON: a value of an unexpected type");
   }
+}
+
+TaskVector file_coordinates(const py::handle& v, const Machine& m, const char* what) {
+  const TaskSpace& space = m.task_space();
+  std::string of;
+  for (const TaskCoordinate& c : space.coordinates())
+    of += (of.empty() ? "" : ", ") + c.name + " (" + c.unit + ")";
+  return read<TaskVector>(v, space.nv(), what,
+                          "the pose's coordinates of this machine as files give them: " + of,
+                          "vector");
 }
 
 }  // namespace pkmlab::python

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "core/machine.hpp"
 #include "core/types.hpp"
 #include "experiments/config/toml.hpp"
 
@@ -19,6 +20,22 @@ namespace py = pybind11;
 // A point or vector of three finite numbers from any sequence or array; throws pkmlab::Error
 // naming `what` otherwise.
 Vec3 vec3(const py::handle& v, const char* what);
+
+// The machine's own quantities, sized by it (core/task_space.hpp), from any sequence or array of
+// finite numbers; each throws pkmlab::Error naming `what`, the count expected and what the
+// numbers are ("p: expected 7 numbers (a pose of this machine: x, y, z, then the unit quaternion
+// w, x, y, z)"); for three numbers the message begins "expected three numbers", as before.
+//   pose          m.npose(): R^n the point; R^3 x SO(3) p, then the quaternion (w, x, y, z) of
+//                 R, normalised on the way in (a zero quaternion is refused)
+//   task_vector   m.nv(): a velocity, acceleration, task-space force (R^3 x SO(3): the world
+//                 twist (p_dot, omega), the wrench (f, n))
+//   joint_vector  m.nq(): joint values, forces, one number per joint
+TaskPose pose(const py::handle& v, const Machine& m, const char* what);
+TaskVector task_vector(const py::handle& v, const Machine& m, const char* what);
+JointVector joint_vector(const py::handle& v, const Machine& m, const char* what);
+//   file_coordinates  m.nv(): the pose's coordinates as files give them (TaskSpace::to_file:
+//                 R^n the point; R^3 x SO(3) x, y, z in m, then roll, pitch, yaw in deg)
+TaskVector file_coordinates(const py::handle& v, const Machine& m, const char* what);
 // Rows x cols of a column-major Eigen matrix; n values as a 1-D array.
 py::array_t<double> array(const double* col_major, py::ssize_t rows, py::ssize_t cols);
 py::array_t<double> vector_array(const double* v, py::ssize_t n);

@@ -33,8 +33,10 @@ namespace pkmlab::python {
 
 namespace {
 
-// The time series of a run as arrays (SI units, as in timeseries.csv): t (N,), the others (N, n)
-// with n the pose's, the task space's or the joints' dimension.
+// The time series of a run as arrays (SI units): t (N,), the others (N, n) with n the pose's
+// (xd, x: npose), the task space's (e, edot: nv) or the joints' (f: nq) dimension. For R^3 the
+// columns of timeseries.csv; with orientation the csv gives the poses as TaskSpace::to_file does
+// (roll, pitch, yaw in deg), these the pose itself (the unit quaternion).
 py::dict timeseries(const SimulationResult& r) {
   const auto n = static_cast<py::ssize_t>(r.samples.size());
   py::array_t<double> t(n);
@@ -148,7 +150,9 @@ void bind_runs(py::module_& mod) {
       py::arg("config"), py::arg("factor") = py::none(), py::arg("plant") = py::none(), R"doc(
 One closed loop from an experiment configuration (a file path or a dict with the sections of
 experiments/configs/simulate_pbrc.toml), as `pkmlab simulate`: returns {'t', 'xd', 'x', 'e',
-'edot', 'f'} (NumPy arrays, SI units, as timeseries.csv), 'ok' and 'metrics' (what metrics.json
+'edot', 'f'} (NumPy arrays, SI units, as timeseries.csv; xd and x of npose columns, the poses
+themselves: with orientation the quaternion, where the csv has Machine.pose_to_file's roll,
+pitch, yaw; e, edot of nv; f of nq), 'ok' and 'metrics' (what metrics.json
 holds: status, failure, t_s, e_max_mm, ...). factor and plant override [uncertainty] factor and
 [simulation] plant. A failed loop returns its partial time series with ok False.)doc");
 
@@ -313,6 +317,11 @@ robust design, the figures and run.json under `out`. Returns summary.json as a d
           r.config_text = std::string(root.source_text());
           r.machine = src.is_file() ? load_machine_config(src.path)
                                     : parse_machine_config(src.text, src.name());
+          // The pictures' study takes a point (three numbers) and draws 3-DOF poses.
+          if (r.machine.machine->task_space().has_orientation())
+            throw Error("draw: pictures of a machine with orientation ('" +
+                        r.machine.machine->type() +
+                        "') are not drawn yet (the study takes a point)");
           r.out_dir = default_output(out, r.machine.type, "draw");
           files = draw_machine(r, command);
         }

@@ -30,3 +30,13 @@ def test_a_pose_from_a_dict_and_a_refused_point(tmp_path):
     with pytest.raises(pkmlab.KinematicsError, match="unreachable"):
         pkmlab.draw({"machine": {"type": "delta"}}, point=[0.0, 0.0, -3.0], out=str(tmp_path / "b"))
     assert not (tmp_path / "b").exists()
+
+
+@pytest.mark.parametrize("machine", [t["name"] for t in pkmlab.machine_types()
+                                     if pkmlab.Machine(t["name"]).has_orientation])
+def test_a_machine_with_orientation_is_refused_before_drawing(tmp_path, machine):
+    """The pictures' study takes a point (x, y, z) and 3-DOF poses: a machine with orientation is
+    refused with a message rather than drawn from a pose it cannot hold."""
+    with pytest.raises(pkmlab.Error, match="orientation"):
+        pkmlab.draw({"machine": {"type": machine}}, out=str(tmp_path / "h"))
+    assert not (tmp_path / "h").exists()
