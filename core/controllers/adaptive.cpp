@@ -125,12 +125,16 @@ JointVector AdaptiveController::joint_forces(const ControlInput& in, ControllerD
 }
 
 std::vector<std::pair<std::string, double>> AdaptiveController::parameters() const {
-  AdaptiveParams p = params_;
-  if (task_space().rotations_from() >= 0) p.K_rotation = frozen_.K_rotation();
-  std::vector<std::pair<std::string, double>> out = declared_values(p);
+  std::vector<std::pair<std::string, double>> out = declared_values(effective_params());
   for (Eigen::Index j = 0; j < theta0_.size(); ++j)
     out.emplace_back("Gamma_" + std::to_string(j + 1), gamma_(j));
   return out;
+}
+
+AdaptiveParams AdaptiveController::effective_params() const {
+  AdaptiveParams p = params_;
+  if (task_space().rotations_from() >= 0) p.K_rotation = frozen_.K_rotation();
+  return p;
 }
 
 std::string AdaptiveController::bandwidth_rule() const {

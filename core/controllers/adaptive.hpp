@@ -42,7 +42,8 @@ struct AdaptiveParams {
   std::string modification = "none";
   double sigma = 0.0;  // 1/s
   double nu = 0.0;     // 1/m
-  // A machine with orientation: the gain on r's rotations (N m s/rad), PBRC's rule when unset.
+  // A machine with orientation: the gain on r's rotations (N m s/rad), PBRC's rule when unset
+  // (unused without rotations).
   std::optional<double> K_rotation;
   // Throws ParameterError naming the field ("adaptive.K", ...).
   void validate() const;
@@ -93,6 +94,8 @@ class AdaptiveController final : public Controller {
   bool hold_states_in_forced_lead() const override { return true; }
 
   const AdaptiveParams& params() const { return params_; }
+  // The parameters in use: with rotations, K_rotation as the law uses it.
+  AdaptiveParams effective_params() const;
   const ParamVector& theta0() const { return theta0_; }
   const ParamVector& gamma_diagonal() const { return gamma_; }  // Gamma = diag(this)
   const ParamVector& lower() const { return lo_; }              // the projection's box

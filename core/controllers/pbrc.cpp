@@ -13,15 +13,9 @@ namespace pkmlab {
 
 void PbrcParams::validate() const { check_declared(*this, "pbrc"); }
 
-double rotational_gain(const Machine& model, double K, const std::optional<double>& K_rotation,
-                       const std::string& prefix) {
+double rotational_gain(const Machine& model, double K, const std::optional<double>& K_rotation) {
   const int r = model.task_space().rotations_from();
-  if (r < 0) {
-    if (K_rotation)
-      throw ParameterError(prefix + ".K_rotation", *K_rotation,
-                           "this machine's task space has no rotations");
-    return 0.0;
-  }
+  if (r < 0) return 0.0;
   if (K_rotation) return *K_rotation;
   const auto s = model.create_state();
   model.kinematics(model.home(), *s);
@@ -37,7 +31,7 @@ PassivityBasedRobustController::PassivityBasedRobustController(MachinePtr model,
   params_.validate();
   theta0_ = this->model().theta();
   rotations_from_ = this->model().task_space().rotations_from();
-  K_rotation_ = rotational_gain(this->model(), params_.K, params_.K_rotation, "pbrc");
+  K_rotation_ = rotational_gain(this->model(), params_.K, params_.K_rotation);
 }
 
 namespace {

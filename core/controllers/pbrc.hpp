@@ -29,7 +29,7 @@ struct PbrcParams {
   double d = 1.17;      // uncertainty bound on theta (kg), >= 0 (0: no robust term)
   double eps = 0.5;     // boundary layer on ||xi||, > 0
   // A machine with orientation: the gain on r's rotations (N m s/rad); unset, the same bandwidth
-  // as K gives the translations (rotational_gain()). Refused on a machine without rotations.
+  // as K gives the translations (rotational_gain()). Unused on a machine without rotations.
   std::optional<double> K_rotation;
   // Throws ParameterError naming the field ("pbrc.K", "pbrc.Lambda", "pbrc.d", "pbrc.eps").
   void validate() const;
@@ -46,9 +46,8 @@ struct PbrcParams {
 // The gain on the rotations of a law whose K (N s/m) is set for the translations: K_rotation as
 // given, else K m_r / m_t, so that K / m is one bandwidth for every direction (m_t, m_r: the mean
 // diagonal of the model's M_x(home) over its translational and its rotational block). 0 for a
-// machine without rotations, which refuses a K_rotation (ParameterError "<prefix>.K_rotation").
-double rotational_gain(const Machine& model, double K, const std::optional<double>& K_rotation,
-                       const std::string& prefix);
+// machine without rotations (a K_rotation given is then unused).
+double rotational_gain(const Machine& model, double K, const std::optional<double>& K_rotation);
 
 class PassivityBasedRobustController final : public Controller {
  public:
@@ -78,13 +77,14 @@ class PassivityBasedRobustController final : public Controller {
   const PbrcParams& params() const { return params_; }
   const ParamVector& theta0() const { return theta0_; }
   double K_rotation() const { return K_rotation_; }  // 0 without rotations
-
- private:
+  // The parameters in use: with rotations, K_rotation as the law uses it.
   PbrcParams effective_params() const {
     PbrcParams p = params_;
     if (rotations_from_ >= 0) p.K_rotation = K_rotation_;
     return p;
   }
+
+ private:
   PbrcParams params_;
   int rotations_from_ = -1;
   double K_rotation_ = 0;

@@ -50,10 +50,6 @@ PdGravityGains PdGravityConfig::resolve(const Machine& model) const {
   PdGravityGains g = PdGravityGains::from_idc(model, IdcGains{2 * kPi * omega_n_hz, zeta});
   if (kp) g.kp = *kp;
   if (kd) g.kd = *kd;
-  if ((kp_rotation || kd_rotation) && model.task_space().rotations_from() < 0)
-    throw ParameterError(kp_rotation ? "pd_gravity.kp_rotation" : "pd_gravity.kd_rotation",
-                         kp_rotation ? *kp_rotation : *kd_rotation,
-                         "this machine's task space has no rotations");
   if (kp_rotation) g.kp_rotation = *kp_rotation;
   if (kd_rotation) g.kd_rotation = *kd_rotation;
   return g;

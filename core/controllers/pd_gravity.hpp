@@ -38,7 +38,7 @@ struct PdGravityConfig {
   double omega_n_hz = 3.0;
   double zeta = 1.0;
   std::optional<double> kp, kd;
-  std::optional<double> kp_rotation, kd_rotation;  // a machine with orientation only
+  std::optional<double> kp_rotation, kd_rotation;  // with orientation (unused without)
   template <class V>
   void visit(V&& v) {
     declare_pd_loop(v, omega_n_hz, zeta);

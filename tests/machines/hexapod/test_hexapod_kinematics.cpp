@@ -94,27 +94,38 @@ TEST(HexapodKinematics, ForwardKinematicsReturnsThePoseFromAGuessOff) {
   }
 }
 
-// The mirror image of a pose in the base plane has the same leg lengths: Newton started there
-// finds it, and forward kinematics refuses it (the platform below the base).
+// The mirror image of a pose in the base plane has the same leg lengths: inverse kinematics
+// refuses it as unreachable (the platform below the base), and so does forward kinematics
+// started there; from a guess just above the base plane it converges to the working mode.
 TEST(HexapodKinematics, ForwardKinematicsRefusesTheMirroredAssemblyMode) {
   const auto m = default_hexapod();
   const JointVector q = m->inverse_kinematics(m->home());
   const TaskPose mirrored = hexapod::pose_of(Vec3(0.0, 0.0, -0.39), Mat3::Identity());
-  EXPECT_LT((m->inverse_kinematics(mirrored) - q).norm(), 1e-15);
+  const Vec3 l = Vec3(0.0, 0.0, -0.39) + as_hexapod(m).geometry().P(0) - as_hexapod(m).geometry().B(0);
+  EXPECT_NEAR(l.norm(), q(0), 1e-15);  // the same leg length
+  try {
+    (void)m->inverse_kinematics(mirrored);
+    ADD_FAILURE() << "the mirrored pose returned";
+  } catch (const KinematicsError& e) {
+    EXPECT_EQ(e.kind(), KinematicsError::Kind::Unreachable) << e.what();
+  }
   EXPECT_THROW(m->forward_kinematics(q, mirrored, FkOptions{}), KinematicsError);
+  const FkResult r =
+      m->forward_kinematics(q, hexapod::pose_of(Vec3(0, 0, 0.3), Mat3::Identity()), FkOptions{});
+  EXPECT_LT(m->task_space().difference(r.p, m->home()).norm(), 1e-12);
 }
 
-TEST(HexapodKinematics, SingularityMeasuresAreThoseOfTheScaledJacobian) {
+TEST(HexapodKinematics, SingularityMeasuresAreTheScaledDeterminantAndJsCondition) {
   const auto m = default_hexapod();
   const auto s = m->create_state();
   for (const TrajectoryPoint& d : hexapod_points(*m)) {
     m->kinematics(d.p, *s);
     Eigen::MatrixXd Js = s->J;
     Js.rightCols(3) /= 0.095;
-    const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Js).singularValues();
+    const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Eigen::MatrixXd(s->J)).singularValues();
     const SingularityMeasures sm = m->singularity_measures(*s);
     EXPECT_NEAR(sm.det_jx, Js.determinant(), 1e-12 * std::abs(Js.determinant()));
-    EXPECT_NEAR(sm.cond_j, sv(0) / sv(5), 1e-10 * sm.cond_j);
+    EXPECT_NEAR(sm.cond_j, sv(0) / sv(5), 1e-10 * sm.cond_j);  // cond(J), the interface's
     EXPECT_GT(std::abs(sm.det_jx), 1e-2);  // far from singular along H1
   }
   SingularityLimits strict;
