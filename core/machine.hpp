@@ -169,19 +169,33 @@ struct DriveInertia {
   JointVector gravity;  // nq values (empty: the machine declares no drive inertia)
 };
 
-// What a machine implies for its prototype's base parameters (docs/MODEL.md section 8.2), with
-// its distal link's catalogue mass m and length L known: the link's centre-of-mass fraction
+// One more bound of a machine's base parameters: g . theta_b + g0 + sum_j q_j theta_j^2 >= 0
+// (q empty: a linear bound), named as it reads ("L_min - c_rod >= 0").
+struct BaseParameterBound {
+  std::string name;
+  ParamVector gradient;   // g, one value per base parameter
+  double offset = 0;      // g0
+  ParamVector curvature;  // q: empty, or one value per base parameter
+};
+
+// What a machine implies for its prototype's base parameters (docs/MODEL.md section 8.2). A
+// machine with one distal link per actuator (the 3-PRC's leg, the Delta's forearm pair), its
+// catalogue mass m and length L known: the link's centre-of-mass fraction
 // c = fraction_gradient . theta_b + fraction_offset must lie in [0, 1], and a body lying between
 // its joints has -c (1 - c) m L^2 <= theta_b[inertia_excess] <= 0 (its centroidal inertia is at
-// least 0 and at most that of its mass split between its ends).
+// least 0 and at most that of its mass split between its ends). A machine without such a link
+// (the hexapod's legs are two bodies each) leaves fraction_gradient empty and states its bounds
+// in `bounds`, which any machine may add to.
 struct BaseParameterBounds {
   std::vector<int> positive;  // the base parameters that are masses, inertias or moments (> 0)
-  ParamVector fraction_gradient;
+  ParamVector fraction_gradient;  // empty: no single distal link (the fields below unused)
   double fraction_offset = 0;
   std::string fraction_name;  // "leg_com_fraction", "forearm_com_fraction"
   int inertia_excess = 0;     // the index of Delta I = I - c (1 - c) m L^2
   double link_mass = 0;       // m (kg): a leg, a forearm pair
   double link_length = 0;     // L (m)
+  std::vector<BaseParameterBound> bounds;  // further bounds, each checked as it is stated
+  bool has_link() const { return fraction_gradient.size() != 0; }
 };
 
 class Machine {

@@ -15,9 +15,9 @@ void stacked_regressor(const Machine& model, const std::vector<IdentificationSam
                        Eigen::MatrixXd& Phi, Eigen::VectorXd& y, RegressorKind kind) {
   const bool lumped = kind == RegressorKind::Lumped;
   const Eigen::Index p = lumped ? model.theta().size() : model.prototype_base_theta().size();
-  const Eigen::Index n = static_cast<Eigen::Index>(data.size());
-  Phi.resize(3 * n, p);
-  y.resize(3 * n);
+  const Eigen::Index n = static_cast<Eigen::Index>(data.size()), nq = model.nq();
+  Phi.resize(nq * n, p);
+  y.resize(nq * n);
   const auto s = model.create_state();
   Regressor Y;
   for (Eigen::Index k = 0; k < n; ++k) {
@@ -27,8 +27,8 @@ void stacked_regressor(const Machine& model, const std::vector<IdentificationSam
       model.regressor(*s, d.xdot, d.xddot, d.xdot, Y);
     else
       model.prototype_regressor(*s, d.xdot, d.xddot, Y);
-    Phi.middleRows(3 * k, 3) = s->J_inv.transpose() * Y;
-    y.segment<3>(3 * k) = d.f;
+    Phi.middleRows(nq * k, nq) = s->J_inv.transpose() * Y;
+    y.segment(nq * k, nq) = d.f;
   }
 }
 
@@ -139,9 +139,15 @@ std::vector<ConsistencyCheck> base_consistency(const BaseParameterBounds& bounds
                                                const Eigen::VectorXd& theta,
                                                const Eigen::MatrixXd& covariance) {
   const Eigen::Index p = theta.size();
-  if (bounds.fraction_gradient.size() != p || covariance.rows() != p || covariance.cols() != p ||
-      static_cast<Eigen::Index>(names.size()) != p || bounds.inertia_excess < 0 ||
-      bounds.inertia_excess >= p)
+  const bool link = bounds.has_link();
+  bool sizes = covariance.rows() == p && covariance.cols() == p &&
+               static_cast<Eigen::Index>(names.size()) == p &&
+               (!link || (bounds.fraction_gradient.size() == p && bounds.inertia_excess >= 0 &&
+                          bounds.inertia_excess < p));
+  for (int k : bounds.positive) sizes = sizes && k >= 0 && k < p;
+  for (const BaseParameterBound& g : bounds.bounds)
+    sizes = sizes && g.gradient.size() == p && (g.curvature.size() == 0 || g.curvature.size() == p);
+  if (!sizes)
     throw Error("consistency checks: the parameters, names, bounds and covariance differ in size");
   std::vector<ConsistencyCheck> out;
   // A linear function a^T theta + a0 >= 0: its value, margin and margin in standard deviations.
@@ -163,18 +169,32 @@ std::vector<ConsistencyCheck> base_consistency(const BaseParameterBounds& bounds
     const Eigen::VectorXd e = Eigen::VectorXd::Unit(p, k);
     check(names[static_cast<std::size_t>(k)] + " > 0", theta(k), 0.0, e, false);
   }
-  const Eigen::VectorXd gc = bounds.fraction_gradient.head(p);
-  const double c = gc.dot(theta) + bounds.fraction_offset;
-  check(bounds.fraction_name + " >= 0", c, 0.0, gc, false);
-  check(bounds.fraction_name + " <= 1", c, 1.0, gc, true);
-  const int k = bounds.inertia_excess;
-  const Eigen::VectorXd ek = Eigen::VectorXd::Unit(p, k);
-  const std::string& dn = names[static_cast<std::size_t>(k)];
-  check(dn + " <= 0", theta(k), 0.0, ek, true);
-  // Delta I + c (1 - c) m L^2 >= 0, linearised in theta through c.
-  const double mL2 = bounds.link_mass * bounds.link_length * bounds.link_length;
-  check(dn + " >= -c (1 - c) m L^2", theta(k), -c * (1.0 - c) * mL2,
-        Eigen::VectorXd(ek + (1.0 - 2.0 * c) * mL2 * gc), false);
+  if (link) {
+    const Eigen::VectorXd gc = bounds.fraction_gradient.head(p);
+    const double c = gc.dot(theta) + bounds.fraction_offset;
+    check(bounds.fraction_name + " >= 0", c, 0.0, gc, false);
+    check(bounds.fraction_name + " <= 1", c, 1.0, gc, true);
+    const int k = bounds.inertia_excess;
+    const Eigen::VectorXd ek = Eigen::VectorXd::Unit(p, k);
+    const std::string& dn = names[static_cast<std::size_t>(k)];
+    check(dn + " <= 0", theta(k), 0.0, ek, true);
+    // Delta I + c (1 - c) m L^2 >= 0, linearised in theta through c.
+    const double mL2 = bounds.link_mass * bounds.link_length * bounds.link_length;
+    check(dn + " >= -c (1 - c) m L^2", theta(k), -c * (1.0 - c) * mL2,
+          Eigen::VectorXd(ek + (1.0 - 2.0 * c) * mL2 * gc), false);
+  }
+  // g^T theta + g0 + sum_j q_j theta_j^2 >= 0, linearised at the estimate for its deviation.
+  for (const BaseParameterBound& g : bounds.bounds) {
+    const Eigen::VectorXd gk = g.gradient.head(p);
+    double value = gk.dot(theta) + g.offset;
+    Eigen::VectorXd slope = gk;
+    if (g.curvature.size() != 0) {
+      const Eigen::VectorXd qk = g.curvature.head(p);
+      value += qk.dot(theta.cwiseAbs2());
+      slope += 2.0 * qk.cwiseProduct(theta);
+    }
+    check(g.name, value, 0.0, slope, false);
+  }
   return out;
 }
 
@@ -228,7 +248,7 @@ FilteredSignal savitzky_golay(const std::vector<double>& y, double dt, int half,
 
 namespace {
 
-Vec3 model_force(const Machine& m, KinematicState& s, const IdentificationSample& d) {
+JointVector model_force(const Machine& m, KinematicState& s, const IdentificationSample& d) {
   m.kinematics(d.x, s);
   return m.simplified_inverse_dynamics(s, d.xdot, d.xddot);
 }
@@ -242,8 +262,9 @@ std::vector<IdentificationSample> measure_motion(const Machine& truth, const Tra
   const long n = static_cast<long>(std::floor((o.t_to - o.t_from) * o.rate_hz + 1e-9)) + 1;
   const double dt = 1.0 / o.rate_hz;
   const auto s = truth.create_state();
+  const int nq = truth.nq();
   std::vector<IdentificationSample> exact(static_cast<std::size_t>(n));
-  std::vector<double> q[3];
+  std::vector<std::vector<double>> q(static_cast<std::size_t>(nq));
   for (long k = 0; k < n; ++k) {
     IdentificationSample& d = exact[static_cast<std::size_t>(k)];
     d.t = o.t_from + static_cast<double>(k) * dt;
@@ -258,40 +279,45 @@ std::vector<IdentificationSample> measure_motion(const Machine& truth, const Tra
     const auto ku = static_cast<std::uint64_t>(k);
     if (o.f_noise > 0) {
       rng::CounterRng g(rng::derive_key(o.seed, kStreamForceNoise, ku));
-      for (int i = 0; i < 3; ++i) d.f(i) += o.f_noise * g.normal();
+      for (int i = 0; i < nq; ++i) d.f(i) += o.f_noise * g.normal();
     }
-    Vec3 qm = s->q;
+    JointVector qm = s->q;
     if (o.q_noise > 0) {
       rng::CounterRng g(rng::derive_key(o.seed, kStreamJointNoise, ku));
-      for (int i = 0; i < 3; ++i) qm(i) += o.q_noise * g.normal();
+      for (int i = 0; i < nq; ++i) qm(i) += o.q_noise * g.normal();
     }
     if (o.q_quantum > 0)
-      for (int i = 0; i < 3; ++i) qm(i) = o.q_quantum * std::round(qm(i) / o.q_quantum);
-    for (int i = 0; i < 3; ++i) q[i].push_back(qm(i));
+      for (int i = 0; i < nq; ++i) qm(i) = o.q_quantum * std::round(qm(i) / o.q_quantum);
+    for (int i = 0; i < nq; ++i) q[static_cast<std::size_t>(i)].push_back(qm(i));
   }
   if (o.exact_derivatives) return exact;
 
-  FilteredSignal fq[3], ff[3];
-  for (int i = 0; i < 3; ++i) {
+  std::vector<FilteredSignal> fq(static_cast<std::size_t>(nq)), ff(fq.size());
+  for (std::size_t i = 0; i < fq.size(); ++i) {
     fq[i] = savitzky_golay(q[i], dt, o.sg_half, o.sg_order);
     std::vector<double> fi;
-    for (const IdentificationSample& d : exact) fi.push_back(d.f(i));
+    for (const IdentificationSample& d : exact) fi.push_back(d.f(static_cast<Eigen::Index>(i)));
     ff[i] = savitzky_golay(fi, dt, o.sg_half, o.sg_order);
   }
   std::vector<IdentificationSample> out;
-  Vec3 guess = exact[static_cast<std::size_t>(o.sg_half)].x;
+  TaskPose guess = exact[static_cast<std::size_t>(o.sg_half)].x;
+  JointVector qk(nq), qd(nq), qdd(nq);
   for (std::size_t k = 0; k < fq[0].y.size(); ++k) {
     IdentificationSample d;
     d.t = exact[k + static_cast<std::size_t>(o.sg_half)].t;
-    const Vec3 qk(fq[0].y[k], fq[1].y[k], fq[2].y[k]);
-    const Vec3 qd(fq[0].dy[k], fq[1].dy[k], fq[2].dy[k]);
-    const Vec3 qdd(fq[0].ddy[k], fq[1].ddy[k], fq[2].ddy[k]);
+    d.f.resize(nq);
+    for (int i = 0; i < nq; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      qk(i) = fq[ui].y[k];
+      qd(i) = fq[ui].dy[k];
+      qdd(i) = fq[ui].ddy[k];
+      d.f(i) = ff[ui].y[k];
+    }
     d.x = truth.forward_kinematics(qk, guess).p;
     guess = d.x;
     truth.kinematics(d.x, *s);
     d.xdot = mul(s->J_inv, qd);
-    d.xddot = mul(s->J_inv, Vec3(qdd - truth.jdot_times_xdot(*s, d.xdot)));
-    d.f = Vec3(ff[0].y[k], ff[1].y[k], ff[2].y[k]);
+    d.xddot = mul(s->J_inv, JointVector(qdd - truth.jdot_times_xdot(*s, d.xdot)));
     out.push_back(d);
   }
   return out;
@@ -307,15 +333,15 @@ WFamily w_family(const Machine& model, const Machine& truth,
   const MachinePtr m1 = truth.with_parameter("model.mass_factor_w", 1.0);
   const MachinePtr mh = truth.with_parameter("model.mass_factor_w", 0.5);
   const auto s = truth.create_state();
-  const Eigen::Index n = static_cast<Eigen::Index>(data.size());
-  Eigen::VectorXd f0(3 * n), f1(3 * n);
+  const Eigen::Index n = static_cast<Eigen::Index>(data.size()), nq = truth.nq();
+  Eigen::VectorXd f0(nq * n), f1(nq * n);
   double dev = 0, peak = 0;
   for (Eigen::Index k = 0; k < n; ++k) {
     const IdentificationSample& d = data[static_cast<std::size_t>(k)];
-    const Vec3 a = model_force(*m0, *s, d), b = model_force(*m1, *s, d);
-    const Vec3 h = model_force(*mh, *s, d);
-    f0.segment<3>(3 * k) = a;
-    f1.segment<3>(3 * k) = b;
+    const JointVector a = model_force(*m0, *s, d), b = model_force(*m1, *s, d);
+    const JointVector h = model_force(*mh, *s, d);
+    f0.segment(nq * k, nq) = a;
+    f1.segment(nq * k, nq) = b;
     dev = std::max(dev, (h - 0.5 * (a + b)).cwiseAbs().maxCoeff());
     peak = std::max(peak, std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff()));
   }
@@ -329,8 +355,8 @@ WFamily w_family(const Machine& model, const Machine& truth,
 
 double best_fit_w(const Machine& truth, const std::vector<IdentificationSample>& data,
                   const Eigen::VectorXd& w) {
-  const Eigen::Index n = static_cast<Eigen::Index>(data.size());
-  if (w.size() != 0 && w.size() != 3 * n)
+  const Eigen::Index n = static_cast<Eigen::Index>(data.size()), nq = truth.nq();
+  if (w.size() != 0 && w.size() != nq * n)
     throw Error("best-fit w: one weight per joint force is needed");
   const MachinePtr m0 = truth.with_parameter("model.mass_factor_w", 0.0);
   const MachinePtr m1 = truth.with_parameter("model.mass_factor_w", 1.0);
@@ -338,9 +364,9 @@ double best_fit_w(const Machine& truth, const std::vector<IdentificationSample>&
   double num = 0, den = 0;
   for (Eigen::Index k = 0; k < n; ++k) {
     const IdentificationSample& d = data[static_cast<std::size_t>(k)];
-    const Vec3 a = model_force(*m0, *s, d), b = model_force(*m1, *s, d);
-    for (int i = 0; i < 3; ++i) {
-      const double wk = w.size() == 0 ? 1.0 : w(3 * k + i);
+    const JointVector a = model_force(*m0, *s, d), b = model_force(*m1, *s, d);
+    for (Eigen::Index i = 0; i < nq; ++i) {
+      const double wk = w.size() == 0 ? 1.0 : w(nq * k + i);
       const double g = b(i) - a(i);
       num += wk * g * (d.f(i) - a(i));
       den += wk * g * g;

@@ -20,18 +20,21 @@
 
 namespace pkmlab {
 
-// One sample of identification data: the platform's motion and the joint forces.
+// One sample of identification data: the platform's motion (the pose, npose values; the
+// velocity and acceleration, nv: the twist and its rate with orientation) and the joint forces
+// (nq), sized by the machine that measured it.
 struct IdentificationSample {
   double t = 0;
-  Vec3 x = Vec3::Zero(), xdot = Vec3::Zero(), xddot = Vec3::Zero();
-  Vec3 f = Vec3::Zero();  // joint forces (N or N m)
+  TaskPose x;
+  TaskVector xdot, xddot;
+  JointVector f;  // joint forces (N or N m)
 };
 
 // Which regressor: the simplified (lumped) model's Y (Machine::regressor, theta) or the rigid-body
 // prototype's base-parameter regressor Y_b (Machine::prototype_regressor, prototype_base_theta).
 enum class RegressorKind { Lumped, Prototype };
 
-// The stacked joint-space regressor (3 rows per sample: J^-T Y at the sample) and the stacked
+// The stacked joint-space regressor (nq rows per sample: J^-T Y at the sample) and the stacked
 // forces, of `model` (its geometry and w; the regressor does not depend on the masses). Throws
 // KinematicsError where a sample is unreachable or singular.
 void stacked_regressor(const Machine& model, const std::vector<IdentificationSample>& data,
@@ -72,8 +75,8 @@ LeastSquaresResult weighted_least_squares(const Eigen::MatrixXd& Phi, const Eige
 // w) Phi, b = diag(sqrt w) y, w empty: all 1) when the residuals are correlated across samples (a
 // zero-phase filter of 2 h + 1 taps correlates them up to 2 h apart): the sandwich
 // (A^T A)^-1 S (A^T A)^-1 with S = sum over sample pairs of k(|i - j| / (max_lag + 1)) g_i g_j^T,
-// g_i = A_i^T e_i the sample's (`rows_per_sample` rows) score from the weighted residuals e, and
-// k the Parzen kernel (a long-run covariance that is positive semi-definite; Andrews 1991).
+// g_i = A_i^T e_i the sample's (`rows_per_sample` rows: the machine's nq) score from the weighted
+// residuals e, and k the Parzen kernel (a long-run covariance that is positive semi-definite; Andrews 1991).
 // max_lag = 0 is the heteroscedasticity-robust (White) covariance. Needs full column rank.
 Eigen::MatrixXd correlated_covariance(const Eigen::MatrixXd& Phi, const Eigen::VectorXd& residual,
                                       const Eigen::VectorXd& w, int max_lag,
@@ -81,7 +84,10 @@ Eigen::MatrixXd correlated_covariance(const Eigen::MatrixXd& Phi, const Eigen::V
 
 // The physical-consistency checks of identified base parameters (docs/MODEL.md section 8.2): each
 // value, its bound, the margin (value - bound, positive when it holds) and the margin in standard
-// deviations of the estimate (linearised through the covariance; infinite for a zero one).
+// deviations of the estimate (linearised through the covariance; infinite for a zero one). In
+// order: bounds.positive, the single distal link's four checks (when the machine has them,
+// BaseParameterBounds::has_link), then bounds.bounds (value g^T theta + g0 + sum_j q_j theta_j^2,
+// bound 0, its gradient at the estimate for the standard deviation).
 struct ConsistencyCheck {
   std::string name;  // "theta_b[0] > 0", "c >= 0", "c <= 1", "Delta I <= 0", ...
   double value = 0, bound = 0, margin = 0, margin_sd = 0;
@@ -144,7 +150,8 @@ struct WFamily {
 WFamily w_family(const Machine& model, const Machine& truth,
                  const std::vector<IdentificationSample>& data);
 // The w whose simplified model (true masses) fits the data's forces best in weighted least
-// squares (weights as in weighted_least_squares), in closed form since the forces are affine in w.
+// squares (weights as in weighted_least_squares, one per joint force: nq per sample), in closed
+// form since the forces are affine in w.
 double best_fit_w(const Machine& truth, const std::vector<IdentificationSample>& data,
                   const Eigen::VectorXd& w = {});
 

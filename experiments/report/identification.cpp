@@ -104,12 +104,15 @@ void base_findings(std::ostream& md, const Json& j, const Json& c) {
       if (!fails.empty()) fails += ", ";
       fails += k.at("name").get<std::string>();
     }
-  md << fmt::format("  The identified {} is {:.4f} +- {:.2g} (true {:.4f}); {}.\n",
-                    b.at("fraction_name").get<std::string>(), number(b.at("implied_w")),
-                    number(b.at("implied_w_std_dev")), number(b.at("true_fraction")),
-                    failed == 0
-                        ? std::string("every physical-consistency check passes")
-                        : fmt::format("{} physical-consistency check(s) fail: {}", failed, fails));
+  const std::string verdict =
+      failed == 0 ? std::string("every physical-consistency check passes")
+                  : fmt::format("{} physical-consistency check(s) fail: {}", failed, fails);
+  if (b.contains("fraction_name"))  // a machine with one distal link (not the hexapod)
+    md << fmt::format("  The identified {} is {:.4f} +- {:.2g} (true {:.4f}); {}.\n",
+                      b.at("fraction_name").get<std::string>(), number(b.at("implied_w")),
+                      number(b.at("implied_w_std_dev")), number(b.at("true_fraction")), verdict);
+  else
+    md << fmt::format("  Of the identified base parameters {}.\n", verdict);
 }
 
 void consistency_table(std::ostream& md, const Json& j) {

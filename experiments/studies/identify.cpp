@@ -164,15 +164,15 @@ std::string run_identify_study(const TomlTable& root, const std::string& config_
     stacked_regressor(*truth, data, Phi, y);
     const LeastSquaresResult ols = weighted_least_squares(Phi, y);
     const LeastSquaresResult wls =
-        weighted_least_squares(Phi, y, joint_variance_weights(Phi, y, ols.theta));
+        weighted_least_squares(Phi, y, joint_variance_weights(Phi, y, ols.theta, truth->nq()));
     // The validation's RMS criterion (relative to the prototype's force) as weights.
-    const Eigen::Index ns = e.y.size() / 3;
-    Vec3 peak = Vec3::Zero();
-    for (Eigen::Index k = 0; k < ns; ++k) peak = peak.cwiseMax(e.y.segment<3>(3 * k).cwiseAbs());
+    const Eigen::Index nq = truth->nq(), ns = e.y.size() / nq;
+    Eigen::VectorXd peak = Eigen::VectorXd::Zero(nq);
+    for (Eigen::Index k = 0; k < ns; ++k) peak = peak.cwiseMax(e.y.segment(nq * k, nq).cwiseAbs());
     Eigen::VectorXd wr(e.y.size());
     bool rel_ok = true;
     for (Eigen::Index k = 0; k < e.y.size(); ++k) {
-      const double sc = leg_peak ? peak(k % 3) : e.y(k);
+      const double sc = leg_peak ? peak(k % nq) : e.y(k);
       rel_ok = rel_ok && std::abs(sc) > 0;
       wr(k) = rel_ok ? 1.0 / (sc * sc) : 1.0;
     }

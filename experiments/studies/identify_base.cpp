@@ -13,16 +13,16 @@ nlohmann::json vec_json(const Eigen::VectorXd& v) {
 }
 
 Eigen::VectorXd joint_variance_weights(const Eigen::MatrixXd& Phi, const Eigen::VectorXd& y,
-                                       const Eigen::VectorXd& theta) {
+                                       const Eigen::VectorXd& theta, int joints) {
   const Eigen::VectorXd res = y - Phi * theta;
-  const Eigen::Index n = y.size() / 3;
-  Vec3 var = Vec3::Zero();
+  const Eigen::Index nq = joints, n = y.size() / nq;
+  Eigen::VectorXd var = Eigen::VectorXd::Zero(nq);
   for (Eigen::Index k = 0; k < n; ++k)
-    for (int i = 0; i < 3; ++i) var(i) += res(3 * k + i) * res(3 * k + i);
+    for (Eigen::Index i = 0; i < nq; ++i) var(i) += res(nq * k + i) * res(nq * k + i);
   var /= static_cast<double>(n);
   Eigen::VectorXd w(y.size());
   for (Eigen::Index k = 0; k < n; ++k)
-    for (int i = 0; i < 3; ++i) w(3 * k + i) = 1.0 / std::max(var(i), 1e-300);
+    for (Eigen::Index i = 0; i < nq; ++i) w(nq * k + i) = 1.0 / std::max(var(i), 1e-300);
   return w;
 }
 
@@ -116,15 +116,15 @@ nlohmann::json identify_base_parameters(const Machine& truth, const Trajectory& 
   Spread ols, wls;
   LeastSquaresResult wls0;
   Eigen::MatrixXd cov0;
-  const int lag = kCovarianceLagFactor * m.sg_half;
+  const int lag = kCovarianceLagFactor * m.sg_half, nq = truth.nq();
   for (int t = 0; t < trials; ++t) {
     MeasurementOptions mt = m;
     if (t > 0) mt.seed = rng::derive_key(m.seed, kStreamNoiseTrial, static_cast<std::uint64_t>(t));
     const LeastSquaresResult o = fit(measure_motion(truth, traj, mt), Phi, y);
-    const Eigen::VectorXd w = joint_variance_weights(Phi, y, o.theta);
+    const Eigen::VectorXd w = joint_variance_weights(Phi, y, o.theta, nq);
     const LeastSquaresResult r = weighted_least_squares(Phi, y, w);
-    const Eigen::MatrixXd co = correlated_covariance(Phi, y - Phi * o.theta, {}, lag);
-    const Eigen::MatrixXd cw = correlated_covariance(Phi, y - Phi * r.theta, w, lag);
+    const Eigen::MatrixXd co = correlated_covariance(Phi, y - Phi * o.theta, {}, lag, nq);
+    const Eigen::MatrixXd cw = correlated_covariance(Phi, y - Phi * r.theta, w, lag, nq);
     ols.estimates.push_back(o.theta);
     ols.sd_white.push_back(o.std_dev);
     ols.sd_filter.push_back(co.diagonal().cwiseMax(0.0).cwiseSqrt());
@@ -155,11 +155,13 @@ nlohmann::json identify_base_parameters(const Machine& truth, const Trajectory& 
                                                                : nlohmann::json(nullptr)},
                       {"pass", c.pass}});
   j["consistency"] = checks;
-  const Eigen::VectorXd gc = b.fraction_gradient.head(th.size());
-  j["fraction_name"] = b.fraction_name;
-  j["implied_w"] = gc.dot(wls0.theta) + b.fraction_offset;
-  j["implied_w_std_dev"] = std::sqrt(std::max(0.0, gc.dot(cov0 * gc)));
-  j["true_fraction"] = gc.dot(th) + b.fraction_offset;
+  if (b.has_link()) {  // the single distal link's centre-of-mass fraction (none: the hexapod's)
+    const Eigen::VectorXd gc = b.fraction_gradient.head(th.size());
+    j["fraction_name"] = b.fraction_name;
+    j["implied_w"] = gc.dot(wls0.theta) + b.fraction_offset;
+    j["implied_w_std_dev"] = std::sqrt(std::max(0.0, gc.dot(cov0 * gc)));
+    j["true_fraction"] = gc.dot(th) + b.fraction_offset;
+  }
   return j;
 }
 

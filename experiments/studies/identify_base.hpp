@@ -28,9 +28,9 @@ inline constexpr int kCovarianceLagFactor = 8;
 nlohmann::json vec_json(const Eigen::VectorXd& v);
 
 // Per-joint weights 1 / sigma_i^2 from the residuals of a first, unweighted fit (the textbook
-// two-step weighted least squares).
+// two-step weighted least squares); `joints` rows per sample (the machine's nq).
 Eigen::VectorXd joint_variance_weights(const Eigen::MatrixXd& Phi, const Eigen::VectorXd& y,
-                                       const Eigen::VectorXd& theta);
+                                       const Eigen::VectorXd& theta, int joints = 3);
 
 // The estimate's summary against a reference (the truth, or the lumped model's projection).
 nlohmann::json ls_json(const LeastSquaresResult& r, const std::vector<std::string>& names,

@@ -18,6 +18,8 @@ ValidationMotion::ValidationMotion(MachinePtr prototype, const Trajectory& traj,
     throw ParameterError("validation.rate_hz", rate_hz,
                          "gives fewer than 2 samples over the trajectory");
   const auto count = static_cast<std::size_t>(n) + 1;
+  const int nq = prototype_->nq();
+  leg_peak_ = JointVector::Zero(nq);
   t_.reserve(count);
   s_.reserve(count);
   v_.reserve(count);
@@ -29,8 +31,8 @@ ValidationMotion::ValidationMotion(MachinePtr prototype, const Trajectory& traj,
     s_.push_back(prototype_->create_state());
     prototype_->kinematics(pt.p, *s_.back());
     prototype_->check_joint_limits(*s_.back());
-    const Vec3 f = prototype_->prototype_inverse_dynamics(*s_.back(), pt.v, pt.a);
-    for (int i = 0; i < 3; ++i)
+    const JointVector f = prototype_->prototype_inverse_dynamics(*s_.back(), pt.v, pt.a);
+    for (int i = 0; i < nq; ++i)
       if (!std::isfinite(f(i)) ||
           (scale_ == DeviationScale::Instantaneous && !(std::abs(f(i)) > 0.0)))
         throw Error("model validation: the prototype's force f" + std::to_string(i + 1) + " is " +
@@ -43,55 +45,61 @@ ValidationMotion::ValidationMotion(MachinePtr prototype, const Trajectory& traj,
     f_proto_.push_back(f);
     leg_peak_ = leg_peak_.cwiseMax(f.cwiseAbs());
   }
-  for (int i = 0; i < 3; ++i)
+  for (int i = 0; i < nq; ++i)
     if (scale_ == DeviationScale::LegPeak && !(leg_peak_(i) > 0.0))
       throw Error("model validation: leg " + std::to_string(i + 1) +
                   "'s prototype force is zero along the whole motion; no deviation scale");
 }
 
-Vec3 ValidationMotion::model_force(const Machine& model, std::size_t k) const {
+JointVector ValidationMotion::model_force(const Machine& model, std::size_t k) const {
   return model.simplified_inverse_dynamics(*s_[k], v_[k], a_[k]);
 }
 
-Vec3 ValidationMotion::model_force_per_leg(const Machine& model, const Vec3& w,
-                                           std::size_t k) const {
+JointVector ValidationMotion::model_force_per_leg(const Machine& model, const JointVector& w,
+                                                  std::size_t k) const {
   return model.per_leg_inverse_dynamics(*s_[k], v_[k], a_[k], w);
 }
 
-std::vector<Vec3> ValidationMotion::deviation(const Machine& model) const {
+std::vector<JointVector> ValidationMotion::deviation(const Machine& model) const {
   require_same_type(*prototype_, model, "model validation");
-  std::vector<Vec3> out(size());
+  std::vector<JointVector> out(size());
   for (std::size_t k = 0; k < size(); ++k)
     out[k] = scale_ == DeviationScale::Instantaneous
-                 ? Vec3(100.0 * (model_force(model, k) - f_proto_[k]).cwiseQuotient(f_proto_[k]))
-                 : Vec3(100.0 * (model_force(model, k) - f_proto_[k]).cwiseQuotient(leg_peak_));
+                 ? JointVector(100.0 *
+                               (model_force(model, k) - f_proto_[k]).cwiseQuotient(f_proto_[k]))
+                 : JointVector(100.0 *
+                               (model_force(model, k) - f_proto_[k]).cwiseQuotient(leg_peak_));
   return out;
 }
 
-std::vector<Vec3> ValidationMotion::deviation_per_leg(const Machine& model, const Vec3& w) const {
+std::vector<JointVector> ValidationMotion::deviation_per_leg(const Machine& model,
+                                                             const JointVector& w) const {
   require_same_type(*prototype_, model, "model validation");
-  std::vector<Vec3> out(size());
+  std::vector<JointVector> out(size());
   for (std::size_t k = 0; k < size(); ++k) {
-    const Vec3 diff = model_force_per_leg(model, w, k) - f_proto_[k];
-    out[k] = scale_ == DeviationScale::Instantaneous ? Vec3(100.0 * diff.cwiseQuotient(f_proto_[k]))
-                                                     : Vec3(100.0 * diff.cwiseQuotient(leg_peak_));
+    const JointVector diff = model_force_per_leg(model, w, k) - f_proto_[k];
+    out[k] = scale_ == DeviationScale::Instantaneous
+                 ? JointVector(100.0 * diff.cwiseQuotient(f_proto_[k]))
+                 : JointVector(100.0 * diff.cwiseQuotient(leg_peak_));
   }
   return out;
 }
 
-DeviationStats deviation_stats(const std::vector<Vec3>& deviation) {
+DeviationStats deviation_stats(const std::vector<JointVector>& deviation) {
   if (deviation.empty()) throw Error("deviation_stats: no samples");
   DeviationStats st;
   st.min = INFINITY;
   st.max = -INFINITY;
-  double sq = 0.0;
-  for (const Vec3& d : deviation) {
+  double sq = 0.0, count = 0.0;
+  for (const JointVector& d : deviation) {
     st.min = std::min(st.min, d.minCoeff());
     st.max = std::max(st.max, d.maxCoeff());
-    sq += d.squaredNorm();
+    // (Three legs: as Vec3 sums its squares, the 3-DOF machines' digits.)
+    sq += d.size() == 3 ? as_dim<3>(d).squaredNorm() : d.squaredNorm();
+    count += static_cast<double>(d.size());
   }
   st.max_abs = std::max(std::abs(st.min), std::abs(st.max));
-  st.rms = std::sqrt(sq / (3.0 * static_cast<double>(deviation.size())));
+  st.rms = std::sqrt(sq / count);
   return st;
 }
 
@@ -129,11 +137,15 @@ OptResult optimise_per_leg_w(const ValidationMotion& motion, const Machine& mode
                              WCriterion criterion, const WSearch& search) {
   check_search(search);
   OptProblem p;
-  p.parameters = {{"w1", search.lower, search.upper},
-                  {"w2", search.lower, search.upper},
-                  {"w3", search.lower, search.upper}};
-  p.evaluate = [&](const std::vector<double>& x) {
-    const Vec3 w(x[0], x[1], x[2]);
+  const int nq = motion.prototype().nq();
+  for (int i = 0; i < nq; ++i) {
+    std::string name = "w";  // (appended: GCC 12 warns, wrongly, of "w" + std::to_string at -O3)
+    name += std::to_string(i + 1);
+    p.parameters.push_back({name, search.lower, search.upper});
+  }
+  p.evaluate = [&, nq](const std::vector<double>& x) {
+    JointVector w(nq);
+    for (int i = 0; i < nq; ++i) w(i) = x[static_cast<std::size_t>(i)];
     return OptValues{
         criterion_value(deviation_stats(motion.deviation_per_leg(model, w)), criterion), {}};
   };

@@ -35,28 +35,30 @@ class ValidationMotion {
   std::size_t size() const { return t_.size(); }
   double t(std::size_t k) const { return t_[k]; }
   const std::vector<double>& times() const { return t_; }
-  const Vec3& prototype_force(std::size_t k) const { return f_proto_[k]; }
+  const JointVector& prototype_force(std::size_t k) const { return f_proto_[k]; }  // nq values
   const Machine& prototype() const { return *prototype_; }
   DeviationScale scale() const { return scale_; }
-  const Vec3& leg_peak_force() const { return leg_peak_; }
+  const JointVector& leg_peak_force() const { return leg_peak_; }
 
   // f_model at sample k: the simplified model of `model` (a machine of the prototype's type).
-  Vec3 model_force(const Machine& model, std::size_t k) const;
-  // The model with one mass factor per leg, w_i (Machine::per_leg_inverse_dynamics).
-  Vec3 model_force_per_leg(const Machine& model, const Vec3& w, std::size_t k) const;
+  JointVector model_force(const Machine& model, std::size_t k) const;
+  // The model with one mass factor per leg, w_i (nq values; Machine::per_leg_inverse_dynamics).
+  JointVector model_force_per_leg(const Machine& model, const JointVector& w,
+                                  std::size_t k) const;
 
   // 100 (f_model - f_prototype) / scale at every sample (scale: f_prototype at the sample, or
-  // max_t |f_prototype,i| of the leg).
-  std::vector<Vec3> deviation(const Machine& model) const;
-  std::vector<Vec3> deviation_per_leg(const Machine& model, const Vec3& w) const;
+  // max_t |f_prototype,i| of the leg), one value per leg.
+  std::vector<JointVector> deviation(const Machine& model) const;
+  std::vector<JointVector> deviation_per_leg(const Machine& model, const JointVector& w) const;
 
  private:
   MachinePtr prototype_;
   DeviationScale scale_;
-  Vec3 leg_peak_ = Vec3::Zero();  // max_t |f_prototype,i|
+  JointVector leg_peak_;  // max_t |f_prototype,i|
   std::vector<double> t_;
   std::vector<std::unique_ptr<KinematicState>> s_;
-  std::vector<Vec3> v_, a_, f_proto_;
+  std::vector<TaskVector> v_, a_;
+  std::vector<JointVector> f_proto_;
 };
 
 struct DeviationStats {
@@ -64,7 +66,7 @@ struct DeviationStats {
   double max_abs = 0;       // max |deviation|
   double rms = 0;           // sqrt(mean over legs and samples of deviation^2)
 };
-DeviationStats deviation_stats(const std::vector<Vec3>& deviation);
+DeviationStats deviation_stats(const std::vector<JointVector>& deviation);
 
 // The two criteria for w: the largest |deviation| (a minimax, non-smooth) and the RMS deviation.
 enum class WCriterion { MaxAbs, Rms };
@@ -77,7 +79,7 @@ struct WSearch {
   std::uint64_t seed = 0;
 };
 
-// NLopt over w (the model's "model.mass_factor_w" is replaced) or over (w_1, w_2, w_3).
+// NLopt over w (the model's "model.mass_factor_w" is replaced) or over (w_1, ..., w_nq).
 OptResult optimise_common_w(const ValidationMotion& motion, const Machine& model,
                             WCriterion criterion, const WSearch& search);
 OptResult optimise_per_leg_w(const ValidationMotion& motion, const Machine& model,

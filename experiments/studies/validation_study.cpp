@@ -122,7 +122,7 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
     f_model4[k] = motion.model_force(*m4, k);
     f_proto[k] = motion.prototype_force(k);
   }
-  const std::vector<Vec3> dev4 = motion.deviation(*m4);
+  const std::vector<JointVector> dev4 = motion.deviation(*m4);
 
   // Fig. 5: the range of the deviation on an even grid of [0, 1] (the optimum comes from NLopt).
   std::vector<double> grid_w, grid_min, grid_max, grid_maxabs, grid_rms;
@@ -141,7 +141,7 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
     OptResult common, per_leg;
     OptProblem common_problem, per_leg_problem;  // names and bounds, for the files
     DeviationStats common_stats, per_leg_stats;
-    std::vector<Vec3> common_dev, per_leg_dev;
+    std::vector<JointVector> common_dev, per_leg_dev;
     double common_s = 0, per_leg_s = 0;
   } found[2];
   for (int k = 0; k < 2; ++k) {
@@ -159,7 +159,8 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
                                     {"w3", set.per_leg[k].lower, set.per_leg[k].upper}};
     f.common_dev = motion.deviation(*with_w(f.common.x[0]));
     f.common_stats = deviation_stats(f.common_dev);
-    const Vec3 wl(f.per_leg.x[0], f.per_leg.x[1], f.per_leg.x[2]);
+    JointVector wl(static_cast<Eigen::Index>(f.per_leg.x.size()));
+    for (Eigen::Index i = 0; i < wl.size(); ++i) wl(i) = f.per_leg.x[static_cast<std::size_t>(i)];
     f.per_leg_dev = motion.deviation_per_leg(*machine, wl);
     f.per_leg_stats = deviation_stats(f.per_leg_dev);
   }
@@ -206,8 +207,8 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
               std::vector<double> row;
               for (std::size_t k = 0; k < n; ++k) {
                 row = {motion.t(k)};
-                for (const Vec3* d : {&found[0].common_dev[k], &found[1].common_dev[k],
-                                      &found[0].per_leg_dev[k], &found[1].per_leg_dev[k]})
+                for (const JointVector* d : {&found[0].common_dev[k], &found[1].common_dev[k],
+                                             &found[0].per_leg_dev[k], &found[1].per_leg_dev[k]})
                   row.insert(row.end(), {(*d)(0), (*d)(1), (*d)(2)});
                 csv.row(row);
               }
@@ -303,7 +304,9 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
                      found[k].common_stats.min, found[k].common_stats.max});
   marks.push_back({set.target_label, set.target_w, paper_stats.min, paper_stats.max});
   plot_fig5(grid_w, grid_min, grid_max, marks, (fig_dir / "fig5").string(), labels);
-  plot_fig6(motion.times(), found[0].common_dev,
+  // (The figures draw three legs.)
+  const std::vector<Vec3> fig6_dev(found[0].common_dev.begin(), found[0].common_dev.end());
+  plot_fig6(motion.times(), fig6_dev,
             fmt::format("the minimax w* = {:.4f} (range [{:.3f}, {:.3f}] %)", found[0].common.x[0],
                         found[0].common_stats.min, found[0].common_stats.max),
             (fig_dir / "fig6").string(), labels);

@@ -101,7 +101,7 @@ TEST(Validation, DeviationAtOneHalfIsTheLegInertiaAndStaticsIsExact) {
   const RigidBodyModel rods = RigidBodyModel::uniform_rods(Masses{}, kL, kG);
   const MachinePtr rods_machine = prototype(rods);
   const ValidationMotion motion(rods_machine, su.traj, 500.0);
-  const std::vector<Vec3> dev = motion.deviation(*model_at(0.5));
+  const std::vector<JointVector> dev = motion.deviation(*model_at(0.5));
   const DeviationStats st = deviation_stats(dev);
   EXPECT_LT(st.max_abs, 2.0);
   EXPECT_GT(st.max_abs, 0.1);  // the inertia difference is visible
@@ -111,8 +111,9 @@ TEST(Validation, DeviationAtOneHalfIsTheLegInertiaAndStaticsIsExact) {
   const ValidationMotion motion_heavy(prototype(heavy), su.traj, 500.0);
   double worst = 0;
   for (std::size_t k = 0; k < motion.size(); ++k) {
-    const Vec3 expected = 100.0 * (motion_heavy.prototype_force(k) - motion.prototype_force(k))
-                                      .cwiseQuotient(motion.prototype_force(k));
+    const JointVector expected =
+        100.0 * (motion_heavy.prototype_force(k) - motion.prototype_force(k))
+                    .cwiseQuotient(motion.prototype_force(k));
     worst = std::max(worst, (dev[k] - expected).cwiseAbs().maxCoeff());
   }
   EXPECT_LT(worst, 1e-10);
@@ -162,12 +163,12 @@ TEST(Validation, RmsOptimumMatchesItsClosedForm) {
   const PaperSetup su;
   const ValidationMotion motion(prototype(RigidBodyModel::uniform_rods(Masses{}, kL, kG)), su.traj,
                                 250.0);
-  const std::vector<Vec3> d0 = motion.deviation(*model_at(0.0));
-  const std::vector<Vec3> d1 = motion.deviation(*model_at(1.0));
-  const std::vector<Vec3> d3 = motion.deviation(*model_at(0.3));
+  const std::vector<JointVector> d0 = motion.deviation(*model_at(0.0));
+  const std::vector<JointVector> d1 = motion.deviation(*model_at(1.0));
+  const std::vector<JointVector> d3 = motion.deviation(*model_at(0.3));
   double ab = 0, bb = 0, affine = 0;
   for (std::size_t k = 0; k < d0.size(); ++k) {
-    const Vec3 b = d1[k] - d0[k];
+    const JointVector b = d1[k] - d0[k];
     ab += d0[k].dot(b);
     bb += b.squaredNorm();
     affine = std::max(affine, (d0[k] + 0.3 * b - d3[k]).cwiseAbs().maxCoeff());

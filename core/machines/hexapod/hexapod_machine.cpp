@@ -400,10 +400,35 @@ ParamVector HexapodMachine::lumped_in_base(const ParamVector& th) const {
   return b;
 }
 
+// theta_b = [m_platform + 6 m_rod, I_xx + 3 m_rod r_p^2, I_yy + 3 m_rod r_p^2,
+// I_zz + 6 m_rod r_p^2, J_l, m_rod c_rod, m_cyl c_cyl] with the catalogue masses m_rod, m_cyl
+// known (as the Delta's bounds know its masses): the masses and inertias positive, the first
+// moments >= 0 (a centre of mass on the leg's own side of its joint), both centres of mass within
+// the shortest leg (c = theta / m <= L_min), J_l at least what the two centres of mass alone give
+// (J_l - m_cyl c_cyl^2 - m_rod c_rod^2 = I_cyl + I_rod >= 0, the bodies' centroidal inertias;
+// quadratic in theta, linearised at the estimate for its deviation as the Delta's Delta I bound
+// is), and the principal moments of the platform with the legs' point masses at P_i, one rigid
+// body, obeying the triangle inequalities (theta_b[1..3], the I_bar of the lumped model).
 BaseParameterBounds HexapodMachine::prototype_base_bounds() const {
-  throw Error(
-      "hexapod: the physical bounds of its prototype's base parameters are not stated (each leg "
-      "is two bodies, whose bounds are more inequalities than one distal link's)");
+  BaseParameterBounds b;
+  b.positive = {0, 1, 2, 3, 4};
+  const Masses& m = geom_.params().masses;
+  const double L = geom_.params().L_min;
+  const auto unit = [](int k) { return ParamVector(ParamVector::Unit(kBaseParameters, k)); };
+  const auto bound = [&](std::string name, ParamVector g, double g0,
+                         ParamVector q = ParamVector()) {
+    b.bounds.push_back({std::move(name), std::move(g), g0, std::move(q)});
+  };
+  bound("m_rod c_rod >= 0", unit(5), 0.0);
+  bound("m_cyl c_cyl >= 0", unit(6), 0.0);
+  bound("L_min - c_rod >= 0", ParamVector(-unit(5) / m.m_rod), L);
+  bound("L_min - c_cyl >= 0", ParamVector(-unit(6) / m.m_cylinder), L);
+  bound("J_l - m_cyl c_cyl^2 - m_rod c_rod^2 >= 0", unit(4), 0.0,
+        ParamVector(-unit(5) / m.m_rod - unit(6) / m.m_cylinder));
+  bound("I_bar_x + I_bar_y - I_bar_z >= 0", ParamVector(unit(1) + unit(2) - unit(3)), 0.0);
+  bound("I_bar_y + I_bar_z - I_bar_x >= 0", ParamVector(unit(2) + unit(3) - unit(1)), 0.0);
+  bound("I_bar_z + I_bar_x - I_bar_y >= 0", ParamVector(unit(3) + unit(1) - unit(2)), 0.0);
+  return b;
 }
 
 }  // namespace pkmlab::hexapod

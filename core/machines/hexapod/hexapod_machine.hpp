@@ -87,8 +87,8 @@ class HexapodMachine final : public Machine {
   void prototype_regressor(const KinematicState& s, const TaskVector& xdot, const TaskVector& xddot,
                            Regressor& Y) const override;
   ParamVector lumped_in_base(const ParamVector& theta) const override;
-  // Not stated yet: the hexapod's legs are two bodies each, whose physical bounds are more
-  // inequalities than BaseParameterBounds (one distal link) holds. Throws Error saying so.
+  // No single distal link (each leg is two bodies): its bounds are BaseParameterBounds::bounds,
+  // with the catalogue masses and L_min (hexapod_machine.cpp says which).
   BaseParameterBounds prototype_base_bounds() const override;
 
  private:
