@@ -1,4 +1,4 @@
-// Slotine-Li adaptive control (core/controllers/adaptive.hpp) on both machines: with Gamma = 0
+// Slotine-Li adaptive control (core/controllers/adaptive.hpp) on every machine: with Gamma = 0
 // it is PBRC with d = 0 (forces to round-off, the closed loop to integrator tolerance); its
 // adaptation rate equals Gamma times the sensitivity of the power r^T f_x to theta^ (finite
 // differences of the controller's own forces); the projection stops a rate leaving the box; the
@@ -50,10 +50,12 @@ TEST_P(AdaptiveOnMachine, GammaZeroForcesArePbrcWithoutRobustTerm) {
     ControlInput in = input_at(st, desired_near(st, states, 0.003, 0.05, 2.0), 0.01 * k);
     in.z = z.data();
     in.zdot = zdot.data();
-    const Vec3 fa = ad.joint_forces(in, *dad);
+    const JointVector fa = ad.joint_forces(in, *dad);
     in.z = nullptr;
     in.zdot = nullptr;
-    const Vec3 fp = pb.joint_forces(in, *dpb);
+    const JointVector fp = pb.joint_forces(in, *dpb);
+    ASSERT_EQ(fa.size(), m->nq());
+    ASSERT_EQ(fp.size(), m->nq());
     EXPECT_LE((fa - fp).norm(), 1e-12 * std::max(1.0, fp.norm())) << k;
     for (Eigen::Index j = 0; j < zdot.size(); ++j) EXPECT_EQ(zdot(j), 0.0);
     ++k;
@@ -71,7 +73,10 @@ TEST_P(AdaptiveOnMachine, RateIsGammaTimesPowerSensitivity) {
   int k = 0;
   for_states(MachineStates(*m, 11), 50, [&](const MachineState& st, MachineStates& states) {
     ControlInput in = input_at(st, desired_near(st, states, 0.003, 0.05, 2.0));
-    const Vec3 r = (in.desired.v - in.xdot) + p.Lambda * (in.desired.p - in.x);
+    // r = e_dot + Lambda e with e = x_d (-) x (on the machine's task space; R^3 x SO(3): the
+    // rotation vector of R_d R^T) and e_dot = x_dot_d - x_dot, the controller's sliding variable.
+    const TaskVector e = m->task_space().difference(in.desired.p, in.x);
+    const TaskVector r = TaskVector(in.desired.v - in.xdot) + p.Lambda * e;
     ParamVector z = m->theta() * 1.1;
     ParamVector zdot = ParamVector::Zero(z.size());
     in.z = z.data();
@@ -85,10 +90,13 @@ TEST_P(AdaptiveOnMachine, RateIsGammaTimesPowerSensitivity) {
       zm(j) -= h;
       in.zdot = nullptr;
       in.z = zp.data();
-      const Vec3 fxp = st.s->J.transpose() * ad.joint_forces(in, *data);
+      const TaskMatrix Jt = st.s->J.transpose();
+      const TaskVector fxp = mul(Jt, ad.joint_forces(in, *data));
       in.z = zm.data();
-      const Vec3 fxm = st.s->J.transpose() * ad.joint_forces(in, *data);
-      const double sens = r.dot(fxp - fxm) / (2 * h);
+      const TaskVector fxm = mul(Jt, ad.joint_forces(in, *data));
+      double power = 0;  // r^T (f_x+ - f_x-)
+      for (Eigen::Index i = 0; i < r.size(); ++i) power += r(i) * (fxp(i) - fxm(i));
+      const double sens = power / (2 * h);
       const double g = ad.gamma_diagonal()(j);
       EXPECT_NEAR(rate(j), g * sens, 1e-7 * std::max(1.0, std::abs(g * sens))) << k << " " << j;
       EXPECT_DOUBLE_EQ(g, 0.05 * m->theta()(j) * m->theta()(j));
@@ -122,7 +130,7 @@ TEST_P(AdaptiveOnMachine, ProjectionStopsRatesLeavingTheBox) {
     // Beyond the box the forces are those at its face.
     ParamVector beyond = (k % 2 == 0) ? ParamVector(0.5 * ad.lower()) : ParamVector(2 * ad.upper());
     in.zdot = nullptr;
-    const Vec3 f_face = ad.joint_forces(in, *data);
+    const JointVector f_face = ad.joint_forces(in, *data);
     in.z = beyond.data();
     EXPECT_EQ(ad.joint_forces(in, *data), f_face);
     ++k;

@@ -4,7 +4,9 @@
 // stays V(0) (energy balance); and persistently exciting motion drives theta^ to theta.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
+#include <memory>
 
 #include "core/trajectories/fourier.hpp"
 #include "tests/adaptive/adaptive_fixtures.hpp"
@@ -28,11 +30,12 @@ Lyapunov lyapunov_along(const SimulationResult& run, const Machine& truth,
   double diss = 0, prev_p = 0;
   for (std::size_t k = 0; k < run.samples.size(); ++k) {
     const Sample& sm = run.samples[k];
-    const Vec3 r = sm.edot + L * sm.e;
+    const TaskVector r = sm.edot + L * sm.e;  // nv values (the twist's layout)
     truth.kinematics(sm.x, *s);
     TaskSpaceDynamics d;
-    truth.task_space_dynamics(*s, Vec3::Zero(), d);  // M_x depends on x only
-    double v = 0.5 * r.dot(d.M * r);
+    truth.task_space_dynamics(*s, TaskVector::Zero(truth.nv()), d);  // M_x depends on x only
+    const TaskVector Mr = d.M * r;
+    double v = 0.5 * r.dot(Mr);
     for (int j = 0; j < n; ++j) {
       const double tt =
           run.states[k * static_cast<std::size_t>(n) + static_cast<std::size_t>(j)] - theta(j);
@@ -73,14 +76,80 @@ class LyapunovOnMachine : public ::testing::TestWithParam<std::string> {
   const SimplifiedPlant plant_{truth_};
 };
 
-// Three harmonics per axis about home at 1 Hz (rich in accelerations and velocities), 20 s.
-FourierTrajectory exciting_motion(const Machine& truth, const std::string& type) {
+// A platform with orientation moved by a Fourier series on each of its six coordinates about
+// home: p = p_home + p(t) and R = Rz(yaw) Ry(pitch) Rx(roll) R_home with (roll, pitch, yaw)(t),
+// each coordinate c_i(t) = sum_l a_il sin(l w t) + b_il cos(l w t); the world-frame angular
+// velocity and its rate in closed form (as H1's, core/machines/hexapod/h1.cpp).
+class PoseFourierTrajectory final : public Trajectory {
+ public:
+  using Coefficients = Eigen::Matrix<double, 6, Eigen::Dynamic>;  // rows x, y, z, roll, pitch, yaw
+  PoseFourierTrajectory(const TaskPose& home, double f_hz, Coefficients a, Coefficients b,
+                        double duration)
+      : p0_(home.head<3>()),
+        R0_(Eigen::Quaterniond(home(3), home(4), home(5), home(6)).toRotationMatrix()),
+        w_(2.0 * kPi * f_hz),
+        duration_(duration),
+        a_(std::move(a)),
+        b_(std::move(b)) {}
+  TrajectoryPoint sample(double t) const override {
+    Eigen::Matrix<double, 6, 1> c = Eigen::Matrix<double, 6, 1>::Zero(), cd = c, cdd = c;
+    for (Eigen::Index l = 0; l < a_.cols(); ++l) {
+      const double k = w_ * static_cast<double>(l + 1), sn = std::sin(k * t), cs = std::cos(k * t);
+      c += a_.col(l) * sn + b_.col(l) * cs;
+      cd += k * (a_.col(l) * cs - b_.col(l) * sn);
+      cdd -= k * k * (a_.col(l) * sn + b_.col(l) * cs);
+    }
+    const double roll = c(3), pitch = c(4), yaw = c(5);
+    const Mat3 Rz = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix(),
+               Ry = Eigen::AngleAxisd(pitch, Vec3::UnitY()).toRotationMatrix(),
+               Rx = Eigen::AngleAxisd(roll, Vec3::UnitX()).toRotationMatrix();
+    const Eigen::Quaterniond q(Mat3(Rz * Ry * Rx * R0_));
+    const Vec3 ez = Vec3::UnitZ(), ay = Rz * Vec3::UnitY(), ax = Rz * (Ry * Vec3::UnitX());
+    const Vec3 omega = cd(5) * ez + cd(4) * ay + cd(3) * ax;
+    const Vec3 alpha = cdd(5) * ez + cdd(4) * ay + cdd(3) * ax + cd(4) * cd(5) * ez.cross(ay) +
+                       cd(3) * (cd(5) * ez + cd(4) * ay).cross(ax);
+    TrajectoryPoint out;
+    out.p.resize(7);
+    out.p << p0_ + c.head<3>(), q.w(), q.x(), q.y(), q.z();
+    out.v.resize(6);
+    out.v << cd.head<3>(), omega;
+    out.a.resize(6);
+    out.a << cdd.head<3>(), alpha;
+    return out;
+  }
+  double duration() const override { return duration_; }
+  std::string name() const override { return "pose_fourier"; }
+  std::string label() const override { return "Fourier excitation (pose)"; }
+
+ private:
+  Vec3 p0_;
+  Mat3 R0_;
+  double w_, duration_;
+  Coefficients a_, b_;
+};
+
+// Three harmonics per axis about home at 1 Hz (rich in accelerations and velocities), 20 s; with
+// orientation, three more per rotation axis (the same coefficients, the axes in reverse order,
+// amplitude 3 deg).
+std::unique_ptr<Trajectory> exciting_motion(const Machine& truth, const std::string& type) {
   const double amp = type == "delta" ? 0.03 : 0.012;
   FourierTrajectory::Coefficients A(3, 3), B(3, 3);
   A << 1.0, 0.4, 0.2, 0.3, 0.8, 0.3, 0.6, -0.3, 0.5;
   B << 0.0, 0.5, -0.3, 0.7, 0.0, 0.2, -0.4, 0.3, 0.0;
-  return FourierTrajectory(truth.home(), 1.0, amp * A, amp * B, 20.0);
+  const TaskPose home = truth.home();
+  if (!truth.task_space().has_orientation())
+    return std::make_unique<FourierTrajectory>(Vec3(as_dim<3>(home)), 1.0, amp * A, amp * B,
+                                               20.0);
+  const double amp_rad = 3.0 * kPi / 180.0;
+  PoseFourierTrajectory::Coefficients A6(6, 3), B6(6, 3);
+  A6 << amp * A, amp_rad * A.colwise().reverse();
+  B6 << amp * B, amp_rad * B.colwise().reverse();
+  return std::make_unique<PoseFourierTrajectory>(home, 1.0, A6, B6, 20.0);
 }
+
+// The theta_0-scaled adaptation gain (1/J) that takes each machine's theta^ from 0.8 theta to
+// within 0.5 % of theta along exciting_motion in 20 s (the 3-PRC's also serves the hexapod).
+double theta0_gamma(const std::string& type) { return type == "delta" ? 20.0 : 2000.0; }
 
 TEST_P(LyapunovOnMachine, NonIncreasingAndBalanced) {
   const AdaptiveController c(truth_->with_masses_scaled(0.8), unprojected(0.5));
@@ -106,11 +175,10 @@ TEST_P(LyapunovOnMachine, NonIncreasingAndBalanced) {
 }
 
 TEST_P(LyapunovOnMachine, PersistentExcitationDrivesEstimateToTheta) {
-  const AdaptiveController c(truth_->with_masses_scaled(0.8),
-                             unprojected(GetParam() == "delta" ? 20.0 : 2000.0));
-  const FourierTrajectory traj = exciting_motion(*truth_, GetParam());
+  const AdaptiveController c(truth_->with_masses_scaled(0.8), unprojected(theta0_gamma(GetParam())));
+  const auto traj = exciting_motion(*truth_, GetParam());
   ClosedLoopSimulator sim;
-  const SimulationResult run = sim.run(plant_, c, traj, testing::exact_options(20.0));
+  const SimulationResult run = sim.run(plant_, c, *traj, testing::exact_options(20.0));
   ASSERT_TRUE(run.ok) << run.failure_message;
   expect_estimates_near_theta(run, c, 5e-3);  // from 20 % off to within 0.5 %
 }
@@ -123,13 +191,13 @@ TEST_P(LyapunovOnMachine, PersistentExcitationDrivesEstimateToTheta) {
 TEST_P(LyapunovOnMachine, RegressorNormalisedGainConvergesWithOneGammaForEveryMachine) {
   AdaptiveParams p = unprojected(20.0);
   p.gamma_scaling = "regressor";
-  const FourierTrajectory traj = exciting_motion(*truth_, GetParam());
+  const auto traj = exciting_motion(*truth_, GetParam());
   EXPECT_THROW(AdaptiveController(truth_->with_masses_scaled(0.8), p), ParameterError)
       << "the regressor scaling needs the desired motion";
   const AdaptiveController c(
-      ControllerContext{truth_->with_masses_scaled(0.8), truth_, &traj, 20.0}, p);
+      ControllerContext{truth_->with_masses_scaled(0.8), truth_, traj.get(), 20.0}, p);
   ClosedLoopSimulator sim;
-  const SimulationResult run = sim.run(plant_, c, traj, testing::exact_options(20.0));
+  const SimulationResult run = sim.run(plant_, c, *traj, testing::exact_options(20.0));
   ASSERT_TRUE(run.ok) << run.failure_message;
   expect_estimates_near_theta(run, c, 0.02);
 }

@@ -1,13 +1,14 @@
-// Identification on the regressor (core/analysis/identification.hpp), both machines:
+// Identification on the regressor (core/analysis/identification.hpp), every machine:
 // - noise-free data of the simplified model with exact derivatives return its theta to
 //   round-off; with the Savitzky-Golay derivatives from sampled positions, within 1e-3;
 // - the filter differentiates polynomials of its order exactly;
 // - base parameters: a duplicated (dependent) column is found and combined;
 // - from the prototype: the closed-form best w agrees with the model validation's NLopt w* (RMS
-//   criterion, experiments/studies/validation.hpp), and the free least squares fits at least as
-//   well as the lumped model at that w.
+//   criterion, experiments/studies/validation.hpp; clamped to its box [0, 1]), and the free least
+//   squares fits at least as well as the lumped model at that w.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/analysis/identification.hpp"
@@ -124,12 +125,13 @@ TEST_P(IdentificationOnMachine, PrototypeBestLumpedFitIsTheValidationsW) {
       GetParam() == "delta" ? DeviationScale::LegPeak : DeviationScale::Instantaneous;
   const ValidationMotion motion(m, *traj, 1000.0, scale);
   ASSERT_EQ(motion.size(), data.size());
-  Eigen::VectorXd w(3 * static_cast<Eigen::Index>(data.size()));
+  const Eigen::Index nq = m->nq();  // one weight per joint force
+  Eigen::VectorXd w(nq * static_cast<Eigen::Index>(data.size()));
   for (std::size_t k = 0; k < data.size(); ++k)
-    for (int i = 0; i < 3; ++i) {
+    for (Eigen::Index i = 0; i < nq; ++i) {
       const double sc = scale == DeviationScale::LegPeak ? motion.leg_peak_force()(i)
                                                          : motion.prototype_force(k)(i);
-      w(3 * static_cast<Eigen::Index>(k) + i) = 1.0 / (sc * sc);
+      w(nq * static_cast<Eigen::Index>(k) + i) = 1.0 / (sc * sc);
     }
   const double w_fit = best_fit_w(*m, data, w);
   WSearch search;
@@ -137,8 +139,17 @@ TEST_P(IdentificationOnMachine, PrototypeBestLumpedFitIsTheValidationsW) {
   const OptResult r = optimise_common_w(motion, *m, WCriterion::Rms, search);
   RecordProperty("w_fit", std::to_string(w_fit));
   RecordProperty("w_star_nlopt", std::to_string(r.x[0]));
-  EXPECT_NEAR(w_fit, r.x[0], 1e-6);
-  // The family is affine in w, and the free 3-parameter fit is at least as good as theta(w_fit).
+  // The RMS criterion's square is a convex quadratic in w (the forces are affine in it), so the
+  // validation's optimum on its box [0, 1] is the closed form clamped to the box: the 3-DOF
+  // machines' w_fit lies inside it (the closed form itself), the hexapod's below it (its legs'
+  // inertia and first moments, which the point masses miss, push w_fit to -0.35 along H1; w* = 0).
+  const double w_box = std::clamp(w_fit, search.lower, search.upper);
+  RecordProperty("w_fit_inside_box", w_box == w_fit ? "yes" : "no");
+  EXPECT_NEAR(w_box, r.x[0], 1e-6);
+  if (GetParam() != "hexapod") {
+    EXPECT_EQ(w_box, w_fit);
+  }
+  // The family is affine in w, and the free fit of theta is at least as good as theta(w_fit).
   const WFamily fam = w_family(*m, *m, data);
   EXPECT_LE(fam.affinity_error, 1e-12);
   Eigen::MatrixXd Phi;
