@@ -55,7 +55,8 @@ class BaseParametersOnMachine : public ::testing::TestWithParam<std::string> {
   // The link's m L^2 (per bar for the Delta's inertia parameter; the hexapod's rod: m_rod L_min^2).
   double link_inertia_scale() const {
     if (hexapod()) {
-      const ParameterSet& p = machine()->parameters();
+      const MachinePtr m = machine();  // (its parameters live as long as it does)
+      const ParameterSet& p = m->parameters();
       return p["masses.m_rod"] * p["machine.L_min"] * p["machine.L_min"];
     }
     const BaseParameterBounds b = machine()->prototype_base_bounds();
