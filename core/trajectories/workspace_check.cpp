@@ -8,9 +8,9 @@
 namespace pkmlab {
 
 std::string TrajectoryExit::text() const {
-  char buf[200];
-  std::snprintf(buf, sizeof buf, "at t = %.6g s, p = [%.9g, %.9g, %.9g] m: ", t, p(0), p(1), p(2));
-  return buf + kind + ": " + reason;
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "at t = %.6g s, ", t);
+  return std::string(buf) + pose + ": " + kind + ": " + reason;
 }
 
 std::optional<TrajectoryExit> first_exit(const Machine& machine, const Trajectory& trajectory,
@@ -22,15 +22,16 @@ std::optional<TrajectoryExit> first_exit(const Machine& machine, const Trajector
   const long n = static_cast<long>(std::ceil((t_to - t_from) / dt - 1e-9));
   for (long k = 0; k <= n; ++k) {
     const double t = k == n ? t_to : t_from + static_cast<double>(k) * dt;
-    const Vec3 p = trajectory.sample(t).p;
+    const TaskPose p = trajectory.sample(t).p;
     try {
       if (!p.allFinite()) throw Error("the trajectory is not finite there");
       machine.kinematics(p, *s, limits);
       machine.check_joint_limits(*s);
     } catch (const KinematicsError& e) {
-      return TrajectoryExit{t, p, KinematicsError::kind_name(e.kind()), e.what()};
+      return TrajectoryExit{t, p, machine.pose_text(p), KinematicsError::kind_name(e.kind()),
+                            e.what()};
     } catch (const Error& e) {
-      return TrajectoryExit{t, p, "error", e.what()};
+      return TrajectoryExit{t, p, machine.pose_text(p), "error", e.what()};
     }
   }
   return std::nullopt;

@@ -13,7 +13,8 @@ namespace pkmlab {
 
 struct TrajectoryExit {
   double t = 0;              // s
-  Vec3 p = Vec3::Zero();     // the desired point there (m)
+  TaskPose p;                // the desired pose there (the machine's coordinates)
+  std::string pose;          // Machine::pose_text(p): "p = [...] m" (and its angles)
   std::string kind;          // "unreachable", "singular", "joint_limit", ...
   std::string reason;        // the machine's message
   std::string text() const;  // "at t = ... s, p = [...] m: <kind>: <reason>"

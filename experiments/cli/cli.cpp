@@ -58,10 +58,20 @@ int pkmlab::cli_main(int argc, char** argv) {
               "Inverse kinematics of a point (--point), forward kinematics of joint values "
               "(--joints), or IK along the paper's trajectory Eq. 21 (--trajectory)",
               kin.config, "Machine file (TOML)");
-  kin_cmd->add_option("--point", kin.point, "Platform position x y z (m)")->expected(3);
-  kin_cmd->add_option("--joints", kin.joints, "Slider displacements d1 d2 d3 (m)")->expected(3);
-  kin_cmd->add_option("--guess", kin.guess, "Forward-kinematics start x y z (m); default home")
-      ->expected(3);
+  kin_cmd
+      ->add_option("--point", kin.point,
+                   "Platform pose x y z (m), then roll pitch yaw (deg) on a machine with "
+                   "orientation")
+      ->expected(3, 6);
+  kin_cmd
+      ->add_option("--joints", kin.joints,
+                   "The actuated joints' values q1..qn in their units (the 3-PRC's slider "
+                   "displacements d1 d2 d3 in m)")
+      ->expected(1, 6);
+  kin_cmd
+      ->add_option("--guess", kin.guess,
+                   "Forward-kinematics start, a pose as --point gives it; default home")
+      ->expected(3, 6);
   kin_cmd->add_flag("--trajectory", kin.trajectory, "IK along Eq. 21, written to --out");
   kin_cmd->add_option("--rate", kin.rate_hz, "Samples per second along the trajectory")
       ->capture_default_str();
@@ -175,7 +185,9 @@ int pkmlab::cli_main(int argc, char** argv) {
       "The machine in 3-D (guides, actuated links, legs, platform, the path) with gnuplot: PNG "
       "and PDF at a pose (home or --point), an animated GIF along its trajectory (--trajectory)",
       dro.config, "Machine file (TOML)");
-  draw_cmd->add_option("--point", dro.point, "Platform position x y z (m); default home")
+  draw_cmd
+      ->add_option("--point", dro.point,
+                   "Platform position x y z (m), at home's orientation; default home")
       ->expected(3);
   draw_cmd->add_flag("--trajectory", dro.trajectory,
                      "Also <type>_trajectory.gif along the machine's trajectory");

@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "core/machine.hpp"
 #include "core/trajectory.hpp"
@@ -31,33 +33,42 @@ int run_inverse_dynamics(const InverseDynamicsOptions& opt, const std::string& c
   const std::string out = default_output(opt.out, cfg.type, InverseDynamicsOptions::kDefaultLeaf);
   OutputSession session = OutputSession::single_file(out, "inverse-dynamics", command_line);
 
+  const int nq = machine.nq();
   double dev_min = INFINITY, dev_max = -INFINITY;  // 100 (f_model - f_prototype) / f_prototype
-  Vec3 f_min = Vec3::Constant(INFINITY), f_max = Vec3::Constant(-INFINITY);
+  JointVector f_min = JointVector::Constant(nq, INFINITY);
+  JointVector f_max = JointVector::Constant(nq, -INFINITY);
+  std::vector<std::string> header = {"t"};
+  for (const char* which : {"_prototype", "_model"})
+    for (int i = 1; i <= nq; ++i) header.push_back(fmt::format("f{}{}", i, which));
+  std::vector<double> row;
   write_trajectory_csv(
-      out,
-      {"t", "f1_prototype", "f2_prototype", "f3_prototype", "f1_model", "f2_model", "f3_model"},
-      machine, *traj, n, opt.rate_hz,
+      out, header, machine, *traj, n, opt.rate_hz,
       [&](CsvWriter& csv, double t, const TrajectoryPoint& pt, const KinematicState& s) {
-        const Vec3 fp = machine.prototype_inverse_dynamics(s, pt.v, pt.a);
-        const Vec3 fm = machine.simplified_inverse_dynamics(s, pt.v, pt.a);
+        const JointVector fp = machine.prototype_inverse_dynamics(s, pt.v, pt.a);
+        const JointVector fm = machine.simplified_inverse_dynamics(s, pt.v, pt.a);
         f_min = f_min.cwiseMin(fp);
         f_max = f_max.cwiseMax(fp);
-        const Vec3 dev = 100.0 * (fm - fp).cwiseQuotient(fp);
+        const JointVector dev = 100.0 * (fm - fp).cwiseQuotient(fp);
         dev_min = std::min(dev_min, dev.minCoeff());
         dev_max = std::max(dev_max, dev.maxCoeff());
-        csv.row({t, fp(0), fp(1), fp(2), fm(0), fm(1), fm(2)});
+        row.assign(1, t);
+        row.insert(row.end(), fp.data(), fp.data() + nq);
+        row.insert(row.end(), fm.data(), fm.data() + nq);
+        csv.row(row);
       });
   const auto s = machine.create_state();
   machine.kinematics(machine.home(), *s);
-  const Vec3 static_p = machine.prototype_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero());
-  const Vec3 static_m = machine.simplified_inverse_dynamics(*s, Vec3::Zero(), Vec3::Zero());
+  const TaskVector rest = TaskVector::Zero(machine.nv());
+  const JointVector static_p = machine.prototype_inverse_dynamics(*s, rest, rest);
+  const JointVector static_m = machine.simplified_inverse_dynamics(*s, rest, rest);
+  const auto list = [](const JointVector& v) { return std::vector<double>(v.begin(), v.end()); };
 
   const RunInfo info = run_info(command_line, opt.config, TomlTable::load(opt.config));
   nlohmann::json extra = {{"output", out}, {"mass_factor_w", params["model.mass_factor_w"]}};
   if (params.contains("model.ml_reading")) extra["ml_reading"] = params.choice("model.ml_reading");
   extra.update(nlohmann::json{{"rate_hz", opt.rate_hz},
-                              {"prototype_force_min_N", {f_min(0), f_min(1), f_min(2)}},
-                              {"prototype_force_max_N", {f_max(0), f_max(1), f_max(2)}},
+                              {"prototype_force_min_N", list(f_min)},
+                              {"prototype_force_max_N", list(f_max)},
                               {"static_force_home_prototype_N", static_p(0)},
                               {"static_force_home_model_N", static_m(0)},
                               {"deviation_percent_min", dev_min},

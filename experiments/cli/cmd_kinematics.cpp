@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "core/machine.hpp"
 #include "core/trajectory.hpp"
@@ -17,20 +19,53 @@ namespace pkmlab {
 
 namespace {
 
-Vec3 vec3_of(const std::vector<double>& v, const char* option) {
-  if (v.size() != 3) throw Error(fmt::format("{} takes three numbers, got {}", option, v.size()));
+const char* count_word(int n) { return n == 3 ? "three" : n == 6 ? "six" : nullptr; }
+
+// `count` finite numbers of an option, as a TaskVector.
+TaskVector numbers_of(const std::vector<double>& v, int count, const char* option) {
+  if (static_cast<int>(v.size()) != count) {
+    const char* word = count_word(count);
+    throw Error(fmt::format("{} takes {} numbers, got {}", option,
+                            word ? std::string(word) : std::to_string(count), v.size()));
+  }
   for (double x : v)
     if (!std::isfinite(x)) throw Error(fmt::format("{}: {} is not a finite number", option, x));
-  return Vec3(v[0], v[1], v[2]);
+  return Eigen::Map<const TaskVector>(v.data(), count);
+}
+
+// A pose as files give it: x, y, z (m), and roll, pitch, yaw (deg) on a machine with orientation.
+TaskPose pose_of(const Machine& machine, const std::vector<double>& v, const char* option) {
+  return machine.task_space().from_file(numbers_of(v, machine.nv(), option));
+}
+
+// The pose's file coordinates as the CSV's first columns: px, py, pz (m), then roll_deg,
+// pitch_deg, yaw_deg.
+std::vector<std::string> pose_columns(const Machine& machine) {
+  std::vector<std::string> h;
+  for (const TaskCoordinate& c : machine.task_space().coordinates()) {
+    std::string name = c.unit == "m" ? "p" : "";
+    name.append(c.name);
+    if (c.unit != "m") name.append("_").append(c.unit);
+    h.push_back(name);
+  }
+  return h;
 }
 
 void print_state(const Machine& machine, const KinematicState& s) {
   const SingularityMeasures m = machine.singularity_measures(s);
-  fmt::print("p (m)      = [{:.12g}, {:.12g}, {:.12g}]\n", s.p.x(), s.p.y(), s.p.z());
-  fmt::print("q ({})      = [{:.12g}, {:.12g}, {:.12g}]\n", machine.joints()[0].unit, s.q(0),
-             s.q(1), s.q(2));
-  for (int i = 0; i < 3; ++i)
-    fmt::print("J row {}    = [{:.9g}, {:.9g}, {:.9g}]\n", i + 1, s.J(i, 0), s.J(i, 1), s.J(i, 2));
+  const TaskVector c = machine.task_space().to_file(s.p);
+  fmt::print("p (m)      = [{:.12g}, {:.12g}, {:.12g}]\n", c(0), c(1), c(2));
+  if (c.size() == 6)
+    fmt::print("angles (deg) = [{:.12g}, {:.12g}, {:.12g}] (roll, pitch, yaw)\n", c(3), c(4), c(5));
+  const auto list = [](const auto& v, const char* spec) {
+    std::string out;
+    for (Eigen::Index i = 0; i < v.size(); ++i)
+      out += fmt::format(fmt::runtime(i == 0 ? std::string(spec) : ", " + std::string(spec)), v(i));
+    return out;
+  };
+  fmt::print("q ({})      = [{}]\n", machine.joints()[0].unit, list(s.q, "{:.12g}"));
+  for (Eigen::Index i = 0; i < s.J.rows(); ++i)
+    fmt::print("J row {}    = [{}]\n", i + 1, list(s.J.row(i), "{:.9g}"));
   fmt::print("min |lambda_i| = {:.6g}, det J_x = {:.6g}, cond J = {:.6g}\n", m.min_abs_lambda,
              m.det_jx, m.cond_j);
 }
@@ -45,14 +80,15 @@ int run_kinematics(const KinematicsOptions& opt, const std::string& command_line
 
   if (!opt.point.empty()) {
     const auto s = machine.create_state();
-    machine.kinematics(vec3_of(opt.point, "--point"), *s);
+    machine.kinematics(pose_of(machine, opt.point, "--point"), *s);
     print_state(machine, *s);
     machine.check_joint_limits(*s);  // after printing: the user sees where the point lies
     return 0;
   }
   if (!opt.joints.empty()) {
-    const Vec3 q = vec3_of(opt.joints, "--joints");
-    const Vec3 guess = opt.guess.empty() ? Vec3(machine.home()) : vec3_of(opt.guess, "--guess");
+    const JointVector q = numbers_of(opt.joints, machine.nq(), "--joints");
+    const TaskPose guess =
+        opt.guess.empty() ? machine.home() : pose_of(machine, opt.guess, "--guess");
     const FkResult r = machine.forward_kinematics(q, guess);
     const auto s = machine.create_state();
     machine.kinematics(r.p, *s);
@@ -64,17 +100,24 @@ int run_kinematics(const KinematicsOptions& opt, const std::string& command_line
   const long n = limits::sample_count("--rate", traj->duration(), opt.rate_hz, 12) - 1;
   const std::string out = default_output(opt.out, cfg.type, KinematicsOptions::kDefaultLeaf);
   OutputSession session = OutputSession::single_file(out, "kinematics", command_line);
-  std::vector<std::string> header = {"t", "px", "py", "pz"};
+  std::vector<std::string> header = {"t"};
+  for (const std::string& c : pose_columns(machine)) header.push_back(c);
   for (const JointInfo& j : machine.joints()) header.push_back(j.name);
   for (const JointInfo& j : machine.joints()) header.push_back(j.name + "_dot");
   header.insert(header.end(), {"min_abs_lambda", "cond_J"});
+  std::vector<double> row;
   write_trajectory_csv(
       out, header, machine, *traj, n, opt.rate_hz,
       [&](CsvWriter& csv, double t, const TrajectoryPoint& pt, const KinematicState& s) {
-        const Vec3 qd = mul(s.J, pt.v);
+        const JointVector qd = mul(s.J, pt.v);
         const SingularityMeasures m = machine.singularity_measures(s);
-        csv.row({t, pt.p.x(), pt.p.y(), pt.p.z(), s.q(0), s.q(1), s.q(2), qd(0), qd(1), qd(2),
-                 m.min_abs_lambda, m.cond_j});
+        const TaskVector c = machine.task_space().to_file(pt.p);
+        row.assign(1, t);
+        row.insert(row.end(), c.data(), c.data() + c.size());
+        row.insert(row.end(), s.q.data(), s.q.data() + s.q.size());
+        row.insert(row.end(), qd.data(), qd.data() + qd.size());
+        row.insert(row.end(), {m.min_abs_lambda, m.cond_j});
+        csv.row(row);
       });
   const RunInfo info = run_info(command_line, opt.config, TomlTable::load(opt.config));
   write_run_info_file(single_file_run_info_path(out), info,

@@ -2,6 +2,9 @@
 // identify, workspace-w, each a study function run under one output session.
 #include <fmt/core.h>
 
+#include <algorithm>
+
+#include "core/machines/registry.hpp"
 #include "experiments/cli/commands.hpp"
 #include "experiments/config/machine.hpp"
 #include "experiments/io/guard.hpp"
@@ -30,7 +33,7 @@ const std::vector<StudyCommand>& study_commands() {
        "Model validation (Figs. 4-6): the simplified model's force deviation from the prototype "
        "along Eq. 21, and the mass factor w by NLopt (common and per leg)",
        "experiments/configs/model_validation.toml", "Validation file (TOML)",
-       &run_validate_model_study},
+       &run_validate_model_study, false},
       {"optimise-w-control",
        "Fig. 15 (PBRC's e_max and e_tol against its model's w) and the w minimising e_max "
        "(NLopt)",
@@ -47,7 +50,8 @@ const std::vector<StudyCommand>& study_commands() {
       {"workspace-w",
        "Fig. 15 over trajectories spread over the workspace: w* per trajectory and one robust w "
        "(NLopt), with a map of w*",
-       "experiments/configs/workspace_w.toml", "Experiment file (TOML)", &run_workspace_w_study},
+       "experiments/configs/workspace_w.toml", "Experiment file (TOML)", &run_workspace_w_study,
+       false},
   };
   return c;
 }
@@ -55,7 +59,18 @@ const std::vector<StudyCommand>& study_commands() {
 int run_study(const StudyCommand& command, const StudyOptions& opt,
               const std::string& command_line) {
   const TomlTable root = TomlTable::load(opt.config);
-  const std::string results = default_output(opt.results, machine_type_of(root), "");
+  const std::string type = machine_type_of(root);
+  const auto& types = machine_types();
+  const bool known =
+      std::any_of(types.begin(), types.end(), [&](const MachineType& t) { return t.name == type; });
+  // (An unknown type: the study's own reading of [machine] names it.)
+  if (!command.orientation && known && default_machine(type)->task_space().has_orientation())
+    throw root.error_at_path(
+        "machine.type", type,
+        fmt::format("{} handles machines whose task space is R^3 (translations) so far; this "
+                    "machine has orientation in its task space",
+                    command.name));
+  const std::string results = default_output(opt.results, type, "");
   OutputSession session(results, command.name, command_line);
   const std::string summary = command.study(root, opt.config, results, command_line);
   session.commit();

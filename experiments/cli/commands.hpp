@@ -119,6 +119,9 @@ struct StudyCommand {
   const char* config;       // the default configuration
   const char* config_help;  // "Experiment file (TOML)"
   StudyFunction study;
+  // Whether it runs on a machine with orientation in its task space (the hexapod); run_study
+  // refuses the configuration's machine.type otherwise.
+  bool orientation = true;
 };
 // The study commands, in the order of --help.
 const std::vector<StudyCommand>& study_commands();

@@ -26,6 +26,11 @@ std::unique_ptr<Trajectory> build(const TomlTable& sec, const Machine& machine, 
       "type", {"default", std::string_view(own), "point_to_point", "circle", "helix", "fourier"},
       "default");
   if (type == "default" || type == own) return machine.default_trajectory();
+  // The library's trajectories move a point in R^3 (the pose of a translational machine).
+  if (machine.task_space().has_orientation())
+    throw sec.error("type", fmt::format("'{}' moves a point only; machine '{}' has orientation in "
+                                        "its task space (its trajectory: '{}')",
+                                        type, machine.type(), own));
   const Vec3 home = machine.home();
   try {
     if (type == "point_to_point") {

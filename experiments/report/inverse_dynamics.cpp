@@ -5,6 +5,7 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <cstddef>
 #include <filesystem>
 #include <numbers>
 #include <string>
@@ -36,11 +37,11 @@ void start_row(std::ostream& md, const MachineResults& m) {
   const CsvTable k = read_csv(csv.string(), o);
   if (k.rows() == 0 || *k.at(0, "t") != 0.0) return;
   const std::string unit = joints.front().unit;
-  md << fmt::format(
-      "| q at p = ({:.4g}, {:.4g}, {:.4g}), the start of {} ({}{}) | {:.6f}, {:.6f}, {:.6f}",
-      *k.at(0, "px"), *k.at(0, "py"), *k.at(0, "pz"), trajectory_label(m), unit,
-      unit == "rad" ? "; deg" : "", *k.at(0, joints[0].name), *k.at(0, joints[1].name),
-      *k.at(0, joints[2].name));
+  md << fmt::format("| q at p = ({:.4g}, {:.4g}, {:.4g}), the start of {} ({}{}) | ",
+                    *k.at(0, "px"), *k.at(0, "py"), *k.at(0, "pz"), trajectory_label(m), unit,
+                    unit == "rad" ? "; deg" : "");
+  for (std::size_t i = 0; i < joints.size(); ++i)
+    md << fmt::format("{}{:.6f}", i == 0 ? "" : ", ", *k.at(0, joints[i].name));
   if (unit == "rad")
     md << fmt::format("; {:.4f} deg", *k.at(0, joints[0].name) * 180.0 / std::numbers::pi);
   md << " |\n";
@@ -63,9 +64,12 @@ void inverse_dynamics(std::ostream& md, const MachineResults& m) {
           ? fmt::format(" (M_l reading: {})", r.at("ml_reading").get<std::string>())
           : std::string(),
       num(r, "rate_hz"), default_machine(m.type)->default_trajectory()->duration());
-  const Vec3 home = default_machine(m.type)->home();
-  const std::string at_home =
-      fmt::format("at home p = ({:.4g}, {:.4g}, {:.4g})", home.x(), home.y(), home.z());
+  const MachinePtr machine = default_machine(m.type);
+  const TaskVector home = machine->task_space().to_file(machine->home());
+  std::string at_home =
+      fmt::format("at home p = ({:.4g}, {:.4g}, {:.4g})", home(0), home(1), home(2));
+  if (home.size() == 6)
+    at_home += fmt::format(", angles = ({:.4g}, {:.4g}, {:.4g}) deg", home(3), home(4), home(5));
   md << "| quantity | value |\n|---|---|\n";
   start_row(md, m);
   md << fmt::format("| static {} {}, prototype ({}) | {:.4f} |\n", e.word, at_home, e.unit,
@@ -74,14 +78,14 @@ void inverse_dynamics(std::ostream& md, const MachineResults& m) {
                     num(r, "mass_factor_w"), e.unit, num(r, "static_force_home_model_N"));
   const auto& lo = r.at("prototype_force_min_N");
   const auto& hi = r.at("prototype_force_max_N");
-  for (int i = 0; i < 3; ++i)
+  for (int i = 0; i < static_cast<int>(lo.size()); ++i)
     md << fmt::format("| prototype {}{} range along {} ({}) | [{:.3f}, {:.3f}] |\n", e.symbol,
                       i + 1, traj, e.unit, lo.at(i).get<double>(), hi.at(i).get<double>());
   // Which efforts change sign along the trajectory, and by how much (the smaller sign's share of
   // the range; "barely" below kBarely): a deviation in percent of the instantaneous effort is
   // meaningless where it crosses zero.
   std::string crossing, shares;
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < static_cast<int>(lo.size()); ++i) {
     const double a = lo.at(i).get<double>(), b = hi.at(i).get<double>();
     if (!(a < 0.0 && b > 0.0)) continue;
     const double share = std::min(-a, b) / (b - a);

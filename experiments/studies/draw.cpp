@@ -59,27 +59,33 @@ std::vector<std::string> draw_machine(const DrawRequest& r, const std::string& c
   const auto traj = m.default_trajectory();
   const auto s = m.create_state();
   // The pose and its state: the kinematics' own errors (unreachable, singular, joint range).
-  const auto pose = [&](const Vec3& p, DrawingScene& scene, const std::string& title) {
+  const auto pose = [&](const TaskPose& p, DrawingScene& scene, const std::string& title) {
     m.kinematics(p, *s);
     m.check_joint_limits(*s);
     scene.frames.push_back(m.drawing(*s));
-    scene.centres.push_back(p);
+    scene.centres.push_back(p.head<3>());
     scene.titles.push_back(title);
   };
 
   DrawingScene still;
   still.gravity = m.gravity();
-  const Vec3 p = r.point.value_or(m.home());
+  // The pose: home, or the point at home's orientation (on a machine with orientation).
+  TaskPose p = m.home();
+  if (r.point) p.head<3>() = *r.point;
   if (!p.allFinite()) throw Error("draw --point: not a finite point");
-  pose(p, still,
-       fmt::format("{}: {} p = {} m", description, r.point ? "pose" : "home", vec_text(p)));
-  const Vec3 q = s->q;  // the still pose's joints
+  std::string where = fmt::format("p = {} m", vec_text(p.head<3>()));
+  if (m.task_space().has_orientation()) {
+    const TaskVector c = m.task_space().to_file(p);
+    where += fmt::format(", angles = {} deg", vec_text(c.tail<3>()));
+  }
+  pose(p, still, fmt::format("{}: {} {}", description, r.point ? "pose" : "home", where));
+  const JointVector q = s->q;  // the still pose's joints
   DrawingScene motion;
   if (r.trajectory) {
     motion.gravity = m.gravity();
     const double T = traj->duration();
     for (int k = 0; k < kPathSamples; ++k)
-      motion.path.push_back(traj->sample(T * k / (kPathSamples - 1)).p);
+      motion.path.push_back(traj->sample(T * k / (kPathSamples - 1)).p.head<3>());
     for (int k = 0; k < r.frames; ++k) {
       const double t = T * k / (r.frames - 1);
       pose(traj->sample(t).p, motion,
@@ -108,8 +114,8 @@ std::vector<std::string> draw_machine(const DrawRequest& r, const std::string& c
   nlohmann::json extra = {{"machine", m.type()},
                           {"description", description},
                           {"pose", r.point ? "point" : "home"},
-                          {"point_m", {p.x(), p.y(), p.z()}},
-                          {"joints", {q(0), q(1), q(2)}},
+                          {"point_m", {p(0), p(1), p(2)}},
+                          {"joints", std::vector<double>(q.begin(), q.end())},
                           {"figures", figures},
                           {"parameters", parameters_json(m)}};
   extra["joint_unit"] = m.joints()[0].unit;

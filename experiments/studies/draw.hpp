@@ -18,10 +18,10 @@ struct DrawRequest {
   std::string config_file;  // for run.json: the file as given (empty for a Python dict)
   std::vector<std::pair<std::string, std::string>> config_files;  // a composed file's chain
   std::string config_text;                                        // the configuration as read
-  std::optional<Vec3> point;  // the pose's platform centre (m); default the machine's home
+  std::optional<Vec3> point;  // the pose's platform centre (m), at home's orientation; default home
   bool trajectory = false;    // also <type>_trajectory.gif along the machine's trajectory
-  std::string out_dir;  // the caller's (pkmlab draw: results/<machine>/draw)
-  int frames = 40;  // of the animation, over the trajectory's duration
+  std::string out_dir;        // the caller's (pkmlab draw: results/<machine>/draw)
+  int frames = 40;            // of the animation, over the trajectory's duration
 };
 
 // The pictures' base names under out_dir: <type>_home (or <type>_pose with a point) and

@@ -62,6 +62,12 @@ std::string run_identify_study(const TomlTable& root, const std::string& config_
   const TomlTable ex = root.sub("excitation");
   ExcitationOptions eo;
   const bool excite = ex.present();
+  if (excite && truth->task_space().has_orientation())
+    throw root.error("excitation",
+                     fmt::format("the Fourier excitation moves a point in R^3; machine '{}' has "
+                                 "orientation in its task space (leave [excitation] out: its "
+                                 "own trajectory is identified)",
+                                 truth->type()));
   if (excite) {
     eo.centre = truth->home();
     if (ex.contains("centre")) {

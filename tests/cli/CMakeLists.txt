@@ -25,7 +25,8 @@ if(cli_registered)
                    mc_negative_sigma mc_unknown_controller mc_zero_trials
                    validate_bad_algorithm validate_empty_box validate_good_run
                    gains_unknown_controller gains_unconstrained_algorithm gains_bad_bounds
-                   gains_unknown_parameter w_control_bad_points effects_cases table2_convergence)
+                   gains_unknown_parameter w_control_bad_points effects_cases table2_convergence
+                   hexapod_commands)
 endif()
 
 # Faults and hostile input (issue 10, items 1-13): nothing destroyed, nothing unbounded, nothing

@@ -253,6 +253,42 @@ PY
     expect_error "no [effects.*] section" -- effects --config "$tmp/ideal.toml" --out "$tmp/out/e"
     [ ! -e "$tmp/out/e" ] || fail "a refused configuration created its output folder"
     ;;
+  hexapod_commands)
+    # The 6-DOF machine through the point commands. At home (p = (0, 0, 0.39), R = I) every leg
+    # has the closed-form length L = sqrt(r_b^2 + r_p^2 - 2 r_b r_p cos 20 deg + z^2) (its joints
+    # 20 deg apart in azimuth); the forward kinematics of six such lengths is home again.
+    hex=experiments/configs/hexapod.toml
+    L=$(awk 'BEGIN { rb = 0.120; rp = 0.095; z = 0.39; c = cos(20 * atan2(1, 1) / 45);
+      printf "%.9f", sqrt(rb * rb + rp * rp - 2 * rb * rp * c + z * z) }')
+    out=$("$pkmlab" kinematics --config "$hex" --point 0 0 0.39 0 0 0) \
+      || fail "hexapod kinematics --point at home failed: $out"
+    qline=$(grep '^q (m)' <<<"$out") || fail "no q line in: $out"
+    awk -F'[][,]' -v L="$L" '{ if (NF != 8) exit 1; for (i = 2; i <= 7; ++i)
+      if ($i - L > 1e-9 || L - $i > 1e-9) exit 1 }' <<<"$qline" \
+      || fail "the six legs are not at L = $L at home: $qline"
+    [ "$(grep -c '^J row' <<<"$out")" -eq 6 ] || fail "not six rows of J: $out"
+    out=$("$pkmlab" kinematics --config "$hex" --joints "$L" "$L" "$L" "$L" "$L" "$L" \
+      --guess 0.002 -0.001 0.392 1 -1 2) || fail "hexapod forward kinematics failed: $out"
+    awk -F'[][,]' '/^p \(m\)/ { if ($2 * $2 + $3 * $3 > 1e-20 || $4 - 0.39 > 1e-9 ||
+      0.39 - $4 > 1e-9) exit 1; ok = 1 } END { exit !ok }' <<<"$out" \
+      || fail "forward kinematics of the home lengths is not home: $out"
+    expect_error "--point" "six numbers" "got 3" -- kinematics --config "$hex" --point 0 0 0.39
+    expect_error "--joints" "six numbers" -- kinematics --config "$hex" --joints 0.38 0.38 0.38
+    "$pkmlab" kinematics --config "$hex" --trajectory --out "$tmp/k.csv" >/dev/null \
+      || fail "hexapod kinematics --trajectory failed"
+    head -n 1 "$tmp/k.csv" | grep -qx 't,px,py,pz,roll_deg,pitch_deg,yaw_deg,L1,L2,L3,L4,L5,L6,L1_dot,L2_dot,L3_dot,L4_dot,L5_dot,L6_dot,min_abs_lambda,cond_J' \
+      || fail "wrong header: $(head -n 1 "$tmp/k.csv")"
+    "$pkmlab" inverse-dynamics --config "$hex" --out "$tmp/f.csv" >/dev/null \
+      || fail "hexapod inverse-dynamics failed"
+    head -n 1 "$tmp/f.csv" | grep -q '^t,f1_prototype,.*,f6_prototype,f1_model,.*,f6_model$' \
+      || fail "wrong header: $(head -n 1 "$tmp/f.csv")"
+    # The studies not yet sized for orientation refuse the machine, naming it.
+    printf '[machine]\ntype = "hexapod"\n' | write hex.toml
+    for sub in validate-model workspace-w; do
+      expect_error "machine.type" "hexapod" "$sub handles machines whose task space is R^3" \
+        -- "$sub" --config "$tmp/hex.toml" --results "$tmp/out/r"
+    done
+    ;;
   *) fail "unknown case" ;;
 esac
 exit 0
