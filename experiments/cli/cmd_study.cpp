@@ -33,7 +33,7 @@ const std::vector<StudyCommand>& study_commands() {
        "Model validation (Figs. 4-6): the simplified model's force deviation from the prototype "
        "along Eq. 21, and the mass factor w by NLopt (common and per leg)",
        "experiments/configs/model_validation.toml", "Validation file (TOML)",
-       &run_validate_model_study, false},
+       &run_validate_model_study},
       {"optimise-w-control",
        "Fig. 15 (PBRC's e_max and e_tol against its model's w) and the w minimising e_max "
        "(NLopt)",

@@ -11,7 +11,7 @@ namespace pkmlab {
 
 namespace {
 
-std::vector<double> component(const std::vector<Vec3>& v, int i, double scale = 1.0) {
+std::vector<double> component(const std::vector<JointVector>& v, int i, double scale = 1.0) {
   std::vector<double> out(v.size());
   for (std::size_t k = 0; k < v.size(); ++k) out[k] = scale * v[k](i);
   return out;
@@ -19,13 +19,14 @@ std::vector<double> component(const std::vector<Vec3>& v, int i, double scale = 
 
 }  // namespace
 
-void plot_fig4(const std::vector<double>& t, const std::vector<Vec3>& f_prototype,
-               const std::vector<Vec3>& f_model, double w, const std::string& out_base,
+void plot_fig4(const std::vector<double>& t, const std::vector<JointVector>& f_prototype,
+               const std::vector<JointVector>& f_model, double w, const std::string& out_base,
                const ValidationLabels& labels) {
   std::vector<Series> s;
-  for (int i = 0; i < 3; ++i)
+  const int nq = f_prototype.empty() ? 0 : static_cast<int>(f_prototype.front().size());
+  for (int i = 0; i < nq; ++i)
     s.push_back({fmt::format("f{} prototype", i + 1), t, component(f_prototype, i)});
-  for (int i = 0; i < 3; ++i)
+  for (int i = 0; i < nq; ++i)
     s.push_back({fmt::format("f{} model", i + 1), t, component(f_model, i)});
   LinesOptions o;
   o.xrange = std::make_pair(t.front(), t.back());
@@ -48,11 +49,12 @@ void plot_fig5(const std::vector<double>& w, const std::vector<double>& dev_min,
              "Fig. 5: range of " + labels.deviation + " against w", out_base, o);
 }
 
-void plot_fig6(const std::vector<double>& t, const std::vector<Vec3>& deviation,
+void plot_fig6(const std::vector<double>& t, const std::vector<JointVector>& deviation,
                const std::string& what, const std::string& out_base,
                const ValidationLabels& labels) {
   std::vector<Series> s;
-  for (int i = 0; i < 3; ++i)
+  const int nq = deviation.empty() ? 0 : static_cast<int>(deviation.front().size());
+  for (int i = 0; i < nq; ++i)
     s.push_back({fmt::format("leg {}", i + 1), t, component(deviation, i)});
   LinesOptions o;
   o.xrange = std::make_pair(t.front(), t.back());

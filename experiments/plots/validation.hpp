@@ -6,7 +6,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/types.hpp"
+#include "core/task_space.hpp"
 #include "solvers/optimise.hpp"
 
 namespace pkmlab {
@@ -21,8 +21,8 @@ struct ValidationLabels {
 };
 
 // Fig. 4: the actuator forces of the prototype and of the simplified model at w, against time.
-void plot_fig4(const std::vector<double>& t, const std::vector<Vec3>& f_prototype,
-               const std::vector<Vec3>& f_model, double w, const std::string& out_base,
+void plot_fig4(const std::vector<double>& t, const std::vector<JointVector>& f_prototype,
+               const std::vector<JointVector>& f_model, double w, const std::string& out_base,
                const ValidationLabels& labels = {});
 
 // Fig. 5: the range [min, max] of the deviation over legs and time against w, with a vertical
@@ -36,7 +36,7 @@ void plot_fig5(const std::vector<double>& w, const std::vector<double>& dev_min,
                const std::string& out_base, const ValidationLabels& labels = {});
 
 // Fig. 6: the deviation of each leg against time at the optimal w (described in `what`).
-void plot_fig6(const std::vector<double>& t, const std::vector<Vec3>& deviation,
+void plot_fig6(const std::vector<double>& t, const std::vector<JointVector>& deviation,
                const std::string& what, const std::string& out_base,
                const ValidationLabels& labels = {});
 

@@ -1,6 +1,7 @@
 #include "experiments/studies/validation_study.hpp"
 
 #include <fmt/core.h>
+#include <fmt/ranges.h>
 
 #include <chrono>
 #include <cmath>
@@ -94,12 +95,19 @@ const char* objective_text(WCriterion c) {
                                  : "RMS over legs and samples of the deviation (%)";
 }
 
-// "t", then <stem>1, <stem>2, <stem>3 for each stem.
-std::vector<std::string> time_and_vec3_columns(std::initializer_list<const char*> stems) {
+// "t", then <stem>1 .. <stem>nq for each stem.
+std::vector<std::string> time_and_leg_columns(int nq, std::initializer_list<const char*> stems) {
   std::vector<std::string> header = {"t"};
   for (const char* stem : stems)
-    for (int i = 1; i <= 3; ++i) header.push_back(fmt::format("{}{}", stem, i));
+    for (int i = 1; i <= nq; ++i) header.push_back(fmt::format("{}{}", stem, i));
   return header;
+}
+
+// Each value as {:.4f} prints it.
+std::vector<std::string> fixed4(const std::vector<double>& v) {
+  std::vector<std::string> out;
+  for (double x : v) out.push_back(fmt::format("{:.4f}", x));
+  return out;
 }
 
 }  // namespace
@@ -117,7 +125,8 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
 
   // Fig. 4 and the deviation at fig4_w.
   const MachinePtr m4 = with_w(set.fig4_w);
-  std::vector<Vec3> f_model4(n), f_proto(n);
+  const int nq = machine->nq();
+  std::vector<JointVector> f_model4(n), f_proto(n);
   for (std::size_t k = 0; k < n; ++k) {
     f_model4[k] = motion.model_force(*m4, k);
     f_proto[k] = motion.prototype_force(k);
@@ -154,9 +163,10 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
     f.per_leg = optimise_per_leg_w(motion, *machine, c, set.per_leg[k]);
     f.per_leg_s = seconds_since(t0);
     f.common_problem.parameters = {{"w", set.common[k].lower, set.common[k].upper}};
-    f.per_leg_problem.parameters = {{"w1", set.per_leg[k].lower, set.per_leg[k].upper},
-                                    {"w2", set.per_leg[k].lower, set.per_leg[k].upper},
-                                    {"w3", set.per_leg[k].lower, set.per_leg[k].upper}};
+    f.per_leg_problem.parameters.clear();
+    for (int i = 1; i <= nq; ++i)
+      f.per_leg_problem.parameters.push_back(
+          {fmt::format("w{}", i), set.per_leg[k].lower, set.per_leg[k].upper});
     f.common_dev = motion.deviation(*with_w(f.common.x[0]));
     f.common_stats = deviation_stats(f.common_dev);
     JointVector wl(static_cast<Eigen::Index>(f.per_leg.x.size()));
@@ -187,11 +197,16 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
   const fs::path hist_dir = opt_dir / "w";
   const fs::path fig_dir = res / "figures";
   write_csv((dev_dir / "fig4_forces.csv").string(),
-            time_and_vec3_columns({"f_prototype_", "f_model_", "deviation_percent_"}),
+            time_and_leg_columns(nq, {"f_prototype_", "f_model_", "deviation_percent_"}),
             [&](CsvWriter& csv) {
-              for (std::size_t k = 0; k < n; ++k)
-                csv.row({motion.t(k), f_proto[k](0), f_proto[k](1), f_proto[k](2), f_model4[k](0),
-                         f_model4[k](1), f_model4[k](2), dev4[k](0), dev4[k](1), dev4[k](2)});
+              std::vector<double> row;
+              for (std::size_t k = 0; k < n; ++k) {
+                row = {motion.t(k)};
+                for (const JointVector* v :
+                     std::initializer_list<const JointVector*>{&f_proto[k], &f_model4[k], &dev4[k]})
+                  row.insert(row.end(), v->data(), v->data() + nq);
+                csv.row(row);
+              }
             });
   write_csv((dev_dir / "fig5_range.csv").string(),
             {"w", "deviation_min_percent", "deviation_max_percent", "deviation_max_abs_percent",
@@ -201,15 +216,15 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
                 csv.row({grid_w[j], grid_min[j], grid_max[j], grid_maxabs[j], grid_rms[j]});
             });
   write_csv((dev_dir / "fig6_optimal.csv").string(),
-            time_and_vec3_columns({"deviation_minimax_", "deviation_rms_",
-                                   "deviation_per_leg_minimax_", "deviation_per_leg_rms_"}),
+            time_and_leg_columns(nq, {"deviation_minimax_", "deviation_rms_",
+                                      "deviation_per_leg_minimax_", "deviation_per_leg_rms_"}),
             [&](CsvWriter& csv) {
               std::vector<double> row;
               for (std::size_t k = 0; k < n; ++k) {
                 row = {motion.t(k)};
                 for (const JointVector* d : {&found[0].common_dev[k], &found[1].common_dev[k],
                                              &found[0].per_leg_dev[k], &found[1].per_leg_dev[k]})
-                  row.insert(row.end(), {(*d)(0), (*d)(1), (*d)(2)});
+                  row.insert(row.end(), d->data(), d->data() + nq);
                 csv.row(row);
               }
             });
@@ -304,9 +319,7 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
                      found[k].common_stats.min, found[k].common_stats.max});
   marks.push_back({set.target_label, set.target_w, paper_stats.min, paper_stats.max});
   plot_fig5(grid_w, grid_min, grid_max, marks, (fig_dir / "fig5").string(), labels);
-  // (The figures draw three legs.)
-  const std::vector<Vec3> fig6_dev(found[0].common_dev.begin(), found[0].common_dev.end());
-  plot_fig6(motion.times(), fig6_dev,
+  plot_fig6(motion.times(), found[0].common_dev,
             fmt::format("the minimax w* = {:.4f} (range [{:.3f}, {:.3f}] %)", found[0].common.x[0],
                         found[0].common_stats.min, found[0].common_stats.max),
             (fig_dir / "fig6").string(), labels);
@@ -322,11 +335,10 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
     const Found& f = found[k];
     out += fmt::format(
         "{:7s}: w* = {:.6f} (objective {:.4f} %, deviation [{:.4f}, {:.4f}] %, {} evaluations, "
-        "{}, {:.2f} s); per leg w = [{:.4f}, {:.4f}, {:.4f}] (objective {:.4f} %, {} "
-        "evaluations, {:.2f} s)\n",
+        "{}, {:.2f} s); per leg w = [{}] (objective {:.4f} %, {} evaluations, {:.2f} s)\n",
         criterion_name(kCriteria[k]), f.common.x[0], f.common.objective, f.common_stats.min,
         f.common_stats.max, f.common.evaluations, f.common.stages.back().stopping_reason,
-        f.common_s, f.per_leg.x[0], f.per_leg.x[1], f.per_leg.x[2], f.per_leg.objective,
+        f.common_s, fmt::join(fixed4(f.per_leg.x), ", "), f.per_leg.objective,
         f.per_leg.evaluations, f.per_leg_s);
     if (com[k])
       out += fmt::format(

@@ -284,7 +284,7 @@ PY
       || fail "wrong header: $(head -n 1 "$tmp/f.csv")"
     # The studies not yet sized for orientation refuse the machine, naming it.
     printf '[machine]\ntype = "hexapod"\n' | write hex.toml
-    for sub in validate-model workspace-w; do
+    for sub in workspace-w; do
       expect_error "machine.type" "hexapod" "$sub handles machines whose task space is R^3" \
         -- "$sub" --config "$tmp/hex.toml" --results "$tmp/out/r"
     done
