@@ -56,6 +56,11 @@ struct MassDistributionInfo {
   std::vector<std::pair<std::string, double>> prototype;  // the prototype's values, by name
   std::vector<std::pair<std::string, double>> kept;       // what the search keeps, by name
   std::string method;                                     // the search, in words
+  // The distal link is one body and `parameter` its centre-of-mass fraction c of its length, so
+  // the reasoning of docs/MODEL.md section 3 holds (the lumped gravity exact at w = c; the first
+  // three `prototype` values: c, the link's centroidal inertia, that of the two point masses).
+  // False for legs of several bodies (the hexapod's cylinder and rod).
+  bool single_link = true;
 };
 
 // One actuated joint.
@@ -187,13 +192,13 @@ struct BaseParameterBound {
 // (the hexapod's legs are two bodies each) leaves fraction_gradient empty and states its bounds
 // in `bounds`, which any machine may add to.
 struct BaseParameterBounds {
-  std::vector<int> positive;  // the base parameters that are masses, inertias or moments (> 0)
+  std::vector<int> positive;      // the base parameters that are masses, inertias or moments (> 0)
   ParamVector fraction_gradient;  // empty: no single distal link (the fields below unused)
   double fraction_offset = 0;
-  std::string fraction_name;  // "leg_com_fraction", "forearm_com_fraction"
-  int inertia_excess = 0;     // the index of Delta I = I - c (1 - c) m L^2
-  double link_mass = 0;       // m (kg): a leg, a forearm pair
-  double link_length = 0;     // L (m)
+  std::string fraction_name;               // "leg_com_fraction", "forearm_com_fraction"
+  int inertia_excess = 0;                  // the index of Delta I = I - c (1 - c) m L^2
+  double link_mass = 0;                    // m (kg): a leg, a forearm pair
+  double link_length = 0;                  // L (m)
   std::vector<BaseParameterBound> bounds;  // further bounds, each checked as it is stated
   bool has_link() const { return fraction_gradient.size() != 0; }
 };

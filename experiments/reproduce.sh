@@ -14,6 +14,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 pkmlab=build/release/experiments/pkmlab
 config=experiments/configs/paper.toml
 delta=experiments/configs/delta.toml
+hexapod=experiments/configs/hexapod.toml
 # A study whose closed loops may fail by design (the realistic machine's effects alone, the
 # paper's 6 Hz mode) exits 3 and marks each failed loop in its outputs: that is its finding.
 loops_may_fail() { "$@" || [ $? -eq 3 ]; }
@@ -81,6 +82,31 @@ steps() {
   gains_steps "delta_" experiments/configs/delta_gains.toml results/delta idc ridc pbrc
   step delta_montecarlo "$pkmlab" montecarlo --config experiments/configs/delta_montecarlo.toml \
     --out results/delta/montecarlo/default
+  # The Gough-Stewart platform (docs/MODEL.md section 10) under results/hexapod/: its point
+  # commands, the model validation (and, on three altered prototypes, which part of the legs'
+  # dynamics the point masses miss), Table 2 on both plants, adaptive control and Fig. 15.
+  step hexapod_kinematics "$pkmlab" kinematics --config "$hexapod" --trajectory \
+    --out results/hexapod/kinematics/trajectory.csv
+  step hexapod_draw "$pkmlab" draw --config "$hexapod" --trajectory --out results/hexapod/draw
+  step hexapod_inverse_dynamics "$pkmlab" inverse-dynamics --config "$hexapod" --w 0.5 \
+    --out results/hexapod/model_validation/forces.csv
+  step hexapod_validate_model "$pkmlab" validate-model \
+    --config experiments/configs/hexapod_validation.toml --results results/hexapod
+  for legs in no_leg_inertia coms_at_joints lumped_legs; do
+    step "hexapod_validate_$legs" "$pkmlab" validate-model \
+      --config "experiments/configs/hexapod_validation_$legs.toml" \
+      --results "results/hexapod/legs/$legs"
+  done
+  step hexapod_table2 "$pkmlab" table2 --config experiments/configs/hexapod_table2.toml \
+    --out results/hexapod/table2
+  step hexapod_table2_simbody "$pkmlab" table2 --config experiments/configs/hexapod_table2.toml \
+    --plant simbody --out results/hexapod/table2_simbody
+  step hexapod_crosscheck "$pkmlab" crosscheck --config "$hexapod" \
+    --out results/hexapod/crosscheck
+  step hexapod_adaptive "$pkmlab" adaptive --config experiments/configs/hexapod_adaptive.toml \
+    --results results/hexapod
+  step hexapod_optimise_w_control "$pkmlab" optimise-w-control \
+    --config experiments/configs/hexapod_w_control.toml --results results/hexapod
   # The realistic machine (docs/MODEL.md section 7): Table 2 beside the ideal one, each effect
   # alone, Monte Carlo with the effects drawn, the gains with the structural mode in the plant,
   # the paper's 6 Hz as a drive mode; then the Delta's.

@@ -69,7 +69,8 @@ void inverse_dynamics(std::ostream& md, const MachineResults& m) {
   std::string at_home =
       fmt::format("at home p = ({:.4g}, {:.4g}, {:.4g})", home(0), home(1), home(2));
   if (home.size() == 6)
-    at_home += fmt::format(", angles = ({:.4g}, {:.4g}, {:.4g}) deg", home(3), home(4), home(5));
+    at_home += fmt::format(", angles = ({:.4g}, {:.4g}, {:.4g}) deg", home(3) + 0.0, home(4) + 0.0,
+                           home(5) + 0.0);  // (+ 0.0: no -0)
   md << "| quantity | value |\n|---|---|\n";
   start_row(md, m);
   md << fmt::format("| static {} {}, prototype ({}) | {:.4f} |\n", e.word, at_home, e.unit,
@@ -109,8 +110,8 @@ void inverse_dynamics(std::ostream& md, const MachineResults& m) {
   const auto paper = paper_reference(m);
   const auto w = read_json(m.root / "optimisation" / "w.json");
   const MassDistributionInfo mass = default_machine(m.type)->mass_distribution();
-  const bool explained = w && w->contains("prototype") && w->contains("criteria") &&
-                         w->at("prototype").contains(mass.key);
+  const bool explained = mass.single_link && w && w->contains("prototype") &&
+                         w->contains("criteria") && w->at("prototype").contains(mass.key);
   if (!paper && !explained) return;
   if (paper)
     md << fmt::format(

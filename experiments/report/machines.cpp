@@ -32,12 +32,13 @@ void machine(std::ostream& md, const std::string& link, const nlohmann::json& r)
   const auto& q = r.at("joints");
   md << fmt::format("#### {} (`{}`)\n\n", r.at("description").get<std::string>(),
                     r.at("machine").get<std::string>());
+  std::string joints;
+  for (const auto& x : q)
+    joints += fmt::format("{}{:.5g}", joints.empty() ? "" : ", ", x.get<double>());
   md << fmt::format(
-      "`{}`: the machine at {} p = ({:.4g}, {:.4g}, {:.4g}) m, joints q = ({:.5g}, "
-      "{:.5g}, {:.5g}) {}.\n\n",
+      "`{}`: the machine at {} p = ({:.4g}, {:.4g}, {:.4g}) m, joints q = ({}) {}.\n\n",
       r.at("command").get<std::string>(), r.at("pose").get<std::string>(), p.at(0).get<double>(),
-      p.at(1).get<double>(), p.at(2).get<double>(), q.at(0).get<double>(), q.at(1).get<double>(),
-      q.at(2).get<double>(), r.at("joint_unit").get<std::string>());
+      p.at(1).get<double>(), p.at(2).get<double>(), joints, r.at("joint_unit").get<std::string>());
   const std::string still = figures.at(0).get<std::string>();
   md << fmt::format(
       "<table><tr><td valign=\"top\"><img src=\"{0}{1}.png\" width=\"440\" alt=\"{1}\"><br>"

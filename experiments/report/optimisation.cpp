@@ -37,7 +37,9 @@ std::string params_text(const nlohmann::json& p) {
   return s;
 }
 
-void w_control(std::ostream& md, const fs::path& results, const std::string& link) {
+void w_control(std::ostream& md, const MachineResults& m) {
+  const fs::path& results = m.root;
+  const std::string& link = m.link;
   const auto w = read_json(results / "optimisation" / "w_control.json");
   if (!w) return;
   const nlohmann::json& j = *w;
@@ -59,7 +61,8 @@ void w_control(std::ostream& md, const fs::path& results, const std::string& lin
   md << "| controller's w | t_s (s) | e_max (mm) | e_tol (mm) | e_dot_max (mm/s) | e_dot_tol "
         "(mm/s) "
         "|\n|---|---|---|---|---|---|\n";
-  md << fmt::format("| {:.4f} (the paper's) | {} |\n", num(pw, "w"), t2_cells(pw.at("table2")));
+  md << fmt::format("| {:.4f} ({}) | {} |\n", num(pw, "w"),
+                    paper_reference(m) ? "the paper's" : "the model's", t2_cells(pw.at("table2")));
   md << fmt::format("| {:.4f} (NLopt: {}, {} evaluations, {}) | {} |\n\n", num(j, "w"),
                     j.at("algorithm").get<std::string>(), j.at("evaluations").get<int>(),
                     j.at("stopping_reason").get<std::string>(), t2_cells(at));
@@ -87,12 +90,13 @@ void w_control(std::ostream& md, const fs::path& results, const std::string& lin
           w_ctrl, std::abs(w_ctrl - *w_model) < 1e-3 ? "close to" : "not", *w_model);
     s += fmt::format(
         "With every mass scaled by {}, a larger w moves leg mass onto the platform "
-        "(m_p + 3 w m_l), which {} the weight the controller's model {}: the optimum is w = "
+        "(m_p + {} w m_l), which {} the weight the controller's model {}: the optimum is w = "
         "{:.4f}. The same sweep with the masses scaled by {} (in `fig15.csv`, not optimised) "
         "has e_max in [{:.4f}, {:.4f}] mm with its smallest value on the grid at w = {}",
-        fac, fac < 1.0 ? "offsets part of" : "adds to", fac < 1.0 ? "misses" : "overestimates",
-        w_ctrl, num(c, "uncertainty_factor"), c.at("e_max_mm_range").at(0).get<double>(),
-        c.at("e_max_mm_range").at(1).get<double>(), w_other);
+        fac, default_machine(m.type)->nq(), fac < 1.0 ? "offsets part of" : "adds to",
+        fac < 1.0 ? "misses" : "overestimates", w_ctrl, num(c, "uncertainty_factor"),
+        c.at("e_max_mm_range").at(0).get<double>(), c.at("e_max_mm_range").at(1).get<double>(),
+        w_other);
     // The two factors' best w on opposite sides of the model's: w compensates the mass error.
     if (w_model && (w_ctrl - *w_model) * (w_other - *w_model) < 0.0)
       s += fmt::format(
@@ -316,7 +320,7 @@ void gains(std::ostream& md, const MachineResults& m) {
 
 void validation_and_optimisation(std::ostream& md, const MachineResults& m) {
   model_validation_w(md, m);
-  w_control(md, m.root, m.link);
+  w_control(md, m);
   gains(md, m);
 }
 

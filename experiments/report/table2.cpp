@@ -86,6 +86,37 @@ void gains_sentences(std::ostream& md, const MachineResults& m, const nlohmann::
   if (!s.empty() || gl) md << "\n\n";
 }
 
+// The orientation's metrics of a machine with orientation (each run's "rotation"), beside
+// table2.md's position metrics.
+void rotation_table(std::ostream& md, const nlohmann::json& runs) {
+  bool any = false;
+  for (const auto& r : runs) any = any || r.contains("rotation");
+  if (!any) return;
+  md << "\nThe orientation's errors in the same runs (the components of the rotation vector "
+        "log(R_d R^T), their own group with its own threshold, over the same window; MODEL.md "
+        "section 10):\n\n| controller | masses x | e_max (mrad) | e_tol (mrad) | "
+        "e_dot_max (mrad/s) | e_dot_tol (mrad/s) | loop (orientation) |\n"
+        "|---|---|---|---|---|---|---|\n";
+  for (const auto& r : runs) {
+    if (!r.contains("rotation")) continue;
+    if (r.at("status") != "ok") {
+      md << fmt::format("| {} | {} | {} | | | | |\n", r.at("controller").get<std::string>(),
+                        num(r, "uncertainty_factor"), r.at("status").get<std::string>());
+      continue;
+    }
+    const auto& o = r.at("rotation");
+    std::string verdict = "-";
+    if (r.contains("stability") && r.at("stability").is_object() &&
+        r.at("stability").contains("rotation"))
+      verdict = r.at("stability").at("rotation").at("verdict").get<std::string>();
+    md << fmt::format("| {} | {} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {} |\n",
+                      r.at("controller").get<std::string>(), num(r, "uncertainty_factor"),
+                      num(o, "e_max_mrad"), num(o, "e_tol_mrad"), num(o, "edot_max_mrad_s"),
+                      num(o, "edot_tol_mrad_s"), verdict);
+  }
+  md << "\n";
+}
+
 }  // namespace
 
 void table2(std::ostream& md, const MachineResults& m) {
@@ -118,6 +149,7 @@ void table2(std::ostream& md, const MachineResults& m) {
       w, lead, 100.0 * settle);
   gains_sentences(md, m, *runs);
   md << *table;
+  rotation_table(md, *runs);
 
   // Which direction of the 20 % error is closer to the paper: mean |log(ours / paper)| over the
   // paper's rows and metrics.

@@ -5,7 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/machines/registry.hpp"
 #include "experiments/report/report.hpp"
@@ -22,10 +25,10 @@ std::string range(const nlohmann::json& j) {
 }
 
 std::string w_text(const nlohmann::json& w) {
-  if (w.is_array())
-    return fmt::format("[{:.4f}, {:.4f}, {:.4f}]", w.at(0).get<double>(), w.at(1).get<double>(),
-                       w.at(2).get<double>());
-  return fmt::format("{:.4f}", w.get<double>());
+  if (!w.is_array()) return fmt::format("{:.4f}", w.get<double>());
+  std::string s;
+  for (const auto& x : w) s += fmt::format("{}{:.4f}", s.empty() ? "[" : ", ", x.get<double>());
+  return s + "]";
 }
 
 // max - min of a per-leg w (0 for a common w).
@@ -51,6 +54,133 @@ std::string how(const nlohmann::json& c) {
                      c.at("evaluations").get<int>(), c.at("stopping_reason").get<std::string>());
 }
 
+// Which part of the legs' dynamics the point masses miss: the validation repeated on prototypes
+// with parts of the legs' dynamics taken out (<machine>/legs/<variant>/, from
+// hexapod_validation_<variant>.toml), each against the model at its own w*; `base` the
+// machine's own w.json.
+void legs_missed(std::ostream& md, const MachineResults& m, const nlohmann::json& base) {
+  const fs::path dir = m.root / "legs";
+  if (!fs::is_directory(dir)) return;
+  std::vector<std::pair<std::string, nlohmann::json>> variants;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (auto w = read_json(e.path() / "optimisation" / "w.json"))
+      variants.emplace_back(e.path().filename().string(), *w);
+  if (variants.empty()) return;
+  std::sort(variants.begin(), variants.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  const auto& bp = base.at("prototype");
+  const auto cells = [](const nlohmann::json& w) {
+    const auto& c = w.at("criteria");
+    return fmt::format("{:.4f} | {:.4f} | {:.4f} | {:.4f}", num(c.at("minimax"), "w"),
+                       num(c.at("minimax"), "deviation_max_abs_percent"), num(c.at("rms"), "w"),
+                       num(c.at("rms"), "deviation_rms_percent"));
+  };
+  md << fmt::format(
+      "**What the point masses miss.** The same validation on prototypes with parts of the "
+      "legs' dynamics taken out (`{}legs/<variant>/`), each against the simplified model at its "
+      "own w*:\n\n",
+      m.link);
+  md << "| prototype | changed | w* (largest) | max abs deviation (%) | w* (RMS) | RMS deviation "
+        "(%) |\n|---|---|---|---|---|---|\n";
+  md << fmt::format("| as built | | {} |\n", cells(base));
+  const double built = num(base.at("criteria").at("minimax"), "deviation_max_abs_percent");
+  std::string sentences, exact;
+  std::size_t fewest = 0;  // the variants that change the fewest values: the parts taken apart
+  std::vector<std::string> changed(variants.size());
+  std::vector<std::size_t> counts(variants.size(), 0);
+  for (std::size_t i = 0; i < variants.size(); ++i) {
+    const auto& vp = variants[i].second.at("prototype");
+    for (const auto& [k, v] : vp.items())
+      if (bp.contains(k) && bp.at(k) != v) {
+        changed[i] +=
+            fmt::format("{}`{}` = {}", changed[i].empty() ? "" : ", ", k, v.get<double>());
+        ++counts[i];
+      }
+    md << fmt::format("| `{}` | {} | {} |\n", variants[i].first, changed[i],
+                      cells(variants[i].second));
+  }
+  fewest = *std::min_element(counts.begin(), counts.end());
+  // Of the variants that take out one part (the fewest values changed), the one whose deviation
+  // falls furthest.
+  std::size_t best = variants.size();
+  for (std::size_t i = 0; i < variants.size(); ++i) {
+    const double d =
+        num(variants[i].second.at("criteria").at("minimax"), "deviation_max_abs_percent");
+    if (counts[i] == fewest &&
+        (best == variants.size() ||
+         d < num(variants[best].second.at("criteria").at("minimax"), "deviation_max_abs_percent")))
+      best = i;
+    if (d < 1e-6)
+      exact += fmt::format(
+          " With {} (`{}`) the model is exact: its largest deviation is {:.2g} % at w* = {:.5f}, "
+          "the limit case it must meet.",
+          changed[i], variants[i].first, d,
+          num(variants[i].second.at("criteria").at("minimax"), "w"));
+  }
+  md << "\n";
+  for (std::size_t i = 0; i < variants.size(); ++i) {
+    if (counts[i] != fewest) continue;
+    const double d =
+        num(variants[i].second.at("criteria").at("minimax"), "deviation_max_abs_percent");
+    sentences += fmt::format(
+        "{}with {} the largest deviation is {:.2f} % ({:.0f} % of the "
+        "built machine's {:.2f} %)",
+        sentences.empty() ? "" : "; ", changed[i], d, 100.0 * d / built, built);
+  }
+  md << fmt::format(
+      "Taken apart, {}. What the point masses miss is chiefly what `{}` takes out ({}).{} "
+      "docs/MODEL.md section 10 says why.\n\n",
+      sentences, variants[best].first, changed[best], exact);
+}
+
+// One w per leg against the common one (w_per_leg.json).
+void per_leg(std::ostream& md, const std::optional<nlohmann::json>& wl) {
+  if (wl) {
+    const auto& p = wl->at("criteria").at("minimax");
+    md << fmt::format(
+        "**One w per leg** (the paper's future work): the largest deviation {} from {:.4f} % "
+        "(common w) to {:.4f} % with w = {}; the RMS criterion gives w = {}, its objective "
+        "{:.4f} % against {:.4f} % for the common w. ",
+        num(p, "objective") < num(p, "common_w_objective") ? "falls" : "goes",
+        num(p, "common_w_objective"), num(p, "objective"), w_text(p.at("w")),
+        w_text(wl->at("criteria").at("rms").at("w")),
+        num(wl->at("criteria").at("rms"), "objective"),
+        num(wl->at("criteria").at("rms"), "common_w_objective"));
+    const nlohmann::json* id =
+        wl->contains("identifiability") ? &wl->at("identifiability") : nullptr;
+    if (id && id->at("null_directions").get<int>() > 0) {
+      const auto& sv = id->at("relative_singular_values");
+      md << fmt::format(
+          "But the forces along the path do not determine one w per leg: {} direction(s) of "
+          "the w_i change no force (the last, {}: its relative singular value {:.1e} against "
+          "{:.1e} for the next), so each per-leg w above is one point of a line of equally good "
+          "fits, and their span {:.4f} says nothing of the legs (which are built alike); only "
+          "the common w is determined.\n\n",
+          id->at("null_directions").get<int>(), w_text(id->at("null_direction")),
+          sv.back().get<double>(),
+          sv.at(sv.size() - 1 - static_cast<std::size_t>(id->at("null_directions").get<int>()))
+              .get<double>(),
+          w_span(p.at("w")));
+    } else {
+      md << fmt::format(
+          "The legs follow different motions along the path, so their best lumping may differ: "
+          "the per-leg w span {:.4f} (largest deviation).\n\n",
+          w_span(p.at("w")));
+    }
+  }
+}
+
+void algorithms(std::ostream& md) {
+  md << "**Algorithms.** The largest deviation is a minimax, non-smooth in w (a maximum of "
+        "|affine| pieces): a bounded global search, NLopt's DIRECT-L (deterministic, needs only "
+        "the box), locates the basin, then COBYLA (derivative-free, linear models that follow a "
+        "kink) refines it to the tolerance. The RMS deviation is smooth, so its refinement is "
+        "BOBYQA (quadratic models). Both are deterministic: the same configuration gives the "
+        "same bytes; the seed is recorded and set for any stochastic algorithm a configuration "
+        "may choose. The tests check w* against a fine grid of the same objective and the "
+        "RMS optimum against its closed form.\n\n";
+}
+
 }  // namespace
 
 void model_validation_w(std::ostream& md, const MachineResults& m) {
@@ -68,20 +198,28 @@ void model_validation_w(std::ostream& md, const MachineResults& m) {
   // The prototype's mass distribution by the names its machine gives them (core/machine.hpp):
   // its centre-of-mass fraction, its distal link's centroidal inertia, that of two point masses.
   const MassDistributionInfo mass = default_machine(m.type)->mass_distribution();
-  const double c = num(proto, mass.prototype.at(0).first.c_str());
-  const double i_link = num(proto, mass.prototype.at(1).first.c_str());
-  const double i_points = num(proto, mass.prototype.at(2).first.c_str());
   md << fmt::format("### Model validation (Figs. 4-6{}) and the mass distribution factor w\n\n",
                     paper ? ", the paper's Section 3.3" : "");
+  std::string legs;
+  if (mass.single_link) {
+    legs = fmt::format(
+        "distal links with their centre of mass at c = {} of their length, `{}`, "
+        "centroidal inertia {:.5f} kg m^2",
+        num(proto, mass.prototype.at(0).first.c_str()), mass.key,
+        num(proto, mass.prototype.at(1).first.c_str()));
+  } else {
+    for (const auto& [name, value] : mass.prototype)
+      legs += fmt::format("{}`{}` = {}", legs.empty() ? "legs with " : ", ", name,
+                          num(proto, name.c_str()));
+  }
   md << fmt::format(
-      "Produced by `{}` (configuration `{}`; seed {}). The prototype (distal links with their "
-      "centre of mass at c = {} of their length, `{}`, centroidal inertia {:.5f} kg m^2) is "
+      "Produced by `{}` (configuration `{}`; seed {}). The prototype ({}) is "
       "driven along {} by inverse dynamics; the simplified model{} gives its {}s for the same "
       "motion; the deviation is {}, at {} Hz ({} samples). The deviation series are in "
       "`{l}model_validation/deviation/`, the NLopt records in `{l}optimisation/w.json` and "
       "`{l}optimisation/w_per_leg.json`, their histories in `{l}optimisation/w/`.\n\n",
       run.at("command").get<std::string>(), run.at("config").at("file").get<std::string>(),
-      run.at("seed").get<std::uint64_t>(), c, mass.key, i_link, trajectory_label(m),
+      run.at("seed").get<std::uint64_t>(), legs, trajectory_label(m),
       j.contains("ml_reading")
           ? fmt::format(" (M_l reading: {})", j.at("ml_reading").get<std::string>())
           : std::string(),
@@ -107,6 +245,15 @@ void model_validation_w(std::ostream& md, const MachineResults& m) {
         "over legs and time on an even grid of w (the optima marked are NLopt's, not the "
         "grid's); Fig. 6: the deviations at the minimax w*; then NLopt's convergence.\n\n";
 
+  if (!mass.single_link) {
+    legs_missed(md, m, j);
+    per_leg(md, wl);
+    algorithms(md);
+    return;
+  }
+  const double c = num(proto, mass.prototype.at(0).first.c_str());
+  const double i_link = num(proto, mass.prototype.at(1).first.c_str());
+  const double i_points = num(proto, mass.prototype.at(2).first.c_str());
   // Why w* is what it is, from the prototype's numbers: two point masses w m at the platform end
   // and (1 - w) m at the other carry the centroidal inertia w (1 - w) m l^2 about the link's
   // centre of mass at c = w; statics wants w = c, the link's inertia w (1 - w) = I / (m l^2).
@@ -168,28 +315,8 @@ void model_validation_w(std::ostream& md, const MachineResults& m) {
     md << ".";
   }
   md << "\n\n";
-  if (wl) {
-    const auto& p = wl->at("criteria").at("minimax");
-    md << fmt::format(
-        "**One w per leg** (the paper's future work): the largest deviation {} from {:.4f} % "
-        "(common w) to {:.4f} % with w = {}; the RMS criterion gives w = {}, its objective "
-        "{:.4f} % against {:.4f} % for the common w. The legs follow different motions along "
-        "the path, so their best lumping may differ: the per-leg w span {:.4f} (largest "
-        "deviation).\n\n",
-        num(p, "objective") < num(p, "common_w_objective") ? "falls" : "goes",
-        num(p, "common_w_objective"), num(p, "objective"), w_text(p.at("w")),
-        w_text(wl->at("criteria").at("rms").at("w")),
-        num(wl->at("criteria").at("rms"), "objective"),
-        num(wl->at("criteria").at("rms"), "common_w_objective"), w_span(p.at("w")));
-  }
-  md << "**Algorithms.** The largest deviation is a minimax, non-smooth in w (a maximum of "
-        "|affine| pieces): a bounded global search, NLopt's DIRECT-L (deterministic, needs only "
-        "the box), locates the basin, then COBYLA (derivative-free, linear models that follow a "
-        "kink) refines it to the tolerance. The RMS deviation is smooth, so its refinement is "
-        "BOBYQA (quadratic models). Both are deterministic: the same configuration gives the "
-        "same bytes; the seed is recorded and set for any stochastic algorithm a configuration "
-        "may choose. The tests check w* against a fine grid of the same objective and the "
-        "RMS optimum against its closed form.\n\n";
+  per_leg(md, wl);
+  algorithms(md);
 }
 
 }  // namespace pkmlab::report

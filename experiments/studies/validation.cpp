@@ -1,5 +1,6 @@
 #include "experiments/studies/validation.hpp"
 
+#include <Eigen/SVD>
 #include <cmath>
 #include <string>
 
@@ -60,15 +61,45 @@ JointVector ValidationMotion::model_force_per_leg(const Machine& model, const Jo
   return model.per_leg_inverse_dynamics(*s_[k], v_[k], a_[k], w);
 }
 
+PerLegIdentifiability per_leg_identifiability(const ValidationMotion& motion,
+                                              const Machine& model) {
+  const int nq = model.nq();
+  const auto n = static_cast<Eigen::Index>(motion.size());
+  Eigen::MatrixXd S(n * nq, nq);
+  const JointVector zero = JointVector::Zero(nq);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const auto ks = static_cast<std::size_t>(k);
+    const JointVector f0 = motion.model_force_per_leg(model, zero, ks);
+    for (int i = 0; i < nq; ++i)
+      S.block(k * nq, i, nq, 1) =
+          motion.model_force_per_leg(model, JointVector::Unit(nq, i), ks) - f0;
+  }
+  const Eigen::BDCSVD<Eigen::MatrixXd> svd(S, Eigen::ComputeThinV);
+  const Eigen::VectorXd& sv = svd.singularValues();
+  PerLegIdentifiability out;
+  for (Eigen::Index i = 0; i < sv.size(); ++i) {
+    const double r = sv(0) > 0.0 ? sv(i) / sv(0) : 0.0;
+    out.relative_singular_values.push_back(r);
+    if (r < PerLegIdentifiability::kNullSingularValue) ++out.null_directions;
+  }
+  if (out.null_directions > 0) {
+    Eigen::VectorXd v = svd.matrixV().col(nq - 1);
+    Eigen::Index big = 0;
+    v.cwiseAbs().maxCoeff(&big);
+    if (v(big) < 0.0) v = -v;
+    out.null_direction.assign(v.data(), v.data() + v.size());
+  }
+  return out;
+}
+
 std::vector<JointVector> ValidationMotion::deviation(const Machine& model) const {
   require_same_type(*prototype_, model, "model validation");
   std::vector<JointVector> out(size());
   for (std::size_t k = 0; k < size(); ++k)
-    out[k] = scale_ == DeviationScale::Instantaneous
-                 ? JointVector(100.0 *
-                               (model_force(model, k) - f_proto_[k]).cwiseQuotient(f_proto_[k]))
-                 : JointVector(100.0 *
-                               (model_force(model, k) - f_proto_[k]).cwiseQuotient(leg_peak_));
+    out[k] =
+        scale_ == DeviationScale::Instantaneous
+            ? JointVector(100.0 * (model_force(model, k) - f_proto_[k]).cwiseQuotient(f_proto_[k]))
+            : JointVector(100.0 * (model_force(model, k) - f_proto_[k]).cwiseQuotient(leg_peak_));
   return out;
 }
 

@@ -43,8 +43,7 @@ class ValidationMotion {
   // f_model at sample k: the simplified model of `model` (a machine of the prototype's type).
   JointVector model_force(const Machine& model, std::size_t k) const;
   // The model with one mass factor per leg, w_i (nq values; Machine::per_leg_inverse_dynamics).
-  JointVector model_force_per_leg(const Machine& model, const JointVector& w,
-                                  std::size_t k) const;
+  JointVector model_force_per_leg(const Machine& model, const JointVector& w, std::size_t k) const;
 
   // 100 (f_model - f_prototype) / scale at every sample (scale: f_prototype at the sample, or
   // max_t |f_prototype,i| of the leg), one value per leg.
@@ -84,6 +83,19 @@ OptResult optimise_common_w(const ValidationMotion& motion, const Machine& model
                             WCriterion criterion, const WSearch& search);
 OptResult optimise_per_leg_w(const ValidationMotion& motion, const Machine& model,
                              WCriterion criterion, const WSearch& search);
+
+// Whether the forces along the motion determine one w per leg: the per-leg model's forces are
+// affine in (w_1, ..., w_nq), so their sensitivity S (one column per w_i: the stacked forces at
+// w = e_i minus those at w = 0, over samples and legs) has a null direction when a change of the
+// w_i leaves every force unchanged, and the per-leg optimum is then one point of a line.
+struct PerLegIdentifiability {
+  std::vector<double> relative_singular_values;  // S's, over the largest, descending
+  int null_directions = 0;                       // those below kNullSingularValue
+  std::vector<double> null_direction;  // the last right singular vector (unit, its largest
+                                       // component positive), when null_directions > 0
+  static constexpr double kNullSingularValue = 1e-9;
+};
+PerLegIdentifiability per_leg_identifiability(const ValidationMotion& motion, const Machine& model);
 
 // Which value c in [0, 1] of the prototype's parameter `fraction_parameter` (the 3-PRC's
 // "prototype.leg_com_fraction"; centroidal inertia kept) makes the common-w optimum equal

@@ -174,6 +174,7 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
     f.per_leg_dev = motion.deviation_per_leg(*machine, wl);
     f.per_leg_stats = deviation_stats(f.per_leg_dev);
   }
+  const PerLegIdentifiability ident = per_leg_identifiability(motion, *machine);
   const DeviationStats paper_stats = deviation_stats(motion.deviation(*with_w(set.target_w)));
   const DeviationStats fig4_stats = deviation_stats(dev4);
 
@@ -265,6 +266,15 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
     p["history"] = (fs::path("optimisation") / "w" / ("history_per_leg_" + name + ".csv")).string();
     wl["criteria"][name] = p;
   }
+  wl["identifiability"] = {
+      {"definition",
+       "the singular values of the per-leg model's force sensitivity to (w_1, ..., w_n) along the "
+       "motion, over the largest; below " +
+           fmt::format("{:g}", PerLegIdentifiability::kNullSingularValue) +
+           " a direction of the w_i that changes no force"},
+      {"relative_singular_values", ident.relative_singular_values},
+      {"null_directions", ident.null_directions}};
+  if (ident.null_directions > 0) wl["identifiability"]["null_direction"] = ident.null_direction;
   wj["paper_w"] = stats_json(paper_stats);
   wj["paper_w"]["w"] = set.target_w;
   wj["fig4_w"] = stats_json(fig4_stats);
@@ -347,6 +357,11 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
           com[k]->c ? fmt::format("{:.6f}", *com[k]->c) : "none in [0, 1]", com[k]->bisections,
           com_s[k]);
   }
+  if (ident.null_directions > 0)
+    out += fmt::format(
+        "one w per leg is not determined along {}: {} direction(s) of the w_i change no force "
+        "(the last: [{}]); the per-leg optima are one point of a set of equal fits\n",
+        traj.label(), ident.null_directions, fmt::join(fixed4(ident.null_direction), ", "));
   out += fmt::format(
       "wrote {}/ (fig4_forces.csv, fig5_range.csv, fig6_optimal.csv, run.json), {}, {}, "
       "{}/, figures fig4, fig5, fig6, convergence_w ({:.2f} s in all)\n",

@@ -45,6 +45,14 @@ Reader reader_of(const std::string& stem) {
       {"optimise_w_control", Reader::WControl},
       {"workspace_w", Reader::WorkspaceW},
       {"delta_workspace_w", Reader::WorkspaceW},
+      {"hexapod", Reader::Machine},
+      {"hexapod_table2", Reader::Table2},
+      {"hexapod_validation", Reader::Validation},
+      {"hexapod_validation_no_leg_inertia", Reader::Validation},
+      {"hexapod_validation_coms_at_joints", Reader::Validation},
+      {"hexapod_validation_lumped_legs", Reader::Validation},
+      {"hexapod_adaptive", Reader::Adaptive},
+      {"hexapod_w_control", Reader::WControl},
   };
   const auto it = m.find(stem);
   return it == m.end() ? Reader::Common : it->second;

@@ -134,9 +134,8 @@ std::shared_ptr<const ParameterSpecs> parameter_specs() {
     add("machine.g", "m/s^2", K::Gravity, 9.81, "gravity");
     drawn(add("masses.m_platform", "kg", K::Mass, 8.08, "platform"), DrawMode::Relative,
           "m_platform", kStreamMPlatform, "m_platform_kg", "m_platform (true platform mass)");
-    drawn(add("masses.m_cylinder", "kg", K::Mass, 2.991, "one leg's cylinder"),
-          DrawMode::Relative, "m_cylinder", kStreamMCylinder, "m_cylinder_kg",
-          "m_cylinder (true cylinder mass)");
+    drawn(add("masses.m_cylinder", "kg", K::Mass, 2.991, "one leg's cylinder"), DrawMode::Relative,
+          "m_cylinder", kStreamMCylinder, "m_cylinder_kg", "m_cylinder (true cylinder mass)");
     drawn(add("masses.m_rod", "kg", K::Mass, 0.553, "one leg's piston rod"), DrawMode::Relative,
           "m_rod", kStreamMRod, "m_rod_kg", "m_rod (true piston-rod mass)");
     const char* axes[3] = {"ixx", "iyy", "izz"};
@@ -337,6 +336,7 @@ MassDistributionInfo HexapodMachine::mass_distribution() const {
   info.method =
       "bisection on the prototype's rod_com (the piston rod's centre of mass from P_i, m), the "
       "cylinder and both inertias kept; each step a full NLopt search for w*";
+  info.single_link = false;
   return info;
 }
 
@@ -345,8 +345,8 @@ void HexapodMachine::task_space_dynamics(const KinematicState& s, const TaskVect
   hexapod::task_space_dynamics(geom_, model_, state(s), vec6(xdot), out);
 }
 
-void HexapodMachine::regressor(const KinematicState& s, const TaskVector& xdot,
-                               const TaskVector& a, const TaskVector& v, Regressor& Y) const {
+void HexapodMachine::regressor(const KinematicState& s, const TaskVector& xdot, const TaskVector& a,
+                               const TaskVector& v, Regressor& Y) const {
   Y = hexapod::regressor(geom_, state(s), vec6(xdot), vec6(a), vec6(v));
 }
 
@@ -377,15 +377,18 @@ double HexapodMachine::potential_energy(const KinematicState& s) const {
 }
 
 std::vector<std::string> HexapodMachine::prototype_base_names() const {
-  return {"m_platform + 6 m_rod", "I_xx + 3 m_rod r_p^2", "I_yy + 3 m_rod r_p^2",
-          "I_zz + 6 m_rod r_p^2", "J_l",                  "m_rod c_rod",
+  return {"m_platform + 6 m_rod",
+          "I_xx + 3 m_rod r_p^2",
+          "I_yy + 3 m_rod r_p^2",
+          "I_zz + 6 m_rod r_p^2",
+          "J_l",
+          "m_rod c_rod",
           "m_cyl c_cyl"};
 }
 
 ParamVector HexapodMachine::prototype_base_theta() const {
-  return base_parameters(geom_.params(),
-                         LegBodies{proto_.cylinder_com, proto_.cylinder_inertia, proto_.rod_com,
-                                   proto_.rod_inertia});
+  return base_parameters(geom_.params(), LegBodies{proto_.cylinder_com, proto_.cylinder_inertia,
+                                                   proto_.rod_com, proto_.rod_inertia});
 }
 
 void HexapodMachine::prototype_regressor(const KinematicState& s, const TaskVector& xdot,
