@@ -103,7 +103,10 @@ steps() {
     --plant simbody --out results/hexapod/table2_simbody
   step hexapod_crosscheck "$pkmlab" crosscheck --config "$hexapod" \
     --out results/hexapod/crosscheck
+  step hexapod_figures make -f Makefile.plots PKMLAB="$pkmlab" RESULTS=results hexapod-figures
   step hexapod_adaptive "$pkmlab" adaptive --config experiments/configs/hexapod_adaptive.toml \
+    --results results/hexapod
+  step hexapod_identify "$pkmlab" identify --config experiments/configs/hexapod_identify.toml \
     --results results/hexapod
   step hexapod_optimise_w_control "$pkmlab" optimise-w-control \
     --config experiments/configs/hexapod_w_control.toml --results results/hexapod

@@ -22,6 +22,11 @@ inline constexpr TrackingFigure kTrackingFigures[] = {
     {"delta_ridc", "ridc_bounds_0.8", "Delta, D1: RIDC(bounds), model masses x 0.8", "delta"},
     {"delta_pbrc", "pbrc_0.8", "Delta, D1: PBRC, model masses x 0.8", "delta"},
     {"delta_pd", "pd_0.8", "Delta, D1: PD+G, model masses x 0.8", "delta"},
+    // The hexapod's (docs/MODEL.md section 10): the position's and the orientation's errors.
+    {"hexapod_idc", "idc_0.8", "Hexapod, H1: IDC, model masses x 0.8", "hexapod"},
+    {"hexapod_ridc", "ridc_bounds_0.8", "Hexapod, H1: RIDC(bounds), model masses x 0.8", "hexapod"},
+    {"hexapod_pbrc", "pbrc_0.8", "Hexapod, H1: PBRC, model masses x 0.8", "hexapod"},
+    {"hexapod_pd", "pd_0.8", "Hexapod, H1: PD+G, model masses x 0.8", "hexapod"},
 };
 
 }  // namespace pkmlab

@@ -248,8 +248,10 @@ void identification_machine(std::ostream& md, const fs::path& root, const std::s
     if (j.at("cases").contains(key)) base_findings(md, j, j.at("cases").at(key));
   md << "\n";
   consistency_table(md, j);
-  md << "The lumped 3-parameter model as a model reduction of the prototype: its reference is "
-        "its least-squares projection on noise-free exact data of the prototype.\n\n";
+  md << fmt::format(
+      "The lumped {}-parameter model as a model reduction of the prototype: its reference is "
+      "its least-squares projection on noise-free exact data of the prototype.\n\n",
+      j.at("theta_names").size());
   lumped_section(md, j);
   if (j.contains("excitation")) excitation_section(md, j.at("excitation"));
   figure_links(md, root / "figures", {"excitation_trajectory", "convergence_excitation"},

@@ -183,9 +183,13 @@ void table2(std::ostream& md, const MachineResults& m) {
   }
   if (!titles.empty())
     md << fmt::format(
-        "\n{}: position error, velocity error and joint {}s against time{}; PDFs beside the "
+        "\n{}: position error, {}velocity error and joint {}s against time{}; PDFs beside the "
         "PNGs.\n\n",
-        titles, joint_effort(m).word, paper ? ", as the paper draws them" : "");
+        titles,
+        default_machine(m.type)->task_space().has_orientation()
+            ? "orientation error, velocity error, angular "
+            : "",
+        joint_effort(m).word, paper ? ", as the paper draws them" : "");
   if (paper) paper_discussion(md, *runs, *paper, dist);
 }
 

@@ -52,6 +52,7 @@ Reader reader_of(const std::string& stem) {
       {"hexapod_validation_coms_at_joints", Reader::Validation},
       {"hexapod_validation_lumped_legs", Reader::Validation},
       {"hexapod_adaptive", Reader::Adaptive},
+      {"hexapod_identify", Reader::Common},
       {"hexapod_w_control", Reader::WControl},
   };
   const auto it = m.find(stem);
