@@ -52,13 +52,13 @@ void compute_kinematics(const Geometry& geom, const TaskPose& x, State& s,
     // 2 L_min (its stroke, [L_min, L_max], is a joint range checked apart). A platform joint at
     // or below the base plane is the mirrored assembly mode's, not a pose of this machine.
     if (!(L <= 2.0 * geom.params().L_min) || !(s.pos.z() + s.r[i].z() > 0.0))
-      throw KinematicsError(
-          KinematicsError::Kind::Unreachable,
-          "pose " + pose_text(x) + " is unreachable: leg " + std::to_string(i + 1) +
-              (L > 2.0 * geom.params().L_min
-                   ? " would be " + std::to_string(L) +
-                         " m long, beyond the 2 L_min its two nested tubes reach"
-                   : "'s platform joint lies at or below the base plane"));
+      throw KinematicsError(KinematicsError::Kind::Unreachable,
+                            "pose " + pose_text(x) + " is unreachable: leg " +
+                                std::to_string(i + 1) +
+                                (L > 2.0 * geom.params().L_min
+                                     ? " would be " + std::to_string(L) +
+                                           " m long, beyond the 2 L_min its two nested tubes reach"
+                                     : "'s platform joint lies at or below the base plane"));
     s.qf(i) = L;
     s.n[i] = l / L;
     s.Jf.block<1, 3>(i, 0) = s.n[i].transpose();
@@ -69,8 +69,10 @@ void compute_kinematics(const Geometry& geom, const TaskPose& x, State& s,
   // A prismatic leg in line with its link has no actuator singularity: |lambda| = 1, so a limit
   // above 1 refuses every pose.
   if (limits.min_abs_lambda > 1.0) throw_singular_lambda(s.pos, 1.0, limits.min_abs_lambda, "1");
-  const double det = lu.determinant() / std::pow(geom.params().r_p, 3);
-  if (!(std::abs(det) >= limits.min_abs_det_jx)) throw_singular_jx(s.pos, det, limits.min_abs_det_jx);
+  s.det_j = lu.determinant();
+  const double det = s.det_j / std::pow(geom.params().r_p, 3);
+  if (!(std::abs(det) >= limits.min_abs_det_jx))
+    throw_singular_jx(s.pos, det, limits.min_abs_det_jx);
   s.Jf_inv = lu.inverse();
 }
 
@@ -124,15 +126,14 @@ FkResult forward_kinematics(const Geometry& geom, const Vec6& q, const TaskPose&
   double det_guess = 0;
   for (int it = 1; it <= options.max_iter; ++it) {
     compute_kinematics(geom, x, s, options.limits);
-    const double det = s.Jf.determinant();
-    if (it == 1) det_guess = det;
+    if (it == 1) det_guess = s.det_j;  // (the LU of compute_kinematics: J is not factorised again)
     const Vec6 dx = -(s.Jf_inv * (s.qf - q));
     x = space.step(x, dx);
     if (!x.allFinite()) break;
     if (dx.norm() <= options.tol ||
         (dx.norm() <= 1e3 * options.tol && (s.qf - q).norm() <= 1e-15)) {
       compute_kinematics(geom, x, s, options.limits);
-      if (s.Jf.determinant() * det_guess <= 0.0 || !(x(2) > 0.0))
+      if (s.det_j * det_guess <= 0.0 || !(x(2) > 0.0))
         throw KinematicsError(KinematicsError::Kind::NotConverged,
                               "forward kinematics left the assembly mode of its guess (" +
                                   pose_text(guess) + ") for " + pose_text(x));

@@ -28,21 +28,23 @@ class State final : public KinematicState {
         R(o.R),
         r(o.r),
         n(o.n),
+        det_j(o.det_j),
         qf(q.data()),
         Jf(J.data()),
         Jf_inv(J_inv.data()) {}
   State& operator=(const State& o) {
     KinematicState::operator=(o);
-    pos = o.pos, R = o.R, r = o.r, n = o.n;
+    pos = o.pos, R = o.R, r = o.r, n = o.n, det_j = o.det_j;
     return *this;
   }
-  Vec3 pos = Vec3::Zero();      // O (world)
-  Mat3 R = Mat3::Identity();    // the platform's rotation
-  std::array<Vec3, 6> r;        // R P_i
-  std::array<Vec3, 6> n;        // the legs' unit vectors (B_i to the platform joint)
-  Eigen::Map<Vec6> qf;          // L
-  Eigen::Map<Mat6> Jf;          // J
-  Eigen::Map<Mat6> Jf_inv;      // J^-1
+  Vec3 pos = Vec3::Zero();    // O (world)
+  Mat3 R = Mat3::Identity();  // the platform's rotation
+  std::array<Vec3, 6> r;      // R P_i
+  std::array<Vec3, 6> n;      // the legs' unit vectors (B_i to the platform joint)
+  double det_j = 0;           // det J, from the LU that gives J^-1 (its sign: the assembly mode)
+  Eigen::Map<Vec6> qf;        // L
+  Eigen::Map<Mat6> Jf;        // J
+  Eigen::Map<Mat6> Jf_inv;    // J^-1
 };
 
 // The pose (7 coordinates: p, then the unit quaternion (w, x, y, z) of R) from p and R.
