@@ -28,17 +28,24 @@ gains_steps() {
       --config "$gains_config" --results "$results"
   done
 }
+# A machine's point commands, one step each ("<PREFIX>kinematics", "<PREFIX>draw",
+# "<PREFIX>inverse_dynamics"): IK along its trajectory, its pictures, its inverse dynamics at the
+# model's w. point_steps PREFIX CONFIG RESULTS W
+point_steps() {
+  local prefix=$1 machine_config=$2 results=$3 w=$4
+  step "${prefix}kinematics" "$pkmlab" kinematics --config "$machine_config" --trajectory \
+    --out "$results/kinematics/trajectory.csv"
+  step "${prefix}draw" "$pkmlab" draw --config "$machine_config" --trajectory --out "$results/draw"
+  step "${prefix}inverse_dynamics" "$pkmlab" inverse-dynamics --config "$machine_config" \
+    --w "$w" --out "$results/model_validation/forces.csv"
+}
 
 # The steps, in order: step KEY COMMAND... (KEY names the step in the times and the logs).
 steps() {
   step deps experiments/setup/ensure-deps.sh
   step configure cmake --preset release
   step build cmake --build --preset release --target pkmlab  # tests/run.sh builds the rest
-  step kinematics "$pkmlab" kinematics --config "$config" --trajectory \
-    --out results/prc3/kinematics/trajectory.csv
-  step draw "$pkmlab" draw --config "$config" --trajectory --out results/prc3/draw
-  step inverse_dynamics "$pkmlab" inverse-dynamics --config "$config" --w 0.58 \
-    --out results/prc3/model_validation/forces.csv
+  point_steps "" "$config" results/prc3 0.58
   step table2 "$pkmlab" table2 --config experiments/configs/table2.toml --out results/prc3/table2
   step crosscheck "$pkmlab" crosscheck --config "$config" --out results/prc3/crosscheck
   step table2_simbody "$pkmlab" table2 --config experiments/configs/table2.toml --plant simbody \
@@ -60,11 +67,7 @@ steps() {
   gains_steps "" experiments/configs/optimise_gains.toml results/prc3 idc ridc pbrc
   # The Delta robot (docs/MODEL.md section 6): the same methodology, every result under
   # results/delta/.
-  step delta_kinematics "$pkmlab" kinematics --config "$delta" --trajectory \
-    --out results/delta/kinematics/trajectory.csv
-  step delta_draw "$pkmlab" draw --config "$delta" --trajectory --out results/delta/draw
-  step delta_inverse_dynamics "$pkmlab" inverse-dynamics --config "$delta" --w 0.5 \
-    --out results/delta/model_validation/forces.csv
+  point_steps delta_ "$delta" results/delta 0.5
   step delta_validate_model "$pkmlab" validate-model \
     --config experiments/configs/delta_validation.toml --results results/delta
   step delta_table2 "$pkmlab" table2 --config experiments/configs/delta_table2.toml \
@@ -85,11 +88,7 @@ steps() {
   # The Gough-Stewart platform (docs/MODEL.md section 10) under results/hexapod/: its point
   # commands, the model validation (and, on three altered prototypes, which part of the legs'
   # dynamics the point masses miss), Table 2 on both plants, adaptive control and Fig. 15.
-  step hexapod_kinematics "$pkmlab" kinematics --config "$hexapod" --trajectory \
-    --out results/hexapod/kinematics/trajectory.csv
-  step hexapod_draw "$pkmlab" draw --config "$hexapod" --trajectory --out results/hexapod/draw
-  step hexapod_inverse_dynamics "$pkmlab" inverse-dynamics --config "$hexapod" --w 0.5 \
-    --out results/hexapod/model_validation/forces.csv
+  point_steps hexapod_ "$hexapod" results/hexapod 0.5
   step hexapod_validate_model "$pkmlab" validate-model \
     --config experiments/configs/hexapod_validation.toml --results results/hexapod
   for legs in no_leg_inertia coms_at_joints lumped_legs; do
