@@ -105,7 +105,8 @@ TaskVector TaskSpace::to_file(const TaskPose& x) const {
   const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
   const double roll = std::atan2(R(2, 1), R(2, 2));
   const double yaw = std::atan2(R(1, 0), R(0, 0));
-  c(3) = roll * kRadToDeg, c(4) = pitch * kRadToDeg, c(5) = yaw * kRadToDeg;
+  // (+ 0.0: an angle of -0, pitch = asin(-0) at R = I, is written as 0.)
+  c(3) = roll * kRadToDeg + 0.0, c(4) = pitch * kRadToDeg + 0.0, c(5) = yaw * kRadToDeg + 0.0;
   return c;
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "experiments/cli/commands.hpp"
+#include "experiments/cli/option_numbers.hpp"
 #include "experiments/config/machine.hpp"
 #include "experiments/studies/draw.hpp"
 
@@ -16,13 +17,7 @@ int run_draw(const DrawOptions& opt, const std::string& command_line) {
   const RunInfo provenance = run_info({}, opt.config, TomlTable::load(opt.config));
   r.config_text = provenance.config_text;
   r.config_files = provenance.config_files;
-  if (!opt.point.empty()) {
-    if (opt.point.size() != 3)
-      throw Error(fmt::format("--point takes three numbers, got {}", opt.point.size()));
-    for (double x : opt.point)
-      if (!std::isfinite(x)) throw Error(fmt::format("--point: {} is not a finite number", x));
-    r.point = Vec3(opt.point[0], opt.point[1], opt.point[2]);
-  }
+  if (!opt.point.empty()) r.point = Vec3(option_numbers(opt.point, 3, "--point"));
   r.trajectory = opt.trajectory;
   r.out_dir = default_output(opt.out_dir, r.machine.type, DrawOptions::kDefaultLeaf);
   const std::vector<std::string> files = draw_machine(r, command_line);

@@ -9,6 +9,7 @@
 #include "core/machine.hpp"
 #include "core/trajectory.hpp"
 #include "experiments/cli/commands.hpp"
+#include "experiments/cli/option_numbers.hpp"
 #include "experiments/cli/trajectory_samples.hpp"
 #include "experiments/config/limits.hpp"
 #include "experiments/config/machine.hpp"
@@ -19,23 +20,9 @@ namespace pkmlab {
 
 namespace {
 
-const char* count_word(int n) { return n == 3 ? "three" : n == 6 ? "six" : nullptr; }
-
-// `count` finite numbers of an option, as a TaskVector.
-TaskVector numbers_of(const std::vector<double>& v, int count, const char* option) {
-  if (static_cast<int>(v.size()) != count) {
-    const char* word = count_word(count);
-    throw Error(fmt::format("{} takes {} numbers, got {}", option,
-                            word ? std::string(word) : std::to_string(count), v.size()));
-  }
-  for (double x : v)
-    if (!std::isfinite(x)) throw Error(fmt::format("{}: {} is not a finite number", option, x));
-  return Eigen::Map<const TaskVector>(v.data(), count);
-}
-
 // A pose as files give it: x, y, z (m), and roll, pitch, yaw (deg) on a machine with orientation.
 TaskPose pose_of(const Machine& machine, const std::vector<double>& v, const char* option) {
-  return machine.task_space().from_file(numbers_of(v, machine.nv(), option));
+  return machine.task_space().from_file(option_numbers(v, machine.nv(), option));
 }
 
 // The pose's file coordinates as the CSV's first columns: px, py, pz (m), then roll_deg,
@@ -55,7 +42,7 @@ void print_state(const Machine& machine, const KinematicState& s) {
   const SingularityMeasures m = machine.singularity_measures(s);
   const TaskVector c = machine.task_space().to_file(s.p);
   fmt::print("p (m)      = [{:.12g}, {:.12g}, {:.12g}]\n", c(0), c(1), c(2));
-  if (c.size() == 6)
+  if (machine.task_space().has_orientation())
     fmt::print("angles (deg) = [{:.12g}, {:.12g}, {:.12g}] (roll, pitch, yaw)\n", c(3), c(4), c(5));
   const auto list = [](const auto& v, const char* spec) {
     std::string out;
@@ -86,7 +73,7 @@ int run_kinematics(const KinematicsOptions& opt, const std::string& command_line
     return 0;
   }
   if (!opt.joints.empty()) {
-    const JointVector q = numbers_of(opt.joints, machine.nq(), "--joints");
+    const JointVector q = option_numbers(opt.joints, machine.nq(), "--joints");
     const TaskPose guess =
         opt.guess.empty() ? machine.home() : pose_of(machine, opt.guess, "--guess");
     const FkResult r = machine.forward_kinematics(q, guess);

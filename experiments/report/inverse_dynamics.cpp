@@ -68,9 +68,8 @@ void inverse_dynamics(std::ostream& md, const MachineResults& m) {
   const TaskVector home = machine->task_space().to_file(machine->home());
   std::string at_home =
       fmt::format("at home p = ({:.4g}, {:.4g}, {:.4g})", home(0), home(1), home(2));
-  if (home.size() == 6)
-    at_home += fmt::format(", angles = ({:.4g}, {:.4g}, {:.4g}) deg", home(3) + 0.0, home(4) + 0.0,
-                           home(5) + 0.0);  // (+ 0.0: no -0)
+  if (machine->task_space().has_orientation())
+    at_home += fmt::format(", angles = ({:.4g}, {:.4g}, {:.4g}) deg", home(3), home(4), home(5));
   md << "| quantity | value |\n|---|---|\n";
   start_row(md, m);
   md << fmt::format("| static {} {}, prototype ({}) | {:.4f} |\n", e.word, at_home, e.unit,

@@ -83,9 +83,11 @@ void legs_missed(std::ostream& md, const MachineResults& m, const nlohmann::json
   md << "| prototype | changed | w* (largest) | max abs deviation (%) | w* (RMS) | RMS deviation "
         "(%) |\n|---|---|---|---|---|---|\n";
   md << fmt::format("| as built | | {} |\n", cells(base));
-  const double built = num(base.at("criteria").at("minimax"), "deviation_max_abs_percent");
+  const auto largest = [](const nlohmann::json& w) {
+    return num(w.at("criteria").at("minimax"), "deviation_max_abs_percent");
+  };
+  const double built = largest(base);
   std::string sentences, exact;
-  std::size_t fewest = 0;  // the variants that change the fewest values: the parts taken apart
   std::vector<std::string> changed(variants.size());
   std::vector<std::size_t> counts(variants.size(), 0);
   for (std::size_t i = 0; i < variants.size(); ++i) {
@@ -99,16 +101,13 @@ void legs_missed(std::ostream& md, const MachineResults& m, const nlohmann::json
     md << fmt::format("| `{}` | {} | {} |\n", variants[i].first, changed[i],
                       cells(variants[i].second));
   }
-  fewest = *std::min_element(counts.begin(), counts.end());
-  // Of the variants that take out one part (the fewest values changed), the one whose deviation
-  // falls furthest.
+  // The variants that change the fewest values take the parts apart; of them, the one whose
+  // deviation falls furthest.
+  const std::size_t fewest = *std::min_element(counts.begin(), counts.end());
   std::size_t best = variants.size();
   for (std::size_t i = 0; i < variants.size(); ++i) {
-    const double d =
-        num(variants[i].second.at("criteria").at("minimax"), "deviation_max_abs_percent");
-    if (counts[i] == fewest &&
-        (best == variants.size() ||
-         d < num(variants[best].second.at("criteria").at("minimax"), "deviation_max_abs_percent")))
+    const double d = largest(variants[i].second);
+    if (counts[i] == fewest && (best == variants.size() || d < largest(variants[best].second)))
       best = i;
     if (d < 1e-6)
       exact += fmt::format(
@@ -120,8 +119,7 @@ void legs_missed(std::ostream& md, const MachineResults& m, const nlohmann::json
   md << "\n";
   for (std::size_t i = 0; i < variants.size(); ++i) {
     if (counts[i] != fewest) continue;
-    const double d =
-        num(variants[i].second.at("criteria").at("minimax"), "deviation_max_abs_percent");
+    const double d = largest(variants[i].second);
     sentences += fmt::format(
         "{}with {} the largest deviation is {:.2f} % ({:.0f} % of the "
         "built machine's {:.2f} %)",

@@ -76,7 +76,7 @@ std::vector<std::string> draw_machine(const DrawRequest& r, const std::string& c
   std::string where = fmt::format("p = {} m", vec_text(p.head<3>()));
   if (m.task_space().has_orientation()) {
     const TaskVector c = m.task_space().to_file(p);
-    where += fmt::format(", angles = {} deg", vec_text(c.tail<3>() + Vec3::Zero()));  // no -0
+    where += fmt::format(", angles = {} deg", vec_text(c.tail<3>()));
   }
   pose(p, still, fmt::format("{}: {} {}", description, r.point ? "pose" : "home", where));
   const JointVector q = s->q;  // the still pose's joints

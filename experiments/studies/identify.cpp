@@ -209,13 +209,14 @@ std::string run_identify_study(const TomlTable& root, const std::string& config_
           bw["predicted_std_dev_filter_correlated"][q].get<double>(),
           bw["predicted_std_dev_white"][q].get<double>(),
           cj["base"]["filtered"]["bias"][q].get<double>());
+    text += "  ";
     if (cj["base"].contains("fraction_name"))  // a machine with one distal link (not the hexapod)
       text += fmt::format(
-          "  implied {} {:.4f} +- {:.2g} (true {:.4f});",
+          "implied {} {:.4f} +- {:.2g} (true {:.4f}); ",
           cj["base"]["fraction_name"].get<std::string>(), cj["base"]["implied_w"].get<double>(),
           cj["base"]["implied_w_std_dev"].get<double>(), cj["base"]["true_fraction"].get<double>());
     text +=
-        fmt::format(" lumped residual {:.3g}\n", cj["lumped_residual_relative_rms"].get<double>());
+        fmt::format("lumped residual {:.3g}\n", cj["lumped_residual_relative_rms"].get<double>());
     exacts.push_back(std::move(e));
   }
   // Fit on one motion, predict the other's joint forces (noise-free, exact).

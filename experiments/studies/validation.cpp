@@ -168,19 +168,27 @@ OptResult optimise_per_leg_w(const ValidationMotion& motion, const Machine& mode
                              WCriterion criterion, const WSearch& search) {
   check_search(search);
   OptProblem p;
-  const int nq = motion.prototype().nq();
+  p.parameters = per_leg_w_parameters(motion.prototype().nq(), search.lower, search.upper);
+  p.evaluate = [&](const std::vector<double>& x) {
+    return OptValues{
+        criterion_value(deviation_stats(motion.deviation_per_leg(model, per_leg_w(x))), criterion),
+        {}};
+  };
+  return optimise(p, search.stages, search.seed);
+}
+
+std::vector<OptParameter> per_leg_w_parameters(int nq, double lower, double upper) {
+  std::vector<OptParameter> out;
   for (int i = 0; i < nq; ++i) {
     std::string name = "w";  // (appended: GCC 12 warns, wrongly, of "w" + std::to_string at -O3)
     name += std::to_string(i + 1);
-    p.parameters.push_back({name, search.lower, search.upper});
+    out.push_back({name, lower, upper});
   }
-  p.evaluate = [&, nq](const std::vector<double>& x) {
-    JointVector w(nq);
-    for (int i = 0; i < nq; ++i) w(i) = x[static_cast<std::size_t>(i)];
-    return OptValues{
-        criterion_value(deviation_stats(motion.deviation_per_leg(model, w)), criterion), {}};
-  };
-  return optimise(p, search.stages, search.seed);
+  return out;
+}
+
+JointVector per_leg_w(const std::vector<double>& x) {
+  return Eigen::Map<const JointVector>(x.data(), static_cast<Eigen::Index>(x.size()));
 }
 
 ComFractionResult com_fraction_for_w(const MachinePtr& prototype,

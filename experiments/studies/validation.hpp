@@ -83,6 +83,10 @@ OptResult optimise_common_w(const ValidationMotion& motion, const Machine& model
                             WCriterion criterion, const WSearch& search);
 OptResult optimise_per_leg_w(const ValidationMotion& motion, const Machine& model,
                              WCriterion criterion, const WSearch& search);
+// The per-leg problem's parameters w1 .. w_nq in [lower, upper] (for its files), and the w_i of
+// a point x of it as the per-leg model takes them.
+std::vector<OptParameter> per_leg_w_parameters(int nq, double lower, double upper);
+JointVector per_leg_w(const std::vector<double>& x);
 
 // Whether the forces along the motion determine one w per leg: the per-leg model's forces are
 // affine in (w_1, ..., w_nq), so their sensitivity S (one column per w_i: the stacked forces at

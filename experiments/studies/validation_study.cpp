@@ -163,15 +163,11 @@ std::string run_validation_study(const MachinePtr& machine, const ValidationSett
     f.per_leg = optimise_per_leg_w(motion, *machine, c, set.per_leg[k]);
     f.per_leg_s = seconds_since(t0);
     f.common_problem.parameters = {{"w", set.common[k].lower, set.common[k].upper}};
-    f.per_leg_problem.parameters.clear();
-    for (int i = 1; i <= nq; ++i)
-      f.per_leg_problem.parameters.push_back(
-          {fmt::format("w{}", i), set.per_leg[k].lower, set.per_leg[k].upper});
+    f.per_leg_problem.parameters =
+        per_leg_w_parameters(nq, set.per_leg[k].lower, set.per_leg[k].upper);
     f.common_dev = motion.deviation(*with_w(f.common.x[0]));
     f.common_stats = deviation_stats(f.common_dev);
-    JointVector wl(static_cast<Eigen::Index>(f.per_leg.x.size()));
-    for (Eigen::Index i = 0; i < wl.size(); ++i) wl(i) = f.per_leg.x[static_cast<std::size_t>(i)];
-    f.per_leg_dev = motion.deviation_per_leg(*machine, wl);
+    f.per_leg_dev = motion.deviation_per_leg(*machine, per_leg_w(f.per_leg.x));
     f.per_leg_stats = deviation_stats(f.per_leg_dev);
   }
   const PerLegIdentifiability ident = per_leg_identifiability(motion, *machine);
