@@ -94,11 +94,25 @@ std::shared_ptr<const Machine> Machine::with_masses_scaled(double factor) const 
   return with_parameters(p);
 }
 
-std::shared_ptr<const Machine> Machine::with_payload(double kg) const {
-  ParameterSet p = params_;
+std::shared_ptr<const Machine> Machine::with_payload(double kg, double gyration_m) const {
+  return with_parameters(with_payload(params_, kg, gyration_m));
+}
+
+ParameterSet Machine::with_payload(ParameterSet p, double kg, double gyration_m) const {
   const std::size_t i = p.index(platform_mass_parameter());
   p.set(i, p.at(i) + kg);
-  return with_parameters(p);
+  if (gyration_m != 0.0) {
+    const std::vector<std::string> inertia = platform_inertia_parameters();
+    if (!(gyration_m > 0.0) || inertia.empty())
+      throw ParameterError(
+          "payload.radius_of_gyration_m", gyration_m,
+          inertia.empty() ? "the machine's platform does not turn" : "must be non-negative");
+    for (const std::string& name : inertia) {
+      const std::size_t k = p.index(name);
+      p.set(k, p.at(k) + kg * gyration_m * gyration_m);
+    }
+  }
+  return p;
 }
 
 std::shared_ptr<const Machine> Machine::without_drive_inertia(double fraction) const {

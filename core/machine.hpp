@@ -218,8 +218,18 @@ class Machine {
   std::shared_ptr<const Machine> with_parameter(std::string_view name, double value) const;
   // Every Mass and Inertia parameter multiplied by `factor` (the controllers' perturbed model).
   std::shared_ptr<const Machine> with_masses_scaled(double factor) const;
-  // A payload (kg) added to the platform's mass (a true plant's unknown load).
-  std::shared_ptr<const Machine> with_payload(double kg) const;
+  // A payload (kg) added to the platform's mass (a true plant's unknown load), centred on the
+  // platform's centre of mass; on a machine whose platform turns, with the inertia of a body of
+  // radius of gyration `gyration_m` about each axis (kg gyration_m^2 added to each of
+  // platform_inertia_parameters()). Throws as with_parameters, and ParameterError for a
+  // negative gyration_m or a non-zero one on a machine without platform inertia parameters.
+  std::shared_ptr<const Machine> with_payload(double kg, double gyration_m = 0.0) const;
+  // The parameters of with_payload on the parameter set `p` of this machine's type (throws
+  // ParameterError for the gyration as with_payload).
+  ParameterSet with_payload(ParameterSet p, double kg, double gyration_m) const;
+  // The parameters holding the platform's principal moments of inertia about its centre of mass
+  // (kg m^2); none for a machine whose platform only translates.
+  virtual std::vector<std::string> platform_inertia_parameters() const { return {}; }
   // The same machine with a prototype whose distal links (legs, forearms) are two point masses,
   // a fraction w (the simplified model's) of each link's mass at its platform end and 1 - w at
   // its actuated end: the prototype the simplified model describes exactly (a test of both).

@@ -28,6 +28,7 @@ inline constexpr RandomStream kRandomStreams[] = {
     {4, "montecarlo.payload"},
     {7, "montecarlo.initial_position"},
     {8, "montecarlo.joint_noise"},
+    {26, "montecarlo.initial_orientation"},
     // The Delta's drawn parameters.
     {9, "delta.masses.m_platform"},
     {10, "delta.masses.m_arm"},

@@ -87,7 +87,8 @@ steps() {
     --out results/delta/montecarlo/default
   # The Gough-Stewart platform (docs/MODEL.md section 10) under results/hexapod/: its point
   # commands, the model validation (and, on three altered prototypes, which part of the legs'
-  # dynamics the point masses miss), Table 2 on both plants, adaptive control and Fig. 15.
+  # dynamics the point masses miss), Table 2 on both plants, adaptive control, Fig. 15, Monte
+  # Carlo and the gains under the machine's limits.
   point_steps hexapod_ "$hexapod" results/hexapod 0.5
   step hexapod_validate_model "$pkmlab" validate-model \
     --config experiments/configs/hexapod_validation.toml --results results/hexapod
@@ -109,6 +110,9 @@ steps() {
     --results results/hexapod
   step hexapod_optimise_w_control "$pkmlab" optimise-w-control \
     --config experiments/configs/hexapod_w_control.toml --results results/hexapod
+  step hexapod_montecarlo "$pkmlab" montecarlo --config experiments/configs/hexapod_montecarlo.toml \
+    --out results/hexapod/montecarlo/default
+  gains_steps "hexapod_" experiments/configs/hexapod_gains.toml results/hexapod idc ridc pbrc
   # The realistic machine (docs/MODEL.md section 7): Table 2 beside the ideal one, each effect
   # alone, Monte Carlo with the effects drawn, the gains with the structural mode in the plant,
   # the paper's 6 Hz as a drive mode; then the Delta's.

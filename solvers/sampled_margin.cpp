@@ -34,11 +34,9 @@ class Linearisation {
         nv_(path_.nv),
         nx_(path_.mechanical_size()),
         nq_(plant.machine().nq()),
-        n_(nx_ + np_) {
-    if (npose_ != nv_)
-      throw Error(
-          "sampled-data margin: the linearisation perturbs the pose's coordinates, which needs a "
-          "vector task space (this machine's has orientation)");
+        n_(nx_ + np_),
+        nl_(2 * nv_ + np_),
+        space_(plant.machine().task_space()) {
     path_.joint_limits = false;  // a linearisation, not a run
     const effects::SampledSensing& s = sensor_.options().sampled;
     // What the sensing reads of its past (core/effects/sensing.hpp): the positions up to
@@ -53,7 +51,7 @@ class Linearisation {
     controller_ = &controller;
   }
 
-  int dimension() const { return n_ + h_; }
+  int dimension() const { return nl_ + h_; }
 
   // The one-period map at t.
   MatrixXd map(double t) {
@@ -67,18 +65,20 @@ class Linearisation {
     }
     const VectorXd y = nominal_state(t);  // after the memory's: the controller's states at t
     const VectorXd m0 = pack(h0);
+    // The state in local coordinates about y (a chart frozen at y's pose: xi = (dx, v, plant's),
+    // the pose y's (+) dx; on a vector task space the pose's coordinates themselves, less y's).
     // The sensing-and-control path: u = f (3), and the memory after the instant.
-    MatrixXd Fy(nq_, n_), Fm(nq_, h_), My(h_, n_), Mm(h_, h_);
-    VectorXd yp = y, mp = m0;
-    for (int j = 0; j < n_ + h_; ++j) {
-      const bool in_y = j < n_;
-      double& v = in_y ? yp(j) : mp(j - n_);
-      const double base = v, d = step_ * std::max(1.0, std::abs(base));
+    MatrixXd Fy(nq_, nl_), Fm(nq_, h_), My(h_, nl_), Mm(h_, h_);
+    VectorXd xi = VectorXd::Zero(nl_), mp = m0;
+    for (int j = 0; j < nl_ + h_; ++j) {
+      const bool in_y = j < nl_;
+      double& v = in_y ? xi(j) : mp(j - nl_);
+      const double base = v, d = step_ * std::max(1.0, std::abs(in_y ? at(y, j) : base));
       v = base + d;
-      const JointVector fp = control(t, yp, memory(h0, mp));
+      const JointVector fp = control(t, in_y ? global(y, xi) : y, memory(h0, mp));
       const VectorXd mpl = pack(path_.sensor_data->history);
       v = base - d;
-      const JointVector fm = control(t, yp, memory(h0, mp));
+      const JointVector fm = control(t, in_y ? global(y, xi) : y, memory(h0, mp));
       const VectorXd mmi = pack(path_.sensor_data->history);
       v = base;
       const JointVector df = (fp - fm) / (2.0 * d);
@@ -86,34 +86,33 @@ class Linearisation {
         Fy.col(j) = df;
         if (h_ > 0) My.col(j) = (mpl - mmi) / (2.0 * d);
       } else {
-        Fm.col(j - n_) = df;
-        Mm.col(j - n_) = (mpl - mmi) / (2.0 * d);
+        Fm.col(j - nl_) = df;
+        Mm.col(j - nl_) = (mpl - mmi) / (2.0 * d);
       }
     }
     const JointVector f0 = control(t, y, memory(h0, m0));
-    // The plant under the held command: y_dot = a(y, f), linearised; then over one period
+    // The plant under the held command: xi_dot = a(xi, f), linearised; then over one period
     // exp([A B; 0 0] T) = [Ad Bd; 0 I].
-    MatrixXd aug = MatrixXd::Zero(n_ + nq_, n_ + nq_);
-    VectorXd u = y;
+    MatrixXd aug = MatrixXd::Zero(nl_ + nq_, nl_ + nq_);
     JointVector fu = f0;
-    for (int j = 0; j < n_ + nq_; ++j) {
-      const bool in_y = j < n_;
-      double& v = in_y ? u(j) : fu(j - n_);
-      const double base = v, d = step_ * std::max(1.0, std::abs(base));
+    for (int j = 0; j < nl_ + nq_; ++j) {
+      const bool in_y = j < nl_;
+      double& v = in_y ? xi(j) : fu(j - nl_);
+      const double base = v, d = step_ * std::max(1.0, std::abs(in_y ? at(y, j) : base));
       v = base + d;
-      const VectorXd ap = rate(t, u, fu);
+      const VectorXd ap = local_rate(t, y, xi, fu);
       v = base - d;
-      const VectorXd am = rate(t, u, fu);
+      const VectorXd am = local_rate(t, y, xi, fu);
       v = base;
-      aug.col(j).head(n_) = (ap - am) / (2.0 * d);
+      aug.col(j).head(nl_) = (ap - am) / (2.0 * d);
     }
     const MatrixXd E = (aug * period_).exp();
-    const MatrixXd Ad = E.topLeftCorner(n_, n_), Bd = E.topRightCorner(n_, nq_);
-    MatrixXd Phi(n_ + h_, n_ + h_);
-    Phi.topLeftCorner(n_, n_) = Ad + Bd * Fy;
+    const MatrixXd Ad = E.topLeftCorner(nl_, nl_), Bd = E.topRightCorner(nl_, nq_);
+    MatrixXd Phi(nl_ + h_, nl_ + h_);
+    Phi.topLeftCorner(nl_, nl_) = Ad + Bd * Fy;
     if (h_ > 0) {
-      Phi.topRightCorner(n_, h_) = Bd * Fm;
-      Phi.bottomLeftCorner(h_, n_) = My;
+      Phi.topRightCorner(nl_, h_) = Bd * Fm;
+      Phi.bottomLeftCorner(h_, nl_) = My;
       Phi.bottomRightCorner(h_, h_) = Mm;
     }
     return Phi;
@@ -140,7 +139,7 @@ class Linearisation {
     if (nc_ > 0) controller_->initial_state(z_.data());
     if (operating_point_) {
       const MarginOptions::OperatingPoint op = operating_point_(t);
-      if (op.e.size() == nv_) y.head(npose_) -= op.e;
+      if (op.e.size() == nv_) y.head(npose_) = space_.step(y.head(npose_), -op.e);
       if (op.edot.size() == nv_) y.segment(npose_, nv_) -= op.edot;
       if (nc_ > 0 && static_cast<int>(op.z.size()) == nc_)
         for (int k = 0; k < nc_; ++k) z_(k) = op.z[static_cast<std::size_t>(k)];
@@ -154,6 +153,34 @@ class Linearisation {
     return y;
   }
 
+  // The value at local coordinate j that sets the finite-difference step's scale: the pose's
+  // coordinate itself on a vector task space (as y holds it), 0 for a rotation's, else y's.
+  double at(const VectorXd& y, int j) const {
+    if (j < nv_) return npose_ == nv_ || j < 3 ? y(j) : 0.0;
+    return y(j + npose_ - nv_);
+  }
+  // The state y (+) xi: the pose stepped by xi's first nv values, the rest added (only where xi
+  // is not zero, so that the other coordinates keep their bits, the sign of a zero included).
+  const VectorXd& global(const VectorXd& y, const VectorXd& xi) {
+    g_ = y;
+    const int pose_from = npose_ == nv_ ? 0 : nv_;
+    if (npose_ != nv_) g_.head(npose_) = space_.step(y.head(npose_), xi.head(nv_));
+    for (int k = pose_from; k < nl_; ++k)
+      if (xi(k) != 0.0) g_(k + (k < nv_ ? 0 : npose_ - nv_)) += xi(k);
+    return g_;
+  }
+  // xi_dot at y (+) xi under the held command f: the chart's rate of the pose (on SO(3) frozen at
+  // y's rotation, R = exp([phi]) R_y: phi_dot = J_l(phi)^-1 omega = omega - phi x omega / 2 +
+  // phi x (phi x omega) / 12 + O(phi^3)), then the plant's rates.
+  VectorXd local_rate(double t, const VectorXd& y, const VectorXd& xi, const JointVector& f) {
+    VectorXd r = rate(t, global(y, xi), f);
+    if (npose_ != nv_) {
+      const Vec3 phi = xi.segment<3>(3), w = r.segment<3>(3);
+      r.segment<3>(3) = w - 0.5 * phi.cross(w) + phi.cross(phi.cross(w)) / 12.0;
+    }
+    return r;
+  }
+
   // The command at the instant t from the plant's state y and the sensing memory `h` (nullptr:
   // keep the path's own); the memory after the instant is left in the path's sensor data.
   JointVector control(double t, const VectorXd& y, const SensingHistory* h) {
@@ -164,15 +191,16 @@ class Linearisation {
     return path_.forces(t, full_.data(), nc_ > 0 ? zdot_.data() : nullptr);
   }
 
-  // The plant's rates (x_dot, x_ddot, internal) under the held command f.
+  // The plant's rates (v, x_ddot, internal) at the state y under the held command f, in the
+  // local coordinates' layout (nv + nv + np; on a vector task space v = x_dot).
   VectorXd rate(double t, const VectorXd& y, const JointVector& f) {
     path_.true_kinematics(y.head(npose_));
-    VectorXd r = VectorXd::Zero(n_);
+    VectorXd r = VectorXd::Zero(nl_);
     const TaskVector xdot = y.segment(npose_, nv_);
     const TaskVector xddot =
-        plant_.dynamics(t, *path_.s_true, xdot, f, y.data() + nx_, r.data() + nx_);
-    r.head(npose_) = xdot;
-    r.segment(npose_, nv_) = xddot;
+        plant_.dynamics(t, *path_.s_true, xdot, f, y.data() + nx_, r.data() + 2 * nv_);
+    r.head(nv_) = xdot;
+    r.segment(nv_, nv_) = xddot;
     return r;
   }
 
@@ -208,9 +236,10 @@ class Linearisation {
   double period_, step_;
   std::function<MarginOptions::OperatingPoint(double)> operating_point_;
   const Controller* controller_ = nullptr;
-  int np_, nc_, npose_, nv_, nx_, nq_, n_, memory_ = 0, h_ = 0;
+  int np_, nc_, npose_, nv_, nx_, nq_, n_, nl_, memory_ = 0, h_ = 0;
+  const TaskSpace& space_;
   bool rates_ = false, filter_ = false;
-  VectorXd z_, zdot_, full_;
+  VectorXd z_, zdot_, full_, g_;
   SensingHistory scratch_;
 };
 

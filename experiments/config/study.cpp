@@ -50,16 +50,17 @@ std::optional<Distribution> read_absolute(const TomlTable& sec, const std::strin
   return Distribution::normal(mean, sigma);
 }
 
-// Zero-mean error of each axis: "uniform" half_width_mm or "normal" sigma_mm (m out).
-Distribution read_position_error(const TomlTable& sec) {
+// Zero-mean error of each axis: "uniform" half_width<unit> or "normal" sigma<unit>, times
+// `scale` (to SI).
+Distribution read_axis_error(const TomlTable& sec, const std::string& unit, double scale) {
   if (!sec.present()) return Distribution::fixed(0.0);
   const std::string kind = sec.choice("distribution", {"fixed", "uniform", "normal"});
   if (kind == "fixed") return Distribution::fixed(0.0);
   if (kind == "uniform") {
-    const double h = sec.non_negative("half_width_mm") * 1e-3;
+    const double h = sec.non_negative("half_width" + unit) * scale;
     return Distribution::uniform(-h, h);
   }
-  return Distribution::normal(0.0, sec.non_negative("sigma_mm") * 1e-3);
+  return Distribution::normal(0.0, sec.non_negative("sigma" + unit) * scale);
 }
 
 bool plain_key(const std::string& s) {
@@ -188,8 +189,20 @@ StudyConfig read_study_config(const TomlTable& root) {
                     "(simulation.plant = \"rigid\")");
     p.parameters.push_back(d);
   }
-  p.payload_kg = read_absolute(v.sub("payload"), "_kg", -1e3, 1e3).value_or(Distribution::fixed(0));
-  p.initial_position_m = read_position_error(v.sub("initial_position"));
+  const bool orientation = cfg.sim.machine.machine->task_space().has_orientation();
+  const TomlTable payload = v.sub("payload");
+  p.payload_kg = read_absolute(payload, "_kg", -1e3, 1e3).value_or(Distribution::fixed(0));
+  if (payload.contains("radius_of_gyration_mm")) {
+    if (cfg.sim.machine.machine->platform_inertia_parameters().empty())
+      throw payload.error("radius_of_gyration_mm",
+                          "the machine's platform does not turn: a payload's inertia has no "
+                          "effect on it");
+    p.payload_gyration_m = payload.number_in("radius_of_gyration_mm", 0.0, 1e4) * 1e-3;
+  }
+  p.initial_position_m = read_axis_error(v.sub("initial_position"), "_mm", 1e-3);
+  if (v.sub("initial_orientation").present() && !orientation)
+    throw v.error("initial_orientation", "the machine's task space has no orientation");
+  p.initial_orientation_rad = read_axis_error(v.sub("initial_orientation"), "_deg", kPi / 180.0);
   const TomlTable noise = v.sub("measurement_noise");
   if (noise.present()) {
     p.noise_sigma_m = noise.non_negative("sigma_um") * 1e-6;

@@ -15,9 +15,15 @@
 //     absolute (a fraction such as the leg's centre of mass c, in [0, 1]):
 //               "uniform": low, high;  "normal": mean, sigma
 //   [vary.payload]            unknown payload on the platform, added to the TRUE platform mass:
-//               "uniform": low_kg, high_kg;  "normal": mean_kg, sigma_kg
+//               "uniform": low_kg, high_kg;  "normal": mean_kg, sigma_kg;
+//               radius_of_gyration_mm (0): a machine whose platform turns (the hexapod) gets
+//               the payload's inertia m k^2 about each platform axis, centred on the platform's
+//               centre of mass
 //   [vary.initial_position]   x(0) - x_d(0), each axis independently:
 //               "uniform": half_width_mm;  "normal": sigma_mm
+//   [vary.initial_orientation]  a machine with orientation: the initial rotation error
+//               R(0) = exp([r]) R_d(0), each component of r (world frame) independently:
+//               "uniform": half_width_deg;  "normal": sigma_deg
 //   [vary.measurement_noise]  white noise on q: sigma_um, hold_ms (core/joint_noise.hpp)
 //   [robust_design]           controller, parameters (numeric keys of its section), lower,
 //                             upper, start (default: the section's values, else the box's
@@ -50,7 +56,9 @@ struct ParameterDraw {
 struct Perturbations {
   std::vector<ParameterDraw> parameters;  // every drawable parameter of the machine, spec order
   Distribution payload_kg;                // added to the true platform mass
+  double payload_gyration_m = 0.0;        // the payload's radius of gyration about each axis
   Distribution initial_position_m;        // per axis
+  Distribution initial_orientation_rad;   // per component of the rotation vector
   double noise_sigma_m = 0.0;             // joint noise standard deviation; 0 = none
   double noise_hold_s = 1e-3;
   EffectDraws effects;  // the [effects.*] values drawn (config/effects.hpp); none by default
@@ -95,6 +103,8 @@ StudyConfig read_study_config(const TomlTable& root);
 inline constexpr std::uint64_t kStreamPayload = random_stream("montecarlo.payload"),
                                kStreamInitialPosition =
                                    random_stream("montecarlo.initial_position"),
-                               kStreamNoise = random_stream("montecarlo.joint_noise");
+                               kStreamNoise = random_stream("montecarlo.joint_noise"),
+                               kStreamInitialOrientation =
+                                   random_stream("montecarlo.initial_orientation");
 
 }  // namespace pkmlab

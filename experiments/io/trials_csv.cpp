@@ -63,7 +63,7 @@ std::vector<std::pair<const char*, double>> trial_effect_cells(const EffectDraws
 
 std::vector<std::string> trial_csv_columns(const ParameterSpecs& specs,
                                            const std::vector<std::string>& effect_columns,
-                                           bool saturation, bool sampled) {
+                                           bool saturation, bool sampled, bool orientation) {
   std::vector<std::string> cols = {"trial",  "controller", "status",
                                    "reason", "failed_in",  "failure_t_s"};
   for (const ParameterSpec& s : specs)
@@ -72,27 +72,17 @@ std::vector<std::string> trial_csv_columns(const ParameterSpecs& specs,
   for (const ParameterSpec& s : specs)
     if (drawn_other(s)) cols.push_back(s.column);
   cols.insert(cols.end(), {"x0_error_x_mm", "x0_error_y_mm", "x0_error_z_mm"});
+  if (orientation)
+    cols.insert(cols.end(), {"x0_error_rx_mrad", "x0_error_ry_mrad", "x0_error_rz_mrad"});
   cols.insert(cols.end(), effect_columns.begin(), effect_columns.end());
-  cols.insert(cols.end(), {"settled",
-                           "t_s_s",
-                           "e_max_mm",
-                           "e_tol_mm",
-                           "edot_max_mm_s",
-                           "edot_tol_mm_s",
-                           "e_max_run_mm",
-                           "verdict",
-                           "osc_frequency_hz",
-                           "osc_amplitude_mm",
-                           "osc_command_percent",
-                           "peak_force_N",
-                           "steps",
-                           "rhs_evals",
-                           "error_test_fails",
-                           "nonlin_conv_fails",
-                           "fk_calls",
-                           "fk_iterations",
-                           "forced_steps",
-                           "forced_rhs_evals"});
+  cols.insert(cols.end(), {"settled", "t_s_s", "e_max_mm", "e_tol_mm", "edot_max_mm_s",
+                           "edot_tol_mm_s", "e_max_run_mm"});
+  if (orientation)
+    for (const std::string& c : split(kRotationCsvColumns)) cols.push_back(c);
+  cols.insert(cols.end(),
+              {"verdict", "osc_frequency_hz", "osc_amplitude_mm", "osc_command_percent",
+               "peak_force_N", "steps", "rhs_evals", "error_test_fails", "nonlin_conv_fails",
+               "fk_calls", "fk_iterations", "forced_steps", "forced_rhs_evals"});
   if (saturation) cols.push_back("saturated_s");
   if (sampled) cols.insert(cols.end(), {"margin_radius", "margin_frequency_hz"});
   return cols;
@@ -114,7 +104,8 @@ std::vector<std::string> trial_csv_draw_cells(const TrialDraw& d) {
   c.push_back(num(d.moving_mass_error_percent));
   for (std::size_t i = 0; i < specs.size(); ++i)
     if (drawn_other(specs[i])) c.push_back(num(d.parameters.at(i)));
-  for (int i = 0; i < 3; ++i) c.push_back(num(1e3 * d.initial_offset_m(i)));
+  for (Eigen::Index i = 0; i < d.initial_offset.size(); ++i)
+    c.push_back(num(1e3 * d.initial_offset(i)));
   for (double v : d.effect_values) c.push_back(num(v));
   return c;
 }
@@ -132,6 +123,7 @@ std::string trial_csv_row(const TrialDraw& d, const std::string& key, const Tria
   } else {
     s += ",,,,,,,";
   }
+  if (d.initial_offset.size() > 3) s += rotation_csv_cells(o.metrics) + ",";
   s += stability_csv_cells(o.stability, o.failed_in != "machine" && o.failed_in != "run") + ",";
   s += (o.ok ? num(o.peak_force_N) : "") + ",";
   s += fmt::format("{},{},{},{},{},{},{},{}", o.run.steps, o.run.rhs_evals, o.run.error_test_fails,

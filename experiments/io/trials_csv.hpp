@@ -17,14 +17,18 @@ namespace pkmlab {
 
 // The columns for a machine's parameters: trial, controller, status, reason, failed_in,
 // failure_t_s, the drawable masses, payload_kg, moving_mass_error_percent, the other drawable
-// parameters, the initial errors, the metrics and the solver statistics.
+// parameters, the initial errors, the metrics and the solver statistics. With orientation (the
+// hexapod) the initial rotation error follows the position's (x0_error_rx_mrad, .._ry_mrad,
+// .._rz_mrad: the rotation vector's components, world frame) and the rotations' metrics
+// (kRotationCsvColumns) the translations'.
 // With effects on (config/effects.hpp), the drawn effects' values follow the initial errors
 // (trial_effect_columns) and saturated_s (the time an actuator spent saturated) ends the row when
 // the plant limits its force, then (sampled-data control) the margin's margin_radius,
 // margin_frequency_hz: columns that exist only when their effect is on.
 std::vector<std::string> trial_csv_columns(const ParameterSpecs& specs,
                                            const std::vector<std::string>& effect_columns = {},
-                                           bool saturation = false, bool sampled = false);
+                                           bool saturation = false, bool sampled = false,
+                                           bool orientation = false);
 // The drawn effects' cells of one trial (column name, value), in this order: friction_coulomb,
 // passive_friction_coulomb, actuator_bandwidth_hz, mode_frequency_hz, mode_damping_ratio,
 // encoder_resolution (joint units per count), delay_periods; each only when it is drawn. The

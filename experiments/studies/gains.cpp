@@ -18,7 +18,7 @@
 
 namespace pkmlab {
 
-double metric_value(const Table2Metrics& m, const std::string& metric) {
+double metric_value(const ErrorExtrema& m, const std::string& metric) {
   if (metric == "e_max") return m.e_max;
   if (metric == "e_tol") return m.e_tol;
   if (metric == "edot_max") return m.edot_max;
@@ -91,12 +91,16 @@ GainStudy::GainStudy(const SimulationConfig& cfg, const TomlTable& section,
         name_, reference_.failure_kind, reference_.failure_message));
   ref_metric_ = metric_value(*reference_.metrics, objective_.metric);
   ref_ts_ = reference_.t_s_used;
-  if (!(ref_metric_ > 0.0) || !(ref_ts_ > 0.0))
-    throw Error(
-        fmt::format("{}: the reference's {} = {} and t_s = {} must be positive to "
-                    "normalise the objective",
-                    name_, objective_.metric, ref_metric_, ref_ts_));
-  reference_.objective = 1.0 + objective_.ts_weight;
+  if (reference_.metrics->rotation)
+    ref_rotation_ = metric_value(*reference_.metrics->rotation, objective_.metric);
+  if (!(ref_metric_ > 0.0) || !(ref_ts_ > 0.0) || (ref_rotation_ && !(*ref_rotation_ > 0.0)))
+    throw Error(fmt::format(
+        "{}: the reference's {} = {}{} and t_s = {} must be positive to normalise the "
+        "objective",
+        name_, objective_.metric, ref_metric_,
+        ref_rotation_ ? fmt::format(" (rotations {})", *ref_rotation_) : std::string(), ref_ts_));
+  reference_.objective =
+      1.0 + (ref_rotation_ ? objective_.rotation_weight : 0.0) + objective_.ts_weight;
 }
 
 std::unique_ptr<Controller> GainStudy::build(const std::optional<std::vector<double>>& x) const {
@@ -132,9 +136,14 @@ GainEvaluation GainStudy::evaluate(const std::optional<std::vector<double>>& x) 
       ev.failure_message = o.stability.reason;
       ev.objective = objective_.failure_penalty;
     } else {
-      ev.objective = ref_metric_ > 0.0 ? metric_value(*o.metrics, objective_.metric) / ref_metric_ +
-                                             objective_.ts_weight * ev.t_s_used / ref_ts_
-                                       : 0.0;  // the reference itself (normalised afterwards)
+      ev.objective = 0.0;  // the reference itself (normalised afterwards)
+      if (ref_metric_ > 0.0) {
+        ev.objective = metric_value(*o.metrics, objective_.metric) / ref_metric_ +
+                       objective_.ts_weight * ev.t_s_used / ref_ts_;
+        if (ref_rotation_)
+          ev.objective += objective_.rotation_weight *
+                          metric_value(*o.metrics->rotation, objective_.metric) / *ref_rotation_;
+      }
     }
   } else {
     ev.failure_kind = o.failure_kind();
@@ -197,28 +206,35 @@ std::string GainStudy::verdict(const GainEvaluation& best) const {
     why_paper += fmt::format("{}its sampled-data margin's spectral radius {:.4f} exceeds {:.4f}",
                              why_paper.empty() ? "" : " and ", paper.margin.spectral_radius,
                              paper.margin.radius_limit * (1.0 - lim.margin_min));
-  const double pm = 1e3 * metric_value(*paper.metrics, metric);
   if (!best_feasible) return "no feasible point was found: every evaluation violated a constraint";
-  const double bm = 1e3 * metric_value(*best.metrics, metric);
+  // "<metric> B mm against P mm" (and the rotations' in mrad).
+  const auto compared = [&] {
+    std::string t = fmt::format("{} {:.4f} mm against {:.4f} mm", metric,
+                                1e3 * metric_value(*best.metrics, metric),
+                                1e3 * metric_value(*paper.metrics, metric));
+    if (best.metrics->rotation && paper.metrics->rotation)
+      t += fmt::format(", rotations {:.4f} mrad against {:.4f} mrad",
+                       1e3 * metric_value(*best.metrics->rotation, metric),
+                       1e3 * metric_value(*paper.metrics->rotation, metric));
+    return t;
+  };
   if (!paper_feasible) {
     if (best.objective < paper.objective)
       return fmt::format(
           "improves on the {}, which moreover violate the machine's limits ({}): "
-          "J = {:.4f} against {:.4f} ({} {:.4f} mm against {:.4f} mm, t_s {:.3f} s against "
-          "{:.3f} s)",
-          ref_label_, why_paper, best.objective, paper.objective, metric, bm, pm, best.t_s_used,
+          "J = {:.4f} against {:.4f} ({}, t_s {:.3f} s against {:.3f} s)",
+          ref_label_, why_paper, best.objective, paper.objective, compared(), best.t_s_used,
           paper.t_s_used);
     return fmt::format(
         "does not improve on the {}, because those violate the machine's limits "
-        "({}): the best feasible point has J = {:.4f} against the {} {:.4f} ({} {:.4f} mm "
-        "against {:.4f} mm); the gap is the price of respecting the limits",
-        ref_label_, why_paper, best.objective, owner_label(), paper.objective, metric, bm, pm);
+        "({}): the best feasible point has J = {:.4f} against the {} {:.4f} ({}); the gap is "
+        "the price of respecting the limits",
+        ref_label_, why_paper, best.objective, owner_label(), paper.objective, compared());
   }
   if (best.objective < paper.objective)
     return fmt::format(
-        "improves on the {}: J = {:.4f} against {:.4f} ({} {:.4f} mm against {:.4f} "
-        "mm, t_s {:.3f} s against {:.3f} s)",
-        ref_label_, best.objective, paper.objective, metric, bm, pm, best.t_s_used, paper.t_s_used);
+        "improves on the {}: J = {:.4f} against {:.4f} ({}, t_s {:.3f} s against {:.3f} s)",
+        ref_label_, best.objective, paper.objective, compared(), best.t_s_used, paper.t_s_used);
   return fmt::format(
       "does not improve on the {} within the budget: the best feasible J = {:.4f} "
       "against the {} {:.4f} (the {} are feasible; a larger budget or another "

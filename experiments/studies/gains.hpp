@@ -23,7 +23,10 @@
 //
 // Objective (minimised): J = m / m_ref + ts_weight t_s / t_s,ref, with m the chosen Table-2
 // metric (default e_max, over t >= t_s) and the reference the paper's gains (so J_ref =
-// 1 + ts_weight). A loop that does not settle within the run counts t_s = t_end.
+// 1 + ts_weight). A loop that does not settle within the run counts t_s = t_end. On a machine
+// with orientation the rotations' metric enters beside the translations', each normalised by
+// the reference's: J = m / m_ref + rotation_weight m_rot / m_rot,ref + ts_weight t_s / t_s,ref
+// (J_ref = 1 + rotation_weight + ts_weight).
 #pragma once
 
 #include <memory>
@@ -61,9 +64,10 @@ struct MachineLimits {
 struct GainObjective {
   std::string metric = "e_max";  // "e_max" | "e_tol" | "edot_max" | "edot_tol"
   double ts_weight = 0.1;        // >= 0
+  double rotation_weight = 1.0;  // >= 0; used on a machine with orientation only
   double failure_penalty = 1e3;  // J of a failed closed loop (J_ref = 1 + ts_weight)
 };
-double metric_value(const Table2Metrics& m, const std::string& metric);  // SI
+double metric_value(const ErrorExtrema& m, const std::string& metric);  // SI
 
 // One closed-loop evaluation of a controller.
 struct GainEvaluation {
@@ -167,6 +171,7 @@ class GainStudy {
   ClosedLoopSimulator sim_;
   GainEvaluation reference_;
   double ref_metric_ = 0, ref_ts_ = 0;
+  std::optional<double> ref_rotation_;  // the reference's rotation metric (rad), with orientation
   std::vector<GainEvaluation> evals_;
 };
 

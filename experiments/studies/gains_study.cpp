@@ -108,6 +108,10 @@ GainsStudyResult run_gains_study(const TomlTable& root, const std::string& confi
   GainObjective obj;
   obj.metric = og.choice("metric", {"e_max", "e_tol", "edot_max", "edot_tol"}, "e_max");
   obj.ts_weight = og.non_negative("ts_weight", 0.1);
+  const bool orientation = cfg.machine.machine->task_space().has_orientation();
+  if (og.contains("rotation_weight") && !orientation)
+    throw og.error("rotation_weight", "the machine's task space has no orientation");
+  obj.rotation_weight = og.non_negative("rotation_weight", 1.0);
   obj.failure_penalty = og.positive("failure_penalty", 1e3);
   const std::string ref_label = og.string("reference_label", "paper's gains");
   const std::vector<std::string> names = og.string_set("controllers");
@@ -191,10 +195,15 @@ GainsStudyResult run_gains_study(const TomlTable& root, const std::string& confi
        {{"metric", obj.metric},
         {"ts_weight", obj.ts_weight},
         {"failure_penalty", obj.failure_penalty},
-        {"formula",
-         "J = metric / metric_paper + ts_weight * t_s / t_s_paper (t_s = t_end when "
-         "not settled); the " +
-             ref_label + " have J = 1 + ts_weight"}}},
+        {"rotation_weight", orientation ? nlohmann::json(obj.rotation_weight) : nlohmann::json()},
+        {"formula", orientation
+                        ? "J = metric / metric_paper + rotation_weight * metric_rotations / "
+                          "metric_rotations_paper + ts_weight * t_s / t_s_paper (t_s = t_end when "
+                          "not settled); the " +
+                              ref_label + " have J = 1 + rotation_weight + ts_weight"
+                        : "J = metric / metric_paper + ts_weight * t_s / t_s_paper (t_s = t_end "
+                          "when not settled); the " +
+                              ref_label + " have J = 1 + ts_weight"}}},
       {"limits",
        {{"structural_resonance_hz", lim.structural_resonance_hz},
         {"bandwidth_fraction", lim.bandwidth_fraction},
@@ -228,11 +237,14 @@ GainsStudyResult run_gains_study(const TomlTable& root, const std::string& confi
   for (std::size_t i = 0; i < best.x.size(); ++i)
     xs += fmt::format("{}{} = {:.6g}", i ? ", " : "", study.parameters()[i].key, best.x[i]);
   std::string out = fmt::format(
-      "{}: {} -> J = {:.4f} ({}: {:.4f}{}), {} = {:.4f} mm, t_s = {}, "
+      "{}: {} -> J = {:.4f} ({}: {:.4f}{}), {} = {:.4f} mm{}, t_s = {}, "
       "bandwidth {}, peak force {:.2f} N; {} evaluations ({}), {:.2f} s\n",
       chosen->name, xs, best.objective, ref_label, paper.objective,
       paper_feasible ? "" : ", infeasible", obj.metric,
       best.metrics ? 1e3 * metric_value(*best.metrics, obj.metric) : NAN,
+      best.metrics && best.metrics->rotation
+          ? fmt::format(" ({:.4f} mrad)", 1e3 * metric_value(*best.metrics->rotation, obj.metric))
+          : std::string(),
       best.metrics && best.metrics->t_s ? fmt::format("{:.3f} s", *best.metrics->t_s)
                                         : "not settled",
       best.bandwidth_hz ? fmt::format("{:.3f} Hz", *best.bandwidth_hz) : "(no rule)",

@@ -5,6 +5,7 @@
 // masses, the payload sits on the platform).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <set>
@@ -248,6 +249,19 @@ TEST_P(MachineParameters, WithPayloadAddsToThePlatformMassAlone) {
   EXPECT_NEAR(loaded->moving_mass(q, 0.0), M0 + kg, 1e-14 * M0);
   // A sum of masses: linear in them.
   EXPECT_NEAR(m->moving_mass(m->with_masses_scaled(2.0)->parameters(), 0.0), 2 * M0, 1e-14 * M0);
+  // Its inertia goes to the platform's moments alone, where the platform turns; elsewhere it is
+  // refused (nothing would hold it).
+  const std::vector<std::string> moments = m->platform_inertia_parameters();
+  if (moments.empty()) {
+    EXPECT_THROW((void)m->with_payload(kg, 0.05), ParameterError);
+  } else {
+    const ParameterSet r = m->with_payload(kg, 0.05)->parameters();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const bool moment =
+          std::find(moments.begin(), moments.end(), p.specs()[i].name) != moments.end();
+      EXPECT_EQ(r.at(i), moment ? p.at(i) + kg * 0.05 * 0.05 : q.at(i)) << p.specs()[i].name;
+    }
+  }
 }
 
 // Machines of different types never mix: a kinematic state or a model of one is refused by the

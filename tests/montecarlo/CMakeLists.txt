@@ -1,7 +1,8 @@
 # Monte-Carlo studies (issue 5): the machinery (GoogleTest) and the command's guarantees (shell):
 # byte-identical trials.csv for any --jobs and MPI rank count, --resume after a killed run,
 # failed trials counted by reason.
-pkmlab_add_test(test_montecarlo SOURCES test_montecarlo.cpp LIBS pkm_experiments)
+pkmlab_add_test(test_montecarlo SOURCES test_montecarlo.cpp test_montecarlo_orientation.cpp
+                LIBS pkm_experiments)
 
 # The shell cases: level cli (the release pass).
 pkmlab_registered(cli cli_registered)

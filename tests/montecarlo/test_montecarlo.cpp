@@ -253,7 +253,7 @@ sigma_mm = 0.1
   b.draw(11, 4);  // other draws in between change nothing
   const TrialDraw e5 = b.draw(11, 5);
   EXPECT_EQ(d5.parameters["masses.m_l"], e5.parameters["masses.m_l"]);
-  EXPECT_EQ(d5.initial_offset_m, e5.initial_offset_m);
+  EXPECT_EQ(d5.initial_offset, e5.initial_offset);
   EXPECT_NE(d5.parameters["masses.m_l"], a.draw(11, 6).parameters["masses.m_l"]);
   EXPECT_NE(d5.parameters["masses.m_l"], a.draw(12, 5).parameters["masses.m_l"]);
   EXPECT_GE(d5.parameters["masses.m_l"], 0.906 * 0.8);
@@ -367,7 +367,7 @@ half_width_percent = 30.0
     const TrialDraw a = plain.draw(c0.seed, k), b = drawn.draw(c1.seed, k);
     EXPECT_EQ(a.parameters.values(), b.parameters.values()) << "trial " << k;
     EXPECT_EQ(a.payload_kg, b.payload_kg);
-    EXPECT_EQ(a.initial_offset_m, b.initial_offset_m);
+    EXPECT_EQ(a.initial_offset, b.initial_offset);
     EXPECT_TRUE(a.effect_values.empty());
     ASSERT_EQ(b.effect_values.size(), 1u);
     const double f = b.effect_values[0];
@@ -407,6 +407,13 @@ TEST(StudyConfig, RefusesBadFilesNamingTheField) {
             std::string::npos);
   EXPECT_NE(error_of("[vary.mass]\ndistribution = \"uniform\"\n").find("unknown key 'vary.mass'"),
             std::string::npos);
+  EXPECT_NE(error_of("[vary.initial_orientation]\ndistribution = \"normal\"\nsigma_deg = 1.0\n")
+                .find("vary.initial_orientation"),
+            std::string::npos);
+  std::string gyration = kStudy;
+  gyration.replace(gyration.find("high_kg = 0.0"), 13,
+                   "high_kg = 0.0\nradius_of_gyration_mm = 5.0");
+  EXPECT_NE(error_of("", gyration).find("does not turn"), std::string::npos);
   std::string zero = kStudy;
   zero.replace(zero.find("trials = 4"), 10, "trials = 0");
   EXPECT_NE(error_of("", zero).find("study.trials"), std::string::npos);

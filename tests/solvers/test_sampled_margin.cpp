@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "core/controllers/idc.hpp"
+#include "core/machines/hexapod/hexapod_machine.hpp"
 #include "core/machines/prc3/prc3_machine.hpp"
 #include "core/plant.hpp"
 #include "core/trajectories/hold.hpp"
@@ -72,17 +73,10 @@ Eigen::MatrixXd scalar_loop(const Case& c, double T) {
 
 class MarginClosedForm : public ::testing::TestWithParam<Case> {};
 
-TEST_P(MarginClosedForm, EigenvaluesOfTheDoubleIntegratorLoop) {
-  const Case& c = GetParam();
-  prc3::MachineParams mp;
-  mp.g = 0.0;
-  prc3::SimplifiedModel sm;
-  sm.g = 0.0;
-  const auto machine =
-      prc3::Prc3Machine::make(mp, prc3::RigidBodyModel::uniform_rods(mp.masses, mp.l, 0.0), sm);
-  const SimplifiedPlant plant(machine);
-  const InverseDynamicsController idc(machine, IdcGains{2 * kPi * c.omega_hz, c.zeta});
-  const HoldTrajectory hold(machine->home() + Vec3(0.01, -0.02, 0.005), 1.0);
+// The map of IDC on `plant` (its own exact model, no gravity) holding `hold`, against the scalar
+// loop's eigenvalues, each `axes` times.
+void expect_double_integrator_loops(const Case& c, const Plant& plant, const Controller& idc,
+                                    const Trajectory& hold, int axes) {
   SimulationOptions o;
   o.mode = ControlMode::Sampled;
   o.control_rate_hz = 1000.0;
@@ -97,12 +91,12 @@ TEST_P(MarginClosedForm, EigenvaluesOfTheDoubleIntegratorLoop) {
   const Eigen::VectorXcd got = Eigen::EigenSolver<Eigen::MatrixXd>(Phi, false).eigenvalues();
   const Eigen::VectorXcd want =
       Eigen::EigenSolver<Eigen::MatrixXd>(scalar_loop(c, T), false).eigenvalues();
-  // Every non-zero eigenvalue of the scalar loop is one of the map's, three times over.
+  // Every non-zero eigenvalue of the scalar loop is one of the map's, once per axis.
   for (Eigen::Index k = 0; k < want.size(); ++k) {
     if (std::abs(want(k)) < 1e-2) continue;
     int close = 0;
     for (Eigen::Index j = 0; j < got.size(); ++j) close += std::abs(got(j) - want(k)) < 1e-5;
-    EXPECT_GE(close, 3) << "eigenvalue " << want(k) << " of the scalar loop";
+    EXPECT_GE(close, axes) << "eigenvalue " << want(k) << " of the scalar loop";
   }
   // And nothing else: each of the map's non-zero eigenvalues is one of the scalar loop's.
   for (Eigen::Index j = 0; j < got.size(); ++j) {
@@ -119,7 +113,37 @@ TEST_P(MarginClosedForm, EigenvaluesOfTheDoubleIntegratorLoop) {
   if (std::string(c.name).find("unstable") != std::string::npos) {
     EXPECT_GT(want.cwiseAbs().maxCoeff(), 1.0) << "the case is meant to be unstable";
   }
-  RecordProperty("spectral_radius", std::to_string(m.spectral_radius));
+  ::testing::Test::RecordProperty("spectral_radius", std::to_string(m.spectral_radius));
+}
+
+TEST_P(MarginClosedForm, EigenvaluesOfTheDoubleIntegratorLoop) {
+  const Case& c = GetParam();
+  prc3::MachineParams mp;
+  mp.g = 0.0;
+  prc3::SimplifiedModel sm;
+  sm.g = 0.0;
+  const auto machine =
+      prc3::Prc3Machine::make(mp, prc3::RigidBodyModel::uniform_rods(mp.masses, mp.l, 0.0), sm);
+  const SimplifiedPlant plant(machine);
+  const InverseDynamicsController idc(machine, IdcGains{2 * kPi * c.omega_hz, c.zeta});
+  const HoldTrajectory hold(machine->home() + Vec3(0.01, -0.02, 0.005), 1.0);
+  expect_double_integrator_loops(c, plant, idc, hold, 3);
+}
+
+// The same on the hexapod, whose pose lives on R^3 x SO(3): the map is taken in local
+// coordinates (a chart at the held pose), and each of the six task-space directions, the three
+// rotations included, is the same double-integrator loop.
+TEST_P(MarginClosedForm, EigenvaluesOfTheDoubleIntegratorLoopOnSE3) {
+  const Case& c = GetParam();
+  const MachinePtr machine =
+      hexapod::make(ParameterSet(hexapod::parameter_specs()))->with_parameter("machine.g", 0.0);
+  const SimplifiedPlant plant(machine);
+  const InverseDynamicsController idc(machine, IdcGains{2 * kPi * c.omega_hz, c.zeta});
+  TaskVector off(6);
+  off << 0.01, -0.02, 0.005, 0.05, -0.03, 0.08;
+  const HoldTrajectory hold(machine->task_space().step(machine->home(), off), machine->task_space(),
+                            1.0);
+  expect_double_integrator_loops(c, plant, idc, hold, 6);
 }
 
 INSTANTIATE_TEST_SUITE_P(

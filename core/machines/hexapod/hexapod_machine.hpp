@@ -40,6 +40,9 @@ class HexapodMachine final : public Machine {
   MachinePtr with_parameters(const ParameterSet& p) const override;
   MachinePtr with_lumped_prototype() const override;
   std::string platform_mass_parameter() const override { return "masses.m_platform"; }
+  std::vector<std::string> platform_inertia_parameters() const override {
+    return {"inertia.platform_ixx", "inertia.platform_iyy", "inertia.platform_izz"};
+  }
   double moving_mass(const ParameterSet& p, double payload_kg) const override;
 
   TaskPose home() const override;

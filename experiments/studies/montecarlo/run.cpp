@@ -103,11 +103,15 @@ int replay_trial(Study& study, std::uint64_t seed, std::int64_t k, const fs::pat
     if (specs[i].draw != DrawMode::None)
       drawn += fmt::format("{} {:.6g}{}{}, ", specs[i].vary_key, d.parameters.at(i),
                            specs[i].unit.empty() ? "" : " ", specs[i].unit);
+  const TaskVector& x0 = d.initial_offset;
   fmt::print(
       "trial {} (seed {}): {}payload {:.6g} kg (moving-mass error {:+.3f} %), x0 error "
-      "[{:.4g}, {:.4g}, {:.4g}] mm\n",
-      k, seed, drawn, d.payload_kg, d.moving_mass_error_percent, 1e3 * d.initial_offset_m(0),
-      1e3 * d.initial_offset_m(1), 1e3 * d.initial_offset_m(2));
+      "[{:.4g}, {:.4g}, {:.4g}] mm{}\n",
+      k, seed, drawn, d.payload_kg, d.moving_mass_error_percent, 1e3 * x0(0), 1e3 * x0(1),
+      1e3 * x0(2),
+      x0.size() > 3
+          ? fmt::format(", [{:.4g}, {:.4g}, {:.4g}] mrad", 1e3 * x0(3), 1e3 * x0(4), 1e3 * x0(5))
+          : std::string());
   for (std::size_t c = 0; c < study.config().controllers.size(); ++c) {
     const StudyController& sc = study.config().controllers[c];
     TrackingOutcome keep;

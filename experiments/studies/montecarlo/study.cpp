@@ -35,7 +35,8 @@ Study::Study(const TomlTable& root, StudyConfig config, int workers)
       model_(scenario_.controller_model(cfg_.controller_mass_factor)),
       columns_(trial_csv_columns(scenario_.machine()->parameters().specs(), effect_columns(cfg_),
                                  cfg_.sim.effects.plant.actuator.force_limit > 0.0,
-                                 cfg_.sim.sim.mode == ControlMode::Sampled)) {
+                                 cfg_.sim.sim.mode == ControlMode::Sampled,
+                                 scenario_.machine()->task_space().has_orientation())) {
   if (workers < 1) throw Error("Study: need at least one worker");
   for (const StudyController& c : cfg_.controllers)
     specs_.push_back(read_controller(root_.sub("controllers").sub(c.key)));
@@ -112,8 +113,15 @@ TrialDraw Study::draw(std::uint64_t seed, std::int64_t k) const {
     }
   }
   d.payload_kg = value(p.payload_kg, kStreamPayload);
+  d.payload_gyration_m = p.payload_gyration_m;
+  const int nv = machine().nv();
+  d.initial_offset = TaskVector::Zero(nv);
   rng::CounterRng r0 = trial_rng(seed, k, kStreamInitialPosition);
-  for (int i = 0; i < 3; ++i) d.initial_offset_m(i) = p.initial_position_m.sample(r0);
+  for (int i = 0; i < 3; ++i) d.initial_offset(i) = p.initial_position_m.sample(r0);
+  if (nv > 3) {
+    rng::CounterRng r1 = trial_rng(seed, k, kStreamInitialOrientation);
+    for (int i = 3; i < nv; ++i) d.initial_offset(i) = p.initial_orientation_rad.sample(r1);
+  }
   d.noise_key = trial_rng(seed, k, kStreamNoise).next();
   d.effects = draw_effects(cfg_.sim.effects, p.effects, seed, k);
   for (const auto& cell : trial_effect_cells(p.effects, d.effects))
@@ -125,15 +133,13 @@ TrialDraw Study::draw(std::uint64_t seed, std::int64_t k) const {
 }
 
 MachinePtr Study::true_machine(const TrialDraw& d) const {
-  ParameterSet p = d.parameters;
-  const std::size_t i = p.index(machine().platform_mass_parameter());
-  p.set(i, p.at(i) + d.payload_kg);
-  return machine().with_parameters(p);
+  return machine().with_parameters(
+      machine().with_payload(d.parameters, d.payload_kg, d.payload_gyration_m));
 }
 
 SimulationOptions Study::options(const TrialDraw& d) const {
   SimulationOptions o = scenario_.options_with(d.effects.sensing);
-  o.initial_position_offset = d.initial_offset_m;
+  o.initial_position_offset = d.initial_offset;
   if (cfg_.vary.noise_sigma_m > 0.0)
     o.sensor.noise = JointNoise{cfg_.vary.noise_sigma_m, cfg_.vary.noise_hold_s, d.noise_key};
   return o;

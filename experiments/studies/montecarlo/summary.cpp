@@ -35,6 +35,14 @@ const MetricDef kMetrics[] = {
     {"peak_force_N", "peak force (N)"},
     {"rhs_evals", "RHS evaluations"},
 };
+// A machine with orientation's rotation metrics (trials.csv's kRotationCsvColumns).
+const MetricDef kRotationMetrics[] = {
+    {"e_max_mrad", "rotation e_max (mrad)"},
+    {"e_tol_mrad", "rotation e_tol (mrad)"},
+    {"edot_max_mrad_s", "rotation e_dot_max (mrad/s)"},
+    {"edot_tol_mrad_s", "rotation e_dot_tol (mrad/s)"},
+    {"e_max_run_mrad", "rotation max abs(e), whole run (mrad)"},
+};
 
 }  // namespace
 
@@ -82,8 +90,13 @@ std::vector<std::pair<std::string, std::string>> perturbation_lines(const StudyC
   };
   add_parameters(true);
   add("payload on the platform (true plant only)", describe(p.payload_kg, false, " kg"));
+  if (p.payload_gyration_m > 0.0)
+    out.emplace_back("payload's radius of gyration (its inertia m k^2 about each platform axis)",
+                     fmt::format("{:g} mm", 1e3 * p.payload_gyration_m));
   add_parameters(false);
   add("initial position error, each axis", describe(p.initial_position_m, false, " mm", 1e3));
+  add("initial orientation error, each component of the rotation vector",
+      describe(p.initial_orientation_rad, false, " deg", 180.0 / kPi));
   const EffectDraws& e = p.effects;
   add("friction of the actuated joints (x 1 + delta)", describe(e.friction, true, ""));
   add("friction of the passive joints (x 1 + delta)", describe(e.passive_friction, true, ""));
@@ -170,6 +183,9 @@ Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
   const double radius_limit =
       margin_radius_limit(cfg.sim.sim.control_rate_hz, cfg.sim.sim.t_end - cfg.sim.sim.t_start);
   std::string margin_line;
+  std::vector<MetricDef> metrics(std::begin(kMetrics), std::end(kMetrics));
+  if (std::find(t.columns.begin(), t.columns.end(), "e_max_mrad") != t.columns.end())
+    metrics.insert(metrics.end() - 2, std::begin(kRotationMetrics), std::end(kRotationMetrics));
   Summary s;
   nlohmann::json& j = s.json;
   j["study"] = cfg.name;
@@ -238,7 +254,7 @@ Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
       if (row[c_verdict] != "stable") ++undetermined;
       const bool is_settled = row[c_settled] == "1";
       if (is_settled) ++settled;
-      for (const MetricDef& m : kMetrics) {
+      for (const MetricDef& m : metrics) {
         const std::size_t i = t.col(m.column);
         if (std::string(m.column) == "t_s_s" && !is_settled) continue;
         values[m.column].push_back(t.number(r, i));
@@ -271,7 +287,7 @@ Summary summarise(const Study& study, std::uint64_t seed, std::int64_t trials,
     cj["settled"] = settled;
     cj["not_settled"] = ok - limit_cycles - settled;
     cj["metrics"] = nlohmann::json::object();
-    for (const MetricDef& m : kMetrics) {
+    for (const MetricDef& m : metrics) {
       const SampleStats st = sample_stats(values[m.column]);
       cj["metrics"][m.column] = stats_json(st);
       if (st.n > 0)

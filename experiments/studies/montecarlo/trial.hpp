@@ -18,9 +18,12 @@ namespace pkmlab {
 // The machine of one trial, as drawn.
 struct TrialDraw {
   std::int64_t trial = 0;
-  ParameterSet parameters;  // the true machine's (the platform mass without the payload)
-  double payload_kg = 0;    // on the platform (true plant only)
-  Vec3 initial_offset_m = Vec3::Zero();
+  ParameterSet parameters;        // the true machine's (the platform mass without the payload)
+  double payload_kg = 0;          // on the platform (true plant only)
+  double payload_gyration_m = 0;  // its radius of gyration (a platform that turns)
+  // x(0) - x_d(0) in the task space's coordinates: the position's (m), then, on a machine with
+  // orientation, the rotation vector r of R(0) = exp([r]) R_d(0) (rad, world frame).
+  TaskVector initial_offset;
   std::uint64_t noise_key = 0;
   EffectsConfig effects;  // the trial's [effects.*] (config/effects.hpp), drawn or as configured
   // The drawn effects' values, in the order of trial_effect_cells (empty without [vary.*] of an

@@ -15,10 +15,10 @@
 namespace pkmlab {
 namespace {
 
+using testing::as_hexapod;
 using testing::default_hexapod;
 using testing::hexapod_points;
 using testing::rel;
-using testing::as_hexapod;
 
 TEST(HexapodSimplifiedModel, RegressorTimesThetaIsTheModel) {
   const auto m = default_hexapod();
@@ -66,8 +66,7 @@ TEST(HexapodSimplifiedModel, StaticForcesAtHomeAreTheClosedForm) {
   const TaskVector zero = TaskVector::Zero(6);
   const double m_bar = 8.08 + 6.0 * 0.5 * (2.991 + 0.553);
   const JointVector f = m->simplified_inverse_dynamics(*s, zero, zero);
-  for (int i = 0; i < 6; ++i)
-    EXPECT_NEAR(f(i), m_bar * 9.81 * s->q(i) / (6.0 * 0.39), 1e-12) << i;
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(f(i), m_bar * 9.81 * s->q(i) / (6.0 * 0.39), 1e-12) << i;
 }
 
 // With a w_i per leg the point masses' wrench at rest is that of their weights summed by hand:
@@ -85,7 +84,8 @@ TEST(HexapodSimplifiedModel, PerLegFactorsGiveTheWeightsOfTheirPointMasses) {
     double mass = 8.08;
     Vec3 mc = Vec3::Zero();
     for (int i = 0; i < 6; ++i) mass += w(i) * ml, mc += w(i) * ml * hs.r[i];
-    const Eigen::VectorXd wrench = s->J.transpose() * m->per_leg_inverse_dynamics(*s, zero, zero, w);
+    const Eigen::VectorXd wrench =
+        s->J.transpose() * m->per_leg_inverse_dynamics(*s, zero, zero, w);
     EXPECT_LT((wrench.head<3>() - Vec3(0, 0, mass * g)).norm(), 1e-12 * mass * g);
     EXPECT_LT((wrench.tail<3>() - mc.cross(Vec3(0, 0, g))).norm(), 1e-12 * mass * g);
     EXPECT_LT(rel(m->per_leg_inverse_dynamics(*s, d.v, d.a, JointVector::Constant(6, 0.5)),
@@ -106,6 +106,34 @@ TEST(HexapodPrototype, MassMatrixIsTheBodiesKineticEnergy) {
     EXPECT_NEAR(0.5 * d.v.dot(rb.M * d.v), m->kinetic_energy(*s, d.v),
                 1e-13 * m->kinetic_energy(*s, d.v));
   }
+}
+
+// A payload of mass m and radius of gyration k centred on O is a body whose inertia about O is
+// m k^2 I in every frame: the prototype's M grows by diag(m I, m k^2 I) in the twist's
+// coordinates (translation about O, rotation in the world frame) and h by its weight, at any
+// pose and twist.
+TEST(HexapodPrototype, APayloadWithItsInertiaAddsItsSpatialInertia) {
+  const auto m = default_hexapod();
+  const double kg = 1.7, k = 0.06;
+  const auto loaded = m->with_payload(kg, k);
+  const auto s = m->create_state();
+  const auto sl = loaded->create_state();
+  TaskMatrix added = TaskMatrix::Zero(6, 6);
+  added.topLeftCorner(3, 3) = kg * Mat3::Identity();
+  added.bottomRightCorner(3, 3) = kg * k * k * Mat3::Identity();
+  for (const TrajectoryPoint& d : hexapod_points(*m)) {
+    m->kinematics(d.p, *s);
+    loaded->kinematics(d.p, *sl);
+    RigidBodyDynamics a, b;
+    m->prototype_dynamics(*s, d.v, a);
+    loaded->prototype_dynamics(*sl, d.v, b);
+    EXPECT_LT((b.M - a.M - added).norm(), 1e-13 * a.M.norm());
+    TaskVector weight = TaskVector::Zero(6);
+    weight(2) = kg * m->parameters()["machine.g"];
+    EXPECT_LT((b.h - a.h - weight).norm(), 1e-12 * a.h.norm());
+  }
+  // A negative radius of gyration describes no body.
+  EXPECT_THROW((void)m->with_payload(kg, -0.01), ParameterError);
 }
 
 // At rest h is gravity's generalised force: the group gradient of the potential energy.
@@ -139,8 +167,9 @@ TEST(HexapodPrototype, NewtonEulerIsTheBaseParameterRegressor) {
       m->prototype_dynamics(*s, d.v, rb);
       Regressor Y;
       m->prototype_regressor(*s, d.v, d.a, Y);
-      EXPECT_LT(rel(Eigen::VectorXd(Y * m->prototype_base_theta()), Eigen::VectorXd(rb.M * d.a + rb.h)),
-                1e-13);
+      EXPECT_LT(
+          rel(Eigen::VectorXd(Y * m->prototype_base_theta()), Eigen::VectorXd(rb.M * d.a + rb.h)),
+          1e-13);
     }
   }
 }
