@@ -137,6 +137,13 @@ steps() {
   step delta_realistic_montecarlo "$pkmlab" montecarlo \
     --config experiments/configs/delta_montecarlo_realistic.toml \
     --out results/delta/realistic/montecarlo --convergence 16
+  # The realistic hexapod (docs/MODEL.md section 10.9): Table 2 with every effect and each
+  # effect alone.
+  step hexapod_realistic_table2 loops_may_fail "$pkmlab" table2 \
+    --config experiments/configs/hexapod_realistic.toml --out results/hexapod/realistic/table2 \
+    --convergence
+  step hexapod_realistic_effects loops_may_fail "$pkmlab" effects \
+    --config experiments/configs/hexapod_realistic.toml --out results/hexapod/realistic/effects
   # Speed (wall clock of this machine: reported, not reproducible).
   step bench "$pkmlab" bench --out results/bench
   step report "$pkmlab" report --results results --out results/REPORT.md
