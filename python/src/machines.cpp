@@ -141,8 +141,13 @@ to and from the coordinates files give (the hexapod: x, y, z in m, roll, pitch, 
           py::arg("factor"))
       .def(
           "with_payload",
-          [](const PyMachine& s, double kg) { return PyMachine{s.m->with_payload(kg)}; },
-          py::arg("kg"))
+          [](const PyMachine& s, double kg, double radius_of_gyration_m) {
+            return PyMachine{s.m->with_payload(kg, radius_of_gyration_m)};
+          },
+          py::arg("kg"), py::arg("radius_of_gyration_m") = 0.0,
+          "The machine with a payload (kg) centred on the platform's centre of mass; where the "
+          "platform turns (the hexapod), with the inertia kg radius_of_gyration_m^2 about each "
+          "axis")
       .def_property_readonly("home", [](const PyMachine& s) { return array(s.m->home()); })
       // ---- the task space
       .def_property_readonly(

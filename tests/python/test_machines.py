@@ -248,6 +248,20 @@ def test_parameters_as_in_a_configuration_file():
     assert m.with_parameters({"model.ml_reading": "printed"}).parameters["model.ml_reading"] == "printed"
 
 
+def test_a_payload_with_inertia_adds_its_spatial_inertia_to_the_hexapod():
+    """A payload centred on O with radius of gyration k: M grows by diag(m I, m k^2 I) in the
+    twist's coordinates at any pose; on a machine whose platform only translates, refused."""
+    m = pkmlab.Machine("hexapod")
+    kg, k = 1.5, 0.07
+    loaded = m.with_payload(kg, radius_of_gyration_m=k)
+    added = np.diag([kg] * 3 + [kg * k * k] * 3)
+    for p, v in poses(m):
+        assert np.allclose(loaded.prototype_dynamics(p, v)[0] - m.prototype_dynamics(p, v)[0],
+                           added, rtol=0, atol=1e-12)
+    with pytest.raises(pkmlab.ParameterError, match="radius_of_gyration"):
+        pkmlab.Machine("prc3").with_payload(kg, radius_of_gyration_m=k)
+
+
 @pytest.mark.parametrize("t", TYPES)
 def test_drawing_has_every_part(t):
     m = pkmlab.Machine(t)
