@@ -314,7 +314,13 @@ void realistic_section(std::ostream& md, const MachineResults& r) {
   const auto real_t2 = read_json(m.realistic / "table2" / "table2.json");
   const auto effects = read_json(m.realistic / "effects" / "effects.json");
   if (!real_t2 && !effects) return;
-  md << "### The realistic machine: friction, actuators, a structural mode, sampled sensing\n\n";
+  // The heading names a structural mode only where the realistic machine has one.
+  bool mode = true;
+  if (effects)
+    for (const auto& c : effects->at("cases"))
+      if (c.at("key") == "realistic") mode = c.at("effects").contains("structural_mode");
+  md << fmt::format("### The realistic machine: friction, actuators, {}sampled sensing\n\n",
+                    mode ? "a structural mode, " : "");
   md << "What the paper left out (docs/MODEL.md section 7), switched on together at values "
         "typical of the hardware (section 7.6), on the plant only: the controllers keep their "
         "models. Each effect is then switched on alone (`pkmlab effects`), on the same axes as "
