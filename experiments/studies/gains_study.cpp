@@ -195,7 +195,6 @@ GainsStudyResult run_gains_study(const TomlTable& root, const std::string& confi
        {{"metric", obj.metric},
         {"ts_weight", obj.ts_weight},
         {"failure_penalty", obj.failure_penalty},
-        {"rotation_weight", orientation ? nlohmann::json(obj.rotation_weight) : nlohmann::json()},
         {"formula", orientation
                         ? "J = metric / metric_paper + rotation_weight * metric_rotations / "
                           "metric_rotations_paper + ts_weight * t_s / t_s_paper (t_s = t_end when "
@@ -225,6 +224,7 @@ GainsStudyResult run_gains_study(const TomlTable& root, const std::string& confi
       {"improved", improved},
       {"verdict", study.verdict(best)},
       {"history", (fs::path("optimisation") / stem / "history.csv").string()}};
+  if (orientation) j["objective_definition"]["rotation_weight"] = obj.rotation_weight;
   write_json_atomic((res / "optimisation" / (stem + ".json")).string(), j);
   write_run_info(dir.string(), info,
                  {{"outputs", {(res / "optimisation" / (stem + ".json")).string(), dir.string()}}});
