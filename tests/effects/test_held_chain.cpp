@@ -121,6 +121,10 @@ TEST_P(SampledHold, AgreesWithTheRestartedIntegrator) {
   // what the ideal loop needs along H1 (129.6 N), so the saturated loop's two paths part by the
   // integrator's tolerance (2.6e-9 m at rtol 1e-11, 1.1e-10 m at 1e-12), and this setup's
   // adaptive law reaches commands of 1e5 N; the test's scales need a rule for such a machine.
+  // Tried: with the limit at 4 x the prototype's peak force along H1's first 0.5 s, IDC's two
+  // paths agree in the positions (< 1e-9 m) and the commands (< 1e-6 x the holding force), but
+  // the plant's states part by 1.1e-7 of their scale (limit 1e-7) from the force pulse's start
+  // (0.3002 s) on: not yet understood.
   if (m->task_space().has_orientation())
     GTEST_SKIP() << "the comparison's force scales are not yet set for a machine with orientation";
   const testing::MachineScales sc = testing::scales_of(*m);
