@@ -36,7 +36,8 @@ class Linearisation {
         nq_(plant.machine().nq()),
         n_(nx_ + np_),
         nl_(2 * nv_ + np_),
-        space_(plant.machine().task_space()) {
+        space_(plant.machine().task_space()),
+        rot_(space_.rotations_from()) {
     path_.joint_limits = false;  // a linearisation, not a run
     const effects::SampledSensing& s = sensor_.options().sampled;
     // What the sensing reads of its past (core/effects/sensing.hpp): the positions up to
@@ -154,17 +155,17 @@ class Linearisation {
   }
 
   // The value at local coordinate j that sets the finite-difference step's scale: the pose's
-  // coordinate itself on a vector task space (as y holds it), 0 for a rotation's, else y's.
+  // coordinate itself (as y holds it), 0 for a rotation's, else y's.
   double at(const VectorXd& y, int j) const {
-    if (j < nv_) return npose_ == nv_ || j < 3 ? y(j) : 0.0;
+    if (j < nv_) return rot_ < 0 || j < rot_ ? y(j) : 0.0;
     return y(j + npose_ - nv_);
   }
   // The state y (+) xi: the pose stepped by xi's first nv values, the rest added (only where xi
   // is not zero, so that the other coordinates keep their bits, the sign of a zero included).
   const VectorXd& global(const VectorXd& y, const VectorXd& xi) {
     g_ = y;
-    const int pose_from = npose_ == nv_ ? 0 : nv_;
-    if (npose_ != nv_) g_.head(npose_) = space_.step(y.head(npose_), xi.head(nv_));
+    const int pose_from = rot_ < 0 ? 0 : nv_;
+    if (rot_ >= 0) g_.head(npose_) = space_.step(y.head(npose_), xi.head(nv_));
     for (int k = pose_from; k < nl_; ++k)
       if (xi(k) != 0.0) g_(k + (k < nv_ ? 0 : npose_ - nv_)) += xi(k);
     return g_;
@@ -174,9 +175,9 @@ class Linearisation {
   // phi x (phi x omega) / 12 + O(phi^3)), then the plant's rates.
   VectorXd local_rate(double t, const VectorXd& y, const VectorXd& xi, const JointVector& f) {
     VectorXd r = rate(t, global(y, xi), f);
-    if (npose_ != nv_) {
-      const Vec3 phi = xi.segment<3>(3), w = r.segment<3>(3);
-      r.segment<3>(3) = w - 0.5 * phi.cross(w) + phi.cross(phi.cross(w)) / 12.0;
+    if (rot_ >= 0) {
+      const Vec3 phi = xi.segment<3>(rot_), w = r.segment<3>(rot_);
+      r.segment<3>(rot_) = w - 0.5 * phi.cross(w) + phi.cross(phi.cross(w)) / 12.0;
     }
     return r;
   }
@@ -238,6 +239,7 @@ class Linearisation {
   const Controller* controller_ = nullptr;
   int np_, nc_, npose_, nv_, nx_, nq_, n_, nl_, memory_ = 0, h_ = 0;
   const TaskSpace& space_;
+  const int rot_;  // the first rotational coordinate of a TaskVector; -1 for none
   bool rates_ = false, filter_ = false;
   VectorXd z_, zdot_, full_, g_;
   SensingHistory scratch_;

@@ -114,13 +114,12 @@ TrialDraw Study::draw(std::uint64_t seed, std::int64_t k) const {
   }
   d.payload_kg = value(p.payload_kg, kStreamPayload);
   d.payload_gyration_m = p.payload_gyration_m;
-  const int nv = machine().nv();
-  d.initial_offset = TaskVector::Zero(nv);
+  d.initial_offset = TaskVector::Zero(machine().nv());
   rng::CounterRng r0 = trial_rng(seed, k, kStreamInitialPosition);
   for (int i = 0; i < 3; ++i) d.initial_offset(i) = p.initial_position_m.sample(r0);
-  if (nv > 3) {
+  if (const int rot = machine().task_space().rotations_from(); rot >= 0) {
     rng::CounterRng r1 = trial_rng(seed, k, kStreamInitialOrientation);
-    for (int i = 3; i < nv; ++i) d.initial_offset(i) = p.initial_orientation_rad.sample(r1);
+    for (int i = rot; i < rot + 3; ++i) d.initial_offset(i) = p.initial_orientation_rad.sample(r1);
   }
   d.noise_key = trial_rng(seed, k, kStreamNoise).next();
   d.effects = draw_effects(cfg_.sim.effects, p.effects, seed, k);
